@@ -1,0 +1,158 @@
+#include "cli.h"
+
+#include <charconv>
+#include <climits>
+
+namespace reyes {
+
+namespace {
+
+bool toInt(const std::string& s, int& out) {
+    auto [p, ec] = std::from_chars(s.data(), s.data() + s.size(), out);
+    return ec == std::errc() && p == s.data() + s.size();
+}
+
+}  // namespace
+
+bool Options::frameSelected(int frame) const {
+    if (frames.empty()) return true;
+    for (const FrameRange& r : frames)
+        if (frame >= r.first && frame <= r.last) return true;
+    return false;
+}
+
+bool parseFrameRanges(const std::string& text, std::vector<FrameRange>& out) {
+    out.clear();
+    size_t start = 0;
+    while (start <= text.size()) {
+        size_t comma = text.find(',', start);
+        if (comma == std::string::npos) comma = text.size();
+        std::string part = text.substr(start, comma - start);
+        start = comma + 1;
+        if (part.empty()) return false;
+        // A leading '-' belongs to a negative first frame.
+        size_t dash = part.find('-', 1);
+        FrameRange r;
+        if (dash == std::string::npos) {
+            if (!toInt(part, r.first)) return false;
+            r.last = r.first;
+        } else {
+            if (!toInt(part.substr(0, dash), r.first)) return false;
+            std::string last = part.substr(dash + 1);
+            if (last.empty()) r.last = INT_MAX;
+            else if (!toInt(last, r.last)) return false;
+        }
+        if (r.last < r.first) return false;
+        out.push_back(r);
+    }
+    return !out.empty();
+}
+
+const char* usageText() {
+    return "usage: reyes [options] FILE.rib ...   (- reads standard input)\n"
+           "Renders every frame of the RIB files to the displays they name.\n"
+           "\n"
+           "  -o PATH            file name of each frame's first Display\n"
+           "  --res W H          image resolution (overrides Format)\n"
+           "  --threads N        worker threads (default: all cores)\n"
+           "  --frames LIST      frames to render: A-B, A, A- or a comma list of those\n"
+           "  --progress         progress bar with ETA on stderr\n"
+           "  --stats PATH.json  write counters and timings as JSON\n"
+           "  --parse-only       read and check the RIB without rendering\n"
+           "  --catrib           print the RIB as normalised ASCII RIB on stdout\n"
+           "  --binary           with --catrib: write binary RIB\n"
+           "  --gzip             with --catrib: gzip-compress the output\n"
+           "  --version          print the version\n"
+           "  --help             print this help\n"
+           "\n"
+           "Exit status: 0 no errors, 1 errors in the input, 2 bad command line,\n"
+           "3 render aborted (severe error or ErrorHandler \"abort\").\n";
+}
+
+bool parseCommandLine(const std::vector<std::string>& args, Options& o, std::string& error) {
+    auto need = [&](size_t i, size_t count, const std::string& name) {
+        if (i + count < args.size()) return true;
+        error = name + " needs " + (count == 1 ? "a value" : std::to_string(count) + " values");
+        return false;
+    };
+    bool endOfOptions = false;
+    for (size_t i = 1; i < args.size(); ++i) {
+        const std::string& a = args[i];
+        if (endOfOptions || a == "-" || a.empty() || a[0] != '-') {
+            o.inputs.push_back(a);
+            continue;
+        }
+        if (a == "--") {
+            endOfOptions = true;
+        } else if (a == "-o") {
+            if (!need(i, 1, a)) return false;
+            o.output = args[++i];
+            if (o.output.empty()) {
+                error = "-o needs a file name";
+                return false;
+            }
+        } else if (a == "--res") {
+            if (!need(i, 2, a)) return false;
+            if (!toInt(args[i + 1], o.xres) || !toInt(args[i + 2], o.yres) || o.xres < 1 ||
+                o.yres < 1 || o.xres > 65536 || o.yres > 65536) {
+                error = "--res needs two positive integers up to 65536, not '" + args[i + 1] +
+                        " " + args[i + 2] + "'";
+                return false;
+            }
+            i += 2;
+        } else if (a == "--threads") {
+            if (!need(i, 1, a)) return false;
+            if (!toInt(args[++i], o.threads) || o.threads < 1 || o.threads > 4096) {
+                error = "--threads needs a positive integer, not '" + args[i] + "'";
+                return false;
+            }
+        } else if (a == "--frames") {
+            if (!need(i, 1, a)) return false;
+            if (!parseFrameRanges(args[++i], o.frames)) {
+                error = "--frames needs A-B, A, A- or a comma list of those, not '" + args[i] +
+                        "'";
+                return false;
+            }
+        } else if (a == "--stats") {
+            if (!need(i, 1, a)) return false;
+            o.statsPath = args[++i];
+            if (o.statsPath.empty()) {
+                error = "--stats needs a file name";
+                return false;
+            }
+        } else if (a == "--progress") {
+            o.progress = true;
+        } else if (a == "--parse-only") {
+            o.parseOnly = true;
+        } else if (a == "--catrib") {
+            o.catrib = true;
+        } else if (a == "--binary") {
+            o.binary = true;
+        } else if (a == "--gzip") {
+            o.gzip = true;
+        } else if (a == "--version") {
+            o.version = true;
+        } else if (a == "--help" || a == "-h") {
+            o.help = true;
+        } else {
+            error = "unknown option '" + a + "'";
+            return false;
+        }
+    }
+    if (o.help || o.version) return true;
+    if ((o.binary || o.gzip) && !o.catrib) {
+        error = "--binary and --gzip go with --catrib";
+        return false;
+    }
+    if (o.catrib && o.parseOnly) {
+        error = "--catrib and --parse-only cannot be combined";
+        return false;
+    }
+    if (o.inputs.empty()) {
+        error = "no input files (use - for standard input)";
+        return false;
+    }
+    return true;
+}
+
+}  // namespace reyes

@@ -1,0 +1,49 @@
+// The reyes command line: parsed into Options, with the exit-status contract of the README.
+#pragma once
+
+#include <string>
+#include <utility>
+#include <vector>
+
+namespace reyes {
+
+/// Exit statuses (a stable contract for scripts and render-farm wranglers).
+enum ExitStatus : int {
+    kExitOk = 0,          ///< no errors (warnings allowed)
+    kExitInputErrors = 1, ///< errors were reported in the input
+    kExitUsage = 2,       ///< bad command line
+    kExitAborted = 3,     ///< the render was aborted (severe error, ErrorHandler "abort")
+};
+
+struct FrameRange {
+    int first;
+    int last;
+};
+
+struct Options {
+    std::vector<std::string> inputs;  ///< RIB files; "-" is standard input
+    std::string output;               ///< -o
+    int xres = 0, yres = 0;           ///< --res
+    int threads = 0;                  ///< --threads (0: all cores)
+    bool progress = false;
+    std::string statsPath;
+    bool parseOnly = false;
+    bool catrib = false;
+    bool binary = false;  ///< --catrib output as binary RIB
+    bool gzip = false;    ///< --catrib output gzip-compressed
+    std::vector<FrameRange> frames;  ///< --frames; empty: all
+    bool version = false;
+    bool help = false;
+
+    bool frameSelected(int frame) const;
+};
+
+/// Parses argv. On a bad command line returns false with the reason in `error`.
+bool parseCommandLine(const std::vector<std::string>& args, Options& options, std::string& error);
+
+/// Parses "A-B", "A", "A-" and comma-separated lists of them.
+bool parseFrameRanges(const std::string& text, std::vector<FrameRange>& out);
+
+const char* usageText();
+
+}  // namespace reyes

@@ -1,0 +1,140 @@
+// reyes: the command-line renderer.
+#include <signal.h>
+#include <unistd.h>
+
+#include <cerrno>
+#include <cstdio>
+#include <cstring>
+#include <iostream>
+#include <new>
+#include <thread>
+
+#include "apps/cli.h"
+#include "apps/progress.h"
+#include "reyes/overrides.h"
+#include "reyes/stats.h"
+#include "ribparse/ribparse.h"
+
+#ifndef REYES_VERSION
+#define REYES_VERSION "0.0.0"
+#endif
+
+using namespace reyes;
+
+namespace {
+
+// The target behind --parse-only: every request has been read and checked by the time it
+// arrives; nothing is rendered.
+class CheckOnly : public Ri {};
+
+std::string megabytes(uint64_t bytes) { return strprintf("%.1f MB", double(bytes) / 1e6); }
+
+int run(const Options& opt) {
+    Stopwatch total;
+    Diagnostics diag(&std::cerr);
+    Stats stats;
+    const bool render = !opt.parseOnly && !opt.catrib;
+    if (render) {
+        diag.report(ErrorCode::Unimplement, Severity::Severe, SourceLoc{},
+                    "this build reads and checks RIB only: the renderer is not built yet; "
+                    "use --parse-only or --catrib");
+    }
+
+    std::unique_ptr<Ri> sink;
+    std::unique_ptr<RibWriter> writer;
+    if (opt.catrib) {
+        writer = std::make_unique<RibWriter>(
+            std::cout, opt.binary ? RibWriter::Format::Binary : RibWriter::Format::Ascii,
+            opt.gzip);
+    } else {
+        sink = std::make_unique<CheckOnly>();
+    }
+    Ri& target = writer ? static_cast<Ri&>(*writer) : *sink;
+    RenderOverrides overrides{opt.output, opt.xres, opt.yres};
+    OverrideFilter filter(target, overrides);
+
+    ParserOptions po;
+    if (opt.catrib) {
+        // A RIB filter: keep archives, conditionals and everything else as written.
+        po.expandArchives = false;
+        po.evaluateConditionals = false;
+        po.validate = false;
+    }
+    if (!opt.frames.empty()) po.frameFilter = [&opt](int f) { return opt.frameSelected(f); };
+    std::unique_ptr<ProgressBar> bar;
+    if (opt.progress) {
+        bar = std::make_unique<ProgressBar>();
+        po.progress = [&bar](uint64_t done, uint64_t size) {
+            if (size > 0) bar->update(double(done) / double(size), megabytes(done) + "/" + megabytes(size));
+        };
+    }
+
+    RibParser parser(filter, diag, po);
+    Stopwatch parseClock;
+    for (const std::string& input : opt.inputs) parser.parseFile(input);
+    parser.finish();
+    double parseSeconds = parseClock.seconds();
+    if (bar) bar->done();
+
+    if (writer && !writer->close()) {
+        if (errno != EPIPE)
+            diag.report(ErrorCode::System, Severity::Error, SourceLoc{},
+                        "cannot write the RIB output");
+    }
+
+    const ParseStats& ps = parser.stats();
+    stats.set("frames", int64_t(filter.framesRendered()));
+    stats.set("time.parse_s", parseSeconds);
+    stats.set("time.total_s", total.seconds());
+    stats.set("time.cpu_s", processCpuSeconds());
+    stats.set("memory.peak_rss_bytes", peakRssBytes());
+    stats.set("ribparse.requests", int64_t(ps.requests));
+    stats.set("ribparse.bytes", int64_t(ps.bytes));
+    stats.set("ribparse.files", int64_t(ps.files));
+    stats.set("ribparse.skipped", int64_t(ps.skipped));
+    stats.set("diagnostics.errors", int64_t(diag.errorCount()));
+    stats.set("diagnostics.warnings", int64_t(diag.warningCount()));
+    if (!opt.statsPath.empty()) {
+        std::string why;
+        if (!stats.writeJson(opt.statsPath, &why)) {
+            diag.report(ErrorCode::System, Severity::Error, SourceLoc{}, "--stats: " + why);
+        }
+    }
+    return diag.errorCount() > 0 ? kExitInputErrors : kExitOk;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+    // A closed output pipe (reyes --catrib f.rib | head) is an ordinary end, not a signal death.
+    signal(SIGPIPE, SIG_IGN);
+    std::ios::sync_with_stdio(false);
+    std::vector<std::string> args(argv, argv + argc);
+    Options opt;
+    std::string error;
+    if (!parseCommandLine(args, opt, error)) {
+        std::fprintf(stderr, "reyes: error: %s\n%s", error.c_str(),
+                     "try 'reyes --help' for the options\n");
+        return kExitUsage;
+    }
+    if (opt.help) {
+        std::fputs(usageText(), stdout);
+        return kExitOk;
+    }
+    if (opt.version) {
+        std::printf("reyes %s (RISpec 3.2 RIB reader; C++20)\n", REYES_VERSION);
+        return kExitOk;
+    }
+    try {
+        return run(opt);
+    } catch (const RenderAborted& e) {
+        std::fprintf(stderr, "reyes: render aborted\n");
+        return kExitAborted;
+    } catch (const std::bad_alloc&) {
+        std::fprintf(stderr, "reyes: error: out of memory; render aborted\n");
+        return kExitAborted;
+    } catch (const std::exception& e) {
+        std::fprintf(stderr, "reyes: error: internal error: %s; render aborted\n", e.what());
+        return kExitAborted;
+    }
+}

@@ -1,0 +1,6 @@
+add_library(reyes_core
+    overrides.cpp
+    stats.cpp
+)
+target_include_directories(reyes_core PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(reyes_core PUBLIC ribparse)

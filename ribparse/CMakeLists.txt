@@ -1,0 +1,20 @@
+add_library(ribparse
+    conditional.cpp
+    declarations.cpp
+    diagnostics.cpp
+    lexer.cpp
+    params.cpp
+    parser.cpp
+    parser_read.cpp
+    primvars.cpp
+    requests.cpp
+    source.cpp
+    validator.cpp
+    writer.cpp
+)
+target_include_directories(ribparse PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(ribparse PUBLIC ZLIB::ZLIB)
+
+reyes_add_module_tests(NAME ribparse_tests
+    SOURCES lexer_test.cpp parser_test.cpp
+    LIBS ribparse)

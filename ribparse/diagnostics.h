@@ -1,0 +1,135 @@
+// Diagnostics: RISpec's error-handler model (RIE_ codes, severities, print/ignore/abort) with
+// compiler-style "FILE:LINE:COL: error: message" lines.
+#pragma once
+
+#include <cstdarg>
+#include <cstdint>
+#include <exception>
+#include <functional>
+#include <memory>
+#include <mutex>
+#include <ostream>
+#include <string>
+#include <string_view>
+
+namespace reyes {
+
+/// Where something came from in the input: the file that holds it and its 1-based line and column.
+struct SourceLoc {
+    std::shared_ptr<const std::string> file;
+    int line = 0;
+    int col = 0;
+
+    /// "file:line:col", or "" when there is no file.
+    std::string str() const;
+    const std::string& fileName() const;
+};
+
+/// RISpec severities (RIE_INFO .. RIE_SEVERE).
+enum class Severity : uint8_t { Info = 0, Warning = 1, Error = 2, Severe = 3 };
+
+/// RISpec 3.2 error codes (ri.h RIE_*), numbered as the specification numbers them.
+enum class ErrorCode : uint8_t {
+    NoError = 0,
+    NoMem = 1,
+    System = 2,
+    NoFile = 3,
+    BadFile = 4,
+    Version = 5,
+    DiskFull = 6,
+    Incapable = 11,
+    Unimplement = 12,
+    Limit = 13,
+    Bug = 14,
+    NotStarted = 23,
+    Nesting = 24,
+    NotOptions = 25,
+    NotAttribs = 26,
+    NotPrims = 27,
+    IllState = 28,
+    BadMotion = 29,
+    BadSolid = 30,
+    BadToken = 41,
+    Range = 42,
+    Consistency = 43,
+    BadHandle = 44,
+    NoShader = 45,
+    MissingData = 46,
+    Syntax = 47,
+    Math = 61,
+};
+
+/// "RIE_CONSISTENCY" etc.
+const char* errorCodeName(ErrorCode code);
+
+/// RISpec's standard error handlers: RiErrorPrint, RiErrorIgnore, RiErrorAbort.
+enum class HandlerMode : uint8_t { Print, Ignore, Abort };
+
+struct Diagnostic {
+    ErrorCode code;
+    Severity severity;
+    SourceLoc loc;
+    std::string message;
+};
+
+/// Thrown by Diagnostics::report when the render must stop: a severe error, or any error under
+/// ErrorHandler "abort". The command line maps it to exit status 3.
+class RenderAborted : public std::exception {
+public:
+    explicit RenderAborted(std::string why) : why_(std::move(why)) {}
+    const char* what() const noexcept override { return why_.c_str(); }
+
+private:
+    std::string why_;
+};
+
+/// printf into a std::string.
+std::string strprintf(const char* fmt, ...) __attribute__((format(printf, 1, 2)));
+std::string vstrprintf(const char* fmt, va_list args);
+
+/// Collects, counts and prints diagnostics. Thread-safe: render threads report here too.
+class Diagnostics {
+public:
+    /// Prints to `out` (stderr by default); a null stream prints nothing.
+    explicit Diagnostics(std::ostream* out = nullptr);
+
+    void setMode(HandlerMode mode);
+    HandlerMode mode() const { return mode_; }
+    /// Sets the mode from an ErrorHandler name; false if the name is not a standard handler.
+    bool setModeByName(std::string_view name);
+
+    /// Reports one diagnostic. Throws RenderAborted for severe errors, and for errors under
+    /// the "abort" handler (after printing).
+    void report(ErrorCode code, Severity severity, const SourceLoc& loc, std::string message);
+    void error(ErrorCode code, const SourceLoc& loc, const char* fmt, ...)
+        __attribute__((format(printf, 4, 5)));
+    void warning(ErrorCode code, const SourceLoc& loc, const char* fmt, ...)
+        __attribute__((format(printf, 4, 5)));
+    void severe(ErrorCode code, const SourceLoc& loc, const char* fmt, ...)
+        __attribute__((format(printf, 4, 5)));
+
+    /// Also hands every diagnostic to `sink` (tests use this to check exact messages).
+    void setSink(std::function<void(const Diagnostic&)> sink);
+    /// Stops printing after `n` errors (they are still counted); a note says so once.
+    void setMaxPrintedErrors(int n) { maxPrinted_ = n; }
+
+    int errorCount() const { return errors_; }
+    int warningCount() const { return warnings_; }
+    bool aborted() const { return aborted_; }
+
+    /// "file:line:col: error: message" as printed.
+    static std::string format(const Diagnostic& d);
+
+private:
+    std::ostream* out_;
+    HandlerMode mode_ = HandlerMode::Print;
+    std::function<void(const Diagnostic&)> sink_;
+    std::mutex mutex_;
+    int errors_ = 0;
+    int warnings_ = 0;
+    int printedErrors_ = 0;
+    int maxPrinted_ = 1000;
+    bool aborted_ = false;
+};
+
+}  // namespace reyes
