@@ -16,5 +16,5 @@ target_include_directories(ribparse PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(ribparse PUBLIC ZLIB::ZLIB)
 
 reyes_add_module_tests(NAME ribparse_tests
-    SOURCES lexer_test.cpp parser_test.cpp
+    SOURCES lexer_test.cpp parser_test.cpp errors_test.cpp archive_test.cpp writer_test.cpp hostile_test.cpp
     LIBS ribparse)

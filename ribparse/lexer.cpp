@@ -511,8 +511,9 @@ bool Lexer::readFloatsUntilEnd(std::vector<float>& out) {
         }
         if (k != TokenKind::Number) {
             if (k == TokenKind::End) return fail("unterminated array at end of input");
-            if (k != TokenKind::Invalid) skipToken();
-            else ++p_;
+            // A request name is left for resynchronisation: the ']' may just be missing.
+            if (k == TokenKind::Invalid) ++p_;
+            else if (k != TokenKind::Request) skipToken();
             return fail("expected a number or ']' in the array");
         }
         double d;
@@ -558,8 +559,9 @@ bool Lexer::readIntsUntilEnd(std::vector<int>& out) {
         }
         if (k != TokenKind::Number) {
             if (k == TokenKind::End) return fail("unterminated array at end of input");
-            if (k != TokenKind::Invalid) skipToken();
-            else ++p_;
+            // A request name is left for resynchronisation: the ']' may just be missing.
+            if (k == TokenKind::Invalid) ++p_;
+            else if (k != TokenKind::Request) skipToken();
             return fail("expected an integer or ']' in the array");
         }
         double d;
@@ -584,8 +586,9 @@ bool Lexer::readStringsUntilEnd(std::vector<std::string>& out) {
             continue;
         }
         if (k == TokenKind::End) return fail("unterminated array at end of input");
-        if (k != TokenKind::Invalid) skipToken();
-        else ++p_;
+        // A request name is left for resynchronisation: the ']' may just be missing.
+        if (k == TokenKind::Invalid) ++p_;
+        else if (k != TokenKind::Request) skipToken();
         return fail("expected a string or ']' in the array");
     }
 }

@@ -483,6 +483,9 @@ bool RibParser::readArchive(const std::string& name, Ri& target, const SourceLoc
         sink.validator->startInWorld();
     }
     m.sinks.push_back(std::move(sink));
+    // Relative names are found from the folder of the file that holds the procedural.
+    fs::path dir = from.file ? fs::path(*from.file).parent_path() : fs::path();
+    m.fileDirs.push_back(dir.empty() ? std::string(".") : dir.string());
     bool found = true;
     if (m.inlineArchives.count(name)) {
         m.readArchiveRequest(name, from);
@@ -496,6 +499,7 @@ bool RibParser::readArchive(const std::string& name, Ri& target, const SourceLoc
             m.parseArchiveFile(path, from);
         }
     }
+    m.fileDirs.pop_back();
     if (m.sinks.back().validator) m.sinks.back().validator->finish(m.lastLoc);
     m.sinks.pop_back();
     return found;

@@ -24,7 +24,8 @@ struct RibParser::Impl {
     bool readRequest(Lexer& lex, const RequestSpec& spec, Request& r);
     bool readArgs(Lexer& lex, const RequestSpec& spec, Request& r);
     bool readParams(Lexer& lex, Request& r);
-    bool readParamValue(Lexer& lex, Request& r, Param& p, bool keep);
+    bool readParamValue(Lexer& lex, Request& r, Param& p, bool keep, const SourceLoc& loc,
+                        std::string& nextToken);
     bool readFloat(Lexer& lex, Request& r, size_t index, float& out);
     bool readInt(Lexer& lex, Request& r, size_t index, int& out);
     bool readFloatList(Lexer& lex, Request& r, size_t index, std::vector<float>& out);

@@ -228,12 +228,14 @@ bool RibParser::Impl::readArgs(Lexer& lex, const RequestSpec& spec, Request& r) 
     return true;
 }
 
-bool RibParser::Impl::readParamValue(Lexer& lex, Request& r, Param& p, bool keep) {
+bool RibParser::Impl::readParamValue(Lexer& lex, Request& r, Param& p, bool keep,
+                                     const SourceLoc& loc, std::string& nextToken) {
     TokenKind k = lex.peek();
     auto mismatch = [&](const char* what) {
         diag.report(ErrorCode::Syntax, Severity::Error, lex.tokenLoc(),
                     strprintf("%s: parameter \"%s\" (%s) cannot take %s", r.name.c_str(),
                               p.name.c_str(), paramTypeName(p.decl.type), what));
+        p.name.clear();  // dropped
     };
     if (!p.typed) {
         // Untyped: numbers become floats, strings stay strings.
@@ -297,8 +299,24 @@ bool RibParser::Impl::readParamValue(Lexer& lex, Request& r, Param& p, bool keep
         p.strings.emplace_back();
         return lex.takeString(p.strings.back()) || lexError(r, lex);
     }
+    if (k == TokenKind::String) {
+        // A string after a numeric parameter: a wrongly typed value, or the next parameter
+        // when this one has no value. A declared token or inline declaration is the latter.
+        SourceLoc valueLoc = lex.tokenLoc();
+        std::string s;
+        if (!lex.takeString(s)) return lexError(r, lex);
+        std::string ns = (r.name == "Option" || r.name == "Attribute") ? r.args[0].s : "";
+        if (!isInlineDeclaration(s) && !decls.find(s, ns)) {
+            diag.report(ErrorCode::Syntax, Severity::Error, valueLoc,
+                        strprintf("%s: parameter \"%s\" (%s) cannot take a string",
+                                  r.name.c_str(), p.name.c_str(), paramTypeName(p.decl.type)));
+            p.name.clear();
+            return true;
+        }
+        nextToken = std::move(s);
+    }
     // No value: the next token is another parameter name, a request or the end.
-    diag.report(ErrorCode::Syntax, Severity::Error, lex.tokenLoc(),
+    diag.report(ErrorCode::Syntax, Severity::Error, loc,
                 strprintf("%s: parameter \"%s\" has no value", r.name.c_str(), p.name.c_str()));
     p.name.clear();  // drop it
     return true;
@@ -307,11 +325,17 @@ bool RibParser::Impl::readParamValue(Lexer& lex, Request& r, Param& p, bool keep
 bool RibParser::Impl::readParams(Lexer& lex, Request& r) {
     std::string ns = (r.name == "Option" || r.name == "Attribute") ? r.args[0].s : std::string();
     bool lenient = isShaderLike(r.name);
-    std::string token;
+    std::string token, nextToken;
+    SourceLoc loc;
     for (;;) {
-        if (lex.peek() != TokenKind::String) return true;
-        SourceLoc loc = lex.tokenLoc();
-        if (!lex.takeString(token)) return lexError(r, lex);
+        if (!nextToken.empty()) {
+            token = std::move(nextToken);  // read already, after a parameter without a value
+            nextToken.clear();
+        } else {
+            if (lex.peek() != TokenKind::String) return true;
+            loc = lex.tokenLoc();
+            if (!lex.takeString(token)) return lexError(r, lex);
+        }
         Param p;
         bool keep = true;
         if (isInlineDeclaration(token)) {
@@ -341,7 +365,7 @@ bool RibParser::Impl::readParams(Lexer& lex, Request& r) {
                 }
             }
         }
-        if (!readParamValue(lex, r, p, keep)) return false;
+        if (!readParamValue(lex, r, p, keep, loc, nextToken)) return false;
         if (!keep || p.name.empty()) continue;
         if (Param* old = r.params.find(p.name)) {
             diag.report(ErrorCode::Consistency, Severity::Warning, loc,

@@ -169,7 +169,12 @@ bool checkSubdivTags(const Request& r, bool hierarchical, int64_t vertexCount,
             error = strprintf("negative argument count for tag \"%s\"", tags[t].c_str());
             return false;
         }
-        if (ints + ni > int64_t(intargs.size())) break;  // reported below
+        if (ints + ni > int64_t(intargs.size()) || floats + nf > int64_t(floatargs.size())) {
+            ints += ni;  // too few arguments: the totals below report it
+            floats += nf;
+            strings += ns;
+            continue;
+        }
         const std::string& tag = tags[t];
         bool vertexArgs = tag == "crease" || tag == "corner";
         if (vertexArgs) {
@@ -217,6 +222,118 @@ bool checkSubdivTags(const Request& r, bool hierarchical, int64_t vertexCount,
     return true;
 }
 
+// Walks Blobby's program (RISpec 3.2 §5.x, Pixar AppNote 31): leaf opcodes 1000-1004 read
+// the floats and strings arrays; operators 0-7 combine earlier results, which are numbered
+// in order of appearance.
+bool checkBlobbyCode(const Request& r, std::string& error) {
+    const auto& code = r.args[1].ints;
+    int64_t nfloats = int64_t(r.args[2].floats.size());
+    int64_t nstrings = int64_t(r.args[3].strings.size());
+    int nleaf = r.args[0].i;
+    int64_t results = 0, fields = 0, leaves = 0;
+    size_t i = 0;
+    auto operand = [&](size_t k, int64_t& v) {
+        if (i + k >= code.size()) {
+            error = strprintf("opcode %d at %zu is missing operands", code[i], i);
+            return false;
+        }
+        v = code[i + k];
+        return true;
+    };
+    auto floatsAt = [&](int64_t at, int64_t count) {
+        if (at < 0 || count < 0 || at + count > nfloats) {
+            error = strprintf("opcode %d at %zu reads floats %lld..%lld of %lld", code[i], i,
+                              (long long)at, (long long)(at + count - 1), (long long)nfloats);
+            return false;
+        }
+        return true;
+    };
+    auto stringAt = [&](int64_t at) {
+        if (at < 0 || at >= nstrings) {
+            error = strprintf("opcode %d at %zu reads string %lld of %lld", code[i], i,
+                              (long long)at, (long long)nstrings);
+            return false;
+        }
+        return true;
+    };
+    auto result = [&](int64_t index) {
+        if (index < 0 || index >= results) {
+            error = strprintf("opcode %d at %zu uses result %lld; only %lld exist", code[i], i,
+                              (long long)index, (long long)results);
+            return false;
+        }
+        return true;
+    };
+    while (i < code.size()) {
+        int op = code[i];
+        int64_t x, y, z, w, v;
+        size_t length;
+        switch (op) {
+            case 1000:
+            case 1001:
+            case 1002:
+                if (!operand(1, x) || !floatsAt(x, op == 1000 ? 1 : op == 1001 ? 16 : 23))
+                    return false;
+                length = 2;
+                ++leaves;
+                fields += op != 1000;
+                break;
+            case 1003:
+                if (!operand(1, x) || !operand(2, y) || !stringAt(x) || !floatsAt(y, 4))
+                    return false;
+                length = 3;
+                ++leaves;
+                ++fields;
+                break;
+            case 1004:
+                if (!operand(1, x) || !operand(2, y) || !operand(3, z) || !operand(4, w) ||
+                    !operand(5, v) || !stringAt(x) || !floatsAt(z, y) ||
+                    (w > 0 && (!stringAt(v) || !stringAt(v + w - 1))))
+                    return false;
+                length = 6;
+                ++leaves;
+                ++fields;
+                break;
+            case 0:
+            case 1:
+            case 2:
+            case 3: {
+                if (!operand(1, x)) return false;
+                if (x < 1 || i + 2 + size_t(x) > code.size()) {
+                    error = strprintf("opcode %d at %zu has %lld operands", op, i, (long long)x);
+                    return false;
+                }
+                for (int64_t k = 0; k < x; ++k)
+                    if (!result(code[i + 2 + size_t(k)])) return false;
+                length = 2 + size_t(x);
+                break;
+            }
+            case 4:
+            case 5:
+                if (!operand(1, x) || !operand(2, y) || !result(x) || !result(y)) return false;
+                length = 3;
+                break;
+            case 6:
+            case 7:
+                if (!operand(1, x) || !result(x)) return false;
+                length = 2;
+                break;
+            default:
+                error = strprintf("unknown opcode %d at %zu", op, i);
+                return false;
+        }
+        ++results;
+        i += length;
+    }
+    // Constants may or may not count as leaves; the fields always do.
+    if (nleaf < fields || nleaf > leaves) {
+        error = strprintf("nleaf is %d but the code has %lld primitive fields", nleaf,
+                          (long long)fields);
+        return false;
+    }
+    return true;
+}
+
 }  // namespace
 
 bool primitiveCounts(const Request& r, int ustep, int vstep, PrimvarCounts& c,
@@ -255,8 +372,11 @@ bool primitiveCounts(const Request& r, int ustep, int vstep, PrimvarCounts& c,
         n == "HierarchicalSubdivisionMesh") {
         bool general = n == "PointsGeneralPolygons";
         bool subdiv = !general && n != "PointsPolygons";
-        const auto& nverts = general ? a[1].ints : a[0].ints;
-        const auto& verts = general ? a[2].ints : a[1].ints;
+        // PointsPolygons (nverts, verts), PointsGeneralPolygons (nloops, nverts, verts),
+        // SubdivisionMesh (scheme, nverts, verts, tags...).
+        size_t first = general || subdiv ? 1 : 0;
+        const auto& nverts = a[first].ints;
+        const auto& verts = a[first + 1].ints;
         int64_t faces = int64_t(general ? a[0].ints.size() : nverts.size());
         if (general) {
             for (size_t i = 0; i < a[0].ints.size(); ++i) {
@@ -425,10 +545,7 @@ bool primitiveCounts(const Request& r, int ustep, int vstep, PrimvarCounts& c,
         return true;
     }
     if (n == "Blobby") {
-        if (a[0].i < 0) {
-            error = "nleaf is negative";
-            return false;
-        }
+        if (!checkBlobbyCode(r, error)) return false;
         c.varying = c.vertex = c.faceVarying = a[0].i;
         return true;
     }
