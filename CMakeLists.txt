@@ -24,8 +24,9 @@ if(REYES_FUZZ)
         message(FATAL_ERROR "REYES_FUZZ=ON needs clang: configure with -DCMAKE_CXX_COMPILER=clang++ "
                             "-DCMAKE_C_COMPILER=clang (apt package: clang, libclang-rt-14-dev)")
     endif()
-    add_compile_options(-fsanitize=address,undefined -fno-sanitize-recover=undefined
-                        -fno-omit-frame-pointer -g)
+    # Coverage for libFuzzer in every library, not just the fuzz targets.
+    add_compile_options(-fsanitize=address,undefined,fuzzer-no-link
+                        -fno-sanitize-recover=undefined -fno-omit-frame-pointer -g)
     add_link_options(-fsanitize=address,undefined)
 endif()
 

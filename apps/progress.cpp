@@ -50,7 +50,7 @@ void ProgressBar::draw(double fraction, const std::string& label) {
 }
 
 void ProgressBar::done() {
-    if (finished_ || !drawn_) return;
+    if (finished_) return;
     finished_ = true;
     draw(1.0, lastLabel_);
     if (terminal_) std::fputc('\n', out_);

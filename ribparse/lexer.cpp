@@ -7,6 +7,7 @@
 #include <cmath>
 #include <cstdlib>
 #include <cstring>
+#include <limits>
 
 namespace reyes {
 
@@ -48,8 +49,13 @@ std::string printable(std::string_view s) {
 }  // namespace
 
 Lexer::Lexer(std::unique_ptr<ByteSource> source, std::shared_ptr<const std::string> fileName)
-    : source_(std::move(source)), file_(std::move(fileName)), buf_(kChunk) {
-    p_ = end_ = buf_.data();
+    : source_(std::move(source)), file_(std::move(fileName)) {
+    // Small inputs get a small window (archives, tests); the window never needs more than a
+    // token's worth, the rest is for fewer reads.
+    uint64_t size = source_->rawSize();
+    bufSize_ = size > 0 && size < kChunk ? std::max<size_t>(4096, size_t(size) + 256) : kChunk;
+    buf_.reset(new char[bufSize_]);
+    p_ = end_ = buf_.get();
 }
 
 SourceLoc Lexer::locAt(uint64_t offset) const {
@@ -68,13 +74,13 @@ bool Lexer::failAt(uint64_t offset, std::string message) {
 bool Lexer::fill(size_t need) {
     while (size_t(end_ - p_) < need && !eof_) {
         size_t keep = size_t(end_ - p_);
-        if (p_ != buf_.data()) {
-            std::memmove(buf_.data(), p_, keep);
-            base_ += uint64_t(p_ - buf_.data());
-            p_ = buf_.data();
+        if (p_ != buf_.get()) {
+            std::memmove(buf_.get(), p_, keep);
+            base_ += uint64_t(p_ - buf_.get());
+            p_ = buf_.get();
             end_ = p_ + keep;
         }
-        size_t got = source_->read(end_, buf_.size() - keep);
+        size_t got = source_->read(end_, bufSize_ - keep);
         if (got == 0) {
             eof_ = true;
             break;
@@ -130,7 +136,13 @@ bool Lexer::skipSpaceAndComments() {
     }
 }
 
+void Lexer::skipInvalid() {
+    if (!invalidConsumed_ && p_ < end_) ++p_;
+    invalidConsumed_ = false;
+}
+
 TokenKind Lexer::peek() {
+    invalidConsumed_ = false;
     for (;;) {
         if (!skipSpaceAndComments()) {
             tokenStart_ = offset();
@@ -156,7 +168,8 @@ TokenKind Lexer::peek() {
         if (c == 0xcf || c == 0xd0) return TokenKind::String;
         if (c >= 0xcc && c <= 0xce) {
             if (readDefinition()) continue;
-            return TokenKind::Invalid;  // the broken definition is consumed; skipToken skips a byte
+            invalidConsumed_ = true;  // the broken definition is consumed already
+            return TokenKind::Invalid;
         }
         fail(strprintf("unexpected byte 0x%02x (reserved in binary RIB)", c));
         return TokenKind::Invalid;
@@ -175,8 +188,8 @@ void Lexer::skipToken() {
         case TokenKind::String: takeString(s); return;
         case TokenKind::Number: takeNumber(d, isInt); return;
         case TokenKind::ArrayBegin:
-        case TokenKind::ArrayEnd:
-        case TokenKind::Invalid: ++p_; return;
+        case TokenKind::ArrayEnd: ++p_; return;
+        case TokenKind::Invalid: skipInvalid(); return;
         case TokenKind::FloatArray: takeFloatArray(fv); return;
     }
 }
@@ -394,61 +407,85 @@ bool Lexer::binaryNumber(double& value, bool& isInteger) {
     return true;
 }
 
-bool Lexer::readNumberSlow(double& value, bool& isInteger) {
-    // The number runs past the window: gather it (bounded) and parse the copy.
-    std::string text;
-    for (;;) {
-        if (p_ == end_ && !fill(1)) break;
-        if (!isNumberChar(*p_)) break;
-        if (text.size() >= kMaxNumberText) {
-            while ((p_ < end_ || fill(1)) && !isDelimiter(*p_)) ++p_;
-            return fail("number longer than 4096 characters");
+bool Lexer::scanNumber(std::string_view& token, bool& isInteger) {
+    // Consumes an ASCII number and returns its text: a view into the window, or into
+    // numberText_ when the number runs past the window.
+    fill(kNumberWindow);
+    char* q = p_;
+    while (q < end_ && isNumberChar(*q)) ++q;
+    bool inWindow = !(q == end_ && !eof_);
+    if (inWindow && q < end_ && !isDelimiter(*q)) {
+        numberText_.assign(p_, q);
+        p_ = q;
+        while ((p_ < end_ || fill(1)) && !isDelimiter(*p_)) numberText_ += *p_++;
+        return fail("malformed number '" + printable(numberText_) + "'");
+    }
+    if (inWindow) {
+        token = std::string_view(p_, size_t(q - p_));
+        p_ = q;
+    } else {
+        numberText_.clear();
+        for (;;) {
+            if (p_ == end_ && !fill(1)) break;
+            if (!isNumberChar(*p_)) break;
+            if (numberText_.size() >= kMaxNumberText) {
+                while ((p_ < end_ || fill(1)) && !isDelimiter(*p_)) ++p_;
+                return fail("number longer than 4096 characters");
+            }
+            numberText_ += *p_++;
         }
-        text += *p_++;
+        if ((p_ < end_ || fill(1)) && !isDelimiter(*p_)) {
+            while ((p_ < end_ || fill(1)) && !isDelimiter(*p_)) numberText_ += *p_++;
+            return fail("malformed number '" + printable(numberText_) + "'");
+        }
+        token = numberText_;
     }
-    if ((p_ < end_ || fill(1)) && !isDelimiter(*p_)) {
-        while ((p_ < end_ || fill(1)) && !isDelimiter(*p_)) text += *p_++;
-        return fail("malformed number '" + printable(text) + "'");
-    }
-    const char* s = text.data();
-    const char* e = s + text.size();
-    isInteger = text.find_first_of(".eE") == std::string::npos;
+    isInteger = token.find_first_of(".eE") == std::string_view::npos;
+    return true;
+}
+
+template <class T>
+bool Lexer::convertNumber(std::string_view token, T& value) {
+    const char* s = token.data();
+    const char* e = s + token.size();
     if (s < e && *s == '+') {
         ++s;
         if (s == e || !((*s >= '0' && *s <= '9') || *s == '.'))
-            return fail("malformed number '" + printable(text) + "'");
+            return fail("malformed number '" + printable(token) + "'");
     }
     auto [q, ec] = std::from_chars(s, e, value);
     if (ec == std::errc::result_out_of_range && q == e) {
-        value = std::strtod(std::string(s, e).c_str(), nullptr);  // tiny values become 0
-        if (std::isinf(value)) return fail("number '" + printable(text) + "' is out of range");
+        // Overflow is an error; values too small for the type become 0 (or subnormal).
+        double d = std::strtod(std::string(s, e).c_str(), nullptr);
+        if (std::isinf(d) || std::fabs(d) > double(std::numeric_limits<T>::max()))
+            return fail("number '" + printable(token) + "' is out of range");
+        value = T(d);
         return true;
     }
-    if (ec != std::errc() || q != e || text.empty())
-        return fail("malformed number '" + printable(text) + "'");
+    if (ec != std::errc() || q != e || token.empty())
+        return fail("malformed number '" + printable(token) + "'");
     return true;
 }
 
 bool Lexer::takeNumber(double& value, bool& isInteger) {
-    auto c = static_cast<unsigned char>(*p_);
-    if (c >= 0x80) return binaryNumber(value, isInteger);
-    fill(kNumberWindow);
-    char* q = p_;
-    while (q < end_ && isNumberChar(*q)) ++q;
-    if (q == end_ && !eof_) return readNumberSlow(value, isInteger);
-    if (q < end_ && !isDelimiter(*q)) return readNumberSlow(value, isInteger);
-    const char* s = p_;
-    if (*s == '+') {
-        ++s;
-        if (s == q || !((*s >= '0' && *s <= '9') || *s == '.')) return readNumberSlow(value, isInteger);
+    if (static_cast<unsigned char>(*p_) >= 0x80) return binaryNumber(value, isInteger);
+    std::string_view token;
+    return scanNumber(token, isInteger) && convertNumber(token, value);
+}
+
+bool Lexer::takeFloat(float& value) {
+    if (static_cast<unsigned char>(*p_) >= 0x80) {
+        double d;
+        bool isInteger;
+        if (!binaryNumber(d, isInteger)) return false;
+        if (std::fabs(d) > FLT_MAX) return fail("number out of range for a float");
+        value = float(d);
+        return true;
     }
-    isInteger = true;
-    for (const char* t = s; t < q; ++t)
-        if (*t == '.' || *t == 'e' || *t == 'E') isInteger = false;
-    auto [r, ec] = std::from_chars(s, static_cast<const char*>(q), value);
-    if (ec != std::errc() || r != q) return readNumberSlow(value, isInteger);
-    p_ = q;
-    return true;
+    // Parsed as a float directly: through a double first could round twice.
+    std::string_view token;
+    bool isInteger;
+    return scanNumber(token, isInteger) && convertNumber(token, value);
 }
 
 bool Lexer::takeFloatArray(std::vector<float>& out) {
@@ -512,15 +549,13 @@ bool Lexer::readFloatsUntilEnd(std::vector<float>& out) {
         if (k != TokenKind::Number) {
             if (k == TokenKind::End) return fail("unterminated array at end of input");
             // A request name is left for resynchronisation: the ']' may just be missing.
-            if (k == TokenKind::Invalid) ++p_;
+            if (k == TokenKind::Invalid) skipInvalid();
             else if (k != TokenKind::Request) skipToken();
             return fail("expected a number or ']' in the array");
         }
-        double d;
-        bool isInt;
-        if (!takeNumber(d, isInt)) return false;
-        if (std::fabs(d) > FLT_MAX) return fail("number out of range for a float");
-        out.push_back(float(d));
+        float f;
+        if (!takeFloat(f)) return false;
+        out.push_back(f);
     }
 }
 
@@ -560,7 +595,7 @@ bool Lexer::readIntsUntilEnd(std::vector<int>& out) {
         if (k != TokenKind::Number) {
             if (k == TokenKind::End) return fail("unterminated array at end of input");
             // A request name is left for resynchronisation: the ']' may just be missing.
-            if (k == TokenKind::Invalid) ++p_;
+            if (k == TokenKind::Invalid) skipInvalid();
             else if (k != TokenKind::Request) skipToken();
             return fail("expected an integer or ']' in the array");
         }
@@ -587,7 +622,7 @@ bool Lexer::readStringsUntilEnd(std::vector<std::string>& out) {
         }
         if (k == TokenKind::End) return fail("unterminated array at end of input");
         // A request name is left for resynchronisation: the ']' may just be missing.
-        if (k == TokenKind::Invalid) ++p_;
+        if (k == TokenKind::Invalid) skipInvalid();
         else if (k != TokenKind::Request) skipToken();
         return fail("expected a string or ']' in the array");
     }

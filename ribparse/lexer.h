@@ -55,6 +55,8 @@ public:
     bool takeRequest(std::string& name, size_t* fullLength = nullptr);
     bool takeString(std::string& out);
     bool takeNumber(double& value, bool& isInteger);
+    /// A number as a float, parsed as one (no double rounding).
+    bool takeFloat(float& value);
     void takeArrayBegin() { ++p_; }
     void takeArrayEnd() { ++p_; }
     bool takeFloatArray(std::vector<float>& out);
@@ -79,7 +81,7 @@ public:
     uint64_t rawBytes() const { return source_->rawBytes(); }
     uint64_t rawSize() const { return source_->rawSize(); }
     /// Bytes of (decompressed) RIB consumed so far.
-    uint64_t offset() const { return base_ + uint64_t(p_ - buf_.data()); }
+    uint64_t offset() const { return base_ + uint64_t(p_ - buf_.get()); }
 
 private:
     bool fill(size_t need);
@@ -89,27 +91,33 @@ private:
     bool readBinaryString(size_t length, std::string* out);
     bool readStringBody(std::string& out);
     bool readDefinition();
-    bool readNumberSlow(double& value, bool& isInteger);
+    bool scanNumber(std::string_view& token, bool& isInteger);
+    template <class T>
+    bool convertNumber(std::string_view token, T& value);
     bool binaryNumber(double& value, bool& isInteger);
+    void skipInvalid();
     bool fail(std::string message);
     bool failAt(uint64_t offset, std::string message);
     SourceLoc locAt(uint64_t offset) const;
     void newlineAt(const char* afterNewline) {
         ++line_;
-        lineStart_ = base_ + uint64_t(afterNewline - buf_.data());
+        lineStart_ = base_ + uint64_t(afterNewline - buf_.get());
     }
 
     std::unique_ptr<ByteSource> source_;
     std::shared_ptr<const std::string> file_;
-    std::vector<char> buf_;
+    std::unique_ptr<char[]> buf_;
+    size_t bufSize_;
     char* p_;
     char* end_;
     uint64_t base_ = 0;  // input offset of buf_[0]
     bool eof_ = false;
+    bool invalidConsumed_ = false;  // the last Invalid token needs no skipping
     int line_ = 1;
     uint64_t lineStart_ = 0;
     uint64_t tokenStart_ = 0;
     std::string error_;
+    std::string numberText_;
     SourceLoc errorLoc_;
     std::vector<Comment> comments_;
     std::array<std::string, 256> requestCodes_;

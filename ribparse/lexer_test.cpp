@@ -257,3 +257,16 @@ TEST_CASE("mixed ASCII and binary tokens in one stream", "[lexer][binary]") {
     CHECK(p.calls[0].args[2].f == 3);
     CHECK(p.calls[1].name == "Sphere");
 }
+
+TEST_CASE("a broken binary definition at the end of the input ends the parse (fuzzer find)",
+          "[lexer][binary]") {
+    // Found by the fuzzer: a define-string whose string is missing, at the very end, used to
+    // step the read position past the end of the window and loop for ever.
+    for (std::string tail : {bytes({0xe0, 0xce, 0xdf, 0xd2}), bytes({0xcd, 0x01}),
+                             bytes({0xcc, 0x05}), bytes({0xce, 0x00, 0x01, 0xce})}) {
+        Parsed p = parseRib("Color [1 2 " + tail, rawOptions());
+        CHECK(p.errors >= 1);
+        Parsed q = parseRib("Sphere 1 -1 1 360 " + tail + "\nTorus 1 .5 0 360 360\n", rawOptions());
+        CHECK(q.names().size() >= 1);
+    }
+}

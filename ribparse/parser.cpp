@@ -181,7 +181,8 @@ void RibParser::Impl::parseLexer(Lexer& lex) {
             sinceProgress = 0;
             if (fileDirs.size() == 1) options.progress(lex.rawBytes(), lex.rawSize());
         }
-        const RequestSpec* spec = findRequest(name);
+        // ArchiveRecord is how comments reach targets; RIB itself has no such request.
+        const RequestSpec* spec = name == "ArchiveRecord" ? nullptr : findRequest(name);
         if (!spec) {
             if (!skipping()) unknownRequest(name, length, loc);
             resync(lex);

@@ -61,17 +61,7 @@ bool RibParser::Impl::lexError(const Request& r, Lexer& lex) {
 bool RibParser::Impl::readFloat(Lexer& lex, Request& r, size_t index, float& out) {
     TokenKind k = lex.peek();
     if (k != TokenKind::Number) return argError(r, index, "a number", k, lex);
-    double d;
-    bool isInt;
-    if (!lex.takeNumber(d, isInt)) return lexError(r, lex);
-    if (std::fabs(d) > FLT_MAX) {
-        diag.report(ErrorCode::Range, Severity::Error, lex.tokenLoc(),
-                    strprintf("%s: argument %zu: %g is out of range for a float", r.name.c_str(),
-                              index + 1, d));
-        return false;
-    }
-    out = float(d);
-    return true;
+    return lex.takeFloat(out) || lexError(r, lex);
 }
 
 bool RibParser::Impl::readInt(Lexer& lex, Request& r, size_t index, int& out) {
@@ -279,20 +269,19 @@ bool RibParser::Impl::readParamValue(Lexer& lex, Request& r, Param& p, bool keep
         return true;
     }
     if (k == TokenKind::Number) {
+        if (p.isFloat()) {
+            float f;
+            if (!lex.takeFloat(f)) return lexError(r, lex);
+            if (keep) p.floats.push_back(f);
+            return true;
+        }
         double d;
         bool isInt;
         if (!lex.takeNumber(d, isInt)) return lexError(r, lex);
         if (!keep) return true;
-        if (p.isString()) {
-            mismatch("a number");
-        } else if (p.isInt()) {
-            if (d != std::floor(d) || d < INT_MIN || d > INT_MAX) mismatch("a fractional number");
-            else p.ints.push_back(int(d));
-        } else if (std::fabs(d) > FLT_MAX) {
-            mismatch("a number that large");
-        } else {
-            p.floats.push_back(float(d));
-        }
+        if (p.isString()) mismatch("a number");
+        else if (d != std::floor(d) || d < INT_MIN || d > INT_MAX) mismatch("a fractional number");
+        else p.ints.push_back(int(d));
         return true;
     }
     if (k == TokenKind::String && p.isString()) {
@@ -338,7 +327,12 @@ bool RibParser::Impl::readParams(Lexer& lex, Request& r) {
         }
         Param p;
         bool keep = true;
-        if (isInlineDeclaration(token)) {
+        if (token.empty()) {
+            diag.report(ErrorCode::BadToken, Severity::Error, loc,
+                        r.name + ": a parameter has an empty name");
+            keep = false;
+            p.typed = false;
+        } else if (isInlineDeclaration(token)) {
             std::string why;
             auto decl = parseTypeDecl(token, &p.name, &why);
             if (decl) {

@@ -29,6 +29,11 @@ TEST_CASE("every request the Ri interface knows parses from a RIB made from its 
           "[parser]") {
     // Build "Name arg arg ... "tok" [1]" for each request from its signature alone.
     for (const RequestSpec& spec : allRequests()) {
+        // Comments reach targets as ArchiveRecord; RIB has no request of that name.
+        if (spec.name == std::string("ArchiveRecord")) {
+            CHECK(parseRib("ArchiveRecord \"comment\" \"x\"\n", rawOptions()).errors == 1);
+            continue;
+        }
         std::string rib = spec.name;
         for (ArgKind k : spec.args) {
             switch (k) {

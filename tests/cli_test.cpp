@@ -1,0 +1,199 @@
+// The command-line contract of reyes: options, exit statuses, diagnostics format, stats JSON.
+#include <catch2/catch.hpp>
+#include <filesystem>
+#include <fstream>
+#include <regex>
+
+#include "tests/run_program.h"
+
+using reyes::test::ProgramResult;
+using reyes::test::runProgram;
+namespace fs = std::filesystem;
+
+namespace {
+
+const std::string reyesBin = std::string(REYES_BINARY_DIR) + "/bin/reyes";
+const std::string scenes = std::string(REYES_SOURCE_DIR) + "/scenes";
+
+ProgramResult runReyes(std::vector<std::string> args, const std::string& input = "") {
+    args.insert(args.begin(), reyesBin);
+    return runProgram(args, input);
+}
+
+std::string tempPath(const std::string& name) {
+    return (fs::temp_directory_path() / ("reyes_cli_" + std::to_string(getpid()) + "_" + name))
+        .string();
+}
+
+std::string readFile(const std::string& path) {
+    std::ifstream f(path, std::ios::binary);
+    return std::string(std::istreambuf_iterator<char>(f), {});
+}
+
+// The number after "key": in a JSON text (enough for our flat checks).
+double jsonNumber(const std::string& json, const std::string& key) {
+    std::smatch m;
+    std::regex re("\"" + key + "\": ([-0-9.e+]+)");
+    if (!std::regex_search(json, m, re)) return -1;
+    return std::stod(m[1]);
+}
+
+}  // namespace
+
+TEST_CASE("--version and --help exit 0", "[cli]") {
+    ProgramResult v = runReyes({"--version"});
+    CHECK(v.status == 0);
+    CHECK(v.out.rfind("reyes 0.1.0", 0) == 0);
+    ProgramResult h = runReyes({"--help"});
+    CHECK(h.status == 0);
+    CHECK(h.out.find("usage: reyes [options] FILE.rib") != std::string::npos);
+    CHECK(h.out.find("--parse-only") != std::string::npos);
+}
+
+TEST_CASE("a bad command line exits 2 with a one-line reason", "[cli]") {
+    struct Case {
+        std::vector<std::string> args;
+        std::string message;
+    };
+    std::vector<Case> cases = {
+        {{"--bogus", "x.rib"}, "reyes: error: unknown option '--bogus'"},
+        {{"--parse-only"}, "reyes: error: no input files (use - for standard input)"},
+        {{"--res", "640", "x.rib"}, "reyes: error: --res needs two positive integers up to "
+                                    "65536, not '640 x.rib'"},
+        {{"--res", "0", "480", "x.rib"}, "reyes: error: --res needs two positive integers up to "
+                                         "65536, not '0 480'"},
+        {{"--threads", "0", "x.rib"}, "reyes: error: --threads needs a positive integer, not '0'"},
+        {{"--frames", "5-2", "x.rib"},
+         "reyes: error: --frames needs A-B, A, A- or a comma list of those, not '5-2'"},
+        {{"-o"}, "reyes: error: -o needs a value"},
+        {{"--binary", "x.rib"}, "reyes: error: --binary and --gzip go with --catrib"},
+    };
+    for (const Case& c : cases) {
+        INFO(c.message);
+        ProgramResult r = runReyes(c.args);
+        CHECK(r.status == 2);
+        CHECK(r.err.rfind(c.message + "\n", 0) == 0);
+    }
+}
+
+TEST_CASE("--parse-only: clean scenes exit 0 silently", "[cli]") {
+    for (const char* scene : {"default.rib", "primitives.rib", "motion.rib"}) {
+        INFO(scene);
+        ProgramResult r = runReyes({"--parse-only", scenes + "/" + scene});
+        CHECK(r.status == 0);
+        CHECK(r.err.empty());
+    }
+}
+
+TEST_CASE("input errors exit 1 with FILE:LINE:COL diagnostics; rendering goes on", "[cli]") {
+    std::string path = tempPath("errors.rib");
+    std::ofstream(path) << "Format 64 64 1\nWorldBegin\nSphere 1 -1 1\nSpheer 1\n"
+                           "Polygon \"P\" [0 0 0 1 0 0 1 1 0 0]\nWorldEnd\n";
+    ProgramResult r = runReyes({"--parse-only", path});
+    CHECK(r.status == 1);
+    CHECK(r.err == path + ":3:1: error: Sphere: argument 4: expected a number, found a request "
+                          "name\n"
+                          "" + path + ":4:1: error: unknown request 'Spheer'\n" +
+                   path + ":5:1: error: Polygon: \"P\" has 10 values, not a multiple of 3\n");
+    fs::remove(path);
+}
+
+TEST_CASE("ErrorHandler \"abort\" and severe errors exit 3", "[cli]") {
+    ProgramResult r = runReyes({"--parse-only", "-"}, "ErrorHandler \"abort\"\nWorldBegin\nFoo\n");
+    CHECK(r.status == 3);
+    CHECK(r.err == "<stdin>:3:1: error: unknown request 'Foo'\nreyes: render aborted\n");
+}
+
+TEST_CASE("a missing input file is an error (exit 1), not a crash", "[cli]") {
+    ProgramResult r = runReyes({"--parse-only", "/nonexistent/scene.rib"});
+    CHECK(r.status == 1);
+    CHECK(r.err == "reyes: error: cannot open \"/nonexistent/scene.rib\": No such file or "
+                   "directory\n");
+}
+
+TEST_CASE("standard input and several files make one session", "[cli]") {
+    std::string options = tempPath("options.rib");
+    std::ofstream(options) << "Format 32 32 1\n";
+    ProgramResult r = runReyes({"--catrib", options, "-"}, "WorldBegin\nWorldEnd\n");
+    CHECK(r.status == 0);
+    CHECK(r.out == "Format 32 32 1\nWorldBegin\nWorldEnd\n");
+    fs::remove(options);
+}
+
+TEST_CASE("--catrib prints normalised RIB; -o and --res apply to it", "[cli]") {
+    std::string rib = "Format 640 480 1\nFrameBegin 1\nDisplay \"a.exr\" \"openexr\" \"rgba\"\n"
+                      "Display \"+b.exr\" \"openexr\" \"z\"\nWorldBegin WorldEnd FrameEnd\n"
+                      "FrameBegin 2\nDisplay \"c.exr\" \"openexr\" \"rgba\"\nWorldBegin WorldEnd "
+                      "FrameEnd\n";
+    ProgramResult r = runReyes({"--catrib", "-o", "shot.#4f.exr", "--res", "320", "240", "-"}, rib);
+    CHECK(r.status == 0);
+    CHECK(r.out == "Format 320 240 1\n"
+                   "FrameBegin 1\n"
+                   "  Display \"shot.#4f.exr\" \"openexr\" \"rgba\"\n"
+                   "  Display \"+b.exr\" \"openexr\" \"z\"\n"
+                   "  WorldBegin\n  WorldEnd\n"
+                   "FrameEnd\n"
+                   "FrameBegin 2\n"
+                   "  Display \"shot.#4f.exr\" \"openexr\" \"rgba\"\n"
+                   "  WorldBegin\n  WorldEnd\n"
+                   "FrameEnd\n");
+    // --res without any Format in the input still sets the resolution.
+    ProgramResult s = runReyes({"--catrib", "--res", "100", "50", "-"}, "WorldBegin WorldEnd\n");
+    CHECK(s.out == "Format 100 50 1\nWorldBegin\nWorldEnd\n");
+}
+
+TEST_CASE("--frames selects frames", "[cli]") {
+    std::string rib;
+    for (int f = 1; f <= 5; ++f)
+        rib += "FrameBegin " + std::to_string(f) + "\nWorldBegin\nWorldEnd\nFrameEnd\n";
+    ProgramResult r = runReyes({"--catrib", "--frames", "2-3,5", "-"}, rib);
+    CHECK(r.status == 0);
+    CHECK(std::count(r.out.begin(), r.out.end(), '\n') == 12);
+    CHECK(r.out.find("FrameBegin 2\n") != std::string::npos);
+    CHECK(r.out.find("FrameBegin 3\n") != std::string::npos);
+    CHECK(r.out.find("FrameBegin 5\n") != std::string::npos);
+    CHECK(r.out.find("FrameBegin 4\n") == std::string::npos);
+}
+
+TEST_CASE("--stats writes the JSON counters", "[cli]") {
+    std::string stats = tempPath("stats.json");
+    ProgramResult r = runReyes({"--parse-only", "--stats", stats, scenes + "/motion.rib"});
+    CHECK(r.status == 0);
+    std::string json = readFile(stats);
+    CHECK(jsonNumber(json, "frames") == 3);
+    CHECK(jsonNumber(json, "total_s") >= 0);
+    CHECK(jsonNumber(json, "parse_s") >= 0);
+    CHECK(jsonNumber(json, "peak_rss_bytes") > 1e5);
+    CHECK(jsonNumber(json, "requests") == 70);  // the request names in motion.rib, counted by hand
+    CHECK(jsonNumber(json, "bytes") == double(fs::file_size(scenes + "/motion.rib")));
+    CHECK(json.find("\"time\": {") != std::string::npos);
+    CHECK(json.find("\"ribparse\": {") != std::string::npos);
+    fs::remove(stats);
+}
+
+TEST_CASE("binary and gzip output from --catrib reads back", "[cli]") {
+    std::string gz = tempPath("scene.rib.gz");
+    ProgramResult w = runReyes({"--catrib", "--binary", "--gzip", scenes + "/primitives.rib"});
+    REQUIRE(w.status == 0);
+    CHECK(uint8_t(w.out[0]) == 0x1f);
+    std::ofstream(gz, std::ios::binary) << w.out;
+    ProgramResult ascii = runReyes({"--catrib", scenes + "/primitives.rib"});
+    ProgramResult back = runReyes({"--catrib", gz});
+    CHECK(back.status == 0);
+    CHECK(back.out == ascii.out);
+    fs::remove(gz);
+}
+
+TEST_CASE("a closed output pipe ends reyes quietly, not by SIGPIPE", "[cli]") {
+    std::string rib;
+    for (int i = 0; i < 200000; ++i) rib += "Sphere 1 -1 1 360\n";
+    ProgramResult r = runProgram({reyesBin, "--catrib", "-"}, rib, 1000);
+    CHECK(r.signal == 0);
+    CHECK(r.status >= 0);
+}
+
+TEST_CASE("--progress reports on stderr", "[cli]") {
+    ProgramResult r = runReyes({"--parse-only", "--progress", scenes + "/primitives.rib"});
+    CHECK(r.status == 0);
+    CHECK(r.err.find("100%") != std::string::npos);
+}
