@@ -20,7 +20,7 @@ std::vector<Request> filtered(const std::string& rib, const RenderOverrides& o, 
 
 }  // namespace
 
-TEST_CASE("-o renames each frame's first Display only", "[overrides]") {
+TEST_CASE("option -o renames each frame's first Display only", "[overrides]") {
     RenderOverrides o;
     o.outputPath = "out.exr";
     int frames = 0;
@@ -37,7 +37,7 @@ TEST_CASE("-o renames each frame's first Display only", "[overrides]") {
     CHECK(frames == 2);
 }
 
-TEST_CASE("--res replaces Format and sets it when the RIB has none", "[overrides]") {
+TEST_CASE("option --res replaces Format and sets it when the RIB has none", "[overrides]") {
     RenderOverrides o;
     o.xres = 320;
     o.yres = 200;

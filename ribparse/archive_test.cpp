@@ -197,7 +197,7 @@ TEST_CASE("glob matching", "[if]") {
     CHECK_FALSE(globMatch(std::string(50, '*') + "x", std::string(5000, 'a')));
 }
 
-TEST_CASE("--frames: frames outside the selection are skipped unread", "[archive]") {
+TEST_CASE("option --frames: frames outside the selection are skipped unread", "[archive]") {
     ParserOptions o;
     o.frameFilter = [](int f) { return f == 2; };
     Parsed p = parseRib("Format 1 1 1\nFrameBegin 1\nBogus\nWorldBegin\nWorldEnd\nFrameEnd\n"

@@ -301,3 +301,14 @@ TEST_CASE("stray tokens between requests are reported once", "[errors]") {
                               "test.rib:1:1: error: unexpected a number; expected a request"});
     CHECK(p.names() == std::vector<std::string>{"Format"});
 }
+
+TEST_CASE("garbage input is given up after 10000 errors, as a severe error", "[errors]") {
+    std::string garbage = "Format 1 1 1\n";
+    for (int i = 0; i < 30000; ++i) garbage += "junk ";
+    Parsed p = parseRib(garbage, rawOptions());
+    CHECK(p.aborted);
+    CHECK(p.errors == 10002);
+    CHECK(p.printed.find("error: more than 10000 errors without a valid request: this does not "
+                         "look like RIB; giving up") != std::string::npos);
+    CHECK(p.names() == std::vector<std::string>{"Format"});
+}

@@ -17,7 +17,7 @@ constexpr size_t kChunk = size_t(1) << 20;
 constexpr size_t kNumberWindow = 96;     // ASCII numbers longer than this take the slow path
 constexpr size_t kMaxNumberText = 4096;  // and longer than this are an error
 constexpr size_t kMaxComment = 64 << 10;
-constexpr size_t kMaxPendingComments = 256;
+constexpr size_t kMaxPendingCommentBytes = 1 << 20;
 
 inline bool isSpace(char c) {
     return c == ' ' || c == '\t' || c == '\r' || c == '\f' || c == '\v';
@@ -93,6 +93,7 @@ bool Lexer::fill(size_t need) {
 std::vector<Comment> Lexer::takeComments() {
     std::vector<Comment> out;
     out.swap(comments_);
+    pendingCommentBytes_ = 0;
     return out;
 }
 
@@ -115,8 +116,12 @@ void Lexer::readComment() {
         if (nl) break;
     }
     if (!text.empty() && text.back() == '\r') text.pop_back();
-    if (comments_.size() < kMaxPendingComments)
+    // Comments are kept for the next request boundary; a bound on their bytes keeps a request
+    // with millions of comment lines inside it from holding them all.
+    if (pendingCommentBytes_ + text.size() <= kMaxPendingCommentBytes) {
+        pendingCommentBytes_ += text.size() + 1;
         comments_.push_back(Comment{structure, std::move(text), locAt(start)});
+    }
 }
 
 bool Lexer::skipSpaceAndComments() {

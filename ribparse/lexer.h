@@ -120,6 +120,7 @@ private:
     std::string numberText_;
     SourceLoc errorLoc_;
     std::vector<Comment> comments_;
+    size_t pendingCommentBytes_ = 0;
     std::array<std::string, 256> requestCodes_;
     std::vector<std::string> definedStrings_;
     std::vector<bool> definedFlags_;

@@ -11,6 +11,7 @@ namespace fs = std::filesystem;
 namespace {
 
 constexpr int kMaxArchiveDepth = 64;
+constexpr int kMaxErrorsWithoutRequest = 10000;
 
 // Later PRMan requests we do not carry out: warned about once, then skipped.
 bool isUnsupportedPrmanRequest(const std::string& n) {
@@ -158,10 +159,19 @@ bool RibParser::Impl::skipping() const {
 void RibParser::Impl::parseLexer(Lexer& lex) {
     std::string name;
     uint64_t sinceProgress = 0;
+    int errorsAtLastRequest = diag.errorCount();
     for (;;) {
         TokenKind k = lex.peek();
         flushComments(lex);
         if (k == TokenKind::End) break;
+        if (diag.errorCount() - errorsAtLastRequest > kMaxErrorsWithoutRequest) {
+            // Garbage (a renamed image, a truncated binary dump): stop rather than report every
+            // byte of it.
+            diag.report(ErrorCode::BadFile, Severity::Severe, lex.tokenLoc(),
+                        strprintf("more than %d errors without a valid request: this does not "
+                                  "look like RIB; giving up",
+                                  kMaxErrorsWithoutRequest));
+        }
         if (k != TokenKind::Request) {
             diag.report(ErrorCode::Syntax, Severity::Error, lex.tokenLoc(),
                         "unexpected " + describe(k, lex) + "; expected a request");
@@ -203,6 +213,7 @@ void RibParser::Impl::parseLexer(Lexer& lex) {
             continue;
         }
         process(r);
+        errorsAtLastRequest = diag.errorCount();
         resync(lex);  // past anything left after a complete request (already reported)
     }
 }

@@ -118,3 +118,12 @@ TEST_CASE("indentation follows the blocks and stops deepening at 16 levels", "[w
     std::string out = catrib(deep);
     CHECK(out.size() < 1000 * (16 + 2 * 16 + 1));  // bounded, not quadratic
 }
+
+TEST_CASE("a thousand comment lines in a row survive the round trip (fuzzer find)", "[writer]") {
+    std::string rib = "Sphere 1 -1 1 360\n";
+    for (int i = 0; i < 1000; ++i) rib += "# comment " + std::to_string(i) + "\n";
+    rib += "Torus 1 .5 0 360 360\n";
+    Parsed p = parseRib(rib, rawOptions());
+    CHECK(p.calls.size() == 1002);
+    checkRoundTrip(rib, RibWriter::Format::Ascii, false);
+}

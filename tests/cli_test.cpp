@@ -40,7 +40,7 @@ double jsonNumber(const std::string& json, const std::string& key) {
 
 }  // namespace
 
-TEST_CASE("--version and --help exit 0", "[cli]") {
+TEST_CASE("option --version and --help exit 0", "[cli]") {
     ProgramResult v = runReyes({"--version"});
     CHECK(v.status == 0);
     CHECK(v.out.rfind("reyes 0.1.0", 0) == 0);
@@ -76,7 +76,7 @@ TEST_CASE("a bad command line exits 2 with a one-line reason", "[cli]") {
     }
 }
 
-TEST_CASE("--parse-only: clean scenes exit 0 silently", "[cli]") {
+TEST_CASE("option --parse-only: clean scenes exit 0 silently", "[cli]") {
     for (const char* scene : {"default.rib", "primitives.rib", "motion.rib"}) {
         INFO(scene);
         ProgramResult r = runReyes({"--parse-only", scenes + "/" + scene});
@@ -120,7 +120,7 @@ TEST_CASE("standard input and several files make one session", "[cli]") {
     fs::remove(options);
 }
 
-TEST_CASE("--catrib prints normalised RIB; -o and --res apply to it", "[cli]") {
+TEST_CASE("option --catrib prints normalised RIB; -o and --res apply to it", "[cli]") {
     std::string rib = "Format 640 480 1\nFrameBegin 1\nDisplay \"a.exr\" \"openexr\" \"rgba\"\n"
                       "Display \"+b.exr\" \"openexr\" \"z\"\nWorldBegin WorldEnd FrameEnd\n"
                       "FrameBegin 2\nDisplay \"c.exr\" \"openexr\" \"rgba\"\nWorldBegin WorldEnd "
@@ -142,7 +142,7 @@ TEST_CASE("--catrib prints normalised RIB; -o and --res apply to it", "[cli]") {
     CHECK(s.out == "Format 100 50 1\nWorldBegin\nWorldEnd\n");
 }
 
-TEST_CASE("--frames selects frames", "[cli]") {
+TEST_CASE("option --frames selects frames", "[cli]") {
     std::string rib;
     for (int f = 1; f <= 5; ++f)
         rib += "FrameBegin " + std::to_string(f) + "\nWorldBegin\nWorldEnd\nFrameEnd\n";
@@ -155,7 +155,7 @@ TEST_CASE("--frames selects frames", "[cli]") {
     CHECK(r.out.find("FrameBegin 4\n") == std::string::npos);
 }
 
-TEST_CASE("--stats writes the JSON counters", "[cli]") {
+TEST_CASE("option --stats writes the JSON counters", "[cli]") {
     std::string stats = tempPath("stats.json");
     ProgramResult r = runReyes({"--parse-only", "--stats", stats, scenes + "/motion.rib"});
     CHECK(r.status == 0);
@@ -192,7 +192,7 @@ TEST_CASE("a closed output pipe ends reyes quietly, not by SIGPIPE", "[cli]") {
     CHECK(r.status >= 0);
 }
 
-TEST_CASE("--progress reports on stderr", "[cli]") {
+TEST_CASE("option --progress reports on stderr", "[cli]") {
     ProgramResult r = runReyes({"--parse-only", "--progress", scenes + "/primitives.rib"});
     CHECK(r.status == 0);
     CHECK(r.err.find("100%") != std::string::npos);
