@@ -27,7 +27,7 @@ public:
 
     /// Calls the typed method named by `r` (its arguments must fit the request's signature,
     /// as the parser guarantees). Returns false for an unknown request name.
-    bool dispatch(Request& r);
+    virtual bool dispatch(Request& r);
     /// Receives, in generic form, every request whose typed method is not overridden.
     virtual void unhandled(Request& r) {}
 
