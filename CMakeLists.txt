@@ -34,6 +34,7 @@ include(cmake/ReyesDependencies.cmake)
 include(cmake/ReyesTesting.cmake)
 
 add_subdirectory(ribparse)
+add_subdirectory(shading)
 add_subdirectory(reyes)
 add_subdirectory(apps)
 if(REYES_TESTS)

@@ -12,7 +12,11 @@
 #include "apps/cli.h"
 #include "apps/progress.h"
 #include "reyes/overrides.h"
+#include "reyes/renderer.h"
+#include "reyes/scene.h"
 #include "reyes/stats.h"
+
+#include <tbb/global_control.h>
 #include "ribparse/ribparse.h"
 
 #ifndef REYES_VERSION
@@ -34,18 +38,34 @@ int run(const Options& opt) {
     Diagnostics diag(&std::cerr);
     Stats stats;
     const bool render = !opt.parseOnly && !opt.catrib;
-    if (render) {
-        diag.report(ErrorCode::Unimplement, Severity::Severe, SourceLoc{},
-                    "this build reads and checks RIB only: the renderer is not built yet; "
-                    "use --parse-only or --catrib");
-    }
+    std::unique_ptr<ProgressBar> bar;
+    if (opt.progress) bar = std::make_unique<ProgressBar>();
 
+    RenderSettings settings;
+    settings.threads = opt.threads;
+    settings.stats = &stats;
+    int currentFrame = 0;
+    if (bar)
+        settings.progress = [&](int done, int total) {
+            bar->update(double(done) / double(std::max(total, 1)),
+                        strprintf("frame %d: %d/%d buckets", currentFrame, done, total));
+        };
     std::unique_ptr<Ri> sink;
     std::unique_ptr<RibWriter> writer;
+    SceneBuilder* builder = nullptr;
     if (opt.catrib) {
         writer = std::make_unique<RibWriter>(
             std::cout, opt.binary ? RibWriter::Format::Binary : RibWriter::Format::Ascii,
             opt.gzip);
+    } else if (render) {
+        auto b = std::make_unique<SceneBuilder>(diag, [&](FrameScene& frame) {
+            currentFrame = frame.frameNumber;
+            renderFrame(frame, diag, settings);
+            if (bar) bar->done();
+            if (opt.progress && !bar) std::fprintf(stderr, "reyes: frame %d done\n", currentFrame);
+        });
+        builder = b.get();
+        sink = std::move(b);
     } else {
         sink = std::make_unique<CheckOnly>();
     }
@@ -61,19 +81,19 @@ int run(const Options& opt) {
         po.validate = false;
     }
     if (!opt.frames.empty()) po.frameFilter = [&opt](int f) { return opt.frameSelected(f); };
-    std::unique_ptr<ProgressBar> bar;
-    if (opt.progress) {
-        bar = std::make_unique<ProgressBar>();
+    if (bar && !render) {
         po.progress = [&bar](uint64_t done, uint64_t size) {
             if (size > 0) bar->update(double(done) / double(size), megabytes(done) + "/" + megabytes(size));
         };
     }
 
     RibParser parser(filter, diag, po);
+    if (builder) builder->setParser(&parser);
     Stopwatch parseClock;
     for (const std::string& input : opt.inputs) parser.parseFile(input);
     parser.finish();
-    double parseSeconds = parseClock.seconds();
+    // Rendering happens inside parsing (at each WorldEnd): parse time is the rest.
+    double parseSeconds = parseClock.seconds() - stats.get("time.render_s") - stats.get("time.output_s");
     if (bar) bar->done();
 
     if (writer && !writer->close()) {
@@ -84,6 +104,7 @@ int run(const Options& opt) {
 
     const ParseStats& ps = parser.stats();
     stats.set("frames", int64_t(filter.framesRendered()));
+    stats.set("threads", int64_t(opt.threads > 0 ? opt.threads : int(std::thread::hardware_concurrency())));
     stats.set("time.parse_s", parseSeconds);
     stats.set("time.total_s", total.seconds());
     stats.set("time.cpu_s", processCpuSeconds());
@@ -125,6 +146,10 @@ int main(int argc, char** argv) {
         std::printf("reyes %s (RISpec 3.2 RIB reader; C++20)\n", REYES_VERSION);
         return kExitOk;
     }
+    std::unique_ptr<tbb::global_control> threads;
+    if (opt.threads > 0)
+        threads = std::make_unique<tbb::global_control>(tbb::global_control::max_allowed_parallelism,
+                                                        size_t(opt.threads));
     try {
         return run(opt);
     } catch (const RenderAborted& e) {

@@ -13,6 +13,16 @@ endif()
 
 find_package(Threads REQUIRED)
 
+find_package(PNG QUIET)
+if(NOT PNG_FOUND)
+    reyes_missing("libpng" libpng-dev)
+endif()
+
+find_package(TIFF QUIET)
+if(NOT TIFF_FOUND)
+    reyes_missing("libtiff" libtiff-dev)
+endif()
+
 find_package(TBB QUIET)
 if(NOT TBB_FOUND)
     reyes_missing("oneTBB" libtbb-dev)

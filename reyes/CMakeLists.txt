@@ -1,9 +1,35 @@
+# The shipped OpenColorIO configuration, embedded as a string.
+file(READ ${CMAKE_CURRENT_SOURCE_DIR}/ocio_config.ocio REYES_OCIO_CONFIG)
+set(REYES_OCIO_HEADER ${CMAKE_CURRENT_BINARY_DIR}/generated/reyes/ocio_config.h)
+file(WRITE ${REYES_OCIO_HEADER}.in
+    "// Generated from reyes/ocio_config.ocio.\n#pragma once\nnamespace reyes {\n"
+    "inline constexpr const char* kShippedOcioConfig = R\"OCIO(${REYES_OCIO_CONFIG})OCIO\";\n}\n")
+configure_file(${REYES_OCIO_HEADER}.in ${REYES_OCIO_HEADER} COPYONLY)
+set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ocio_config.ocio)
+
 add_library(reyes_core
+    attributes.cpp
+    builtin_shaders.cpp
+    camera.cpp
+    filters.cpp
+    hider.cpp
+    image.cpp
+    math.cpp
+    options.cpp
     overrides.cpp
+    patch.cpp
+    polygons.cpp
+    primvars.cpp
+    quadrics.cpp
+    renderer.cpp
+    scene.cpp
     stats.cpp
 )
-target_include_directories(reyes_core PUBLIC ${PROJECT_SOURCE_DIR})
-target_link_libraries(reyes_core PUBLIC ribparse)
+target_include_directories(reyes_core PUBLIC ${PROJECT_SOURCE_DIR}
+                           PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/generated)
+target_link_libraries(reyes_core PUBLIC ribparse shading glm::glm TBB::tbb
+                      PRIVATE OpenEXR::OpenEXR Imath::Imath OpenColorIO::OpenColorIO PNG::PNG TIFF::TIFF)
+target_compile_definitions(reyes_core PRIVATE REYES_VERSION_STRING="${PROJECT_VERSION}")
 
 reyes_add_module_tests(NAME reyes_tests
     SOURCES stats_test.cpp overrides_test.cpp

@@ -1,8 +1,16 @@
 #!/usr/bin/env bash
-# README command 1: set up (packages, build), then run the main job on the default scene.
-# The renderer is the next issue; until it lands this reads and checks the scene.
+# README command 1: set up (packages, build), then render the default scene to
+# build/default.exr and build/default.png. With arguments, runs reyes with them instead, from
+# the folder you are in.
 set -euo pipefail
-cd "$(dirname "$0")/.."
+here=$(pwd)
+root=$(cd "$(dirname "$0")/.." && pwd)
+cd "$root"
 scripts/setup.sh
-build/bin/reyes --parse-only --stats build/default-stats.json "${@:-scenes/default.rib}"
-echo "render: scenes/default.rib read and checked (stats in build/default-stats.json)"
+if [ $# -gt 0 ]; then
+    cd "$here"
+    exec "$root/build/bin/reyes" "$@"
+fi
+cd build
+bin/reyes --stats default-stats.json ../scenes/default.rib
+echo "render: wrote build/default.exr and build/default.png (stats in build/default-stats.json)"

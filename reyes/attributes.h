@@ -1,0 +1,73 @@
+// The attribute state of geometry (RISpec 3.2 §4.2): shaders, lights, colours, shading
+// rate, sidedness, orientation, bases, displacement bounds, trim curves, user attributes.
+#pragma once
+
+#include <array>
+#include <map>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "reyes/math.h"
+#include "ribparse/params.h"
+#include "ribparse/diagnostics.h"
+
+namespace reyes {
+
+/// A shader as the RIB names it: name, parameters, and its coordinate system ("shader" space:
+/// the current coordinate system when it was declared) as a transformation to camera space.
+struct ShaderBinding {
+    std::string name;
+    ParamList params;
+    MotionTransform shaderToCamera;
+    SourceLoc loc;
+};
+using ShaderBindingPtr = std::shared_ptr<const ShaderBinding>;
+
+/// TrimCurve: loops of NURBS curves in (u, v) of the NuPatch they trim.
+struct TrimLoops {
+    std::vector<int> ncurves, order, n;
+    std::vector<float> knot, min, max, u, v, w;
+    bool empty() const { return ncurves.empty(); }
+};
+
+std::array<float, 16> bezierBasis();
+
+struct Attributes {
+    Vec3 color{1.0f};
+    Vec3 opacity{1.0f};
+    ShaderBindingPtr surface, displacement, atmosphere, interior, exterior;
+    ShaderBindingPtr areaLight;  ///< set when this geometry is an area light's shape
+    std::vector<int> lights;     ///< indices of the lights that are on, sorted
+    float shadingRate = 1;
+    bool smoothShading = false;  ///< ShadingInterpolation "smooth"
+    int sides = 2;
+    /// The current orientation (RISpec Orientation/ReverseOrientation), resolved when it was
+    /// set: "outside" and "inside" take the handedness of the transformation of that moment.
+    /// Camera space is left-handed, so the default ("outside" at the start) is left-handed.
+    bool orientationLeftHanded = true;
+    bool matte = false;
+    float displacementBound = 0;
+    std::string displacementSpace = "object";
+    std::string name;
+    /// Basis matrices, row-major as RISpec writes them (weights = [t^3 t^2 t 1] * M).
+    std::array<float, 16> ubasis = bezierBasis(), vbasis = bezierBasis();
+    int ustep = 3, vstep = 3;
+    std::shared_ptr<const TrimLoops> trims;
+    std::string trimSense = "inside";
+    float textureCoords[8] = {0, 0, 1, 0, 0, 1, 1, 1};
+    bool visibleToCamera = true, visibleToTrace = false, visibleToTransmission = false;
+    float traceTessellation = 0.05f;
+    /// Every Attribute value, by "name:token".
+    std::map<std::string, Param> values;
+
+    /// True when dPdu x dPdv (in camera space) must be flipped to face the way the
+    /// orientation says: when the orientation differs from the handedness of object space.
+    bool flipNormals(const Mat4& objectToCamera) const;
+};
+using AttributesPtr = std::shared_ptr<const Attributes>;
+
+/// The standard bases of RISpec 3.2 (Basis names) and their steps; false for other names.
+bool standardBasis(const std::string& name, std::array<float, 16>& basis, int& step);
+
+}  // namespace reyes

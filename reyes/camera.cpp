@@ -1,0 +1,68 @@
+#include "camera.h"
+
+#include <cmath>
+
+namespace reyes {
+
+Camera::Camera(const RenderOptions& o, const MotionTransform& worldToCamera)
+    : worldToCamera_(worldToCamera) {
+    xres_ = std::max(1, o.xres);
+    yres_ = std::max(1, o.yres);
+    perspective_ = o.projection == ProjectionType::Perspective;
+    focal_ = perspective_ ? 1.0f / std::tan(radians(std::clamp(o.fov, 1e-3f, 179.9f)) * 0.5f) : 1.0f;
+    o.effectiveScreenWindow(screen_);
+    sx_ = float(xres_) / (screen_[1] - screen_[0]);
+    sy_ = float(yres_) / (screen_[3] - screen_[2]);
+    hither_ = std::max(o.hither, 1e-6f);
+    yon_ = o.yon;
+    open_ = o.shutterOpen;
+    close_ = std::max(o.shutterClose, o.shutterOpen);
+    cropX0 = int(std::ceil(float(xres_) * o.crop[0] - 0.5f));
+    cropX1 = int(std::ceil(float(xres_) * o.crop[1] - 0.5f));
+    cropY0 = int(std::ceil(float(yres_) * o.crop[2] - 0.5f));
+    cropY1 = int(std::ceil(float(yres_) * o.crop[3] - 0.5f));
+    cropX0 = std::clamp(cropX0, 0, xres_);
+    cropX1 = std::clamp(cropX1, cropX0, xres_);
+    cropY0 = std::clamp(cropY0, 0, yres_);
+    cropY1 = std::clamp(cropY1, cropY0, yres_);
+    // Thin lens: screen offset = focal * lens * (1/D - 1/z) (see cocScale), lens radius
+    // focallength / (2 fstop).
+    dof_ = perspective_ && o.fstop < 1e30f && o.focalLength < 1e30f && o.focalDistance < 1e30f &&
+           o.fstop > 0 && o.focalLength > 0 && o.focalDistance > 0;
+    if (dof_) {
+        focusDistance_ = o.focalDistance;
+        float lensRadius = o.focalLength / (2.0f * o.fstop);
+        lensRaster_ = lensRadius * focal_ * sx_;
+    }
+}
+
+float Camera::maxCoc(float zmin, float zmax) const {
+    if (!dof_) return 0;
+    zmin = std::max(zmin, hither_);
+    zmax = std::max(zmax, zmin);
+    return std::max(std::fabs(cocScale(zmin)), std::fabs(cocScale(zmax)));
+}
+
+Mat4 Camera::cameraToScreen() const {
+    Mat4 m(1.0f);
+    if (perspective_) {
+        // x' = focal x / z, y' = focal y / z (z kept for depth).
+        m = Mat4(0.0f);
+        m[0][0] = focal_;
+        m[1][1] = focal_;
+        m[2][2] = 1;
+        m[2][3] = 1;
+    }
+    return m;
+}
+
+Mat4 Camera::screenToRaster() const {
+    Mat4 m(1.0f);
+    m[0][0] = sx_;
+    m[1][1] = -sy_;
+    m[3][0] = -screen_[0] * sx_;
+    m[3][1] = screen_[3] * sy_;
+    return m;
+}
+
+}  // namespace reyes

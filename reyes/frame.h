@@ -1,0 +1,53 @@
+// A frame as the scene description leaves it at WorldEnd: options, camera transform, lights,
+// named coordinate systems and the top-level primitives, ready to render.
+#pragma once
+
+#include <map>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "reyes/attributes.h"
+#include "reyes/options.h"
+#include "reyes/surface.h"
+
+namespace reyes {
+
+/// What every piece of one primitive shares: attributes, transformation over the shutter and
+/// the request it came from.
+struct PrimitiveContext {
+    AttributesPtr attrs;
+    MotionTransform objectToWorld;
+    SourceLoc loc;
+    uint32_t id = 0;  ///< order of appearance, for deterministic tie-breaking
+};
+
+/// Makes the surfaces of a primitive; called once per instance (ObjectInstance calls it again).
+class PrimitiveFactory {
+public:
+    virtual ~PrimitiveFactory() = default;
+    virtual void emit(std::vector<std::unique_ptr<Surface>>& out) const = 0;
+};
+
+struct FramePrimitive {
+    std::shared_ptr<const PrimitiveContext> context;
+    std::shared_ptr<const PrimitiveFactory> factory;
+};
+
+struct FrameLight {
+    ShaderBindingPtr binding;
+    std::string handle;
+    bool area = false;
+};
+
+struct FrameScene {
+    RenderOptions options;
+    MotionTransform worldToCamera;
+    int frameNumber = 0;
+    std::vector<FramePrimitive> primitives;
+    std::vector<FrameLight> lights;
+    /// CoordinateSystem names: their transformation to world space.
+    std::map<std::string, MotionTransform> spaces;
+};
+
+}  // namespace reyes

@@ -1,0 +1,76 @@
+// The frame's pixels as named float channels, and what turns them into files: exposure,
+// quantization with dither, and the display drivers (OpenEXR, TIFF, PNG through an OpenColorIO
+// display transform, zfile), all written atomically.
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include "reyes/math.h"
+#include "reyes/options.h"
+
+namespace reyes {
+
+class FrameBuffer {
+public:
+    FrameBuffer() = default;
+    FrameBuffer(int width, int height, std::vector<std::string> channels);
+
+    int width() const { return width_; }
+    int height() const { return height_; }
+    int channels() const { return int(names_.size()); }
+    const std::vector<std::string>& names() const { return names_; }
+    /// Index of a channel, or -1.
+    int channel(const std::string& name) const;
+    float* pixel(int x, int y) { return &data_[(size_t(y) * size_t(width_) + size_t(x)) * names_.size()]; }
+    const float* pixel(int x, int y) const {
+        return &data_[(size_t(y) * size_t(width_) + size_t(x)) * names_.size()];
+    }
+
+private:
+    int width_ = 0, height_ = 0;
+    std::vector<std::string> names_;
+    std::vector<float> data_;
+};
+
+/// Everything a display driver may record about the frame.
+struct ImageMetadata {
+    int frame = 0;
+    Mat4 worldToCamera{1.0f};
+    Mat4 worldToNDC{1.0f};
+    double renderSeconds = 0;
+    int cropX0 = 0, cropX1 = 0, cropY0 = 0, cropY1 = 0;  ///< the pixels rendered
+};
+
+/// One output file: which frame-buffer channels it takes and what it calls them.
+struct OutputPlan {
+    DisplaySpec display;
+    std::vector<int> source;        ///< frame-buffer channel per output channel
+    std::vector<std::string> names; ///< output channel names ("R", "diffuse.R", "Z")
+    std::vector<bool> isColor;      ///< exposure applies (colour channels)
+};
+
+/// Writes one display. Returns false with the reason in `error` (nothing is left behind:
+/// files are written to a temporary name and renamed when complete).
+bool writeOutput(const OutputPlan& plan, const FrameBuffer& fb, const RenderOptions& options,
+                 const ImageMetadata& meta, std::string& error);
+
+/// RISpec exposure then quantization of one value: round(one * v^(1/gamma) * gain + dither).
+float quantize(float v, const Quantization& q, float ditherNoise);
+
+/// The PNG path's colour transform: scene-linear to an 8-bit display value (sRGB by default,
+/// the default display/view of $OCIO's config when that is set).
+class DisplayTransform {
+public:
+    DisplayTransform();
+    ~DisplayTransform();
+    void apply(float* rgb, size_t pixels) const;
+    const std::string& description() const { return description_; }
+
+private:
+    struct Impl;
+    Impl* impl_;
+    std::string description_;
+};
+
+}  // namespace reyes

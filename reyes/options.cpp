@@ -1,0 +1,31 @@
+#include "options.h"
+
+namespace reyes {
+
+float RenderOptions::aspect() const {
+    if (frameAspect > 0) return frameAspect;
+    float pa = pixelAspect > 0 ? pixelAspect : 1.0f;
+    return float(xres) * pa / float(yres);
+}
+
+void RenderOptions::effectiveScreenWindow(float out[4]) const {
+    if (screenWindowSet) {
+        for (int i = 0; i < 4; ++i) out[i] = screenWindow[i];
+        return;
+    }
+    // RISpec 3.2 §4.1.1: the shorter image dimension spans [-1, 1].
+    float a = aspect();
+    if (a >= 1) {
+        out[0] = -a;
+        out[1] = a;
+        out[2] = -1;
+        out[3] = 1;
+    } else {
+        out[0] = -1;
+        out[1] = 1;
+        out[2] = -1 / a;
+        out[3] = 1 / a;
+    }
+}
+
+}  // namespace reyes

@@ -1,0 +1,887 @@
+#include "renderer.h"
+
+#include <tbb/global_control.h>
+#include <tbb/parallel_for_each.h>
+#include <tbb/task_arena.h>
+
+#include <algorithm>
+#include <atomic>
+#include <cfloat>
+#include <chrono>
+#include <cmath>
+#include <map>
+#include <mutex>
+#include <set>
+
+#include "reyes/builtin_shaders.h"
+#include "reyes/camera.h"
+#include "reyes/filters.h"
+#include "reyes/hider.h"
+#include "reyes/image.h"
+
+namespace reyes {
+
+std::string substituteFrame(const std::string& name, int frame) {
+    std::string out;
+    for (size_t i = 0; i < name.size(); ++i) {
+        if (name[i] != '#') {
+            out += name[i];
+            continue;
+        }
+        if (i + 1 < name.size() && name[i + 1] == '#') {
+            out += '#';
+            ++i;
+            continue;
+        }
+        size_t j = i + 1;
+        int width = 0;
+        while (j < name.size() && std::isdigit(static_cast<unsigned char>(name[j])))
+            width = width * 10 + (name[j++] - '0');
+        if (j < name.size() && name[j] == 'f') {
+            char buf[32];
+            std::snprintf(buf, sizeof buf, "%0*d", std::min(width, 16), frame);
+            out += buf;
+            i = j;
+        } else {
+            out += '#';
+        }
+    }
+    return out;
+}
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+double seconds(Clock::duration d) { return std::chrono::duration<double>(d).count(); }
+
+// The frame's AOVs: where each gets its values, and how many floats it has.
+struct AovSpec {
+    std::string name;
+    int size = 1;
+    ParamType type = ParamType::Float;
+    int offset = 0;  // into a vertex's AOV values
+};
+
+struct PrimState {
+    const PrimitiveContext* ctx = nullptr;
+    const Attributes* attrs = nullptr;
+    MotionTransform objectToCamera;
+    Mat4 open{1.0f}, openInverse{1.0f};
+    bool flip = false;
+    std::shared_ptr<const Shader> surface;
+    std::vector<const LightShader*> lights;
+    float displacementPad = 0;  // object space
+    bool visible = true;
+};
+
+struct Item {
+    std::unique_ptr<Surface> surface;
+    PrimState* prim = nullptr;
+    uint64_t key = 0;
+};
+
+struct GridRef {
+    std::shared_ptr<const ShadedGrid> grid;
+};
+
+struct Bucket {
+    int i = 0, j = 0;
+    int x0 = 0, y0 = 0, x1 = 0, y1 = 0;
+    std::mutex mutex;
+    std::vector<Item> queue;
+    std::vector<std::shared_ptr<const ShadedGrid>> grids;
+    std::atomic<int> waiting{0};  // unfinished neighbours above and to the left
+    std::atomic<bool> done{false};
+};
+
+uint64_t mixKey(uint64_t parent, uint64_t child) {
+    uint64_t h = parent ^ (child + 0x9e3779b97f4a7c15ull + (parent << 6) + (parent >> 2));
+    h ^= h >> 33;
+    h *= 0xff51afd7ed558ccdull;
+    h ^= h >> 33;
+    return h;
+}
+
+class GridServices : public ShadingServices {
+public:
+    explicit GridServices(const std::vector<const LightShader*>& lights) : lights_(lights) {}
+    size_t lightCount() const override { return lights_.size(); }
+    void illuminate(size_t i, const ShadingGrid& g, LightSample& out) const override {
+        lights_[i]->illuminate(g, out);
+    }
+
+private:
+    const std::vector<const LightShader*>& lights_;
+};
+
+class FrameRenderer {
+public:
+    FrameRenderer(FrameScene& frame, Diagnostics& diag, const RenderSettings& settings)
+        : frame_(frame), diag_(diag), settings_(settings),
+          camera_(frame.options, frame.worldToCamera) {}
+
+    void render();
+
+private:
+    void setup();
+    void planOutputs();
+    void warnOnce(const std::string& what, const SourceLoc& loc);
+    bool bound(const Surface& s, const PrimState& p, Box2& box) const;
+    bool bucketRange(const Box2& box, int& i0, int& j0, int& i1, int& j1) const;
+    void place(Item item, const Bucket* current);
+    void processBucket(Bucket& b);
+    std::shared_ptr<ShadedGrid> shade(DicedGrid& diced, const PrimState& prim, uint64_t key);
+    void writeBucket(const Bucket& b, const std::vector<float>& pixels);
+    void writeOutputs(double seconds);
+
+    FrameScene& frame_;
+    Diagnostics& diag_;
+    RenderSettings settings_;
+    Camera camera_;
+    PixelFilter filter_;
+    SampleBuffer::DepthFilter depthFilter_ = SampleBuffer::DepthFilter::Min;
+    int margin_ = 1;
+    int bw_ = 16, bh_ = 16, nbx_ = 0, nby_ = 0;
+    std::vector<std::unique_ptr<Bucket>> buckets_;
+    std::vector<std::unique_ptr<PrimState>> prims_;
+    std::vector<std::shared_ptr<const LightShader>> lights_;
+    std::map<const ShaderBinding*, std::shared_ptr<const Shader>> surfaces_;
+    std::vector<AovSpec> aovs_;
+    int aovSize_ = 0;
+    std::vector<OutputPlan> outputs_;
+    FrameBuffer fb_;
+    std::mutex warnMutex_, progressMutex_;
+    std::set<std::string> warned_;
+    std::atomic<int> bucketsDone_{0};
+    std::atomic<uint64_t> surfacesSplit_{0}, gridsDiced_{0}, micropolygons_{0}, sampleTests_{0},
+        sampleHits_{0}, culled_{0}, lost_{0};
+    std::atomic<int64_t> tessNs_{0}, shadeNs_{0}, sampleNs_{0}, filterNs_{0};
+};
+
+void FrameRenderer::warnOnce(const std::string& what, const SourceLoc& loc) {
+    std::lock_guard lock(warnMutex_);
+    if (!warned_.insert(what).second) return;
+    diag_.report(ErrorCode::Unimplement, Severity::Warning, loc, what);
+}
+
+// A conservative raster bound of a surface over the shutter and the lens; false if it cannot
+// be seen (behind the eye, beyond yon, outside the image).
+bool FrameRenderer::bound(const Surface& s, const PrimState& p, Box2& box) const {
+    Bound3 ob = s.bound();
+    if (ob.empty()) return false;
+    ob.pad(p.displacementPad);
+    // Sample the transformation along the shutter finely enough to follow rotations.
+    std::vector<float> times;
+    const MotionTransform& m = p.objectToCamera;
+    if (!m.moving() || !camera_.moving()) {
+        times.push_back(camera_.shutterOpen());
+    } else {
+        const int steps = 8;
+        float t0 = camera_.shutterOpen(), t1 = camera_.shutterClose();
+        for (int k = 0; k <= steps; ++k) times.push_back(t0 + (t1 - t0) * float(k) / float(steps));
+        for (float t : m.times())
+            if (t > t0 && t < t1) times.push_back(t);
+    }
+    float zmin = kInfinity, zmax = -kInfinity;
+    box = Box2();
+    bool straddle = false;
+    for (float t : times) {
+        Mat4 M = m.at(t);
+        for (int c = 0; c < 8; ++c) {
+            Vec3 q = transformPoint(M, ob.corner(c));
+            zmin = std::min(zmin, q.z);
+            zmax = std::max(zmax, q.z);
+            if (q.z < camera_.hither()) {
+                straddle = true;
+                continue;
+            }
+            box.extend(Vec2(camera_.toRaster(q)));
+        }
+    }
+    if (m.moving() && camera_.moving()) {
+        // Between samples a rotating corner bulges out of the chord: pad by the largest step.
+        float pad = 0;
+        Vec2 prev[8];
+        for (size_t k = 0; k < times.size(); ++k) {
+            Mat4 M = m.at(times[k]);
+            for (int c = 0; c < 8; ++c) {
+                Vec3 q = transformPoint(M, ob.corner(c));
+                Vec2 r = q.z >= camera_.hither() ? Vec2(camera_.toRaster(q)) : Vec2(0.0f);
+                if (k > 0) pad = std::max(pad, glm::length(r - prev[c]));
+                prev[c] = r;
+            }
+        }
+        box.min -= Vec2(0.5f * pad);
+        box.max += Vec2(0.5f * pad);
+    }
+    if (zmax < camera_.hither() || zmin > camera_.yon()) return false;
+    if (straddle) {
+        // Crossing the eye plane: it may cover anything; splitting will sort it out.
+        box.min = Vec2(-kInfinity);
+        box.max = Vec2(kInfinity);
+        return true;
+    }
+    if (camera_.depthOfField()) {
+        float r = camera_.maxCoc(zmin, zmax);
+        box.min -= Vec2(r, r * camera_.cocAspect());
+        box.max += Vec2(r, r * camera_.cocAspect());
+    }
+    return true;
+}
+
+bool FrameRenderer::bucketRange(const Box2& box, int& i0, int& j0, int& i1, int& j1) const {
+    // Bucket i samples pixels [x0 - margin, x1 + margin): raster [x0 - margin, x1 + margin).
+    auto range = [&](float lo, float hi, int origin, int size, int count, int& a, int& b) {
+        double first = std::floor((double(lo) - margin_ - origin) / size);
+        double last = std::floor((double(hi) + margin_ - origin) / size);
+        if (!(last >= 0) || !(first <= count - 1)) return false;
+        a = int(std::max(0.0, first));
+        b = int(std::min(double(count - 1), last));
+        return a <= b;
+    };
+    return range(box.min.x, box.max.x, camera_.cropX0, bw_, nbx_, i0, i1) &&
+           range(box.min.y, box.max.y, camera_.cropY0, bh_, nby_, j0, j1);
+}
+
+void FrameRenderer::place(Item item, const Bucket* current) {
+    Box2 box;
+    if (!bound(*item.surface, *item.prim, box)) {
+        ++culled_;
+        return;
+    }
+    int i0, j0, i1, j1;
+    if (!bucketRange(box, i0, j0, i1, j1)) {
+        ++culled_;
+        return;
+    }
+    // Its first bucket, which is never before the current one (children lie inside parents).
+    if (current) {
+        i0 = std::max(i0, current->i);
+        j0 = std::max(j0, current->j);
+    }
+    Bucket& b = *buckets_[size_t(j0) * size_t(nbx_) + size_t(i0)];
+    std::lock_guard lock(b.mutex);
+    b.queue.push_back(std::move(item));
+}
+
+void FrameRenderer::setup() {
+    const RenderOptions& o = frame_.options;
+    if (!filter_.set(o.filter, o.filterWidth[0], o.filterWidth[1])) {
+        diag_.report(ErrorCode::BadToken, Severity::Error, SourceLoc{},
+                     "PixelFilter: unknown filter \"" + o.filter + "\"; using gaussian 2 2");
+        filter_.set("gaussian", 2, 2);
+    }
+    margin_ = int(std::ceil(0.5f * std::max(filter_.xwidth(), filter_.ywidth())));
+    if (o.depthFilter == "max") depthFilter_ = SampleBuffer::DepthFilter::Max;
+    else if (o.depthFilter == "average") depthFilter_ = SampleBuffer::DepthFilter::Average;
+    else if (o.depthFilter == "midpoint") depthFilter_ = SampleBuffer::DepthFilter::Midpoint;
+    bw_ = o.bucketSize[0];
+    bh_ = o.bucketSize[1];
+    int cw = camera_.cropX1 - camera_.cropX0, ch = camera_.cropY1 - camera_.cropY0;
+    nbx_ = cw > 0 ? (cw + bw_ - 1) / bw_ : 0;
+    nby_ = ch > 0 ? (ch + bh_ - 1) / bh_ : 0;
+    for (int j = 0; j < nby_; ++j)
+        for (int i = 0; i < nbx_; ++i) {
+            auto b = std::make_unique<Bucket>();
+            b->i = i;
+            b->j = j;
+            b->x0 = camera_.cropX0 + i * bw_;
+            b->y0 = camera_.cropY0 + j * bh_;
+            b->x1 = std::min(b->x0 + bw_, camera_.cropX1);
+            b->y1 = std::min(b->y0 + bh_, camera_.cropY1);
+            b->waiting = (i > 0) + (j > 0);
+            buckets_.push_back(std::move(b));
+        }
+    // Lights, in camera space at shutter open.
+    float open = camera_.shutterOpen();
+    for (const FrameLight& l : frame_.lights) {
+        bool known = true;
+        std::shared_ptr<const LightShader> shader =
+            makeBuiltinLight(*l.binding, l.binding->shaderToCamera.at(open), &known);
+        if (!known)
+            warnOnce("LightSource: unknown light shader \"" + l.binding->name + "\"; ignored",
+                     l.binding->loc);
+        lights_.push_back(shader);
+    }
+    planOutputs();
+}
+
+void FrameRenderer::planOutputs() {
+    const RenderOptions& o = frame_.options;
+    std::vector<std::string> names = {"R", "G", "B", "A", "Z"};
+    auto standardSize = [](const std::string& n, ParamType& type) {
+        static const std::set<std::string> vec = {"P", "N", "Ng", "dPdu", "dPdv", "I"};
+        static const std::set<std::string> col = {"Cs", "Os", "Ci", "Oi"};
+        static const std::set<std::string> flt = {"s", "t", "u", "v", "du", "dv"};
+        if (vec.count(n)) type = ParamType::Vector;
+        else if (col.count(n)) type = ParamType::Color;
+        else if (flt.count(n)) type = ParamType::Float;
+        else return 0;
+        return type == ParamType::Float ? 1 : 3;
+    };
+    for (DisplaySpec d : o.displays) {
+        d.name = substituteFrame(d.name, frame_.frameNumber);
+        if (d.type == "framebuffer") {
+            warnOnce("Display \"" + d.name + "\": no framebuffer display here; skipped", d.loc);
+            continue;
+        }
+        if (d.type == "null") continue;
+        OutputPlan plan;
+        plan.display = d;
+        const std::string& m = d.mode;
+        auto add = [&](int src, const std::string& name, bool color) {
+            plan.source.push_back(src);
+            plan.names.push_back(name);
+            plan.isColor.push_back(color);
+        };
+        static const std::set<std::string> standardModes = {"rgb", "rgba", "rgbz", "rgbaz", "a",
+                                                            "z", "az", "rgbai"};
+        if (standardModes.count(m)) {
+            if (m.find("rgb") != std::string::npos) {
+                add(0, "R", true);
+                add(1, "G", true);
+                add(2, "B", true);
+            }
+            if (m.find('a') != std::string::npos) add(3, "A", false);
+            if (m.find('z') != std::string::npos) add(4, "Z", false);
+        } else {
+            // An AOV: "color diffuse", a DisplayChannel name, or a standard variable.
+            std::string name, why;
+            TypeDecl decl;
+            bool typed = false;
+            if (isInlineDeclaration(m)) {
+                auto dd = parseTypeDecl(m, &name, &why);
+                if (dd) {
+                    decl = *dd;
+                    typed = true;
+                }
+            } else {
+                name = m;
+                for (const ChannelSpec& c : o.channels)
+                    if (c.name == name) {
+                        decl = c.decl;
+                        typed = true;
+                    }
+            }
+            if (name.empty()) {
+                warnOnce("Display \"" + d.name + "\": bad mode \"" + m + "\"; skipped", d.loc);
+                continue;
+            }
+            ParamType type = ParamType::Float;
+            int size;
+            if (typed) {
+                type = decl.type;
+                size = decl.elementSize(3);
+            } else {
+                size = standardSize(name, type);
+                if (size == 0) {
+                    warnOnce("Display \"" + d.name + "\": AOV \"" + name +
+                                 "\" is not declared (use DisplayChannel); taken as a float",
+                             d.loc);
+                    size = 1;
+                }
+            }
+            if (name == "Ci" || name == "rgb") {
+                add(0, "R", true);
+                add(1, "G", true);
+                add(2, "B", true);
+            } else {
+                int offset = -1;
+                for (const AovSpec& a : aovs_)
+                    if (a.name == name) offset = a.offset;
+                if (offset < 0) {
+                    offset = aovSize_;
+                    aovs_.push_back({name, size, type, aovSize_});
+                    aovSize_ += size;
+                    for (int c = 0; c < size; ++c) {
+                        std::string suffix;
+                        if (size == 3) suffix = type == ParamType::Color ? std::string(".") + "RGB"[c]
+                                                                         : std::string(".") + "XYZ"[c];
+                        else if (size > 1) suffix = "." + std::to_string(c);
+                        names.push_back(name + suffix);
+                    }
+                }
+                for (int c = 0; c < size; ++c) {
+                    std::string suffix;
+                    if (size == 3) suffix = type == ParamType::Color ? std::string(".") + "RGB"[c]
+                                                                     : std::string(".") + "XYZ"[c];
+                    else if (size > 1) suffix = "." + std::to_string(c);
+                    add(5 + offset + c, name + suffix, type == ParamType::Color);
+                }
+            }
+        }
+        outputs_.push_back(std::move(plan));
+    }
+    fb_ = FrameBuffer(camera_.xres(), camera_.yres(), names);
+    // Empty pixels have infinite depth.
+    for (int y = 0; y < fb_.height(); ++y)
+        for (int x = 0; x < fb_.width(); ++x) fb_.pixel(x, y)[4] = FLT_MAX;
+}
+
+std::shared_ptr<ShadedGrid> FrameRenderer::shade(DicedGrid& d, const PrimState& prim,
+                                                 uint64_t key) {
+    const size_t n = d.count();
+    const float open = camera_.shutterOpen(), close = camera_.shutterClose();
+    // Object-space positions at time t, between deformation keys.
+    auto positionsAt = [&](float t, std::vector<Vec3>& out) {
+        const auto& kt = d.keyTimes;
+        if (kt.size() <= 1 || t <= kt.front()) {
+            out = d.P.front();
+            return;
+        }
+        if (t >= kt.back()) {
+            out = d.P.back();
+            return;
+        }
+        size_t k = size_t(std::upper_bound(kt.begin(), kt.end(), t) - kt.begin()) - 1;
+        float f = (t - kt[k]) / (kt[k + 1] - kt[k]);
+        out.resize(n);
+        for (size_t i = 0; i < n; ++i) out[i] = d.P[k][i] + (d.P[k + 1][i] - d.P[k][i]) * f;
+    };
+    ShadingGrid g;
+    g.nu = d.nu;
+    g.nv = d.nv;
+    std::vector<Vec3> Pobj;
+    positionsAt(open, Pobj);
+    const Mat4& M = prim.open;
+    g.P.resize(n);
+    g.Ng.resize(n);
+    g.N.resize(n);
+    g.dPdu.resize(n);
+    g.dPdv.resize(n);
+    g.I.resize(n);
+    bool perspective = camera_.perspective();
+    Mat4 normalMatrix = glm::transpose(prim.openInverse);
+    float flip = prim.flip ? -1.0f : 1.0f;
+    for (size_t i = 0; i < n; ++i) {
+        g.P[i] = transformPoint(M, Pobj[i]);
+        g.dPdu[i] = transformVector(M, d.dPdu[i]);
+        g.dPdv[i] = transformVector(M, d.dPdv[i]);
+        Vec3 ng = flip * Vec3(normalMatrix * Vec4(d.Ng[i], 0.0f));
+        float len = glm::length(ng);
+        g.Ng[i] = len > 0 ? ng / len : Vec3(0.0f);
+        g.I[i] = perspective ? g.P[i] : Vec3(0, 0, g.P[i].z);
+    }
+    // Degenerate points (poles, collapsed corners): the normal of a neighbour.
+    for (int j = 0; j <= d.nv; ++j)
+        for (int i = 0; i <= d.nu; ++i) {
+            size_t k = d.index(i, j);
+            if (glm::dot(g.Ng[k], g.Ng[k]) > 0) continue;
+            for (int r = 1; r <= std::max(d.nu, d.nv) && glm::dot(g.Ng[k], g.Ng[k]) == 0; ++r)
+                for (int dj = -r; dj <= r; ++dj)
+                    for (int di = -r; di <= r; ++di) {
+                        int ii = i + di, jj = j + dj;
+                        if (ii < 0 || jj < 0 || ii > d.nu || jj > d.nv) continue;
+                        const Vec3& c = g.Ng[d.index(ii, jj)];
+                        if (glm::dot(g.Ng[k], g.Ng[k]) == 0 && glm::dot(c, c) > 0) g.Ng[k] = c;
+                    }
+        }
+    if (d.hasN) {
+        for (size_t i = 0; i < n; ++i) {
+            Vec3 nn = flip * Vec3(normalMatrix * Vec4(d.N[i], 0.0f));
+            float len = glm::length(nn);
+            g.N[i] = len > 0 ? nn / len : g.Ng[i];
+        }
+    } else {
+        g.N = g.Ng;
+    }
+    g.u = d.u;
+    g.v = d.v;
+    g.du = d.du;
+    g.dv = d.dv;
+    g.s = d.s.size() == n ? d.s : std::vector<float>(n, 0.0f);
+    g.t = d.t.size() == n ? d.t : std::vector<float>(n, 0.0f);
+    g.Cs = d.Cs.size() == n ? d.Cs : std::vector<Vec3>(n, prim.attrs->color);
+    g.Os = d.Os.size() == n ? d.Os : std::vector<Vec3>(n, prim.attrs->opacity);
+    for (const GridVar& v : d.vars) {
+        if (!v.strings.empty()) continue;
+        ShadingVar sv;
+        sv.name = v.name;
+        sv.components = v.components;
+        sv.uniform = v.uniform;
+        sv.values = v.values;
+        g.inputs.push_back(std::move(sv));
+    }
+    g.Ci.assign(n, Vec3(0.0f));
+    g.Oi.assign(n, Vec3(1.0f));
+    if (prim.attrs->displacement)
+        warnOnce("Displacement: displacement shaders come with the shading language; \"" +
+                     prim.attrs->displacement->name + "\" is ignored",
+                 prim.attrs->displacement->loc);
+    GridServices services(prim.lights);
+    prim.surface->run(g, services);
+
+    auto out = std::make_shared<ShadedGrid>();
+    ShadedGrid& s = *out;
+    s.nu = d.nu;
+    s.nv = d.nv;
+    s.key = key;
+    s.smooth = prim.attrs->smoothShading;
+    s.matte = prim.attrs->matte;
+    s.C = std::move(g.Ci);
+    s.O = std::move(g.Oi);
+    s.opaque = std::all_of(s.O.begin(), s.O.end(),
+                           [](const Vec3& o) { return o.x >= 1 && o.y >= 1 && o.z >= 1; });
+    // AOV values per vertex, from shader outputs, primitive variables or standard variables.
+    s.aovSize = aovSize_;
+    if (aovSize_) {
+        s.aov.assign(n * size_t(aovSize_), 0.0f);
+        for (const AovSpec& a : aovs_) {
+            auto put3 = [&](const std::vector<Vec3>& src) {
+                for (size_t i = 0; i < n; ++i)
+                    for (int c = 0; c < std::min(3, a.size); ++c)
+                        s.aov[i * size_t(aovSize_) + size_t(a.offset + c)] = src[i][c];
+            };
+            auto put1 = [&](const std::vector<float>& src) {
+                for (size_t i = 0; i < n; ++i) s.aov[i * size_t(aovSize_) + size_t(a.offset)] = src[i];
+            };
+            const ShadingVar* var = g.findOutput(a.name);
+            if (!var) var = g.findInput(a.name);
+            if (var) {
+                for (size_t i = 0; i < n; ++i)
+                    for (int c = 0; c < a.size && c < var->components; ++c)
+                        s.aov[i * size_t(aovSize_) + size_t(a.offset + c)] =
+                            var->values[(var->uniform ? 0 : i) * size_t(var->components) + size_t(c)];
+                continue;
+            }
+            const std::string& nm = a.name;
+            if (nm == "P") put3(g.P);
+            else if (nm == "N") put3(g.N);
+            else if (nm == "Ng") put3(g.Ng);
+            else if (nm == "dPdu") put3(g.dPdu);
+            else if (nm == "dPdv") put3(g.dPdv);
+            else if (nm == "I") put3(g.I);
+            else if (nm == "Cs") put3(g.Cs);
+            else if (nm == "Os") put3(g.Os);
+            else if (nm == "Oi") put3(s.O);
+            else if (nm == "s") put1(g.s);
+            else if (nm == "t") put1(g.t);
+            else if (nm == "u") put1(g.u);
+            else if (nm == "v") put1(g.v);
+            else if (nm == "du") put1(std::vector<float>(n, g.du));
+            else if (nm == "dv") put1(std::vector<float>(n, g.dv));
+            else
+                warnOnce("Display: nothing provides the AOV \"" + nm + "\"; it is black", SourceLoc{});
+        }
+    }
+    // Raster positions at every motion time: transform samples and deformation keys.
+    std::vector<float> times{open};
+    if (close > open) {
+        for (float t : prim.objectToCamera.times())
+            if (t > open && t < close) times.push_back(t);
+        for (float t : d.keyTimes)
+            if (t > open && t < close) times.push_back(t);
+        bool moves = prim.objectToCamera.moving() || d.keyTimes.size() > 1;
+        if (moves) times.push_back(close);
+        std::sort(times.begin(), times.end());
+        times.erase(std::unique(times.begin(), times.end()), times.end());
+        if (prim.objectToCamera.moving()) {
+            // Rotations are not linear: subdivide each segment so micropolygons follow the arc.
+            std::vector<float> fine;
+            for (size_t k = 0; k + 1 < times.size(); ++k)
+                for (int q = 0; q < 4; ++q)
+                    fine.push_back(times[k] + (times[k + 1] - times[k]) * float(q) / 4.0f);
+            fine.push_back(times.back());
+            times = fine;
+        }
+    }
+    s.times = times;
+    s.pos.resize(times.size() * n);
+    s.zmin = kInfinity;
+    s.zmax = -kInfinity;
+    std::vector<uint8_t> behind(n, 0);
+    std::vector<Vec3> Pt;
+    for (size_t k = 0; k < times.size(); ++k) {
+        Mat4 Mt = k == 0 ? M : prim.objectToCamera.at(times[k]);
+        if (k == 0) Pt = Pobj;
+        else positionsAt(times[k], Pt);
+        for (size_t i = 0; i < n; ++i) {
+            Vec3 pc = transformPoint(Mt, Pt[i]);
+            if (pc.z < camera_.hither()) {
+                behind[i] = 1;
+                s.pos[k * n + i] = Vec3(0, 0, pc.z);
+                continue;
+            }
+            Vec3 r = camera_.toRaster(pc);
+            s.pos[k * n + i] = r;
+            s.bound.extend(Vec2(r));
+            s.zmin = std::min(s.zmin, r.z);
+            s.zmax = std::max(s.zmax, r.z);
+        }
+    }
+    // Micropolygons to skip: behind the eye, or facing away under Sides 1.
+    s.skip.assign(size_t(d.nu) * size_t(d.nv), 0);
+    bool oneSided = prim.attrs->sides == 1;
+    for (int j = 0; j < d.nv; ++j)
+        for (int i = 0; i < d.nu; ++i) {
+            size_t v00 = d.index(i, j), v10 = d.index(i + 1, j), v01 = d.index(i, j + 1),
+                   v11 = d.index(i + 1, j + 1);
+            uint8_t& skip = s.skip[size_t(j) * size_t(d.nu) + size_t(i)];
+            if (behind[v00] || behind[v10] || behind[v01] || behind[v11]) {
+                skip = 1;
+                continue;
+            }
+            if (oneSided) {
+                Vec3 nrm = g.Ng[v00] + g.Ng[v10] + g.Ng[v01] + g.Ng[v11];
+                Vec3 eye = g.I[v00] + g.I[v10] + g.I[v01] + g.I[v11];
+                if (glm::dot(nrm, eye) > 0) skip = 1;
+            }
+        }
+    if (camera_.depthOfField()) {
+        float r = camera_.maxCoc(s.zmin, s.zmax);
+        s.bound.min -= Vec2(r, r * camera_.cocAspect());
+        s.bound.max += Vec2(r, r * camera_.cocAspect());
+    }
+    return out;
+}
+
+// The TessellationContext of one surface being split or diced in a bucket.
+class BucketTessellation : public TessellationContext {
+public:
+    BucketTessellation(const Camera& camera, const PrimState& prim, int gridSize)
+        : camera_(camera), prim_(prim), gridSize_(gridSize),
+          mpLength_(std::sqrt(std::max(prim.attrs->shadingRate, 1e-4f))) {}
+    Vec3 toRaster(const Vec3& p) const override {
+        Vec3 c = transformPoint(prim_.open, p);
+        if (c.z < camera_.hither()) return Vec3(0, 0, c.z);
+        return camera_.toRaster(c);
+    }
+    float hither() const override { return camera_.hither(); }
+    float micropolygonLength() const override { return mpLength_; }
+    int gridSize() const override { return gridSize_; }
+    const Attributes& attributes() const override { return *prim_.attrs; }
+    void push(std::unique_ptr<Surface> s) override { splits.push_back(std::move(s)); }
+    void push(std::unique_ptr<DicedGrid> g) override { grids.push_back(std::move(g)); }
+
+    std::vector<std::unique_ptr<Surface>> splits;
+    std::vector<std::unique_ptr<DicedGrid>> grids;
+
+private:
+    const Camera& camera_;
+    const PrimState& prim_;
+    int gridSize_;
+    float mpLength_;
+};
+
+void FrameRenderer::processBucket(Bucket& b) {
+    const RenderOptions& o = frame_.options;
+    // Split and dice everything whose first bucket this is; the queue only grows from here now.
+    std::vector<Item> queue;
+    {
+        std::lock_guard lock(b.mutex);
+        queue.swap(b.queue);
+    }
+    std::sort(queue.begin(), queue.end(), [](const Item& a, const Item& c) { return a.key < c.key; });
+    auto t0 = Clock::now();
+    int64_t shadeTime = 0;
+    while (!queue.empty()) {
+        Item item = std::move(queue.back());
+        queue.pop_back();
+        BucketTessellation ctx(camera_, *item.prim, o.gridSize);
+        item.surface->tessellate(ctx);
+        if (!ctx.splits.empty()) ++surfacesSplit_;
+        uint64_t child = 0;
+        for (auto& s : ctx.splits) {
+            Item c{std::move(s), item.prim, mixKey(item.key, ++child)};
+            place(std::move(c), &b);
+        }
+        for (auto& d : ctx.grids) {
+            ++gridsDiced_;
+            auto ts = Clock::now();
+            std::shared_ptr<const ShadedGrid> grid = shade(*d, *item.prim, mixKey(item.key, ++child));
+            shadeTime += (Clock::now() - ts).count();
+            int i0, j0, i1, j1;
+            if (grid->bound.empty() || !bucketRange(grid->bound, i0, j0, i1, j1)) continue;
+            for (int j = j0; j <= j1; ++j)
+                for (int i = i0; i <= i1; ++i) {
+                    Bucket& t = *buckets_[size_t(j) * size_t(nbx_) + size_t(i)];
+                    if (t.done) {
+                        ++lost_;  // beyond the declared bound, in a finished bucket
+                        continue;
+                    }
+                    std::lock_guard lock(t.mutex);
+                    t.grids.push_back(grid);
+                }
+        }
+        // Pieces that landed back in this bucket.
+        std::lock_guard lock(b.mutex);
+        if (!b.queue.empty()) {
+            for (Item& it : b.queue) queue.push_back(std::move(it));
+            b.queue.clear();
+            std::sort(queue.begin(), queue.end(), [](const Item& a, const Item& c) { return a.key < c.key; });
+        }
+    }
+    auto t1 = Clock::now();
+    tessNs_ += (t1 - t0).count() - shadeTime;
+    shadeNs_ += shadeTime;
+    // Sample, in a fixed order whatever the scheduling.
+    std::vector<std::shared_ptr<const ShadedGrid>> grids;
+    {
+        std::lock_guard lock(b.mutex);
+        grids.swap(b.grids);
+    }
+    std::sort(grids.begin(), grids.end(), [](const auto& a, const auto& c) { return a->key < c->key; });
+    SampleBuffer samples(camera_, b.x0, b.y0, b.x1, b.y1, margin_, int(std::max(1.0f, std::round(o.pixelSamples[0]))),
+                         int(std::max(1.0f, std::round(o.pixelSamples[1]))), o.jitter, aovSize_,
+                         uint32_t(frame_.frameNumber) * 0x9e3779b9u);
+    samples.trackSecondDepth(depthFilter_ == SampleBuffer::DepthFilter::Midpoint);
+    HiderStats hs;
+    for (const auto& g : grids) samples.sample(*g, hs);
+    auto t2 = Clock::now();
+    sampleNs_ += (t2 - t1).count();
+    std::vector<float> pixels;
+    samples.resolve(filter_, depthFilter_, pixels);
+    writeBucket(b, pixels);
+    filterNs_ += (Clock::now() - t2).count();
+    micropolygons_ += hs.micropolygons;
+    sampleTests_ += hs.sampleTests;
+    sampleHits_ += hs.sampleHits;
+    b.done = true;
+}
+
+void FrameRenderer::writeBucket(const Bucket& b, const std::vector<float>& pixels) {
+    const int stride = 5 + aovSize_;
+    for (int y = b.y0; y < b.y1; ++y)
+        for (int x = b.x0; x < b.x1; ++x) {
+            const float* src = &pixels[(size_t(y - b.y0) * size_t(b.x1 - b.x0) + size_t(x - b.x0)) * size_t(stride)];
+            float* dst = fb_.pixel(x, y);
+            for (int c = 0; c < stride; ++c) dst[c] = src[c];
+        }
+}
+
+void FrameRenderer::writeOutputs(double renderSeconds) {
+    ImageMetadata meta;
+    meta.frame = frame_.frameNumber;
+    meta.worldToCamera = frame_.worldToCamera.at(camera_.shutterOpen());
+    Mat4 ndc(1.0f);
+    ndc[0][0] = 1.0f / float(camera_.xres());
+    ndc[1][1] = 1.0f / float(camera_.yres());
+    meta.worldToNDC = ndc * camera_.screenToRaster() * camera_.cameraToScreen() * meta.worldToCamera;
+    meta.renderSeconds = renderSeconds;
+    meta.cropX0 = camera_.cropX0;
+    meta.cropX1 = camera_.cropX1;
+    meta.cropY0 = camera_.cropY0;
+    meta.cropY1 = camera_.cropY1;
+    for (const OutputPlan& plan : outputs_) {
+        std::string why;
+        if (!writeOutput(plan, fb_, frame_.options, meta, why))
+            diag_.report(ErrorCode::System, Severity::Error, plan.display.loc,
+                         "Display \"" + plan.display.name + "\": " + why);
+    }
+}
+
+void FrameRenderer::render() {
+    auto start = Clock::now();
+    setup();
+    // Primitives: shaders bound, transformations to camera space, first buckets.
+    float open = camera_.shutterOpen();
+    for (const FramePrimitive& fp : frame_.primitives) {
+        auto p = std::make_unique<PrimState>();
+        p->ctx = fp.context.get();
+        p->attrs = fp.context->attrs.get();
+        if (!p->attrs->visibleToCamera) continue;
+        p->objectToCamera = fp.context->objectToWorld.then(frame_.worldToCamera);
+        p->open = p->objectToCamera.at(open);
+        p->openInverse = glm::inverse(p->open);
+        p->flip = p->attrs->flipNormals(p->open);
+        const ShaderBinding* sb = p->attrs->surface.get();
+        auto it = surfaces_.find(sb);
+        if (it == surfaces_.end()) {
+            bool known = true;
+            auto shader = makeBuiltinSurface(sb, &known);
+            if (!known)
+                warnOnce("Surface: unknown surface shader \"" + sb->name +
+                             "\" (no shading language yet); using defaultsurface",
+                         sb->loc);
+            it = surfaces_.emplace(sb, shader).first;
+        }
+        p->surface = it->second;
+        for (int l : p->attrs->lights)
+            if (size_t(l) < lights_.size() && lights_[size_t(l)]) p->lights.push_back(lights_[size_t(l)].get());
+        if (p->attrs->displacementBound > 0) {
+            float bound = p->attrs->displacementBound;
+            if (p->attrs->displacementSpace != "object") {
+                // Convert to object space by the transformation's smallest axis scale.
+                float scale = kInfinity;
+                for (int c = 0; c < 3; ++c) scale = std::min(scale, glm::length(Vec3(p->open[c])));
+                if (p->attrs->displacementSpace == "world") {
+                    scale = kInfinity;
+                    Mat4 w = fp.context->objectToWorld.at(open);
+                    for (int c = 0; c < 3; ++c) scale = std::min(scale, glm::length(Vec3(w[c])));
+                }
+                if (scale > 0 && scale < kInfinity) bound /= scale;
+            }
+            p->displacementPad = bound;
+        }
+        std::vector<std::unique_ptr<Surface>> surfaces;
+        fp.factory->emit(surfaces);
+        uint64_t k = 0;
+        for (auto& s : surfaces) {
+            Item item{std::move(s), p.get(), mixKey(uint64_t(fp.context->id) << 20, ++k)};
+            place(std::move(item), nullptr);
+        }
+        prims_.push_back(std::move(p));
+    }
+    // Buckets in a wavefront from the top left: a bucket starts when the ones above and to its
+    // left are done, since only they can hand it geometry.
+    int total = int(buckets_.size());
+    auto run = [&] {
+        if (buckets_.empty()) return;
+        std::vector<Bucket*> first{buckets_[0].get()};
+        tbb::parallel_for_each(first.begin(), first.end(), [&](Bucket* b, tbb::feeder<Bucket*>& feeder) {
+            processBucket(*b);
+            int done = ++bucketsDone_;
+            if (settings_.progress) {
+                std::lock_guard lock(progressMutex_);
+                settings_.progress(done, total);
+            }
+            if (b->i + 1 < nbx_) {
+                Bucket* r = buckets_[size_t(b->j) * size_t(nbx_) + size_t(b->i + 1)].get();
+                if (--r->waiting == 0) feeder.add(r);
+            }
+            if (b->j + 1 < nby_) {
+                Bucket* d = buckets_[size_t(b->j + 1) * size_t(nbx_) + size_t(b->i)].get();
+                if (--d->waiting == 0) feeder.add(d);
+            }
+        });
+    };
+    if (settings_.threads > 0) {
+        tbb::task_arena arena(settings_.threads);
+        arena.execute(run);
+    } else {
+        run();
+    }
+    double renderSeconds = seconds(Clock::now() - start);
+    auto w0 = Clock::now();
+    writeOutputs(renderSeconds);
+    if (lost_ > 0)
+        warnOnce(std::to_string(lost_.load()) + " grid pieces fell outside their displacement "
+                 "bounds in finished buckets and were lost; raise Attribute \"displacementbound\"",
+                 SourceLoc{});
+    if (Stats* st = settings_.stats) {
+        st->add("reyes.buckets", int64_t(total));
+        st->add("reyes.primitives", int64_t(frame_.primitives.size()));
+        st->add("reyes.splits", int64_t(surfacesSplit_.load()));
+        st->add("reyes.grids", int64_t(gridsDiced_.load()));
+        st->add("reyes.micropolygons", int64_t(micropolygons_.load()));
+        st->add("reyes.sample_tests", int64_t(sampleTests_.load()));
+        st->add("reyes.sample_hits", int64_t(sampleHits_.load()));
+        st->add("reyes.culled", int64_t(culled_.load()));
+        st->add("time.tessellate_s", double(tessNs_.load()) * 1e-9);
+        st->add("time.shade_s", double(shadeNs_.load()) * 1e-9);
+        st->add("time.sample_s", double(sampleNs_.load()) * 1e-9);
+        st->add("time.filter_s", double(filterNs_.load()) * 1e-9);
+        st->add("time.output_s", seconds(Clock::now() - w0));
+        st->add("time.render_s", renderSeconds);
+    }
+}
+
+}  // namespace
+
+void renderFrame(FrameScene& frame, Diagnostics& diag, const RenderSettings& settings) {
+    FrameRenderer r(frame, diag, settings);
+    r.render();
+}
+
+}  // namespace reyes

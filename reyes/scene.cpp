@@ -1,0 +1,888 @@
+#include "scene.h"
+
+#include <algorithm>
+#include <cmath>
+
+#define GLM_ENABLE_EXPERIMENTAL
+#include <glm/gtc/matrix_transform.hpp>
+
+#include "reyes/polygons.h"
+#include "reyes/quadrics.h"
+
+namespace reyes {
+
+namespace {
+
+// A quadric: one patch over the whole (u, v) square.
+class QuadricFactory : public PrimitiveFactory {
+public:
+    explicit QuadricFactory(std::shared_ptr<const PatchSource> s) : source_(std::move(s)) {}
+    void emit(std::vector<std::unique_ptr<reyes::Surface>>& out) const override {
+        out.push_back(std::make_unique<Patch>(source_, PatchDomain::rectangle(0, 1, 0, 1)));
+    }
+
+private:
+    std::shared_ptr<const PatchSource> source_;
+};
+
+Vec3 vec3(const Floats& c) {
+    Vec3 r(0.0f);
+    for (size_t i = 0; i < 3 && i < c.size(); ++i) r[int(i)] = c[i];
+    return r;
+}
+
+std::vector<Vec3> positionsOf(const ParamList& params) {
+    std::vector<Vec3> P;
+    if (const Param* p = params.find("P")) {
+        for (size_t i = 0; i + 2 < p->floats.size(); i += 3)
+            P.emplace_back(p->floats[i], p->floats[i + 1], p->floats[i + 2]);
+    } else if (const Param* pw = params.find("Pw")) {
+        for (size_t i = 0; i + 3 < pw->floats.size(); i += 4) {
+            float w = pw->floats[i + 3] != 0 ? pw->floats[i + 3] : 1.0f;
+            P.emplace_back(pw->floats[i] / w, pw->floats[i + 1] / w, pw->floats[i + 2] / w);
+        }
+    }
+    return P;
+}
+
+}  // namespace
+
+struct SceneBuilder::State {
+    RenderOptions options;
+    std::vector<RenderOptions> optionStack;
+    std::vector<AttributesPtr> attrStack;
+    MotionTransform ctm;
+    std::vector<MotionTransform> ctmStack;
+    bool inWorld = false;
+    bool inFrame = false;
+    MotionTransform worldToCamera;
+    int frame = 0;
+    std::unique_ptr<FrameScene> scene;
+    std::vector<FrameLight> lights;
+    std::map<std::string, int> lightHandles;
+    std::vector<std::map<std::string, MotionTransform>> spaceStack{1};
+    // Object definitions
+    struct ObjectPrim {
+        std::shared_ptr<const PrimitiveFactory> factory;
+        AttributesPtr attrs;
+        bool ownAttributes;
+        MotionTransform localToObject;
+        SourceLoc loc;
+    };
+    std::map<std::string, std::vector<ObjectPrim>> objects;
+    std::vector<ObjectPrim>* defining = nullptr;
+    std::string definingName;
+    AttributesPtr attrsAtObjectBegin;
+    MotionTransform ctmAtObjectBegin;
+    // Motion blocks (the validator delivers them whole and consistent)
+    bool inMotion = false;
+    std::vector<float> motionTimes;
+    std::vector<Request> motionRequests;
+    uint32_t nextId = 0;
+};
+
+SceneBuilder::SceneBuilder(Diagnostics& diag, FrameCallback onFrame)
+    : diag_(diag), onFrame_(std::move(onFrame)), s_(std::make_unique<State>()),
+      attrs_(std::make_shared<Attributes>()) {}
+
+SceneBuilder::~SceneBuilder() = default;
+
+void SceneBuilder::warnOnce(const std::string& what) {
+    if (std::find(warned_.begin(), warned_.end(), what) != warned_.end()) return;
+    warned_.push_back(what);
+    diag_.report(ErrorCode::Unimplement, Severity::Warning, location(), what);
+}
+
+void SceneBuilder::unhandled(Request& r) {
+    warnOnce(r.name + ": not supported by this renderer yet; ignored");
+}
+
+bool SceneBuilder::dispatch(Request& r) {
+    if (s_->inMotion) {
+        if (r.name == "MotionEnd") {
+            setLocation(r.loc);
+            endMotion();
+        } else {
+            s_->motionRequests.push_back(r);
+        }
+        return true;
+    }
+    if (r.name == "MotionBegin") {
+        s_->inMotion = true;
+        s_->motionTimes = r.args[0].floats;
+        s_->motionRequests.clear();
+        return true;
+    }
+    return Ri::dispatch(r);
+}
+
+Attributes& SceneBuilder::editAttributes() {
+    // Copy on write: grids and primitives keep the attribute state they were made with.
+    if (attrs_.use_count() > 1) attrs_ = std::make_shared<Attributes>(*attrs_);
+    return const_cast<Attributes&>(*attrs_);
+}
+
+MotionTransform SceneBuilder::objectToCamera() const {
+    return s_->inWorld ? s_->ctm.then(s_->worldToCamera) : s_->ctm;
+}
+
+// Structure ---------------------------------------------------------------------------------
+
+void SceneBuilder::FrameBegin(int frame) {
+    s_->optionStack.push_back(s_->options);
+    s_->attrStack.push_back(attrs_);
+    s_->ctmStack.push_back(s_->ctm);
+    s_->frame = frame;
+    s_->inFrame = true;
+}
+
+void SceneBuilder::FrameEnd() {
+    if (!s_->optionStack.empty()) {
+        s_->options = std::move(s_->optionStack.back());
+        s_->optionStack.pop_back();
+    }
+    if (!s_->attrStack.empty()) {
+        attrs_ = s_->attrStack.back();
+        s_->attrStack.pop_back();
+    }
+    if (!s_->ctmStack.empty()) {
+        s_->ctm = s_->ctmStack.back();
+        s_->ctmStack.pop_back();
+    }
+    s_->inFrame = false;
+}
+
+void SceneBuilder::WorldBegin() {
+    s_->attrStack.push_back(attrs_);
+    s_->ctmStack.push_back(s_->ctm);
+    s_->worldToCamera = s_->ctm;
+    s_->ctm = MotionTransform();
+    s_->inWorld = true;
+    s_->scene = std::make_unique<FrameScene>();
+    s_->scene->options = s_->options;
+    s_->scene->worldToCamera = s_->worldToCamera;
+    s_->scene->frameNumber = s_->frame;
+    s_->scene->lights = s_->lights;
+    s_->spaceStack.emplace_back(s_->spaceStack.back());
+    s_->spaceStack.back()["world"] = s_->worldToCamera;
+}
+
+void SceneBuilder::WorldEnd() {
+    s_->inWorld = false;
+    if (s_->scene) {
+        ++framesRendered_;
+        if (onFrame_) onFrame_(*s_->scene);
+        s_->scene.reset();
+    }
+    if (s_->spaceStack.size() > 1) s_->spaceStack.pop_back();
+    if (!s_->attrStack.empty()) {
+        attrs_ = s_->attrStack.back();
+        s_->attrStack.pop_back();
+    }
+    if (!s_->ctmStack.empty()) {
+        s_->ctm = s_->ctmStack.back();
+        s_->ctmStack.pop_back();
+    }
+    // Lights and objects of the world end with it.
+    s_->lightHandles.clear();
+    s_->objects.clear();
+}
+
+// Options -----------------------------------------------------------------------------------
+
+void SceneBuilder::Format(int xres, int yres, float pixelAspect) {
+    s_->options.xres = xres;
+    s_->options.yres = yres;
+    s_->options.pixelAspect = pixelAspect > 0 ? pixelAspect : 1.0f;
+}
+
+void SceneBuilder::FrameAspectRatio(float aspect) { s_->options.frameAspect = aspect; }
+
+void SceneBuilder::ScreenWindow(float l, float r, float b, float t) {
+    s_->options.screenWindowSet = true;
+    float* w = s_->options.screenWindow;
+    w[0] = l;
+    w[1] = r;
+    w[2] = b;
+    w[3] = t;
+}
+
+void SceneBuilder::CropWindow(float x0, float x1, float y0, float y1) {
+    float* c = s_->options.crop;
+    c[0] = x0;
+    c[1] = x1;
+    c[2] = y0;
+    c[3] = y1;
+}
+
+void SceneBuilder::Projection(const std::string& name, ParamList& params) {
+    if (name == "perspective") {
+        s_->options.projection = ProjectionType::Perspective;
+        s_->options.fov = params.getFloat("fov", 90.0f);
+    } else if (name == "orthographic") {
+        s_->options.projection = ProjectionType::Orthographic;
+    } else {
+        diag_.report(ErrorCode::BadToken, Severity::Error, location(),
+                     "Projection: unknown projection \"" + name +
+                         "\" (expected \"perspective\" or \"orthographic\")");
+    }
+}
+
+void SceneBuilder::Clipping(float hither, float yon) {
+    s_->options.hither = hither;
+    s_->options.yon = yon;
+}
+
+void SceneBuilder::DepthOfField(float fstop, float focalLength, float focalDistance) {
+    s_->options.fstop = fstop;
+    s_->options.focalLength = focalLength;
+    s_->options.focalDistance = focalDistance;
+}
+
+void SceneBuilder::Shutter(float open, float close) {
+    s_->options.shutterOpen = open;
+    s_->options.shutterClose = close;
+}
+
+void SceneBuilder::PixelSamples(float xs, float ys) {
+    s_->options.pixelSamples[0] = xs;
+    s_->options.pixelSamples[1] = ys;
+}
+
+void SceneBuilder::PixelFilter(const std::string& filter, float xw, float yw) {
+    s_->options.filter = filter;
+    s_->options.filterWidth[0] = xw;
+    s_->options.filterWidth[1] = yw;
+}
+
+void SceneBuilder::Exposure(float gain, float gamma) {
+    s_->options.gain = gain;
+    s_->options.gamma = gamma;
+}
+
+void SceneBuilder::Quantize(const std::string& type, int one, int min, int max, float dither) {
+    Quantization q{one, min, max, dither};
+    if (type == "rgba") s_->options.colorQuantize = q;
+    else if (type == "z") s_->options.depthQuantize = q;
+    else
+        diag_.report(ErrorCode::BadToken, Severity::Error, location(),
+                     "Quantize: unknown type \"" + type + "\" (expected \"rgba\" or \"z\")");
+}
+
+void SceneBuilder::Display(const std::string& name, const std::string& type,
+                           const std::string& mode, ParamList& params) {
+    DisplaySpec d;
+    bool add = !name.empty() && name[0] == '+';
+    d.name = add ? name.substr(1) : name;
+    d.type = type;
+    d.mode = mode;
+    d.params = std::move(params);
+    d.loc = location();
+    // A Display without '+' replaces the frame's displays; with '+' it adds one.
+    if (!add) s_->options.displays.clear();
+    s_->options.displays.push_back(std::move(d));
+}
+
+void SceneBuilder::DisplayChannel(const std::string& channel, ParamList& params) {
+    ChannelSpec c;
+    std::string why;
+    auto decl = parseTypeDecl(channel, &c.name, &why);
+    if (!decl) {
+        diag_.report(ErrorCode::BadToken, Severity::Error, location(),
+                     "DisplayChannel: bad channel \"" + channel + "\": " + why);
+        return;
+    }
+    c.decl = *decl;
+    c.params = std::move(params);
+    s_->options.channels.push_back(std::move(c));
+}
+
+void SceneBuilder::Hider(const std::string& type, ParamList& params) {
+    if (type != "hidden" && type != "null") {
+        diag_.report(ErrorCode::BadToken, Severity::Warning, location(),
+                     "Hider: unknown hider \"" + type + "\"; using \"hidden\"");
+    } else {
+        s_->options.hider = type;
+    }
+    std::string filter = params.getString("depthfilter", s_->options.depthFilter);
+    if (filter != "min" && filter != "max" && filter != "average" && filter != "midpoint") {
+        diag_.report(ErrorCode::BadToken, Severity::Error, location(),
+                     "Hider: unknown depthfilter \"" + filter + "\"");
+    } else {
+        s_->options.depthFilter = filter;
+    }
+    s_->options.jitter = params.getInt("jitter", s_->options.jitter ? 1 : 0) != 0;
+}
+
+void SceneBuilder::Option(const std::string& name, ParamList& params) {
+    RenderOptions& o = s_->options;
+    for (const Param& p : params) {
+        o.values[name + ":" + p.name] = p;
+        if (name == "limits" && p.name == "bucketsize" && p.ints.size() == 2) {
+            o.bucketSize[0] = std::clamp(p.ints[0], 1, 1024);
+            o.bucketSize[1] = std::clamp(p.ints[1], 1, 1024);
+        } else if (name == "limits" && p.name == "gridsize" && p.ints.size() == 1) {
+            o.gridSize = std::clamp(p.ints[0], 1, 1 << 16);
+        } else if (name == "limits" && p.name == "eyesplits" && p.ints.size() == 1) {
+            o.eyeSplits = std::clamp(p.ints[0], 0, 64);
+        } else if (name == "searchpath" && p.isString() && !p.strings.empty()) {
+            // '&' is the previous value.
+            auto expand = [&](std::string& path) {
+                std::string value = p.strings[0];
+                size_t at;
+                while ((at = value.find('&')) != std::string::npos) value.replace(at, 1, path);
+                path = value;
+            };
+            if (p.name == "shader") expand(o.shaderPath);
+            else if (p.name == "texture") expand(o.texturePath);
+            else if (p.name == "procedural") expand(o.proceduralPath);
+        }
+    }
+}
+
+void SceneBuilder::RelativeDetail(float d) { s_->options.relativeDetail = d; }
+
+void SceneBuilder::Imager(const std::string& name, ParamList&) {
+    if (name != "null" && !name.empty()) warnOnce("Imager: imager shaders come with the shading language; ignored");
+}
+
+// Attributes --------------------------------------------------------------------------------
+
+void SceneBuilder::AttributeBegin() {
+    s_->attrStack.push_back(attrs_);
+    s_->ctmStack.push_back(s_->ctm);
+    s_->spaceStack.emplace_back(s_->spaceStack.back());
+}
+
+void SceneBuilder::AttributeEnd() {
+    if (!s_->attrStack.empty()) {
+        attrs_ = s_->attrStack.back();
+        s_->attrStack.pop_back();
+    }
+    if (!s_->ctmStack.empty()) {
+        s_->ctm = s_->ctmStack.back();
+        s_->ctmStack.pop_back();
+    }
+    if (s_->spaceStack.size() > 1) s_->spaceStack.pop_back();
+}
+
+void SceneBuilder::Attribute(const std::string& name, ParamList& params) {
+    Attributes& a = editAttributes();
+    for (const Param& p : params) {
+        a.values[name + ":" + p.name] = p;
+        auto f = [&](float fallback) { return p.isFloat() && !p.floats.empty() ? p.floats[0] : p.isInt() && !p.ints.empty() ? float(p.ints[0]) : fallback; };
+        if (name == "identifier" && p.name == "name" && p.isString() && !p.strings.empty()) {
+            a.name = p.strings[0];
+        } else if (name == "displacementbound" && p.name == "sphere") {
+            a.displacementBound = std::max(0.0f, f(0));
+        } else if (name == "displacementbound" && p.name == "coordinatesystem" && p.isString()) {
+            a.displacementSpace = p.strings.empty() ? "object" : p.strings[0];
+        } else if (name == "visibility" && p.name == "camera") {
+            a.visibleToCamera = f(1) != 0;
+        } else if (name == "visibility" && p.name == "trace") {
+            a.visibleToTrace = f(0) != 0;
+        } else if (name == "visibility" && p.name == "transmission") {
+            a.visibleToTransmission = f(0) != 0;
+        } else if (name == "trace" && p.name == "tessellation") {
+            a.traceTessellation = std::max(0.0f, f(0.05f));
+        } else if (name == "trimcurve" && p.name == "sense" && p.isString() && !p.strings.empty()) {
+            a.trimSense = p.strings[0];
+        }
+    }
+}
+
+void SceneBuilder::Color(const Floats& c) { editAttributes().color = vec3(c); }
+void SceneBuilder::Opacity(const Floats& c) { editAttributes().opacity = vec3(c); }
+
+void SceneBuilder::TextureCoordinates(float s1, float t1, float s2, float t2, float s3, float t3,
+                                      float s4, float t4) {
+    float c[8] = {s1, t1, s2, t2, s3, t3, s4, t4};
+    std::copy(c, c + 8, editAttributes().textureCoords);
+}
+
+std::shared_ptr<ShaderBinding> SceneBuilder::bindShader(const std::string& name,
+                                                       ParamList& params) {
+    auto b = std::make_shared<ShaderBinding>();
+    b->name = name;
+    b->params = std::move(params);
+    b->shaderToCamera = objectToCamera();
+    b->loc = location();
+    return b;
+}
+
+void SceneBuilder::Surface(const std::string& name, ParamList& params) {
+    editAttributes().surface = bindShader(name, params);
+}
+void SceneBuilder::Displacement(const std::string& name, ParamList& params) {
+    editAttributes().displacement = bindShader(name, params);
+}
+void SceneBuilder::Atmosphere(const std::string& name, ParamList& params) {
+    editAttributes().atmosphere = bindShader(name, params);
+}
+void SceneBuilder::Interior(const std::string& name, ParamList& params) {
+    editAttributes().interior = bindShader(name, params);
+}
+void SceneBuilder::Exterior(const std::string& name, ParamList& params) {
+    editAttributes().exterior = bindShader(name, params);
+}
+
+void SceneBuilder::LightSource(const std::string& name, const Handle& handle, ParamList& params) {
+    FrameLight light;
+    light.binding = bindShader(name, params);
+    light.handle = handle.id;
+    int index;
+    if (s_->inWorld && s_->scene) {
+        index = int(s_->scene->lights.size());
+        s_->scene->lights.push_back(light);
+    } else {
+        index = int(s_->lights.size());
+        s_->lights.push_back(light);
+    }
+    s_->lightHandles[handle.id] = index;
+    // A new light is on for the rest of the current attribute block.
+    Attributes& a = editAttributes();
+    a.lights.insert(std::upper_bound(a.lights.begin(), a.lights.end(), index), index);
+}
+
+void SceneBuilder::AreaLightSource(const std::string& name, const Handle& handle,
+                                   ParamList& params) {
+    warnOnce("AreaLightSource: area lights come with the ray tracer; the light is ignored");
+    (void)name;
+    (void)handle;
+    (void)params;
+}
+
+void SceneBuilder::Illuminate(const Handle& light, int on) {
+    auto it = s_->lightHandles.find(light.id);
+    if (it == s_->lightHandles.end()) {
+        diag_.report(ErrorCode::BadHandle, Severity::Error, location(),
+                     "Illuminate: no light source has the handle \"" + light.id + "\"");
+        return;
+    }
+    Attributes& a = editAttributes();
+    auto pos = std::lower_bound(a.lights.begin(), a.lights.end(), it->second);
+    bool present = pos != a.lights.end() && *pos == it->second;
+    if (on && !present) a.lights.insert(pos, it->second);
+    if (!on && present) a.lights.erase(pos);
+}
+
+void SceneBuilder::ShadingRate(float size) { editAttributes().shadingRate = size; }
+void SceneBuilder::ShadingInterpolation(const std::string& type) {
+    editAttributes().smoothShading = type == "smooth";
+}
+void SceneBuilder::Matte(int onoff) { editAttributes().matte = onoff != 0; }
+void SceneBuilder::Sides(int sides) { editAttributes().sides = sides; }
+
+void SceneBuilder::Orientation(const std::string& o) {
+    // "outside"/"inside": relative to the handedness of the current transformation now.
+    bool currentLeft = glm::determinant(glm::mat3(objectToCamera().sample(0))) > 0;
+    Attributes& a = editAttributes();
+    if (o == "lh") a.orientationLeftHanded = true;
+    else if (o == "rh") a.orientationLeftHanded = false;
+    else if (o == "inside") a.orientationLeftHanded = !currentLeft;
+    else a.orientationLeftHanded = currentLeft;
+}
+
+void SceneBuilder::ReverseOrientation() {
+    Attributes& a = editAttributes();
+    a.orientationLeftHanded = !a.orientationLeftHanded;
+}
+
+void SceneBuilder::Basis(const BasisArg& ub, int ustep, const BasisArg& vb, int vstep) {
+    Attributes& a = editAttributes();
+    auto set = [&](const BasisArg& b, std::array<float, 16>& m) {
+        int step;
+        if (b.name.empty()) m = b.matrix;
+        else standardBasis(b.name, m, step);
+    };
+    set(ub, a.ubasis);
+    set(vb, a.vbasis);
+    a.ustep = ustep;
+    a.vstep = vstep;
+}
+
+void SceneBuilder::TrimCurve(const Ints& ncurves, const Ints& order, const Floats& knot,
+                             const Floats& min, const Floats& max, const Ints& n, const Floats& u,
+                             const Floats& v, const Floats& w) {
+    auto t = std::make_shared<TrimLoops>();
+    t->ncurves = ncurves;
+    t->order = order;
+    t->knot = knot;
+    t->min = min;
+    t->max = max;
+    t->n = n;
+    t->u = u;
+    t->v = v;
+    t->w = w;
+    editAttributes().trims = std::move(t);
+}
+
+// Transformations ---------------------------------------------------------------------------
+
+void SceneBuilder::concat(const Mat4& m) { s_->ctm.concatenate(m); }
+
+void SceneBuilder::Identity() { s_->ctm = MotionTransform(); }
+void SceneBuilder::Transform(const Matrix& m) { s_->ctm = MotionTransform(fromRib(m)); }
+void SceneBuilder::ConcatTransform(const Matrix& m) { concat(fromRib(m)); }
+void SceneBuilder::Translate(float dx, float dy, float dz) {
+    concat(glm::translate(Mat4(1.0f), Vec3(dx, dy, dz)));
+}
+void SceneBuilder::Rotate(float angle, float dx, float dy, float dz) {
+    Vec3 axis(dx, dy, dz);
+    if (glm::dot(axis, axis) == 0.0f) {
+        diag_.report(ErrorCode::Math, Severity::Error, location(), "Rotate: the axis is zero");
+        return;
+    }
+    concat(glm::rotate(Mat4(1.0f), radians(angle), axis));
+}
+void SceneBuilder::Scale(float sx, float sy, float sz) {
+    concat(glm::scale(Mat4(1.0f), Vec3(sx, sy, sz)));
+}
+
+void SceneBuilder::Skew(float angle, float dx1, float dy1, float dz1, float dx2, float dy2,
+                        float dz2) {
+    // Shear along a2 in proportion to the a1 component, so that vector1 turns by `angle`
+    // towards vector2 in their plane.
+    Vec3 d1(dx1, dy1, dz1), d2(dx2, dy2, dz2);
+    if (glm::dot(d2, d2) == 0.0f) return;
+    Vec3 a2 = glm::normalize(d2);
+    Vec3 o = d1 - a2 * glm::dot(d1, a2);
+    if (glm::dot(o, o) == 0.0f) return;
+    Vec3 a1 = glm::normalize(o);
+    float an1 = glm::dot(d1, a1), an2 = glm::dot(d1, a2);
+    float alpha = std::atan2(an2, an1);
+    float target = alpha + radians(angle);
+    if (target >= 0.5f * kPi || target <= -0.5f * kPi) {
+        diag_.report(ErrorCode::Range, Severity::Error, location(),
+                     "Skew: the angle turns vector1 past vector2");
+        return;
+    }
+    float k = std::tan(target) - std::tan(alpha);
+    Mat4 m(1.0f);
+    for (int c = 0; c < 3; ++c)
+        for (int r = 0; r < 3; ++r) m[c][r] += k * a2[r] * a1[c];
+    concat(m);
+}
+
+void SceneBuilder::Perspective(float) {
+    warnOnce("Perspective: a perspective transformation is not supported; use Projection");
+}
+
+void SceneBuilder::CoordinateSystem(const std::string& space) {
+    s_->spaceStack.front()[space] = objectToCamera();
+    for (auto& level : s_->spaceStack) level[space] = objectToCamera();
+    if (s_->scene) s_->scene->spaces[space] = objectToCamera();
+}
+
+void SceneBuilder::ScopedCoordinateSystem(const std::string& space) {
+    s_->spaceStack.back()[space] = objectToCamera();
+    if (s_->scene) s_->scene->spaces[space] = objectToCamera();
+}
+
+void SceneBuilder::CoordSysTransform(const std::string& space) {
+    MotionTransform toCamera;
+    if (space == "camera") {
+        toCamera = MotionTransform();
+    } else if (space == "world") {
+        toCamera = s_->worldToCamera;
+    } else {
+        auto it = s_->spaceStack.back().find(space);
+        if (it == s_->spaceStack.back().end()) {
+            diag_.report(ErrorCode::BadToken, Severity::Error, location(),
+                         "CoordSysTransform: unknown coordinate system \"" + space + "\"");
+            return;
+        }
+        toCamera = it->second;
+    }
+    // The current coordinate system becomes `space`: object->camera = toCamera.
+    s_->ctm = s_->inWorld ? toCamera.then(s_->worldToCamera.inverse()) : toCamera;
+}
+
+void SceneBuilder::TransformBegin() { s_->ctmStack.push_back(s_->ctm); }
+void SceneBuilder::TransformEnd() {
+    if (s_->ctmStack.empty()) return;
+    s_->ctm = s_->ctmStack.back();
+    s_->ctmStack.pop_back();
+}
+
+// Motion blocks -----------------------------------------------------------------------------
+
+namespace {
+
+bool transformMatrix(const Request& r, Mat4& m) {
+    const auto& a = r.args;
+    if (r.name == "Translate") m = glm::translate(Mat4(1.0f), Vec3(a[0].f, a[1].f, a[2].f));
+    else if (r.name == "Rotate") {
+        Vec3 axis(a[1].f, a[2].f, a[3].f);
+        if (glm::dot(axis, axis) == 0.0f) return false;
+        m = glm::rotate(Mat4(1.0f), radians(a[0].f), axis);
+    } else if (r.name == "Scale") m = glm::scale(Mat4(1.0f), Vec3(a[0].f, a[1].f, a[2].f));
+    else if (r.name == "ConcatTransform" || r.name == "Transform") {
+        std::array<float, 16> v{};
+        std::copy_n(a[0].floats.begin(), 16, v.begin());
+        m = fromRib(v);
+    } else return false;
+    return true;
+}
+
+}  // namespace
+
+void SceneBuilder::endMotion() {
+    s_->inMotion = false;
+    std::vector<Request> samples = std::move(s_->motionRequests);
+    std::vector<float> times = s_->motionTimes;
+    if (samples.empty()) return;
+    const std::string name = samples[0].name;
+    if (name == "Translate" || name == "Rotate" || name == "Scale" || name == "ConcatTransform" ||
+        name == "Transform") {
+        std::vector<Mat4> mats;
+        for (const Request& r : samples) {
+            Mat4 m;
+            if (!transformMatrix(r, m)) m = Mat4(1.0f);
+            mats.push_back(m);
+        }
+        MotionTransform motion(times, mats);
+        if (name == "Transform") s_->ctm = motion;
+        else s_->ctm.concatenate(motion);
+        return;
+    }
+    if (motionPrimitive(name, samples)) return;
+    // Anything else that may appear in a motion block (Color, shaders, Skew...): the first
+    // sample, without motion.
+    if (name != "Skew") warnOnce(name + ": motion blur of this request is not supported; using the first sample");
+    Ri::dispatch(samples[0]);
+}
+
+bool SceneBuilder::motionPrimitive(const std::string& name, std::vector<Request>& samples) {
+    static const std::map<std::string, int> quadrics = {
+        {"Sphere", int(QuadricType::Sphere)},           {"Cone", int(QuadricType::Cone)},
+        {"Cylinder", int(QuadricType::Cylinder)},       {"Hyperboloid", int(QuadricType::Hyperboloid)},
+        {"Paraboloid", int(QuadricType::Paraboloid)},   {"Disk", int(QuadricType::Disk)},
+        {"Torus", int(QuadricType::Torus)}};
+    auto q = quadrics.find(name);
+    if (q != quadrics.end()) {
+        std::vector<std::vector<float>> keys;
+        for (const Request& r : samples) {
+            std::vector<float> args;
+            for (const Arg& a : r.args) args.push_back(a.f);
+            keys.push_back(args);
+        }
+        setLocation(samples[0].loc);
+        quadric(q->second, keys, s_->motionTimes, samples[0].params);
+        return true;
+    }
+    if (name == "Polygon" || name == "GeneralPolygon" || name == "PointsPolygons" ||
+        name == "PointsGeneralPolygons") {
+        // Build the first sample, then give it the positions of every sample as keys.
+        PolygonMeshInput mesh;
+        Request& first = samples[0];
+        const auto& a = first.args;
+        std::vector<std::vector<std::vector<int>>> faces;
+        std::vector<Vec3> P0 = positionsOf(first.params);
+        if (name == "Polygon") {
+            std::vector<int> loop(P0.size());
+            for (size_t i = 0; i < loop.size(); ++i) loop[i] = int(i);
+            faces.push_back({loop});
+        } else if (name == "GeneralPolygon") {
+            std::vector<std::vector<int>> loops;
+            int next = 0;
+            for (int nv : a[0].ints) {
+                std::vector<int> loop;
+                for (int k = 0; k < nv; ++k) loop.push_back(next++);
+                loops.push_back(loop);
+            }
+            faces.push_back(loops);
+        } else if (name == "PointsPolygons") {
+            size_t at = 0;
+            for (int nv : a[0].ints) {
+                faces.push_back({std::vector<int>(a[1].ints.begin() + long(at),
+                                                  a[1].ints.begin() + long(at) + nv)});
+                at += size_t(nv);
+            }
+        } else {
+            size_t loopAt = 0, vertAt = 0;
+            for (int nl : a[0].ints) {
+                std::vector<std::vector<int>> loops;
+                for (int l = 0; l < nl; ++l) {
+                    int nv = a[1].ints[loopAt++];
+                    loops.emplace_back(a[2].ints.begin() + long(vertAt),
+                                       a[2].ints.begin() + long(vertAt) + nv);
+                    vertAt += size_t(nv);
+                }
+                faces.push_back(loops);
+            }
+        }
+        mesh.faces = std::move(faces);
+        for (const Request& r : samples) mesh.P.push_back(positionsOf(r.params));
+        mesh.keyTimes = s_->motionTimes;
+        mesh.primvars = std::make_shared<Primvars>(first.params, colorSamples());
+        setLocation(first.loc);
+        addPrimitive(makePolygonMesh(std::move(mesh)));
+        return true;
+    }
+    return false;
+}
+
+// Objects and solids ------------------------------------------------------------------------
+
+void SceneBuilder::SolidBegin(const std::string& op) {
+    if (op != "primitive") warnOnce("SolidBegin: CSG is not supported; the solids' surfaces render as they are");
+}
+void SceneBuilder::SolidEnd() {}
+
+void SceneBuilder::ObjectBegin(const Handle& handle) {
+    s_->definingName = handle.id;
+    s_->objects[handle.id].clear();
+    s_->defining = &s_->objects[handle.id];
+    s_->attrsAtObjectBegin = attrs_;
+    s_->ctmAtObjectBegin = s_->ctm;
+    AttributeBegin();
+}
+
+void SceneBuilder::ObjectEnd() {
+    AttributeEnd();
+    s_->defining = nullptr;
+}
+
+void SceneBuilder::ObjectInstance(const Handle& handle) {
+    auto it = s_->objects.find(handle.id);
+    if (it == s_->objects.end() || !s_->scene) {
+        diag_.report(ErrorCode::BadHandle, Severity::Error, location(),
+                     "ObjectInstance: no object has the handle \"" + handle.id + "\"");
+        return;
+    }
+    for (const State::ObjectPrim& p : it->second) {
+        auto ctx = std::make_shared<PrimitiveContext>();
+        // Attributes set inside the definition stay; otherwise the instance's apply.
+        ctx->attrs = p.ownAttributes ? p.attrs : attrs_;
+        ctx->objectToWorld = p.localToObject.then(s_->ctm);
+        ctx->loc = p.loc;
+        ctx->id = s_->nextId++;
+        s_->scene->primitives.push_back({ctx, p.factory});
+    }
+}
+
+void SceneBuilder::addPrimitive(std::shared_ptr<const PrimitiveFactory> factory) {
+    if (s_->defining) {
+        State::ObjectPrim p;
+        p.factory = std::move(factory);
+        p.attrs = attrs_;
+        p.ownAttributes = attrs_ != s_->attrsAtObjectBegin;
+        p.localToObject = s_->ctm.then(s_->ctmAtObjectBegin.inverse());
+        p.loc = location();
+        s_->defining->push_back(std::move(p));
+        return;
+    }
+    if (!s_->scene) return;
+    auto ctx = std::make_shared<PrimitiveContext>();
+    ctx->attrs = attrs_;
+    ctx->objectToWorld = s_->ctm;
+    ctx->loc = location();
+    ctx->id = s_->nextId++;
+    s_->scene->primitives.push_back({ctx, std::move(factory)});
+}
+
+// Geometry ----------------------------------------------------------------------------------
+
+void SceneBuilder::quadric(int type, std::vector<std::vector<float>> keyArgs,
+                           std::vector<float> times, ParamList& params) {
+    std::vector<QuadricParams> keys;
+    for (const auto& args : keyArgs) {
+        QuadricParams q;
+        for (size_t i = 0; i < args.size() && i < 7; ++i) q.a[i] = args[i];
+        keys.push_back(q);
+    }
+    auto source = makeQuadric(QuadricType(type), std::move(keys), std::move(times));
+    source->primvars = std::make_shared<Primvars>(params, colorSamples());
+    addPrimitive(std::make_shared<QuadricFactory>(std::move(source)));
+}
+
+void SceneBuilder::Sphere(float r, float zmin, float zmax, float tm, ParamList& params) {
+    quadric(int(QuadricType::Sphere), {{r, zmin, zmax, tm}}, {0.0f}, params);
+}
+void SceneBuilder::Cone(float h, float r, float tm, ParamList& params) {
+    quadric(int(QuadricType::Cone), {{h, r, tm}}, {0.0f}, params);
+}
+void SceneBuilder::Cylinder(float r, float zmin, float zmax, float tm, ParamList& params) {
+    quadric(int(QuadricType::Cylinder), {{r, zmin, zmax, tm}}, {0.0f}, params);
+}
+void SceneBuilder::Hyperboloid(float x1, float y1, float z1, float x2, float y2, float z2,
+                               float tm, ParamList& params) {
+    quadric(int(QuadricType::Hyperboloid), {{x1, y1, z1, x2, y2, z2, tm}}, {0.0f}, params);
+}
+void SceneBuilder::Paraboloid(float r, float zmin, float zmax, float tm, ParamList& params) {
+    quadric(int(QuadricType::Paraboloid), {{r, zmin, zmax, tm}}, {0.0f}, params);
+}
+void SceneBuilder::Disk(float h, float r, float tm, ParamList& params) {
+    quadric(int(QuadricType::Disk), {{h, r, tm}}, {0.0f}, params);
+}
+void SceneBuilder::Torus(float a, float b, float p0, float p1, float tm, ParamList& params) {
+    quadric(int(QuadricType::Torus), {{a, b, p0, p1, tm}}, {0.0f}, params);
+}
+
+void SceneBuilder::Polygon(ParamList& params) {
+    Request r;
+    r.name = "Polygon";
+    r.params = std::move(params);
+    r.loc = location();
+    std::vector<Request> one{std::move(r)};
+    auto times = s_->motionTimes;
+    s_->motionTimes = {0.0f};
+    motionPrimitive("Polygon", one);
+    s_->motionTimes = times;
+}
+
+void SceneBuilder::GeneralPolygon(const Ints& nverts, ParamList& params) {
+    Request r;
+    r.name = "GeneralPolygon";
+    r.args.resize(1);
+    r.args[0].kind = ArgKind::IntArray;
+    r.args[0].ints = nverts;
+    r.params = std::move(params);
+    r.loc = location();
+    std::vector<Request> one{std::move(r)};
+    auto times = s_->motionTimes;
+    s_->motionTimes = {0.0f};
+    motionPrimitive("GeneralPolygon", one);
+    s_->motionTimes = times;
+}
+
+void SceneBuilder::PointsPolygons(const Ints& nverts, const Ints& verts, ParamList& params) {
+    Request r;
+    r.name = "PointsPolygons";
+    r.args.resize(2);
+    r.args[0].kind = r.args[1].kind = ArgKind::IntArray;
+    r.args[0].ints = nverts;
+    r.args[1].ints = verts;
+    r.params = std::move(params);
+    r.loc = location();
+    std::vector<Request> one{std::move(r)};
+    auto times = s_->motionTimes;
+    s_->motionTimes = {0.0f};
+    motionPrimitive("PointsPolygons", one);
+    s_->motionTimes = times;
+}
+
+void SceneBuilder::PointsGeneralPolygons(const Ints& nloops, const Ints& nverts,
+                                         const Ints& verts, ParamList& params) {
+    Request r;
+    r.name = "PointsGeneralPolygons";
+    r.args.resize(3);
+    for (auto& a : r.args) a.kind = ArgKind::IntArray;
+    r.args[0].ints = nloops;
+    r.args[1].ints = nverts;
+    r.args[2].ints = verts;
+    r.params = std::move(params);
+    r.loc = location();
+    std::vector<Request> one{std::move(r)};
+    auto times = s_->motionTimes;
+    s_->motionTimes = {0.0f};
+    motionPrimitive("PointsGeneralPolygons", one);
+    s_->motionTimes = times;
+}
+
+void SceneBuilder::Blobby(int, const Ints&, const Floats&, const Strings&, ParamList&) {
+    warnOnce("Blobby: implicit surfaces are not supported yet; ignored");
+}
+
+}  // namespace reyes

@@ -1,0 +1,91 @@
+// shading: what shaders run on and what they may ask of the renderer.
+//
+// A ShadingGrid is the REYES batch: every point of a diced grid, shaded together at shutter
+// open, in camera space. A Shader runs over a whole grid. Shaders reach the renderer only
+// through ShadingServices (lights, coordinate systems; later trace, occlusion, irradiance).
+// The shading-language compiler and its grid-SIMD interpreter implement Shader; until then the
+// renderer provides C++ stand-ins behind the same interface.
+#pragma once
+
+#include <memory>
+#include <string>
+#include <vector>
+
+#include <glm/glm.hpp>
+
+namespace reyes {
+
+using ShadeVec = glm::vec3;
+
+/// A variable on a grid beyond the standard ones: a primitive variable (input) or a shader
+/// output (AOV). `components` floats per point, or once when uniform.
+struct ShadingVar {
+    std::string name;
+    int components = 1;
+    bool uniform = false;
+    std::vector<float> values;
+};
+
+struct ShadingGrid {
+    int nu = 0, nv = 0;  ///< micropolygons across and down: (nu+1) x (nv+1) points
+    size_t count() const { return size_t(nu + 1) * size_t(nv + 1); }
+    size_t index(int i, int j) const { return size_t(j) * size_t(nu + 1) + size_t(i); }
+
+    // Inputs, camera space, at shutter open
+    std::vector<ShadeVec> P, N, Ng, dPdu, dPdv, I;
+    std::vector<float> u, v, s, t;
+    float du = 0, dv = 0;
+    std::vector<ShadeVec> Cs, Os;
+    std::vector<ShadingVar> inputs;  ///< primitive variables
+    // Outputs
+    std::vector<ShadeVec> Ci, Oi;
+    std::vector<ShadingVar> outputs;  ///< shader output variables (AOVs)
+
+    ShadingVar* findOutput(const std::string& name);
+    const ShadingVar* findInput(const std::string& name) const;
+};
+
+/// Light arriving at every point of a grid from one light source.
+struct LightSample {
+    std::vector<ShadeVec> Cl;  ///< colour arriving at each point
+    std::vector<ShadeVec> L;   ///< from the surface point towards the light (unnormalised)
+    bool ambient = false;      ///< no direction: ambient light
+};
+
+class ShadingServices {
+public:
+    virtual ~ShadingServices() = default;
+    /// Lights that illuminate this grid.
+    virtual size_t lightCount() const = 0;
+    /// Runs light `index` for every point of `grid`.
+    virtual void illuminate(size_t index, const ShadingGrid& grid, LightSample& out) const = 0;
+};
+
+/// A shader bound to its parameters.
+class Shader {
+public:
+    virtual ~Shader() = default;
+    virtual void run(ShadingGrid& grid, const ShadingServices& services) const = 0;
+};
+
+/// A light source bound to its parameters and coordinate system.
+class LightShader {
+public:
+    virtual ~LightShader() = default;
+    virtual void illuminate(const ShadingGrid& grid, LightSample& out) const = 0;
+};
+
+// Grid derivatives (RISpec 3.2 §15: Du, Dv, calculatenormal), by finite differences on the grid:
+// centred inside, one-sided at the borders.
+
+/// df/du and df/dv of a float over the grid.
+void gridDerivatives(const ShadingGrid& g, const std::vector<float>& f, std::vector<float>& dfdu,
+                     std::vector<float>& dfdv);
+/// dP/du and dP/dv of a point variable over the grid.
+void gridDerivatives(const ShadingGrid& g, const std::vector<ShadeVec>& p,
+                     std::vector<ShadeVec>& dpdu, std::vector<ShadeVec>& dpdv);
+/// calculatenormal(P) = Du(P) x Dv(P) at every point (unnormalised).
+void calculateNormals(const ShadingGrid& g, const std::vector<ShadeVec>& p,
+                      std::vector<ShadeVec>& n);
+
+}  // namespace reyes
