@@ -854,7 +854,8 @@ void FrameRenderer::render() {
     }
     double renderSeconds = seconds(Clock::now() - start);
     auto w0 = Clock::now();
-    writeOutputs(renderSeconds);
+    if (settings_.onImage) settings_.onImage(fb_, frame_);
+    if (settings_.writeDisplays) writeOutputs(renderSeconds);
     if (lost_ > 0)
         warnOnce(std::to_string(lost_.load()) + " grid pieces fell outside their displacement "
                  "bounds in finished buckets and were lost; raise Attribute \"displacementbound\"",

@@ -17,6 +17,11 @@ struct RenderSettings {
     Stats* stats = nullptr;
     /// Called as buckets finish: (done, total).
     std::function<void(int done, int total)> progress;
+    /// Called with the finished frame buffer (R G B A Z, then AOV channels) before the displays
+    /// are written; tests read images here.
+    std::function<void(const class FrameBuffer& fb, const FrameScene& frame)> onImage;
+    /// Write the displays (tests that only look at onImage turn this off).
+    bool writeDisplays = true;
 };
 
 /// Renders `frame` and writes its displays. Problems with the scene are reported to `diag`.

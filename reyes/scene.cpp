@@ -13,16 +13,25 @@ namespace reyes {
 
 namespace {
 
-// A quadric: one patch over the whole (u, v) square.
+// A quadric: its (u, v) square cut into patches of at most 90 degrees of sweep (and two in v
+// for spheres and tori), so that no patch edge is a closed curve or runs pole to pole; then
+// even the coarsest dicing is a proper polyhedron. The cuts fall on exact fractions, so
+// neighbouring patches share their edges bit for bit.
 class QuadricFactory : public PrimitiveFactory {
 public:
-    explicit QuadricFactory(std::shared_ptr<const PatchSource> s) : source_(std::move(s)) {}
+    QuadricFactory(std::shared_ptr<const PatchSource> s, int nu, int nv)
+        : source_(std::move(s)), nu_(nu), nv_(nv) {}
     void emit(std::vector<std::unique_ptr<reyes::Surface>>& out) const override {
-        out.push_back(std::make_unique<Patch>(source_, PatchDomain::rectangle(0, 1, 0, 1)));
+        for (int j = 0; j < nv_; ++j)
+            for (int i = 0; i < nu_; ++i)
+                out.push_back(std::make_unique<Patch>(
+                    source_, PatchDomain::rectangle(float(i) / float(nu_), float(i + 1) / float(nu_),
+                                                    float(j) / float(nv_), float(j + 1) / float(nv_))));
     }
 
 private:
     std::shared_ptr<const PatchSource> source_;
+    int nu_, nv_;
 };
 
 Vec3 vec3(const Floats& c) {
@@ -792,9 +801,25 @@ void SceneBuilder::quadric(int type, std::vector<std::vector<float>> keyArgs,
         for (size_t i = 0; i < args.size() && i < 7; ++i) q.a[i] = args[i];
         keys.push_back(q);
     }
+    float sweep = 360;
+    int nv = 1;
+    const auto& k0 = keys[0].a;
+    switch (QuadricType(type)) {
+        case QuadricType::Sphere: sweep = k0[3]; nv = 2; break;
+        case QuadricType::Cone: sweep = k0[2]; break;
+        case QuadricType::Cylinder: sweep = k0[3]; break;
+        case QuadricType::Hyperboloid: sweep = k0[6]; break;
+        case QuadricType::Paraboloid: sweep = k0[3]; break;
+        case QuadricType::Disk: sweep = k0[2]; break;
+        case QuadricType::Torus:
+            sweep = k0[4];
+            nv = std::fabs(k0[3] - k0[2]) > 180 ? 4 : 2;
+            break;
+    }
+    int nu = std::clamp(int(std::ceil(std::fabs(sweep) / 90.0f - 1e-4f)), 1, 4);
     auto source = makeQuadric(QuadricType(type), std::move(keys), std::move(times));
     source->primvars = std::make_shared<Primvars>(params, colorSamples());
-    addPrimitive(std::make_shared<QuadricFactory>(std::move(source)));
+    addPrimitive(std::make_shared<QuadricFactory>(std::move(source), nu, nv));
 }
 
 void SceneBuilder::Sphere(float r, float zmin, float zmax, float tm, ParamList& params) {

@@ -4,3 +4,9 @@ reyes_add_module_tests(NAME integration_tests
     LIBS ribparse)
 target_include_directories(integration_tests PRIVATE ${PROJECT_SOURCE_DIR})
 add_dependencies(integration_tests reyes)
+
+# Image tests: scenes rendered in memory and compared with analytic answers.
+reyes_add_module_tests(NAME render_tests
+    SOURCES coverage_test.cpp
+    LIBS reyes_core)
+target_include_directories(render_tests PRIVATE ${PROJECT_SOURCE_DIR})

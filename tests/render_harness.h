@@ -1,0 +1,69 @@
+// Renders RIB text in memory for image tests: every frame's frame buffer comes back.
+#pragma once
+
+#include <cmath>
+#include <memory>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "reyes/image.h"
+#include "reyes/renderer.h"
+#include "reyes/scene.h"
+#include "ribparse/ribparse.h"
+
+namespace reyes::test {
+
+struct Rendered {
+    std::vector<FrameBuffer> frames;
+    std::string diagnostics;
+    int errors = 0;
+    std::shared_ptr<Stats> stats = std::make_shared<Stats>();
+
+    const FrameBuffer& image() const { return frames.at(0); }
+    float channel(int frame, int x, int y, int c) const { return frames.at(size_t(frame)).pixel(x, y)[c]; }
+    double sum(int c, int frame = 0) const {
+        const FrameBuffer& f = frames.at(size_t(frame));
+        double s = 0;
+        for (int y = 0; y < f.height(); ++y)
+            for (int x = 0; x < f.width(); ++x) s += f.pixel(x, y)[c];
+        return s;
+    }
+};
+
+inline Rendered render(const std::string& rib, int threads = 0, bool writeDisplays = false) {
+    Rendered out;
+    std::ostringstream log;
+    Diagnostics diag(&log);
+    RenderSettings settings;
+    settings.threads = threads;
+    settings.stats = out.stats.get();
+    settings.writeDisplays = writeDisplays;
+    settings.onImage = [&](const FrameBuffer& fb, const FrameScene&) { out.frames.push_back(fb); };
+    SceneBuilder builder(diag, [&](FrameScene& frame) { renderFrame(frame, diag, settings); });
+    RibParser parser(builder, diag);
+    builder.setParser(&parser);
+    parser.parseString(rib, "test.rib");
+    parser.finish();
+    out.diagnostics = log.str();
+    out.errors = diag.errorCount();
+    return out;
+}
+
+/// Channel indices of the frame buffer.
+enum Channel { kR = 0, kG = 1, kB = 2, kA = 3, kZ = 4 };
+
+/// An orthographic camera over [-1, 1]^2 at `res` x `res` pixels, box-filtered, with `spp`^2
+/// samples: one raster unit is res/2 pixels.
+inline std::string orthoCamera(int res, int spp, const std::string& extra = "") {
+    std::ostringstream s;
+    s << "Format " << res << " " << res << " 1\n"
+      << "PixelSamples " << spp << " " << spp << "\n"
+      << "PixelFilter \"box\" 1 1\n"
+      << "ScreenWindow -1 1 -1 1\n"
+      << "Projection \"orthographic\"\n"
+      << extra << "Translate 0 0 5\n";
+    return s.str();
+}
+
+}  // namespace reyes::test
