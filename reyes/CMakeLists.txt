@@ -14,6 +14,8 @@ add_library(reyes_core
     filters.cpp
     hider.cpp
     image.cpp
+    meshpatch.cpp
+    patches.cpp
     math.cpp
     options.cpp
     overrides.cpp

@@ -306,10 +306,11 @@ void Patch::dice(TessellationContext& ctx, const int fIn[4]) const {
     grid->v.resize(n);
     Vec2 lo{kInfinity}, hi{-kInfinity};
     for (size_t i = 0; i < n; ++i) {
-        grid->u[i] = pts[i].uv.x;
-        grid->v[i] = pts[i].uv.y;
-        lo = glm::min(lo, pts[i].uv);
-        hi = glm::max(hi, pts[i].uv);
+        Vec2 uv = source_->surfaceUV(pts[i].uv);
+        grid->u[i] = uv.x;
+        grid->v[i] = uv.y;
+        lo = glm::min(lo, uv);
+        hi = glm::max(hi, uv);
     }
     grid->du = (hi.x - lo.x) / float(nu);
     grid->dv = (hi.y - lo.y) / float(nv);

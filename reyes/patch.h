@@ -72,6 +72,9 @@ public:
     virtual void stencil(const PatchPoint& point, Stencil& out) const = 0;
     /// Texture coordinates used when the RIB gives none: true if the surface has defaults.
     virtual bool hasDefaultST() const { return true; }
+    /// The (u, v) that shading sees at a point of the patch parameter space (patch meshes:
+    /// the whole mesh's parameters).
+    virtual Vec2 surfaceUV(const Vec2& uv) const { return uv; }
 
     std::shared_ptr<const Primvars> primvars;
 

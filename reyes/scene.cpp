@@ -6,6 +6,7 @@
 #define GLM_ENABLE_EXPERIMENTAL
 #include <glm/gtc/matrix_transform.hpp>
 
+#include "reyes/patches.h"
 #include "reyes/polygons.h"
 #include "reyes/quadrics.h"
 
@@ -680,6 +681,31 @@ bool SceneBuilder::motionPrimitive(const std::string& name, std::vector<Request>
         quadric(q->second, keys, s_->motionTimes, samples[0].params);
         return true;
     }
+    if (name == "Patch" || name == "PatchMesh") {
+        const Request& first = samples[0];
+        PatchMeshInput in;
+        const auto& a = first.args;
+        in.bicubic = a[0].s == "bicubic";
+        if (name == "Patch") {
+            in.nu = in.nv = in.bicubic ? 4 : 2;
+        } else {
+            in.nu = a[1].i;
+            in.uperiodic = a[2].s == "periodic";
+            in.nv = a[3].i;
+            in.vperiodic = a[4].s == "periodic";
+        }
+        const Attributes& at = *attrs_;
+        in.ubasis = at.ubasis;
+        in.vbasis = at.vbasis;
+        in.ustep = at.ustep;
+        in.vstep = at.vstep;
+        for (const Request& r : samples) in.points.push_back(patchPoints(r.params, in.nu, in.nv));
+        in.keyTimes = s_->motionTimes;
+        in.primvars = std::make_shared<Primvars>(first.params, colorSamples());
+        setLocation(first.loc);
+        addPrimitive(makePatchMesh(std::move(in)));
+        return true;
+    }
     if (name == "Polygon" || name == "GeneralPolygon" || name == "PointsPolygons" ||
         name == "PointsGeneralPolygons") {
         // Build the first sample, then give it the positions of every sample as keys.
@@ -850,11 +876,7 @@ void SceneBuilder::Polygon(ParamList& params) {
     r.name = "Polygon";
     r.params = std::move(params);
     r.loc = location();
-    std::vector<Request> one{std::move(r)};
-    auto times = s_->motionTimes;
-    s_->motionTimes = {0.0f};
-    motionPrimitive("Polygon", one);
-    s_->motionTimes = times;
+    single(r);
 }
 
 void SceneBuilder::GeneralPolygon(const Ints& nverts, ParamList& params) {
@@ -865,11 +887,7 @@ void SceneBuilder::GeneralPolygon(const Ints& nverts, ParamList& params) {
     r.args[0].ints = nverts;
     r.params = std::move(params);
     r.loc = location();
-    std::vector<Request> one{std::move(r)};
-    auto times = s_->motionTimes;
-    s_->motionTimes = {0.0f};
-    motionPrimitive("GeneralPolygon", one);
-    s_->motionTimes = times;
+    single(r);
 }
 
 void SceneBuilder::PointsPolygons(const Ints& nverts, const Ints& verts, ParamList& params) {
@@ -881,11 +899,7 @@ void SceneBuilder::PointsPolygons(const Ints& nverts, const Ints& verts, ParamLi
     r.args[1].ints = verts;
     r.params = std::move(params);
     r.loc = location();
-    std::vector<Request> one{std::move(r)};
-    auto times = s_->motionTimes;
-    s_->motionTimes = {0.0f};
-    motionPrimitive("PointsPolygons", one);
-    s_->motionTimes = times;
+    single(r);
 }
 
 void SceneBuilder::PointsGeneralPolygons(const Ints& nloops, const Ints& nverts,
@@ -899,10 +913,43 @@ void SceneBuilder::PointsGeneralPolygons(const Ints& nloops, const Ints& nverts,
     r.args[2].ints = verts;
     r.params = std::move(params);
     r.loc = location();
+    single(r);
+}
+
+void SceneBuilder::Patch(const std::string& type, ParamList& params) {
+    Request r;
+    r.name = "Patch";
+    r.args.resize(1);
+    r.args[0].kind = ArgKind::String;
+    r.args[0].s = type;
+    r.params = std::move(params);
+    r.loc = location();
+    single(r);
+}
+
+void SceneBuilder::PatchMesh(const std::string& type, int nu, const std::string& uwrap, int nv,
+                             const std::string& vwrap, ParamList& params) {
+    Request r;
+    r.name = "PatchMesh";
+    r.args.resize(5);
+    r.args[0].kind = r.args[2].kind = r.args[4].kind = ArgKind::String;
+    r.args[1].kind = r.args[3].kind = ArgKind::Int;
+    r.args[0].s = type;
+    r.args[1].i = nu;
+    r.args[2].s = uwrap;
+    r.args[3].i = nv;
+    r.args[4].s = vwrap;
+    r.params = std::move(params);
+    r.loc = location();
+    single(r);
+}
+
+void SceneBuilder::single(Request& r) {
+    // A primitive outside a motion block: a motion block of one sample at time 0.
     std::vector<Request> one{std::move(r)};
     auto times = s_->motionTimes;
     s_->motionTimes = {0.0f};
-    motionPrimitive("PointsGeneralPolygons", one);
+    motionPrimitive(one[0].name, one);
     s_->motionTimes = times;
 }
 

@@ -119,6 +119,9 @@ public:
     void PointsPolygons(const Ints& nverts, const Ints& verts, ParamList& params) override;
     void PointsGeneralPolygons(const Ints& nloops, const Ints& nverts, const Ints& verts,
                                ParamList& params) override;
+    void Patch(const std::string& type, ParamList& params) override;
+    void PatchMesh(const std::string& type, int nu, const std::string& uwrap, int nv,
+                   const std::string& vwrap, ParamList& params) override;
     void Blobby(int nleaf, const Ints& code, const Floats& floats, const Strings& strings,
                 ParamList& params) override;
 
@@ -137,6 +140,7 @@ private:
     void concat(const Mat4& m);
     void endMotion();
     bool motionPrimitive(const std::string& name, std::vector<Request>& samples);
+    void single(Request& r);
     std::shared_ptr<ShaderBinding> bindShader(const std::string& name, ParamList& params);
     void quadric(int type, std::vector<std::vector<float>> keyArgs, std::vector<float> times,
                  ParamList& params);
