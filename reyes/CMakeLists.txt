@@ -26,11 +26,13 @@ add_library(reyes_core
     renderer.cpp
     scene.cpp
     stats.cpp
+    subdiv.cpp
 )
 target_include_directories(reyes_core PUBLIC ${PROJECT_SOURCE_DIR}
                            PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/generated)
 target_link_libraries(reyes_core PUBLIC ribparse shading glm::glm TBB::tbb
-                      PRIVATE OpenEXR::OpenEXR Imath::Imath OpenColorIO::OpenColorIO PNG::PNG TIFF::TIFF)
+                      PRIVATE OpenEXR::OpenEXR Imath::Imath OpenColorIO::OpenColorIO PNG::PNG TIFF::TIFF
+                      OpenSubdiv::osdCPU)
 target_compile_definitions(reyes_core PRIVATE REYES_VERSION_STRING="${PROJECT_VERSION}")
 
 reyes_add_module_tests(NAME reyes_tests

@@ -11,7 +11,7 @@
 namespace reyes {
 
 /// How one grid vertex reads each storage class: indices and weights into the primitive's
-/// arrays. Varying and facevarying use up to 4 (bilinear), vertex up to 16 (bicubic).
+/// arrays. Varying and facevarying use up to 4 (bilinear), vertex up to 20 (bicubic, Gregory).
 struct Stencil {
     int uniform = 0;
     int nVarying = 0;
@@ -21,8 +21,8 @@ struct Stencil {
     int faceVarying[4] = {};
     float faceVaryingW[4] = {};
     int nVertex = 0;
-    int vertex[16] = {};
-    float vertexW[16] = {};
+    int vertex[20] = {};  // Gregory patches have 20 control points
+    float vertexW[20] = {};
 };
 
 class Primvars {

@@ -9,6 +9,7 @@
 #include "reyes/patches.h"
 #include "reyes/polygons.h"
 #include "reyes/quadrics.h"
+#include "reyes/subdiv.h"
 
 namespace reyes {
 
@@ -681,6 +682,34 @@ bool SceneBuilder::motionPrimitive(const std::string& name, std::vector<Request>
         quadric(q->second, keys, s_->motionTimes, samples[0].params);
         return true;
     }
+    if (name == "SubdivisionMesh" || name == "HierarchicalSubdivisionMesh") {
+        const Request& first = samples[0];
+        const auto& a = first.args;
+        SubdivInput in;
+        in.scheme = a[0].s;
+        in.nverts = a[1].ints;
+        in.verts = a[2].ints;
+        in.tags = a[3].strings;
+        in.nargs = a[4].ints;
+        in.intargs = a[5].ints;
+        in.floatargs = a[6].floats;
+        in.hierarchical = name == "HierarchicalSubdivisionMesh";
+        if (in.hierarchical) in.stringargs = a[7].strings;
+        for (const Request& r : samples) in.P.push_back(positionsOf(r.params));
+        in.keyTimes = s_->motionTimes;
+        in.primvars = std::make_shared<Primvars>(first.params, colorSamples());
+        setLocation(first.loc);
+        std::string error;
+        std::vector<std::string> warnings;
+        auto factory = makeSubdivisionMesh(std::move(in), error, warnings);
+        for (const std::string& w : warnings) warnOnce(w);
+        if (!factory) {
+            diag_.report(ErrorCode::Consistency, Severity::Error, location(), name + ": " + error);
+            return true;
+        }
+        addPrimitive(std::move(factory));
+        return true;
+    }
     if (name == "Patch" || name == "PatchMesh") {
         const Request& first = samples[0];
         PatchMeshInput in;
@@ -939,6 +968,46 @@ void SceneBuilder::PatchMesh(const std::string& type, int nu, const std::string&
     r.args[2].s = uwrap;
     r.args[3].i = nv;
     r.args[4].s = vwrap;
+    r.params = std::move(params);
+    r.loc = location();
+    single(r);
+}
+
+void SceneBuilder::SubdivisionMesh(const std::string& scheme, const Ints& nverts,
+                                   const Ints& verts, const Strings& tags, const Ints& nargs,
+                                   const Ints& intargs, const Floats& floatargs,
+                                   ParamList& params) {
+    Request r;
+    r.name = "SubdivisionMesh";
+    r.args.resize(7);
+    r.args[0].s = scheme;
+    r.args[1].ints = nverts;
+    r.args[2].ints = verts;
+    r.args[3].strings = tags;
+    r.args[4].ints = nargs;
+    r.args[5].ints = intargs;
+    r.args[6].floats = floatargs;
+    r.params = std::move(params);
+    r.loc = location();
+    single(r);
+}
+
+void SceneBuilder::HierarchicalSubdivisionMesh(const std::string& scheme, const Ints& nverts,
+                                               const Ints& verts, const Strings& tags,
+                                               const Ints& nargs, const Ints& intargs,
+                                               const Floats& floatargs, const Strings& stringargs,
+                                               ParamList& params) {
+    Request r;
+    r.name = "HierarchicalSubdivisionMesh";
+    r.args.resize(8);
+    r.args[0].s = scheme;
+    r.args[1].ints = nverts;
+    r.args[2].ints = verts;
+    r.args[3].strings = tags;
+    r.args[4].ints = nargs;
+    r.args[5].ints = intargs;
+    r.args[6].floats = floatargs;
+    r.args[7].strings = stringargs;
     r.params = std::move(params);
     r.loc = location();
     single(r);

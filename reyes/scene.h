@@ -122,6 +122,13 @@ public:
     void Patch(const std::string& type, ParamList& params) override;
     void PatchMesh(const std::string& type, int nu, const std::string& uwrap, int nv,
                    const std::string& vwrap, ParamList& params) override;
+    void SubdivisionMesh(const std::string& scheme, const Ints& nverts, const Ints& verts,
+                         const Strings& tags, const Ints& nargs, const Ints& intargs,
+                         const Floats& floatargs, ParamList& params) override;
+    void HierarchicalSubdivisionMesh(const std::string& scheme, const Ints& nverts,
+                                     const Ints& verts, const Strings& tags, const Ints& nargs,
+                                     const Ints& intargs, const Floats& floatargs,
+                                     const Strings& stringargs, ParamList& params) override;
     void Blobby(int nleaf, const Ints& code, const Floats& floats, const Strings& strings,
                 ParamList& params) override;
 
