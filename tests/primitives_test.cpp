@@ -1,0 +1,142 @@
+// Each primitive against an analytic answer: silhouette areas under an orthographic camera,
+// depths of known limit points, watertightness of meshes.
+#include <catch2/catch.hpp>
+#include <random>
+
+#include "tests/render_harness.h"
+
+using namespace reyes;
+using namespace reyes::test;
+
+namespace {
+
+// Renders `geometry` with a constant shader through a 200 px orthographic camera over
+// [-1, 1]^2 (100 px per unit) and returns the covered area in square units.
+double coveredArea(const std::string& geometry, int spp = 4, Rendered* out = nullptr) {
+    Rendered r = render(orthoCamera(200, spp) + "WorldBegin\nSurface \"constant\"\n" + geometry +
+                        "\nWorldEnd\n");
+    double area = r.sum(kA) / (100.0 * 100.0);
+    if (out) *out = std::move(r);
+    return area;
+}
+
+}  // namespace
+
+TEST_CASE("quadrics: silhouette areas", "[primitives][quadrics]") {
+    // Seen along z unless rotated; areas in square units.
+    CHECK(coveredArea("Sphere 0.8 -0.8 0.8 360") == Approx(kPi * 0.64).epsilon(0.005));
+    CHECK(coveredArea("Disk 0.3 0.7 360") == Approx(kPi * 0.49).epsilon(0.005));
+    CHECK(coveredArea("Disk 0 0.7 180") == Approx(kPi * 0.49 / 2).epsilon(0.005));
+    // Annulus of the torus from above: pi (R + r)^2 - pi (R - r)^2 = 4 pi R r
+    CHECK(coveredArea("Torus 0.6 0.2 0 360 360") == Approx(4 * kPi * 0.6 * 0.2).epsilon(0.005));
+    // Side views (rotated so z points up the image): rectangle, triangle.
+    CHECK(coveredArea("Rotate -90 1 0 0 Cylinder 0.5 -0.6 0.6 360") == Approx(1.0 * 1.2).epsilon(0.005));
+    CHECK(coveredArea("Rotate -90 1 0 0 Translate 0 0 -0.6 Cone 1.2 0.5 360") ==
+          Approx(0.5 * 1.0 * 1.2).epsilon(0.005));
+    // Paraboloid side view: the region under z = h (x / r)^2 inverted: area = 2 * (2/3) r h.
+    CHECK(coveredArea("Rotate -90 1 0 0 Translate 0 0 -0.5 Paraboloid 0.6 0 1 360") ==
+          Approx(4.0 / 3.0 * 0.6 * 1.0).epsilon(0.005));
+    // Hyperboloid through (0.5, 0, -0.5) and (0, 0.5, 0.5) seen from above: an annulus
+    // between the waist radius (0.5 / sqrt 2) and 0.5.
+    CHECK(coveredArea("Hyperboloid 0.5 0 -0.5 0 0.5 0.5 360") ==
+          Approx(kPi * (0.25 - 0.125)).epsilon(0.01));
+}
+
+TEST_CASE("polygons: convex, concave, holes, meshes", "[primitives][polygons]") {
+    CHECK(coveredArea("Polygon \"P\" [-0.5 -0.5 0  0.5 -0.5 0  0.5 0.5 0  -0.5 0.5 0]") ==
+          Approx(1.0).epsilon(0.002));
+    // An L shape (concave): 3 unit quarters of a square of side 1.2.
+    CHECK(coveredArea("Polygon \"P\" [-0.6 -0.6 0  0.6 -0.6 0  0.6 0 0  0 0 0  0 0.6 0  -0.6 0.6 0]") ==
+          Approx(0.75 * 1.44).epsilon(0.003));
+    // A square with a square hole.
+    CHECK(coveredArea("GeneralPolygon [4 4] \"P\" [-0.8 -0.8 0  0.8 -0.8 0  0.8 0.8 0  -0.8 0.8 0"
+                      "  -0.4 -0.4 0  -0.4 0.4 0  0.4 0.4 0  0.4 -0.4 0]") ==
+          Approx(2.56 - 0.64).epsilon(0.003));
+    CHECK(coveredArea("PointsGeneralPolygons [2] [4 3] [0 1 2 3 4 5 6] \"P\" [-0.8 -0.8 0  0.8 -0.8 0  0.8 0.8 0"
+                      "  -0.8 0.8 0  -0.2 -0.2 0  0.2 -0.2 0  0 0.3 0]") ==
+          Approx(2.56 - 0.5 * 0.4 * 0.5).epsilon(0.003));
+}
+
+TEST_CASE("bilinear and bicubic patches and patch meshes", "[primitives][patches]") {
+    // A flat bicubic Bezier patch whose control points span [-0.6, 0.6]^2 evenly covers it.
+    std::string bezier = "Patch \"bicubic\" \"P\" [";
+    for (int j = 0; j < 4; ++j)
+        for (int i = 0; i < 4; ++i)
+            bezier += std::to_string(-0.6 + 0.4 * i) + " " + std::to_string(-0.6 + 0.4 * j) + " 0 ";
+    bezier += "]";
+    CHECK(coveredArea(bezier) == Approx(1.44).epsilon(0.003));
+    CHECK(coveredArea("Patch \"bilinear\" \"P\" [-0.5 -0.5 0  0.5 -0.5 0  -0.5 0.5 0  0.5 0.5 0]") ==
+          Approx(1.0).epsilon(0.003));
+    // A uniform B-spline patch mesh of a regular grid covers the middle of its control hull:
+    // with 6 x 6 points spaced 0.3 from -0.75, the surface spans [-0.45, 0.45]^2.
+    std::string grid = "Basis \"b-spline\" 1 \"b-spline\" 1 PatchMesh \"bicubic\" 6 \"nonperiodic\" 6 \"nonperiodic\" \"P\" [";
+    for (int j = 0; j < 6; ++j)
+        for (int i = 0; i < 6; ++i)
+            grid += std::to_string(-0.75 + 0.3 * i) + " " + std::to_string(-0.75 + 0.3 * j) + " 0 ";
+    grid += "]";
+    CHECK(coveredArea(grid) == Approx(0.81).epsilon(0.003));
+    // Periodic in u: a B-spline tube around z seen from the side is a rectangle.
+    std::string tube = "Rotate -90 1 0 0 Basis \"b-spline\" 1 \"b-spline\" 1 PatchMesh \"bicubic\" 8 \"periodic\" 4 \"nonperiodic\" \"P\" [";
+    for (int j = 0; j < 4; ++j)
+        for (int i = 0; i < 8; ++i) {
+            double a = 2 * kPi * i / 8;
+            tube += std::to_string(0.5 * std::cos(a)) + " " + std::to_string(0.5 * std::sin(a)) + " " +
+                    std::to_string(-0.9 + 0.6 * j) + " ";
+        }
+    tube += "]";
+    Rendered r;
+    double area = coveredArea(tube, 4, &r);
+    // Height: the middle segment's [-0.3, 0.3] span (B-spline of evenly spaced rows); width: the
+    // diameter of the B-spline circle through 8 points of radius 0.5 at its widest.
+    CHECK(area > 0.5 * 0.6);
+    CHECK(area < 1.0 * 0.6);
+    int holes = 0;
+    for (int y = 1; y < 199; ++y)
+        for (int x = 1; x < 199; ++x)
+            if (r.channel(0, x, y, kA) < 1 && r.channel(0, x - 1, y, kA) == 1 && r.channel(0, x + 1, y, kA) == 1 &&
+                r.channel(0, x, y - 1, kA) == 1 && r.channel(0, x, y + 1, kA) == 1)
+                ++holes;
+    CHECK(holes == 0);  // the periodic seam is closed
+}
+
+TEST_CASE("subdivision surfaces: the limit of a cube", "[primitives][subdiv]") {
+    // Catmull-Clark limit of a +-0.5 cube: the face centre sits at 34/81 of the half-width from
+    // the centre (0.41975...). Seen head on, the depth at the image centre is 5 - 34/81.
+    std::string cube =
+        "SubdivisionMesh \"catmull-clark\" [4 4 4 4 4 4] [0 1 3 2  2 3 5 4  4 5 7 6  6 7 1 0  1 7 5 3  6 0 2 4]"
+        " \"P\" [-0.5 -0.5 0.5  0.5 -0.5 0.5  -0.5 0.5 0.5  0.5 0.5 0.5  -0.5 0.5 -0.5  0.5 0.5 -0.5"
+        "  -0.5 -0.5 -0.5  0.5 -0.5 -0.5]";
+    Rendered r;
+    coveredArea(cube, 2, &r);
+    CHECK(r.channel(0, 100, 100, kZ) == Approx(5.0 - 34.0 / 81.0).epsilon(1e-4));
+    // A closed mesh: no pinholes from any side.
+    std::mt19937 rng(3);
+    std::uniform_real_distribution<float> angle(0, 360);
+    for (int trial = 0; trial < 4; ++trial) {
+        std::ostringstream g;
+        g << "ShadingRate " << (trial + 1) * 0.7 << " Rotate " << angle(rng) << " 1 0 0 Rotate " << angle(rng)
+          << " 0 1 0 Scale 1.5 1.5 1.5 " << cube;
+        Rendered t;
+        coveredArea(g.str(), 3, &t);
+        int holes = 0;
+        for (int y = 1; y < 199; ++y)
+            for (int x = 1; x < 199; ++x) {
+                if (t.channel(0, x, y, kA) >= 1) continue;
+                bool surrounded = true;
+                for (int dy = -1; dy <= 1; ++dy)
+                    for (int dx = -1; dx <= 1; ++dx)
+                        if ((dx || dy) && t.channel(0, x + dx, y + dy, kA) < 1) surrounded = false;
+                holes += surrounded;
+            }
+        INFO(g.str());
+        CHECK(holes == 0);
+    }
+    // Loop scheme on a tetrahedron and an open mesh with interpolated boundary.
+    CHECK(coveredArea("SubdivisionMesh \"loop\" [3 3 3 3] [0 1 2  0 2 3  0 3 1  1 3 2]"
+                      " \"P\" [0 0.8 0  -0.7 -0.4 0.4  0.7 -0.4 0.4  0 -0.4 -0.8]") > 0.05);
+    // A flat quad mesh with interpolateboundary reaches its corners: it covers the square.
+    CHECK(coveredArea("SubdivisionMesh \"catmull-clark\" [4 4 4 4] [0 1 4 3  1 2 5 4  3 4 7 6  4 5 8 7]"
+                      " [\"interpolateboundary\"] [0 0] [] []"
+                      " \"P\" [-0.6 -0.6 0  0 -0.6 0  0.6 -0.6 0  -0.6 0 0  0 0 0  0.6 0 0  -0.6 0.6 0  0 0.6 0  0.6 0.6 0]") ==
+          Approx(1.44).epsilon(0.01));
+}
