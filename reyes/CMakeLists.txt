@@ -15,6 +15,7 @@ add_library(reyes_core
     hider.cpp
     image.cpp
     meshpatch.cpp
+    nurbs.cpp
     patches.cpp
     math.cpp
     options.cpp

@@ -293,6 +293,7 @@ void Patch::dice(TessellationContext& ctx, const int fIn[4]) const {
         }
     }
     grid->keyTimes = source_->keyTimes();
+    grid->trimmable = source_->trimmable();
     grid->P.resize(source_->keys());
     grid->dPdu.resize(n);
     grid->dPdv.resize(n);

@@ -75,6 +75,8 @@ public:
     /// The (u, v) that shading sees at a point of the patch parameter space (patch meshes:
     /// the whole mesh's parameters).
     virtual Vec2 surfaceUV(const Vec2& uv) const { return uv; }
+    /// Trim curves apply (NuPatch only).
+    virtual bool trimmable() const { return false; }
 
     std::shared_ptr<const Primvars> primvars;
 

@@ -18,6 +18,7 @@
 #include "reyes/filters.h"
 #include "reyes/hider.h"
 #include "reyes/image.h"
+#include "reyes/nurbs.h"
 
 namespace reyes {
 
@@ -70,6 +71,7 @@ struct PrimState {
     Mat4 open{1.0f}, openInverse{1.0f};
     bool flip = false;
     std::shared_ptr<const Shader> surface;
+    std::shared_ptr<const TrimRegion> trim;
     std::vector<const LightShader*> lights;
     float displacementPad = 0;  // object space
     bool visible = true;
@@ -147,6 +149,7 @@ private:
     std::vector<std::unique_ptr<PrimState>> prims_;
     std::vector<std::shared_ptr<const LightShader>> lights_;
     std::map<const ShaderBinding*, std::shared_ptr<const Shader>> surfaces_;
+    std::map<const TrimLoops*, std::shared_ptr<const TrimRegion>> trims_;
     std::vector<AovSpec> aovs_;
     int aovSize_ = 0;
     std::vector<OutputPlan> outputs_;
@@ -523,6 +526,11 @@ std::shared_ptr<ShadedGrid> FrameRenderer::shade(DicedGrid& d, const PrimState& 
     s.O = std::move(g.Oi);
     s.opaque = std::all_of(s.O.begin(), s.O.end(),
                            [](const Vec3& o) { return o.x >= 1 && o.y >= 1 && o.z >= 1; });
+    if (d.trimmable && prim.trim) {
+        s.trim = prim.trim;
+        s.uv.resize(n);
+        for (size_t i = 0; i < n; ++i) s.uv[i] = Vec2(d.u[i], d.v[i]);
+    }
     // AOV values per vertex, from shader outputs, primitive variables or standard variables.
     s.aovSize = aovSize_;
     if (aovSize_) {
@@ -797,6 +805,12 @@ void FrameRenderer::render() {
             it = surfaces_.emplace(sb, shader).first;
         }
         p->surface = it->second;
+        if (p->attrs->trims && !p->attrs->trims->empty()) {
+            auto& region = trims_[p->attrs->trims.get()];
+            if (!region)
+                region = std::make_shared<TrimRegion>(*p->attrs->trims, p->attrs->trimSense != "outside");
+            p->trim = region;
+        }
         for (int l : p->attrs->lights)
             if (size_t(l) < lights_.size() && lights_[size_t(l)]) p->lights.push_back(lights_[size_t(l)].get());
         if (p->attrs->displacementBound > 0) {

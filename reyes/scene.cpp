@@ -6,6 +6,7 @@
 #define GLM_ENABLE_EXPERIMENTAL
 #include <glm/gtc/matrix_transform.hpp>
 
+#include "reyes/nurbs.h"
 #include "reyes/patches.h"
 #include "reyes/polygons.h"
 #include "reyes/quadrics.h"
@@ -710,6 +711,32 @@ bool SceneBuilder::motionPrimitive(const std::string& name, std::vector<Request>
         addPrimitive(std::move(factory));
         return true;
     }
+    if (name == "NuPatch") {
+        const Request& first = samples[0];
+        const auto& a = first.args;
+        NuPatchInput in;
+        in.nu = a[0].i;
+        in.uorder = a[1].i;
+        in.uknot = a[2].floats;
+        in.umin = a[3].f;
+        in.umax = a[4].f;
+        in.nv = a[5].i;
+        in.vorder = a[6].i;
+        in.vknot = a[7].floats;
+        in.vmin = a[8].f;
+        in.vmax = a[9].f;
+        if (in.uorder > 16 || in.vorder > 16) {
+            diag_.report(ErrorCode::Limit, Severity::Error, first.loc,
+                         "NuPatch: orders above 16 are not supported");
+            return true;
+        }
+        for (const Request& r : samples) in.points.push_back(patchPoints(r.params, in.nu, in.nv));
+        in.keyTimes = s_->motionTimes;
+        in.primvars = std::make_shared<Primvars>(first.params, colorSamples());
+        setLocation(first.loc);
+        addPrimitive(makeNuPatch(std::move(in)));
+        return true;
+    }
     if (name == "Patch" || name == "PatchMesh") {
         const Request& first = samples[0];
         PatchMeshInput in;
@@ -1008,6 +1035,27 @@ void SceneBuilder::HierarchicalSubdivisionMesh(const std::string& scheme, const 
     r.args[5].ints = intargs;
     r.args[6].floats = floatargs;
     r.args[7].strings = stringargs;
+    r.params = std::move(params);
+    r.loc = location();
+    single(r);
+}
+
+void SceneBuilder::NuPatch(int nu, int uorder, const Floats& uknot, float umin, float umax,
+                           int nv, int vorder, const Floats& vknot, float vmin, float vmax,
+                           ParamList& params) {
+    Request r;
+    r.name = "NuPatch";
+    r.args.resize(10);
+    r.args[0].i = nu;
+    r.args[1].i = uorder;
+    r.args[2].floats = uknot;
+    r.args[3].f = umin;
+    r.args[4].f = umax;
+    r.args[5].i = nv;
+    r.args[6].i = vorder;
+    r.args[7].floats = vknot;
+    r.args[8].f = vmin;
+    r.args[9].f = vmax;
     r.params = std::move(params);
     r.loc = location();
     single(r);

@@ -129,6 +129,8 @@ public:
                                      const Ints& verts, const Strings& tags, const Ints& nargs,
                                      const Ints& intargs, const Floats& floatargs,
                                      const Strings& stringargs, ParamList& params) override;
+    void NuPatch(int nu, int uorder, const Floats& uknot, float umin, float umax, int nv,
+                 int vorder, const Floats& vknot, float vmin, float vmax, ParamList& params) override;
     void Blobby(int nleaf, const Ints& code, const Floats& floats, const Strings& strings,
                 ParamList& params) override;
 

@@ -72,6 +72,7 @@ struct DicedGrid {
     std::vector<Vec3> Cs, Os;             ///< empty: the attribute values
     std::vector<GridVar> vars;            ///< other primitive variables
     bool uniformColor = false;
+    bool trimmable = false;               ///< the attribute trim curves cut it (NuPatch)
 };
 
 }  // namespace reyes

@@ -140,3 +140,37 @@ TEST_CASE("subdivision surfaces: the limit of a cube", "[primitives][subdiv]") {
                       " \"P\" [-0.6 -0.6 0  0 -0.6 0  0.6 -0.6 0  -0.6 0 0  0 0 0  0.6 0 0  -0.6 0.6 0  0 0.6 0  0.6 0.6 0]") ==
           Approx(1.44).epsilon(0.01));
 }
+
+TEST_CASE("NURBS patches: rational, any order, trimmed", "[primitives][nurbs]") {
+    // A flat bilinear NURBS patch over [-0.6, 0.6]^2.
+    CHECK(coveredArea("NuPatch 2 2 [0 0 1 1] 0 1 2 2 [0 0 1 1] 0 1 \"P\" [-0.6 -0.6 0  0.6 -0.6 0  -0.6 0.6 0  0.6 0.6 0]") ==
+          Approx(1.44).epsilon(0.003));
+    // A disk of radius 0.7 as a rational quadratic NURBS (a full circle of 9 control points,
+    // weights 1 and sqrt(2)/2) in u, collapsing to the centre in v (order 2).
+    const double h = std::sqrt(0.5);
+    double cx[9] = {1, 1, 0, -1, -1, -1, 0, 1, 1}, cy[9] = {0, 1, 1, 1, 0, -1, -1, -1, 0};
+    double w[9] = {1, h, 1, h, 1, h, 1, h, 1};
+    std::ostringstream disk;
+    disk << "NuPatch 9 3 [0 0 0 0.25 0.25 0.5 0.5 0.75 0.75 1 1 1] 0 1 2 2 [0 0 1 1] 0 1 \"Pw\" [";
+    for (int ring = 0; ring < 2; ++ring)
+        for (int i = 0; i < 9; ++i) {
+            double r = ring == 0 ? 0.7 : 0.0;
+            disk << cx[i] * r * w[i] << " " << cy[i] * r * w[i] << " 0 " << w[i] << " ";
+        }
+    disk << "]";
+    CHECK(coveredArea(disk.str()) == Approx(kPi * 0.49).epsilon(0.005));
+    // A square hole of side 0.4 (in the patch's (u, v), which spans 1.2 units) trimmed out.
+    std::string trimmed = "TrimCurve [1] [2] [0 0 1 2 3 4 4] [0] [4] [5] [0.3 0.7 0.7 0.3 0.3] "
+                          "[0.3 0.3 0.7 0.7 0.3] [1 1 1 1 1] "
+                          "NuPatch 2 2 [0 0 1 1] 0 1 2 2 [0 0 1 1] 0 1 \"P\" [-0.6 -0.6 0  0.6 -0.6 0  -0.6 0.6 0  0.6 0.6 0]";
+    CHECK(coveredArea(trimmed) == Approx(1.44 * (1 - 0.16)).epsilon(0.003));
+    CHECK(coveredArea("Attribute \"trimcurve\" \"sense\" \"outside\" " + trimmed) ==
+          Approx(1.44 * 0.16).epsilon(0.01));
+    // Order 5 (degree 4) in both directions, flat: still covers its square.
+    std::ostringstream quartic;
+    quartic << "NuPatch 5 5 [0 0 0 0 0 1 1 1 1 1] 0 1 5 5 [0 0 0 0 0 1 1 1 1 1] 0 1 \"P\" [";
+    for (int j = 0; j < 5; ++j)
+        for (int i = 0; i < 5; ++i) quartic << -0.5 + 0.25 * i << " " << -0.5 + 0.25 * j << " 0 ";
+    quartic << "]";
+    CHECK(coveredArea(quartic.str()) == Approx(1.0).epsilon(0.003));
+}
