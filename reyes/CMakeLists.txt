@@ -11,6 +11,7 @@ add_library(reyes_core
     attributes.cpp
     builtin_shaders.cpp
     camera.cpp
+    curves.cpp
     filters.cpp
     hider.cpp
     image.cpp

@@ -22,11 +22,18 @@ struct PrimitiveContext {
     uint32_t id = 0;  ///< order of appearance, for deterministic tie-breaking
 };
 
+/// What a primitive may need to know about the view when it makes its surfaces (curves and
+/// points face the camera).
+struct EmitContext {
+    Mat4 objectToCamera{1.0f};  ///< at shutter open
+    bool perspective = true;
+};
+
 /// Makes the surfaces of a primitive; called once per instance (ObjectInstance calls it again).
 class PrimitiveFactory {
 public:
     virtual ~PrimitiveFactory() = default;
-    virtual void emit(std::vector<std::unique_ptr<Surface>>& out) const = 0;
+    virtual void emit(std::vector<std::unique_ptr<Surface>>& out, const EmitContext& ctx) const = 0;
 };
 
 struct FramePrimitive {

@@ -260,6 +260,10 @@ void SampleBuffer::sample(const ShadedGrid& g, HiderStats& stats) {
                         const int* ids = kTriangleCorners[which];
                         float z = w0 * P[ids[0]].z + w1 * P[ids[1]].z + w2 * P[ids[2]].z;
                         if (z < camera_.hither() || z > camera_.yon()) continue;
+                        if (!g.disk.empty()) {
+                            Vec2 d = w0 * g.disk[v[ids[0]]] + w1 * g.disk[v[ids[1]]] + w2 * g.disk[v[ids[2]]];
+                            if (glm::dot(d, d) > 1) continue;
+                        }
                         if (g.trim) {
                             Vec2 uv = w0 * g.uv[v[ids[0]]] + w1 * g.uv[v[ids[1]]] + w2 * g.uv[v[ids[2]]];
                             if (g.trim->trimmed(uv.x, uv.y)) continue;

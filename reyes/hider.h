@@ -28,6 +28,7 @@ struct ShadedGrid {
     bool opaque = true;        ///< every O is 1
     std::shared_ptr<const class TrimRegion> trim;  ///< trim curves, tested at each sample
     std::vector<Vec2> uv;      ///< per vertex (u, v), when trimmed
+    std::vector<Vec2> disk;    ///< per vertex: position in a point's disk (keep |d| <= 1)
     Box2 bound;                ///< raster bound over the shutter and the lens
     float zmin = 0, zmax = 0;
     uint64_t key = 0;          ///< deterministic order

@@ -59,7 +59,7 @@ private:
 class FaceMeshFactory : public PrimitiveFactory {
 public:
     explicit FaceMeshFactory(std::shared_ptr<FaceMesh> mesh) : mesh_(std::move(mesh)) {}
-    void emit(std::vector<std::unique_ptr<Surface>>& out) const override { mesh_->emit(out); }
+    void emit(std::vector<std::unique_ptr<Surface>>& out, const EmitContext&) const override { mesh_->emit(out); }
 
 private:
     std::shared_ptr<FaceMesh> mesh_;

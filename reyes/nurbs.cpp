@@ -171,7 +171,7 @@ public:
     explicit NuPatchFactory(std::shared_ptr<const PatchSource> s, std::vector<float> ucuts,
                             std::vector<float> vcuts)
         : source_(std::move(s)), u_(std::move(ucuts)), v_(std::move(vcuts)) {}
-    void emit(std::vector<std::unique_ptr<Surface>>& out) const override {
+    void emit(std::vector<std::unique_ptr<Surface>>& out, const EmitContext&) const override {
         for (size_t j = 0; j + 1 < v_.size(); ++j)
             for (size_t i = 0; i + 1 < u_.size(); ++i)
                 out.push_back(std::make_unique<Patch>(source_, PatchDomain::rectangle(u_[i], u_[i + 1], v_[j], v_[j + 1])));

@@ -119,7 +119,7 @@ public:
     };
     std::vector<Piece> pieces;
 
-    void emit(std::vector<std::unique_ptr<Surface>>& out) const override {
+    void emit(std::vector<std::unique_ptr<Surface>>& out, const EmitContext&) const override {
         for (const Piece& p : pieces) out.push_back(std::make_unique<Patch>(p.source, p.domain));
     }
 };

@@ -618,14 +618,18 @@ std::shared_ptr<ShadedGrid> FrameRenderer::shade(DicedGrid& d, const PrimState& 
             s.zmax = std::max(s.zmax, r.z);
         }
     }
-    // Micropolygons to skip: behind the eye, or facing away under Sides 1.
-    s.skip.assign(size_t(d.nu) * size_t(d.nv), 0);
+    // Micropolygons to skip: left out by the surface, behind the eye, or facing away under
+    // Sides 1.
+    s.skip = d.skip.size() == size_t(d.nu) * size_t(d.nv) ? d.skip
+                                                          : std::vector<uint8_t>(size_t(d.nu) * size_t(d.nv), 0);
+    s.disk = d.disk;
     bool oneSided = prim.attrs->sides == 1;
     for (int j = 0; j < d.nv; ++j)
         for (int i = 0; i < d.nu; ++i) {
             size_t v00 = d.index(i, j), v10 = d.index(i + 1, j), v01 = d.index(i, j + 1),
                    v11 = d.index(i + 1, j + 1);
             uint8_t& skip = s.skip[size_t(j) * size_t(d.nu) + size_t(i)];
+            if (skip) continue;
             if (behind[v00] || behind[v10] || behind[v01] || behind[v11]) {
                 skip = 1;
                 continue;
@@ -829,7 +833,10 @@ void FrameRenderer::render() {
             p->displacementPad = bound;
         }
         std::vector<std::unique_ptr<Surface>> surfaces;
-        fp.factory->emit(surfaces);
+        EmitContext ectx;
+        ectx.objectToCamera = p->open;
+        ectx.perspective = camera_.perspective();
+        fp.factory->emit(surfaces, ectx);
         uint64_t k = 0;
         for (auto& s : surfaces) {
             Item item{std::move(s), p.get(), mixKey(uint64_t(fp.context->id) << 20, ++k)};

@@ -6,6 +6,7 @@
 #define GLM_ENABLE_EXPERIMENTAL
 #include <glm/gtc/matrix_transform.hpp>
 
+#include "reyes/curves.h"
 #include "reyes/nurbs.h"
 #include "reyes/patches.h"
 #include "reyes/polygons.h"
@@ -24,7 +25,7 @@ class QuadricFactory : public PrimitiveFactory {
 public:
     QuadricFactory(std::shared_ptr<const PatchSource> s, int nu, int nv)
         : source_(std::move(s)), nu_(nu), nv_(nv) {}
-    void emit(std::vector<std::unique_ptr<reyes::Surface>>& out) const override {
+    void emit(std::vector<std::unique_ptr<reyes::Surface>>& out, const EmitContext&) const override {
         for (int j = 0; j < nv_; ++j)
             for (int i = 0; i < nu_; ++i)
                 out.push_back(std::make_unique<Patch>(
@@ -711,6 +712,43 @@ bool SceneBuilder::motionPrimitive(const std::string& name, std::vector<Request>
         addPrimitive(std::move(factory));
         return true;
     }
+    if (name == "Curves" || name == "Points") {
+        const Request& first = samples[0];
+        const ParamList& params = first.params;
+        auto floats = [&](const char* n) {
+            const Param* p = params.find(n);
+            return p && p->isFloat() ? p->floats : std::vector<float>();
+        };
+        float constantWidth = params.getFloat("constantwidth", 1.0f);
+        std::vector<float> width = floats("width");
+        auto primvars = std::make_shared<Primvars>(params, colorSamples());
+        setLocation(first.loc);
+        if (name == "Points") {
+            PointsInput in;
+            for (const Request& r : samples) in.P.push_back(positionsOf(r.params));
+            in.keyTimes = s_->motionTimes;
+            in.width = width;
+            in.constantWidth = constantWidth;
+            in.primvars = primvars;
+            addPrimitive(makePoints(std::move(in)));
+            return true;
+        }
+        CurvesInput in;
+        in.cubic = first.args[0].s == "cubic";
+        in.nvertices = first.args[1].ints;
+        in.periodic = first.args[2].s == "periodic";
+        in.vbasis = attrs_->vbasis;
+        in.vstep = attrs_->vstep;
+        for (const Request& r : samples) in.P.push_back(positionsOf(r.params));
+        in.keyTimes = s_->motionTimes;
+        in.width = width;
+        in.constantWidth = constantWidth;
+        std::vector<float> n = floats("N");
+        for (size_t i = 0; i + 2 < n.size(); i += 3) in.N.emplace_back(n[i], n[i + 1], n[i + 2]);
+        in.primvars = primvars;
+        addPrimitive(makeCurves(std::move(in)));
+        return true;
+    }
     if (name == "NuPatch") {
         const Request& first = samples[0];
         const auto& a = first.args;
@@ -1056,6 +1094,27 @@ void SceneBuilder::NuPatch(int nu, int uorder, const Floats& uknot, float umin, 
     r.args[7].floats = vknot;
     r.args[8].f = vmin;
     r.args[9].f = vmax;
+    r.params = std::move(params);
+    r.loc = location();
+    single(r);
+}
+
+void SceneBuilder::Curves(const std::string& type, const Ints& nvertices, const std::string& wrap,
+                          ParamList& params) {
+    Request r;
+    r.name = "Curves";
+    r.args.resize(3);
+    r.args[0].s = type;
+    r.args[1].ints = nvertices;
+    r.args[2].s = wrap;
+    r.params = std::move(params);
+    r.loc = location();
+    single(r);
+}
+
+void SceneBuilder::Points(ParamList& params) {
+    Request r;
+    r.name = "Points";
     r.params = std::move(params);
     r.loc = location();
     single(r);

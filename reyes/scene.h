@@ -131,6 +131,9 @@ public:
                                      const Strings& stringargs, ParamList& params) override;
     void NuPatch(int nu, int uorder, const Floats& uknot, float umin, float umax, int nv,
                  int vorder, const Floats& vknot, float vmin, float vmax, ParamList& params) override;
+    void Curves(const std::string& type, const Ints& nvertices, const std::string& wrap,
+                ParamList& params) override;
+    void Points(ParamList& params) override;
     void Blobby(int nleaf, const Ints& code, const Floats& floats, const Strings& strings,
                 ParamList& params) override;
 

@@ -2,6 +2,7 @@
 // TessellationContext, either splits into smaller surfaces or dices into a grid.
 #pragma once
 
+#include <cstdint>
 #include <memory>
 #include <vector>
 
@@ -73,6 +74,8 @@ struct DicedGrid {
     std::vector<GridVar> vars;            ///< other primitive variables
     bool uniformColor = false;
     bool trimmable = false;               ///< the attribute trim curves cut it (NuPatch)
+    std::vector<uint8_t> skip;            ///< per micropolygon: 1 to leave out (empty: none)
+    std::vector<Vec2> disk;               ///< per vertex: position in a point's disk (Points)
 };
 
 }  // namespace reyes

@@ -174,3 +174,21 @@ TEST_CASE("NURBS patches: rational, any order, trimmed", "[primitives][nurbs]") 
     quartic << "]";
     CHECK(coveredArea(quartic.str()) == Approx(1.0).epsilon(0.003));
 }
+
+TEST_CASE("curves and points", "[primitives][curves]") {
+    // A straight linear curve 1.2 long and 0.1 wide facing the camera: a 1.2 x 0.1 ribbon.
+    CHECK(coveredArea("Curves \"linear\" [2] \"nonperiodic\" \"P\" [-0.6 0 0  0.6 0 0] \"constantwidth\" [0.1]") ==
+          Approx(0.12).epsilon(0.01));
+    // Width tapering linearly from 0.2 to 0: a triangle.
+    CHECK(coveredArea("Curves \"linear\" [2] \"nonperiodic\" \"P\" [0 -0.6 0  0 0.6 0] \"width\" [0.2 0]") ==
+          Approx(0.5 * 0.2 * 1.2).epsilon(0.01));
+    // A straight uniform cubic B-spline of 4 points at x = -0.9, -0.3, 0.3, 0.9 runs from
+    // (P0 + 4 P1 + P2) / 6 = -0.3 to (P1 + 4 P2 + P3) / 6 = 0.3.
+    CHECK(coveredArea("Basis \"bezier\" 3 \"b-spline\" 1 Curves \"cubic\" [4] \"nonperiodic\" "
+                      "\"P\" [-0.9 0 0  -0.3 0 0  0.3 0 0  0.9 0 0] \"constantwidth\" [0.05]") ==
+          Approx(0.6 * 0.05).epsilon(0.01));
+    // Disks: pi r^2 each.
+    CHECK(coveredArea("Points \"P\" [-0.5 0 0  0.5 0 0  0 0.5 0] \"width\" [0.2 0.3 0.4]") ==
+          Approx(kPi * (0.01 + 0.0225 + 0.04)).epsilon(0.01));
+    CHECK(coveredArea("Points \"P\" [0 0 0] \"constantwidth\" [0.6]") == Approx(kPi * 0.09).epsilon(0.005));
+}
