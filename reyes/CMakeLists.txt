@@ -24,6 +24,8 @@ add_library(reyes_core
     patch.cpp
     polygons.cpp
     primvars.cpp
+    procedural.cpp
+    procedural_program.cpp
     quadrics.cpp
     renderer.cpp
     scene.cpp

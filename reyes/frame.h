@@ -20,6 +20,7 @@ struct PrimitiveContext {
     MotionTransform objectToWorld;
     SourceLoc loc;
     uint32_t id = 0;  ///< order of appearance, for deterministic tie-breaking
+    int proceduralDepth = 0;  ///< procedurals expanded to make it (0: from the scene file)
 };
 
 /// What a primitive may need to know about the view when it makes its surfaces (curves and

@@ -65,7 +65,7 @@ struct AovSpec {
 };
 
 struct PrimState {
-    const PrimitiveContext* ctx = nullptr;
+    std::shared_ptr<const PrimitiveContext> ctx;
     const Attributes* attrs = nullptr;
     MotionTransform objectToCamera;
     Mat4 open{1.0f}, openInverse{1.0f};
@@ -132,6 +132,9 @@ private:
     bool bound(const Surface& s, const PrimState& p, Box2& box) const;
     bool bucketRange(const Box2& box, int& i0, int& j0, int& i1, int& j1) const;
     void place(Item item, const Bucket* current);
+    /// Binds a primitive's shaders and transformations and places its surfaces, from bucket
+    /// `current` on (null: from the start). False when it is not visible to the camera.
+    void addPrimitive(const FramePrimitive& fp, uint64_t key, const Bucket* current);
     void processBucket(Bucket& b);
     std::shared_ptr<ShadedGrid> shade(DicedGrid& diced, const PrimState& prim, uint64_t key);
     void writeBucket(const Bucket& b, const std::vector<float>& pixels);
@@ -146,6 +149,7 @@ private:
     int margin_ = 1;
     int bw_ = 16, bh_ = 16, nbx_ = 0, nby_ = 0;
     std::vector<std::unique_ptr<Bucket>> buckets_;
+    std::mutex primsMutex_;  // procedurals add primitives while buckets render
     std::vector<std::unique_ptr<PrimState>> prims_;
     std::vector<std::shared_ptr<const LightShader>> lights_;
     std::map<const ShaderBinding*, std::shared_ptr<const Shader>> surfaces_;
@@ -158,7 +162,7 @@ private:
     std::set<std::string> warned_;
     std::atomic<int> bucketsDone_{0};
     std::atomic<uint64_t> surfacesSplit_{0}, gridsDiced_{0}, micropolygons_{0}, sampleTests_{0},
-        sampleHits_{0}, culled_{0}, lost_{0};
+        sampleHits_{0}, culled_{0}, lost_{0}, expanded_{0};
     std::atomic<int64_t> tessNs_{0}, shadeNs_{0}, sampleNs_{0}, filterNs_{0};
 };
 
@@ -663,11 +667,16 @@ public:
     float micropolygonLength() const override { return mpLength_; }
     int gridSize() const override { return gridSize_; }
     const Attributes& attributes() const override { return *prim_.attrs; }
+    const PrimitiveContext& primitive() const override { return *prim_.ctx; }
     void push(std::unique_ptr<Surface> s) override { splits.push_back(std::move(s)); }
     void push(std::unique_ptr<DicedGrid> g) override { grids.push_back(std::move(g)); }
+    void push(std::vector<FramePrimitive> p) override {
+        for (auto& f : p) expanded.push_back(std::move(f));
+    }
 
     std::vector<std::unique_ptr<Surface>> splits;
     std::vector<std::unique_ptr<DicedGrid>> grids;
+    std::vector<FramePrimitive> expanded;
 
 private:
     const Camera& camera_;
@@ -694,6 +703,10 @@ void FrameRenderer::processBucket(Bucket& b) {
         item.surface->tessellate(ctx);
         if (!ctx.splits.empty()) ++surfacesSplit_;
         uint64_t child = 0;
+        for (const FramePrimitive& fp : ctx.expanded) {
+            ++expanded_;
+            addPrimitive(fp, mixKey(item.key, ++child), &b);
+        }
         for (auto& s : ctx.splits) {
             Item c{std::move(s), item.prim, mixKey(item.key, ++child)};
             place(std::move(c), &b);
@@ -783,67 +796,73 @@ void FrameRenderer::writeOutputs(double renderSeconds) {
     }
 }
 
+void FrameRenderer::addPrimitive(const FramePrimitive& fp, uint64_t key, const Bucket* current) {
+    float open = camera_.shutterOpen();
+    auto p = std::make_unique<PrimState>();
+    p->ctx = fp.context;
+    p->attrs = fp.context->attrs.get();
+    if (!p->attrs->visibleToCamera) return;
+    p->objectToCamera = fp.context->objectToWorld.then(frame_.worldToCamera);
+    p->open = p->objectToCamera.at(open);
+    p->openInverse = glm::inverse(p->open);
+    p->flip = p->attrs->flipNormals(p->open);
+    std::unique_lock lock(primsMutex_);
+    const ShaderBinding* sb = p->attrs->surface.get();
+    auto it = surfaces_.find(sb);
+    if (it == surfaces_.end()) {
+        bool known = true;
+        auto shader = makeBuiltinSurface(sb, &known);
+        if (!known)
+            warnOnce("Surface: unknown surface shader \"" + sb->name +
+                         "\" (no shading language yet); using defaultsurface",
+                     sb->loc);
+        it = surfaces_.emplace(sb, shader).first;
+    }
+    p->surface = it->second;
+    if (p->attrs->trims && !p->attrs->trims->empty()) {
+        auto& region = trims_[p->attrs->trims.get()];
+        if (!region)
+            region = std::make_shared<TrimRegion>(*p->attrs->trims, p->attrs->trimSense != "outside");
+        p->trim = region;
+    }
+    for (int l : p->attrs->lights)
+        if (size_t(l) < lights_.size() && lights_[size_t(l)]) p->lights.push_back(lights_[size_t(l)].get());
+    if (p->attrs->displacementBound > 0) {
+        float bound = p->attrs->displacementBound;
+        if (p->attrs->displacementSpace != "object") {
+            // Convert to object space by the transformation's smallest axis scale.
+            float scale = kInfinity;
+            for (int c = 0; c < 3; ++c) scale = std::min(scale, glm::length(Vec3(p->open[c])));
+            if (p->attrs->displacementSpace == "world") {
+                scale = kInfinity;
+                Mat4 w = fp.context->objectToWorld.at(open);
+                for (int c = 0; c < 3; ++c) scale = std::min(scale, glm::length(Vec3(w[c])));
+            }
+            if (scale > 0 && scale < kInfinity) bound /= scale;
+        }
+        p->displacementPad = bound;
+    }
+    PrimState* state = p.get();
+    prims_.push_back(std::move(p));
+    lock.unlock();
+    std::vector<std::unique_ptr<Surface>> surfaces;
+    EmitContext ectx;
+    ectx.objectToCamera = state->open;
+    ectx.perspective = camera_.perspective();
+    fp.factory->emit(surfaces, ectx);
+    uint64_t k = 0;
+    for (auto& s : surfaces) {
+        Item item{std::move(s), state, mixKey(key, ++k)};
+        place(std::move(item), current);
+    }
+}
+
 void FrameRenderer::render() {
     auto start = Clock::now();
     setup();
     // Primitives: shaders bound, transformations to camera space, first buckets.
-    float open = camera_.shutterOpen();
-    for (const FramePrimitive& fp : frame_.primitives) {
-        auto p = std::make_unique<PrimState>();
-        p->ctx = fp.context.get();
-        p->attrs = fp.context->attrs.get();
-        if (!p->attrs->visibleToCamera) continue;
-        p->objectToCamera = fp.context->objectToWorld.then(frame_.worldToCamera);
-        p->open = p->objectToCamera.at(open);
-        p->openInverse = glm::inverse(p->open);
-        p->flip = p->attrs->flipNormals(p->open);
-        const ShaderBinding* sb = p->attrs->surface.get();
-        auto it = surfaces_.find(sb);
-        if (it == surfaces_.end()) {
-            bool known = true;
-            auto shader = makeBuiltinSurface(sb, &known);
-            if (!known)
-                warnOnce("Surface: unknown surface shader \"" + sb->name +
-                             "\" (no shading language yet); using defaultsurface",
-                         sb->loc);
-            it = surfaces_.emplace(sb, shader).first;
-        }
-        p->surface = it->second;
-        if (p->attrs->trims && !p->attrs->trims->empty()) {
-            auto& region = trims_[p->attrs->trims.get()];
-            if (!region)
-                region = std::make_shared<TrimRegion>(*p->attrs->trims, p->attrs->trimSense != "outside");
-            p->trim = region;
-        }
-        for (int l : p->attrs->lights)
-            if (size_t(l) < lights_.size() && lights_[size_t(l)]) p->lights.push_back(lights_[size_t(l)].get());
-        if (p->attrs->displacementBound > 0) {
-            float bound = p->attrs->displacementBound;
-            if (p->attrs->displacementSpace != "object") {
-                // Convert to object space by the transformation's smallest axis scale.
-                float scale = kInfinity;
-                for (int c = 0; c < 3; ++c) scale = std::min(scale, glm::length(Vec3(p->open[c])));
-                if (p->attrs->displacementSpace == "world") {
-                    scale = kInfinity;
-                    Mat4 w = fp.context->objectToWorld.at(open);
-                    for (int c = 0; c < 3; ++c) scale = std::min(scale, glm::length(Vec3(w[c])));
-                }
-                if (scale > 0 && scale < kInfinity) bound /= scale;
-            }
-            p->displacementPad = bound;
-        }
-        std::vector<std::unique_ptr<Surface>> surfaces;
-        EmitContext ectx;
-        ectx.objectToCamera = p->open;
-        ectx.perspective = camera_.perspective();
-        fp.factory->emit(surfaces, ectx);
-        uint64_t k = 0;
-        for (auto& s : surfaces) {
-            Item item{std::move(s), p.get(), mixKey(uint64_t(fp.context->id) << 20, ++k)};
-            place(std::move(item), nullptr);
-        }
-        prims_.push_back(std::move(p));
-    }
+    for (const FramePrimitive& fp : frame_.primitives)
+        addPrimitive(fp, mixKey(uint64_t(fp.context->id) << 20, 0), nullptr);
     // Buckets in a wavefront from the top left: a bucket starts when the ones above and to its
     // left are done, since only they can hand it geometry.
     int total = int(buckets_.size());
@@ -884,6 +903,7 @@ void FrameRenderer::render() {
     if (Stats* st = settings_.stats) {
         st->add("reyes.buckets", int64_t(total));
         st->add("reyes.primitives", int64_t(frame_.primitives.size()));
+        st->add("reyes.procedural_primitives", int64_t(expanded_.load()));
         st->add("reyes.splits", int64_t(surfacesSplit_.load()));
         st->add("reyes.grids", int64_t(gridsDiced_.load()));
         st->add("reyes.micropolygons", int64_t(micropolygons_.load()));

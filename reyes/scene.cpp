@@ -10,6 +10,7 @@
 #include "reyes/nurbs.h"
 #include "reyes/patches.h"
 #include "reyes/polygons.h"
+#include "reyes/procedural.h"
 #include "reyes/quadrics.h"
 #include "reyes/subdiv.h"
 
@@ -92,6 +93,9 @@ struct SceneBuilder::State {
     std::vector<float> motionTimes;
     std::vector<Request> motionRequests;
     uint32_t nextId = 0;
+    // Procedural expansion: the world it continues (its objects), and the depth it makes
+    const State* outer = nullptr;
+    int proceduralDepth = 0;
 };
 
 SceneBuilder::SceneBuilder(Diagnostics& diag, FrameCallback onFrame)
@@ -99,6 +103,41 @@ SceneBuilder::SceneBuilder(Diagnostics& diag, FrameCallback onFrame)
       attrs_(std::make_shared<Attributes>()) {}
 
 SceneBuilder::~SceneBuilder() = default;
+
+void SceneBuilder::setParser(RibParser* parser) {
+    parser_ = parser;
+    if (procedurals_) procedurals_->setParser(parser);
+}
+
+const RenderOptions& SceneBuilder::options() const {
+    return s_->scene ? s_->scene->options : s_->options;
+}
+
+void SceneBuilder::beginProcedural(const SceneBuilder& world, const PrimitiveContext& parent,
+                                   std::shared_ptr<ProceduralHost> host) {
+    const State& w = *world.s_;
+    s_->options = world.options();
+    s_->inFrame = s_->inWorld = true;
+    s_->worldToCamera = w.worldToCamera;
+    s_->frame = w.frame;
+    s_->scene = std::make_unique<FrameScene>();
+    s_->scene->options = s_->options;
+    s_->scene->worldToCamera = w.worldToCamera;
+    s_->scene->frameNumber = w.frame;
+    if (w.scene) s_->scene->lights = w.scene->lights;
+    s_->lightHandles = w.lightHandles;
+    s_->spaceStack = {w.spaceStack.back()};
+    s_->outer = &w;
+    s_->proceduralDepth = parent.proceduralDepth + 1;
+    attrs_ = parent.attrs;
+    s_->ctm = parent.objectToWorld;
+    procedurals_ = std::move(host);
+}
+
+std::vector<FramePrimitive> SceneBuilder::takePrimitives() {
+    if (!s_->scene) return {};
+    return std::move(s_->scene->primitives);
+}
 
 void SceneBuilder::warnOnce(const std::string& what) {
     if (std::find(warned_.begin(), warned_.end(), what) != warned_.end()) return;
@@ -181,6 +220,7 @@ void SceneBuilder::WorldBegin() {
 }
 
 void SceneBuilder::WorldEnd() {
+    if (s_->outer) return;  // a procedural's RIB cannot end the world (the validator says so)
     s_->inWorld = false;
     if (s_->scene) {
         ++framesRendered_;
@@ -874,19 +914,25 @@ void SceneBuilder::ObjectEnd() {
 }
 
 void SceneBuilder::ObjectInstance(const Handle& handle) {
-    auto it = s_->objects.find(handle.id);
-    if (it == s_->objects.end() || !s_->scene) {
+    // A procedural sees its own objects, then those of the world it expands in.
+    const std::vector<State::ObjectPrim>* object = nullptr;
+    for (const State* st = s_.get(); st && !object; st = st->outer) {
+        auto found = st->objects.find(handle.id);
+        if (found != st->objects.end()) object = &found->second;
+    }
+    if (!object || !s_->scene) {
         diag_.report(ErrorCode::BadHandle, Severity::Error, location(),
                      "ObjectInstance: no object has the handle \"" + handle.id + "\"");
         return;
     }
-    for (const State::ObjectPrim& p : it->second) {
+    for (const State::ObjectPrim& p : *object) {
         auto ctx = std::make_shared<PrimitiveContext>();
         // Attributes set inside the definition stay; otherwise the instance's apply.
         ctx->attrs = p.ownAttributes ? p.attrs : attrs_;
         ctx->objectToWorld = p.localToObject.then(s_->ctm);
         ctx->loc = p.loc;
         ctx->id = s_->nextId++;
+        ctx->proceduralDepth = s_->proceduralDepth;
         s_->scene->primitives.push_back({ctx, p.factory});
     }
 }
@@ -908,7 +954,39 @@ void SceneBuilder::addPrimitive(std::shared_ptr<const PrimitiveFactory> factory)
     ctx->objectToWorld = s_->ctm;
     ctx->loc = location();
     ctx->id = s_->nextId++;
+    ctx->proceduralDepth = s_->proceduralDepth;
     s_->scene->primitives.push_back({ctx, std::move(factory)});
+}
+
+void SceneBuilder::Procedural(const std::string& name, const Strings& args, const BoundBox& b) {
+    if (name == "DynamicLoad") {
+        warnOnce("Procedural \"DynamicLoad\": not supported yet (no C Ri binding for plug-ins); "
+                 "use RunProgram or DelayedReadArchive. Left out");
+        return;
+    }
+    size_t wanted = name == "DelayedReadArchive" ? 1 : name == "RunProgram" ? 2 : 0;
+    if (wanted == 0) {
+        diag_.report(ErrorCode::BadToken, Severity::Error, location(),
+                     "Procedural: unknown procedural \"" + name +
+                         "\" (expected DelayedReadArchive, RunProgram or DynamicLoad)");
+        return;
+    }
+    if (args.size() < wanted) {
+        diag_.report(ErrorCode::MissingData, Severity::Error, location(),
+                     "Procedural \"" + name + "\": expected " + std::to_string(wanted) +
+                         " strings, got " + std::to_string(args.size()));
+        return;
+    }
+    if (!procedurals_) {
+        procedurals_ = std::make_shared<ProceduralHost>(*this, diag_);
+        procedurals_->setParser(parser_);
+    }
+    ProceduralCall call;
+    call.kind = name;
+    call.args = args;
+    call.bound = Bound3(Vec3(b[0], b[2], b[4]), Vec3(b[1], b[3], b[5]));
+    call.loc = location();
+    addPrimitive(makeProcedural(procedurals_, std::move(call)));
 }
 
 // Geometry ----------------------------------------------------------------------------------

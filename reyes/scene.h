@@ -15,6 +15,7 @@
 namespace reyes {
 
 class RibParser;
+class ProceduralHost;
 
 class SceneBuilder : public Ri {
 public:
@@ -23,7 +24,16 @@ public:
     ~SceneBuilder() override;
 
     /// The parser, for DelayedReadArchive (procedurals read their archives through it).
-    void setParser(RibParser* parser) { parser_ = parser; }
+    void setParser(RibParser* parser);
+
+    /// Procedural expansion: requests continue `world`'s current frame inside its world block,
+    /// with the attributes and transformation of `parent`; the primitives they make are
+    /// collected by takePrimitives().
+    void beginProcedural(const SceneBuilder& world, const PrimitiveContext& parent,
+                         std::shared_ptr<ProceduralHost> host);
+    std::vector<FramePrimitive> takePrimitives();
+    /// The current options (those of the frame, inside a world block).
+    const RenderOptions& options() const;
 
     bool dispatch(Request& r) override;
     void unhandled(Request& r) override;
@@ -134,6 +144,7 @@ public:
     void Curves(const std::string& type, const Ints& nvertices, const std::string& wrap,
                 ParamList& params) override;
     void Points(ParamList& params) override;
+    void Procedural(const std::string& name, const Strings& args, const BoundBox& bound) override;
     void Blobby(int nleaf, const Ints& code, const Floats& floats, const Strings& strings,
                 ParamList& params) override;
 
@@ -162,6 +173,7 @@ private:
     Diagnostics& diag_;
     FrameCallback onFrame_;
     RibParser* parser_ = nullptr;
+    std::shared_ptr<ProceduralHost> procedurals_;
     std::unique_ptr<State> s_;
     AttributesPtr attrs_;
     int framesRendered_ = 0;

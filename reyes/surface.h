@@ -12,6 +12,8 @@
 namespace reyes {
 
 struct DicedGrid;
+struct FramePrimitive;
+struct PrimitiveContext;
 
 /// What a surface needs to know to decide between splitting and dicing, and where it puts
 /// the results. Sizes are judged at shutter open, in raster space.
@@ -28,8 +30,12 @@ public:
     virtual int gridSize() const = 0;
     /// The attributes of the primitive being tessellated.
     virtual const Attributes& attributes() const = 0;
+    /// The primitive being tessellated: what a procedural expands within.
+    virtual const PrimitiveContext& primitive() const = 0;
     virtual void push(std::unique_ptr<class Surface> split) = 0;
     virtual void push(std::unique_ptr<DicedGrid> diced) = 0;
+    /// Primitives a procedural made: rendered like those of the scene, from this bucket on.
+    virtual void push(std::vector<FramePrimitive> expanded) = 0;
 };
 
 class Surface {

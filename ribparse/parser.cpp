@@ -486,22 +486,35 @@ bool RibParser::Impl::parseArchiveFile(const std::string& path, const SourceLoc&
     return true;
 }
 
-bool RibParser::readArchive(const std::string& name, Ri& target, const SourceLoc& from) {
-    Impl& m = *impl_;
-    Impl::Sink sink{&target, nullptr};
+// Requests read by `body` go to `target` as the body of a world block, checked on their own.
+template <class Body>
+static void inWorldBlock(RibParser::Impl& m, Ri& target, const SourceLoc& from, Body&& body) {
+    RibParser::Impl::Sink sink{&target, nullptr};
     if (m.options.validate) {
         sink.validator = std::make_unique<Validator>(
             m.diag, [&m](Request& r) { m.sinks.back().target->dispatch(r); });
         sink.validator->startInWorld();
+        if (!m.sinks.empty() && m.sinks.front().validator)
+            sink.validator->knowHandlesOf(*m.sinks.front().validator);
     }
     m.sinks.push_back(std::move(sink));
     // Relative names are found from the folder of the file that holds the procedural.
     fs::path dir = from.file ? fs::path(*from.file).parent_path() : fs::path();
     m.fileDirs.push_back(dir.empty() ? std::string(".") : dir.string());
+    body();
+    m.fileDirs.pop_back();
+    if (m.sinks.back().validator) m.sinks.back().validator->finish(m.lastLoc);
+    m.sinks.pop_back();
+}
+
+bool RibParser::readArchive(const std::string& name, Ri& target, const SourceLoc& from) {
+    Impl& m = *impl_;
     bool found = true;
-    if (m.inlineArchives.count(name)) {
-        m.readArchiveRequest(name, from);
-    } else {
+    inWorldBlock(m, target, from, [&] {
+        if (m.inlineArchives.count(name)) {
+            m.readArchiveRequest(name, from);
+            return;
+        }
         std::string path = m.findArchive(name);
         if (path.empty()) {
             m.diag.report(ErrorCode::NoFile, Severity::Error, from,
@@ -510,11 +523,18 @@ bool RibParser::readArchive(const std::string& name, Ri& target, const SourceLoc
         } else {
             m.parseArchiveFile(path, from);
         }
-    }
-    m.fileDirs.pop_back();
-    if (m.sinks.back().validator) m.sinks.back().validator->finish(m.lastLoc);
-    m.sinks.pop_back();
+    });
     return found;
+}
+
+void RibParser::readInWorld(std::unique_ptr<ByteSource> source, const std::string& name, Ri& target,
+                            const SourceLoc& from) {
+    Impl& m = *impl_;
+    inWorldBlock(m, target, from, [&] {
+        ++m.archiveDepth;
+        m.parseSource(std::move(source), name, false);
+        --m.archiveDepth;
+    });
 }
 
 void RibParser::finish() {

@@ -60,11 +60,16 @@ public:
     /// into `target`, as the body of a world block: the hook for DelayedReadArchive. Not
     /// thread-safe; returns false if the archive cannot be found (reported at `from`).
     bool readArchive(const std::string& name, Ri& target, const SourceLoc& from);
+    /// Reads RIB from `source` the same way (the output of a RunProgram procedural); `name`
+    /// is used in diagnostics. Not thread-safe.
+    void readInWorld(std::unique_ptr<ByteSource> source, const std::string& name, Ri& target,
+                     const SourceLoc& from);
 
     const ParseStats& stats() const;
 
-private:
     struct Impl;
+
+private:
     std::unique_ptr<Impl> impl_;
 };
 

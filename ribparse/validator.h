@@ -27,6 +27,11 @@ public:
     void finish(const SourceLoc& end);
     /// Starts inside a world block (archives read for procedurals hold world requests only).
     void startInWorld();
+    /// Knows the object and light handles `other` knows (a procedural sees its world's).
+    void knowHandlesOf(const Validator& other) {
+        objects_.insert(other.objects_.begin(), other.objects_.end());
+        lights_.insert(other.lights_.begin(), other.lights_.end());
+    }
     /// Components of a colour, as ColorSamples set them.
     int colorSamples() const { return nColor_.back(); }
 

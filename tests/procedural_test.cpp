@@ -1,0 +1,165 @@
+// Procedurals: DelayedReadArchive and RunProgram expand where their bound is reached, inherit
+// the attributes and transformation of the Procedural request, and fail cleanly.
+#include <catch2/catch.hpp>
+#include <sys/stat.h>
+
+#include <filesystem>
+#include <fstream>
+
+#include "tests/render_harness.h"
+
+using namespace reyes;
+using namespace reyes::test;
+namespace fs = std::filesystem;
+
+namespace {
+
+// A folder of its own for each test's files, removed afterwards.
+struct TempDir {
+    fs::path path;
+    TempDir() {
+        static int count = 0;
+        path = fs::temp_directory_path() / ("reyes_procedural_" + std::to_string(::getpid()) + "_" + std::to_string(++count));
+        fs::create_directories(path);
+    }
+    ~TempDir() {
+        std::error_code ec;
+        fs::remove_all(path, ec);
+    }
+    std::string write(const std::string& name, const std::string& text, bool executable = false) const {
+        fs::path p = path / name;
+        std::ofstream(p) << text;
+        if (executable) ::chmod(p.c_str(), 0755);
+        return p.string();
+    }
+};
+
+// 200 px over [-1, 1]: a disk of radius r covers pi (100 r)^2 pixels.
+double diskPixels(double r) { return kPi * 100.0 * r * 100.0 * r; }
+
+}  // namespace
+
+TEST_CASE("DelayedReadArchive reads its file within the procedural's attributes and transformation",
+          "[render][procedural]") {
+    TempDir dir;
+    std::string archive = dir.write("disk.rib", "Disk 0 0.3 360\n");
+    Rendered r = render(orthoCamera(200, 4) + "WorldBegin\nSurface \"constant\"\nColor 1 0.5 0.25\n"
+                        "Translate 0.5 0 0\n"
+                        "Procedural \"DelayedReadArchive\" [\"" + archive + "\"] [-0.3 0.3 -0.3 0.3 -0.1 0.1]\n"
+                        "WorldEnd\n");
+    INFO(r.diagnostics);
+    REQUIRE(r.errors == 0);
+    double alpha = r.sum(kA);
+    CHECK(std::fabs(alpha - diskPixels(0.3)) / diskPixels(0.3) < 0.01);
+    CHECK(r.sum(kG) == Approx(0.5 * alpha).epsilon(1e-4));
+    // Centred at raster x 150 (Translate 0.5): the left half of the image is empty.
+    double left = 0;
+    for (int y = 0; y < 200; ++y)
+        for (int x = 0; x < 100; ++x) left += r.channel(0, x, y, kA);
+    CHECK(left == 0);
+    CHECK(r.channel(0, 150, 100, kA) == Approx(1));
+    CHECK(r.stats->get("reyes.procedural_primitives") == 1);
+}
+
+TEST_CASE("DelayedReadArchive expands inline archives, nests, and instances the world's objects",
+          "[render][procedural]") {
+    TempDir dir;
+    // The archive holds a second procedural that instances an object of the main file.
+    std::string inner = dir.write("inner.rib", "ObjectInstance \"ball\"\n");
+    Rendered r = render(orthoCamera(200, 4) + "WorldBegin\nSurface \"constant\"\n"
+                        "ObjectBegin \"ball\"\nDisk 0 0.2 360\nObjectEnd\n"
+                        "ArchiveBegin \"outer\"\n"
+                        "Procedural \"DelayedReadArchive\" [\"" + inner + "\"] [-0.2 0.2 -0.2 0.2 -0.1 0.1]\n"
+                        "ArchiveEnd\n"
+                        "TransformBegin\nTranslate -0.5 0 0\n"
+                        "Procedural \"DelayedReadArchive\" [\"outer\"] [-0.2 0.2 -0.2 0.2 -0.1 0.1]\nTransformEnd\n"
+                        "TransformBegin\nTranslate 0.5 0 0\n"
+                        "Procedural \"DelayedReadArchive\" [\"outer\"] [-0.2 0.2 -0.2 0.2 -0.1 0.1]\nTransformEnd\n"
+                        "WorldEnd\n");
+    INFO(r.diagnostics);
+    REQUIRE(r.errors == 0);
+    CHECK(std::fabs(r.sum(kA) - 2 * diskPixels(0.2)) / (2 * diskPixels(0.2)) < 0.01);
+    CHECK(r.channel(0, 50, 100, kA) == Approx(1));
+    CHECK(r.channel(0, 150, 100, kA) == Approx(1));
+    CHECK(r.stats->get("reyes.procedural_primitives") == 4);
+}
+
+TEST_CASE("a procedural whose bound is off screen is never expanded", "[render][procedural]") {
+    // The archive does not exist: reading it would be an error.
+    Rendered r = render(orthoCamera(100, 1) + "WorldBegin\n"
+                        "Procedural \"DelayedReadArchive\" [\"missing.rib\"] [5 6 5 6 -1 1]\n"
+                        "WorldEnd\n");
+    INFO(r.diagnostics);
+    CHECK(r.errors == 0);
+    CHECK(r.sum(kA) == 0);
+    // On screen, the missing file is reported with the Procedural's location.
+    Rendered m = render(orthoCamera(100, 1) + "WorldBegin\n"
+                        "Procedural \"DelayedReadArchive\" [\"missing.rib\"] [-1 1 -1 1 -1 1]\n"
+                        "WorldEnd\n");
+    CHECK(m.errors == 1);
+    CHECK(m.diagnostics.find("test.rib:8:") != std::string::npos);
+    CHECK(m.diagnostics.find("missing.rib") != std::string::npos);
+}
+
+TEST_CASE("a procedural that expands to itself stops at the nesting limit", "[render][procedural]") {
+    TempDir dir;
+    std::string self = (dir.path / "self.rib").string();
+    dir.write("self.rib", "Procedural \"DelayedReadArchive\" [\"" + self + "\"] [-1 1 -1 1 -1 1]\n");
+    Rendered r = render(orthoCamera(50, 1) + "WorldBegin\n"
+                        "Procedural \"DelayedReadArchive\" [\"" + self + "\"] [-1 1 -1 1 -1 1]\nWorldEnd\n");
+    CHECK(r.errors == 1);
+    CHECK(r.diagnostics.find("nested more than 64") != std::string::npos);
+    REQUIRE(r.frames.size() == 1);
+}
+
+TEST_CASE("RunProgram speaks the pipe protocol with one long-lived program", "[render][procedural]") {
+    TempDir dir;
+    // Logs each request's detail and its own process id, answers with a disk of the radius asked.
+    std::string log = (dir.path / "log").string();
+    std::string program = dir.write("disks.sh",
+                                    "#!/bin/sh\n"
+                                    "while read detail radius; do\n"
+                                    "  echo \"$$ $detail\" >> \"$1\"\n"
+                                    "  echo \"Disk 0 $radius 360\"\n"
+                                    "  printf '\\377'\n"
+                                    "done\n",
+                                    true);
+    Rendered r = render(orthoCamera(200, 4) + "WorldBegin\nSurface \"constant\"\n"
+                        "TransformBegin\nTranslate -0.5 0 0\n"
+                        "Procedural \"RunProgram\" [\"" + program + " " + log + "\" \"0.3\"] [-0.3 0.3 -0.3 0.3 -0.1 0.1]\n"
+                        "TransformEnd\nTransformBegin\nTranslate 0.5 0 0\n"
+                        "Procedural \"RunProgram\" [\"" + program + " " + log + "\" \"0.4\"] [-0.4 0.4 -0.4 0.4 -0.1 0.1]\n"
+                        "TransformEnd\nWorldEnd\n");
+    INFO(r.diagnostics);
+    REQUIRE(r.errors == 0);
+    double expected = diskPixels(0.3) + diskPixels(0.4);
+    CHECK(std::fabs(r.sum(kA) - expected) / expected < 0.01);
+    // Two requests to the same process; the detail is the raster area of each bound.
+    std::ifstream in(log);
+    std::string pid1, pid2;
+    double detail1 = 0, detail2 = 0;
+    in >> pid1 >> detail1 >> pid2 >> detail2;
+    CHECK(pid1 == pid2);
+    CHECK(std::min(detail1, detail2) == Approx(60.0 * 60.0));
+    CHECK(std::max(detail1, detail2) == Approx(80.0 * 80.0));
+}
+
+TEST_CASE("a RunProgram that fails or is missing is reported, not waited for", "[render][procedural]") {
+    TempDir dir;
+    // Ends without answering; then, one that answers with broken RIB and no terminator.
+    std::string quits = dir.write("quits.sh", "#!/bin/sh\nexit 0\n", true);
+    std::string rambles = dir.write("rambles.sh", "#!/bin/sh\nread line\necho 'Disk 0 0.5'\n", true);
+    Rendered r = render(orthoCamera(50, 1) + "WorldBegin\n"
+                        "Procedural \"RunProgram\" [\"" + quits + "\" \"\"] [-1 1 -1 1 -1 1]\n"
+                        "Procedural \"RunProgram\" [\"" + quits + "\" \"\"] [-1 1 -1 1 -1 1]\n"
+                        "Procedural \"RunProgram\" [\"" + rambles + "\" \"\"] [-1 1 -1 1 -1 1]\n"
+                        "Procedural \"RunProgram\" [\"no-such-program-here\" \"\"] [-1 1 -1 1 -1 1]\n"
+                        "WorldEnd\n");
+    INFO(r.diagnostics);
+    REQUIRE(r.frames.size() == 1);
+    CHECK(r.errors >= 3);
+    CHECK(r.diagnostics.find("quits.sh") != std::string::npos);
+    CHECK(r.diagnostics.find("rambles.sh") != std::string::npos);
+    CHECK(r.diagnostics.find("cannot start \"no-such-program-here\"") != std::string::npos);
+    CHECK(r.sum(kA) == 0);
+}
