@@ -1,3 +1,7 @@
 # Benchmarks print figures; they are never part of the test pass/fail.
 add_executable(ribparse_bench ribparse_bench.cpp)
 target_link_libraries(ribparse_bench PRIVATE ribparse reyes_core)
+
+add_executable(reyes_bench reyes_bench.cpp bench_scenes.cpp)
+target_include_directories(reyes_bench PRIVATE ${PROJECT_SOURCE_DIR})
+add_dependencies(reyes_bench reyes)

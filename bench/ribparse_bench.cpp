@@ -110,8 +110,9 @@ void convert(const std::string& from, const std::string& to, RibWriter::Format f
 }
 
 void report(const char* what, const Result& r) {
-    std::printf("%-34s %8.1f MB %9llu req %7.2f s wall %7.2f s cpu %8.1f MB/s(cpu) %7.1f MiB peak\n",
-                what, r.mb, (unsigned long long)r.requests, r.wall, r.cpu, r.mb / r.cpu, r.rss);
+    std::printf(
+        "%-34s %8.1f MB %9llu req %7.2f s wall %7.2f s cpu %8.1f MB/s(cpu) %7.1f MiB peak\n", what,
+        r.mb, (unsigned long long)r.requests, r.wall, r.cpu, r.mb / r.cpu, r.rss);
 }
 
 }  // namespace

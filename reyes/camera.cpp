@@ -9,7 +9,8 @@ Camera::Camera(const RenderOptions& o, const MotionTransform& worldToCamera)
     xres_ = std::max(1, o.xres);
     yres_ = std::max(1, o.yres);
     perspective_ = o.projection == ProjectionType::Perspective;
-    focal_ = perspective_ ? 1.0f / std::tan(radians(std::clamp(o.fov, 1e-3f, 179.9f)) * 0.5f) : 1.0f;
+    focal_ =
+        perspective_ ? 1.0f / std::tan(radians(std::clamp(o.fov, 1e-3f, 179.9f)) * 0.5f) : 1.0f;
     o.effectiveScreenWindow(screen_);
     sx_ = float(xres_) / (screen_[1] - screen_[0]);
     sy_ = float(yres_) / (screen_[3] - screen_[2]);
@@ -41,6 +42,28 @@ float Camera::maxCoc(float zmin, float zmax) const {
     zmin = std::max(zmin, hither_);
     zmax = std::max(zmax, zmin);
     return std::max(std::fabs(cocScale(zmin)), std::fabs(cocScale(zmax)));
+}
+
+bool Camera::outsideFrustum(const Vec3* p, size_t n, float margin) const {
+    if (dof_ || n == 0) return false;
+    // The frustum's sides in screen units, from the crop window and the margin.
+    float left = screen_[0] + (float(cropX0) - margin) / sx_;
+    float right = screen_[0] + (float(cropX1) + margin) / sx_;
+    float top = screen_[3] - (float(cropY0) - margin) / sy_;
+    float bottom = screen_[3] - (float(cropY1) + margin) / sy_;
+    // Perspective: a side is the plane focal x = side z through the eye; orthographic: x = side.
+    bool outL = true, outR = true, outB = true, outT = true;
+    for (size_t i = 0; i < n; ++i) {
+        float w = perspective_ ? p[i].z : 1.0f;
+        float x = perspective_ ? focal_ * p[i].x : p[i].x;
+        float y = perspective_ ? focal_ * p[i].y : p[i].y;
+        outL = outL && x < left * w;
+        outR = outR && x > right * w;
+        outB = outB && y < bottom * w;
+        outT = outT && y > top * w;
+        if (!(outL || outR || outB || outT)) return false;
+    }
+    return true;
 }
 
 Mat4 Camera::cameraToScreen() const {

@@ -8,7 +8,7 @@
 namespace reyes {
 
 class Camera {
-public:
+  public:
     Camera() = default;
     Camera(const RenderOptions& options, const MotionTransform& worldToCamera);
 
@@ -24,10 +24,16 @@ public:
     }
     /// Depth of field: the raster offset per unit lens position (-1..1 disk) of a point at
     /// camera depth z. Zero without depth of field.
-    float cocScale(float z) const { return dof_ ? lensRaster_ * (1.0f / focusDistance_ - 1.0f / z) : 0.0f; }
+    float cocScale(float z) const {
+        return dof_ ? lensRaster_ * (1.0f / focusDistance_ - 1.0f / z) : 0.0f;
+    }
     bool depthOfField() const { return dof_; }
     /// Raster y per raster x of a lens offset (pixel aspect).
     float cocAspect() const { return sy_ / sx_; }
+    /// True when the convex hull of camera-space points `p` lies wholly outside one side of the
+    /// viewing frustum widened by `margin` pixels (points behind the eye included). Never
+    /// true with depth of field, whose lens widens the frustum near the eye.
+    bool outsideFrustum(const Vec3* p, size_t n, float margin) const;
     /// The largest |cocScale| over depths in [zmin, zmax].
     float maxCoc(float zmin, float zmax) const;
 
@@ -47,7 +53,7 @@ public:
     Mat4 cameraToScreen() const;
     Mat4 screenToRaster() const;
 
-private:
+  private:
     bool perspective_ = false;
     float focal_ = 1;  // 1 / tan(fov / 2)
     float screen_[4] = {-1, 1, -1, 1};

@@ -1,11 +1,11 @@
 #include "hider.h"
 
-#include "reyes/nurbs.h"
-
 #include <algorithm>
 #include <cfloat>
 #include <cmath>
 #include <numeric>
+
+#include "reyes/nurbs.h"
 
 namespace reyes {
 
@@ -68,8 +68,8 @@ struct Edge {
 
 // One triangle of a micropolygon, ready for sample tests.
 struct Triangle {
-    Edge e0, e1, e2;  // opposite v0, v1, v2: (v1,v2), (v2,v0), (v0,v1)
-    float orient = 0; // sign of the area; 0: degenerate
+    Edge e0, e1, e2;   // opposite v0, v1, v2: (v1,v2), (v2,v0), (v0,v1)
+    float orient = 0;  // sign of the area; 0: degenerate
     bool valid() const { return orient != 0; }
     void set(const Vec2& a, const Vec2& b, const Vec2& c) {
         e0 = Edge(b, c);
@@ -95,28 +95,59 @@ struct Triangle {
     }
 };
 
+// Motion keys whose bounds are kept per micropolygon for quick sample rejection.
+constexpr size_t kMaxKeyBoxes = 16;
+
 }  // namespace
 
-SampleBuffer::SampleBuffer(const Camera& camera, int x0, int y0, int x1, int y1, int margin,
-                           int xs, int ys, bool jitter, int aovSize, uint32_t seed)
-    : camera_(camera), x0_(x0), y0_(y0), x1_(x1), y1_(y1), margin_(margin), xs_(std::max(1, xs)),
-      ys_(std::max(1, ys)), aovSize_(aovSize) {
+SampleBuffer::SampleBuffer(const Camera& camera, int margin, int xs, int ys, bool jitter,
+                           int aovSize, uint32_t seed)
+    : camera_(camera),
+      margin_(margin),
+      xs_(std::max(1, xs)),
+      ys_(std::max(1, ys)),
+      aovSize_(aovSize),
+      jitter_(jitter),
+      seed_(seed) {
     spp_ = xs_ * ys_;
-    sx0_ = x0 - margin;
-    sy0_ = y0 - margin;
-    sx1_ = x1 + margin;
-    sy1_ = y1 + margin;
+}
+
+SampleBuffer::SampleBuffer(const Camera& camera, int x0, int y0, int x1, int y1, int margin, int xs,
+                           int ys, bool jitter, int aovSize, uint32_t seed)
+    : SampleBuffer(camera, margin, xs, ys, jitter, aovSize, seed) {
+    start(x0, y0, x1, y1);
+}
+
+void SampleBuffer::start(int x0, int y0, int x1, int y1) {
+    x0_ = x0;
+    y0_ = y0;
+    x1_ = x1;
+    y1_ = y1;
+    sx0_ = x0 - margin_;
+    sy0_ = y0 - margin_;
+    sx1_ = x1 + margin_;
+    sy1_ = y1 + margin_;
+    // Buffers keep their capacity from bucket to bucket (no page faults per bucket).
     size_t pixels = size_t(sx1_ - sx0_) * size_t(sy1_ - sy0_);
-    samples_.resize(pixels * size_t(spp_));
+    samples_.assign(pixels * size_t(spp_), Sample{});
+    pixelCount_ = pixels;
+    byStratum_.resize(samples_.size());
     aov_.assign(samples_.size() * size_t(aovSize_), 0.0f);
-    layers_.resize(samples_.size());
-    float open = camera.shutterOpen(), span = camera.shutterClose() - camera.shutterOpen();
-    std::vector<int> timePerm(static_cast<size_t>(spp_)), lensPerm(static_cast<size_t>(spp_));
+    firstLayer_.assign(samples_.size(), kNoLayer);
+    layers_.clear();
+    layerAov_.clear();
+    const bool jitter = jitter_, dof = camera_.depthOfField();
+    float open = camera_.shutterOpen(), span = camera_.shutterClose() - camera_.shutterOpen();
+    timePerm_.resize(size_t(spp_));
+    lensPerm_.resize(size_t(spp_));
+    std::vector<int>& timePerm = timePerm_;
+    std::vector<int>& lensPerm = lensPerm_;
     for (int py = sy0_; py < sy1_; ++py) {
         for (int px = sx0_; px < sx1_; ++px) {
             // Stratified positions; times and lens positions stratified too, with strata
             // shuffled per pixel so that position, time and lens are not correlated.
-            Pcg rng(uint64_t(uint32_t(px)) * 0x9e3779b97f4a7c15ull ^ (uint64_t(uint32_t(py)) << 32) ^ seed,
+            Pcg rng(uint64_t(uint32_t(px)) * 0x9e3779b97f4a7c15ull ^
+                        (uint64_t(uint32_t(py)) << 32) ^ seed_,
                     0x5851f42d4c957f2dull);
             std::iota(timePerm.begin(), timePerm.end(), 0);
             std::iota(lensPerm.begin(), lensPerm.end(), 0);
@@ -124,8 +155,9 @@ SampleBuffer::SampleBuffer(const Camera& camera, int x0, int y0, int x1, int y1,
                 std::swap(timePerm[size_t(i)], timePerm[rng.next() % uint32_t(i + 1)]);
                 std::swap(lensPerm[size_t(i)], lensPerm[rng.next() % uint32_t(i + 1)]);
             }
-            Sample* s = &samples_[(size_t(py - sy0_) * size_t(sx1_ - sx0_) + size_t(px - sx0_)) *
-                                  size_t(spp_)];
+            size_t pixel = size_t(py - sy0_) * size_t(sx1_ - sx0_) + size_t(px - sx0_);
+            Sample* s = &samples_[pixel * size_t(spp_)];
+
             for (int j = 0; j < ys_; ++j) {
                 for (int i = 0; i < xs_; ++i) {
                     int k = j * xs_ + i;
@@ -137,7 +169,14 @@ SampleBuffer::SampleBuffer(const Camera& camera, int x0, int y0, int x1, int y1,
                     int lk = lensPerm[size_t(k)];
                     float lu = (float(lk % xs_) + (jitter ? rng.uniform() : 0.5f)) / float(xs_);
                     float lv = (float(lk / xs_) + (jitter ? rng.uniform() : 0.5f)) / float(ys_);
-                    squareToDisk(lu, lv, s[k].lensX, s[k].lensY);
+                    if (dof)
+                        squareToDisk(lu, lv, s[k].lensX, s[k].lensY);
+                    else
+                        s[k].lensX = s[k].lensY = 0;
+                    byStratum_[size_t(timePerm[size_t(k)]) * pixels + pixel] =
+                        StratumSample{s[k].x, s[k].y, s[k].time, kInfinity,
+                                      uint32_t(pixel * size_t(spp_) + size_t(k))};
+                    s[k].stratumIndex = uint32_t(size_t(timePerm[size_t(k)]) * pixels + pixel);
                 }
             }
         }
@@ -151,15 +190,53 @@ void SampleBuffer::hit(size_t s, float z, const Vec3& C, const Vec3& O, bool mat
     if (O.x >= 1 && O.y >= 1 && O.z >= 1) {
         S.z2 = S.z;
         S.z = z;
+        byStratum_[S.stratumIndex].z = z;
         S.C = C;
         S.matte = matte;
         S.hit = true;
         if (aovSize_) std::copy(aov, aov + aovSize_, &aov_[s * size_t(aovSize_)]);
         return;
     }
-    Layer l{z, C, O, matte, uint32_t(layerAov_.size())};
+    Layer l{z, C, O, matte, uint32_t(layerAov_.size()), firstLayer_[s]};
     if (aovSize_) layerAov_.insert(layerAov_.end(), aov, aov + aovSize_);
-    layers_[s].push_back(l);
+    firstLayer_[s] = uint32_t(layers_.size());
+    layers_.push_back(l);
+}
+
+void prepareForSampling(ShadedGrid& g, const Camera& camera) {
+    const int B = ShadedGrid::kBlock;
+    g.blocksU = (g.nu + B - 1) / B;
+    g.blocksV = (g.nv + B - 1) / B;
+    g.blockBound.assign(size_t(g.blocksU) * size_t(g.blocksV), Box2{});
+    const size_t nverts = g.count(), T = g.times.size();
+    const int nx = g.nu + 1;
+    for (int bj = 0; bj < g.blocksV; ++bj)
+        for (int bi = 0; bi < g.blocksU; ++bi) {
+            Box2 b;
+            float zlo = kInfinity, zhi = -kInfinity;
+            bool any = false;
+            for (int j = bj * B; j < std::min(g.nv, (bj + 1) * B); ++j)
+                for (int i = bi * B; i < std::min(g.nu, (bi + 1) * B); ++i) {
+                    if (!g.skip.empty() && g.skip[size_t(j) * size_t(g.nu) + size_t(i)]) continue;
+                    any = true;
+                    for (int c = 0; c < 4; ++c) {
+                        size_t v = size_t(j + (c >> 1)) * size_t(nx) + size_t(i + (c & 1));
+                        for (size_t t = 0; t < T; ++t) {
+                            const Vec3& p = g.pos[t * nverts + v];
+                            b.extend(Vec2(p));
+                            zlo = std::min(zlo, p.z);
+                            zhi = std::max(zhi, p.z);
+                        }
+                    }
+                }
+            if (any && camera.depthOfField()) {
+                float r = camera.maxCoc(zlo, zhi);
+                b.min -= Vec2(r, r * camera.cocAspect());
+                b.max += Vec2(r, r * camera.cocAspect());
+            }
+            g.blockBound[size_t(bj) * size_t(g.blocksU) + size_t(bi)] =
+                b;  // empty when all skipped
+        }
 }
 
 void SampleBuffer::sample(const ShadedGrid& g, HiderStats& stats) {
@@ -168,132 +245,335 @@ void SampleBuffer::sample(const ShadedGrid& g, HiderStats& stats) {
     const size_t T = g.times.size();
     const bool moving = T > 1;
     const bool dof = camera_.depthOfField();
+    const bool fixed = !moving && !dof;
     const float cocAspect = camera_.cocAspect();
     const int width = sx1_ - sx0_;
+    // Moving micropolygons are visited one time stratum at a time: each pixel's sample of that
+    // stratum against the micropolygon's bound over the stratum's interval, instead of every
+    // sample against its bound over the whole shutter.
+    const bool byStratum = moving && T <= kMaxKeyBoxes && spp_ > 1;
+    const float open = camera_.shutterOpen(), span = camera_.shutterClose() - camera_.shutterOpen();
     std::vector<float> aovValue(static_cast<size_t>(aovSize_));
     Vec3 P[4];
     Triangle tri[2];
     const int corner[4][2] = {{0, 0}, {1, 0}, {0, 1}, {1, 1}};
-    for (int j = 0; j < g.nv; ++j) {
-        for (int i = 0; i < g.nu; ++i) {
-            size_t mp = size_t(j) * size_t(g.nu) + size_t(i);
-            if (!g.skip.empty() && g.skip[mp]) continue;
-            size_t v[4];
-            for (int c = 0; c < 4; ++c) v[c] = size_t(j + corner[c][1]) * size_t(nx) + size_t(i + corner[c][0]);
-            ++stats.micropolygons;
-            // Raster bound over the shutter and the lens.
-            Box2 box;
-            float zlo = kInfinity, zhi = -kInfinity;
-            for (size_t t = 0; t < T; ++t)
-                for (int c = 0; c < 4; ++c) {
-                    const Vec3& p = g.pos[t * nverts + v[c]];
-                    box.extend(Vec2(p));
-                    zlo = std::min(zlo, p.z);
-                    zhi = std::max(zhi, p.z);
+    size_t v[4];
+    Box2 keyBox[kMaxKeyBoxes];
+    float zlo = 0, zhi = 0, cocLo = 0, cocHi = 0;
+    Vec3 flatC(0.0f), flatO(0.0f);
+
+    // The segment of the motion path holding time `t`, and the fraction along it.
+    auto segment = [&](float t, size_t& t0, float& f) {
+        t0 = 0;
+        f = 0;
+        if (!moving) return;
+        if (t <= g.times.front()) return;
+        if (t >= g.times.back()) {
+            t0 = T - 2;
+            f = 1;
+            return;
+        }
+        t0 = size_t(std::upper_bound(g.times.begin(), g.times.end(), t) - g.times.begin()) - 1;
+        t0 = std::min(t0, T - 2);
+        f = (t - g.times[t0]) / (g.times[t0 + 1] - g.times[t0]);
+    };
+    // A bound of the micropolygon at time t (before the lens): linear motion keeps each
+    // vertex inside the blend of the key bounds.
+    auto boxAt = [&](float t) {
+        size_t t0;
+        float f;
+        segment(t, t0, f);
+        Box2 b = keyBox[t0];
+        if (moving) {
+            const Box2& b1 = keyBox[t0 + 1];
+            b.min += (b1.min - b.min) * f;
+            b.max += (b1.max - b.max) * f;
+        }
+        return b;
+    };
+    // The lens moves a point at depth z by cocScale(z) * lens, monotonic in z: a box at
+    // lens position (lx, ly) lies between the shifts at the nearest and farthest depth.
+    auto shiftByLens = [&](Box2& b, float lx, float ly) {
+        float dx0 = cocLo * lx, dx1 = cocHi * lx;
+        float dy0 = cocLo * ly * cocAspect, dy1 = cocHi * ly * cocAspect;
+        b.min += Vec2(std::min(dx0, dx1), std::min(dy0, dy1));
+        b.max += Vec2(std::max(dx0, dx1), std::max(dy0, dy1));
+    };
+    // The exact test of sample s against the micropolygon, and its hit.
+    auto test = [&](size_t s) {
+        const Sample& S = samples_[s];
+        // Behind what the sample already sees opaquely: nothing to do (unless the midpoint
+        // depth filter wants the second depth).
+        if (zlo >= S.z && !trackSecond_) return;
+        if (!fixed) {
+            if (T <= kMaxKeyBoxes) {
+                Box2 at = boxAt(S.time);
+                if (dof) shiftByLens(at, S.lensX, S.lensY);
+                if (S.x < at.min.x || S.x > at.max.x || S.y < at.min.y || S.y > at.max.y) return;
+            }
+            // Vertices at the sample's time, moved by its lens position.
+            size_t t0;
+            float f;
+            segment(S.time, t0, f);
+            for (int c = 0; c < 4; ++c) {
+                Vec3 a = g.pos[t0 * nverts + v[c]];
+                if (moving) a += (g.pos[(t0 + 1) * nverts + v[c]] - a) * f;
+                if (dof) {
+                    float coc = camera_.cocScale(a.z);
+                    a.x += coc * S.lensX;
+                    a.y += coc * S.lensY * cocAspect;
                 }
-            if (dof) {
-                float r = camera_.maxCoc(zlo, zhi);
-                box.min -= Vec2(r, r * cocAspect);
-                box.max += Vec2(r, r * cocAspect);
+                P[c] = a;
             }
-            int px0 = std::max(sx0_, int(std::floor(box.min.x)));
-            int py0 = std::max(sy0_, int(std::floor(box.min.y)));
-            int px1 = std::min(sx1_ - 1, int(std::floor(box.max.x)));
-            int py1 = std::min(sy1_ - 1, int(std::floor(box.max.y)));
-            if (px0 > px1 || py0 > py1) continue;
-            // Flat shading: the micropolygon's average.
-            Vec3 flatC(0.0f), flatO(0.0f);
-            if (!g.smooth) {
-                for (int c = 0; c < 4; ++c) {
-                    flatC += g.C[v[c]];
-                    flatO += g.O[v[c]];
-                }
-                flatC *= 0.25f;
-                flatO *= 0.25f;
+            tri[0].set(Vec2(P[0]), Vec2(P[1]), Vec2(P[3]));
+            tri[1].set(Vec2(P[0]), Vec2(P[3]), Vec2(P[2]));
+        }
+        ++stats.sampleTests;
+        float w0, w1, w2;
+        int which = -1;
+        if (tri[0].valid() && tri[0].inside(S.x, S.y, w0, w1, w2))
+            which = 0;
+        else if (tri[1].valid() && tri[1].inside(S.x, S.y, w0, w1, w2))
+            which = 1;
+        if (which < 0) return;
+        static const int kTriangleCorners[2][3] = {{0, 1, 3}, {0, 3, 2}};
+        const int* ids = kTriangleCorners[which];
+        float z = w0 * P[ids[0]].z + w1 * P[ids[1]].z + w2 * P[ids[2]].z;
+        if (z < camera_.hither() || z > camera_.yon()) return;
+        if (!g.disk.empty()) {
+            Vec2 d = w0 * g.disk[v[ids[0]]] + w1 * g.disk[v[ids[1]]] + w2 * g.disk[v[ids[2]]];
+            if (glm::dot(d, d) > 1) return;
+        }
+        if (g.trim) {
+            Vec2 uv = w0 * g.uv[v[ids[0]]] + w1 * g.uv[v[ids[1]]] + w2 * g.uv[v[ids[2]]];
+            if (g.trim->trimmed(uv.x, uv.y)) return;
+        }
+        if (z >= S.z) {
+            // Behind the nearest opaque hit: only the second depth may care.
+            if (trackSecond_ && z < S.z2 && flatO.x >= 1 && g.opaque) samples_[s].z2 = z;
+            return;
+        }
+        ++stats.sampleHits;
+        Vec3 C = flatC, O = flatO;
+        if (g.smooth) {
+            C = w0 * g.C[v[ids[0]]] + w1 * g.C[v[ids[1]]] + w2 * g.C[v[ids[2]]];
+            O = w0 * g.O[v[ids[0]]] + w1 * g.O[v[ids[1]]] + w2 * g.O[v[ids[2]]];
+        }
+        if (aovSize_) {
+            for (int a = 0; a < aovSize_; ++a) {
+                // AOVs are interpolated smoothly: they are data, not colour.
+                aovValue[size_t(a)] = w0 * g.aov[v[ids[0]] * size_t(aovSize_) + size_t(a)] +
+                                      w1 * g.aov[v[ids[1]] * size_t(aovSize_) + size_t(a)] +
+                                      w2 * g.aov[v[ids[2]] * size_t(aovSize_) + size_t(a)];
             }
-            bool fixed = !moving && !dof;
-            if (fixed) {
-                for (int c = 0; c < 4; ++c) P[c] = g.pos[v[c]];
-                tri[0].set(Vec2(P[0]), Vec2(P[1]), Vec2(P[3]));
-                tri[1].set(Vec2(P[0]), Vec2(P[3]), Vec2(P[2]));
+        }
+        hit(s, z, C, O, g.matte, aovValue.data());
+    };
+    // Pixels of the sample region that box b touches; false if none.
+    auto pixelRange = [&](const Box2& b, int& px0, int& py0, int& px1, int& py1) {
+        px0 = std::max(sx0_, int(std::floor(b.min.x)));
+        py0 = std::max(sy0_, int(std::floor(b.min.y)));
+        px1 = std::min(sx1_ - 1, int(std::floor(b.max.x)));
+        py1 = std::min(sy1_ - 1, int(std::floor(b.max.y)));
+        return px0 <= px1 && py0 <= py1;
+    };
+
+    // Blocks of micropolygons whose bound misses this bucket's samples are skipped whole.
+    const bool blocks = !g.blockBound.empty();
+    const int B = blocks ? ShadedGrid::kBlock : std::max(g.nu, g.nv);
+    const int blocksU = blocks ? g.blocksU : 1, blocksV = blocks ? g.blocksV : 1;
+    const Box2 sampled{Vec2(float(sx0_), float(sy0_)), Vec2(float(sx1_), float(sy1_))};
+    for (int bj = 0; bj < blocksV; ++bj)
+        for (int bi = 0; bi < blocksU; ++bi) {
+            if (blocks) {
+                const Box2& bb = g.blockBound[size_t(bj) * size_t(blocksU) + size_t(bi)];
+                if (bb.empty() || !bb.overlaps(sampled)) continue;
             }
-            for (int py = py0; py <= py1; ++py) {
-                for (int px = px0; px <= px1; ++px) {
-                    size_t base = (size_t(py - sy0_) * size_t(width) + size_t(px - sx0_)) * size_t(spp_);
-                    for (int k = 0; k < spp_; ++k) {
-                        size_t s = base + size_t(k);
-                        const Sample& S = samples_[s];
-                        if (!fixed) {
-                            // Vertices at the sample's time, moved by its lens position.
-                            size_t t0 = 0;
-                            float f = 0;
-                            if (moving) {
-                                if (S.time <= g.times.front()) t0 = 0, f = 0;
-                                else if (S.time >= g.times.back()) t0 = T - 2, f = 1;
-                                else {
-                                    t0 = size_t(std::upper_bound(g.times.begin(), g.times.end(), S.time) -
-                                                g.times.begin()) - 1;
-                                    t0 = std::min(t0, T - 2);
-                                    f = (S.time - g.times[t0]) / (g.times[t0 + 1] - g.times[t0]);
+            for (int j = bj * B; j < std::min(g.nv, (bj + 1) * B); ++j) {
+                for (int i = bi * B; i < std::min(g.nu, (bi + 1) * B); ++i) {
+                    size_t mp = size_t(j) * size_t(g.nu) + size_t(i);
+                    if (!g.skip.empty() && g.skip[mp]) continue;
+                    for (int c = 0; c < 4; ++c)
+                        v[c] = size_t(j + corner[c][1]) * size_t(nx) + size_t(i + corner[c][0]);
+                    ++stats.micropolygons;
+                    // Raster bound over the shutter and the lens; per motion key for quick
+                    // rejection.
+                    Box2 box;
+                    zlo = kInfinity;
+                    zhi = -kInfinity;
+                    for (size_t t = 0; t < T; ++t) {
+                        Box2 kb;
+                        for (int c = 0; c < 4; ++c) {
+                            const Vec3& p = g.pos[t * nverts + v[c]];
+                            kb.extend(Vec2(p));
+                            zlo = std::min(zlo, p.z);
+                            zhi = std::max(zhi, p.z);
+                        }
+                        if (t < kMaxKeyBoxes) keyBox[t] = kb;
+                        box.extend(kb);
+                    }
+                    Vec2 lensPad(0.0f);
+                    if (dof) {
+                        cocLo = camera_.cocScale(std::max(zlo, camera_.hither()));
+                        cocHi = camera_.cocScale(std::max(zhi, camera_.hither()));
+                        float r = camera_.maxCoc(zlo, zhi);
+                        lensPad = Vec2(r, r * cocAspect);
+                        box.min -= lensPad;
+                        box.max += lensPad;
+                    }
+                    int px0, py0, px1, py1;
+                    if (!pixelRange(box, px0, py0, px1, py1)) continue;
+                    // Flat shading: the micropolygon's average.
+                    if (!g.smooth) {
+                        flatC = flatO = Vec3(0.0f);
+                        for (int c = 0; c < 4; ++c) {
+                            flatC += g.C[v[c]];
+                            flatO += g.O[v[c]];
+                        }
+                        flatC *= 0.25f;
+                        flatO *= 0.25f;
+                    }
+                    if (fixed) {
+                        for (int c = 0; c < 4; ++c) P[c] = g.pos[v[c]];
+                        tri[0].set(Vec2(P[0]), Vec2(P[1]), Vec2(P[3]));
+                        tri[1].set(Vec2(P[0]), Vec2(P[3]), Vec2(P[2]));
+                    }
+                    if (byStratum) {
+                        // Only the strata of the times at which the bound is over this bucket's
+                        // samples: along each motion segment the bound's sides move linearly, so
+                        // that is an interval of the segment, found side by side.
+                        float tFirst = kInfinity, tLast = -kInfinity;
+                        const Box2 region{Vec2(float(sx0_), float(sy0_)) - lensPad,
+                                          Vec2(float(sx1_), float(sy1_)) + lensPad};
+                        for (size_t t = 0; t + 1 < T; ++t) {
+                            const Box2 &a = keyBox[t], &b = keyBox[t + 1];
+                            float lo = 0, hi = 1;
+                            // Keep f where lerp(a.max, b.max, f) >= region.min and lerp(a.min,
+                            // b.min, f) <= region.max.
+                            auto keep = [&](float v0, float v1, float limit, bool above) {
+                                // above: v(f) >= limit; else v(f) <= limit.
+                                float d = v1 - v0;
+                                float g = v0 - limit;
+                                if (!above) {
+                                    d = -d;
+                                    g = -g;
+                                }
+                                // g + d f >= 0
+                                if (d == 0) {
+                                    if (g < 0) hi = -1;
+                                } else if (d > 0) {
+                                    lo = std::max(lo, -g / d);
+                                } else {
+                                    hi = std::min(hi, -g / d);
+                                }
+                            };
+                            keep(a.max.x, b.max.x, region.min.x, true);
+                            keep(a.max.y, b.max.y, region.min.y, true);
+                            keep(a.min.x, b.min.x, region.max.x, false);
+                            keep(a.min.y, b.min.y, region.max.y, false);
+                            if (lo > hi) continue;
+                            float t0 = g.times[t], t1 = g.times[t + 1];
+                            // The first and last segments reach out over the rest of the shutter.
+                            float ta = t == 0 && lo <= 0 ? -kInfinity : t0 + (t1 - t0) * lo;
+                            float tb = t + 2 == T && hi >= 1 ? kInfinity : t0 + (t1 - t0) * hi;
+                            tFirst = std::min(tFirst, ta);
+                            tLast = std::max(tLast, tb);
+                        }
+                        if (!(tFirst <= tLast)) continue;
+                        int st0 = 0, st1 = spp_ - 1;
+                        if (span > 0) {
+                            // A little slack for rounding at the strata edges.
+                            float s0 = (tFirst - open) / span * float(spp_),
+                                  s1 = (tLast - open) / span * float(spp_);
+                            st0 = s0 <= 0 ? 0
+                                          : int(std::min(float(spp_ - 1), std::floor(s0 - 1e-3f)));
+                            st1 = s1 >= float(spp_) ? spp_ - 1
+                                                    : std::max(0, int(std::floor(s1 + 1e-3f)));
+                            st0 = std::max(0, st0);
+                            st1 = std::min(spp_ - 1, st1);
+                        }
+                        // One motion segment (the common case): the bound at a time is a blend.
+                        const bool linear = T == 2;
+                        const float t0 = g.times[0],
+                                    invSpan = T == 2 && g.times[1] > g.times[0]
+                                                  ? 1.0f / (g.times[1] - g.times[0])
+                                                  : 0.0f;
+                        const Box2& k0 = keyBox[0];
+                        const Vec2 dMin = keyBox[1].min - keyBox[0].min,
+                                   dMax = keyBox[1].max - keyBox[0].max;
+                        for (int st = st0; st <= st1; ++st) {
+                            // The bound over the stratum's interval: the ends, and any key between.
+                            float ta = open + span * float(st) / float(spp_);
+                            float tb = open + span * float(st + 1) / float(spp_);
+                            Box2 sb = boxAt(ta);
+                            sb.extend(boxAt(tb));
+                            for (size_t t = 0; t < T; ++t)
+                                if (g.times[t] > ta && g.times[t] < tb) sb.extend(keyBox[t]);
+                            sb.min -= lensPad;
+                            sb.max += lensPad;
+                            int qx0, qy0, qx1, qy1;
+                            if (!pixelRange(sb, qx0, qy0, qx1, qy1)) continue;
+                            const StratumSample* stratum = &byStratum_[size_t(st) * pixelCount_];
+                            for (int py = qy0; py <= qy1; ++py) {
+                                const StratumSample* row =
+                                    stratum + size_t(py - sy0_) * size_t(width);
+                                for (int px = qx0; px <= qx1; ++px) {
+                                    const StratumSample& S = row[px - sx0_];
+                                    if (S.x < sb.min.x || S.x > sb.max.x || S.y < sb.min.y ||
+                                        S.y > sb.max.y)
+                                        continue;
+                                    if (zlo >= S.z && !trackSecond_) continue;  // hidden already
+                                    if (linear) {
+                                        // The bound at the sample's own time, before anything else.
+                                        float f = std::clamp((S.time - t0) * invSpan, 0.0f, 1.0f);
+                                        if (S.x < k0.min.x + dMin.x * f - lensPad.x ||
+                                            S.x > k0.max.x + dMax.x * f + lensPad.x ||
+                                            S.y < k0.min.y + dMin.y * f - lensPad.y ||
+                                            S.y > k0.max.y + dMax.y * f + lensPad.y)
+                                            continue;
+                                    }
+                                    test(S.sample);
                                 }
                             }
-                            for (int c = 0; c < 4; ++c) {
-                                Vec3 a = g.pos[t0 * nverts + v[c]];
-                                if (moving) a += (g.pos[(t0 + 1) * nverts + v[c]] - a) * f;
-                                if (dof) {
-                                    float coc = camera_.cocScale(a.z);
-                                    a.x += coc * S.lensX;
-                                    a.y += coc * S.lensY * cocAspect;
-                                }
-                                P[c] = a;
-                            }
-                            tri[0].set(Vec2(P[0]), Vec2(P[1]), Vec2(P[3]));
-                            tri[1].set(Vec2(P[0]), Vec2(P[3]), Vec2(P[2]));
                         }
-                        ++stats.sampleTests;
-                        float w0, w1, w2;
-                        int which = -1;
-                        if (tri[0].valid() && tri[0].inside(S.x, S.y, w0, w1, w2)) which = 0;
-                        else if (tri[1].valid() && tri[1].inside(S.x, S.y, w0, w1, w2)) which = 1;
-                        if (which < 0) continue;
-                        static const int kTriangleCorners[2][3] = {{0, 1, 3}, {0, 3, 2}};
-                        const int* ids = kTriangleCorners[which];
-                        float z = w0 * P[ids[0]].z + w1 * P[ids[1]].z + w2 * P[ids[2]].z;
-                        if (z < camera_.hither() || z > camera_.yon()) continue;
-                        if (!g.disk.empty()) {
-                            Vec2 d = w0 * g.disk[v[ids[0]]] + w1 * g.disk[v[ids[1]]] + w2 * g.disk[v[ids[2]]];
-                            if (glm::dot(d, d) > 1) continue;
-                        }
-                        if (g.trim) {
-                            Vec2 uv = w0 * g.uv[v[ids[0]]] + w1 * g.uv[v[ids[1]]] + w2 * g.uv[v[ids[2]]];
-                            if (g.trim->trimmed(uv.x, uv.y)) continue;
-                        }
-                        if (z >= S.z) {
-                            // Behind the nearest opaque hit: only the second depth may care.
-                            if (trackSecond_ && z < S.z2 && flatO.x >= 1 && g.opaque) samples_[s].z2 = z;
-                            continue;
-                        }
-                        ++stats.sampleHits;
-                        Vec3 C = flatC, O = flatO;
-                        if (g.smooth) {
-                            C = w0 * g.C[v[ids[0]]] + w1 * g.C[v[ids[1]]] + w2 * g.C[v[ids[2]]];
-                            O = w0 * g.O[v[ids[0]]] + w1 * g.O[v[ids[1]]] + w2 * g.O[v[ids[2]]];
-                        }
-                        if (aovSize_) {
-                            for (int a = 0; a < aovSize_; ++a) {
-                                // AOVs are interpolated smoothly: they are data, not colour.
-                                aovValue[size_t(a)] =
-                                    w0 * g.aov[v[ids[0]] * size_t(aovSize_) + size_t(a)] +
-                                    w1 * g.aov[v[ids[1]] * size_t(aovSize_) + size_t(a)] +
-                                    w2 * g.aov[v[ids[2]] * size_t(aovSize_) + size_t(a)];
+                        continue;
+                    }
+                    if (fixed) {
+                        // Sample k = j xs + i of a pixel lies in its cell (i, j) of xs x ys: visit
+                        // only the cells the bound touches.
+                        int cx0 =
+                            std::max(0, int(std::floor((box.min.x - float(sx0_)) * float(xs_))));
+                        int cy0 =
+                            std::max(0, int(std::floor((box.min.y - float(sy0_)) * float(ys_))));
+                        int cx1 = std::min(width * xs_ - 1,
+                                           int(std::floor((box.max.x - float(sx0_)) * float(xs_))));
+                        int cy1 = std::min((sy1_ - sy0_) * ys_ - 1,
+                                           int(std::floor((box.max.y - float(sy0_)) * float(ys_))));
+                        for (int cy = cy0; cy <= cy1; ++cy) {
+                            size_t rowBase = size_t(cy / ys_) * size_t(width);
+                            int kRow = (cy % ys_) * xs_;
+                            for (int cx = cx0; cx <= cx1; ++cx) {
+                                size_t s = (rowBase + size_t(cx / xs_)) * size_t(spp_) +
+                                           size_t(kRow + cx % xs_);
+                                const Sample& S = samples_[s];
+                                if (S.x < box.min.x || S.x > box.max.x || S.y < box.min.y ||
+                                    S.y > box.max.y)
+                                    continue;
+                                test(s);
                             }
                         }
-                        hit(s, z, C, O, g.matte, aovValue.data());
+                        continue;
+                    }
+                    for (int py = py0; py <= py1; ++py) {
+                        for (int px = px0; px <= px1; ++px) {
+                            size_t base = (size_t(py - sy0_) * size_t(width) + size_t(px - sx0_)) *
+                                          size_t(spp_);
+                            for (int k = 0; k < spp_; ++k) test(base + size_t(k));
+                        }
                     }
                 }
             }
         }
-    }
 }
 
 void SampleBuffer::composite(size_t s, Vec3& C, float& alpha, float* aov) const {
@@ -303,16 +583,21 @@ void SampleBuffer::composite(size_t s, Vec3& C, float& alpha, float* aov) const 
     for (int a = 0; a < aovSize_; ++a) aov[a] = 0;
     Vec3 T(1.0f);
     float Ta = 1;
-    auto layers = layers_[s];
+    std::vector<Layer>& layers = compositeLayers_;
+    layers.clear();
+    for (uint32_t l = firstLayer_[s]; l != kNoLayer; l = layers_[l].next)
+        layers.push_back(layers_[l]);
     if (!layers.empty()) {
-        std::sort(layers.begin(), layers.end(), [](const Layer& a, const Layer& b) { return a.z < b.z; });
+        std::sort(layers.begin(), layers.end(),
+                  [](const Layer& a, const Layer& b) { return a.z < b.z; });
         for (const Layer& l : layers) {
             if (l.z >= S.z) break;
             float o = (l.O.x + l.O.y + l.O.z) / 3.0f;
             if (!l.matte) {
                 C += T * l.C;  // Ci is premultiplied by Oi
                 alpha += Ta * o;
-                for (int a = 0; a < aovSize_; ++a) aov[a] += Ta * o * layerAov_[l.aov + uint32_t(a)];
+                for (int a = 0; a < aovSize_; ++a)
+                    aov[a] += Ta * o * layerAov_[l.aov + uint32_t(a)];
             }
             T *= Vec3(1.0f) - l.O;
             Ta *= 1 - o;
@@ -330,7 +615,8 @@ void SampleBuffer::resolve(const PixelFilter& filter, DepthFilter depth,
     const int width = sx1_ - sx0_, height = sy1_ - sy0_;
     const int stride = 5 + aovSize_;
     // Composite every sample once.
-    std::vector<float> value(samples_.size() * size_t(4 + aovSize_));
+    std::vector<float>& value = resolveValues_;
+    value.resize(samples_.size() * size_t(4 + aovSize_));
     for (size_t s = 0; s < samples_.size(); ++s) {
         float* v = &value[s * size_t(4 + aovSize_)];
         Vec3 C;
@@ -352,7 +638,8 @@ void SampleBuffer::resolve(const PixelFilter& filter, DepthFilter depth,
             float cx = float(x) + 0.5f, cy = float(y) + 0.5f;
             for (int qy = std::max(sy0_, y - ry); qy <= std::min(sy1_ - 1, y + ry); ++qy) {
                 for (int qx = std::max(sx0_, x - rx); qx <= std::min(sx1_ - 1, x + rx); ++qx) {
-                    size_t base = (size_t(qy - sy0_) * size_t(width) + size_t(qx - sx0_)) * size_t(spp_);
+                    size_t base =
+                        (size_t(qy - sy0_) * size_t(width) + size_t(qx - sx0_)) * size_t(spp_);
                     for (int k = 0; k < spp_; ++k) {
                         const Sample& S = samples_[base + size_t(k)];
                         float w = filter(S.x - cx, S.y - cy);
@@ -363,7 +650,8 @@ void SampleBuffer::resolve(const PixelFilter& filter, DepthFilter depth,
                     }
                 }
             }
-            float* o = &out[(size_t(y - y0_) * size_t(x1_ - x0_) + size_t(x - x0_)) * size_t(stride)];
+            float* o =
+                &out[(size_t(y - y0_) * size_t(x1_ - x0_) + size_t(x - x0_)) * size_t(stride)];
             if (wsum != 0) {
                 for (int c = 0; c < 4; ++c) o[c] = float(acc[size_t(c)] / wsum);
                 for (int a = 0; a < aovSize_; ++a) o[5 + a] = float(acc[size_t(4 + a)] / wsum);
@@ -386,10 +674,18 @@ void SampleBuffer::resolve(const PixelFilter& filter, DepthFilter depth,
             float z = FLT_MAX;
             if (hits) {
                 switch (depth) {
-                    case DepthFilter::Min: z = zmin; break;
-                    case DepthFilter::Max: z = zmax; break;
-                    case DepthFilter::Average: z = float(zsum / hits); break;
-                    case DepthFilter::Midpoint: z = mid; break;
+                    case DepthFilter::Min:
+                        z = zmin;
+                        break;
+                    case DepthFilter::Max:
+                        z = zmax;
+                        break;
+                    case DepthFilter::Average:
+                        z = float(zsum / hits);
+                        break;
+                    case DepthFilter::Midpoint:
+                        z = mid;
+                        break;
                 }
             }
             o[4] = z;

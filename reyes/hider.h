@@ -22,17 +22,25 @@ struct ShadedGrid {
     std::vector<Vec3> C, O;    ///< per vertex: colour and opacity
     std::vector<float> aov;    ///< per vertex: the frame's AOV values, `aovSize` each
     int aovSize = 0;
-    std::vector<uint8_t> skip; ///< per micropolygon: 1 when culled (backfacing, behind the eye)
+    std::vector<uint8_t> skip;  ///< per micropolygon: 1 when culled (backfacing, behind the eye)
     bool smooth = false;
     bool matte = false;
-    bool opaque = true;        ///< every O is 1
+    bool opaque = true;                            ///< every O is 1
     std::shared_ptr<const class TrimRegion> trim;  ///< trim curves, tested at each sample
-    std::vector<Vec2> uv;      ///< per vertex (u, v), when trimmed
-    std::vector<Vec2> disk;    ///< per vertex: position in a point's disk (keep |d| <= 1)
-    Box2 bound;                ///< raster bound over the shutter and the lens
+    std::vector<Vec2> uv;                          ///< per vertex (u, v), when trimmed
+    std::vector<Vec2> disk;  ///< per vertex: position in a point's disk (keep |d| <= 1)
+    Box2 bound;              ///< raster bound over the shutter and the lens
+    /// Raster bounds (shutter and lens) of blocks of kBlock x kBlock micropolygons, row by
+    /// row: buckets skip the blocks they do not touch. Made by prepareForSampling().
+    static constexpr int kBlock = 8;
+    int blocksU = 0, blocksV = 0;
+    std::vector<Box2> blockBound;
     float zmin = 0, zmax = 0;
-    uint64_t key = 0;          ///< deterministic order
+    uint64_t key = 0;  ///< deterministic order
 };
+
+/// Computes the grid's block bounds (and its overall bound) for sampling with `camera`.
+void prepareForSampling(ShadedGrid& grid, const Camera& camera);
 
 struct HiderStats {
     uint64_t micropolygons = 0;
@@ -43,10 +51,16 @@ struct HiderStats {
 /// The samples of one bucket (its pixels plus the filter's margin), their visible points, and
 /// the pixels they reconstruct.
 class SampleBuffer {
-public:
-    /// Pixels [x0, x1) x [y0, y1) are reconstructed; samples cover `margin` more on each side.
+  public:
+    /// Samples `xs` x `ys` per pixel; `margin` pixels around each bucket are sampled too (for
+    /// the filter). A buffer is reused from bucket to bucket by start().
+    SampleBuffer(const Camera& camera, int margin, int xs, int ys, bool jitter, int aovSize,
+                 uint32_t seed);
+    /// The same, started on pixels [x0, x1) x [y0, y1).
     SampleBuffer(const Camera& camera, int x0, int y0, int x1, int y1, int margin, int xs, int ys,
                  bool jitter, int aovSize, uint32_t seed);
+    /// Empties the buffer and places the samples of pixels [x0, x1) x [y0, y1) (and the margin).
+    void start(int x0, int y0, int x1, int y1);
 
     void sample(const ShadedGrid& grid, HiderStats& stats);
     /// Keep the second-nearest depth too (for the midpoint depth filter).
@@ -57,33 +71,51 @@ public:
     enum class DepthFilter { Min, Max, Average, Midpoint };
     void resolve(const PixelFilter& filter, DepthFilter depth, std::vector<float>& out) const;
 
-private:
+  private:
     struct Layer {
         float z;
         Vec3 C, O;
         bool matte;
-        uint32_t aov;  // offset into layerAov_
+        uint32_t aov;   // offset into layerAov_
+        uint32_t next;  // the sample's previous layer, or kNoLayer
     };
+    static constexpr uint32_t kNoLayer = 0xffffffffu;
     struct Sample {
         float x, y, time, lensX, lensY;
-        float z = kInfinity;  // nearest opaque hit
-        float z2 = kInfinity; // second nearest (the midpoint depth filter)
+        float z = kInfinity;   // nearest opaque hit
+        float z2 = kInfinity;  // second nearest (the midpoint depth filter)
         Vec3 C{0.0f};
         bool matte = false;
         bool hit = false;
+        uint32_t stratumIndex = 0;  // where byStratum_ keeps it
     };
     void hit(size_t s, float z, const Vec3& C, const Vec3& O, bool matte, const float* aov);
     void composite(size_t s, Vec3& C, float& alpha, float* aov) const;
 
     const Camera& camera_;
-    int x0_, y0_, x1_, y1_, margin_;
-    int sx0_, sy0_, sx1_, sy1_;  // sample region in pixels
+    int x0_ = 0, y0_ = 0, x1_ = 0, y1_ = 0, margin_;
+    int sx0_ = 0, sy0_ = 0, sx1_ = 0, sy1_ = 0;  // sample region in pixels
     int xs_, ys_, spp_;
     int aovSize_;
+    bool jitter_;
+    uint32_t seed_;
+    std::vector<int> timePerm_, lensPerm_;
+    mutable std::vector<Layer> compositeLayers_;
+    mutable std::vector<float> resolveValues_;
     bool trackSecond_ = false;
     std::vector<Sample> samples_;  // per pixel of the sample region, spp each
-    std::vector<float> aov_;       // opaque hit AOVs, aovSize_ per sample
-    std::vector<std::vector<Layer>> layers_;  // transparent hits, per sample (lazily)
+    // The sample of each time stratum in each pixel, stratum by stratum (motion blur visits
+    // one stratum at a time across pixels).
+    struct StratumSample {
+        float x, y, time;
+        float z;  // a copy of the sample's nearest opaque depth
+        uint32_t sample;
+    };
+    std::vector<StratumSample> byStratum_;
+    size_t pixelCount_ = 0;
+    std::vector<float> aov_;            // opaque hit AOVs, aovSize_ per sample
+    std::vector<Layer> layers_;         // transparent hits, a list per sample
+    std::vector<uint32_t> firstLayer_;  // per sample: its latest layer, or kNoLayer
     std::vector<float> layerAov_;
 };
 

@@ -189,7 +189,21 @@ void Patch::tessellate(TessellationContext& ctx) const {
     bool acrossU = uOpen;
     if (uOpen && vOpen) {
         auto size = [](int a, int b) { return std::max(unsigned(a), unsigned(b)); };
-        acrossU = size(measured[0], measured[1]) >= size(measured[2], measured[3]);
+        unsigned su = size(measured[0], measured[1]), sv = size(measured[2], measured[3]);
+        acrossU = su >= sv;
+        if (su == unsigned(kNotFinal) && sv == unsigned(kNotFinal)) {
+            // Both ways across the eye plane (or unmeasurable): halve the way depth changes
+            // most, so that the pieces come clear of the eye plane.
+            PatchPoint pts[4] = {domain_.corner[0], domain_.corner[1], domain_.corner[2],
+                                 domain_.corner[3]};
+            Vec3 P[4];
+            source_->evaluate(pts, 4, 0, P, nullptr, nullptr, nullptr);
+            float z[4];
+            for (int i = 0; i < 4; ++i) z[i] = ctx.toRaster(P[i]).z;
+            float alongU = std::fabs(z[1] - z[0]) + std::fabs(z[3] - z[2]);
+            float alongV = std::fabs(z[2] - z[0]) + std::fabs(z[3] - z[1]);
+            acrossU = !(alongV > alongU);
+        }
     }
     split(ctx, acrossU, f);
 }
@@ -285,11 +299,16 @@ void Patch::dice(TessellationContext& ctx, const int fIn[4]) const {
     for (int j = 0; j <= nv; ++j) {
         for (int i = 0; i <= nu; ++i) {
             PatchPoint& p = pts[grid->index(i, j)];
-            if (j == 0) p = edgeVertex(e[0], nearest(i, f[0], nu), c[0], c[1]);
-            else if (j == nv) p = edgeVertex(e[1], nearest(i, f[1], nu), c[2], c[3]);
-            else if (i == 0) p = edgeVertex(e[2], nearest(j, f[2], nv), c[0], c[2]);
-            else if (i == nu) p = edgeVertex(e[3], nearest(j, f[3], nv), c[1], c[3]);
-            else p.uv = bilinear(domain_, float(i) / float(nu), float(j) / float(nv));
+            if (j == 0)
+                p = edgeVertex(e[0], nearest(i, f[0], nu), c[0], c[1]);
+            else if (j == nv)
+                p = edgeVertex(e[1], nearest(i, f[1], nu), c[2], c[3]);
+            else if (i == 0)
+                p = edgeVertex(e[2], nearest(j, f[2], nv), c[0], c[2]);
+            else if (i == nu)
+                p = edgeVertex(e[3], nearest(j, f[3], nv), c[1], c[3]);
+            else
+                p.uv = bilinear(domain_, float(i) / float(nu), float(j) / float(nv));
         }
     }
     grid->keyTimes = source_->keyTimes();

@@ -16,8 +16,9 @@ namespace {
 
 // A procedural before expansion: only its bound, until a bucket reaches it.
 class ProceduralSurface : public Surface {
-public:
-    ProceduralSurface(std::shared_ptr<ProceduralHost> host, std::shared_ptr<const ProceduralCall> call)
+  public:
+    ProceduralSurface(std::shared_ptr<ProceduralHost> host,
+                      std::shared_ptr<const ProceduralCall> call)
         : host_(std::move(host)), call_(std::move(call)) {}
     Bound3 bound() const override { return call_->bound; }
     void tessellate(TessellationContext& ctx) const override {
@@ -27,29 +28,32 @@ public:
         Box2 box;
         bool behind = false;
         for (int c = 0; c < 8; ++c) {
-            Vec3 p((c & 1) ? b.max.x : b.min.x, (c & 2) ? b.max.y : b.min.y, (c & 4) ? b.max.z : b.min.z);
+            Vec3 p((c & 1) ? b.max.x : b.min.x, (c & 2) ? b.max.y : b.min.y,
+                   (c & 4) ? b.max.z : b.min.z);
             Vec3 r = ctx.toRaster(p);
             if (r.z < ctx.hither()) behind = true;
             box.extend(Vec2(r));
         }
-        float detail = behind ? 1e30f : std::max(0.0f, box.max.x - box.min.x) * std::max(0.0f, box.max.y - box.min.y);
+        float detail =
+            behind ? 1e30f
+                   : std::max(0.0f, box.max.x - box.min.x) * std::max(0.0f, box.max.y - box.min.y);
         ctx.push(host_->expand(*call_, host_, ctx.primitive(), detail));
     }
 
-private:
+  private:
     std::shared_ptr<ProceduralHost> host_;
     std::shared_ptr<const ProceduralCall> call_;
 };
 
 class ProceduralFactory : public PrimitiveFactory {
-public:
+  public:
     ProceduralFactory(std::shared_ptr<ProceduralHost> host, ProceduralCall call)
         : host_(std::move(host)), call_(std::make_shared<const ProceduralCall>(std::move(call))) {}
     void emit(std::vector<std::unique_ptr<Surface>>& out, const EmitContext&) const override {
         out.push_back(std::make_unique<ProceduralSurface>(host_, call_));
     }
 
-private:
+  private:
     std::shared_ptr<ProceduralHost> host_;
     std::shared_ptr<const ProceduralCall> call_;
 };
@@ -63,11 +67,13 @@ std::vector<std::string> splitWords(const std::string& command) {
 
 }  // namespace
 
-std::shared_ptr<PrimitiveFactory> makeProcedural(std::shared_ptr<ProceduralHost> host, ProceduralCall call) {
+std::shared_ptr<PrimitiveFactory> makeProcedural(std::shared_ptr<ProceduralHost> host,
+                                                 ProceduralCall call) {
     return std::make_shared<ProceduralFactory>(std::move(host), std::move(call));
 }
 
-ProceduralHost::ProceduralHost(const SceneBuilder& world, Diagnostics& diag) : world_(world), diag_(diag) {}
+ProceduralHost::ProceduralHost(const SceneBuilder& world, Diagnostics& diag)
+    : world_(world), diag_(diag) {}
 
 ProceduralHost::~ProceduralHost() = default;
 
@@ -93,7 +99,8 @@ ProceduralProgram* ProceduralHost::program(const std::string& command, const Sou
                 fs::path ribDir = fs::path(*loc.file).parent_path();
                 size_t n = dirs.size();
                 for (size_t i = 0; i < n; ++i)
-                    if (fs::path(dirs[i]).is_relative()) dirs.push_back((ribDir / dirs[i]).string());
+                    if (fs::path(dirs[i]).is_relative())
+                        dirs.push_back((ribDir / dirs[i]).string());
                 dirs.push_back(ribDir.empty() ? std::string(".") : ribDir.string());
             }
             std::error_code ec;
@@ -119,7 +126,8 @@ std::vector<FramePrimitive> ProceduralHost::expand(const ProceduralCall& call,
                                                    const PrimitiveContext& parent, float detail) {
     if (parent.proceduralDepth >= kMaxDepth) {
         diag_.report(ErrorCode::Limit, Severity::Error, call.loc,
-                     "Procedural \"" + call.kind + "\": nested more than " + std::to_string(kMaxDepth) +
+                     "Procedural \"" + call.kind + "\": nested more than " +
+                         std::to_string(kMaxDepth) +
                          " procedurals deep (does it expand to itself?); left out");
         return {};
     }
@@ -138,7 +146,8 @@ std::vector<FramePrimitive> ProceduralHost::expand(const ProceduralCall& call,
         ProceduralProgram* p = program(call.args.at(0), call.loc);
         if (!p || p->broken()) return {};  // reported when it failed
         std::string why;
-        auto reply = p->request(detail * world_.options().relativeDetail, call.args.size() > 1 ? call.args[1] : "", why);
+        auto reply = p->request(detail * world_.options().relativeDetail,
+                                call.args.size() > 1 ? call.args[1] : "", why);
         if (!reply) {
             diag_.report(ErrorCode::System, Severity::Error, call.loc,
                          "Procedural \"RunProgram\" \"" + call.args[0] + "\": " + why);

@@ -27,7 +27,7 @@ struct ProceduralCall {
 /// Expands the procedurals of the frames one SceneBuilder makes. Expansions run one at a time:
 /// they share the parser (inline archives, search paths) and the programs' pipes.
 class ProceduralHost {
-public:
+  public:
     ProceduralHost(const SceneBuilder& world, Diagnostics& diag);
     /// Ends the programs (closes their input and waits for them).
     ~ProceduralHost();
@@ -41,7 +41,7 @@ public:
     /// Procedurals nested deeper than this are reported and left out (runaway recursion).
     static constexpr int kMaxDepth = 64;
 
-private:
+  private:
     ProceduralProgram* program(const std::string& command, const SourceLoc& loc);
 
     const SceneBuilder& world_;

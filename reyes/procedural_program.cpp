@@ -53,7 +53,7 @@ bool writeAll(int fd, const std::string& s) {
 
 /// One reply: the bytes up to (not including) the '\377' that ends it.
 class ProgramReply : public ByteSource {
-public:
+  public:
     explicit ProgramReply(ProceduralProgram& p) : program_(p) {}
     ~ProgramReply() override {
         if (!ended_) program_.markBroken();  // left unread: the pipe is out of step
@@ -64,7 +64,9 @@ public:
         int ready;
         do ready = ::poll(&pfd, 1, ProceduralProgram::kReplyTimeoutSeconds * 1000);
         while (ready < 0 && errno == EINTR);
-        if (ready == 0) return fail("no reply for " + std::to_string(ProceduralProgram::kReplyTimeoutSeconds) + " s");
+        if (ready == 0)
+            return fail("no reply for " + std::to_string(ProceduralProgram::kReplyTimeoutSeconds) +
+                        " s");
         ssize_t got;
         do got = ::read(program_.fromChild_, dst, n);
         while (got < 0 && errno == EINTR);
@@ -80,7 +82,7 @@ public:
     }
     uint64_t rawBytes() const override { return raw_; }
 
-private:
+  private:
     size_t fail(std::string why) {
         error_ = std::move(why);
         ended_ = true;

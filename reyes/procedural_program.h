@@ -13,7 +13,7 @@
 namespace reyes {
 
 class ProceduralProgram {
-public:
+  public:
     /// Starts `argv[0]` (a path, or a name looked up on $PATH) with the other arguments.
     /// Null, with `why`, if it cannot be started.
     static std::unique_ptr<ProceduralProgram> start(const std::vector<std::string>& argv,
@@ -33,7 +33,7 @@ public:
     /// Seconds without a byte of reply after which the program is given up on.
     static constexpr int kReplyTimeoutSeconds = 300;
 
-private:
+  private:
     ProceduralProgram() = default;
     friend class ProgramReply;
     pid_t pid_ = -1;

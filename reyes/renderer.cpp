@@ -1,5 +1,6 @@
 #include "renderer.h"
 
+#include <tbb/enumerable_thread_specific.h>
 #include <tbb/global_control.h>
 #include <tbb/parallel_for_each.h>
 #include <tbb/task_arena.h>
@@ -54,7 +55,9 @@ namespace {
 
 using Clock = std::chrono::steady_clock;
 
-double seconds(Clock::duration d) { return std::chrono::duration<double>(d).count(); }
+double seconds(Clock::duration d) {
+    return std::chrono::duration<double>(d).count();
+}
 
 // The frame's AOVs: where each gets its values, and how many floats it has.
 struct AovSpec {
@@ -81,6 +84,8 @@ struct Item {
     std::unique_ptr<Surface> surface;
     PrimState* prim = nullptr;
     uint64_t key = 0;
+    int eyeSplits = 0;       // splits of its ancestors while they crossed the eye plane
+    bool straddles = false;  // it crosses the eye plane (set when placed)
 };
 
 struct GridRef {
@@ -106,30 +111,32 @@ uint64_t mixKey(uint64_t parent, uint64_t child) {
 }
 
 class GridServices : public ShadingServices {
-public:
+  public:
     explicit GridServices(const std::vector<const LightShader*>& lights) : lights_(lights) {}
     size_t lightCount() const override { return lights_.size(); }
     void illuminate(size_t i, const ShadingGrid& g, LightSample& out) const override {
         lights_[i]->illuminate(g, out);
     }
 
-private:
+  private:
     const std::vector<const LightShader*>& lights_;
 };
 
 class FrameRenderer {
-public:
+  public:
     FrameRenderer(FrameScene& frame, Diagnostics& diag, const RenderSettings& settings)
-        : frame_(frame), diag_(diag), settings_(settings),
+        : frame_(frame),
+          diag_(diag),
+          settings_(settings),
           camera_(frame.options, frame.worldToCamera) {}
 
     void render();
 
-private:
+  private:
     void setup();
     void planOutputs();
     void warnOnce(const std::string& what, const SourceLoc& loc);
-    bool bound(const Surface& s, const PrimState& p, Box2& box) const;
+    bool bound(const Surface& s, const PrimState& p, Box2& box, bool* straddles = nullptr) const;
     bool bucketRange(const Box2& box, int& i0, int& j0, int& i1, int& j1) const;
     void place(Item item, const Bucket* current);
     /// Binds a primitive's shaders and transformations and places its surfaces, from bucket
@@ -157,12 +164,15 @@ private:
     std::vector<AovSpec> aovs_;
     int aovSize_ = 0;
     std::vector<OutputPlan> outputs_;
+    tbb::enumerable_thread_specific<std::unique_ptr<SampleBuffer>>
+        sampleBuffers_;  // reused per thread
     FrameBuffer fb_;
     std::mutex warnMutex_, progressMutex_;
     std::set<std::string> warned_;
     std::atomic<int> bucketsDone_{0};
-    std::atomic<uint64_t> surfacesSplit_{0}, gridsDiced_{0}, micropolygons_{0}, sampleTests_{0},
-        sampleHits_{0}, culled_{0}, lost_{0}, expanded_{0};
+    std::atomic<uint64_t> surfacesSplit_{0}, gridsDiced_{0}, micropolygons_{0},
+        micropolygonVisits_{0}, sampleTests_{0}, sampleHits_{0}, culled_{0}, lost_{0}, expanded_{0},
+        eyeCulled_{0};
     std::atomic<int64_t> tessNs_{0}, shadeNs_{0}, sampleNs_{0}, filterNs_{0};
 };
 
@@ -174,7 +184,7 @@ void FrameRenderer::warnOnce(const std::string& what, const SourceLoc& loc) {
 
 // A conservative raster bound of a surface over the shutter and the lens; false if it cannot
 // be seen (behind the eye, beyond yon, outside the image).
-bool FrameRenderer::bound(const Surface& s, const PrimState& p, Box2& box) const {
+bool FrameRenderer::bound(const Surface& s, const PrimState& p, Box2& box, bool* straddles) const {
     Bound3 ob = s.bound();
     if (ob.empty()) return false;
     ob.pad(p.displacementPad);
@@ -193,10 +203,13 @@ bool FrameRenderer::bound(const Surface& s, const PrimState& p, Box2& box) const
     float zmin = kInfinity, zmax = -kInfinity;
     box = Box2();
     bool straddle = false;
+    std::vector<Vec3> corners;
+    corners.reserve(8 * times.size());
     for (float t : times) {
         Mat4 M = m.at(t);
         for (int c = 0; c < 8; ++c) {
             Vec3 q = transformPoint(M, ob.corner(c));
+            corners.push_back(q);
             zmin = std::min(zmin, q.z);
             zmax = std::max(zmax, q.z);
             if (q.z < camera_.hither()) {
@@ -224,7 +237,11 @@ bool FrameRenderer::bound(const Surface& s, const PrimState& p, Box2& box) const
     }
     if (zmax < camera_.hither() || zmin > camera_.yon()) return false;
     if (straddle) {
-        // Crossing the eye plane: it may cover anything; splitting will sort it out.
+        // Crossing the eye plane: unless it lies beside the view, it may cover anything, and
+        // splitting (up to the eyesplits limit) sorts it out.
+        if (camera_.outsideFrustum(corners.data(), corners.size(), float(margin_) + 1.0f))
+            return false;
+        if (straddles) *straddles = true;
         box.min = Vec2(-kInfinity);
         box.max = Vec2(kInfinity);
         return true;
@@ -253,8 +270,13 @@ bool FrameRenderer::bucketRange(const Box2& box, int& i0, int& j0, int& i1, int&
 
 void FrameRenderer::place(Item item, const Bucket* current) {
     Box2 box;
-    if (!bound(*item.surface, *item.prim, box)) {
+    if (!bound(*item.surface, *item.prim, box, &item.straddles)) {
         ++culled_;
+        return;
+    }
+    if (item.straddles && item.eyeSplits > frame_.options.eyeSplits) {
+        // Still across the eye plane after the eyesplits limit: left out, as RISpec allows.
+        ++eyeCulled_;
         return;
     }
     int i0, j0, i1, j1;
@@ -280,9 +302,12 @@ void FrameRenderer::setup() {
         filter_.set("gaussian", 2, 2);
     }
     margin_ = int(std::ceil(0.5f * std::max(filter_.xwidth(), filter_.ywidth())));
-    if (o.depthFilter == "max") depthFilter_ = SampleBuffer::DepthFilter::Max;
-    else if (o.depthFilter == "average") depthFilter_ = SampleBuffer::DepthFilter::Average;
-    else if (o.depthFilter == "midpoint") depthFilter_ = SampleBuffer::DepthFilter::Midpoint;
+    if (o.depthFilter == "max")
+        depthFilter_ = SampleBuffer::DepthFilter::Max;
+    else if (o.depthFilter == "average")
+        depthFilter_ = SampleBuffer::DepthFilter::Average;
+    else if (o.depthFilter == "midpoint")
+        depthFilter_ = SampleBuffer::DepthFilter::Midpoint;
     bw_ = o.bucketSize[0];
     bh_ = o.bucketSize[1];
     int cw = camera_.cropX1 - camera_.cropX0, ch = camera_.cropY1 - camera_.cropY0;
@@ -321,10 +346,14 @@ void FrameRenderer::planOutputs() {
         static const std::set<std::string> vec = {"P", "N", "Ng", "dPdu", "dPdv", "I"};
         static const std::set<std::string> col = {"Cs", "Os", "Ci", "Oi"};
         static const std::set<std::string> flt = {"s", "t", "u", "v", "du", "dv"};
-        if (vec.count(n)) type = ParamType::Vector;
-        else if (col.count(n)) type = ParamType::Color;
-        else if (flt.count(n)) type = ParamType::Float;
-        else return 0;
+        if (vec.count(n))
+            type = ParamType::Vector;
+        else if (col.count(n))
+            type = ParamType::Color;
+        else if (flt.count(n))
+            type = ParamType::Float;
+        else
+            return 0;
         return type == ParamType::Float ? 1 : 3;
     };
     for (DisplaySpec d : o.displays) {
@@ -342,8 +371,8 @@ void FrameRenderer::planOutputs() {
             plan.names.push_back(name);
             plan.isColor.push_back(color);
         };
-        static const std::set<std::string> standardModes = {"rgb", "rgba", "rgbz", "rgbaz", "a",
-                                                            "z", "az", "rgbai"};
+        static const std::set<std::string> standardModes = {"rgb", "rgba", "rgbz", "rgbaz",
+                                                            "a",   "z",    "az",   "rgbai"};
         if (standardModes.count(m)) {
             if (m.find("rgb") != std::string::npos) {
                 add(0, "R", true);
@@ -403,17 +432,21 @@ void FrameRenderer::planOutputs() {
                     aovSize_ += size;
                     for (int c = 0; c < size; ++c) {
                         std::string suffix;
-                        if (size == 3) suffix = type == ParamType::Color ? std::string(".") + "RGB"[c]
-                                                                         : std::string(".") + "XYZ"[c];
-                        else if (size > 1) suffix = "." + std::to_string(c);
+                        if (size == 3)
+                            suffix = type == ParamType::Color ? std::string(".") + "RGB"[c]
+                                                              : std::string(".") + "XYZ"[c];
+                        else if (size > 1)
+                            suffix = "." + std::to_string(c);
                         names.push_back(name + suffix);
                     }
                 }
                 for (int c = 0; c < size; ++c) {
                     std::string suffix;
-                    if (size == 3) suffix = type == ParamType::Color ? std::string(".") + "RGB"[c]
-                                                                     : std::string(".") + "XYZ"[c];
-                    else if (size > 1) suffix = "." + std::to_string(c);
+                    if (size == 3)
+                        suffix = type == ParamType::Color ? std::string(".") + "RGB"[c]
+                                                          : std::string(".") + "XYZ"[c];
+                    else if (size > 1)
+                        suffix = "." + std::to_string(c);
                     add(5 + offset + c, name + suffix, type == ParamType::Color);
                 }
             }
@@ -546,7 +579,8 @@ std::shared_ptr<ShadedGrid> FrameRenderer::shade(DicedGrid& d, const PrimState& 
                         s.aov[i * size_t(aovSize_) + size_t(a.offset + c)] = src[i][c];
             };
             auto put1 = [&](const std::vector<float>& src) {
-                for (size_t i = 0; i < n; ++i) s.aov[i * size_t(aovSize_) + size_t(a.offset)] = src[i];
+                for (size_t i = 0; i < n; ++i)
+                    s.aov[i * size_t(aovSize_) + size_t(a.offset)] = src[i];
             };
             const ShadingVar* var = g.findOutput(a.name);
             if (!var) var = g.findInput(a.name);
@@ -554,27 +588,44 @@ std::shared_ptr<ShadedGrid> FrameRenderer::shade(DicedGrid& d, const PrimState& 
                 for (size_t i = 0; i < n; ++i)
                     for (int c = 0; c < a.size && c < var->components; ++c)
                         s.aov[i * size_t(aovSize_) + size_t(a.offset + c)] =
-                            var->values[(var->uniform ? 0 : i) * size_t(var->components) + size_t(c)];
+                            var->values[(var->uniform ? 0 : i) * size_t(var->components) +
+                                        size_t(c)];
                 continue;
             }
             const std::string& nm = a.name;
-            if (nm == "P") put3(g.P);
-            else if (nm == "N") put3(g.N);
-            else if (nm == "Ng") put3(g.Ng);
-            else if (nm == "dPdu") put3(g.dPdu);
-            else if (nm == "dPdv") put3(g.dPdv);
-            else if (nm == "I") put3(g.I);
-            else if (nm == "Cs") put3(g.Cs);
-            else if (nm == "Os") put3(g.Os);
-            else if (nm == "Oi") put3(s.O);
-            else if (nm == "s") put1(g.s);
-            else if (nm == "t") put1(g.t);
-            else if (nm == "u") put1(g.u);
-            else if (nm == "v") put1(g.v);
-            else if (nm == "du") put1(std::vector<float>(n, g.du));
-            else if (nm == "dv") put1(std::vector<float>(n, g.dv));
+            if (nm == "P")
+                put3(g.P);
+            else if (nm == "N")
+                put3(g.N);
+            else if (nm == "Ng")
+                put3(g.Ng);
+            else if (nm == "dPdu")
+                put3(g.dPdu);
+            else if (nm == "dPdv")
+                put3(g.dPdv);
+            else if (nm == "I")
+                put3(g.I);
+            else if (nm == "Cs")
+                put3(g.Cs);
+            else if (nm == "Os")
+                put3(g.Os);
+            else if (nm == "Oi")
+                put3(s.O);
+            else if (nm == "s")
+                put1(g.s);
+            else if (nm == "t")
+                put1(g.t);
+            else if (nm == "u")
+                put1(g.u);
+            else if (nm == "v")
+                put1(g.v);
+            else if (nm == "du")
+                put1(std::vector<float>(n, g.du));
+            else if (nm == "dv")
+                put1(std::vector<float>(n, g.dv));
             else
-                warnOnce("Display: nothing provides the AOV \"" + nm + "\"; it is black", SourceLoc{});
+                warnOnce("Display: nothing provides the AOV \"" + nm + "\"; it is black",
+                         SourceLoc{});
         }
     }
     // Raster positions at every motion time: transform samples and deformation keys.
@@ -589,11 +640,29 @@ std::shared_ptr<ShadedGrid> FrameRenderer::shade(DicedGrid& d, const PrimState& 
         std::sort(times.begin(), times.end());
         times.erase(std::unique(times.begin(), times.end()), times.end());
         if (prim.objectToCamera.moving()) {
-            // Rotations are not linear: subdivide each segment so micropolygons follow the arc.
+            // Rotations are not linear, nor is perspective when depth changes: subdivide such
+            // segments so that micropolygons follow the arc. A translation at about constant
+            // depth moves raster positions linearly and needs no more than its ends.
+            const Vec3 probe = Pobj.empty() ? Vec3(0.0f) : Pobj[Pobj.size() / 2];
             std::vector<float> fine;
-            for (size_t k = 0; k + 1 < times.size(); ++k)
-                for (int q = 0; q < 4; ++q)
-                    fine.push_back(times[k] + (times[k + 1] - times[k]) * float(q) / 4.0f);
+            for (size_t k = 0; k + 1 < times.size(); ++k) {
+                Mat4 a = prim.objectToCamera.at(times[k]), b = prim.objectToCamera.at(times[k + 1]);
+                float change = 0, scale = 0;
+                for (int c = 0; c < 3; ++c)
+                    for (int r = 0; r < 3; ++r) {
+                        change = std::max(change, std::fabs(a[c][r] - b[c][r]));
+                        scale = std::max(scale, std::fabs(a[c][r]));
+                    }
+                float za = transformPoint(a, probe).z, zb = transformPoint(b, probe).z;
+                bool linear =
+                    change <= 1e-5f * scale && camera_.perspective()
+                        ? std::fabs(za - zb) <=
+                              0.01f * std::max(1e-6f, std::min(std::fabs(za), std::fabs(zb)))
+                        : change <= 1e-5f * scale;
+                int parts = linear ? 1 : 4;
+                for (int q = 0; q < parts; ++q)
+                    fine.push_back(times[k] + (times[k + 1] - times[k]) * float(q) / float(parts));
+            }
             fine.push_back(times.back());
             times = fine;
         }
@@ -606,8 +675,10 @@ std::shared_ptr<ShadedGrid> FrameRenderer::shade(DicedGrid& d, const PrimState& 
     std::vector<Vec3> Pt;
     for (size_t k = 0; k < times.size(); ++k) {
         Mat4 Mt = k == 0 ? M : prim.objectToCamera.at(times[k]);
-        if (k == 0) Pt = Pobj;
-        else positionsAt(times[k], Pt);
+        if (k == 0)
+            Pt = Pobj;
+        else
+            positionsAt(times[k], Pt);
         for (size_t i = 0; i < n; ++i) {
             Vec3 pc = transformPoint(Mt, Pt[i]);
             if (pc.z < camera_.hither()) {
@@ -624,8 +695,9 @@ std::shared_ptr<ShadedGrid> FrameRenderer::shade(DicedGrid& d, const PrimState& 
     }
     // Micropolygons to skip: left out by the surface, behind the eye, or facing away under
     // Sides 1.
-    s.skip = d.skip.size() == size_t(d.nu) * size_t(d.nv) ? d.skip
-                                                          : std::vector<uint8_t>(size_t(d.nu) * size_t(d.nv), 0);
+    s.skip = d.skip.size() == size_t(d.nu) * size_t(d.nv)
+                 ? d.skip
+                 : std::vector<uint8_t>(size_t(d.nu) * size_t(d.nv), 0);
     s.disk = d.disk;
     bool oneSided = prim.attrs->sides == 1;
     for (int j = 0; j < d.nv; ++j)
@@ -649,14 +721,17 @@ std::shared_ptr<ShadedGrid> FrameRenderer::shade(DicedGrid& d, const PrimState& 
         s.bound.min -= Vec2(r, r * camera_.cocAspect());
         s.bound.max += Vec2(r, r * camera_.cocAspect());
     }
+    prepareForSampling(s, camera_);
     return out;
 }
 
 // The TessellationContext of one surface being split or diced in a bucket.
 class BucketTessellation : public TessellationContext {
-public:
+  public:
     BucketTessellation(const Camera& camera, const PrimState& prim, int gridSize)
-        : camera_(camera), prim_(prim), gridSize_(gridSize),
+        : camera_(camera),
+          prim_(prim),
+          gridSize_(gridSize),
           mpLength_(std::sqrt(std::max(prim.attrs->shadingRate, 1e-4f))) {}
     Vec3 toRaster(const Vec3& p) const override {
         Vec3 c = transformPoint(prim_.open, p);
@@ -678,7 +753,7 @@ public:
     std::vector<std::unique_ptr<DicedGrid>> grids;
     std::vector<FramePrimitive> expanded;
 
-private:
+  private:
     const Camera& camera_;
     const PrimState& prim_;
     int gridSize_;
@@ -693,10 +768,13 @@ void FrameRenderer::processBucket(Bucket& b) {
         std::lock_guard lock(b.mutex);
         queue.swap(b.queue);
     }
-    std::sort(queue.begin(), queue.end(), [](const Item& a, const Item& c) { return a.key < c.key; });
+    // A heap on the keys: the same order whatever order the pieces arrived in.
+    auto byKey = [](const Item& a, const Item& c) { return a.key < c.key; };
+    std::make_heap(queue.begin(), queue.end(), byKey);
     auto t0 = Clock::now();
     int64_t shadeTime = 0;
     while (!queue.empty()) {
+        std::pop_heap(queue.begin(), queue.end(), byKey);
         Item item = std::move(queue.back());
         queue.pop_back();
         BucketTessellation ctx(camera_, *item.prim, o.gridSize);
@@ -708,13 +786,16 @@ void FrameRenderer::processBucket(Bucket& b) {
             addPrimitive(fp, mixKey(item.key, ++child), &b);
         }
         for (auto& s : ctx.splits) {
-            Item c{std::move(s), item.prim, mixKey(item.key, ++child)};
+            Item c{std::move(s), item.prim, mixKey(item.key, ++child),
+                   item.eyeSplits + (item.straddles ? 1 : 0)};
             place(std::move(c), &b);
         }
         for (auto& d : ctx.grids) {
             ++gridsDiced_;
+            micropolygons_ += uint64_t(d->nu) * uint64_t(d->nv);
             auto ts = Clock::now();
-            std::shared_ptr<const ShadedGrid> grid = shade(*d, *item.prim, mixKey(item.key, ++child));
+            std::shared_ptr<const ShadedGrid> grid =
+                shade(*d, *item.prim, mixKey(item.key, ++child));
             shadeTime += (Clock::now() - ts).count();
             int i0, j0, i1, j1;
             if (grid->bound.empty() || !bucketRange(grid->bound, i0, j0, i1, j1)) continue;
@@ -732,9 +813,11 @@ void FrameRenderer::processBucket(Bucket& b) {
         // Pieces that landed back in this bucket.
         std::lock_guard lock(b.mutex);
         if (!b.queue.empty()) {
-            for (Item& it : b.queue) queue.push_back(std::move(it));
+            for (Item& it : b.queue) {
+                queue.push_back(std::move(it));
+                std::push_heap(queue.begin(), queue.end(), byKey);
+            }
             b.queue.clear();
-            std::sort(queue.begin(), queue.end(), [](const Item& a, const Item& c) { return a.key < c.key; });
         }
     }
     auto t1 = Clock::now();
@@ -746,11 +829,21 @@ void FrameRenderer::processBucket(Bucket& b) {
         std::lock_guard lock(b.mutex);
         grids.swap(b.grids);
     }
-    std::sort(grids.begin(), grids.end(), [](const auto& a, const auto& c) { return a->key < c->key; });
-    SampleBuffer samples(camera_, b.x0, b.y0, b.x1, b.y1, margin_, int(std::max(1.0f, std::round(o.pixelSamples[0]))),
-                         int(std::max(1.0f, std::round(o.pixelSamples[1]))), o.jitter, aovSize_,
-                         uint32_t(frame_.frameNumber) * 0x9e3779b9u);
-    samples.trackSecondDepth(depthFilter_ == SampleBuffer::DepthFilter::Midpoint);
+    // Front to back, so that hidden micropolygons are rejected by depth before any sample
+    // test; ties by key keep the order the same whatever the scheduling.
+    std::sort(grids.begin(), grids.end(), [](const auto& a, const auto& c) {
+        return a->zmin != c->zmin ? a->zmin < c->zmin : a->key < c->key;
+    });
+    auto& buffer = sampleBuffers_.local();
+    if (!buffer) {
+        buffer = std::make_unique<SampleBuffer>(
+            camera_, margin_, int(std::max(1.0f, std::round(o.pixelSamples[0]))),
+            int(std::max(1.0f, std::round(o.pixelSamples[1]))), o.jitter, aovSize_,
+            uint32_t(frame_.frameNumber) * 0x9e3779b9u);
+        buffer->trackSecondDepth(depthFilter_ == SampleBuffer::DepthFilter::Midpoint);
+    }
+    SampleBuffer& samples = *buffer;
+    samples.start(b.x0, b.y0, b.x1, b.y1);
     HiderStats hs;
     for (const auto& g : grids) samples.sample(*g, hs);
     auto t2 = Clock::now();
@@ -759,7 +852,7 @@ void FrameRenderer::processBucket(Bucket& b) {
     samples.resolve(filter_, depthFilter_, pixels);
     writeBucket(b, pixels);
     filterNs_ += (Clock::now() - t2).count();
-    micropolygons_ += hs.micropolygons;
+    micropolygonVisits_ += hs.micropolygons;
     sampleTests_ += hs.sampleTests;
     sampleHits_ += hs.sampleHits;
     b.done = true;
@@ -769,7 +862,8 @@ void FrameRenderer::writeBucket(const Bucket& b, const std::vector<float>& pixel
     const int stride = 5 + aovSize_;
     for (int y = b.y0; y < b.y1; ++y)
         for (int x = b.x0; x < b.x1; ++x) {
-            const float* src = &pixels[(size_t(y - b.y0) * size_t(b.x1 - b.x0) + size_t(x - b.x0)) * size_t(stride)];
+            const float* src = &pixels[(size_t(y - b.y0) * size_t(b.x1 - b.x0) + size_t(x - b.x0)) *
+                                       size_t(stride)];
             float* dst = fb_.pixel(x, y);
             for (int c = 0; c < stride; ++c) dst[c] = src[c];
         }
@@ -782,7 +876,8 @@ void FrameRenderer::writeOutputs(double renderSeconds) {
     Mat4 ndc(1.0f);
     ndc[0][0] = 1.0f / float(camera_.xres());
     ndc[1][1] = 1.0f / float(camera_.yres());
-    meta.worldToNDC = ndc * camera_.screenToRaster() * camera_.cameraToScreen() * meta.worldToCamera;
+    meta.worldToNDC =
+        ndc * camera_.screenToRaster() * camera_.cameraToScreen() * meta.worldToCamera;
     meta.renderSeconds = renderSeconds;
     meta.cropX0 = camera_.cropX0;
     meta.cropX1 = camera_.cropX1;
@@ -822,11 +917,13 @@ void FrameRenderer::addPrimitive(const FramePrimitive& fp, uint64_t key, const B
     if (p->attrs->trims && !p->attrs->trims->empty()) {
         auto& region = trims_[p->attrs->trims.get()];
         if (!region)
-            region = std::make_shared<TrimRegion>(*p->attrs->trims, p->attrs->trimSense != "outside");
+            region =
+                std::make_shared<TrimRegion>(*p->attrs->trims, p->attrs->trimSense != "outside");
         p->trim = region;
     }
     for (int l : p->attrs->lights)
-        if (size_t(l) < lights_.size() && lights_[size_t(l)]) p->lights.push_back(lights_[size_t(l)].get());
+        if (size_t(l) < lights_.size() && lights_[size_t(l)])
+            p->lights.push_back(lights_[size_t(l)].get());
     if (p->attrs->displacementBound > 0) {
         float bound = p->attrs->displacementBound;
         if (p->attrs->displacementSpace != "object") {
@@ -869,22 +966,23 @@ void FrameRenderer::render() {
     auto run = [&] {
         if (buckets_.empty()) return;
         std::vector<Bucket*> first{buckets_[0].get()};
-        tbb::parallel_for_each(first.begin(), first.end(), [&](Bucket* b, tbb::feeder<Bucket*>& feeder) {
-            processBucket(*b);
-            int done = ++bucketsDone_;
-            if (settings_.progress) {
-                std::lock_guard lock(progressMutex_);
-                settings_.progress(done, total);
-            }
-            if (b->i + 1 < nbx_) {
-                Bucket* r = buckets_[size_t(b->j) * size_t(nbx_) + size_t(b->i + 1)].get();
-                if (--r->waiting == 0) feeder.add(r);
-            }
-            if (b->j + 1 < nby_) {
-                Bucket* d = buckets_[size_t(b->j + 1) * size_t(nbx_) + size_t(b->i)].get();
-                if (--d->waiting == 0) feeder.add(d);
-            }
-        });
+        tbb::parallel_for_each(
+            first.begin(), first.end(), [&](Bucket* b, tbb::feeder<Bucket*>& feeder) {
+                processBucket(*b);
+                int done = ++bucketsDone_;
+                if (settings_.progress) {
+                    std::lock_guard lock(progressMutex_);
+                    settings_.progress(done, total);
+                }
+                if (b->i + 1 < nbx_) {
+                    Bucket* r = buckets_[size_t(b->j) * size_t(nbx_) + size_t(b->i + 1)].get();
+                    if (--r->waiting == 0) feeder.add(r);
+                }
+                if (b->j + 1 < nby_) {
+                    Bucket* d = buckets_[size_t(b->j + 1) * size_t(nbx_) + size_t(b->i)].get();
+                    if (--d->waiting == 0) feeder.add(d);
+                }
+            });
     };
     if (settings_.threads > 0) {
         tbb::task_arena arena(settings_.threads);
@@ -897,16 +995,26 @@ void FrameRenderer::render() {
     if (settings_.onImage) settings_.onImage(fb_, frame_);
     if (settings_.writeDisplays) writeOutputs(renderSeconds);
     if (lost_ > 0)
-        warnOnce(std::to_string(lost_.load()) + " grid pieces fell outside their displacement "
-                 "bounds in finished buckets and were lost; raise Attribute \"displacementbound\"",
+        warnOnce(
+            std::to_string(lost_.load()) +
+                " grid pieces fell outside their displacement "
+                "bounds in finished buckets and were lost; raise Attribute \"displacementbound\"",
+            SourceLoc{});
+    if (eyeCulled_ > 0)
+        warnOnce(std::to_string(eyeCulled_.load()) + " pieces still crossed the eye plane after " +
+                     std::to_string(frame_.options.eyeSplits) +
+                     " eye splits and were left out; move "
+                     "Clipping's near plane out or raise Option \"limits\" \"eyesplits\"",
                  SourceLoc{});
     if (Stats* st = settings_.stats) {
+        st->add("reyes.eye_culled", int64_t(eyeCulled_.load()));
         st->add("reyes.buckets", int64_t(total));
         st->add("reyes.primitives", int64_t(frame_.primitives.size()));
         st->add("reyes.procedural_primitives", int64_t(expanded_.load()));
         st->add("reyes.splits", int64_t(surfacesSplit_.load()));
         st->add("reyes.grids", int64_t(gridsDiced_.load()));
         st->add("reyes.micropolygons", int64_t(micropolygons_.load()));
+        st->add("reyes.micropolygon_visits", int64_t(micropolygonVisits_.load()));
         st->add("reyes.sample_tests", int64_t(sampleTests_.load()));
         st->add("reyes.sample_hits", int64_t(sampleHits_.load()));
         st->add("reyes.culled", int64_t(culled_.load()));

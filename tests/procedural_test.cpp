@@ -1,8 +1,8 @@
 // Procedurals: DelayedReadArchive and RunProgram expand where their bound is reached, inherit
 // the attributes and transformation of the Procedural request, and fail cleanly.
-#include <catch2/catch.hpp>
 #include <sys/stat.h>
 
+#include <catch2/catch.hpp>
 #include <filesystem>
 #include <fstream>
 
@@ -19,14 +19,16 @@ struct TempDir {
     fs::path path;
     TempDir() {
         static int count = 0;
-        path = fs::temp_directory_path() / ("reyes_procedural_" + std::to_string(::getpid()) + "_" + std::to_string(++count));
+        path = fs::temp_directory_path() /
+               ("reyes_procedural_" + std::to_string(::getpid()) + "_" + std::to_string(++count));
         fs::create_directories(path);
     }
     ~TempDir() {
         std::error_code ec;
         fs::remove_all(path, ec);
     }
-    std::string write(const std::string& name, const std::string& text, bool executable = false) const {
+    std::string write(const std::string& name, const std::string& text,
+                      bool executable = false) const {
         fs::path p = path / name;
         std::ofstream(p) << text;
         if (executable) ::chmod(p.c_str(), 0755);
@@ -35,7 +37,9 @@ struct TempDir {
 };
 
 // 200 px over [-1, 1]: a disk of radius r covers pi (100 r)^2 pixels.
-double diskPixels(double r) { return kPi * 100.0 * r * 100.0 * r; }
+double diskPixels(double r) {
+    return kPi * 100.0 * r * 100.0 * r;
+}
 
 }  // namespace
 
@@ -43,9 +47,12 @@ TEST_CASE("DelayedReadArchive reads its file within the procedural's attributes 
           "[render][procedural]") {
     TempDir dir;
     std::string archive = dir.write("disk.rib", "Disk 0 0.3 360\n");
-    Rendered r = render(orthoCamera(200, 4) + "WorldBegin\nSurface \"constant\"\nColor 1 0.5 0.25\n"
+    Rendered r = render(orthoCamera(200, 4) +
+                        "WorldBegin\nSurface \"constant\"\nColor 1 0.5 0.25\n"
                         "Translate 0.5 0 0\n"
-                        "Procedural \"DelayedReadArchive\" [\"" + archive + "\"] [-0.3 0.3 -0.3 0.3 -0.1 0.1]\n"
+                        "Procedural \"DelayedReadArchive\" [\"" +
+                        archive +
+                        "\"] [-0.3 0.3 -0.3 0.3 -0.1 0.1]\n"
                         "WorldEnd\n");
     INFO(r.diagnostics);
     REQUIRE(r.errors == 0);
@@ -66,16 +73,20 @@ TEST_CASE("DelayedReadArchive expands inline archives, nests, and instances the 
     TempDir dir;
     // The archive holds a second procedural that instances an object of the main file.
     std::string inner = dir.write("inner.rib", "ObjectInstance \"ball\"\n");
-    Rendered r = render(orthoCamera(200, 4) + "WorldBegin\nSurface \"constant\"\n"
-                        "ObjectBegin \"ball\"\nDisk 0 0.2 360\nObjectEnd\n"
-                        "ArchiveBegin \"outer\"\n"
-                        "Procedural \"DelayedReadArchive\" [\"" + inner + "\"] [-0.2 0.2 -0.2 0.2 -0.1 0.1]\n"
-                        "ArchiveEnd\n"
-                        "TransformBegin\nTranslate -0.5 0 0\n"
-                        "Procedural \"DelayedReadArchive\" [\"outer\"] [-0.2 0.2 -0.2 0.2 -0.1 0.1]\nTransformEnd\n"
-                        "TransformBegin\nTranslate 0.5 0 0\n"
-                        "Procedural \"DelayedReadArchive\" [\"outer\"] [-0.2 0.2 -0.2 0.2 -0.1 0.1]\nTransformEnd\n"
-                        "WorldEnd\n");
+    Rendered r = render(
+        orthoCamera(200, 4) +
+        "WorldBegin\nSurface \"constant\"\n"
+        "ObjectBegin \"ball\"\nDisk 0 0.2 360\nObjectEnd\n"
+        "ArchiveBegin \"outer\"\n"
+        "Procedural \"DelayedReadArchive\" [\"" +
+        inner +
+        "\"] [-0.2 0.2 -0.2 0.2 -0.1 0.1]\n"
+        "ArchiveEnd\n"
+        "TransformBegin\nTranslate -0.5 0 0\n"
+        "Procedural \"DelayedReadArchive\" [\"outer\"] [-0.2 0.2 -0.2 0.2 -0.1 0.1]\nTransformEnd\n"
+        "TransformBegin\nTranslate 0.5 0 0\n"
+        "Procedural \"DelayedReadArchive\" [\"outer\"] [-0.2 0.2 -0.2 0.2 -0.1 0.1]\nTransformEnd\n"
+        "WorldEnd\n");
     INFO(r.diagnostics);
     REQUIRE(r.errors == 0);
     CHECK(std::fabs(r.sum(kA) - 2 * diskPixels(0.2)) / (2 * diskPixels(0.2)) < 0.01);
@@ -86,14 +97,16 @@ TEST_CASE("DelayedReadArchive expands inline archives, nests, and instances the 
 
 TEST_CASE("a procedural whose bound is off screen is never expanded", "[render][procedural]") {
     // The archive does not exist: reading it would be an error.
-    Rendered r = render(orthoCamera(100, 1) + "WorldBegin\n"
+    Rendered r = render(orthoCamera(100, 1) +
+                        "WorldBegin\n"
                         "Procedural \"DelayedReadArchive\" [\"missing.rib\"] [5 6 5 6 -1 1]\n"
                         "WorldEnd\n");
     INFO(r.diagnostics);
     CHECK(r.errors == 0);
     CHECK(r.sum(kA) == 0);
     // On screen, the missing file is reported with the Procedural's location.
-    Rendered m = render(orthoCamera(100, 1) + "WorldBegin\n"
+    Rendered m = render(orthoCamera(100, 1) +
+                        "WorldBegin\n"
                         "Procedural \"DelayedReadArchive\" [\"missing.rib\"] [-1 1 -1 1 -1 1]\n"
                         "WorldEnd\n");
     CHECK(m.errors == 1);
@@ -101,18 +114,23 @@ TEST_CASE("a procedural whose bound is off screen is never expanded", "[render][
     CHECK(m.diagnostics.find("missing.rib") != std::string::npos);
 }
 
-TEST_CASE("a procedural that expands to itself stops at the nesting limit", "[render][procedural]") {
+TEST_CASE("a procedural that expands to itself stops at the nesting limit",
+          "[render][procedural]") {
     TempDir dir;
     std::string self = (dir.path / "self.rib").string();
-    dir.write("self.rib", "Procedural \"DelayedReadArchive\" [\"" + self + "\"] [-1 1 -1 1 -1 1]\n");
-    Rendered r = render(orthoCamera(50, 1) + "WorldBegin\n"
-                        "Procedural \"DelayedReadArchive\" [\"" + self + "\"] [-1 1 -1 1 -1 1]\nWorldEnd\n");
+    dir.write("self.rib",
+              "Procedural \"DelayedReadArchive\" [\"" + self + "\"] [-1 1 -1 1 -1 1]\n");
+    Rendered r = render(orthoCamera(50, 1) +
+                        "WorldBegin\n"
+                        "Procedural \"DelayedReadArchive\" [\"" +
+                        self + "\"] [-1 1 -1 1 -1 1]\nWorldEnd\n");
     CHECK(r.errors == 1);
     CHECK(r.diagnostics.find("nested more than 64") != std::string::npos);
     REQUIRE(r.frames.size() == 1);
 }
 
-TEST_CASE("RunProgram speaks the pipe protocol with one long-lived program", "[render][procedural]") {
+TEST_CASE("RunProgram speaks the pipe protocol with one long-lived program",
+          "[render][procedural]") {
     TempDir dir;
     // Logs each request's detail and its own process id, answers with a disk of the radius asked.
     std::string log = (dir.path / "log").string();
@@ -124,11 +142,16 @@ TEST_CASE("RunProgram speaks the pipe protocol with one long-lived program", "[r
                                     "  printf '\\377'\n"
                                     "done\n",
                                     true);
-    Rendered r = render(orthoCamera(200, 4) + "WorldBegin\nSurface \"constant\"\n"
+    Rendered r = render(orthoCamera(200, 4) +
+                        "WorldBegin\nSurface \"constant\"\n"
                         "TransformBegin\nTranslate -0.5 0 0\n"
-                        "Procedural \"RunProgram\" [\"" + program + " " + log + "\" \"0.3\"] [-0.3 0.3 -0.3 0.3 -0.1 0.1]\n"
+                        "Procedural \"RunProgram\" [\"" +
+                        program + " " + log +
+                        "\" \"0.3\"] [-0.3 0.3 -0.3 0.3 -0.1 0.1]\n"
                         "TransformEnd\nTransformBegin\nTranslate 0.5 0 0\n"
-                        "Procedural \"RunProgram\" [\"" + program + " " + log + "\" \"0.4\"] [-0.4 0.4 -0.4 0.4 -0.1 0.1]\n"
+                        "Procedural \"RunProgram\" [\"" +
+                        program + " " + log +
+                        "\" \"0.4\"] [-0.4 0.4 -0.4 0.4 -0.1 0.1]\n"
                         "TransformEnd\nWorldEnd\n");
     INFO(r.diagnostics);
     REQUIRE(r.errors == 0);
@@ -144,17 +167,27 @@ TEST_CASE("RunProgram speaks the pipe protocol with one long-lived program", "[r
     CHECK(std::max(detail1, detail2) == Approx(80.0 * 80.0));
 }
 
-TEST_CASE("a RunProgram that fails or is missing is reported, not waited for", "[render][procedural]") {
+TEST_CASE("a RunProgram that fails or is missing is reported, not waited for",
+          "[render][procedural]") {
     TempDir dir;
     // Ends without answering; then, one that answers with broken RIB and no terminator.
     std::string quits = dir.write("quits.sh", "#!/bin/sh\nexit 0\n", true);
-    std::string rambles = dir.write("rambles.sh", "#!/bin/sh\nread line\necho 'Disk 0 0.5'\n", true);
-    Rendered r = render(orthoCamera(50, 1) + "WorldBegin\n"
-                        "Procedural \"RunProgram\" [\"" + quits + "\" \"\"] [-1 1 -1 1 -1 1]\n"
-                        "Procedural \"RunProgram\" [\"" + quits + "\" \"\"] [-1 1 -1 1 -1 1]\n"
-                        "Procedural \"RunProgram\" [\"" + rambles + "\" \"\"] [-1 1 -1 1 -1 1]\n"
-                        "Procedural \"RunProgram\" [\"no-such-program-here\" \"\"] [-1 1 -1 1 -1 1]\n"
-                        "WorldEnd\n");
+    std::string rambles =
+        dir.write("rambles.sh", "#!/bin/sh\nread line\necho 'Disk 0 0.5'\n", true);
+    Rendered r =
+        render(orthoCamera(50, 1) +
+               "WorldBegin\n"
+               "Procedural \"RunProgram\" [\"" +
+               quits +
+               "\" \"\"] [-1 1 -1 1 -1 1]\n"
+               "Procedural \"RunProgram\" [\"" +
+               quits +
+               "\" \"\"] [-1 1 -1 1 -1 1]\n"
+               "Procedural \"RunProgram\" [\"" +
+               rambles +
+               "\" \"\"] [-1 1 -1 1 -1 1]\n"
+               "Procedural \"RunProgram\" [\"no-such-program-here\" \"\"] [-1 1 -1 1 -1 1]\n"
+               "WorldEnd\n");
     INFO(r.diagnostics);
     REQUIRE(r.frames.size() == 1);
     CHECK(r.errors >= 3);
