@@ -136,7 +136,7 @@ std::string fieldScene(const FieldScene& s) {
               << rng.range(0.2, 1) << "]\n";
             o << "Translate " << x << " " << size << " " << z << "\n";
             if (moving) {
-                double dx = rng.range(-0.6, 0.6), dy = rng.range(0, 0.5);
+                double dx = rng.range(-0.25, 0.25), dy = rng.range(0, 0.2);
                 o << "MotionBegin [0 1]\nTranslate 0 0 0\nTranslate " << dx << " " << dy
                   << " 0\nMotionEnd\n";
             }

@@ -71,6 +71,39 @@ bool PixelFilter::set(const std::string& name, float xw, float yw) {
     return true;
 }
 
+bool PixelFilter::factorizes() const {
+    switch (kind_) {
+        case Kind::Box:
+        case Kind::Triangle:
+        case Kind::Gaussian:
+        case Kind::Sinc:
+        case Kind::BlackmanHarris: return true;
+        case Kind::CatmullRom:
+        case Kind::Mitchell: return separable_;
+        case Kind::Disk: return false;
+    }
+    return false;
+}
+
+float PixelFilter::factor(float x, float width) const {
+    float h = 0.5f * width;
+    if (std::fabs(x) > h) return 0;
+    switch (kind_) {
+        case Kind::Box: return 1;
+        case Kind::Triangle: return 1 - std::fabs(x) / h;
+        case Kind::Gaussian: {
+            float u = x / h;
+            return std::exp(-2.0f * u * u);
+        }
+        case Kind::Sinc: return sinc(x);
+        case Kind::CatmullRom: return catmullRom(x);
+        case Kind::Mitchell: return mitchell(x);
+        case Kind::BlackmanHarris: return blackmanHarris(x, width);
+        case Kind::Disk: return 1;
+    }
+    return 0;
+}
+
 float PixelFilter::operator()(float x, float y) const {
     float hx = 0.5f * xw_, hy = 0.5f * yw_;
     if (std::fabs(x) > hx || std::fabs(y) > hy) return 0;

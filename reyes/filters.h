@@ -13,11 +13,18 @@ public:
     bool set(const std::string& name, float xwidth, float ywidth);
     /// The filter weight at offset (x, y) from the pixel centre, in pixels.
     float operator()(float x, float y) const;
+    /// True when the weight is a product fx(x) fy(y) (so a sample's weights for a row of
+    /// pixels and a column of pixels make all its weights).
+    bool factorizes() const;
+    /// The factors: weight(x, y) == factorX(x) * factorY(y) when factorizes().
+    float factorX(float x) const { return factor(x, xw_); }
+    float factorY(float y) const { return factor(y, yw_); }
     float xwidth() const { return xw_; }
     float ywidth() const { return yw_; }
     const std::string& name() const { return name_; }
 
 private:
+    float factor(float x, float width) const;
     enum class Kind { Box, Triangle, CatmullRom, Gaussian, Sinc, Mitchell, BlackmanHarris, Disk };
     Kind kind_ = Kind::Gaussian;
     bool separable_ = false;

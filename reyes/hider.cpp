@@ -130,6 +130,7 @@ void SampleBuffer::start(int x0, int y0, int x1, int y1) {
     // Buffers keep their capacity from bucket to bucket (no page faults per bucket).
     size_t pixels = size_t(sx1_ - sx0_) * size_t(sy1_ - sy0_);
     samples_.assign(pixels * size_t(spp_), Sample{});
+    info_.assign(samples_.size(), SampleInfo{});
     pixelCount_ = pixels;
     byStratum_.resize(samples_.size());
     aov_.assign(samples_.size() * size_t(aovSize_), 0.0f);
@@ -157,6 +158,7 @@ void SampleBuffer::start(int x0, int y0, int x1, int y1) {
             }
             size_t pixel = size_t(py - sy0_) * size_t(sx1_ - sx0_) + size_t(px - sx0_);
             Sample* s = &samples_[pixel * size_t(spp_)];
+            SampleInfo* si = &info_[pixel * size_t(spp_)];
 
             for (int j = 0; j < ys_; ++j) {
                 for (int i = 0; i < xs_; ++i) {
@@ -170,13 +172,13 @@ void SampleBuffer::start(int x0, int y0, int x1, int y1) {
                     float lu = (float(lk % xs_) + (jitter ? rng.uniform() : 0.5f)) / float(xs_);
                     float lv = (float(lk / xs_) + (jitter ? rng.uniform() : 0.5f)) / float(ys_);
                     if (dof)
-                        squareToDisk(lu, lv, s[k].lensX, s[k].lensY);
+                        squareToDisk(lu, lv, si[k].lensX, si[k].lensY);
                     else
-                        s[k].lensX = s[k].lensY = 0;
+                        si[k].lensX = si[k].lensY = 0;
                     byStratum_[size_t(timePerm[size_t(k)]) * pixels + pixel] =
                         StratumSample{s[k].x, s[k].y, s[k].time, kInfinity,
                                       uint32_t(pixel * size_t(spp_) + size_t(k))};
-                    s[k].stratumIndex = uint32_t(size_t(timePerm[size_t(k)]) * pixels + pixel);
+                    si[k].stratumIndex = uint32_t(size_t(timePerm[size_t(k)]) * pixels + pixel);
                 }
             }
         }
@@ -188,12 +190,13 @@ void SampleBuffer::hit(size_t s, float z, const Vec3& C, const Vec3& O, bool mat
     Sample& S = samples_[s];
     if (z >= S.z) return;
     if (O.x >= 1 && O.y >= 1 && O.z >= 1) {
-        S.z2 = S.z;
+        SampleInfo& I = info_[s];
+        I.z2 = S.z;
         S.z = z;
-        byStratum_[S.stratumIndex].z = z;
-        S.C = C;
-        S.matte = matte;
-        S.hit = true;
+        byStratum_[I.stratumIndex].z = z;
+        I.C = C;
+        I.matte = matte;
+        I.hit = true;
         if (aovSize_) std::copy(aov, aov + aovSize_, &aov_[s * size_t(aovSize_)]);
         return;
     }
@@ -308,7 +311,7 @@ void SampleBuffer::sample(const ShadedGrid& g, HiderStats& stats) {
         if (!fixed) {
             if (T <= kMaxKeyBoxes) {
                 Box2 at = boxAt(S.time);
-                if (dof) shiftByLens(at, S.lensX, S.lensY);
+                if (dof) shiftByLens(at, info_[s].lensX, info_[s].lensY);
                 if (S.x < at.min.x || S.x > at.max.x || S.y < at.min.y || S.y > at.max.y) return;
             }
             // Vertices at the sample's time, moved by its lens position.
@@ -320,8 +323,8 @@ void SampleBuffer::sample(const ShadedGrid& g, HiderStats& stats) {
                 if (moving) a += (g.pos[(t0 + 1) * nverts + v[c]] - a) * f;
                 if (dof) {
                     float coc = camera_.cocScale(a.z);
-                    a.x += coc * S.lensX;
-                    a.y += coc * S.lensY * cocAspect;
+                    a.x += coc * info_[s].lensX;
+                    a.y += coc * info_[s].lensY * cocAspect;
                 }
                 P[c] = a;
             }
@@ -350,7 +353,7 @@ void SampleBuffer::sample(const ShadedGrid& g, HiderStats& stats) {
         }
         if (z >= S.z) {
             // Behind the nearest opaque hit: only the second depth may care.
-            if (trackSecond_ && z < S.z2 && flatO.x >= 1 && g.opaque) samples_[s].z2 = z;
+            if (trackSecond_ && z < info_[s].z2 && flatO.x >= 1 && g.opaque) info_[s].z2 = z;
             return;
         }
         ++stats.sampleHits;
@@ -549,12 +552,18 @@ void SampleBuffer::sample(const ShadedGrid& g, HiderStats& stats) {
                                            int(std::floor((box.max.x - float(sx0_)) * float(xs_))));
                         int cy1 = std::min((sy1_ - sy0_) * ys_ - 1,
                                            int(std::floor((box.max.y - float(sy0_)) * float(ys_))));
+                        const int px0c = cx0 / xs_, i0c = cx0 % xs_;
                         for (int cy = cy0; cy <= cy1; ++cy) {
                             size_t rowBase = size_t(cy / ys_) * size_t(width);
                             int kRow = (cy % ys_) * xs_;
+                            // Cells left to right: pixel px, column i within it.
+                            int px = px0c, i = i0c;
                             for (int cx = cx0; cx <= cx1; ++cx) {
-                                size_t s = (rowBase + size_t(cx / xs_)) * size_t(spp_) +
-                                           size_t(kRow + cx % xs_);
+                                size_t s = (rowBase + size_t(px)) * size_t(spp_) + size_t(kRow + i);
+                                if (++i == xs_) {
+                                    i = 0;
+                                    ++px;
+                                }
                                 const Sample& S = samples_[s];
                                 if (S.x < box.min.x || S.x > box.max.x || S.y < box.min.y ||
                                     S.y > box.max.y)
@@ -578,6 +587,7 @@ void SampleBuffer::sample(const ShadedGrid& g, HiderStats& stats) {
 
 void SampleBuffer::composite(size_t s, Vec3& C, float& alpha, float* aov) const {
     const Sample& S = samples_[s];
+    const SampleInfo& I = info_[s];
     C = Vec3(0.0f);
     alpha = 0;
     for (int a = 0; a < aovSize_; ++a) aov[a] = 0;
@@ -603,8 +613,8 @@ void SampleBuffer::composite(size_t s, Vec3& C, float& alpha, float* aov) const 
             Ta *= 1 - o;
         }
     }
-    if (S.hit && !S.matte) {
-        C += T * S.C;
+    if (I.hit && !I.matte) {
+        C += T * I.C;
         alpha += Ta;
         for (int a = 0; a < aovSize_; ++a) aov[a] += Ta * aov_[s * size_t(aovSize_) + size_t(a)];
     }
@@ -631,6 +641,27 @@ void SampleBuffer::resolve(const PixelFilter& filter, DepthFilter depth,
     int rx = std::min(margin_, int(std::ceil(0.5f * filter.xwidth() - 0.5f)) + 1);
     int ry = std::min(margin_, int(std::ceil(0.5f * filter.ywidth() - 0.5f)) + 1);
     std::vector<double> acc(size_t(4 + aovSize_));
+    // A filter that factorizes needs only a row and a column of weights per sample: those
+    // for the pixels around it, in x and in y.
+    const bool factored = filter.factorizes();
+    const int nwx = 2 * rx + 1, nwy = 2 * ry + 1;
+    if (factored) {
+        weightX_.resize(samples_.size() * size_t(nwx));
+        weightY_.resize(samples_.size() * size_t(nwy));
+        for (int qy = sy0_; qy < sy1_; ++qy)
+            for (int qx = sx0_; qx < sx1_; ++qx) {
+                size_t base = (size_t(qy - sy0_) * size_t(width) + size_t(qx - sx0_)) * size_t(spp_);
+                for (int k = 0; k < spp_; ++k) {
+                    const Sample& S = samples_[base + size_t(k)];
+                    for (int d = -rx; d <= rx; ++d)
+                        weightX_[(base + size_t(k)) * size_t(nwx) + size_t(d + rx)] =
+                            filter.factorX(S.x - (float(qx + d) + 0.5f));
+                    for (int d = -ry; d <= ry; ++d)
+                        weightY_[(base + size_t(k)) * size_t(nwy) + size_t(d + ry)] =
+                            filter.factorY(S.y - (float(qy + d) + 0.5f));
+                }
+            }
+    }
     for (int y = y0_; y < y1_; ++y) {
         for (int x = x0_; x < x1_; ++x) {
             std::fill(acc.begin(), acc.end(), 0.0);
@@ -640,9 +671,12 @@ void SampleBuffer::resolve(const PixelFilter& filter, DepthFilter depth,
                 for (int qx = std::max(sx0_, x - rx); qx <= std::min(sx1_ - 1, x + rx); ++qx) {
                     size_t base =
                         (size_t(qy - sy0_) * size_t(width) + size_t(qx - sx0_)) * size_t(spp_);
+                    const size_t dx = size_t(x - qx + rx), dy = size_t(y - qy + ry);
                     for (int k = 0; k < spp_; ++k) {
                         const Sample& S = samples_[base + size_t(k)];
-                        float w = filter(S.x - cx, S.y - cy);
+                        float w = factored ? weightX_[(base + size_t(k)) * size_t(nwx) + dx] *
+                                                 weightY_[(base + size_t(k)) * size_t(nwy) + dy]
+                                           : filter(S.x - cx, S.y - cy);
                         if (w == 0) continue;
                         const float* v = &value[(base + size_t(k)) * size_t(4 + aovSize_)];
                         for (size_t c = 0; c < acc.size(); ++c) acc[c] += double(w) * v[c];
@@ -663,12 +697,13 @@ void SampleBuffer::resolve(const PixelFilter& filter, DepthFilter depth,
             int hits = 0;
             for (int k = 0; k < spp_; ++k) {
                 const Sample& S = samples_[base + size_t(k)];
-                if (!S.hit) continue;
+                const SampleInfo& I = info_[base + size_t(k)];
+                if (!I.hit) continue;
                 zmin = std::min(zmin, S.z);
                 zmax = std::max(zmax, S.z);
                 zsum += S.z;
                 // Midpoint (for shadow maps): halfway between the two nearest surfaces.
-                mid = std::min(mid, S.z2 < kInfinity ? 0.5f * (S.z + S.z2) : S.z);
+                mid = std::min(mid, I.z2 < kInfinity ? 0.5f * (S.z + I.z2) : S.z);
                 ++hits;
             }
             float z = FLT_MAX;

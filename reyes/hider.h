@@ -80,9 +80,13 @@ class SampleBuffer {
         uint32_t next;  // the sample's previous layer, or kNoLayer
     };
     static constexpr uint32_t kNoLayer = 0xffffffffu;
+    // What the sample loops read (hot), and the rest.
     struct Sample {
-        float x, y, time, lensX, lensY;
-        float z = kInfinity;   // nearest opaque hit
+        float x, y, time;
+        float z = kInfinity;  // nearest opaque hit
+    };
+    struct SampleInfo {
+        float lensX = 0, lensY = 0;
         float z2 = kInfinity;  // second nearest (the midpoint depth filter)
         Vec3 C{0.0f};
         bool matte = false;
@@ -101,9 +105,10 @@ class SampleBuffer {
     uint32_t seed_;
     std::vector<int> timePerm_, lensPerm_;
     mutable std::vector<Layer> compositeLayers_;
-    mutable std::vector<float> resolveValues_;
+    mutable std::vector<float> resolveValues_, weightX_, weightY_;
     bool trackSecond_ = false;
     std::vector<Sample> samples_;  // per pixel of the sample region, spp each
+    std::vector<SampleInfo> info_; // the same order
     // The sample of each time stratum in each pixel, stratum by stratum (motion blur visits
     // one stratum at a time across pixels).
     struct StratumSample {
