@@ -35,6 +35,12 @@ class PrimitiveFactory {
 public:
     virtual ~PrimitiveFactory() = default;
     virtual void emit(std::vector<std::unique_ptr<Surface>>& out, const EmitContext& ctx) const = 0;
+    /// A conservative object-space bound, when it is known without making the surfaces: the
+    /// renderer then calls emit() only when a bucket reaches it (and never when it is unseen).
+    virtual bool bound(Bound3& out) const {
+        (void)out;
+        return false;
+    }
 };
 
 struct FramePrimitive {

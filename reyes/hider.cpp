@@ -131,6 +131,8 @@ void SampleBuffer::start(int x0, int y0, int x1, int y1) {
     size_t pixels = size_t(sx1_ - sx0_) * size_t(sy1_ - sy0_);
     samples_.assign(pixels * size_t(spp_), Sample{});
     info_.assign(samples_.size(), SampleInfo{});
+    pixelMaxZ_.assign(pixels, kInfinity);
+    unhit_.assign(pixels, spp_);
     pixelCount_ = pixels;
     byStratum_.resize(samples_.size());
     aov_.assign(samples_.size() * size_t(aovSize_), 0.0f);
@@ -192,7 +194,17 @@ void SampleBuffer::hit(size_t s, float z, const Vec3& C, const Vec3& O, bool mat
     if (O.x >= 1 && O.y >= 1 && O.z >= 1) {
         SampleInfo& I = info_[s];
         I.z2 = S.z;
+        float old = S.z;
         S.z = z;
+        // Keep the pixel's farthest depth: it changes when the farthest sample moves nearer.
+        size_t pixel = s / size_t(spp_);
+        bool recompute = old == kInfinity ? --unhit_[pixel] == 0 : old == pixelMaxZ_[pixel];
+        if (recompute) {
+            const Sample* first = &samples_[pixel * size_t(spp_)];
+            float far = -kInfinity;
+            for (int k = 0; k < spp_; ++k) far = std::max(far, first[k].z);
+            pixelMaxZ_[pixel] = far;
+        }
         byStratum_[I.stratumIndex].z = z;
         I.C = C;
         I.matte = matte;
@@ -211,6 +223,7 @@ void prepareForSampling(ShadedGrid& g, const Camera& camera) {
     g.blocksU = (g.nu + B - 1) / B;
     g.blocksV = (g.nv + B - 1) / B;
     g.blockBound.assign(size_t(g.blocksU) * size_t(g.blocksV), Box2{});
+    g.blockZmin.assign(g.blockBound.size(), kInfinity);
     const size_t nverts = g.count(), T = g.times.size();
     const int nx = g.nu + 1;
     for (int bj = 0; bj < g.blocksV; ++bj)
@@ -237,9 +250,28 @@ void prepareForSampling(ShadedGrid& g, const Camera& camera) {
                 b.min -= Vec2(r, r * camera.cocAspect());
                 b.max += Vec2(r, r * camera.cocAspect());
             }
-            g.blockBound[size_t(bj) * size_t(g.blocksU) + size_t(bi)] =
-                b;  // empty when all skipped
+            g.blockBound[size_t(bj) * size_t(g.blocksU) + size_t(bi)] = b;
+            g.blockZmin[size_t(bj) * size_t(g.blocksU) + size_t(bi)] = zlo;  // empty when all skipped
         }
+}
+
+bool SampleBuffer::hiddenBehind(int px0, int py0, int px1, int py1, float zmin) const {
+    if (trackSecond_) return false;
+    const int width = sx1_ - sx0_;
+    for (int py = py0; py <= py1; ++py) {
+        const float* row = &pixelMaxZ_[size_t(py - sy0_) * size_t(width)];
+        for (int px = px0; px <= px1; ++px)
+            if (!(row[px - sx0_] <= zmin)) return false;
+    }
+    return true;
+}
+
+bool SampleBuffer::hidden(const Box2& box, float zmin) const {
+    if (box.empty() || !(box.min.x >= float(sx0_)) || !(box.max.x < float(sx1_)) ||
+        !(box.min.y >= float(sy0_)) || !(box.max.y < float(sy1_)))
+        return false;
+    return hiddenBehind(int(std::floor(box.min.x)), int(std::floor(box.min.y)), int(std::floor(box.max.x)),
+                        int(std::floor(box.max.y)), zmin);
 }
 
 void SampleBuffer::sample(const ShadedGrid& g, HiderStats& stats) {
@@ -391,6 +423,12 @@ void SampleBuffer::sample(const ShadedGrid& g, HiderStats& stats) {
             if (blocks) {
                 const Box2& bb = g.blockBound[size_t(bj) * size_t(blocksU) + size_t(bi)];
                 if (bb.empty() || !bb.overlaps(sampled)) continue;
+                int bx0, by0, bx1, by1;
+                if (!pixelRange(bb, bx0, by0, bx1, by1)) continue;
+                if (hiddenBehind(bx0, by0, bx1, by1, g.blockZmin[size_t(bj) * size_t(blocksU) + size_t(bi)])) {
+                    ++stats.culledBlocks;
+                    continue;
+                }
             }
             for (int j = bj * B; j < std::min(g.nv, (bj + 1) * B); ++j) {
                 for (int i = bi * B; i < std::min(g.nu, (bi + 1) * B); ++i) {
@@ -426,6 +464,7 @@ void SampleBuffer::sample(const ShadedGrid& g, HiderStats& stats) {
                     }
                     int px0, py0, px1, py1;
                     if (!pixelRange(box, px0, py0, px1, py1)) continue;
+                    if (hiddenBehind(px0, py0, px1, py1, zlo)) continue;
                     // Flat shading: the micropolygon's average.
                     if (!g.smooth) {
                         flatC = flatO = Vec3(0.0f);

@@ -35,6 +35,7 @@ struct ShadedGrid {
     static constexpr int kBlock = 8;
     int blocksU = 0, blocksV = 0;
     std::vector<Box2> blockBound;
+    std::vector<float> blockZmin;  ///< nearest depth of each block
     float zmin = 0, zmax = 0;
     uint64_t key = 0;  ///< deterministic order
 };
@@ -46,6 +47,7 @@ struct HiderStats {
     uint64_t micropolygons = 0;
     uint64_t sampleTests = 0;
     uint64_t sampleHits = 0;
+    uint64_t culledBlocks = 0;  ///< blocks of micropolygons wholly behind what the pixels see
 };
 
 /// The samples of one bucket (its pixels plus the filter's margin), their visible points, and
@@ -63,6 +65,9 @@ class SampleBuffer {
     void start(int x0, int y0, int x1, int y1);
 
     void sample(const ShadedGrid& grid, HiderStats& stats);
+    /// True when raster bound `box` lies within the sampled pixels and every pixel it touches
+    /// already sees opaque surfaces nearer than `zmin` at all its samples.
+    bool hidden(const Box2& box, float zmin) const;
     /// Keep the second-nearest depth too (for the midpoint depth filter).
     void trackSecondDepth(bool on) { trackSecond_ = on; }
 
@@ -109,6 +114,12 @@ class SampleBuffer {
     bool trackSecond_ = false;
     std::vector<Sample> samples_;  // per pixel of the sample region, spp each
     std::vector<SampleInfo> info_; // the same order
+    // Per pixel of the sample region: the farthest opaque depth of its samples (infinite while
+    // one of them has none), and how many have none. Micropolygons and blocks wholly behind
+    // it are skipped without visiting samples.
+    std::vector<float> pixelMaxZ_;
+    std::vector<int> unhit_;
+    bool hiddenBehind(int px0, int py0, int px1, int py1, float zmin) const;
     // The sample of each time stratum in each pixel, stratum by stratum (motion blur visits
     // one stratum at a time across pixels).
     struct StratumSample {

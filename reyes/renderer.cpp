@@ -86,6 +86,8 @@ struct Item {
     uint64_t key = 0;
     int eyeSplits = 0;       // splits of its ancestors while they crossed the eye plane
     bool straddles = false;  // it crosses the eye plane (set when placed)
+    float zmin = 0;         // nearest camera depth of its bound (set when placed)
+    Box2 box;               // raster bound (set when placed)
 };
 
 struct GridRef {
@@ -136,7 +138,8 @@ class FrameRenderer {
     void setup();
     void planOutputs();
     void warnOnce(const std::string& what, const SourceLoc& loc);
-    bool bound(const Surface& s, const PrimState& p, Box2& box, bool* straddles = nullptr) const;
+    bool bound(const Surface& s, const PrimState& p, Box2& box, bool* straddles = nullptr,
+               float* nearest = nullptr) const;
     bool bucketRange(const Box2& box, int& i0, int& j0, int& i1, int& j1) const;
     void place(Item item, const Bucket* current);
     /// Binds a primitive's shaders and transformations and places its surfaces, from bucket
@@ -171,7 +174,7 @@ class FrameRenderer {
     std::set<std::string> warned_;
     std::atomic<int> bucketsDone_{0};
     std::atomic<uint64_t> surfacesSplit_{0}, gridsDiced_{0}, micropolygons_{0},
-        micropolygonVisits_{0}, sampleTests_{0}, sampleHits_{0}, culled_{0}, lost_{0}, expanded_{0},
+        micropolygonVisits_{0}, culledBlocks_{0}, occluded_{0}, sampleTests_{0}, sampleHits_{0}, culled_{0}, lost_{0}, expanded_{0},
         eyeCulled_{0};
     std::atomic<int64_t> tessNs_{0}, shadeNs_{0}, sampleNs_{0}, filterNs_{0};
 };
@@ -184,7 +187,7 @@ void FrameRenderer::warnOnce(const std::string& what, const SourceLoc& loc) {
 
 // A conservative raster bound of a surface over the shutter and the lens; false if it cannot
 // be seen (behind the eye, beyond yon, outside the image).
-bool FrameRenderer::bound(const Surface& s, const PrimState& p, Box2& box, bool* straddles) const {
+bool FrameRenderer::bound(const Surface& s, const PrimState& p, Box2& box, bool* straddles, float* nearest) const {
     Bound3 ob = s.bound();
     if (ob.empty()) return false;
     ob.pad(p.displacementPad);
@@ -236,6 +239,7 @@ bool FrameRenderer::bound(const Surface& s, const PrimState& p, Box2& box, bool*
         box.max += Vec2(0.5f * pad);
     }
     if (zmax < camera_.hither() || zmin > camera_.yon()) return false;
+    if (nearest) *nearest = zmin;
     if (straddle) {
         // Crossing the eye plane: unless it lies beside the view, it may cover anything, and
         // splitting (up to the eyesplits limit) sorts it out.
@@ -270,10 +274,11 @@ bool FrameRenderer::bucketRange(const Box2& box, int& i0, int& j0, int& i1, int&
 
 void FrameRenderer::place(Item item, const Bucket* current) {
     Box2 box;
-    if (!bound(*item.surface, *item.prim, box, &item.straddles)) {
+    if (!bound(*item.surface, *item.prim, box, &item.straddles, &item.zmin)) {
         ++culled_;
         return;
     }
+    item.box = box;
     if (item.straddles && item.eyeSplits > frame_.options.eyeSplits) {
         // Still across the eye plane after the eyesplits limit: left out, as RISpec allows.
         ++eyeCulled_;
@@ -725,6 +730,24 @@ std::shared_ptr<ShadedGrid> FrameRenderer::shade(DicedGrid& d, const PrimState& 
     return out;
 }
 
+// A primitive whose surfaces are made only when a bucket reaches its bound.
+class DeferredSurface : public Surface {
+public:
+    DeferredSurface(std::shared_ptr<const PrimitiveFactory> factory, const EmitContext& ectx, const Bound3& b)
+        : factory_(std::move(factory)), ectx_(ectx), bound_(b) {}
+    Bound3 bound() const override { return bound_; }
+    void tessellate(TessellationContext& ctx) const override {
+        std::vector<std::unique_ptr<Surface>> surfaces;
+        factory_->emit(surfaces, ectx_);
+        for (auto& s : surfaces) ctx.push(std::move(s));
+    }
+
+private:
+    std::shared_ptr<const PrimitiveFactory> factory_;
+    EmitContext ectx_;
+    Bound3 bound_;
+};
+
 // The TessellationContext of one surface being split or diced in a bucket.
 class BucketTessellation : public TessellationContext {
   public:
@@ -762,21 +785,57 @@ class BucketTessellation : public TessellationContext {
 
 void FrameRenderer::processBucket(Bucket& b) {
     const RenderOptions& o = frame_.options;
-    // Split and dice everything whose first bucket this is; the queue only grows from here now.
+    auto& buffer = sampleBuffers_.local();
+    if (!buffer) {
+        buffer = std::make_unique<SampleBuffer>(
+            camera_, margin_, int(std::max(1.0f, std::round(o.pixelSamples[0]))),
+            int(std::max(1.0f, std::round(o.pixelSamples[1]))), o.jitter, aovSize_,
+            uint32_t(frame_.frameNumber) * 0x9e3779b9u);
+        buffer->trackSecondDepth(depthFilter_ == SampleBuffer::DepthFilter::Midpoint);
+    }
+    SampleBuffer& samples = *buffer;
+    samples.start(b.x0, b.y0, b.x1, b.y1);
+    HiderStats hs;
+    int64_t tessTime = 0, shadeTime = 0, sampleTime = 0;
+    // Front to back, so that what is hidden is found out before it costs anything; ties by key
+    // keep the order the same whatever the scheduling.
+    auto sampleHanded = [&] {
+        auto ts = Clock::now();
+        std::vector<std::shared_ptr<const ShadedGrid>> grids;
+        {
+            std::lock_guard lock(b.mutex);
+            grids.swap(b.grids);
+        }
+        std::sort(grids.begin(), grids.end(), [](const auto& a, const auto& c) {
+            return a->zmin != c->zmin ? a->zmin < c->zmin : a->key < c->key;
+        });
+        for (const auto& g : grids) samples.sample(*g, hs);
+        sampleTime += (Clock::now() - ts).count();
+    };
+    // Grids that earlier buckets diced over this one.
+    sampleHanded();
+    // Then everything whose first bucket this is, nearest first; the queue only grows from here.
     std::vector<Item> queue;
     {
         std::lock_guard lock(b.mutex);
         queue.swap(b.queue);
     }
-    // A heap on the keys: the same order whatever order the pieces arrived in.
-    auto byKey = [](const Item& a, const Item& c) { return a.key < c.key; };
-    std::make_heap(queue.begin(), queue.end(), byKey);
-    auto t0 = Clock::now();
-    int64_t shadeTime = 0;
+    auto farther = [](const Item& a, const Item& c) {
+        return a.zmin != c.zmin ? a.zmin > c.zmin : a.key > c.key;
+    };
+    std::make_heap(queue.begin(), queue.end(), farther);
     while (!queue.empty()) {
-        std::pop_heap(queue.begin(), queue.end(), byKey);
+        std::pop_heap(queue.begin(), queue.end(), farther);
         Item item = std::move(queue.back());
         queue.pop_back();
+        // Wholly within this bucket's samples and behind what they already see: it cannot
+        // show here, nor in the neighbours that share those pixels (they get the same
+        // occluders), so it is never split, diced or shaded.
+        if (!item.straddles && samples.hidden(item.box, item.zmin)) {
+            ++occluded_;
+            continue;
+        }
+        auto tt = Clock::now();
         BucketTessellation ctx(camera_, *item.prim, o.gridSize);
         item.surface->tessellate(ctx);
         if (!ctx.splits.empty()) ++surfacesSplit_;
@@ -790,18 +849,21 @@ void FrameRenderer::processBucket(Bucket& b) {
                    item.eyeSplits + (item.straddles ? 1 : 0)};
             place(std::move(c), &b);
         }
+        tessTime += (Clock::now() - tt).count();
         for (auto& d : ctx.grids) {
             ++gridsDiced_;
             micropolygons_ += uint64_t(d->nu) * uint64_t(d->nv);
             auto ts = Clock::now();
             std::shared_ptr<const ShadedGrid> grid =
                 shade(*d, *item.prim, mixKey(item.key, ++child));
-            shadeTime += (Clock::now() - ts).count();
+            auto tsample = Clock::now();
+            shadeTime += (tsample - ts).count();
             int i0, j0, i1, j1;
             if (grid->bound.empty() || !bucketRange(grid->bound, i0, j0, i1, j1)) continue;
             for (int j = j0; j <= j1; ++j)
                 for (int i = i0; i <= i1; ++i) {
                     Bucket& t = *buckets_[size_t(j) * size_t(nbx_) + size_t(i)];
+                    if (&t == &b) continue;
                     if (t.done) {
                         ++lost_;  // beyond the declared bound, in a finished bucket
                         continue;
@@ -809,50 +871,31 @@ void FrameRenderer::processBucket(Bucket& b) {
                     std::lock_guard lock(t.mutex);
                     t.grids.push_back(grid);
                 }
+            samples.sample(*grid, hs);
+            sampleTime += (Clock::now() - tsample).count();
         }
         // Pieces that landed back in this bucket.
         std::lock_guard lock(b.mutex);
         if (!b.queue.empty()) {
             for (Item& it : b.queue) {
                 queue.push_back(std::move(it));
-                std::push_heap(queue.begin(), queue.end(), byKey);
+                std::push_heap(queue.begin(), queue.end(), farther);
             }
             b.queue.clear();
         }
     }
-    auto t1 = Clock::now();
-    tessNs_ += (t1 - t0).count() - shadeTime;
+    // Only earlier buckets hand grids over, and they are done; this is a safety net.
+    sampleHanded();
+    tessNs_ += tessTime;
     shadeNs_ += shadeTime;
-    // Sample, in a fixed order whatever the scheduling.
-    std::vector<std::shared_ptr<const ShadedGrid>> grids;
-    {
-        std::lock_guard lock(b.mutex);
-        grids.swap(b.grids);
-    }
-    // Front to back, so that hidden micropolygons are rejected by depth before any sample
-    // test; ties by key keep the order the same whatever the scheduling.
-    std::sort(grids.begin(), grids.end(), [](const auto& a, const auto& c) {
-        return a->zmin != c->zmin ? a->zmin < c->zmin : a->key < c->key;
-    });
-    auto& buffer = sampleBuffers_.local();
-    if (!buffer) {
-        buffer = std::make_unique<SampleBuffer>(
-            camera_, margin_, int(std::max(1.0f, std::round(o.pixelSamples[0]))),
-            int(std::max(1.0f, std::round(o.pixelSamples[1]))), o.jitter, aovSize_,
-            uint32_t(frame_.frameNumber) * 0x9e3779b9u);
-        buffer->trackSecondDepth(depthFilter_ == SampleBuffer::DepthFilter::Midpoint);
-    }
-    SampleBuffer& samples = *buffer;
-    samples.start(b.x0, b.y0, b.x1, b.y1);
-    HiderStats hs;
-    for (const auto& g : grids) samples.sample(*g, hs);
+    sampleNs_ += sampleTime;
     auto t2 = Clock::now();
-    sampleNs_ += (t2 - t1).count();
     std::vector<float> pixels;
     samples.resolve(filter_, depthFilter_, pixels);
     writeBucket(b, pixels);
     filterNs_ += (Clock::now() - t2).count();
     micropolygonVisits_ += hs.micropolygons;
+    culledBlocks_ += hs.culledBlocks;
     sampleTests_ += hs.sampleTests;
     sampleHits_ += hs.sampleHits;
     b.done = true;
@@ -946,7 +989,9 @@ void FrameRenderer::addPrimitive(const FramePrimitive& fp, uint64_t key, const B
     EmitContext ectx;
     ectx.objectToCamera = state->open;
     ectx.perspective = camera_.perspective();
-    fp.factory->emit(surfaces, ectx);
+    Bound3 known;
+    if (fp.factory->bound(known)) surfaces.push_back(std::make_unique<DeferredSurface>(fp.factory, ectx, known));
+    else fp.factory->emit(surfaces, ectx);
     uint64_t k = 0;
     for (auto& s : surfaces) {
         Item item{std::move(s), state, mixKey(key, ++k)};
@@ -1015,6 +1060,8 @@ void FrameRenderer::render() {
         st->add("reyes.grids", int64_t(gridsDiced_.load()));
         st->add("reyes.micropolygons", int64_t(micropolygons_.load()));
         st->add("reyes.micropolygon_visits", int64_t(micropolygonVisits_.load()));
+        st->add("reyes.hidden_blocks", int64_t(culledBlocks_.load()));
+        st->add("reyes.hidden_surfaces", int64_t(occluded_.load()));
         st->add("reyes.sample_tests", int64_t(sampleTests_.load()));
         st->add("reyes.sample_hits", int64_t(sampleHits_.load()));
         st->add("reyes.culled", int64_t(culled_.load()));

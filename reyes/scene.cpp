@@ -741,14 +741,9 @@ bool SceneBuilder::motionPrimitive(const std::string& name, std::vector<Request>
         in.keyTimes = s_->motionTimes;
         in.primvars = std::make_shared<Primvars>(first.params, colorSamples());
         setLocation(first.loc);
-        std::string error;
         std::vector<std::string> warnings;
-        auto factory = makeSubdivisionMesh(std::move(in), error, warnings);
+        auto factory = makeSubdivisionMesh(std::move(in), &diag_, location(), warnings);
         for (const std::string& w : warnings) warnOnce(w);
-        if (!factory) {
-            diag_.report(ErrorCode::Consistency, Severity::Error, location(), name + ": " + error);
-            return true;
-        }
         addPrimitive(std::move(factory));
         return true;
     }

@@ -42,10 +42,24 @@ std::vector<float> withRefinedPoints(const Far::StencilTable* stencils,
     return all;
 }
 
+const char* const kSubdivTags[] = {"crease", "corner", "hole", "interpolateboundary",
+                                   "facevaryinginterpolateboundary", "creasemethod",
+                                   "facevaryingpropagatecorners"};
+
+std::vector<std::string> unsupportedTags(const SubdivInput& in) {
+    std::vector<std::string> out;
+    for (const std::string& tag : in.tags) {
+        bool known = false;
+        for (const char* k : kSubdivTags) known = known || tag == k;
+        if (!known) out.push_back("SubdivisionMesh: tag \"" + tag + "\" is not supported; ignored");
+    }
+    return out;
+}
+
 class SubdivMesh : public FaceMesh {
 public:
-    bool build(SubdivInput in, std::string& error, std::vector<std::string>& warnings) {
-        in_ = std::move(in);
+    bool build(const SubdivInput& in, std::string& error, std::vector<std::string>& warnings) {
+        in_ = in;
         keyTimes = in_.keyTimes;
         loop_ = in_.scheme == "loop";
         Sdc::SchemeType type = loop_ ? Sdc::SCHEME_LOOP
@@ -92,7 +106,7 @@ public:
             } else if (tag == "facevaryingpropagatecorners") {
                 // Legacy PRMan tag: the linear facevarying interpolation covers it.
             } else {
-                warnings.push_back("SubdivisionMesh: tag \"" + tag + "\" is not supported; ignored");
+                (void)warnings;  // reported when the mesh was read (unsupportedTags)
             }
             ia += size_t(ni);
             fa += size_t(nf);
@@ -148,6 +162,13 @@ public:
         }
         buildFaces();
         buildPrimvars();
+        // Evaluation needs only the patch table, its map and the points: the refiner and the
+        // stencils go now (they are most of the memory).
+        refiner_.reset();
+        stencils_.reset();
+        in_.P.clear();
+        in_.P.shrink_to_fit();
+        in_.primvars.reset();
         return true;
     }
 
@@ -388,11 +409,62 @@ private:
 
 }  // namespace
 
-std::shared_ptr<PrimitiveFactory> makeSubdivisionMesh(SubdivInput input, std::string& error,
+namespace {
+
+// Builds the OpenSubdiv tables only when a bucket first reaches the mesh's bound, in parallel
+// with the other buckets, and lets them go once its last piece is diced (instances share one
+// build while any of them is in flight).
+class LazySubdivFactory : public PrimitiveFactory {
+public:
+    LazySubdivFactory(SubdivInput input, Diagnostics* diag, SourceLoc loc)
+        : input_(std::make_shared<const SubdivInput>(std::move(input))), diag_(diag), loc_(std::move(loc)) {
+        // The limit surface lies in the hull of the control points (the weights are positive);
+        // Gregory end caps may bulge a little, hence the margin.
+        for (const auto& key : input_->P)
+            for (const Vec3& p : key) bound_.extend(p);
+        if (!bound_.empty()) bound_.pad(0.05f * glm::length(bound_.max - bound_.min));
+    }
+    bool bound(Bound3& out) const override {
+        out = bound_;
+        return true;
+    }
+    void emit(std::vector<std::unique_ptr<Surface>>& out, const EmitContext&) const override {
+        std::shared_ptr<SubdivMesh> mesh;
+        {
+            std::lock_guard lock(mutex_);
+            if (failed_) return;
+            mesh = built_.lock();
+            if (!mesh) {
+                mesh = std::make_shared<SubdivMesh>();
+                std::string error;
+                std::vector<std::string> warnings;
+                if (!mesh->build(*input_, error, warnings)) {
+                    failed_ = true;
+                    if (diag_) diag_->report(ErrorCode::Consistency, Severity::Error, loc_, "SubdivisionMesh: " + error);
+                    return;
+                }
+                built_ = mesh;
+            }
+        }
+        mesh->emit(out);
+    }
+
+private:
+    std::shared_ptr<const SubdivInput> input_;
+    Diagnostics* diag_;
+    SourceLoc loc_;
+    Bound3 bound_;
+    mutable std::mutex mutex_;
+    mutable std::weak_ptr<SubdivMesh> built_;
+    mutable bool failed_ = false;
+};
+
+}  // namespace
+
+std::shared_ptr<PrimitiveFactory> makeSubdivisionMesh(SubdivInput input, Diagnostics* diag, SourceLoc loc,
                                                       std::vector<std::string>& warnings) {
-    auto mesh = std::make_shared<SubdivMesh>();
-    if (!mesh->build(std::move(input), error, warnings)) return nullptr;
-    return std::make_shared<FaceMeshFactory>(mesh);
+    warnings = unsupportedTags(input);
+    return std::make_shared<LazySubdivFactory>(std::move(input), diag, std::move(loc));
 }
 
 }  // namespace reyes

@@ -25,8 +25,10 @@ struct SubdivInput {
     std::shared_ptr<const Primvars> primvars;
 };
 
-/// Null (with `error` set) when OpenSubdiv rejects the topology.
-std::shared_ptr<PrimitiveFactory> makeSubdivisionMesh(SubdivInput input, std::string& error,
+/// The mesh's factory. OpenSubdiv's tables are built when the renderer first reaches the mesh;
+/// a topology OpenSubdiv rejects is reported then, to `diag` at `loc`. `warnings` gets the
+/// tags that are not supported.
+std::shared_ptr<PrimitiveFactory> makeSubdivisionMesh(SubdivInput input, Diagnostics* diag, SourceLoc loc,
                                                       std::vector<std::string>& warnings);
 
 }  // namespace reyes
