@@ -293,7 +293,7 @@ std::string zooScene() {
 std::string shotScene() {
     std::ostringstream o;
     camera(o, 1920, 1080, 6, 1, "shot.exr");
-    o << "Projection \"perspective\" \"fov\" [35]\nDepthOfField 2.8 0.05 9\n"
+    o << "Projection \"perspective\" \"fov\" [35]\nDepthOfField 1.4 0.085 9\n"
       << "Translate 0 -1 10\nRotate -10 1 0 0\n"
       << "WorldBegin\n"
       << "LightSource \"distantlight\" 1 \"from\" [-1 2 -1] \"to\" [0 0 0]\n"
@@ -308,7 +308,7 @@ std::string shotScene() {
         o << "AttributeBegin\nColor [" << rng.range(0.2, 1) << " " << rng.range(0.2, 1) << " "
           << rng.range(0.2, 1) << "]\nTranslate " << x << " " << s << " " << z << "\n";
         if (k % 3 == 0)
-            o << "MotionBegin [0 1]\nTranslate 0 0 0\nTranslate " << rng.range(-0.4, 0.4) << " 0 "
+            o << "MotionBegin [0 1]\nTranslate 0 0 0\nTranslate " << rng.range(-0.12, 0.12) << " 0 "
               << rng.range(-0.3, 0.3) << "\nMotionEnd\n";
         o << "Scale " << s << " " << s << " " << s << "\n";
         // A faceted sphere as a 16 x 12 quad mesh.

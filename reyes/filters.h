@@ -8,7 +8,7 @@
 namespace reyes {
 
 class PixelFilter {
-public:
+  public:
     /// False if `name` is not a filter we know (the caller falls back to gaussian 2 2).
     bool set(const std::string& name, float xwidth, float ywidth);
     /// The filter weight at offset (x, y) from the pixel centre, in pixels.
@@ -23,7 +23,7 @@ public:
     float ywidth() const { return yw_; }
     const std::string& name() const { return name_; }
 
-private:
+  private:
     float factor(float x, float width) const;
     enum class Kind { Box, Triangle, CatmullRom, Gaussian, Sinc, Mitchell, BlackmanHarris, Disk };
     Kind kind_ = Kind::Gaussian;

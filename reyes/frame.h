@@ -19,7 +19,7 @@ struct PrimitiveContext {
     AttributesPtr attrs;
     MotionTransform objectToWorld;
     SourceLoc loc;
-    uint32_t id = 0;  ///< order of appearance, for deterministic tie-breaking
+    uint32_t id = 0;          ///< order of appearance, for deterministic tie-breaking
     int proceduralDepth = 0;  ///< procedurals expanded to make it (0: from the scene file)
 };
 
@@ -32,7 +32,7 @@ struct EmitContext {
 
 /// Makes the surfaces of a primitive; called once per instance (ObjectInstance calls it again).
 class PrimitiveFactory {
-public:
+  public:
     virtual ~PrimitiveFactory() = default;
     virtual void emit(std::vector<std::unique_ptr<Surface>>& out, const EmitContext& ctx) const = 0;
     /// A conservative object-space bound, when it is known without making the surfaces: the

@@ -110,6 +110,31 @@ SampleBuffer::SampleBuffer(const Camera& camera, int margin, int xs, int ys, boo
       jitter_(jitter),
       seed_(seed) {
     spp_ = xs_ * ys_;
+    // The part of the lens disk each lens stratum maps to, bounded by its mapped edges.
+    lensCell_.resize(size_t(spp_));
+    for (int lk = 0; lk < spp_; ++lk) {
+        float u0 = float(lk % xs_) / float(xs_), u1 = float(lk % xs_ + 1) / float(xs_);
+        float v0 = float(lk / xs_) / float(ys_), v1 = float(lk / xs_ + 1) / float(ys_);
+        Box2 b;
+        const int steps = 16;
+        for (int e = 0; e <= steps; ++e) {
+            float t = float(e) / float(steps);
+            const float pts[4][2] = {{u0 + (u1 - u0) * t, v0},
+                                     {u0 + (u1 - u0) * t, v1},
+                                     {u0, v0 + (v1 - v0) * t},
+                                     {u1, v0 + (v1 - v0) * t}};
+            for (const auto& q : pts) {
+                float x, y;
+                squareToDisk(q[0], q[1], x, y);
+                b.extend(Vec2(x, y));
+            }
+        }
+        // Between the edge samples the mapped edge bulges by at most about this much.
+        float pad = 2.0f / float(steps) / float(std::min(xs_, ys_));
+        b.min -= Vec2(pad);
+        b.max += Vec2(pad);
+        lensCell_[size_t(lk)] = b;
+    }
 }
 
 SampleBuffer::SampleBuffer(const Camera& camera, int x0, int y0, int x1, int y1, int margin, int xs,
@@ -140,6 +165,7 @@ void SampleBuffer::start(int x0, int y0, int x1, int y1) {
     layers_.clear();
     layerAov_.clear();
     const bool jitter = jitter_, dof = camera_.depthOfField();
+    byLens_.resize(dof ? samples_.size() : 0);
     float open = camera_.shutterOpen(), span = camera_.shutterClose() - camera_.shutterOpen();
     timePerm_.resize(size_t(spp_));
     lensPerm_.resize(size_t(spp_));
@@ -181,6 +207,17 @@ void SampleBuffer::start(int x0, int y0, int x1, int y1) {
                         StratumSample{s[k].x, s[k].y, s[k].time, kInfinity,
                                       uint32_t(pixel * size_t(spp_) + size_t(k))};
                     si[k].stratumIndex = uint32_t(size_t(timePerm[size_t(k)]) * pixels + pixel);
+                    if (dof) {
+                        byLens_[size_t(lk) * pixels + pixel] =
+                            LensSample{s[k].x,
+                                       s[k].y,
+                                       s[k].time,
+                                       kInfinity,
+                                       si[k].lensX,
+                                       si[k].lensY,
+                                       uint32_t(pixel * size_t(spp_) + size_t(k))};
+                        si[k].lensIndex = uint32_t(size_t(lk) * pixels + pixel);
+                    }
                 }
             }
         }
@@ -206,6 +243,7 @@ void SampleBuffer::hit(size_t s, float z, const Vec3& C, const Vec3& O, bool mat
             pixelMaxZ_[pixel] = far;
         }
         byStratum_[I.stratumIndex].z = z;
+        if (!byLens_.empty()) byLens_[I.lensIndex].z = z;
         I.C = C;
         I.matte = matte;
         I.hit = true;
@@ -251,7 +289,8 @@ void prepareForSampling(ShadedGrid& g, const Camera& camera) {
                 b.max += Vec2(r, r * camera.cocAspect());
             }
             g.blockBound[size_t(bj) * size_t(g.blocksU) + size_t(bi)] = b;
-            g.blockZmin[size_t(bj) * size_t(g.blocksU) + size_t(bi)] = zlo;  // empty when all skipped
+            g.blockZmin[size_t(bj) * size_t(g.blocksU) + size_t(bi)] =
+                zlo;  // empty when all skipped
         }
 }
 
@@ -270,8 +309,8 @@ bool SampleBuffer::hidden(const Box2& box, float zmin) const {
     if (box.empty() || !(box.min.x >= float(sx0_)) || !(box.max.x < float(sx1_)) ||
         !(box.min.y >= float(sy0_)) || !(box.max.y < float(sy1_)))
         return false;
-    return hiddenBehind(int(std::floor(box.min.x)), int(std::floor(box.min.y)), int(std::floor(box.max.x)),
-                        int(std::floor(box.max.y)), zmin);
+    return hiddenBehind(int(std::floor(box.min.x)), int(std::floor(box.min.y)),
+                        int(std::floor(box.max.x)), int(std::floor(box.max.y)), zmin);
 }
 
 void SampleBuffer::sample(const ShadedGrid& g, HiderStats& stats) {
@@ -335,15 +374,15 @@ void SampleBuffer::sample(const ShadedGrid& g, HiderStats& stats) {
         b.max += Vec2(std::max(dx0, dx1), std::max(dy0, dy1));
     };
     // The exact test of sample s against the micropolygon, and its hit.
-    auto test = [&](size_t s) {
-        const Sample& S = samples_[s];
-        // Behind what the sample already sees opaquely: nothing to do (unless the midpoint
-        // depth filter wants the second depth).
-        if (zlo >= S.z && !trackSecond_) return;
+    // A sample to test: where it is, when, and through which part of the lens.
+    struct Probe {
+        float x, y, time, lensX, lensY;
+    };
+    auto test = [&](size_t s, const Probe& S) {
         if (!fixed) {
             if (T <= kMaxKeyBoxes) {
                 Box2 at = boxAt(S.time);
-                if (dof) shiftByLens(at, info_[s].lensX, info_[s].lensY);
+                if (dof) shiftByLens(at, S.lensX, S.lensY);
                 if (S.x < at.min.x || S.x > at.max.x || S.y < at.min.y || S.y > at.max.y) return;
             }
             // Vertices at the sample's time, moved by its lens position.
@@ -355,8 +394,8 @@ void SampleBuffer::sample(const ShadedGrid& g, HiderStats& stats) {
                 if (moving) a += (g.pos[(t0 + 1) * nverts + v[c]] - a) * f;
                 if (dof) {
                     float coc = camera_.cocScale(a.z);
-                    a.x += coc * info_[s].lensX;
-                    a.y += coc * info_[s].lensY * cocAspect;
+                    a.x += coc * S.lensX;
+                    a.y += coc * S.lensY * cocAspect;
                 }
                 P[c] = a;
             }
@@ -383,7 +422,7 @@ void SampleBuffer::sample(const ShadedGrid& g, HiderStats& stats) {
             Vec2 uv = w0 * g.uv[v[ids[0]]] + w1 * g.uv[v[ids[1]]] + w2 * g.uv[v[ids[2]]];
             if (g.trim->trimmed(uv.x, uv.y)) return;
         }
-        if (z >= S.z) {
+        if (z >= samples_[s].z) {
             // Behind the nearest opaque hit: only the second depth may care.
             if (trackSecond_ && z < info_[s].z2 && flatO.x >= 1 && g.opaque) info_[s].z2 = z;
             return;
@@ -425,7 +464,8 @@ void SampleBuffer::sample(const ShadedGrid& g, HiderStats& stats) {
                 if (bb.empty() || !bb.overlaps(sampled)) continue;
                 int bx0, by0, bx1, by1;
                 if (!pixelRange(bb, bx0, by0, bx1, by1)) continue;
-                if (hiddenBehind(bx0, by0, bx1, by1, g.blockZmin[size_t(bj) * size_t(blocksU) + size_t(bi)])) {
+                if (hiddenBehind(bx0, by0, bx1, by1,
+                                 g.blockZmin[size_t(bj) * size_t(blocksU) + size_t(bi)])) {
                     ++stats.culledBlocks;
                     continue;
                 }
@@ -465,6 +505,15 @@ void SampleBuffer::sample(const ShadedGrid& g, HiderStats& stats) {
                     int px0, py0, px1, py1;
                     if (!pixelRange(box, px0, py0, px1, py1)) continue;
                     if (hiddenBehind(px0, py0, px1, py1, zlo)) continue;
+                    // Depth of field visits lens strata unless motion moves the micropolygon
+                    // farther than the lens does (then time strata, with the whole lens's reach).
+                    bool useLens = false;
+                    if (dof && spp_ > 1) {
+                        float motion = 0;
+                        for (size_t t = 1; t < std::min(T, kMaxKeyBoxes); ++t)
+                            motion = std::max(motion, glm::length(keyBox[t].min - keyBox[0].min));
+                        useLens = !byStratum || 2.0f * lensPad.x > motion;
+                    }
                     // Flat shading: the micropolygon's average.
                     if (!g.smooth) {
                         flatC = flatO = Vec3(0.0f);
@@ -479,6 +528,51 @@ void SampleBuffer::sample(const ShadedGrid& g, HiderStats& stats) {
                         for (int c = 0; c < 4; ++c) P[c] = g.pos[v[c]];
                         tri[0].set(Vec2(P[0]), Vec2(P[1]), Vec2(P[3]));
                         tri[1].set(Vec2(P[0]), Vec2(P[3]), Vec2(P[2]));
+                    }
+                    if (useLens) {
+                        // Depth of field: one lens stratum at a time, each pixel's sample of that
+                        // stratum against the bound moved by the stratum's part of the lens (the
+                        // shift is bilinear in the lens position and cocScale, so its extremes are
+                        // at the corners).
+                        Box2 base = box;
+                        base.min += lensPad;
+                        base.max -= lensPad;
+                        for (int lk = 0; lk < spp_; ++lk) {
+                            const Box2& L = lensCell_[size_t(lk)];
+                            float sx[4] = {cocLo * L.min.x, cocLo * L.max.x, cocHi * L.min.x,
+                                           cocHi * L.max.x};
+                            float sy[4] = {cocLo * L.min.y, cocLo * L.max.y, cocHi * L.min.y,
+                                           cocHi * L.max.y};
+                            Box2 sb = base;
+                            sb.min += Vec2(*std::min_element(sx, sx + 4),
+                                           *std::min_element(sy, sy + 4) * cocAspect);
+                            sb.max += Vec2(*std::max_element(sx, sx + 4),
+                                           *std::max_element(sy, sy + 4) * cocAspect);
+                            int qx0, qy0, qx1, qy1;
+                            if (!pixelRange(sb, qx0, qy0, qx1, qy1)) continue;
+                            const LensSample* stratum = &byLens_[size_t(lk) * pixelCount_];
+                            for (int py = qy0; py <= qy1; ++py) {
+                                const LensSample* row = stratum + size_t(py - sy0_) * size_t(width);
+                                for (int px = qx0; px <= qx1; ++px) {
+                                    const LensSample& S = row[px - sx0_];
+                                    if (S.x < sb.min.x || S.x > sb.max.x || S.y < sb.min.y ||
+                                        S.y > sb.max.y)
+                                        continue;
+                                    if (zlo >= S.z && !trackSecond_) continue;  // hidden already
+                                    // The bound moved by this sample's own lens position.
+                                    float dx0 = cocLo * S.lensX, dx1 = cocHi * S.lensX;
+                                    float dy0 = cocLo * S.lensY * cocAspect,
+                                          dy1 = cocHi * S.lensY * cocAspect;
+                                    if (S.x < base.min.x + std::min(dx0, dx1) ||
+                                        S.x > base.max.x + std::max(dx0, dx1) ||
+                                        S.y < base.min.y + std::min(dy0, dy1) ||
+                                        S.y > base.max.y + std::max(dy0, dy1))
+                                        continue;
+                                    test(S.sample, Probe{S.x, S.y, S.time, S.lensX, S.lensY});
+                                }
+                            }
+                        }
+                        continue;
                     }
                     if (byStratum) {
                         // Only the strata of the times at which the bound is over this bucket's
@@ -574,7 +668,9 @@ void SampleBuffer::sample(const ShadedGrid& g, HiderStats& stats) {
                                             S.y > k0.max.y + dMax.y * f + lensPad.y)
                                             continue;
                                     }
-                                    test(S.sample);
+                                    test(S.sample,
+                                         Probe{S.x, S.y, S.time, dof ? info_[S.sample].lensX : 0.0f,
+                                               dof ? info_[S.sample].lensY : 0.0f});
                                 }
                             }
                         }
@@ -607,7 +703,8 @@ void SampleBuffer::sample(const ShadedGrid& g, HiderStats& stats) {
                                 if (S.x < box.min.x || S.x > box.max.x || S.y < box.min.y ||
                                     S.y > box.max.y)
                                     continue;
-                                test(s);
+                                if (zlo >= S.z && !trackSecond_) continue;  // hidden already
+                                test(s, Probe{S.x, S.y, 0.0f, 0.0f, 0.0f});
                             }
                         }
                         continue;
@@ -616,7 +713,12 @@ void SampleBuffer::sample(const ShadedGrid& g, HiderStats& stats) {
                         for (int px = px0; px <= px1; ++px) {
                             size_t base = (size_t(py - sy0_) * size_t(width) + size_t(px - sx0_)) *
                                           size_t(spp_);
-                            for (int k = 0; k < spp_; ++k) test(base + size_t(k));
+                            for (int k = 0; k < spp_; ++k) {
+                                const Sample& S = samples_[base + size_t(k)];
+                                if (zlo >= S.z && !trackSecond_) continue;  // hidden already
+                                const SampleInfo& I = info_[base + size_t(k)];
+                                test(base + size_t(k), Probe{S.x, S.y, S.time, I.lensX, I.lensY});
+                            }
                         }
                     }
                 }
@@ -689,7 +791,8 @@ void SampleBuffer::resolve(const PixelFilter& filter, DepthFilter depth,
         weightY_.resize(samples_.size() * size_t(nwy));
         for (int qy = sy0_; qy < sy1_; ++qy)
             for (int qx = sx0_; qx < sx1_; ++qx) {
-                size_t base = (size_t(qy - sy0_) * size_t(width) + size_t(qx - sx0_)) * size_t(spp_);
+                size_t base =
+                    (size_t(qy - sy0_) * size_t(width) + size_t(qx - sx0_)) * size_t(spp_);
                 for (int k = 0; k < spp_; ++k) {
                     const Sample& S = samples_[base + size_t(k)];
                     for (int d = -rx; d <= rx; ++d)

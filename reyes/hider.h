@@ -97,6 +97,7 @@ class SampleBuffer {
         bool matte = false;
         bool hit = false;
         uint32_t stratumIndex = 0;  // where byStratum_ keeps it
+        uint32_t lensIndex = 0;     // where byLens_ keeps it
     };
     void hit(size_t s, float z, const Vec3& C, const Vec3& O, bool matte, const float* aov);
     void composite(size_t s, Vec3& C, float& alpha, float* aov) const;
@@ -112,8 +113,8 @@ class SampleBuffer {
     mutable std::vector<Layer> compositeLayers_;
     mutable std::vector<float> resolveValues_, weightX_, weightY_;
     bool trackSecond_ = false;
-    std::vector<Sample> samples_;  // per pixel of the sample region, spp each
-    std::vector<SampleInfo> info_; // the same order
+    std::vector<Sample> samples_;   // per pixel of the sample region, spp each
+    std::vector<SampleInfo> info_;  // the same order
     // Per pixel of the sample region: the farthest opaque depth of its samples (infinite while
     // one of them has none), and how many have none. Micropolygons and blocks wholly behind
     // it are skipped without visiting samples.
@@ -128,6 +129,14 @@ class SampleBuffer {
         uint32_t sample;
     };
     std::vector<StratumSample> byStratum_;
+    // The same by lens stratum, for depth of field; and the part of the lens disk (x, y in
+    // -1..1) each lens stratum covers.
+    struct LensSample {
+        float x, y, time, z, lensX, lensY;
+        uint32_t sample;
+    };
+    std::vector<LensSample> byLens_;
+    std::vector<Box2> lensCell_;
     size_t pixelCount_ = 0;
     std::vector<float> aov_;            // opaque hit AOVs, aovSize_ per sample
     std::vector<Layer> layers_;         // transparent hits, a list per sample

@@ -86,8 +86,8 @@ struct Item {
     uint64_t key = 0;
     int eyeSplits = 0;       // splits of its ancestors while they crossed the eye plane
     bool straddles = false;  // it crosses the eye plane (set when placed)
-    float zmin = 0;         // nearest camera depth of its bound (set when placed)
-    Box2 box;               // raster bound (set when placed)
+    float zmin = 0;          // nearest camera depth of its bound (set when placed)
+    Box2 box;                // raster bound (set when placed)
 };
 
 struct GridRef {
@@ -174,8 +174,8 @@ class FrameRenderer {
     std::set<std::string> warned_;
     std::atomic<int> bucketsDone_{0};
     std::atomic<uint64_t> surfacesSplit_{0}, gridsDiced_{0}, micropolygons_{0},
-        micropolygonVisits_{0}, culledBlocks_{0}, occluded_{0}, sampleTests_{0}, sampleHits_{0}, culled_{0}, lost_{0}, expanded_{0},
-        eyeCulled_{0};
+        micropolygonVisits_{0}, culledBlocks_{0}, occluded_{0}, sampleTests_{0}, sampleHits_{0},
+        culled_{0}, lost_{0}, expanded_{0}, eyeCulled_{0};
     std::atomic<int64_t> tessNs_{0}, shadeNs_{0}, sampleNs_{0}, filterNs_{0};
 };
 
@@ -187,7 +187,8 @@ void FrameRenderer::warnOnce(const std::string& what, const SourceLoc& loc) {
 
 // A conservative raster bound of a surface over the shutter and the lens; false if it cannot
 // be seen (behind the eye, beyond yon, outside the image).
-bool FrameRenderer::bound(const Surface& s, const PrimState& p, Box2& box, bool* straddles, float* nearest) const {
+bool FrameRenderer::bound(const Surface& s, const PrimState& p, Box2& box, bool* straddles,
+                          float* nearest) const {
     Bound3 ob = s.bound();
     if (ob.empty()) return false;
     ob.pad(p.displacementPad);
@@ -732,8 +733,9 @@ std::shared_ptr<ShadedGrid> FrameRenderer::shade(DicedGrid& d, const PrimState& 
 
 // A primitive whose surfaces are made only when a bucket reaches its bound.
 class DeferredSurface : public Surface {
-public:
-    DeferredSurface(std::shared_ptr<const PrimitiveFactory> factory, const EmitContext& ectx, const Bound3& b)
+  public:
+    DeferredSurface(std::shared_ptr<const PrimitiveFactory> factory, const EmitContext& ectx,
+                    const Bound3& b)
         : factory_(std::move(factory)), ectx_(ectx), bound_(b) {}
     Bound3 bound() const override { return bound_; }
     void tessellate(TessellationContext& ctx) const override {
@@ -742,7 +744,7 @@ public:
         for (auto& s : surfaces) ctx.push(std::move(s));
     }
 
-private:
+  private:
     std::shared_ptr<const PrimitiveFactory> factory_;
     EmitContext ectx_;
     Bound3 bound_;
@@ -990,8 +992,10 @@ void FrameRenderer::addPrimitive(const FramePrimitive& fp, uint64_t key, const B
     ectx.objectToCamera = state->open;
     ectx.perspective = camera_.perspective();
     Bound3 known;
-    if (fp.factory->bound(known)) surfaces.push_back(std::make_unique<DeferredSurface>(fp.factory, ectx, known));
-    else fp.factory->emit(surfaces, ectx);
+    if (fp.factory->bound(known))
+        surfaces.push_back(std::make_unique<DeferredSurface>(fp.factory, ectx, known));
+    else
+        fp.factory->emit(surfaces, ectx);
     uint64_t k = 0;
     for (auto& s : surfaces) {
         Item item{std::move(s), state, mixKey(key, ++k)};

@@ -42,8 +42,12 @@ std::vector<float> withRefinedPoints(const Far::StencilTable* stencils,
     return all;
 }
 
-const char* const kSubdivTags[] = {"crease", "corner", "hole", "interpolateboundary",
-                                   "facevaryinginterpolateboundary", "creasemethod",
+const char* const kSubdivTags[] = {"crease",
+                                   "corner",
+                                   "hole",
+                                   "interpolateboundary",
+                                   "facevaryinginterpolateboundary",
+                                   "creasemethod",
                                    "facevaryingpropagatecorners"};
 
 std::vector<std::string> unsupportedTags(const SubdivInput& in) {
@@ -57,12 +61,12 @@ std::vector<std::string> unsupportedTags(const SubdivInput& in) {
 }
 
 class SubdivMesh : public FaceMesh {
-public:
+  public:
     bool build(const SubdivInput& in, std::string& error, std::vector<std::string>& warnings) {
         in_ = in;
         keyTimes = in_.keyTimes;
         loop_ = in_.scheme == "loop";
-        Sdc::SchemeType type = loop_ ? Sdc::SCHEME_LOOP
+        Sdc::SchemeType type = loop_                      ? Sdc::SCHEME_LOOP
                                : in_.scheme == "bilinear" ? Sdc::SCHEME_BILINEAR
                                                           : Sdc::SCHEME_CATMARK;
         Sdc::Options options;
@@ -94,15 +98,18 @@ public:
                 holes.insert(holes.end(), ints, ints + ni);
             } else if (tag == "interpolateboundary") {
                 int mode = ni > 0 ? ints[0] : 1;
-                options.SetVtxBoundaryInterpolation(mode == 2 ? Sdc::Options::VTX_BOUNDARY_EDGE_ONLY
-                                                    : mode == 0 ? Sdc::Options::VTX_BOUNDARY_NONE
-                                                                : Sdc::Options::VTX_BOUNDARY_EDGE_AND_CORNER);
+                options.SetVtxBoundaryInterpolation(
+                    mode == 2   ? Sdc::Options::VTX_BOUNDARY_EDGE_ONLY
+                    : mode == 0 ? Sdc::Options::VTX_BOUNDARY_NONE
+                                : Sdc::Options::VTX_BOUNDARY_EDGE_AND_CORNER);
             } else if (tag == "facevaryinginterpolateboundary") {
                 int mode = ni > 0 ? ints[0] : 1;
-                options.SetFVarLinearInterpolation(mode == 0 ? Sdc::Options::FVAR_LINEAR_ALL
-                                                             : Sdc::Options::FVAR_LINEAR_CORNERS_ONLY);
+                options.SetFVarLinearInterpolation(mode == 0
+                                                       ? Sdc::Options::FVAR_LINEAR_ALL
+                                                       : Sdc::Options::FVAR_LINEAR_CORNERS_ONLY);
             } else if (tag == "creasemethod" && ns > 0) {
-                if (in_.stringargs[sa] == "chaikin") options.SetCreasingMethod(Sdc::Options::CREASE_CHAIKIN);
+                if (in_.stringargs[sa] == "chaikin")
+                    options.SetCreasingMethod(Sdc::Options::CREASE_CHAIKIN);
             } else if (tag == "facevaryingpropagatecorners") {
                 // Legacy PRMan tag: the linear facevarying interpolation covers it.
             } else {
@@ -144,9 +151,11 @@ public:
         so.generateIntermediateLevels = true;
         so.factorizeIntermediateLevels = true;
         so.generateOffsets = true;
-        std::unique_ptr<const Far::StencilTable> refined(Far::StencilTableFactory::Create(*refiner_, so));
+        std::unique_ptr<const Far::StencilTable> refined(
+            Far::StencilTableFactory::Create(*refiner_, so));
         if (const Far::StencilTable* local = table_->GetLocalPointStencilTable()) {
-            stencils_.reset(Far::StencilTableFactory::AppendLocalPointStencilTable(*refiner_, refined.get(), local));
+            stencils_.reset(Far::StencilTableFactory::AppendLocalPointStencilTable(
+                *refiner_, refined.get(), local));
         } else {
             stencils_ = std::move(refined);
         }
@@ -157,7 +166,8 @@ public:
                 for (int c = 0; c < 3; ++c) flat[i * 3 + size_t(c)] = P[i][c];
             std::vector<float> all = withRefinedPoints(stencils_.get(), flat, 3, P.size());
             std::vector<Vec3> pts(all.size() / 3);
-            for (size_t i = 0; i < pts.size(); ++i) pts[i] = Vec3(all[3 * i], all[3 * i + 1], all[3 * i + 2]);
+            for (size_t i = 0; i < pts.size(); ++i)
+                pts[i] = Vec3(all[3 * i], all[3 * i + 1], all[3 * i + 2]);
             points_.push_back(std::move(pts));
         }
         buildFaces();
@@ -172,7 +182,8 @@ public:
         return true;
     }
 
-    void evalFace(int f, const Vec2& uv, size_t key, Vec3& P, Vec3* dPdu, Vec3* dPdv) const override {
+    void evalFace(int f, const Vec2& uv, size_t key, Vec3& P, Vec3* dPdu,
+                  Vec3* dPdv) const override {
         const PtexFace& pf = faces_[size_t(f)];
         float u = uv.x, v = uv.y;
         if (pf.triangle) u = uv.x * (1 - uv.y);  // the quad (s, t) folded onto the triangle
@@ -253,7 +264,7 @@ public:
 
     bool hasDefaultST() const override { return false; }
 
-private:
+  private:
     struct PatchRef {
         int array, index;
         Vec2 lo, hi;
@@ -354,8 +365,10 @@ private:
                 for (int k = 0; k < count; ++k) {
                     float u = faces_[it->second].triangle ? corners[k][0] : quad[k][0];
                     float v = faces_[it->second].triangle ? corners[k][1] : quad[k][1];
-                    if (faces_[it->second].triangle) param.UnnormalizeTriangle(u, v);
-                    else param.Unnormalize(u, v);
+                    if (faces_[it->second].triangle)
+                        param.UnnormalizeTriangle(u, v);
+                    else
+                        param.Unnormalize(u, v);
                     lo = glm::min(lo, Vec2(u, v));
                     hi = glm::max(hi, Vec2(u, v));
                 }
@@ -381,7 +394,8 @@ private:
                     for (int idx : extras[e])
                         for (int c = 0; c < n; ++c)
                             v.values[(base + e) * size_t(n) + size_t(c)] +=
-                                v.values[size_t(idx) * size_t(n) + size_t(c)] / float(extras[e].size());
+                                v.values[size_t(idx) * size_t(n) + size_t(c)] /
+                                float(extras[e].size());
             };
             if (v.decl.storage == StorageClass::Vertex) {
                 v.values = withRefinedPoints(stencils_.get(), v.values, n, size_t(nverts_));
@@ -415,9 +429,11 @@ namespace {
 // with the other buckets, and lets them go once its last piece is diced (instances share one
 // build while any of them is in flight).
 class LazySubdivFactory : public PrimitiveFactory {
-public:
+  public:
     LazySubdivFactory(SubdivInput input, Diagnostics* diag, SourceLoc loc)
-        : input_(std::make_shared<const SubdivInput>(std::move(input))), diag_(diag), loc_(std::move(loc)) {
+        : input_(std::make_shared<const SubdivInput>(std::move(input))),
+          diag_(diag),
+          loc_(std::move(loc)) {
         // The limit surface lies in the hull of the control points (the weights are positive);
         // Gregory end caps may bulge a little, hence the margin.
         for (const auto& key : input_->P)
@@ -440,7 +456,9 @@ public:
                 std::vector<std::string> warnings;
                 if (!mesh->build(*input_, error, warnings)) {
                     failed_ = true;
-                    if (diag_) diag_->report(ErrorCode::Consistency, Severity::Error, loc_, "SubdivisionMesh: " + error);
+                    if (diag_)
+                        diag_->report(ErrorCode::Consistency, Severity::Error, loc_,
+                                      "SubdivisionMesh: " + error);
                     return;
                 }
                 built_ = mesh;
@@ -449,7 +467,7 @@ public:
         mesh->emit(out);
     }
 
-private:
+  private:
     std::shared_ptr<const SubdivInput> input_;
     Diagnostics* diag_;
     SourceLoc loc_;
@@ -461,7 +479,8 @@ private:
 
 }  // namespace
 
-std::shared_ptr<PrimitiveFactory> makeSubdivisionMesh(SubdivInput input, Diagnostics* diag, SourceLoc loc,
+std::shared_ptr<PrimitiveFactory> makeSubdivisionMesh(SubdivInput input, Diagnostics* diag,
+                                                      SourceLoc loc,
                                                       std::vector<std::string>& warnings) {
     warnings = unsupportedTags(input);
     return std::make_shared<LazySubdivFactory>(std::move(input), diag, std::move(loc));

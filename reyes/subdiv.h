@@ -19,7 +19,7 @@ struct SubdivInput {
     std::vector<int> nargs, intargs;
     std::vector<float> floatargs;
     std::vector<std::string> stringargs;
-    bool hierarchical = false;  ///< nargs has 3 entries per tag (ints, floats, strings)
+    bool hierarchical = false;         ///< nargs has 3 entries per tag (ints, floats, strings)
     std::vector<std::vector<Vec3>> P;  ///< per key
     std::vector<float> keyTimes{0.0f};
     std::shared_ptr<const Primvars> primvars;
@@ -28,7 +28,8 @@ struct SubdivInput {
 /// The mesh's factory. OpenSubdiv's tables are built when the renderer first reaches the mesh;
 /// a topology OpenSubdiv rejects is reported then, to `diag` at `loc`. `warnings` gets the
 /// tags that are not supported.
-std::shared_ptr<PrimitiveFactory> makeSubdivisionMesh(SubdivInput input, Diagnostics* diag, SourceLoc loc,
+std::shared_ptr<PrimitiveFactory> makeSubdivisionMesh(SubdivInput input, Diagnostics* diag,
+                                                      SourceLoc loc,
                                                       std::vector<std::string>& warnings);
 
 }  // namespace reyes
