@@ -130,5 +130,10 @@ TEST_CASE("hundreds of megabytes of RIB stream through in bounded memory", "[hos
     CHECK(parser.stats().bytes >= 290000000ull);
     CHECK(counter.requests == copies + 2);  // WorldBegin, the meshes, WorldEnd (closed at the end)
     CHECK(diag.errorCount() == 1);          // the unclosed WorldBegin
+#if defined(__SANITIZE_ADDRESS__)
+    // AddressSanitizer keeps freed memory in quarantine (256 MiB): RSS says nothing here.
+    (void)growth;
+#else
     CHECK(growth < (int64_t(64) << 20));
+#endif
 }
