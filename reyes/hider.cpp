@@ -5,6 +5,10 @@
 #include <cmath>
 #include <numeric>
 
+#if defined(__SSE2__)
+#include <immintrin.h>
+#endif
+
 #include "reyes/nurbs.h"
 
 namespace reyes {
@@ -98,6 +102,105 @@ struct Triangle {
 // Motion keys whose bounds are kept per micropolygon for quick sample rejection.
 constexpr size_t kMaxKeyBoxes = 16;
 
+// Visits of a row of strata samples, four at a time: `mask(i)` says which of samples i..i+3
+// may be inside (bit l for sample i + l), `visit(i)` tests one. Sample positions are random, so
+// one test of all conditions beats a branch per condition (half of which would mispredict).
+template <class Mask, class Visit>
+inline void visitRow(size_t first, int count, Mask&& mask, Visit&& visit) {
+    for (int k = 0; k < count; k += 4) {
+        int bits = mask(first + size_t(k));
+        if (count - k < 4) bits &= (1 << (count - k)) - 1;
+        while (bits) {
+            int l = __builtin_ctz(unsigned(bits));
+            bits &= bits - 1;
+            visit(first + size_t(k + l));
+        }
+    }
+}
+
+#if defined(__SSE2__)
+inline __m128 load4(const std::vector<float>& v, size_t i) { return _mm_loadu_ps(&v[i]); }
+inline __m128 splat(float f) { return _mm_set1_ps(f); }
+inline __m128 inRange(__m128 v, __m128 lo, __m128 hi) {
+    return _mm_and_ps(_mm_cmpge_ps(v, lo), _mm_cmple_ps(v, hi));
+}
+#endif
+
+// Samples i..i+3 inside box b and not yet hidden nearer than zCut.
+template <class Strata>
+inline int boxInside(const Strata& S, size_t i, const Box2& b, float zCut) {
+#if defined(__SSE2__)
+    __m128 m = _mm_and_ps(inRange(load4(S.x, i), splat(b.min.x), splat(b.max.x)),
+                          inRange(load4(S.y, i), splat(b.min.y), splat(b.max.y)));
+    return _mm_movemask_ps(_mm_and_ps(m, _mm_cmpgt_ps(load4(S.z, i), splat(zCut))));
+#else
+    int m = 0;
+    for (size_t l = 0; l < 4; ++l)
+        m |= int((S.x[i + l] >= b.min.x) & (S.x[i + l] <= b.max.x) & (S.y[i + l] >= b.min.y) &
+                 (S.y[i + l] <= b.max.y) & (S.z[i + l] > zCut))
+             << l;
+    return m;
+#endif
+}
+
+// Samples i..i+3 inside a bound moving linearly from [lo, hi] at t0 by (dMin, dMax) per unit
+// of f = (time - t0) * invSpan, tested at each sample's own time.
+template <class Strata>
+inline int linearInside(const Strata& S, size_t i, Vec2 lo, Vec2 hi, Vec2 dMin, Vec2 dMax,
+                        float t0, float invSpan, float zCut) {
+#if defined(__SSE2__)
+    __m128 f = _mm_mul_ps(_mm_sub_ps(load4(S.time, i), splat(t0)), splat(invSpan));
+    f = _mm_min_ps(_mm_max_ps(f, _mm_setzero_ps()), splat(1.0f));
+    __m128 x = load4(S.x, i), y = load4(S.y, i);
+    __m128 m = _mm_and_ps(
+        inRange(x, _mm_add_ps(splat(lo.x), _mm_mul_ps(splat(dMin.x), f)),
+                _mm_add_ps(splat(hi.x), _mm_mul_ps(splat(dMax.x), f))),
+        inRange(y, _mm_add_ps(splat(lo.y), _mm_mul_ps(splat(dMin.y), f)),
+                _mm_add_ps(splat(hi.y), _mm_mul_ps(splat(dMax.y), f))));
+    return _mm_movemask_ps(_mm_and_ps(m, _mm_cmpgt_ps(load4(S.z, i), splat(zCut))));
+#else
+    int m = 0;
+    for (size_t l = 0; l < 4; ++l) {
+        float f = std::clamp((S.time[i + l] - t0) * invSpan, 0.0f, 1.0f);
+        float x = S.x[i + l], y = S.y[i + l];
+        m |= int((x >= lo.x + dMin.x * f) & (x <= hi.x + dMax.x * f) & (y >= lo.y + dMin.y * f) &
+                 (y <= hi.y + dMax.y * f) & (S.z[i + l] > zCut))
+             << l;
+    }
+    return m;
+#endif
+}
+
+// Samples i..i+3 inside `base` moved by each sample's lens position: a point at depth z moves by
+// cocScale(z) * lens, so the box moves between the shifts at its nearest and farthest depths.
+template <class Strata>
+inline int lensInside(const Strata& S, size_t i, const Box2& base, float cocLo, float cocHi,
+                      float cocAspect, float zCut) {
+#if defined(__SSE2__)
+    __m128 lx = load4(S.lensX, i), ly = load4(S.lensY, i);
+    __m128 dx0 = _mm_mul_ps(splat(cocLo), lx), dx1 = _mm_mul_ps(splat(cocHi), lx);
+    __m128 dy0 = _mm_mul_ps(_mm_mul_ps(splat(cocLo), ly), splat(cocAspect));
+    __m128 dy1 = _mm_mul_ps(_mm_mul_ps(splat(cocHi), ly), splat(cocAspect));
+    __m128 m = _mm_and_ps(inRange(load4(S.x, i), _mm_add_ps(splat(base.min.x), _mm_min_ps(dx0, dx1)),
+                                  _mm_add_ps(splat(base.max.x), _mm_max_ps(dx0, dx1))),
+                          inRange(load4(S.y, i), _mm_add_ps(splat(base.min.y), _mm_min_ps(dy0, dy1)),
+                                  _mm_add_ps(splat(base.max.y), _mm_max_ps(dy0, dy1))));
+    return _mm_movemask_ps(_mm_and_ps(m, _mm_cmpgt_ps(load4(S.z, i), splat(zCut))));
+#else
+    int m = 0;
+    for (size_t l = 0; l < 4; ++l) {
+        float dx0 = cocLo * S.lensX[i + l], dx1 = cocHi * S.lensX[i + l];
+        float dy0 = cocLo * S.lensY[i + l] * cocAspect, dy1 = cocHi * S.lensY[i + l] * cocAspect;
+        float x = S.x[i + l], y = S.y[i + l];
+        m |= int((x >= base.min.x + std::min(dx0, dx1)) & (x <= base.max.x + std::max(dx0, dx1)) &
+                 (y >= base.min.y + std::min(dy0, dy1)) & (y <= base.max.y + std::max(dy0, dy1)) &
+                 (S.z[i + l] > zCut))
+             << l;
+    }
+    return m;
+#endif
+}
+
 }  // namespace
 
 SampleBuffer::SampleBuffer(const Camera& camera, int margin, int xs, int ys, bool jitter,
@@ -159,13 +262,13 @@ void SampleBuffer::start(int x0, int y0, int x1, int y1) {
     pixelMaxZ_.assign(pixels, kInfinity);
     unhit_.assign(pixels, spp_);
     pixelCount_ = pixels;
-    byStratum_.resize(samples_.size());
+    byStratum_.resize(samples_.size(), false);
     aov_.assign(samples_.size() * size_t(aovSize_), 0.0f);
     firstLayer_.assign(samples_.size(), kNoLayer);
     layers_.clear();
     layerAov_.clear();
     const bool jitter = jitter_, dof = camera_.depthOfField();
-    byLens_.resize(dof ? samples_.size() : 0);
+    byLens_.resize(dof ? samples_.size() : 0, true);
     float open = camera_.shutterOpen(), span = camera_.shutterClose() - camera_.shutterOpen();
     timePerm_.resize(size_t(spp_));
     lensPerm_.resize(size_t(spp_));
@@ -203,25 +306,44 @@ void SampleBuffer::start(int x0, int y0, int x1, int y1) {
                         squareToDisk(lu, lv, si[k].lensX, si[k].lensY);
                     else
                         si[k].lensX = si[k].lensY = 0;
-                    byStratum_[size_t(timePerm[size_t(k)]) * pixels + pixel] =
-                        StratumSample{s[k].x, s[k].y, s[k].time, kInfinity,
-                                      uint32_t(pixel * size_t(spp_) + size_t(k))};
+                    const uint32_t index = uint32_t(pixel * size_t(spp_) + size_t(k));
+                    byStratum_.set(size_t(timePerm[size_t(k)]) * pixels + pixel, s[k], 0, 0,
+                                   index);
                     si[k].stratumIndex = uint32_t(size_t(timePerm[size_t(k)]) * pixels + pixel);
                     if (dof) {
-                        byLens_[size_t(lk) * pixels + pixel] =
-                            LensSample{s[k].x,
-                                       s[k].y,
-                                       s[k].time,
-                                       kInfinity,
-                                       si[k].lensX,
-                                       si[k].lensY,
-                                       uint32_t(pixel * size_t(spp_) + size_t(k))};
+                        byLens_.set(size_t(lk) * pixels + pixel, s[k], si[k].lensX, si[k].lensY,
+                                    index);
                         si[k].lensIndex = uint32_t(size_t(lk) * pixels + pixel);
                     }
                 }
             }
         }
     }
+}
+
+// Three floats of padding: four-wide loads at a row's last sample stay inside the arrays.
+void SampleBuffer::StrataSamples::resize(size_t n, bool lens) {
+    size_t padded = n ? n + 3 : 0;
+    x.resize(padded);
+    y.resize(padded);
+    time.resize(padded);
+    z.assign(padded, kInfinity);
+    lensX.resize(lens ? padded : 0);
+    lensY.resize(lens ? padded : 0);
+    sample.resize(padded);
+}
+
+void SampleBuffer::StrataSamples::set(size_t i, const Sample& s, float lx, float ly,
+                                      uint32_t index) {
+    x[i] = s.x;
+    y[i] = s.y;
+    time[i] = s.time;
+    z[i] = kInfinity;
+    if (!lensX.empty()) {
+        lensX[i] = lx;
+        lensY[i] = ly;
+    }
+    sample[i] = index;
 }
 
 void SampleBuffer::hit(size_t s, float z, const Vec3& C, const Vec3& O, bool matte,
@@ -242,8 +364,8 @@ void SampleBuffer::hit(size_t s, float z, const Vec3& C, const Vec3& O, bool mat
             for (int k = 0; k < spp_; ++k) far = std::max(far, first[k].z);
             pixelMaxZ_[pixel] = far;
         }
-        byStratum_[I.stratumIndex].z = z;
-        if (!byLens_.empty()) byLens_[I.lensIndex].z = z;
+        byStratum_.z[I.stratumIndex] = z;
+        if (!byLens_.z.empty()) byLens_.z[I.lensIndex] = z;
         I.C = C;
         I.matte = matte;
         I.hit = true;
@@ -347,6 +469,10 @@ void SampleBuffer::sample(const ShadedGrid& g, HiderStats& stats) {
             f = 1;
             return;
         }
+        if (T == 2) {
+            f = (t - g.times[0]) / (g.times[1] - g.times[0]);
+            return;
+        }
         t0 = size_t(std::upper_bound(g.times.begin(), g.times.end(), t) - g.times.begin()) - 1;
         t0 = std::min(t0, T - 2);
         f = (t - g.times[t0]) / (g.times[t0 + 1] - g.times[t0]);
@@ -378,9 +504,10 @@ void SampleBuffer::sample(const ShadedGrid& g, HiderStats& stats) {
     struct Probe {
         float x, y, time, lensX, lensY;
     };
-    auto test = [&](size_t s, const Probe& S) {
+    // `bounded`: the caller has tested the sample against the bound at its own time.
+    auto test = [&](size_t s, const Probe& S, bool bounded) {
         if (!fixed) {
-            if (T <= kMaxKeyBoxes) {
+            if (!bounded && T <= kMaxKeyBoxes) {
                 Box2 at = boxAt(S.time);
                 if (dof) shiftByLens(at, S.lensX, S.lensY);
                 if (S.x < at.min.x || S.x > at.max.x || S.y < at.min.y || S.y > at.max.y) return;
@@ -400,15 +527,17 @@ void SampleBuffer::sample(const ShadedGrid& g, HiderStats& stats) {
                 P[c] = a;
             }
             tri[0].set(Vec2(P[0]), Vec2(P[1]), Vec2(P[3]));
-            tri[1].set(Vec2(P[0]), Vec2(P[3]), Vec2(P[2]));
         }
         ++stats.sampleTests;
         float w0, w1, w2;
         int which = -1;
-        if (tri[0].valid() && tri[0].inside(S.x, S.y, w0, w1, w2))
+        if (tri[0].valid() && tri[0].inside(S.x, S.y, w0, w1, w2)) {
             which = 0;
-        else if (tri[1].valid() && tri[1].inside(S.x, S.y, w0, w1, w2))
-            which = 1;
+        } else {
+            // The second triangle only when the first misses (moving: set up per sample).
+            if (!fixed) tri[1].set(Vec2(P[0]), Vec2(P[3]), Vec2(P[2]));
+            if (tri[1].valid() && tri[1].inside(S.x, S.y, w0, w1, w2)) which = 1;
+        }
         if (which < 0) return;
         static const int kTriangleCorners[2][3] = {{0, 1, 3}, {0, 3, 2}};
         const int* ids = kTriangleCorners[which];
@@ -505,6 +634,9 @@ void SampleBuffer::sample(const ShadedGrid& g, HiderStats& stats) {
                     int px0, py0, px1, py1;
                     if (!pixelRange(box, px0, py0, px1, py1)) continue;
                     if (hiddenBehind(px0, py0, px1, py1, zlo)) continue;
+                    // Samples whose nearest opaque hit is nearer than all of the micropolygon
+                    // are done with it (unless the midpoint depth filter wants second depths).
+                    const float zCut = trackSecond_ ? -kInfinity : zlo;
                     // Depth of field visits lens strata unless motion moves the micropolygon
                     // farther than the lens does (then time strata, with the whole lens's reach).
                     bool useLens = false;
@@ -550,26 +682,22 @@ void SampleBuffer::sample(const ShadedGrid& g, HiderStats& stats) {
                                            *std::max_element(sy, sy + 4) * cocAspect);
                             int qx0, qy0, qx1, qy1;
                             if (!pixelRange(sb, qx0, qy0, qx1, qy1)) continue;
-                            const LensSample* stratum = &byLens_[size_t(lk) * pixelCount_];
+                            const StrataSamples& L4 = byLens_;
+                            const size_t first = size_t(lk) * pixelCount_;
                             for (int py = qy0; py <= qy1; ++py) {
-                                const LensSample* row = stratum + size_t(py - sy0_) * size_t(width);
-                                for (int px = qx0; px <= qx1; ++px) {
-                                    const LensSample& S = row[px - sx0_];
-                                    if (S.x < sb.min.x || S.x > sb.max.x || S.y < sb.min.y ||
-                                        S.y > sb.max.y)
-                                        continue;
-                                    if (zlo >= S.z && !trackSecond_) continue;  // hidden already
-                                    // The bound moved by this sample's own lens position.
-                                    float dx0 = cocLo * S.lensX, dx1 = cocHi * S.lensX;
-                                    float dy0 = cocLo * S.lensY * cocAspect,
-                                          dy1 = cocHi * S.lensY * cocAspect;
-                                    if (S.x < base.min.x + std::min(dx0, dx1) ||
-                                        S.x > base.max.x + std::max(dx0, dx1) ||
-                                        S.y < base.min.y + std::min(dy0, dy1) ||
-                                        S.y > base.max.y + std::max(dy0, dy1))
-                                        continue;
-                                    test(S.sample, Probe{S.x, S.y, S.time, S.lensX, S.lensY});
-                                }
+                                const size_t row = first + size_t(py - sy0_) * size_t(width);
+                                // The bound moved by each sample's own lens position.
+                                visitRow(row + size_t(qx0 - sx0_), qx1 - qx0 + 1,
+                                         [&](size_t i) {
+                                             return lensInside(L4, i, base, cocLo, cocHi,
+                                                               cocAspect, zCut);
+                                         },
+                                         [&](size_t i) {
+                                             test(L4.sample[i],
+                                                  Probe{L4.x[i], L4.y[i], L4.time[i], L4.lensX[i],
+                                                        L4.lensY[i]},
+                                                  !moving);
+                                         });
                             }
                         }
                         continue;
@@ -637,6 +765,7 @@ void SampleBuffer::sample(const ShadedGrid& g, HiderStats& stats) {
                         const Box2& k0 = keyBox[0];
                         const Vec2 dMin = keyBox[1].min - keyBox[0].min,
                                    dMax = keyBox[1].max - keyBox[0].max;
+                        const Vec2 linLo = k0.min - lensPad, linHi = k0.max + lensPad;
                         for (int st = st0; st <= st1; ++st) {
                             // The bound over the stratum's interval: the ends, and any key between.
                             float ta = open + span * float(st) / float(spp_);
@@ -649,28 +778,31 @@ void SampleBuffer::sample(const ShadedGrid& g, HiderStats& stats) {
                             sb.max += lensPad;
                             int qx0, qy0, qx1, qy1;
                             if (!pixelRange(sb, qx0, qy0, qx1, qy1)) continue;
-                            const StratumSample* stratum = &byStratum_[size_t(st) * pixelCount_];
+                            const StrataSamples& S4 = byStratum_;
+                            const size_t first = size_t(st) * pixelCount_;
+                            auto visit = [&](size_t i) {
+                                const uint32_t s = S4.sample[i];
+                                test(s,
+                                     Probe{S4.x[i], S4.y[i], S4.time[i],
+                                           dof ? info_[s].lensX : 0.0f,
+                                           dof ? info_[s].lensY : 0.0f},
+                                     linear && !dof);
+                            };
                             for (int py = qy0; py <= qy1; ++py) {
-                                const StratumSample* row =
-                                    stratum + size_t(py - sy0_) * size_t(width);
-                                for (int px = qx0; px <= qx1; ++px) {
-                                    const StratumSample& S = row[px - sx0_];
-                                    if (S.x < sb.min.x || S.x > sb.max.x || S.y < sb.min.y ||
-                                        S.y > sb.max.y)
-                                        continue;
-                                    if (zlo >= S.z && !trackSecond_) continue;  // hidden already
-                                    if (linear) {
-                                        // The bound at the sample's own time, before anything else.
-                                        float f = std::clamp((S.time - t0) * invSpan, 0.0f, 1.0f);
-                                        if (S.x < k0.min.x + dMin.x * f - lensPad.x ||
-                                            S.x > k0.max.x + dMax.x * f + lensPad.x ||
-                                            S.y < k0.min.y + dMin.y * f - lensPad.y ||
-                                            S.y > k0.max.y + dMax.y * f + lensPad.y)
-                                            continue;
-                                    }
-                                    test(S.sample,
-                                         Probe{S.x, S.y, S.time, dof ? info_[S.sample].lensX : 0.0f,
-                                               dof ? info_[S.sample].lensY : 0.0f});
+                                const size_t row = first + size_t(py - sy0_) * size_t(width) +
+                                                   size_t(qx0 - sx0_);
+                                if (linear) {
+                                    // The bound at each sample's own time.
+                                    visitRow(row, qx1 - qx0 + 1,
+                                             [&](size_t i) {
+                                                 return linearInside(S4, i, linLo, linHi, dMin,
+                                                                     dMax, t0, invSpan, zCut);
+                                             },
+                                             visit);
+                                } else {
+                                    visitRow(row, qx1 - qx0 + 1,
+                                             [&](size_t i) { return boxInside(S4, i, sb, zCut); },
+                                             visit);
                                 }
                             }
                         }
@@ -700,11 +832,10 @@ void SampleBuffer::sample(const ShadedGrid& g, HiderStats& stats) {
                                     ++px;
                                 }
                                 const Sample& S = samples_[s];
-                                if (S.x < box.min.x || S.x > box.max.x || S.y < box.min.y ||
-                                    S.y > box.max.y)
-                                    continue;
-                                if (zlo >= S.z && !trackSecond_) continue;  // hidden already
-                                test(s, Probe{S.x, S.y, 0.0f, 0.0f, 0.0f});
+                                bool in = (S.x >= box.min.x) & (S.x <= box.max.x) &
+                                          (S.y >= box.min.y) & (S.y <= box.max.y) & (S.z > zCut);
+                                if (!in) continue;
+                                test(s, Probe{S.x, S.y, 0.0f, 0.0f, 0.0f}, true);
                             }
                         }
                         continue;
@@ -715,9 +846,10 @@ void SampleBuffer::sample(const ShadedGrid& g, HiderStats& stats) {
                                           size_t(spp_);
                             for (int k = 0; k < spp_; ++k) {
                                 const Sample& S = samples_[base + size_t(k)];
-                                if (zlo >= S.z && !trackSecond_) continue;  // hidden already
+                                if (!(S.z > zCut)) continue;  // hidden already
                                 const SampleInfo& I = info_[base + size_t(k)];
-                                test(base + size_t(k), Probe{S.x, S.y, S.time, I.lensX, I.lensY});
+                                test(base + size_t(k), Probe{S.x, S.y, S.time, I.lensX, I.lensY},
+                                     false);
                             }
                         }
                     }

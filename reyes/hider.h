@@ -122,20 +122,17 @@ class SampleBuffer {
     std::vector<int> unhit_;
     bool hiddenBehind(int px0, int py0, int px1, int py1, float zmin) const;
     // The sample of each time stratum in each pixel, stratum by stratum (motion blur visits
-    // one stratum at a time across pixels).
-    struct StratumSample {
-        float x, y, time;
-        float z;  // a copy of the sample's nearest opaque depth
-        uint32_t sample;
+    // one stratum at a time across pixels); the same by lens stratum for depth of field.
+    // Structure of arrays: visits test four neighbouring pixels' samples at once.
+    struct StrataSamples {
+        std::vector<float> x, y, time, z;  // z: a copy of the sample's nearest opaque depth
+        std::vector<float> lensX, lensY;   // by lens stratum only
+        std::vector<uint32_t> sample;
+        void resize(size_t n, bool lens);
+        void set(size_t i, const Sample& s, float lx, float ly, uint32_t index);
     };
-    std::vector<StratumSample> byStratum_;
-    // The same by lens stratum, for depth of field; and the part of the lens disk (x, y in
-    // -1..1) each lens stratum covers.
-    struct LensSample {
-        float x, y, time, z, lensX, lensY;
-        uint32_t sample;
-    };
-    std::vector<LensSample> byLens_;
+    StrataSamples byStratum_, byLens_;
+    // The part of the lens disk (x, y in -1..1) each lens stratum covers.
     std::vector<Box2> lensCell_;
     size_t pixelCount_ = 0;
     std::vector<float> aov_;            // opaque hit AOVs, aovSize_ per sample

@@ -16,6 +16,12 @@ Bound3 Bound3::transformed(const Mat4& m) const {
 Mat4 interpolateMatrix(const Mat4& a, const Mat4& b, float t) {
     if (t <= 0.0f) return a;
     if (t >= 1.0f) return b;
+    if (a[0] == b[0] && a[1] == b[1] && a[2] == b[2]) {
+        // Translation only (the common camera and object move): no decomposition needed.
+        Mat4 r = a;
+        r[3] = a[3] * (1.0f - t) + b[3] * t;
+        return r;
+    }
     glm::vec3 sa, sb, ta, tb, ka, kb;
     glm::quat ra, rb;
     glm::vec4 pa, pb;
