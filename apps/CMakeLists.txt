@@ -5,6 +5,16 @@ target_link_libraries(reyes_cli PUBLIC reyes_core)
 add_executable(reyes reyes_main.cpp)
 target_link_libraries(reyes PRIVATE reyes_cli reyes_core ribparse)
 target_compile_definitions(reyes PRIVATE REYES_VERSION="${PROJECT_VERSION}")
+# DynamicLoad plug-ins call the C binding (ribparse/c/ri.h): the executable exports it.
+target_link_options(reyes PRIVATE "-Wl,--dynamic-list=${PROJECT_SOURCE_DIR}/ribparse/c/ri.dynlist")
+
+# Procedural plug-ins shipped with reyes, found by name from any scene.
+add_library(sphereflake MODULE procedurals/sphereflake.c)
+target_include_directories(sphereflake PRIVATE ${PROJECT_SOURCE_DIR}/ribparse/c)
+set_target_properties(sphereflake PROPERTIES PREFIX ""
+    LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/lib/reyes/procedurals)
+target_link_libraries(sphereflake PRIVATE m)
+add_dependencies(reyes sphereflake)
 
 reyes_add_module_tests(NAME apps_tests
     SOURCES cli_test.cpp

@@ -1,5 +1,8 @@
 #include "reyes/procedural.h"
 
+#include <dlfcn.h>
+#include <unistd.h>
+
 #include <algorithm>
 #include <filesystem>
 #include <sstream>
@@ -75,7 +78,59 @@ std::shared_ptr<PrimitiveFactory> makeProcedural(std::shared_ptr<ProceduralHost>
 ProceduralHost::ProceduralHost(const SceneBuilder& world, Diagnostics& diag)
     : world_(world), diag_(diag) {}
 
+// A DynamicLoad plug-in's entry points (RISpec 3.2 §5.7). Plug-ins stay loaded for the life
+// of the process: the free functions of procedurals they made may run after the frame.
+struct ProceduralHost::Plugin {
+    void* (*convertParameters)(char* paramstr) = nullptr;
+    void (*subdivide)(void* data, float detail) = nullptr;
+    void (*free)(void* data) = nullptr;
+};
+
 ProceduralHost::~ProceduralHost() = default;
+
+namespace {
+
+// Plug-ins shipped with reyes: lib/reyes/procedurals beside the bin folder of the executable.
+std::string shippedPlugins() {
+    std::error_code ec;
+    fs::path exe = fs::read_symlink("/proc/self/exe", ec);
+    if (ec) return {};
+    return (exe.parent_path().parent_path() / "lib" / "reyes" / "procedurals").string();
+}
+
+}  // namespace
+
+std::string ProceduralHost::find(const std::string& name, const SourceLoc& loc,
+                                 const std::vector<std::string>& suffixes) const {
+    std::error_code ec;
+    if (name.find('/') != std::string::npos) {
+        for (const std::string& suffix : suffixes)
+            if (fs::is_regular_file(name + suffix, ec)) return name + suffix;
+        return {};
+    }
+    std::vector<std::string> dirs;
+    const std::string& path = world_.options().proceduralPath;
+    for (size_t a = 0; a <= path.size();) {
+        size_t e = std::min(path.find(':', a), path.size());
+        if (e > a) dirs.push_back(path.substr(a, e - a));
+        a = e + 1;
+    }
+    // Relative folders are tried from the working directory, then from the RIB file's.
+    if (loc.file) {
+        fs::path ribDir = fs::path(*loc.file).parent_path();
+        size_t n = dirs.size();
+        for (size_t i = 0; i < n; ++i)
+            if (fs::path(dirs[i]).is_relative()) dirs.push_back((ribDir / dirs[i]).string());
+        dirs.push_back(ribDir.empty() ? std::string(".") : ribDir.string());
+    }
+    dirs.push_back(shippedPlugins());
+    for (const std::string& d : dirs)
+        for (const std::string& suffix : suffixes) {
+            fs::path candidate = fs::path(d.empty() ? "." : d) / (name + suffix);
+            if (fs::is_regular_file(candidate, ec)) return candidate.string();
+        }
+    return {};
+}
 
 ProceduralProgram* ProceduralHost::program(const std::string& command, const SourceLoc& loc) {
     for (auto& p : programs_)
@@ -87,30 +142,8 @@ ProceduralProgram* ProceduralHost::program(const std::string& command, const Sou
         // Bare names are looked for on the procedural search path, then beside the RIB file
         // that names them, then on $PATH.
         if (argv[0].find('/') == std::string::npos) {
-            std::vector<std::string> dirs;
-            std::string path = world_.options().proceduralPath;
-            for (size_t a = 0; a <= path.size();) {
-                size_t e = std::min(path.find(':', a), path.size());
-                if (e > a) dirs.push_back(path.substr(a, e - a));
-                a = e + 1;
-            }
-            // Relative folders are tried from the working directory, then from the RIB file's.
-            if (loc.file) {
-                fs::path ribDir = fs::path(*loc.file).parent_path();
-                size_t n = dirs.size();
-                for (size_t i = 0; i < n; ++i)
-                    if (fs::path(dirs[i]).is_relative())
-                        dirs.push_back((ribDir / dirs[i]).string());
-                dirs.push_back(ribDir.empty() ? std::string(".") : ribDir.string());
-            }
-            std::error_code ec;
-            for (const std::string& d : dirs) {
-                fs::path candidate = fs::path(d.empty() ? "." : d) / argv[0];
-                if (fs::is_regular_file(candidate, ec)) {
-                    argv[0] = candidate.string();
-                    break;
-                }
-            }
+            std::string found = find(argv[0], loc, {""});
+            if (!found.empty()) argv[0] = found;
         }
         started = ProceduralProgram::start(argv, why);
     }
@@ -119,6 +152,42 @@ ProceduralProgram* ProceduralHost::program(const std::string& command, const Sou
                      "Procedural \"RunProgram\": cannot start \"" + command + "\": " + why);
     programs_.emplace_back(command, std::move(started));
     return programs_.back().second.get();
+}
+
+const ProceduralHost::Plugin* ProceduralHost::plugin(const std::string& name,
+                                                     const SourceLoc& loc) {
+    for (auto& p : plugins_)
+        if (p.first == name) return p.second.get();
+    std::unique_ptr<Plugin> loaded;
+    std::string path = find(name, loc, {"", ".so"});
+    std::string why;
+    if (path.empty()) {
+        why = "not found on the procedural search path, beside the RIB file or in " +
+              shippedPlugins();
+    } else {
+        // dlopen looks names without a slash up on the library path: give it the path.
+        if (path.find('/') == std::string::npos) path = "./" + path;
+        void* handle = dlopen(path.c_str(), RTLD_NOW | RTLD_LOCAL);
+        if (!handle) {
+            const char* e = dlerror();
+            why = e ? e : "dlopen failed";
+        } else {
+            loaded = std::make_unique<Plugin>();
+            loaded->convertParameters =
+                reinterpret_cast<void* (*)(char*)>(dlsym(handle, "ConvertParameters"));
+            loaded->subdivide = reinterpret_cast<void (*)(void*, float)>(dlsym(handle, "Subdivide"));
+            loaded->free = reinterpret_cast<void (*)(void*)>(dlsym(handle, "Free"));
+            if (!loaded->convertParameters || !loaded->subdivide || !loaded->free) {
+                why = path + " lacks ConvertParameters, Subdivide or Free";
+                loaded.reset();
+            }
+        }
+    }
+    if (!loaded)
+        diag_.report(ErrorCode::NoFile, Severity::Error, loc,
+                     "Procedural \"DynamicLoad\": cannot load \"" + name + "\": " + why);
+    plugins_.emplace_back(name, std::move(loaded));
+    return plugins_.back().second.get();
 }
 
 std::vector<FramePrimitive> ProceduralHost::expand(const ProceduralCall& call,
@@ -158,6 +227,24 @@ std::vector<FramePrimitive> ProceduralHost::expand(const ProceduralCall& call,
             diag_.report(ErrorCode::System, Severity::Error, call.loc,
                          "Procedural \"RunProgram\" \"" + call.args[0] +
                              "\": the program broke the pipe protocol; it is not asked again");
+    } else if (call.kind == "DynamicLoad") {
+        const Plugin* p = plugin(call.args.at(0), call.loc);
+        if (!p) return {};  // reported when it failed
+        // RISpec: the parameter string is converted, the data subdivided once, then freed.
+        std::string params = call.args.size() > 1 ? call.args[1] : "";
+        std::vector<char> paramstr(params.begin(), params.end());
+        paramstr.push_back('\0');
+        float d = detail * world_.options().relativeDetail;
+        parser->callInWorld("DynamicLoad " + call.args[0], builder, call.loc, [&] {
+            void* data = p->convertParameters(paramstr.data());
+            p->subdivide(data, d);
+            p->free(data);
+        });
+    } else if (call.function) {
+        const ProceduralFunction& f = *call.function;
+        float d = detail * world_.options().relativeDetail;
+        parser->callInWorld("a plug-in's procedural", builder, call.loc,
+                            [&] { f.subdivide(f.data, d); });
     }
     return builder.takePrimitives();
 }

@@ -1,6 +1,7 @@
-// Procedural primitives (RISpec 3.2 §5.7): DelayedReadArchive and RunProgram expand when the
-// renderer first reaches their bound, and what they make is rendered like the scene's own
-// primitives. RunProgram speaks the RISpec pipe protocol with one long-lived child per program.
+// Procedural primitives (RISpec 3.2 §5.7): DelayedReadArchive, RunProgram and DynamicLoad
+// expand when the renderer first reaches their bound, and what they make is rendered like the
+// scene's own primitives. RunProgram speaks the RISpec pipe protocol with one long-lived child
+// per program; DynamicLoad plug-ins are shared objects calling the C binding (ribparse/c/ri.h).
 #pragma once
 
 #include <memory>
@@ -10,6 +11,7 @@
 
 #include "reyes/frame.h"
 #include "reyes/math.h"
+#include "ribparse/ri.h"
 
 namespace reyes {
 
@@ -18,8 +20,10 @@ class SceneBuilder;
 class ProceduralProgram;
 
 struct ProceduralCall {
-    std::string kind;               ///< "DelayedReadArchive" or "RunProgram"
-    std::vector<std::string> args;  ///< archive name / program command line and its data
+    /// "DelayedReadArchive", "RunProgram", "DynamicLoad", or a plug-in's own (`function`)
+    std::string kind;
+    std::vector<std::string> args;  ///< archive / program command line / plug-in, and its data
+    std::shared_ptr<ProceduralFunction> function;  ///< a plug-in's RiProcedural
     Bound3 bound;                   ///< object space
     SourceLoc loc;
 };
@@ -43,12 +47,20 @@ class ProceduralHost {
 
   private:
     ProceduralProgram* program(const std::string& command, const SourceLoc& loc);
+    struct Plugin;
+    const Plugin* plugin(const std::string& name, const SourceLoc& loc);
+    /// `name` as given if it has a folder, else the first of the procedural search path, the
+    /// RIB file's folder and the plug-ins shipped with reyes that holds a file `name` (or
+    /// `name` + each of `suffixes`); empty if none does.
+    std::string find(const std::string& name, const SourceLoc& loc,
+                     const std::vector<std::string>& suffixes) const;
 
     const SceneBuilder& world_;
     Diagnostics& diag_;
     RibParser* parser_ = nullptr;
     std::mutex mutex_;
     std::vector<std::pair<std::string, std::unique_ptr<ProceduralProgram>>> programs_;
+    std::vector<std::pair<std::string, std::unique_ptr<Plugin>>> plugins_;
 };
 
 std::shared_ptr<PrimitiveFactory> makeProcedural(std::shared_ptr<ProceduralHost> host,

@@ -954,12 +954,9 @@ void SceneBuilder::addPrimitive(std::shared_ptr<const PrimitiveFactory> factory)
 }
 
 void SceneBuilder::Procedural(const std::string& name, const Strings& args, const BoundBox& b) {
-    if (name == "DynamicLoad") {
-        warnOnce("Procedural \"DynamicLoad\": not supported yet (no C Ri binding for plug-ins); "
-                 "use RunProgram or DelayedReadArchive. Left out");
-        return;
-    }
-    size_t wanted = name == "DelayedReadArchive" ? 1 : name == "RunProgram" ? 2 : 0;
+    size_t wanted = name == "DelayedReadArchive" ? 1
+                    : name == "RunProgram" || name == "DynamicLoad" ? 2
+                                                                     : 0;
     if (wanted == 0) {
         diag_.report(ErrorCode::BadToken, Severity::Error, location(),
                      "Procedural: unknown procedural \"" + name +
@@ -972,15 +969,29 @@ void SceneBuilder::Procedural(const std::string& name, const Strings& args, cons
                          " strings, got " + std::to_string(args.size()));
         return;
     }
-    if (!procedurals_) {
-        procedurals_ = std::make_shared<ProceduralHost>(*this, diag_);
-        procedurals_->setParser(parser_);
-    }
     ProceduralCall call;
     call.kind = name;
     call.args = args;
     call.bound = Bound3(Vec3(b[0], b[2], b[4]), Vec3(b[1], b[3], b[5]));
     call.loc = location();
+    addProcedural(std::move(call));
+}
+
+void SceneBuilder::ProceduralCallback(std::shared_ptr<ProceduralFunction> procedural,
+                                      const BoundBox& b) {
+    ProceduralCall call;
+    call.kind = "plug-in procedural";
+    call.function = std::move(procedural);
+    call.bound = Bound3(Vec3(b[0], b[2], b[4]), Vec3(b[1], b[3], b[5]));
+    call.loc = location();
+    addProcedural(std::move(call));
+}
+
+void SceneBuilder::addProcedural(ProceduralCall call) {
+    if (!procedurals_) {
+        procedurals_ = std::make_shared<ProceduralHost>(*this, diag_);
+        procedurals_->setParser(parser_);
+    }
     addPrimitive(makeProcedural(procedurals_, std::move(call)));
 }
 

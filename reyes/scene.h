@@ -16,6 +16,7 @@ namespace reyes {
 
 class RibParser;
 class ProceduralHost;
+struct ProceduralCall;
 
 class SceneBuilder : public Ri {
 public:
@@ -145,6 +146,8 @@ public:
                 ParamList& params) override;
     void Points(ParamList& params) override;
     void Procedural(const std::string& name, const Strings& args, const BoundBox& bound) override;
+    void ProceduralCallback(std::shared_ptr<ProceduralFunction> procedural,
+                            const BoundBox& bound) override;
     void Blobby(int nleaf, const Ints& code, const Floats& floats, const Strings& strings,
                 ParamList& params) override;
 
@@ -152,6 +155,7 @@ public:
 
     /// Geometry for the primitive being created (inside or outside object definitions).
     void addPrimitive(std::shared_ptr<const PrimitiveFactory> factory);
+    void addProcedural(ProceduralCall call);
     const Attributes& attributes() const { return *attrs_; }
     int colorSamples() const { return 3; }
     Diagnostics& diagnostics() { return diag_; }

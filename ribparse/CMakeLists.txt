@@ -1,4 +1,5 @@
 add_library(ribparse
+    c_binding.cpp
     conditional.cpp
     declarations.cpp
     diagnostics.cpp

@@ -537,6 +537,16 @@ void RibParser::readInWorld(std::unique_ptr<ByteSource> source, const std::strin
     });
 }
 
+void RibParser::callInWorld(const std::string& name, Ri& target, const SourceLoc& from,
+                            const std::function<void()>& calls) {
+    Impl& m = *impl_;
+    inWorldBlock(m, target, from, [&] {
+        ++m.archiveDepth;
+        withCallScope(m, name, from, calls);
+        --m.archiveDepth;
+    });
+}
+
 void RibParser::finish() {
     Impl& m = *impl_;
     for (const auto& c : m.conditions)

@@ -1,6 +1,7 @@
 // Internals of RibParser. Private to ribparse.
 #pragma once
 
+#include <functional>
 #include <map>
 #include <memory>
 #include <optional>
@@ -103,5 +104,10 @@ struct RibParser::Impl {
     std::set<std::string> warnedUnsupported;
     SourceLoc lastLoc;
 };
+
+/// Runs `calls` with the C binding's procedures (c_binding.cpp) delivering to `m`, as requests
+/// from `name` reported at `from`; scopes nest.
+void withCallScope(RibParser::Impl& m, const std::string& name, const SourceLoc& from,
+                   const std::function<void()>& calls);
 
 }  // namespace reyes

@@ -3,12 +3,28 @@
 // implement it.
 #pragma once
 
+#include <memory>
 #include <string>
 #include <vector>
 
 #include "request.h"
 
 namespace reyes {
+
+/// A procedural made by a plug-in's RiProcedural call with its own subdivide function (the C
+/// binding, Procedural "DynamicLoad"): RISpec's data, subdivide and free. The free function
+/// runs when the last reference goes.
+struct ProceduralFunction {
+    void* data = nullptr;
+    void (*subdivide)(void* data, float detail) = nullptr;
+    void (*free)(void* data) = nullptr;
+    ProceduralFunction() = default;
+    ProceduralFunction(const ProceduralFunction&) = delete;
+    ProceduralFunction& operator=(const ProceduralFunction&) = delete;
+    ~ProceduralFunction() {
+        if (free) free(data);
+    }
+};
 
 using Floats = std::vector<float>;
 using Ints = std::vector<int>;
@@ -159,6 +175,10 @@ public:
                         ParamList& params);
     /// RIB's Procedural: "DelayedReadArchive", "RunProgram" or "DynamicLoad" with its strings.
     virtual void Procedural(const std::string& name, const Strings& args, const BoundBox& bound);
+    /// RiProcedural with a plug-in's own subdivide function (C binding only; no RIB form).
+    /// The default drops it.
+    virtual void ProceduralCallback(std::shared_ptr<ProceduralFunction> procedural,
+                                    const BoundBox& bound) {}
     virtual void Geometry(const std::string& type, ParamList& params);
     virtual void SolidBegin(const std::string& operation);
     virtual void SolidEnd();
@@ -210,6 +230,10 @@ class RiForwarder : public Ri {
 public:
     explicit RiForwarder(Ri& next) : next_(next) {}
     void unhandled(Request& r) override { next_.dispatch(r); }
+    void ProceduralCallback(std::shared_ptr<ProceduralFunction> procedural,
+                            const BoundBox& bound) override {
+        next().ProceduralCallback(std::move(procedural), bound);
+    }
 
 protected:
     /// The next target, with this request's location set.

@@ -65,6 +65,12 @@ public:
     void readInWorld(std::unique_ptr<ByteSource> source, const std::string& name, Ri& target,
                      const SourceLoc& from);
 
+    /// Carries out the Ri calls `calls` makes through the C binding (ri.h) the same way: the
+    /// hook for DynamicLoad plug-ins. `name` says where they came from in diagnostics; they are
+    /// reported at `from`. Not thread-safe; the calls must come from this thread.
+    void callInWorld(const std::string& name, Ri& target, const SourceLoc& from,
+                     const std::function<void()>& calls);
+
     const ParseStats& stats() const;
 
     struct Impl;

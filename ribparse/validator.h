@@ -34,6 +34,10 @@ public:
     }
     /// Components of a colour, as ColorSamples set them.
     int colorSamples() const { return nColor_.back(); }
+    /// The current Basis steps (patch meshes count their patches with them).
+    int ustep() const { return steps_.back().ustep; }
+    int vstep() const { return steps_.back().vstep; }
+    bool inMotion() const { return motion_ != nullptr; }
 
 private:
     enum class Block : uint8_t { Frame, World, Attribute, Transform, Solid, Object, Resource };

@@ -10,3 +10,12 @@ reyes_add_module_tests(NAME render_tests
     SOURCES coverage_test.cpp output_test.cpp primitives_test.cpp procedural_test.cpp visibility_test.cpp
     LIBS reyes_core OpenEXR::OpenEXR TIFF::TIFF)
 target_include_directories(render_tests PRIVATE ${PROJECT_SOURCE_DIR})
+# The DynamicLoad tests load plug-ins into the test executable: it exports the C binding too.
+target_link_options(render_tests PRIVATE "-Wl,--dynamic-list=${PROJECT_SOURCE_DIR}/ribparse/c/ri.dynlist")
+add_library(test_plugin MODULE plugins/test_plugin.c)
+target_include_directories(test_plugin PRIVATE ${PROJECT_SOURCE_DIR}/ribparse/c)
+set_target_properties(test_plugin PROPERTIES PREFIX "" LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/tests/plugins)
+add_dependencies(render_tests test_plugin sphereflake)
+target_compile_definitions(render_tests PRIVATE
+    REYES_TEST_PLUGINS="${CMAKE_BINARY_DIR}/tests/plugins"
+    REYES_SHIPPED_PLUGINS="${CMAKE_BINARY_DIR}/lib/reyes/procedurals")
