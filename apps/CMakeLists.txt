@@ -19,3 +19,6 @@ add_dependencies(reyes sphereflake)
 reyes_add_module_tests(NAME apps_tests
     SOURCES cli_test.cpp
     LIBS reyes_cli)
+
+add_executable(slc slc.cpp)
+target_link_libraries(slc PRIVATE shading)

@@ -1,9 +1,21 @@
 add_library(shading
+    compiler.cpp
     grid_derivatives.cpp
+    sl_ast.cpp
+    sl_lexer.cpp
+    sl_parser.cpp
+    sl_preprocessor.cpp
 )
 target_include_directories(shading PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(shading PUBLIC glm::glm)
 
 reyes_add_module_tests(NAME shading_tests
-    SOURCES grid_derivatives_test.cpp
+    SOURCES grid_derivatives_test.cpp sl_parser_test.cpp
     LIBS shading)
+
+if(REYES_FUZZ)
+    add_executable(fuzz_sl fuzz/fuzz_sl.cpp)
+    target_link_libraries(fuzz_sl PRIVATE shading)
+    target_compile_options(fuzz_sl PRIVATE -fsanitize=fuzzer)
+    target_link_options(fuzz_sl PRIVATE -fsanitize=fuzzer)
+endif()

@@ -1,0 +1,15 @@
+/* distantlight.sl - light from infinitely far away, cast along the single
+ * direction to - from, with no falloff.
+ * Written from RISpec 3.2 Appendix A (A.3, "Distant light source").
+ */
+
+light
+distantlight(
+    float intensity = 1;
+    color lightcolor = 1;
+    point from = point "shader" (0, 0, 0);
+    point to = point "shader" (0, 0, 1))
+{
+    solar(to - from, 0.0)
+        Cl = intensity * lightcolor;
+}
