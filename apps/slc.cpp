@@ -1,4 +1,4 @@
-// slc: checks shading-language source files and dumps their compiled form.
+// slc: compiles shading-language source files (checking them) and dumps their compiled form.
 //
 //   slc [-I DIR]... [-D NAME[=VALUE]]... [--dump] FILE.sl ...
 //
@@ -18,7 +18,7 @@ void usage(FILE* to) {
                  "usage: slc [-I DIR]... [-D NAME[=VALUE]]... [--dump] FILE.sl ...\n"
                  "  -I DIR     look for #include files in DIR too\n"
                  "  -D NAME    define a preprocessor macro (NAME=VALUE gives it a value)\n"
-                 "  --dump     print the syntax tree of each file on stdout\n");
+                 "  --dump     print the syntax tree and the compiled program on stdout\n");
 }
 
 }  // namespace
@@ -74,8 +74,16 @@ int main(int argc, char** argv) {
         reyes::SlDiagnostics diag;
         std::string tree;
         bool fileOk = reyes::checkShaderFile(f, options, diag, dump ? &tree : nullptr);
+        std::shared_ptr<const reyes::CompiledShader> compiled;
+        if (fileOk) {
+            compiled = reyes::compileShaderFile(f, options, diag);
+            fileOk = compiled != nullptr;
+        }
         std::fputs(diag.text().c_str(), stderr);
-        if (dump) std::fputs(tree.c_str(), stdout);
+        if (dump) {
+            std::fputs(tree.c_str(), stdout);
+            if (compiled) std::fputs(reyes::disassemble(*compiled).c_str(), stdout);
+        }
         ok = ok && fileOk;
     }
     return ok ? 0 : 1;

@@ -1,16 +1,22 @@
 add_library(shading
     compiler.cpp
     grid_derivatives.cpp
+    shadeops_geometry.cpp
+    shadeops_lighting.cpp
+    shadeops_math.cpp
     sl_ast.cpp
+    sl_codegen.cpp
     sl_lexer.cpp
     sl_parser.cpp
     sl_preprocessor.cpp
+    sl_shader.cpp
+    vm.cpp
 )
 target_include_directories(shading PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(shading PUBLIC glm::glm)
 
 reyes_add_module_tests(NAME shading_tests
-    SOURCES grid_derivatives_test.cpp sl_parser_test.cpp
+    SOURCES grid_derivatives_test.cpp sl_parser_test.cpp vm_test.cpp
     LIBS shading)
 
 if(REYES_FUZZ)

@@ -59,6 +59,18 @@ public:
     virtual size_t lightCount() const = 0;
     /// Runs light `index` for every point of `grid`.
     virtual void illuminate(size_t index, const ShadingGrid& grid, LightSample& out) const = 0;
+    /// The matrix taking points from space `from` to space `to` (RISpec 3.2 §15 names:
+    /// "current", "camera", "world", "object", "screen", "raster", "NDC", and CoordinateSystem
+    /// names; "shader" is the running shader's own and never asked here). Column vectors:
+    /// p' = m * (p, 1), divided by w. False when a space is unknown. This default knows only
+    /// "current" and "camera" (the same space).
+    virtual bool transformMatrix(const std::string& from, const std::string& to,
+                                 glm::mat4& m) const {
+        auto known = [](const std::string& s) { return s == "current" || s == "camera"; };
+        if (!known(from) || !known(to)) return false;
+        m = glm::mat4(1.0f);
+        return true;
+    }
 };
 
 /// A shader bound to its parameters.

@@ -422,6 +422,12 @@ private:
         return it == prec.end() ? -1 : it->second;
     }
 
+    // #if numbers beyond what a long holds are clamped (C would overflow).
+    static long toLong(double v) {
+        if (!(v == v)) return 0;
+        return long(std::clamp(v, -4.0e18, 4.0e18));
+    }
+
     double binary(const std::vector<Token>& t, size_t& p, bool& bad, int minPrec) {
         double lhs = unary(t, p, bad);
         while (p < t.size()) {
@@ -429,7 +435,7 @@ private:
             if (pr < 0 || pr <= minPrec - 1 || pr < minPrec) break;
             std::string op = t[p++].text;
             double rhs = binary(t, p, bad, pr + 1);
-            long a = long(lhs), b = long(rhs);
+            long a = toLong(lhs), b = toLong(rhs);
             if (op == "||") lhs = (lhs != 0 || rhs != 0);
             else if (op == "&&") lhs = (lhs != 0 && rhs != 0);
             else if (op == "|") lhs = double(a | b);

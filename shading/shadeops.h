@@ -1,0 +1,47 @@
+// Built-in functions of the shading language (RISpec 3.2 §15): their signatures, for the code
+// generator, and their grid implementations, for the interpreter. Each shadeop is a free
+// function over the active points of a grid, grouped by category in shadeops_<category>.cpp.
+// Private to shading.
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include "shading/sl_program.h"
+
+namespace reyes::sl {
+
+class Vm;
+using ShadeOp = void (*)(Vm& vm, const Instr& call);
+
+/// Argument and result kinds of a signature.
+enum class Arg : uint8_t {
+    Float,
+    Color,
+    Point,   ///< point, vector or normal
+    Triple,  ///< any triple; a result of this kind has the first triple argument's type
+    Matrix,
+    String,
+    Void,
+};
+
+struct Builtin {
+    const char* name;
+    Arg result;
+    std::vector<Arg> args;
+    ShadeOp op;
+    /// The result is varying whatever the arguments (it reads lights or the grid).
+    bool alwaysVarying = false;
+    /// Extra trailing arguments are accepted ("name", value pairs of texture calls).
+    bool optionalPairs = false;
+};
+
+/// Every built-in, overloads next to each other.
+const std::vector<Builtin>& builtins();
+
+// The category tables that builtins() joins.
+void addMathBuiltins(std::vector<Builtin>& out);
+void addGeometryBuiltins(std::vector<Builtin>& out);
+void addLightingBuiltins(std::vector<Builtin>& out);
+
+}  // namespace reyes::sl

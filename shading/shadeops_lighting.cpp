@@ -1,0 +1,132 @@
+// Lighting built-ins (RISpec 3.2 §15.4): ambient, diffuse, specular, specularbrdf, phong, and
+// the ray-traced and texture calls, which answer their documented neutral values until the
+// ray-tracing and texture work provides them (trace: black, transmission: fully visible,
+// occlusion: none, environment and texture: black, shadow: unshadowed).
+#include <algorithm>
+#include <cmath>
+
+#include "shading/shadeops.h"
+#include "shading/vm.h"
+
+namespace reyes::sl {
+
+namespace {
+
+ShadeVec normalized(const ShadeVec& v) {
+    float l = glm::length(v);
+    return l > 0 ? v / l : ShadeVec(0.0f);
+}
+
+// ambient(): the sum of the ambient lights.
+void opAmbient(Vm& vm, const Instr& in) {
+    const auto& lights = vm.lightsAtP();
+    vm.forResult(in.dst, [&](size_t i) {
+        ShadeVec c(0.0f);
+        for (const LightSample& l : lights)
+            if (l.ambient && i < l.Cl.size()) c += l.Cl[i];
+        setVec(vm, in.dst, i, c);
+    });
+}
+
+// The non-ambient lights in the hemisphere around N (illuminance(P, N, PI/2)), with each light's
+// normalised L: f(i, Cl, Ln, Nn) is summed.
+template <class F>
+void sumLights(Vm& vm, const Instr& in, int normal, F f) {
+    const auto& lights = vm.lightsAtP();
+    vm.forResult(in.dst, [&](size_t i) {
+        ShadeVec Nn = normalized(vec(vm, normal, i)), c(0.0f);
+        for (const LightSample& l : lights) {
+            if (l.ambient || i >= l.Cl.size() || i >= l.L.size()) continue;
+            ShadeVec Ln = normalized(l.L[i]);
+            if (glm::dot(Nn, Ln) <= 0) continue;
+            c += f(i, l.Cl[i], Ln, Nn);
+        }
+        setVec(vm, in.dst, i, c);
+    });
+}
+
+// diffuse(N) = sum of Cl (normalize(L) . N)
+void opDiffuse(Vm& vm, const Instr& in) {
+    sumLights(vm, in, in.args[0], [](size_t, const ShadeVec& Cl, const ShadeVec& Ln,
+                                     const ShadeVec& Nn) { return Cl * glm::dot(Nn, Ln); });
+}
+
+// specularbrdf(L, N, V, roughness) = pow(max(0, N . H), 1 / roughness), H = normalize(L + V)
+float brdf(const ShadeVec& Ln, const ShadeVec& Nn, const ShadeVec& V, float roughness) {
+    ShadeVec H = normalized(Ln + V);
+    return std::pow(std::max(0.0f, glm::dot(Nn, H)), 1.0f / std::max(roughness, 1e-4f));
+}
+
+void opSpecular(Vm& vm, const Instr& in) {
+    const int V = in.args[1], rough = in.args[2];
+    sumLights(vm, in, in.args[0],
+              [&](size_t i, const ShadeVec& Cl, const ShadeVec& Ln, const ShadeVec& Nn) {
+                  return Cl * brdf(Ln, Nn, normalized(vec(vm, V, vm.varying(V) ? i : 0)),
+                                   at(vm, rough, vm.varying(rough) ? i : 0));
+              });
+}
+
+void opSpecularbrdf(Vm& vm, const Instr& in) {
+    vm.forResult(in.dst, [&](size_t i) {
+        float b = brdf(normalized(vec(vm, in.args[0], i)), normalized(vec(vm, in.args[1], i)),
+                       normalized(vec(vm, in.args[2], i)), at(vm, in.args[3], i));
+        setVec(vm, in.dst, i, ShadeVec(b));
+    });
+}
+
+// phong(N, V, size) = sum of Cl pow(max(0, R . Ln), size), R = reflect(-V, N)
+void opPhong(Vm& vm, const Instr& in) {
+    const int V = in.args[1], size = in.args[2];
+    sumLights(vm, in, in.args[0],
+              [&](size_t i, const ShadeVec& Cl, const ShadeVec& Ln, const ShadeVec& Nn) {
+                  ShadeVec v = normalized(vec(vm, V, vm.varying(V) ? i : 0));
+                  ShadeVec R = -v - 2.0f * glm::dot(-v, Nn) * Nn;
+                  return Cl * std::pow(std::max(0.0f, glm::dot(R, Ln)),
+                                       at(vm, size, vm.varying(size) ? i : 0));
+              });
+}
+
+template <int kValue>
+void opConstant(Vm& vm, const Instr& in) {
+    vm.forResult(in.dst, [&](size_t i) {
+        for (int c = 0; c < in.comps; ++c) at(vm, in.dst, i, c) = float(kValue);
+    });
+}
+
+}  // namespace
+
+void addLightingBuiltins(std::vector<Builtin>& out) {
+    using A = Arg;
+    out.push_back({"ambient", A::Color, {}, opAmbient, true});
+    out.push_back({"diffuse", A::Color, {A::Point}, opDiffuse, true});
+    out.push_back({"specular", A::Color, {A::Point, A::Point, A::Float}, opSpecular, true});
+    out.push_back({"specularbrdf", A::Color, {A::Point, A::Point, A::Point, A::Float},
+                   opSpecularbrdf});
+    out.push_back({"phong", A::Color, {A::Point, A::Point, A::Float}, opPhong, true});
+    out.push_back({"trace", A::Color, {A::Point, A::Point}, opConstant<0>, true});
+    out.push_back({"transmission", A::Color, {A::Point, A::Point}, opConstant<1>, true, true});
+    out.push_back({"occlusion", A::Float, {A::Point, A::Point, A::Float}, opConstant<0>, true,
+                   true});
+    out.push_back({"indirectdiffuse", A::Color, {A::Point, A::Point, A::Float}, opConstant<0>,
+                   true, true});
+    for (Arg result : {A::Color, A::Float}) {
+        out.push_back({"environment", result, {A::String, A::Point}, opConstant<0>, true, true});
+        out.push_back({"texture", result, {A::String}, opConstant<0>, true, true});
+        out.push_back({"texture", result, {A::String, A::Float, A::Float}, opConstant<0>, true,
+                       true});
+    }
+    out.push_back({"shadow", A::Float, {A::String, A::Point}, opConstant<0>, true, true});
+}
+
+const std::vector<Builtin>& builtins() {
+    static const std::vector<Builtin> table = [] {
+        std::vector<Builtin> t;
+        addMathBuiltins(t);
+        addGeometryBuiltins(t);
+        addLightingBuiltins(t);
+        return t;
+    }();
+    return table;
+}
+
+}  // namespace reyes::sl

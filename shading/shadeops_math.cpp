@@ -1,0 +1,164 @@
+// Mathematical built-ins (RISpec 3.2 §15.1): each over the active points of a grid.
+#include <algorithm>
+#include <cmath>
+#include <cstring>
+
+#include "shading/shadeops.h"
+#include "shading/vm.h"
+
+namespace reyes::sl {
+
+namespace {
+
+constexpr float kPi = 3.14159265358979323846f;
+
+// Component-wise functions of one, two or three arguments: the result register decides how
+// many components; float arguments (t of mix, edges of step) are read as one component.
+template <class F>
+void map1(Vm& vm, const Instr& in, F f) {
+    const int a = in.args[0];
+    const int ca = components(vm.program().regs[size_t(a)].type);
+    vm.forResult(in.dst, [&](size_t i) {
+        for (int c = 0; c < in.comps; ++c) at(vm, in.dst, i, c) = f(at(vm, a, i, ca > 1 ? c : 0));
+    });
+}
+
+template <class F>
+void mapN(Vm& vm, const Instr& in, F f) {
+    int regs[3] = {-1, -1, -1}, comps[3] = {1, 1, 1};
+    for (size_t k = 0; k < in.args.size() && k < 3; ++k) {
+        regs[k] = in.args[k];
+        comps[k] = components(vm.program().regs[size_t(regs[k])].type);
+    }
+    vm.forResult(in.dst, [&](size_t i) {
+        for (int c = 0; c < in.comps; ++c) {
+            float x[3] = {0, 0, 0};
+            for (int k = 0; k < 3; ++k)
+                if (regs[k] >= 0) x[k] = at(vm, regs[k], i, comps[k] > 1 ? c : 0);
+            at(vm, in.dst, i, c) = f(x[0], x[1], x[2]);
+        }
+    });
+}
+
+#define UNARY(NAME, EXPR)                                             \
+    void NAME(Vm& vm, const Instr& in) {                              \
+        map1(vm, in, [](float x) { return float(EXPR); });            \
+    }
+UNARY(opSin, std::sin(x))
+UNARY(opCos, std::cos(x))
+UNARY(opTan, std::tan(x))
+UNARY(opAsin, std::asin(std::clamp(x, -1.0f, 1.0f)))
+UNARY(opAcos, std::acos(std::clamp(x, -1.0f, 1.0f)))
+UNARY(opAtan, std::atan(x))
+UNARY(opExp, std::exp(x))
+UNARY(opLog, x > 0 ? std::log(x) : -HUGE_VALF)
+UNARY(opSqrt, x > 0 ? std::sqrt(x) : 0.0f)
+UNARY(opInverseSqrt, x > 0 ? 1.0f / std::sqrt(x) : 0.0f)
+UNARY(opAbs, std::fabs(x))
+UNARY(opSign, x > 0 ? 1.0f : x < 0 ? -1.0f : 0.0f)
+UNARY(opFloor, std::floor(x))
+UNARY(opCeil, std::ceil(x))
+UNARY(opRound, std::round(x))
+UNARY(opRadians, x * (kPi / 180.0f))
+UNARY(opDegrees, x * (180.0f / kPi))
+#undef UNARY
+
+#define NARY(NAME, EXPR)                                                            \
+    void NAME(Vm& vm, const Instr& in) {                                            \
+        mapN(vm, in, [](float a, float b, float c) {                                \
+            (void)a;                                                                \
+            (void)b;                                                                \
+            (void)c;                                                                \
+            return float(EXPR);                                                     \
+        });                                                                         \
+    }
+NARY(opAtan2, std::atan2(a, b))
+NARY(opPow, std::pow(a, b))
+NARY(opLogBase, a > 0 && b > 0 && b != 1 ? std::log(a) / std::log(b) : 0.0f)
+// mod: RISpec's a - b floor(a / b), always of the sign of b.
+NARY(opMod, b != 0 ? a - b * std::floor(a / b) : 0.0f)
+NARY(opMin, std::min(a, b))
+NARY(opMax, std::max(a, b))
+NARY(opClamp, std::min(std::max(a, b), c))
+NARY(opMix, a * (1 - c) + b * c)
+NARY(opStep, b < a ? 0.0f : 1.0f)
+#undef NARY
+
+// smoothstep(min, max, x): 0 below min, 1 above max, the Hermite cubic between.
+void opSmoothstep(Vm& vm, const Instr& in) {
+    mapN(vm, in, [](float lo, float hi, float x) {
+        if (x < lo) return 0.0f;
+        if (x >= hi) return 1.0f;
+        float t = (x - lo) / (hi - lo);
+        return t * t * (3 - 2 * t);
+    });
+}
+
+// random(): uniform in [0, 1), a hash of where the point is, which call this is in the run and
+// the component, so that images do not depend on thread or bucket order.
+void opRandom(Vm& vm, const Instr& in) {
+    uint32_t salt = (++vm.randomCalls) * 0x9e3779b9u;
+    const std::vector<ShadeVec>& P = vm.grid().P;
+    vm.forResult(in.dst, [&](size_t i) {
+        uint32_t h = salt;
+        if (i < P.size()) {
+            uint32_t bits[3];
+            std::memcpy(bits, &P[i], sizeof bits);
+            h ^= bits[0] * 0x85ebca6bu ^ bits[1] * 0xc2b2ae35u ^ bits[2] * 0x27d4eb2fu;
+        }
+        h ^= uint32_t(i) * 0x165667b1u;
+        for (int c = 0; c < in.comps; ++c) {
+            uint32_t k = h + uint32_t(c) * 0x9e3779b9u;
+            k ^= k >> 16;
+            k *= 0x7feb352du;
+            k ^= k >> 15;
+            k *= 0x846ca68bu;
+            k ^= k >> 16;
+            at(vm, in.dst, i, c) = float(k >> 8) * (1.0f / 16777216.0f);
+        }
+    });
+}
+
+}  // namespace
+
+void addMathBuiltins(std::vector<Builtin>& out) {
+    using A = Arg;
+    auto both1 = [&](const char* name, ShadeOp op) {
+        out.push_back({name, A::Float, {A::Float}, op});
+        out.push_back({name, A::Triple, {A::Triple}, op});
+    };
+    for (auto [name, op] : std::initializer_list<std::pair<const char*, ShadeOp>>{
+             {"sin", opSin}, {"cos", opCos}, {"tan", opTan}, {"asin", opAsin}, {"acos", opAcos},
+             {"exp", opExp}, {"sqrt", opSqrt}, {"inversesqrt", opInverseSqrt},
+             {"radians", opRadians}, {"degrees", opDegrees}})
+        out.push_back({name, A::Float, {A::Float}, op});
+    out.push_back({"atan", A::Float, {A::Float}, opAtan});
+    out.push_back({"atan", A::Float, {A::Float, A::Float}, opAtan2});
+    out.push_back({"log", A::Float, {A::Float}, opLog});
+    out.push_back({"log", A::Float, {A::Float, A::Float}, opLogBase});
+    out.push_back({"pow", A::Float, {A::Float, A::Float}, opPow});
+    both1("abs", opAbs);
+    both1("sign", opSign);
+    both1("floor", opFloor);
+    both1("ceil", opCeil);
+    both1("round", opRound);
+    out.push_back({"mod", A::Float, {A::Float, A::Float}, opMod});
+    out.push_back({"mod", A::Triple, {A::Triple, A::Triple}, opMod});
+    out.push_back({"min", A::Float, {A::Float, A::Float}, opMin});
+    out.push_back({"min", A::Triple, {A::Triple, A::Triple}, opMin});
+    out.push_back({"max", A::Float, {A::Float, A::Float}, opMax});
+    out.push_back({"max", A::Triple, {A::Triple, A::Triple}, opMax});
+    out.push_back({"clamp", A::Float, {A::Float, A::Float, A::Float}, opClamp});
+    out.push_back({"clamp", A::Triple, {A::Triple, A::Triple, A::Triple}, opClamp});
+    out.push_back({"mix", A::Float, {A::Float, A::Float, A::Float}, opMix});
+    out.push_back({"mix", A::Triple, {A::Triple, A::Triple, A::Float}, opMix});
+    out.push_back({"mix", A::Triple, {A::Triple, A::Triple, A::Triple}, opMix});
+    out.push_back({"step", A::Float, {A::Float, A::Float}, opStep});
+    out.push_back({"smoothstep", A::Float, {A::Float, A::Float, A::Float}, opSmoothstep});
+    // filterstep without derivatives of its own yet: the step it filters.
+    out.push_back({"filterstep", A::Float, {A::Float, A::Float}, opStep, false, true});
+    out.push_back({"random", A::Float, {}, opRandom, true});
+    out.push_back({"random", A::Color, {}, opRandom, true});
+}
+
+}  // namespace reyes::sl

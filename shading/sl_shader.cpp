@@ -1,0 +1,188 @@
+// Compiled shaders bound to parameter values: the Shader and LightShader the renderer runs.
+#include <fstream>
+#include <sstream>
+
+#include "shading/compiler.h"
+#include "shading/shading.h"
+#include "shading/sl_ast.h"
+#include "shading/sl_parser.h"
+#include "shading/sl_preprocessor.h"
+#include "shading/sl_program.h"
+#include "shading/vm.h"
+
+namespace reyes {
+
+struct CompiledShader {
+    std::shared_ptr<const sl::Program> program;
+};
+
+std::shared_ptr<const CompiledShader> compileShaderSource(const std::string& source,
+                                                          const std::string& name,
+                                                          const SlCompileOptions& options,
+                                                          SlDiagnostics& diag) {
+    int before = diag.errorCount();
+    std::vector<sl::Token> tokens = sl::preprocess(source, name, options, diag);
+    sl::NodePtr tree = sl::parse(tokens, diag);
+    if (diag.errorCount() != before) return nullptr;
+    const sl::Node* shader = nullptr;
+    std::vector<const sl::Node*> functions;
+    for (const auto& d : tree->kids) {
+        if (d->kind == sl::NodeKind::Function) functions.push_back(d.get());
+        if (d->kind == sl::NodeKind::Shader) {
+            if (shader)
+                diag.warning(d->loc, "a second shader in the file ('" + d->name +
+                                         "'): only the first, '" + shader->name + "', is used");
+            else
+                shader = d.get();
+        }
+    }
+    if (!shader) {
+        diag.error(SlLoc{std::make_shared<const std::string>(name), 1, 1},
+                   "no shader definition in the file");
+        return nullptr;
+    }
+    auto program = sl::generate(*shader, functions, diag);
+    if (!program) return nullptr;
+    auto out = std::make_shared<CompiledShader>();
+    out->program = std::move(program);
+    return out;
+}
+
+std::shared_ptr<const CompiledShader> compileShaderFile(const std::string& path,
+                                                        const SlCompileOptions& options,
+                                                        SlDiagnostics& diag) {
+    std::ifstream in(path, std::ios::binary);
+    if (!in) {
+        diag.error(SlLoc{std::make_shared<const std::string>(path), 0, 0}, "cannot open the file");
+        return nullptr;
+    }
+    std::stringstream ss;
+    ss << in.rdbuf();
+    return compileShaderSource(ss.str(), path, options, diag);
+}
+
+const std::string& shaderType(const CompiledShader& s) { return s.program->shaderType; }
+const std::string& shaderName(const CompiledShader& s) { return s.program->name; }
+std::string disassemble(const CompiledShader& s) { return sl::disassemble(*s.program); }
+
+namespace {
+
+// Parameter values checked against the program once, at binding.
+struct Binding {
+    struct Value {
+        int reg;
+        std::vector<float> floats;
+        std::vector<std::string> strings;
+    };
+    std::vector<Value> values;
+
+    Binding(const sl::Program& p, const std::vector<ShaderArgument>& args, SlDiagnostics* diag) {
+        for (const ShaderArgument& a : args) {
+            const sl::ShaderParam* param = nullptr;
+            for (const sl::ShaderParam& sp : p.params)
+                if (sp.name == a.name) param = &sp;
+            if (!param) {
+                if (diag)
+                    diag->warning(SlLoc{}, "shader '" + p.name + "' has no parameter '" + a.name +
+                                               "'; ignored");
+                continue;
+            }
+            const sl::RegInfo& ri = p.regs[size_t(param->reg)];
+            size_t want = size_t(sl::components(ri.type)) * size_t(ri.elements());
+            bool isString = ri.type == sl::Type::String;
+            size_t given = isString ? a.strings.size() : a.floats.size();
+            if (given != want && !(isString && given >= 1)) {
+                if (diag)
+                    diag->warning(SlLoc{}, "shader '" + p.name + "' parameter '" + a.name +
+                                               "' wants " + std::to_string(want) + " values, given " +
+                                               std::to_string(given) + "; left at its default");
+                continue;
+            }
+            values.push_back(Value{param->reg, a.floats, a.strings});
+        }
+    }
+
+    void apply(sl::Vm& vm) const {
+        for (const Value& v : values) {
+            if (!v.strings.empty()) {
+                vm.str(v.reg) = v.strings[0];
+                continue;
+            }
+            const sl::RegInfo& ri = vm.program().regs[size_t(v.reg)];
+            const size_t comps = size_t(sl::components(ri.type));
+            for (int e = 0; e < ri.elements(); ++e) {
+                float* d = vm.data(v.reg, e);
+                size_t n = ri.varying ? vm.points() : 1;
+                for (size_t i = 0; i < n; ++i)
+                    for (size_t c = 0; c < comps; ++c) d[i * comps + c] = v.floats[size_t(e) * comps + c];
+            }
+        }
+    }
+};
+
+class SlSurface : public Shader {
+public:
+    SlSurface(std::shared_ptr<const CompiledShader> s, Binding b)
+        : shader_(std::move(s)), binding_(std::move(b)) {}
+    void run(ShadingGrid& grid, const ShadingServices& services) const override {
+        grid.Ci.resize(grid.count());
+        grid.Oi.resize(grid.count());
+        sl::Vm vm(*shader_->program, grid, &services);
+        vm.runDefaults();
+        binding_.apply(vm);
+        vm.run();
+    }
+
+private:
+    std::shared_ptr<const CompiledShader> shader_;
+    Binding binding_;
+};
+
+class SlLight : public LightShader {
+public:
+    SlLight(std::shared_ptr<const CompiledShader> s, Binding b)
+        : shader_(std::move(s)), binding_(std::move(b)) {}
+    void illuminate(const ShadingGrid& grid, LightSample& out) const override {
+        // A light reads the grid and writes only its own registers.
+        ShadingGrid& g = const_cast<ShadingGrid&>(grid);
+        sl::Vm vm(*shader_->program, g, nullptr);
+        vm.runDefaults();
+        binding_.apply(vm);
+        vm.run();
+        const size_t n = grid.count();
+        out.Cl.assign(n, ShadeVec(0.0f));
+        out.L.assign(n, ShadeVec(0.0f));
+        out.ambient = !vm.illuminated();
+        const auto& globals = vm.program().globals;
+        auto Cl = globals.find("Cl"), L = globals.find("L");
+        for (size_t i = 0; i < n; ++i) {
+            if (Cl != globals.end()) out.Cl[i] = sl::vec(vm, Cl->second, vm.varying(Cl->second) ? i : 0);
+            // The shader's L runs from the light to the surface; the renderer's the other way.
+            if (L != globals.end()) out.L[i] = -sl::vec(vm, L->second, vm.varying(L->second) ? i : 0);
+        }
+    }
+
+private:
+    std::shared_ptr<const CompiledShader> shader_;
+    Binding binding_;
+};
+
+}  // namespace
+
+std::shared_ptr<const Shader> bindShader(std::shared_ptr<const CompiledShader> shader,
+                                         const std::vector<ShaderArgument>& arguments,
+                                         SlDiagnostics* diag) {
+    if (!shader) return nullptr;
+    Binding b(*shader->program, arguments, diag);
+    return std::make_shared<SlSurface>(std::move(shader), std::move(b));
+}
+
+std::shared_ptr<const LightShader> bindLightShader(std::shared_ptr<const CompiledShader> shader,
+                                                   const std::vector<ShaderArgument>& arguments,
+                                                   SlDiagnostics* diag) {
+    if (!shader) return nullptr;
+    Binding b(*shader->program, arguments, diag);
+    return std::make_shared<SlLight>(std::move(shader), std::move(b));
+}
+
+}  // namespace reyes

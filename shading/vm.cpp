@@ -1,0 +1,468 @@
+#include "shading/vm.h"
+
+#include <algorithm>
+#include <cmath>
+
+#include <glm/gtc/matrix_inverse.hpp>
+
+#include "shading/shadeops.h"
+
+namespace reyes::sl {
+
+namespace {
+
+// Grid arrays that global variables start from (and surface and displacement results go back to).
+std::vector<ShadeVec>* tripleOf(ShadingGrid& g, const std::string& name) {
+    if (name == "P" || name == "Ps") return &g.P;  // lights: the point being lit
+    if (name == "N") return &g.N;
+    if (name == "Ng") return &g.Ng;
+    if (name == "I") return &g.I;
+    if (name == "dPdu") return &g.dPdu;
+    if (name == "dPdv") return &g.dPdv;
+    if (name == "Cs") return &g.Cs;
+    if (name == "Os") return &g.Os;
+    if (name == "Ci") return &g.Ci;
+    if (name == "Oi") return &g.Oi;
+    return nullptr;
+}
+
+std::vector<float>* floatOf(ShadingGrid& g, const std::string& name) {
+    if (name == "s") return &g.s;
+    if (name == "t") return &g.t;
+    if (name == "u") return &g.u;
+    if (name == "v") return &g.v;
+    return nullptr;
+}
+
+glm::mat4 loadMatrix(const float* m) {
+    glm::mat4 r;
+    for (int i = 0; i < 16; ++i) r[i / 4][i % 4] = m[i];
+    return r;
+}
+
+void storeMatrix(const glm::mat4& r, float* m) {
+    for (int i = 0; i < 16; ++i) m[i] = r[i / 4][i % 4];
+}
+
+}  // namespace
+
+Vm::Vm(const Program& program, ShadingGrid& grid, const ShadingServices* services)
+    : prog_(program), grid_(grid), services_(services), n_(std::max<size_t>(1, grid.count())) {
+    offset_.resize(prog_.regs.size());
+    size_t total = 0;
+    for (size_t r = 0; r < prog_.regs.size(); ++r) {
+        offset_[r] = total;
+        total += block(int(r)) * size_t(prog_.regs[r].elements());
+    }
+    floats_.assign(total, 0.0f);
+    strings_.resize(prog_.regs.size());
+    for (const auto& [reg, values] : prog_.floatConstants)
+        std::copy(values.begin(), values.end(), data(reg));
+    for (const auto& [reg, text] : prog_.stringConstants) strings_[size_t(reg)] = text;
+    mask_.assign(n_, 1);
+    bindGlobals();
+}
+
+void Vm::bindGlobals() {
+    for (const auto& [name, reg] : prog_.globals) {
+        float* d = data(reg);
+        size_t st = stride(reg);
+        if (auto* t = tripleOf(grid_, name); t && t->size() >= n_ && st == 3) {
+            for (size_t i = 0; i < n_; ++i) {
+                d[3 * i] = (*t)[i].x;
+                d[3 * i + 1] = (*t)[i].y;
+                d[3 * i + 2] = (*t)[i].z;
+            }
+        } else if (auto* f = floatOf(grid_, name); f && f->size() >= n_ && st == 1) {
+            std::copy(f->begin(), f->begin() + long(n_), d);
+        } else if (name == "du" || name == "dv") {
+            std::fill(d, d + n_ * std::max<size_t>(st, 1), name == "du" ? grid_.du : grid_.dv);
+        } else if (name == "ncomps") {
+            d[0] = 3;
+        }
+    }
+}
+
+void Vm::storeGlobals() {
+    for (const auto& [name, reg] : prog_.globals) {
+        if (name != "Ci" && name != "Oi" && name != "N" && name != "P") continue;
+        if (prog_.shaderType != "surface" && prog_.shaderType != "displacement" &&
+            prog_.shaderType != "volume")
+            continue;
+        auto* t = tripleOf(grid_, name);
+        if (!t) continue;
+        t->resize(n_);
+        const float* d = data(reg);
+        size_t st = stride(reg);
+        for (size_t i = 0; i < n_; ++i)
+            (*t)[i] = ShadeVec(d[i * st], d[i * st + 1], d[i * st + 2]);
+    }
+}
+
+bool Vm::any() const {
+    for (uint8_t m : mask_)
+        if (m) return true;
+    return false;
+}
+
+void Vm::restore(std::vector<uint8_t>& m) {
+    for (const Frame& f : frames_) {
+        if (f.kind == Op::IfBegin) continue;
+        for (size_t i = 0; i < n_; ++i) {
+            if (f.gone[i]) m[i] = 0;
+            if (f.kind == Op::LoopBegin && f.skip[i]) m[i] = 0;
+        }
+    }
+}
+
+void Vm::runDefaults() { exec(prog_.defaults); }
+
+const std::vector<LightSample>& Vm::lightsAtP() {
+    if (!lightsGathered_) {
+        lightsGathered_ = true;
+        size_t count = services_ ? services_->lightCount() : 0;
+        lights_.resize(count);
+        for (size_t l = 0; l < count; ++l) services_->illuminate(l, grid_, lights_[l]);
+    }
+    return lights_;
+}
+
+void Vm::run() {
+    exec(prog_.code);
+    storeGlobals();
+}
+
+void Vm::exec(const std::vector<Instr>& code) {
+    const std::vector<Builtin>& table = builtins();
+    auto at = [&](int r, size_t i, int c = 0) -> float& {
+        return data(r)[i * stride(r) + size_t(c)];
+    };
+    auto innermost = [&](Op kind, int levels = 1) -> Frame* {
+        for (auto it = frames_.rbegin(); it != frames_.rend(); ++it)
+            if (it->kind == kind && --levels == 0) return &*it;
+        return nullptr;
+    };
+    size_t pc = 0;
+    while (pc < code.size()) {
+        const Instr& in = code[pc];
+        const int comps = in.comps;
+        switch (in.op) {
+            case Op::Copy:
+                forResult(in.dst, [&](size_t i) {
+                    for (int c = 0; c < comps; ++c) at(in.dst, i, c) = at(in.a, i, c);
+                });
+                break;
+            case Op::Make3:
+                forResult(in.dst, [&](size_t i) {
+                    at(in.dst, i, 0) = at(in.a, i);
+                    at(in.dst, i, 1) = at(in.b, i);
+                    at(in.dst, i, 2) = at(in.c, i);
+                });
+                break;
+            case Op::MakeMatrix:
+                forResult(in.dst, [&](size_t i) {
+                    for (int c = 0; c < 16; ++c) at(in.dst, i, c) = at(in.args[size_t(c)], i);
+                });
+                break;
+            case Op::Splat:
+                forResult(in.dst, [&](size_t i) {
+                    float v = at(in.a, i);
+                    for (int c = 0; c < comps; ++c) at(in.dst, i, c) = v;
+                });
+                break;
+            case Op::SplatMatrix:
+                forResult(in.dst, [&](size_t i) {
+                    float v = at(in.a, i);
+                    for (int c = 0; c < 16; ++c) at(in.dst, i, c) = c % 5 == 0 ? v : 0.0f;
+                });
+                break;
+            case Op::Neg:
+                forResult(in.dst, [&](size_t i) {
+                    for (int c = 0; c < comps; ++c) at(in.dst, i, c) = -at(in.a, i, c);
+                });
+                break;
+#define REYES_BINARY(OP, EXPR)                                                  \
+    case Op::OP:                                                                \
+        forResult(in.dst, [&](size_t i) {                                       \
+            for (int c = 0; c < comps; ++c) {                                   \
+                float x = at(in.a, i, c), y = at(in.b, i, c);                   \
+                at(in.dst, i, c) = (EXPR);                                      \
+            }                                                                   \
+        });                                                                     \
+        break;
+                REYES_BINARY(Add, x + y)
+                REYES_BINARY(Sub, x - y)
+                REYES_BINARY(Mul, x * y)
+                REYES_BINARY(Div, y != 0 ? x / y : 0.0f)  // RISpec leaves it open; 0, not inf
+#undef REYES_BINARY
+            case Op::Dot:
+                forResult(in.dst, [&](size_t i) {
+                    at(in.dst, i) = at(in.a, i, 0) * at(in.b, i, 0) + at(in.a, i, 1) * at(in.b, i, 1) +
+                                    at(in.a, i, 2) * at(in.b, i, 2);
+                });
+                break;
+            case Op::Cross:
+                forResult(in.dst, [&](size_t i) {
+                    float ax = at(in.a, i, 0), ay = at(in.a, i, 1), az = at(in.a, i, 2);
+                    float bx = at(in.b, i, 0), by = at(in.b, i, 1), bz = at(in.b, i, 2);
+                    at(in.dst, i, 0) = ay * bz - az * by;
+                    at(in.dst, i, 1) = az * bx - ax * bz;
+                    at(in.dst, i, 2) = ax * by - ay * bx;
+                });
+                break;
+            case Op::MatMul:
+            case Op::MatDiv:
+                forResult(in.dst, [&](size_t i) {
+                    // RISpec matrices are row-major with row vectors: a * b applies a first.
+                    glm::mat4 a = loadMatrix(&at(in.a, i)), b = loadMatrix(&at(in.b, i));
+                    if (in.op == Op::MatDiv) b = glm::inverse(b);
+                    storeMatrix(b * a, &at(in.dst, i));
+                });
+                break;
+#define REYES_COMPARE(OP, EXPR)                                                \
+    case Op::OP:                                                               \
+        forResult(in.dst, [&](size_t i) {                                      \
+            float x = at(in.a, i), y = at(in.b, i);                            \
+            at(in.dst, i) = (EXPR) ? 1.0f : 0.0f;                              \
+        });                                                                    \
+        break;
+                REYES_COMPARE(Lt, x < y)
+                REYES_COMPARE(Le, x <= y)
+                REYES_COMPARE(Gt, x > y)
+                REYES_COMPARE(Ge, x >= y)
+                REYES_COMPARE(And, x != 0 && y != 0)
+                REYES_COMPARE(Or, x != 0 || y != 0)
+#undef REYES_COMPARE
+            case Op::Eq:
+            case Op::Ne:
+                forResult(in.dst, [&](size_t i) {
+                    bool same = true;
+                    for (int c = 0; c < comps; ++c) same = same && at(in.a, i, c) == at(in.b, i, c);
+                    at(in.dst, i) = (same == (in.op == Op::Eq)) ? 1.0f : 0.0f;
+                });
+                break;
+            case Op::StrEq:
+            case Op::StrNe: {
+                bool same = str(in.a) == str(in.b);
+                float v = (same == (in.op == Op::StrEq)) ? 1.0f : 0.0f;
+                forResult(in.dst, [&](size_t i) { at(in.dst, i) = v; });
+                break;
+            }
+            case Op::Not:
+                forResult(in.dst, [&](size_t i) { at(in.dst, i) = at(in.a, i) == 0 ? 1.0f : 0.0f; });
+                break;
+            case Op::Select:
+                forResult(in.dst, [&](size_t i) {
+                    int from = at(in.a, i) != 0 ? in.b : in.c;
+                    for (int c = 0; c < comps; ++c) at(in.dst, i, c) = at(from, i, c);
+                });
+                break;
+            case Op::StrCopy: str(in.dst) = str(in.a); break;
+            case Op::IndexGet: {
+                const int elements = prog_.regs[size_t(in.a)].elements();
+                forResult(in.dst, [&](size_t i) {
+                    int e = std::clamp(int(at(in.b, i)), 0, elements - 1);
+                    const float* src = data(in.a, e) + i * stride(in.a);
+                    for (int c = 0; c < comps; ++c) at(in.dst, i, c) = src[c];
+                });
+                break;
+            }
+            case Op::IndexSet: {
+                const int elements = prog_.regs[size_t(in.dst)].elements();
+                forResult(in.dst, [&](size_t i) {
+                    int e = std::clamp(int(at(in.c, i)), 0, elements - 1);
+                    float* dst = data(in.dst, e) + i * stride(in.dst);
+                    for (int c = 0; c < comps; ++c) dst[c] = at(in.a, i, c);
+                });
+                break;
+            }
+            case Op::Call: table[size_t(in.fn)].op(*this, in); break;
+            case Op::Jump: pc = size_t(in.target); continue;
+            case Op::JumpIfNot:
+                if (data(in.a)[0] == 0) {
+                    pc = size_t(in.target);
+                    continue;
+                }
+                break;
+            case Op::IfBegin: {
+                Frame f;
+                f.kind = Op::IfBegin;
+                f.saved = mask_;
+                f.cond.assign(n_, 0);
+                for (size_t i = 0; i < n_; ++i) {
+                    f.cond[i] = mask_[i] && at(in.a, i) != 0;
+                    mask_[i] = f.cond[i];
+                }
+                frames_.push_back(std::move(f));
+                if (!any()) {
+                    pc = size_t(in.target);
+                    continue;
+                }
+                break;
+            }
+            case Op::Else: {
+                Frame& f = frames_.back();
+                for (size_t i = 0; i < n_; ++i) mask_[i] = f.saved[i] && !f.cond[i];
+                restore(mask_);
+                if (!any()) {
+                    pc = size_t(in.target);
+                    continue;
+                }
+                break;
+            }
+            case Op::IfEnd:
+            case Op::LoopEnd:
+            case Op::FuncEnd:
+                mask_ = std::move(frames_.back().saved);
+                frames_.pop_back();
+                restore(mask_);
+                break;
+            case Op::LoopBegin:
+            case Op::FuncBegin: {
+                Frame f;
+                f.kind = in.op;
+                f.saved = mask_;
+                f.gone.assign(n_, 0);
+                if (in.op == Op::LoopBegin) f.skip.assign(n_, 0);
+                frames_.push_back(std::move(f));
+                break;
+            }
+            case Op::LoopCond: {
+                Frame& f = *innermost(Op::LoopBegin);
+                for (size_t i = 0; i < n_; ++i)
+                    if (mask_[i] && at(in.a, i) == 0) {
+                        mask_[i] = 0;
+                        f.gone[i] = 1;
+                    }
+                if (!any()) {
+                    pc = size_t(in.target);
+                    continue;
+                }
+                break;
+            }
+            case Op::LoopStep: {
+                Frame& f = *innermost(Op::LoopBegin);
+                std::fill(f.skip.begin(), f.skip.end(), 0);
+                mask_ = f.saved;
+                restore(mask_);
+                break;
+            }
+            case Op::Break:
+            case Op::Continue: {
+                // The active points leave the inner loops; a break leaves the b-th too, a
+                // continue only skips the rest of its iteration.
+                for (int level = 1; level <= in.b; ++level) {
+                    Frame* f = innermost(Op::LoopBegin, level);
+                    if (!f) break;
+                    bool leaves = level < in.b || in.op == Op::Break;
+                    for (size_t i = 0; i < n_; ++i)
+                        if (mask_[i]) (leaves ? f->gone : f->skip)[i] = 1;
+                }
+                std::fill(mask_.begin(), mask_.end(), 0);
+                break;
+            }
+            case Op::Return: {
+                Frame* f = innermost(Op::FuncBegin);
+                for (size_t i = 0; i < n_; ++i)
+                    if (mask_[i]) f->gone[i] = 1;
+                std::fill(mask_.begin(), mask_.end(), 0);
+                break;
+            }
+            case Op::IllumBegin: {
+                IlluminanceState st;
+                st.category = in.args[0];
+                st.P = in.args[1];
+                st.axis = in.args[2];
+                st.angle = in.args[3];
+                st.saved = mask_;
+                illum_.push_back(std::move(st));
+                break;
+            }
+            case Op::IllumNext: {
+                IlluminanceState& st = illum_.back();
+                bool found = false;
+                const size_t lights = services_ ? services_->lightCount() : 0;
+                while (!found && st.light < lights) {
+                    // The lights see the position illuminance names as their surface point.
+                    ShadingGrid lightGrid = grid_;
+                    lightGrid.P.resize(n_);
+                    for (size_t i = 0; i < n_; ++i)
+                        lightGrid.P[i] = ShadeVec(at(st.P, i, 0), at(st.P, i, 1), at(st.P, i, 2));
+                    services_->illuminate(st.light++, lightGrid, st.sample);
+                    if (st.sample.ambient) continue;  // ambient lights are not in illuminance
+                    mask_ = st.saved;
+                    restore(mask_);
+                    int L = prog_.globals.at("L"), Cl = prog_.globals.at("Cl");
+                    float cosAngle = st.angle >= 0 ? std::cos(at(st.angle, 0)) : -1.0f;
+                    for (size_t i = 0; i < n_; ++i) {
+                        ShadeVec l = i < st.sample.L.size() ? st.sample.L[i] : ShadeVec(0.0f);
+                        ShadeVec c = i < st.sample.Cl.size() ? st.sample.Cl[i] : ShadeVec(0.0f);
+                        at(L, i, 0) = l.x;
+                        at(L, i, 1) = l.y;
+                        at(L, i, 2) = l.z;
+                        at(Cl, i, 0) = c.x;
+                        at(Cl, i, 1) = c.y;
+                        at(Cl, i, 2) = c.z;
+                        if (mask_[i] && st.axis >= 0) {
+                            ShadeVec axis(at(st.axis, i, 0), at(st.axis, i, 1), at(st.axis, i, 2));
+                            float la = glm::length(l) * glm::length(axis);
+                            float cosine = la > 0 ? glm::dot(l, axis) / la : -1.0f;
+                            if (cosine < cosAngle) mask_[i] = 0;
+                        }
+                    }
+                    found = any();
+                }
+                if (!found) {
+                    pc = size_t(in.target);
+                    continue;
+                }
+                break;
+            }
+            case Op::IllumEnd:
+                mask_ = std::move(illum_.back().saved);
+                illum_.pop_back();
+                restore(mask_);
+                break;
+            case Op::IlluminateBegin:
+            case Op::SolarBegin: {
+                IlluminanceState st;
+                st.saved = mask_;
+                illuminated_ = true;
+                const bool solar = in.op == Op::SolarBegin;
+                int from = solar ? -1 : in.args[0];
+                int axis = in.args[solar ? 0 : 1], angle = in.args[solar ? 1 : 2];
+                int L = prog_.globals.at("L"), Ps = prog_.globals.at("Ps");
+                float cosAngle = angle >= 0 ? std::cos(at(angle, 0)) : -1.0f;
+                for (size_t i = 0; i < n_; ++i) {
+                    // L runs from the light to the surface point.
+                    ShadeVec l(0.0f);
+                    if (solar) {
+                        if (axis >= 0) l = ShadeVec(at(axis, i, 0), at(axis, i, 1), at(axis, i, 2));
+                    } else {
+                        l = ShadeVec(at(Ps, i, 0) - at(from, i, 0), at(Ps, i, 1) - at(from, i, 1),
+                                     at(Ps, i, 2) - at(from, i, 2));
+                    }
+                    at(L, i, 0) = l.x;
+                    at(L, i, 1) = l.y;
+                    at(L, i, 2) = l.z;
+                    if (!solar && axis >= 0 && mask_[i]) {
+                        ShadeVec ax(at(axis, i, 0), at(axis, i, 1), at(axis, i, 2));
+                        float la = glm::length(l) * glm::length(ax);
+                        float cosine = la > 0 ? glm::dot(l, ax) / la : 1.0f;
+                        if (cosine < cosAngle) mask_[i] = 0;
+                    }
+                }
+                illum_.push_back(std::move(st));
+                break;
+            }
+            case Op::LightEnd:
+                mask_ = std::move(illum_.back().saved);
+                illum_.pop_back();
+                restore(mask_);
+                break;
+        }
+        ++pc;
+    }
+}
+
+}  // namespace reyes::sl

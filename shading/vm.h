@@ -1,0 +1,119 @@
+// The grid-SIMD interpreter: runs a Program over every point of a ShadingGrid at once. Each
+// instruction loops over the active points (uniform values are computed once); varying
+// conditions narrow the run mask. Private to shading.
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include "shading/shading.h"
+#include "shading/sl_program.h"
+
+namespace reyes::sl {
+
+class Vm {
+public:
+    Vm(const Program& program, ShadingGrid& grid, const ShadingServices* services);
+
+    /// Runs the parameter defaults (call before binding values, then run()).
+    void runDefaults();
+    void run();
+
+    const Program& program() const { return prog_; }
+    /// A light shader ran illuminate or solar (it is not an ambient light).
+    bool illuminated() const { return illuminated_; }
+    /// The running shader's own space ("shader": where RIB gave its parameters) to "current".
+    glm::mat4 shaderToCurrent{1.0f};
+    /// random() calls so far in this run (each call draws new numbers).
+    uint32_t randomCalls = 0;
+    /// The lights at the grid's own P, gathered once for ambient(), diffuse(), specular().
+    const std::vector<LightSample>& lightsAtP();
+    ShadingGrid& grid() { return grid_; }
+    const ShadingServices* services() const { return services_; }
+    size_t points() const { return n_; }
+
+    /// Register storage: element `e` of register r; point i is at data + i * stride.
+    float* data(int r, int e = 0) { return &floats_[offset_[size_t(r)] + size_t(e) * block(r)]; }
+    size_t stride(int r) const {
+        const RegInfo& ri = prog_.regs[size_t(r)];
+        return ri.varying ? size_t(components(ri.type)) : 0;
+    }
+    std::string& str(int r) { return strings_[size_t(r)]; }
+    bool varying(int r) const { return prog_.regs[size_t(r)].varying; }
+
+    /// Active points, as 0/1 per point.
+    const std::vector<uint8_t>& mask() const { return mask_; }
+    template <class F>
+    void forActive(F&& f) {
+        for (size_t i = 0; i < n_; ++i)
+            if (mask_[i]) f(i);
+    }
+    /// Loops over the points a result register needs: all active ones if it is varying, one
+    /// (index 0) if uniform.
+    template <class F>
+    void forResult(int dst, F&& f) {
+        if (!varying(dst)) {
+            f(size_t(0));
+            return;
+        }
+        forActive(f);
+    }
+
+    /// Lights for illuminance: what the current light gives.
+    struct IlluminanceState {
+        size_t light = 0;
+        LightSample sample;
+        std::vector<uint8_t> saved;
+        int P = -1, axis = -1, angle = -1, category = -1;
+    };
+
+private:
+    size_t block(int r) const {
+        const RegInfo& ri = prog_.regs[size_t(r)];
+        return size_t(components(ri.type)) * (ri.varying ? n_ : 1);
+    }
+    void exec(const std::vector<Instr>& code);
+    bool any() const;
+    void bindGlobals();
+    void storeGlobals();
+
+    struct Frame {
+        Op kind;                    // IfBegin, LoopBegin, FuncBegin
+        std::vector<uint8_t> saved; // the mask on entry
+        std::vector<uint8_t> cond;  // if: the condition's points (for else)
+        std::vector<uint8_t> gone;  // loop/function: points that broke or returned
+        std::vector<uint8_t> skip;  // loop: points that continued this iteration
+    };
+    void restore(std::vector<uint8_t>& m);  // and-not every enclosing loop's gone points
+
+    const Program& prog_;
+    ShadingGrid& grid_;
+    const ShadingServices* services_;
+    size_t n_;
+    std::vector<float> floats_;
+    std::vector<size_t> offset_;
+    std::vector<std::string> strings_;
+    std::vector<uint8_t> mask_;
+    std::vector<Frame> frames_;
+    std::vector<IlluminanceState> illum_;
+    bool illuminated_ = false;
+    bool lightsGathered_ = false;
+    std::vector<LightSample> lights_;
+};
+
+// Shadeop helpers: component c of register r at point i, and triples as vectors.
+inline float& at(Vm& vm, int r, size_t i, int c = 0) {
+    return vm.data(r)[i * vm.stride(r) + size_t(c)];
+}
+inline ShadeVec vec(Vm& vm, int r, size_t i) {
+    const float* d = vm.data(r) + i * vm.stride(r);
+    return ShadeVec(d[0], d[1], d[2]);
+}
+inline void setVec(Vm& vm, int r, size_t i, const ShadeVec& v) {
+    float* d = vm.data(r) + i * vm.stride(r);
+    d[0] = v.x;
+    d[1] = v.y;
+    d[2] = v.z;
+}
+
+}  // namespace reyes::sl

@@ -1,0 +1,305 @@
+// The compiler and the grid interpreter: values on known grids, masked control flow against a
+// per-point C++ reference, built-ins against their RISpec definitions, and the standard shaders
+// against analytic lighting.
+#include <catch2/catch.hpp>
+#include <cmath>
+#include <filesystem>
+
+#include "shading/compiler.h"
+#include "shading/shading.h"
+
+using namespace reyes;
+namespace fs = std::filesystem;
+
+namespace {
+
+constexpr float kPi = 3.14159265358979f;
+
+// An nu x nv grid on the plane z = 5 facing the camera: u, v, s, t over [0, 1], P = (u, v, 5),
+// N = (0, 0, -1), I = P, Cs = 1, Os = 1.
+ShadingGrid planeGrid(int nu = 7, int nv = 5) {
+    ShadingGrid g;
+    g.nu = nu;
+    g.nv = nv;
+    g.du = 1.0f / float(nu);
+    g.dv = 1.0f / float(nv);
+    size_t n = g.count();
+    g.P.resize(n);
+    g.N.assign(n, ShadeVec(0, 0, -1));
+    g.Ng = g.N;
+    g.I.resize(n);
+    g.dPdu.assign(n, ShadeVec(1, 0, 0));
+    g.dPdv.assign(n, ShadeVec(0, 1, 0));
+    g.u.resize(n);
+    g.v.resize(n);
+    g.s.resize(n);
+    g.t.resize(n);
+    g.Cs.assign(n, ShadeVec(1.0f));
+    g.Os.assign(n, ShadeVec(1.0f));
+    for (int j = 0; j <= nv; ++j)
+        for (int i = 0; i <= nu; ++i) {
+            size_t k = g.index(i, j);
+            float u = float(i) * g.du, v = float(j) * g.dv;
+            g.u[k] = g.s[k] = u;
+            g.v[k] = g.t[k] = v;
+            g.P[k] = ShadeVec(u, v, 5);
+            g.I[k] = g.P[k];
+        }
+    return g;
+}
+
+struct Lights : ShadingServices {
+    std::vector<std::shared_ptr<const LightShader>> lights;
+    size_t lightCount() const override { return lights.size(); }
+    void illuminate(size_t index, const ShadingGrid& grid, LightSample& out) const override {
+        lights[index]->illuminate(grid, out);
+    }
+};
+
+std::shared_ptr<const CompiledShader> compile(const std::string& source) {
+    SlDiagnostics diag;
+    auto s = compileShaderSource(source, "test.sl", {}, diag);
+    INFO(diag.text());
+    REQUIRE(s);
+    return s;
+}
+
+std::shared_ptr<const CompiledShader> library(const std::string& name) {
+    SlDiagnostics diag;
+    auto s = compileShaderFile(
+        (fs::path(REYES_SOURCE_DIR) / "shading" / "shaders" / (name + ".sl")).string(), {}, diag);
+    INFO(diag.text());
+    REQUIRE(s);
+    return s;
+}
+
+// Runs a surface shader and returns the grid.
+ShadingGrid shade(const std::string& source, const std::vector<ShaderArgument>& args = {},
+                  const Lights& lights = Lights()) {
+    ShadingGrid g = planeGrid();
+    auto shader = bindShader(compile(source), args);
+    shader->run(g, lights);
+    return g;
+}
+
+std::string compileError(const std::string& source) {
+    SlDiagnostics diag;
+    compileShaderSource(source, "t.sl", {}, diag);
+    return diag.lines().empty() ? std::string() : diag.lines().front();
+}
+
+}  // namespace
+
+TEST_CASE("expressions run over the whole grid", "[shading][vm]") {
+    ShadingGrid g = shade(R"(
+        surface t(float k = 2; color tint = color (0.5, 0.25, 1)) {
+            float a = s * k + t;
+            point p = P + vector (1, 2, 3);
+            Ci = color (a, zcomp(p), N . (0, 0, -1)) * tint;
+            Oi = (s > 0.5) ? 1 : 0.25;
+        })",
+                          {{"k", {3.0f}, {}}});
+    for (size_t i = 0; i < g.count(); ++i) {
+        float a = g.s[i] * 3 + g.t[i];
+        CHECK(g.Ci[i].x == Approx(a * 0.5f));
+        CHECK(g.Ci[i].y == Approx(8 * 0.25f));
+        CHECK(g.Ci[i].z == Approx(1));
+        CHECK(g.Oi[i].x == Approx(g.s[i] > 0.5f ? 1 : 0.25f));
+    }
+}
+
+TEST_CASE("varying control flow runs each point its own way", "[shading][vm][masks]") {
+    // Nested varying if/while/for with break, continue and a function returning early.
+    ShadingGrid g = shade(R"(
+        float steps(float x) {
+            if (x > 0.8) return -1;
+            float n = 0;
+            while (x < 1) { x += 0.15; n += 1; if (n > 4) break; }
+            return n;
+        }
+        surface t() {
+            float acc = 0, i;
+            for (i = 0; i < 8; i += 1) {
+                if (i == 2) continue;
+                if (i > 6 * s) break;
+                acc += i;
+                float j = 0;
+                while (j < 3) { j += 1; if (t > 0.5 && j == 2) break 2; }
+            }
+            Ci = color (acc, steps(t), i);
+        })");
+    auto steps = [](float x) {
+        if (x > 0.8f) return -1.0f;
+        float n = 0;
+        while (x < 1) {
+            x += 0.15f;
+            n += 1;
+            if (n > 4) break;
+        }
+        return n;
+    };
+    for (size_t k = 0; k < g.count(); ++k) {
+        float acc = 0, i;
+        bool out = false;
+        for (i = 0; i < 8 && !out; i += 1) {
+            if (i == 2) continue;
+            if (i > 6 * g.s[k]) break;
+            acc += i;
+            float j = 0;
+            while (j < 3) {
+                j += 1;
+                if (g.t[k] > 0.5f && j == 2) {
+                    out = true;
+                    break;
+                }
+            }
+            if (out) break;
+        }
+        INFO("point " << k << " s " << g.s[k] << " t " << g.t[k]);
+        CHECK(g.Ci[k].x == Approx(acc));
+        CHECK(g.Ci[k].y == Approx(steps(g.t[k])));
+        CHECK(g.Ci[k].z == Approx(i));
+    }
+}
+
+TEST_CASE("built-ins follow their RISpec definitions", "[shading][vm][builtins]") {
+    ShadingGrid g = shade(R"(
+        surface t() {
+            float x = s * 4 - 2;
+            color hsv = ctransform("hsv", color (0.25, 0.5, 1));
+            Ci = color (mod(x, 1.5), smoothstep(-1, 1, x), clamp(x, -0.5, 0.5));
+            Oi = color (mix(2, 4, t), step(0, x), pow(2, x)) + hsv * 0;
+            color back = ctransform("hsv", "rgb", hsv);
+            if (abs(comp(back, 0) - 0.25) + abs(comp(back, 2) - 1) > 1e-5) Oi = -1;
+        })");
+    for (size_t k = 0; k < g.count(); ++k) {
+        float x = g.s[k] * 4 - 2;
+        float t = std::clamp((x + 1) / 2, 0.0f, 1.0f);
+        CHECK(g.Ci[k].x == Approx(x - 1.5f * std::floor(x / 1.5f)));
+        CHECK(g.Ci[k].y == Approx(t * t * (3 - 2 * t)));
+        CHECK(g.Ci[k].z == Approx(std::clamp(x, -0.5f, 0.5f)));
+        CHECK(g.Oi[k].x == Approx(2 + 2 * g.t[k]));
+        CHECK(g.Oi[k].y == Approx(x < 0 ? 0 : 1));
+        CHECK(g.Oi[k].z == Approx(std::pow(2.0f, x)));
+    }
+}
+
+TEST_CASE("derivatives on a known grid", "[shading][vm][derivatives]") {
+    // s = u, so Du(s*s) = 2u (centred differences are exact for a quadratic inside the grid).
+    ShadingGrid g = shade(R"(
+        surface t() {
+            float f = s * s + 3 * t;
+            Ci = color (Du(f), Dv(f), area(P));
+            normal n = calculatenormal(P);
+            Oi = color (xcomp(n), ycomp(n), zcomp(n));
+        })");
+    for (int j = 0; j <= g.nv; ++j)
+        for (int i = 1; i < g.nu; ++i) {
+            size_t k = g.index(i, j);
+            CHECK(g.Ci[k].x == Approx(2 * g.u[k]).margin(1e-4));
+            CHECK(g.Ci[k].y == Approx(3).margin(1e-4));
+            CHECK(g.Ci[k].z == Approx(g.du * g.dv).margin(1e-5));
+            CHECK(std::fabs(g.Oi[k].z) == Approx(1).margin(1e-4));
+        }
+}
+
+TEST_CASE("matte under a distantlight: Kd * intensity * max(0, N.L)", "[shading][vm][stdlib]") {
+    Lights lights;
+    lights.lights.push_back(bindLightShader(
+        library("distantlight"),
+        {{"intensity", {0.8f}, {}}, {"from", {0, 0, 0}, {}}, {"to", {0.6f, 0, 0.8f}, {}}}));
+    lights.lights.push_back(bindLightShader(library("ambientlight"), {{"intensity", {0.1f}, {}}}));
+    ShadingGrid g = planeGrid();
+    bindShader(library("matte"), {{"Kd", {0.7f}, {}}, {"Ka", {1.0f}, {}}})->run(g, lights);
+    // The light travels along (0.6, 0, 0.8); towards it is (-0.6, 0, -0.8); N faces (0, 0, -1).
+    float expected = 0.7f * 0.8f * 0.8f + 0.1f;
+    for (size_t k = 0; k < g.count(); ++k) CHECK(g.Ci[k].x == Approx(expected).epsilon(0.01));
+}
+
+TEST_CASE("plastic's highlight sits where the mirror direction meets the light",
+          "[shading][vm][stdlib]") {
+    // A pointlight at the eye (0, 0, 0): the highlight of the plane z = 5 is at the point
+    // nearest the eye, the grid's corner (0, 0); it falls off with the angle.
+    Lights lights;
+    lights.lights.push_back(bindLightShader(library("pointlight"), {{"intensity", {25.0f}, {}}}));
+    ShadingGrid g = planeGrid();
+    bindShader(library("plastic"), {{"Kd", {0.0f}, {}}, {"Ks", {1.0f}, {}}, {"Ka", {0.0f}, {}},
+                                    {"roughness", {0.1f}, {}}})
+        ->run(g, lights);
+    size_t corner = g.index(0, 0), mid = g.index(3, 0), far = g.index(g.nu, g.nv);
+    CHECK(g.Ci[corner].x == Approx(1.0f).epsilon(0.01));  // intensity 25 / 5^2, N.H = 1
+    CHECK(g.Ci[corner].x > g.Ci[mid].x);
+    CHECK(g.Ci[mid].x > g.Ci[far].x);
+    // Width: at each point N.H, H halfway between the eye and the light (both at the origin:
+    // H = -normalize(P)), raised to 1/roughness, times the light's 1/d^2.
+    for (size_t k : {mid, far}) {
+        ShadeVec toEye = glm::normalize(-g.P[k]);
+        float nh = glm::dot(ShadeVec(0, 0, -1), toEye);
+        float fall = 25.0f / glm::dot(g.P[k], g.P[k]);
+        CHECK(g.Ci[k].x == Approx(fall * std::pow(nh, 10.0f)).epsilon(0.01));
+    }
+}
+
+TEST_CASE("spotlight cone: full inside, smoothstep across the edge, none outside",
+          "[shading][vm][stdlib]") {
+    Lights lights;
+    const float cone = 0.1f, delta = 0.05f;
+    lights.lights.push_back(bindLightShader(
+        library("spotlight"), {{"from", {0, 0, 0}, {}},
+                               {"to", {0, 0, 1}, {}},
+                               {"coneangle", {cone}, {}},
+                               {"conedeltaangle", {delta}, {}},
+                               {"beamdistribution", {0.0f}, {}},
+                               {"intensity", {25.0f}, {}}}));
+    ShadingGrid g = planeGrid(20, 1);
+    bindShader(library("matte"), {{"Kd", {1.0f}, {}}, {"Ka", {0.0f}, {}}})->run(g, lights);
+    for (int i = 0; i <= g.nu; ++i) {
+        size_t k = g.index(i, 0);
+        float d2 = glm::dot(g.P[k], g.P[k]);
+        float angle = std::acos(5.0f / std::sqrt(d2));
+        float x = std::cos(angle), lo = std::cos(cone), hi = std::cos(cone - delta);
+        float edge = x < lo ? 0 : x >= hi ? 1 : ((x - lo) / (hi - lo)) * ((x - lo) / (hi - lo)) *
+                                                    (3 - 2 * (x - lo) / (hi - lo));
+        float cosine = 5.0f / std::sqrt(d2);  // N . L
+        INFO("point " << i << " angle " << angle);
+        CHECK(g.Ci[k].x == Approx(25.0f / d2 * edge * cosine).margin(1e-4));
+    }
+}
+
+TEST_CASE("compile errors name the place and what is wrong", "[shading][vm][errors]") {
+    CHECK(compileError("surface t() { Ci = nosuch; }") ==
+          "t.sl:1:20: error: undeclared variable 'nosuch'");
+    CHECK(compileError("surface t() { Ci = frobnicate(1); }") ==
+          "t.sl:1:20: error: unknown function 'frobnicate'");
+    CHECK(compileError("surface t() { Ci = normalize(\"x\"); }") ==
+          "t.sl:1:20: error: no version of 'normalize' takes (string)");
+    CHECK(compileError("surface t(uniform float k = 1) { k = s; }") ==
+          "t.sl:1:36: error: cannot assign a varying value to uniform 'k'");
+    CHECK(compileError("surface t() { uniform float k = 0; if (s > 0.5) k = 1; }") ==
+          "t.sl:1:51: error: cannot assign to uniform 'k' under a varying condition");
+    CHECK(compileError("surface t() { color c = N; }") ==
+          "t.sl:1:25: error: cannot use a normal as a color");
+    CHECK(compileError("surface t() { break; }") == "t.sl:1:15: error: break outside a loop");
+    CHECK(compileError("surface t() { P = 0; }") ==
+          "t.sl:1:15: error: 'P' cannot be assigned in a surface shader");
+    CHECK(compileError("float f(float x) { return f(x); } surface t() { Ci = f(1); }") ==
+          "t.sl:1:27: error: 'f' calls itself (shading-language functions cannot recurse)");
+    CHECK(compileError("light l() { illuminance (P) { Cl = 1; } }") ==
+          "t.sl:1:13: error: illuminance is for surface and volume shaders");
+    CHECK(compileError("surface t(float k) { }") ==
+          "t.sl:1:17: error: parameter 'k' needs a default value");
+}
+
+TEST_CASE("the whole standard library compiles", "[shading][vm][stdlib]") {
+    fs::path dir = fs::path(REYES_SOURCE_DIR) / "shading" / "shaders";
+    int count = 0;
+    for (const auto& entry : fs::directory_iterator(dir)) {
+        if (entry.path().extension() != ".sl") continue;
+        SlDiagnostics diag;
+        auto s = compileShaderFile(entry.path().string(), {}, diag);
+        INFO(entry.path().string() << "\n" << diag.text());
+        CHECK(s);
+        ++count;
+    }
+    CHECK(count == 14);
+}
