@@ -9,7 +9,6 @@ set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ocio_config.ocio)
 
 add_library(reyes_core
     attributes.cpp
-    builtin_shaders.cpp
     camera.cpp
     curves.cpp
     filters.cpp
@@ -29,6 +28,7 @@ add_library(reyes_core
     quadrics.cpp
     renderer.cpp
     scene.cpp
+    shader_library.cpp
     stats.cpp
     subdiv.cpp
 )
@@ -37,7 +37,8 @@ target_include_directories(reyes_core PUBLIC ${PROJECT_SOURCE_DIR}
 target_link_libraries(reyes_core PUBLIC ribparse shading glm::glm TBB::tbb
                       PRIVATE OpenEXR::OpenEXR Imath::Imath OpenColorIO::OpenColorIO PNG::PNG TIFF::TIFF
                       OpenSubdiv::osdCPU)
-target_compile_definitions(reyes_core PRIVATE REYES_VERSION_STRING="${PROJECT_VERSION}")
+target_compile_definitions(reyes_core PRIVATE REYES_VERSION_STRING="${PROJECT_VERSION}"
+    REYES_SHADER_SOURCE_DIR="${PROJECT_SOURCE_DIR}/shading/shaders")
 
 reyes_add_module_tests(NAME reyes_tests
     SOURCES stats_test.cpp overrides_test.cpp

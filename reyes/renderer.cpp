@@ -14,7 +14,7 @@
 #include <mutex>
 #include <set>
 
-#include "reyes/builtin_shaders.h"
+#include "reyes/shader_library.h"
 #include "reyes/camera.h"
 #include "reyes/filters.h"
 #include "reyes/hider.h"
@@ -73,7 +73,7 @@ struct PrimState {
     MotionTransform objectToCamera;
     Mat4 open{1.0f}, openInverse{1.0f};
     bool flip = false;
-    std::shared_ptr<const Shader> surface;
+    std::shared_ptr<const Shader> surface, displacement;
     std::shared_ptr<const TrimRegion> trim;
     std::vector<const LightShader*> lights;
     float displacementPad = 0;  // object space
@@ -87,7 +87,7 @@ struct Item {
     int eyeSplits = 0;       // splits of its ancestors while they crossed the eye plane
     bool straddles = false;  // it crosses the eye plane (set when placed)
     float zmin = 0;          // nearest camera depth of its bound (set when placed)
-    Box2 box;                // raster bound (set when placed)
+    Box2 box{};              // raster bound (set when placed)
 };
 
 struct GridRef {
@@ -112,16 +112,52 @@ uint64_t mixKey(uint64_t parent, uint64_t child) {
     return h;
 }
 
+// What shaders of one primitive may ask: its lights, and the spaces of the frame ("current"
+// is camera space; "object" the primitive's at shutter open).
 class GridServices : public ShadingServices {
   public:
-    explicit GridServices(const std::vector<const LightShader*>& lights) : lights_(lights) {}
+    GridServices(const std::vector<const LightShader*>& lights, const FrameScene& frame,
+                 const Mat4& objectToCamera, float open)
+        : lights_(lights), frame_(frame), objectToCamera_(objectToCamera), open_(open) {}
     size_t lightCount() const override { return lights_.size(); }
     void illuminate(size_t i, const ShadingGrid& g, LightSample& out) const override {
         lights_[i]->illuminate(g, out);
     }
+    bool transformMatrix(const std::string& from, const std::string& to,
+                         glm::mat4& m) const override {
+        Mat4 a, b;
+        if (!toCamera(from, a) || !toCamera(to, b)) return false;
+        m = glm::inverse(b) * a;
+        return true;
+    }
 
   private:
+    // The matrix from space `name` to camera space.
+    bool toCamera(const std::string& name, Mat4& m) const {
+        if (name == "current" || name == "camera") {
+            m = Mat4(1.0f);
+            return true;
+        }
+        if (name == "world") {
+            m = frame_.worldToCamera.at(open_);
+            return true;
+        }
+        if (name == "object") {
+            m = objectToCamera_;
+            return true;
+        }
+        auto it = frame_.spaces.find(name);
+        if (it != frame_.spaces.end()) {
+            m = frame_.worldToCamera.at(open_) * it->second.at(open_);
+            return true;
+        }
+        return false;
+    }
+
     const std::vector<const LightShader*>& lights_;
+    const FrameScene& frame_;
+    Mat4 objectToCamera_;
+    float open_;
 };
 
 class FrameRenderer {
@@ -162,7 +198,8 @@ class FrameRenderer {
     std::mutex primsMutex_;  // procedurals add primitives while buckets render
     std::vector<std::unique_ptr<PrimState>> prims_;
     std::vector<std::shared_ptr<const LightShader>> lights_;
-    std::map<const ShaderBinding*, std::shared_ptr<const Shader>> surfaces_;
+    std::map<const ShaderBinding*, std::shared_ptr<const Shader>> surfaces_, displacements_;
+    std::unique_ptr<ShaderLibrary> shaders_;
     std::map<const TrimLoops*, std::shared_ptr<const TrimRegion>> trims_;
     std::vector<AovSpec> aovs_;
     int aovSize_ = 0;
@@ -333,15 +370,9 @@ void FrameRenderer::setup() {
         }
     // Lights, in camera space at shutter open.
     float open = camera_.shutterOpen();
-    for (const FrameLight& l : frame_.lights) {
-        bool known = true;
-        std::shared_ptr<const LightShader> shader =
-            makeBuiltinLight(*l.binding, l.binding->shaderToCamera.at(open), &known);
-        if (!known)
-            warnOnce("LightSource: unknown light shader \"" + l.binding->name + "\"; ignored",
-                     l.binding->loc);
-        lights_.push_back(shader);
-    }
+    shaders_ = std::make_unique<ShaderLibrary>(frame_.options.shaderPath, diag_);
+    for (const FrameLight& l : frame_.lights)
+        lights_.push_back(shaders_->light(*l.binding, l.binding->shaderToCamera.at(open)));
     planOutputs();
 }
 
@@ -551,11 +582,35 @@ std::shared_ptr<ShadedGrid> FrameRenderer::shade(DicedGrid& d, const PrimState& 
     }
     g.Ci.assign(n, Vec3(0.0f));
     g.Oi.assign(n, Vec3(1.0f));
-    if (prim.attrs->displacement)
-        warnOnce("Displacement: displacement shaders come with the shading language; \"" +
-                     prim.attrs->displacement->name + "\" is ignored",
-                 prim.attrs->displacement->loc);
-    GridServices services(prim.lights);
+    GridServices services(prim.lights, frame_, M, open);
+    if (prim.displacement) {
+        // Displacement at shutter open moves P (and sets N); the same object-space offset
+        // moves every motion key, so the displaced surface blurs as the undisplaced one would.
+        std::vector<Vec3> before = g.P;
+        prim.displacement->run(g, services);
+        bool moved = false;
+        for (size_t i = 0; i < n; ++i) {
+            Vec3 delta = transformVector(prim.openInverse, g.P[i] - before[i]);
+            if (delta == Vec3(0.0f)) continue;
+            moved = true;
+            Pobj[i] += delta;
+            for (auto& key : d.P) key[i] += delta;
+        }
+        if (moved) {
+            // The true normal of the displaced surface, on the side the old one faced.
+            std::vector<Vec3> ng;
+            calculateNormals(g, g.P, ng);
+            for (size_t i = 0; i < n; ++i) {
+                float len = glm::length(ng[i]);
+                if (len == 0) continue;
+                Vec3 u = ng[i] / len;
+                g.Ng[i] = glm::dot(u, g.Ng[i]) < 0 ? -u : u;
+            }
+            for (size_t i = 0; i < n; ++i)
+                if (perspective) g.I[i] = g.P[i];
+                else g.I[i] = Vec3(0, 0, g.P[i].z);
+        }
+    }
     prim.surface->run(g, services);
 
     auto out = std::make_shared<ShadedGrid>();
@@ -950,15 +1005,19 @@ void FrameRenderer::addPrimitive(const FramePrimitive& fp, uint64_t key, const B
     const ShaderBinding* sb = p->attrs->surface.get();
     auto it = surfaces_.find(sb);
     if (it == surfaces_.end()) {
-        bool known = true;
-        auto shader = makeBuiltinSurface(sb, &known);
-        if (!known)
-            warnOnce("Surface: unknown surface shader \"" + sb->name +
-                         "\" (no shading language yet); using defaultsurface",
-                     sb->loc);
+        auto shader = sb ? shaders_->shader(*sb, "surface", sb->shaderToCamera.at(open))
+                         : shaders_->defaultSurface();
         it = surfaces_.emplace(sb, shader).first;
     }
     p->surface = it->second;
+    if (const ShaderBinding* db = p->attrs->displacement.get()) {
+        auto d = displacements_.find(db);
+        if (d == displacements_.end())
+            d = displacements_
+                    .emplace(db, shaders_->shader(*db, "displacement", db->shaderToCamera.at(open)))
+                    .first;
+        p->displacement = d->second;
+    }
     if (p->attrs->trims && !p->attrs->trims->empty()) {
         auto& region = trims_[p->attrs->trims.get()];
         if (!region)

@@ -25,3 +25,10 @@ if(REYES_FUZZ)
     target_compile_options(fuzz_sl PRIVATE -fsanitize=fuzzer)
     target_link_options(fuzz_sl PRIVATE -fsanitize=fuzzer)
 endif()
+
+# The shipped shader library, where an installed reyes finds it: share/reyes/shaders beside bin.
+file(GLOB REYES_SHIPPED_SHADERS ${CMAKE_CURRENT_SOURCE_DIR}/shaders/*.sl)
+foreach(shader ${REYES_SHIPPED_SHADERS})
+    get_filename_component(name ${shader} NAME)
+    configure_file(${shader} ${CMAKE_BINARY_DIR}/share/reyes/shaders/${name} COPYONLY)
+endforeach()

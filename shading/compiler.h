@@ -10,6 +10,8 @@
 #include <utility>
 #include <vector>
 
+#include <glm/mat4x4.hpp>
+
 namespace reyes {
 
 /// Where something is in shader source: the file holding it and its 1-based line and column.
@@ -71,14 +73,17 @@ struct ShaderArgument {
 
 /// The shader with these parameter values, ready to run on grids: a surface, displacement or
 /// volume shader. Unknown parameters and values of the wrong size are reported to `diag` (if
-/// given) and left at their defaults.
+/// given) and left at their defaults. `shaderToCurrent` is the shader's own space ("shader":
+/// where RIB declared it; identity if null): point, vector and normal values are given there.
 std::shared_ptr<const Shader> bindShader(std::shared_ptr<const CompiledShader> shader,
                                          const std::vector<ShaderArgument>& arguments,
-                                         SlDiagnostics* diag = nullptr);
+                                         SlDiagnostics* diag = nullptr,
+                                         const glm::mat4* shaderToCurrent = nullptr);
 /// The same for a light shader.
 std::shared_ptr<const LightShader> bindLightShader(std::shared_ptr<const CompiledShader> shader,
                                                    const std::vector<ShaderArgument>& arguments,
-                                                   SlDiagnostics* diag = nullptr);
+                                                   SlDiagnostics* diag = nullptr,
+                                                   const glm::mat4* shaderToCurrent = nullptr);
 
 /// Reads, preprocesses and parses `path`. False when errors were reported. `dump`, when given,
 /// receives the syntax tree as indented text.

@@ -1244,8 +1244,14 @@ namespace {
 std::string regName(const Program& p, int r) {
     if (r < 0) return "-";
     const RegInfo& ri = p.regs[size_t(r)];
-    std::string s = "r" + std::to_string(r);
-    if (!ri.name.empty()) s += "(" + ri.name + ")";
+    // Appended piece by piece (GCC 12 warns falsely on chains of string +).
+    std::string s = "r";
+    s += std::to_string(r);
+    if (!ri.name.empty()) {
+        s += '(';
+        s += ri.name;
+        s += ')';
+    }
     return s;
 }
 
@@ -1285,12 +1291,23 @@ void listing(const Program& p, const std::vector<Instr>& code, std::string& out)
 }  // namespace
 
 std::string disassemble(const Program& p) {
-    std::string out = p.shaderType + " " + p.name + "\nregisters:\n";
+    std::string out = p.shaderType;
+    out += ' ';
+    out += p.name;
+    out += "\nregisters:\n";
     for (size_t r = 0; r < p.regs.size(); ++r) {
         const RegInfo& ri = p.regs[r];
         if (ri.name.empty()) continue;
-        out += "  " + regName(p, int(r)) + " " + (ri.varying ? "varying " : "uniform ") +
-               typeName(ri.type) + (ri.array ? "[" + std::to_string(ri.array) + "]" : "") + "\n";
+        out += "  ";
+        out += regName(p, int(r));
+        out += ri.varying ? " varying " : " uniform ";
+        out += typeName(ri.type);
+        if (ri.array) {
+            out += '[';
+            out += std::to_string(ri.array);
+            out += ']';
+        }
+        out += '\n';
     }
     out += "defaults:\n";
     listing(p, p.defaults, out);

@@ -1,5 +1,7 @@
 // Compiled shaders bound to parameter values: the Shader and LightShader the renderer runs.
 #include <fstream>
+
+#include <glm/gtc/matrix_inverse.hpp>
 #include <sstream>
 
 #include "shading/compiler.h"
@@ -75,8 +77,11 @@ struct Binding {
         std::vector<std::string> strings;
     };
     std::vector<Value> values;
+    glm::mat4 shaderToCurrent{1.0f};
 
-    Binding(const sl::Program& p, const std::vector<ShaderArgument>& args, SlDiagnostics* diag) {
+    Binding(const sl::Program& p, const std::vector<ShaderArgument>& args, SlDiagnostics* diag,
+            const glm::mat4* toCurrent) {
+        if (toCurrent) shaderToCurrent = *toCurrent;
         for (const ShaderArgument& a : args) {
             const sl::ShaderParam* param = nullptr;
             for (const sl::ShaderParam& sp : p.params)
@@ -98,11 +103,29 @@ struct Binding {
                                                std::to_string(given) + "; left at its default");
                 continue;
             }
-            values.push_back(Value{param->reg, a.floats, a.strings});
+            Value v{param->reg, a.floats, a.strings};
+            // Points, vectors and normals come in the shader's space; the program runs in
+            // "current" space.
+            if (ri.type == sl::Type::Point || ri.type == sl::Type::Vector ||
+                ri.type == sl::Type::Normal) {
+                glm::mat4 m = ri.type == sl::Type::Normal
+                                  ? glm::transpose(glm::inverse(shaderToCurrent))
+                                  : shaderToCurrent;
+                float w = ri.type == sl::Type::Point ? 1.0f : 0.0f;
+                for (size_t e = 0; e + 2 < v.floats.size(); e += 3) {
+                    glm::vec4 q = m * glm::vec4(v.floats[e], v.floats[e + 1], v.floats[e + 2], w);
+                    if (w != 0 && q.w != 0 && q.w != 1) q /= q.w;
+                    v.floats[e] = q.x;
+                    v.floats[e + 1] = q.y;
+                    v.floats[e + 2] = q.z;
+                }
+            }
+            values.push_back(std::move(v));
         }
     }
 
     void apply(sl::Vm& vm) const {
+        vm.shaderToCurrent = shaderToCurrent;
         for (const Value& v : values) {
             if (!v.strings.empty()) {
                 vm.str(v.reg) = v.strings[0];
@@ -128,6 +151,7 @@ public:
         grid.Ci.resize(grid.count());
         grid.Oi.resize(grid.count());
         sl::Vm vm(*shader_->program, grid, &services);
+        vm.shaderToCurrent = binding_.shaderToCurrent;
         vm.runDefaults();
         binding_.apply(vm);
         vm.run();
@@ -146,6 +170,7 @@ public:
         // A light reads the grid and writes only its own registers.
         ShadingGrid& g = const_cast<ShadingGrid&>(grid);
         sl::Vm vm(*shader_->program, g, nullptr);
+        vm.shaderToCurrent = binding_.shaderToCurrent;
         vm.runDefaults();
         binding_.apply(vm);
         vm.run();
@@ -171,17 +196,18 @@ private:
 
 std::shared_ptr<const Shader> bindShader(std::shared_ptr<const CompiledShader> shader,
                                          const std::vector<ShaderArgument>& arguments,
-                                         SlDiagnostics* diag) {
+                                         SlDiagnostics* diag, const glm::mat4* shaderToCurrent) {
     if (!shader) return nullptr;
-    Binding b(*shader->program, arguments, diag);
+    Binding b(*shader->program, arguments, diag, shaderToCurrent);
     return std::make_shared<SlSurface>(std::move(shader), std::move(b));
 }
 
 std::shared_ptr<const LightShader> bindLightShader(std::shared_ptr<const CompiledShader> shader,
                                                    const std::vector<ShaderArgument>& arguments,
-                                                   SlDiagnostics* diag) {
+                                                   SlDiagnostics* diag,
+                                                   const glm::mat4* shaderToCurrent) {
     if (!shader) return nullptr;
-    Binding b(*shader->program, arguments, diag);
+    Binding b(*shader->program, arguments, diag, shaderToCurrent);
     return std::make_shared<SlLight>(std::move(shader), std::move(b));
 }
 

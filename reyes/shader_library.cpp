@@ -1,0 +1,168 @@
+#include "reyes/shader_library.h"
+
+#include <filesystem>
+
+namespace reyes {
+
+namespace fs = std::filesystem;
+
+namespace {
+
+// RISpec 3.2's defaultsurface, for when even the shipped library cannot be read.
+const char* kDefaultSurface = R"(
+surface defaultsurface(float Kd = .8, Ka = .2) {
+    float d = normalize(I) . normalize(N);
+    Ci = Os * Cs * (Ka + Kd * d * d);
+    Oi = Os;
+})";
+
+}  // namespace
+
+ShaderLibrary::ShaderLibrary(std::string searchPath, Diagnostics& diag)
+    : searchPath_(std::move(searchPath)), diag_(diag) {}
+
+std::string ShaderLibrary::shippedFolder() {
+    std::error_code ec;
+    fs::path exe = fs::read_symlink("/proc/self/exe", ec);
+    if (!ec) {
+        fs::path installed = exe.parent_path().parent_path() / "share" / "reyes" / "shaders";
+        if (fs::is_directory(installed, ec)) return installed.string();
+    }
+    return REYES_SHADER_SOURCE_DIR;
+}
+
+std::string ShaderLibrary::find(const std::string& name, const SourceLoc& loc) const {
+    std::error_code ec;
+    std::string file = name.size() > 3 && name.compare(name.size() - 3, 3, ".sl") == 0
+                           ? name
+                           : name + ".sl";
+    if (file.find('/') != std::string::npos)
+        return fs::is_regular_file(file, ec) ? file : std::string();
+    std::vector<std::string> dirs;
+    for (size_t a = 0; a <= searchPath_.size();) {
+        size_t e = std::min(searchPath_.find(':', a), searchPath_.size());
+        std::string d = searchPath_.substr(a, e - a);
+        if (d == "@") d = shippedFolder();
+        if (!d.empty()) dirs.push_back(d);
+        a = e + 1;
+    }
+    // Relative folders: from the working directory, then from the RIB file's.
+    if (loc.file) {
+        fs::path ribDir = fs::path(*loc.file).parent_path();
+        size_t n = dirs.size();
+        for (size_t i = 0; i < n; ++i)
+            if (fs::path(dirs[i]).is_relative()) dirs.push_back((ribDir / dirs[i]).string());
+    }
+    for (const std::string& d : dirs) {
+        fs::path candidate = fs::path(d) / file;
+        if (fs::is_regular_file(candidate, ec)) return candidate.string();
+    }
+    return {};
+}
+
+std::shared_ptr<const CompiledShader> ShaderLibrary::compiled(const std::string& name,
+                                                              const SourceLoc& loc) {
+    std::lock_guard lock(mutex_);
+    auto it = cache_.find(name);
+    if (it != cache_.end()) return it->second;
+    std::shared_ptr<const CompiledShader> result;
+    std::string path = find(name, loc);
+    if (path.empty()) {
+        diag_.report(ErrorCode::NoShader, Severity::Error, loc,
+                     "shader \"" + name + "\" not found on the shader search path \"" +
+                         searchPath_ + "\"");
+    } else {
+        SlCompileOptions options;
+        options.includePath.push_back(fs::path(path).parent_path().string());
+        options.includePath.push_back(shippedFolder());
+        SlDiagnostics sd;
+        result = compileShaderFile(path, options, sd);
+        for (const std::string& line : sd.lines()) {
+            // "file:line:col: error: message" lines, as the compiler wrote them.
+            bool isError = line.find(": error: ") != std::string::npos;
+            size_t at = line.find(isError ? ": error: " : ": warning: ");
+            std::string where = at == std::string::npos ? "" : line.substr(0, at);
+            std::string message =
+                at == std::string::npos ? line : line.substr(at + (isError ? 9 : 11));
+            SourceLoc sl;
+            size_t c2 = where.rfind(':'), c1 = c2 == std::string::npos ? c2 : where.rfind(':', c2 - 1);
+            if (c1 != std::string::npos) {
+                sl.file = std::make_shared<const std::string>(where.substr(0, c1));
+                sl.line = std::atoi(where.c_str() + c1 + 1);
+                sl.col = std::atoi(where.c_str() + c2 + 1);
+            }
+            diag_.report(ErrorCode::Syntax, isError ? Severity::Error : Severity::Warning, sl,
+                         message);
+        }
+        if (!result)
+            diag_.report(ErrorCode::NoShader, Severity::Warning, loc,
+                         "shader \"" + name + "\" does not compile; left out");
+    }
+    cache_[name] = result;
+    return result;
+}
+
+std::vector<ShaderArgument> ShaderLibrary::arguments(const ParamList& params) {
+    std::vector<ShaderArgument> out;
+    for (const Param& p : params) {
+        ShaderArgument a;
+        a.name = p.name;
+        a.floats = p.floats;
+        for (int i : p.ints) a.floats.push_back(float(i));
+        a.strings = p.strings;
+        out.push_back(std::move(a));
+    }
+    return out;
+}
+
+std::shared_ptr<const Shader> ShaderLibrary::defaultSurface() {
+    std::lock_guard lock(mutex_);
+    if (!default_) {
+        SlDiagnostics sd;
+        auto c = compileShaderSource(kDefaultSurface, "<defaultsurface>", {}, sd);
+        default_ = bindShader(c, {});
+    }
+    return default_;
+}
+
+std::shared_ptr<const Shader> ShaderLibrary::shader(const ShaderBinding& b,
+                                                    const std::string& wantType,
+                                                    const Mat4& shaderToCamera) {
+    auto c = compiled(b.name, b.loc);
+    if (c && shaderType(*c) != wantType) {
+        diag_.report(ErrorCode::NoShader, Severity::Error, b.loc,
+                     "\"" + b.name + "\" is a " + shaderType(*c) + " shader, not a " + wantType +
+                         " shader");
+        c = nullptr;
+    }
+    if (!c) return wantType == "surface" ? defaultSurface() : nullptr;
+    SlDiagnostics sd;
+    auto bound = bindShader(c, arguments(b.params), &sd, &shaderToCamera);
+    for (const std::string& line : sd.lines())
+        diag_.report(ErrorCode::BadToken, Severity::Warning, b.loc,
+                     line.substr(line.find("warning: ") == std::string::npos
+                                     ? 0
+                                     : line.find("warning: ") + 9));
+    return bound;
+}
+
+std::shared_ptr<const LightShader> ShaderLibrary::light(const ShaderBinding& b,
+                                                        const Mat4& shaderToCamera) {
+    auto c = compiled(b.name, b.loc);
+    if (c && shaderType(*c) != "light") {
+        diag_.report(ErrorCode::NoShader, Severity::Error, b.loc,
+                     "\"" + b.name + "\" is a " + shaderType(*c) + " shader, not a light shader");
+        c = nullptr;
+    }
+    if (!c) return nullptr;
+    SlDiagnostics sd;
+    auto bound = bindLightShader(c, arguments(b.params), &sd, &shaderToCamera);
+    for (const std::string& line : sd.lines())
+        diag_.report(ErrorCode::BadToken, Severity::Warning, b.loc,
+                     line.substr(line.find("warning: ") == std::string::npos
+                                     ? 0
+                                     : line.find("warning: ") + 9));
+    return bound;
+}
+
+}  // namespace reyes
