@@ -5,3 +5,7 @@ target_link_libraries(ribparse_bench PRIVATE ribparse reyes_core)
 add_executable(reyes_bench reyes_bench.cpp bench_scenes.cpp)
 target_include_directories(reyes_bench PRIVATE ${PROJECT_SOURCE_DIR})
 add_dependencies(reyes_bench reyes)
+
+add_executable(shading_bench shading_bench.cpp)
+target_link_libraries(shading_bench PRIVATE shading)
+target_compile_definitions(shading_bench PRIVATE REYES_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

@@ -28,18 +28,22 @@ void opAmbient(Vm& vm, const Instr& in) {
     });
 }
 
-// The non-ambient lights in the hemisphere around N (illuminance(P, N, PI/2)), with each light's
-// normalised L: f(i, Cl, Ln, Nn) is summed.
-template <class F>
-void sumLights(Vm& vm, const Instr& in, int normal, F f) {
+// The non-ambient lights in the hemisphere around N (illuminance(P, N, PI/2)): f(Cl, Ln, Nn)
+// summed, where `prepare(i)` runs first at each point (for what does not depend on the light).
+template <class Prepare, class F>
+void sumLights(Vm& vm, const Instr& in, int normal, Prepare prepare, F f) {
     const auto& lights = vm.lightsAtP();
+    const auto& dirs = vm.lightDirections();
     vm.forResult(in.dst, [&](size_t i) {
         ShadeVec Nn = normalized(vec(vm, normal, i)), c(0.0f);
-        for (const LightSample& l : lights) {
-            if (l.ambient || i >= l.Cl.size() || i >= l.L.size()) continue;
-            ShadeVec Ln = normalized(l.L[i]);
-            if (glm::dot(Nn, Ln) <= 0) continue;
-            c += f(i, l.Cl[i], Ln, Nn);
+        prepare(i);
+        for (size_t l = 0; l < lights.size(); ++l) {
+            const LightSample& ls = lights[l];
+            if (ls.ambient || i >= ls.Cl.size() || i >= dirs[l].size()) continue;
+            const ShadeVec& Ln = dirs[l][i];
+            float cosine = glm::dot(Nn, Ln);
+            if (cosine <= 0) continue;
+            c += f(ls.Cl[i], Ln, Nn, cosine);
         }
         setVec(vm, in.dst, i, c);
     });
@@ -47,8 +51,9 @@ void sumLights(Vm& vm, const Instr& in, int normal, F f) {
 
 // diffuse(N) = sum of Cl (normalize(L) . N)
 void opDiffuse(Vm& vm, const Instr& in) {
-    sumLights(vm, in, in.args[0], [](size_t, const ShadeVec& Cl, const ShadeVec& Ln,
-                                     const ShadeVec& Nn) { return Cl * glm::dot(Nn, Ln); });
+    sumLights(
+        vm, in, in.args[0], [](size_t) {},
+        [](const ShadeVec& Cl, const ShadeVec&, const ShadeVec&, float cosine) { return Cl * cosine; });
 }
 
 // specularbrdf(L, N, V, roughness) = pow(max(0, N . H), 1 / roughness), H = normalize(L + V)
@@ -58,12 +63,19 @@ float brdf(const ShadeVec& Ln, const ShadeVec& Nn, const ShadeVec& V, float roug
 }
 
 void opSpecular(Vm& vm, const Instr& in) {
-    const int V = in.args[1], rough = in.args[2];
-    sumLights(vm, in, in.args[0],
-              [&](size_t i, const ShadeVec& Cl, const ShadeVec& Ln, const ShadeVec& Nn) {
-                  return Cl * brdf(Ln, Nn, normalized(vec(vm, V, vm.varying(V) ? i : 0)),
-                                   at(vm, rough, vm.varying(rough) ? i : 0));
-              });
+    const int Vr = in.args[1], rough = in.args[2];
+    ShadeVec V;
+    float exponent = 1;
+    sumLights(
+        vm, in, in.args[0],
+        [&](size_t i) {
+            V = normalized(vec(vm, Vr, vm.varying(Vr) ? i : 0));
+            exponent = 1.0f / std::max(at(vm, rough, vm.varying(rough) ? i : 0), 1e-4f);
+        },
+        [&](const ShadeVec& Cl, const ShadeVec& Ln, const ShadeVec& Nn, float) {
+            ShadeVec H = normalized(Ln + V);
+            return Cl * std::pow(std::max(0.0f, glm::dot(Nn, H)), exponent);
+        });
 }
 
 void opSpecularbrdf(Vm& vm, const Instr& in) {
@@ -76,14 +88,19 @@ void opSpecularbrdf(Vm& vm, const Instr& in) {
 
 // phong(N, V, size) = sum of Cl pow(max(0, R . Ln), size), R = reflect(-V, N)
 void opPhong(Vm& vm, const Instr& in) {
-    const int V = in.args[1], size = in.args[2];
-    sumLights(vm, in, in.args[0],
-              [&](size_t i, const ShadeVec& Cl, const ShadeVec& Ln, const ShadeVec& Nn) {
-                  ShadeVec v = normalized(vec(vm, V, vm.varying(V) ? i : 0));
-                  ShadeVec R = -v - 2.0f * glm::dot(-v, Nn) * Nn;
-                  return Cl * std::pow(std::max(0.0f, glm::dot(R, Ln)),
-                                       at(vm, size, vm.varying(size) ? i : 0));
-              });
+    const int Vr = in.args[1], size = in.args[2];
+    ShadeVec v;
+    float power = 1;
+    sumLights(
+        vm, in, in.args[0],
+        [&](size_t i) {
+            v = normalized(vec(vm, Vr, vm.varying(Vr) ? i : 0));
+            power = at(vm, size, vm.varying(size) ? i : 0);
+        },
+        [&](const ShadeVec& Cl, const ShadeVec& Ln, const ShadeVec& Nn, float) {
+            ShadeVec R = -v - 2.0f * glm::dot(-v, Nn) * Nn;
+            return Cl * std::pow(std::max(0.0f, glm::dot(R, Ln)), power);
+        });
 }
 
 template <int kValue>

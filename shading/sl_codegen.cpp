@@ -127,13 +127,14 @@ public:
                 error(d->loc, "parameter '" + d->name + "' is declared twice");
             int reg = newReg(t, varying, std::max(0, d->type.arraySize), d->name);
             scopes_.back()[d->name] = reg;
-            p_.params.push_back(ShaderParam{d->name, reg, d->type.output});
+            p_.params.push_back(ShaderParam{d->name, reg, d->type.output, here(), here()});
             if (d->kids.empty()) {
                 error(d->loc, "parameter '" + d->name + "' needs a default value");
                 continue;
             }
-            initialise(reg, *d->kids[0], d->loc);
+            initialise(reg, *d->kids[0], d->kids[0]->loc);
             releaseTemps();
+            p_.params.back().defaultEnd = here();
         }
         out_ = &p_.code;
         emit(Op::FuncBegin, s.loc);  // the shader body is a function: return leaves it
@@ -398,8 +399,30 @@ private:
         checkUniformStore(ri, v, loc);
         Val c = convert(v, ri.type, ri.varying, loc);
         if (!c.ok() || c.reg == reg) return;
+        // A temporary the last instruction just made: make it there directly (no copy). Only
+        // where every point the copy would write is one the instruction writes (same detail),
+        // and where the instruction does not read the target (or reads it point by point).
+        if (!out_->empty() && c.reg >= 0 && p_.regs[size_t(c.reg)].name.empty() &&
+            out_->back().dst == c.reg && p_.regs[size_t(c.reg)].varying == ri.varying &&
+            p_.regs[size_t(c.reg)].type == ri.type && !ri.array && ri.type != Type::String &&
+            out_->back().op != Op::IndexGet) {
+            Instr& last = out_->back();
+            bool readsTarget = last.a == reg || last.b == reg || last.c == reg;
+            for (int r : last.args) readsTarget = readsTarget || r == reg;
+            if (!readsTarget || isElementwise(last.op)) {
+                last.dst = reg;
+                return;
+            }
+        }
         if (ri.type == Type::String) emit(Op::StrCopy, loc, reg, c.reg);
         else emit(Op::Copy, loc, reg, c.reg).comps = components(ri.type);
+    }
+
+    // Ops whose result at a point depends only on the operands at that point and component,
+    // so writing over an operand as they go is safe.
+    static bool isElementwise(Op op) {
+        return op == Op::Add || op == Op::Sub || op == Op::Mul || op == Op::Div ||
+               op == Op::Neg || op == Op::Copy;
     }
 
     void ifStatement(const Node& s) {
@@ -699,8 +722,9 @@ private:
             ca = spread(a);
             cb = spread(b);
         } else {
-            ca = convert(a, t, false, e.loc);
-            cb = convert(b, t, false, e.loc);
+            // A float beside a triple is used in every component as it is.
+            ca = a.type == Type::Float && t != Type::Float ? a : convert(a, t, false, e.loc);
+            cb = b.type == Type::Float && t != Type::Float ? b : convert(b, t, false, e.loc);
         }
         if (!ca.ok() || !cb.ok()) return {};
         // point - point is a vector; other mixes of point types keep the first one's.
@@ -708,7 +732,10 @@ private:
         if (op == "-" && a.type == Type::Point && b.type == Type::Point) result = Type::Vector;
         int r = temp(result, varying);
         Op o = op == "+" ? Op::Add : op == "-" ? Op::Sub : op == "*" ? Op::Mul : Op::Div;
-        emit(o, e.loc, r, ca.reg, cb.reg).comps = components(t);
+        Instr& ins = emit(o, e.loc, r, ca.reg, cb.reg);
+        ins.comps = components(t);
+        ins.scalarA = t != Type::Matrix && ca.type == Type::Float && t != Type::Float;
+        ins.scalarB = t != Type::Matrix && cb.type == Type::Float && t != Type::Float;
         Val out = valOf(r);
         out.tuple = a.tuple && (b.tuple || b.type == Type::Float);
         return out;
@@ -743,7 +770,9 @@ private:
                 error(target.loc, "undeclared variable '" + target.name + "'");
                 return {};
             }
-            if (isConstantGlobal(target.name)) {
+            auto global = p_.globals.find(target.name);
+            if (global != p_.globals.end() && global->second == reg &&
+                isConstantGlobal(target.name)) {
                 error(target.loc, "'" + target.name + "' cannot be assigned in a " +
                                       p_.shaderType + " shader");
                 return {};
@@ -774,12 +803,18 @@ private:
     }
 
     // Variables a shader may read but not write.
+    // (RISpec 3.2 §11.3: each shader type's writable globals. Lights see the surface being lit
+    // and may set only what they send to it.)
     bool isConstantGlobal(const std::string& name) const {
         if (name == "E" || name == "ncomps" || name == "time" || name == "dtime") return true;
-        if (p_.shaderType == "surface")
+        const std::string& t = p_.shaderType;
+        if (t == "surface")
             return name == "P" || name == "Ng" || name == "I" || name == "s" || name == "t" ||
                    name == "u" || name == "v" || name == "du" || name == "dv" || name == "dPdu" ||
-                   name == "dPdv";
+                   name == "dPdv" || name == "L" || name == "Cl" || name == "Ol";
+        if (t == "light") return name != "Cl" && name != "Ol" && name != "L";
+        if (t == "displacement") return name != "P" && name != "N";
+        if (t == "volume") return name != "Ci" && name != "Oi";
         return false;
     }
 
@@ -795,10 +830,14 @@ private:
             error(loc, "'" + op + "=' on matrices is not supported; write m = m " + op + " x");
             return {};
         }
-        Val ca = convert(a, t, false, loc), cb = convert(b, t, false, loc);
+        Val ca = a.type == Type::Float && t != Type::Float ? a : convert(a, t, false, loc);
+        Val cb = b.type == Type::Float && t != Type::Float ? b : convert(b, t, false, loc);
         int r = temp(t, a.varying || b.varying);
         Op o = op == "+" ? Op::Add : op == "-" ? Op::Sub : op == "*" ? Op::Mul : Op::Div;
-        emit(o, loc, r, ca.reg, cb.reg).comps = components(t);
+        Instr& ins = emit(o, loc, r, ca.reg, cb.reg);
+        ins.comps = components(t);
+        ins.scalarA = ca.type == Type::Float && t != Type::Float;
+        ins.scalarB = cb.type == Type::Float && t != Type::Float;
         return valOf(r);
     }
 

@@ -82,6 +82,8 @@ struct Instr {
     int target = -1;   ///< jumps: the instruction to go to
     int fn = -1;       ///< Call: the builtin
     int comps = 1;
+    /// Arithmetic: a float operand used in every component (no splat first).
+    bool scalarA = false, scalarB = false;
     std::vector<int> args;
     SlLoc loc;
 };
@@ -90,6 +92,9 @@ struct ShaderParam {
     std::string name;
     int reg = -1;
     bool output = false;
+    /// Its default's instructions in Program::defaults: [begin, end). A bound value makes them
+    /// unnecessary.
+    int defaultBegin = 0, defaultEnd = 0;
 };
 
 struct Program {

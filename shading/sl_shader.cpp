@@ -77,11 +77,13 @@ struct Binding {
         std::vector<std::string> strings;
     };
     std::vector<Value> values;
+    std::vector<uint8_t> bound;  // per parameter: a value is given
     glm::mat4 shaderToCurrent{1.0f};
 
     Binding(const sl::Program& p, const std::vector<ShaderArgument>& args, SlDiagnostics* diag,
             const glm::mat4* toCurrent) {
         if (toCurrent) shaderToCurrent = *toCurrent;
+        bound.assign(p.params.size(), 0);
         for (const ShaderArgument& a : args) {
             const sl::ShaderParam* param = nullptr;
             for (const sl::ShaderParam& sp : p.params)
@@ -121,6 +123,7 @@ struct Binding {
                 }
             }
             values.push_back(std::move(v));
+            bound[size_t(param - p.params.data())] = 1;
         }
     }
 
@@ -152,7 +155,7 @@ public:
         grid.Oi.resize(grid.count());
         sl::Vm vm(*shader_->program, grid, &services);
         vm.shaderToCurrent = binding_.shaderToCurrent;
-        vm.runDefaults();
+        vm.runDefaults(&binding_.bound);
         binding_.apply(vm);
         vm.run();
     }
@@ -171,7 +174,7 @@ public:
         ShadingGrid& g = const_cast<ShadingGrid&>(grid);
         sl::Vm vm(*shader_->program, g, nullptr);
         vm.shaderToCurrent = binding_.shaderToCurrent;
-        vm.runDefaults();
+        vm.runDefaults(&binding_.bound);
         binding_.apply(vm);
         vm.run();
         const size_t n = grid.count();
@@ -180,10 +183,17 @@ public:
         out.ambient = !vm.illuminated();
         const auto& globals = vm.program().globals;
         auto Cl = globals.find("Cl"), L = globals.find("L");
-        for (size_t i = 0; i < n; ++i) {
-            if (Cl != globals.end()) out.Cl[i] = sl::vec(vm, Cl->second, vm.varying(Cl->second) ? i : 0);
+        if (Cl != globals.end()) {
+            const float* d = vm.data(Cl->second);
+            const size_t st = vm.stride(Cl->second);
+            for (size_t i = 0; i < n; ++i) out.Cl[i] = ShadeVec(d[i * st], d[i * st + 1], d[i * st + 2]);
+        }
+        if (L != globals.end()) {
             // The shader's L runs from the light to the surface; the renderer's the other way.
-            if (L != globals.end()) out.L[i] = -sl::vec(vm, L->second, vm.varying(L->second) ? i : 0);
+            const float* d = vm.data(L->second);
+            const size_t st = vm.stride(L->second);
+            for (size_t i = 0; i < n; ++i)
+                out.L[i] = -ShadeVec(d[i * st], d[i * st + 1], d[i * st + 2]);
         }
     }
 

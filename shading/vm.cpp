@@ -46,49 +46,118 @@ void storeMatrix(const glm::mat4& r, float* m) {
 
 }  // namespace
 
+namespace {
+
+// Per thread: one scratch per nesting level of running programs.
+struct ScratchPool {
+    std::vector<std::unique_ptr<Vm::Scratch>> levels;
+    size_t depth = 0;
+};
+thread_local ScratchPool tlPool;
+
+Vm::Scratch& acquireScratch() {
+    if (tlPool.depth == tlPool.levels.size()) tlPool.levels.push_back(std::make_unique<Vm::Scratch>());
+    return *tlPool.levels[tlPool.depth++];
+}
+
+}  // namespace
+
 Vm::Vm(const Program& program, ShadingGrid& grid, const ShadingServices* services)
-    : prog_(program), grid_(grid), services_(services), n_(std::max<size_t>(1, grid.count())) {
-    offset_.resize(prog_.regs.size());
+    : prog_(program),
+      grid_(grid),
+      services_(services),
+      n_(std::max<size_t>(1, grid.count())),
+      scratch_(acquireScratch()),
+      base_(scratch_.base),
+      block_(scratch_.block),
+      stride_(scratch_.stride),
+      strings_(scratch_.strings),
+      mask_(scratch_.mask),
+      framePool_(scratch_.frames),
+      illum_(scratch_.illum),
+      aliased_(scratch_.aliased),
+      lights_(scratch_.lights) {
+    const size_t regs = prog_.regs.size();
+    block_.resize(regs);
+    stride_.resize(regs);
+    std::vector<size_t>& offset = scratch_.offset;
+    offset.resize(regs);
     size_t total = 0;
-    for (size_t r = 0; r < prog_.regs.size(); ++r) {
-        offset_[r] = total;
-        total += block(int(r)) * size_t(prog_.regs[r].elements());
+    for (size_t r = 0; r < regs; ++r) {
+        const RegInfo& ri = prog_.regs[r];
+        const size_t comps = size_t(components(ri.type));
+        stride_[r] = ri.varying ? comps : 0;
+        block_[r] = comps * (ri.varying ? n_ : 1);
+        offset[r] = total;
+        total += block_[r] * size_t(ri.elements());
     }
-    floats_.assign(total, 0.0f);
-    strings_.resize(prog_.regs.size());
+    // Kept from run to run: only named variables start at zero (temporaries are always
+    // written before they are read; RSL leaves uninitialised variables undefined, zero here).
+    if (scratch_.floats.size() < total) scratch_.floats.resize(total);
+    base_.resize(regs);
+    for (size_t r = 0; r < regs; ++r) {
+        base_[r] = scratch_.floats.data() + offset[r];
+        // (Globals are mostly the grid's own arrays: see bindGlobals, which zeroes the rest.)
+        if (!prog_.regs[r].name.empty() && !prog_.globals.count(prog_.regs[r].name))
+            std::fill(base_[r], base_[r] + block_[r] * size_t(prog_.regs[r].elements()), 0.0f);
+    }
+    strings_.resize(regs);
+    for (std::string& str : strings_) str.clear();
     for (const auto& [reg, values] : prog_.floatConstants)
         std::copy(values.begin(), values.end(), data(reg));
     for (const auto& [reg, text] : prog_.stringConstants) strings_[size_t(reg)] = text;
     mask_.assign(n_, 1);
+    allActive_ = true;
+    illumCount_ = 0;
     bindGlobals();
 }
 
+Vm::~Vm() { --tlPool.depth; }
+
+Vm::IlluminanceState& Vm::pushIllum() {
+    if (illumCount_ == illum_.size()) illum_.emplace_back();
+    return illum_[illumCount_++];
+}
+
+Vm::Frame& Vm::pushFrame(Op kind) {
+    if (frames_ == framePool_.size()) framePool_.emplace_back();
+    Frame& f = framePool_[frames_++];
+    f.kind = kind;
+    return f;
+}
+
+// Global variables read and write the grid's own arrays where those hold every point (a
+// ShadeVec is three packed floats): no copies in or out. Others are copied in, and the
+// results (Ci, Oi, N, P) copied back after the run.
+static_assert(sizeof(ShadeVec) == 3 * sizeof(float), "ShadeVec must be three packed floats");
+
 void Vm::bindGlobals() {
+    aliased_.assign(prog_.regs.size(), 0);
     for (const auto& [name, reg] : prog_.globals) {
-        float* d = data(reg);
         size_t st = stride(reg);
         if (auto* t = tripleOf(grid_, name); t && t->size() >= n_ && st == 3) {
-            for (size_t i = 0; i < n_; ++i) {
-                d[3 * i] = (*t)[i].x;
-                d[3 * i + 1] = (*t)[i].y;
-                d[3 * i + 2] = (*t)[i].z;
-            }
+            base_[size_t(reg)] = reinterpret_cast<float*>(t->data());
+            aliased_[size_t(reg)] = 1;
         } else if (auto* f = floatOf(grid_, name); f && f->size() >= n_ && st == 1) {
-            std::copy(f->begin(), f->begin() + long(n_), d);
-        } else if (name == "du" || name == "dv") {
-            std::fill(d, d + n_ * std::max<size_t>(st, 1), name == "du" ? grid_.du : grid_.dv);
-        } else if (name == "ncomps") {
-            d[0] = 3;
+            base_[size_t(reg)] = f->data();
+            aliased_[size_t(reg)] = 1;
+        } else {
+            float* d = data(reg);
+            float value = name == "du" ? grid_.du : name == "dv" ? grid_.dv
+                          : name == "ncomps"                   ? 3.0f
+                                                               : 0.0f;
+            std::fill(d, d + block_[size_t(reg)], value);
         }
     }
 }
 
 void Vm::storeGlobals() {
+    if (prog_.shaderType != "surface" && prog_.shaderType != "displacement" &&
+        prog_.shaderType != "volume")
+        return;
     for (const auto& [name, reg] : prog_.globals) {
+        if (aliased_[size_t(reg)]) continue;
         if (name != "Ci" && name != "Oi" && name != "N" && name != "P") continue;
-        if (prog_.shaderType != "surface" && prog_.shaderType != "displacement" &&
-            prog_.shaderType != "volume")
-            continue;
         auto* t = tripleOf(grid_, name);
         if (!t) continue;
         t->resize(n_);
@@ -99,14 +168,16 @@ void Vm::storeGlobals() {
     }
 }
 
-bool Vm::any() const {
-    for (uint8_t m : mask_)
-        if (m) return true;
-    return false;
+bool Vm::any() {
+    size_t on = 0;
+    for (uint8_t m : mask_) on += m;
+    allActive_ = on == n_;
+    return on != 0;
 }
 
 void Vm::restore(std::vector<uint8_t>& m) {
-    for (const Frame& f : frames_) {
+    for (size_t k = 0; k < frames_; ++k) {
+        const Frame& f = framePool_[k];
         if (f.kind == Op::IfBegin) continue;
         for (size_t i = 0; i < n_; ++i) {
             if (f.gone[i]) m[i] = 0;
@@ -115,7 +186,19 @@ void Vm::restore(std::vector<uint8_t>& m) {
     }
 }
 
-void Vm::runDefaults() { exec(prog_.defaults); }
+void Vm::runDefaults(const std::vector<uint8_t>* bound) {
+    if (!bound) {
+        exec(prog_.defaults);
+        return;
+    }
+    // Defaults are straight-line code, one range per parameter (a default may use earlier
+    // parameters, which are set by then either way).
+    for (size_t k = 0; k < prog_.params.size(); ++k) {
+        const ShaderParam& p = prog_.params[k];
+        if (k < bound->size() && (*bound)[k]) continue;
+        exec(prog_.defaults, size_t(p.defaultBegin), size_t(p.defaultEnd));
+    }
+}
 
 const std::vector<LightSample>& Vm::lightsAtP() {
     if (!lightsGathered_) {
@@ -123,8 +206,23 @@ const std::vector<LightSample>& Vm::lightsAtP() {
         size_t count = services_ ? services_->lightCount() : 0;
         lights_.resize(count);
         for (size_t l = 0; l < count; ++l) services_->illuminate(l, grid_, lights_[l]);
+        auto& dirs = scratch_.directions;
+        dirs.resize(count);
+        for (size_t l = 0; l < count; ++l) {
+            const LightSample& ls = lights_[l];
+            dirs[l].resize(ls.L.size());
+            for (size_t i = 0; i < ls.L.size(); ++i) {
+                float len = glm::length(ls.L[i]);
+                dirs[l][i] = len > 0 ? ls.L[i] / len : ShadeVec(0.0f);
+            }
+        }
     }
     return lights_;
+}
+
+const std::vector<std::vector<ShadeVec>>& Vm::lightDirections() {
+    lightsAtP();
+    return scratch_.directions;
 }
 
 void Vm::run() {
@@ -132,25 +230,56 @@ void Vm::run() {
     storeGlobals();
 }
 
-void Vm::exec(const std::vector<Instr>& code) {
+// dst = f(a, b) component by component. With every point active, varying operands are flat
+// arrays the compiler vectorises; otherwise the mask is consulted per point.
+template <class F>
+void Vm::binary(const Instr& in, F f) {
+    float* d = data(in.dst);
+    const float* a = data(in.a);
+    const float* b = in.b >= 0 ? data(in.b) : a;
+    const size_t sd = stride(in.dst), sa = stride(in.a), sb = in.b >= 0 ? stride(in.b) : sa;
+    const size_t comps = size_t(in.comps);
+    // A scalar operand (a float beside a triple) is read once per point, whatever component.
+    const size_t ca = in.scalarA ? 0 : 1, cb = in.scalarB ? 0 : 1;
+    if (!sd) {
+        for (size_t c = 0; c < comps; ++c) d[c] = f(a[c * ca], b[c * cb]);
+        return;
+    }
+    if (allActive_ && sa && sb && ca && cb) {
+        const size_t total = n_ * comps;
+        for (size_t k = 0; k < total; ++k) d[k] = f(a[k], b[k]);
+        return;
+    }
+    if (allActive_ && comps == 3) {
+        for (size_t i = 0; i < n_; ++i)
+            for (size_t c = 0; c < 3; ++c) d[i * 3 + c] = f(a[i * sa + c * ca], b[i * sb + c * cb]);
+        return;
+    }
+    for (size_t i = 0; i < n_; ++i) {
+        if (!allActive_ && !mask_[i]) continue;
+        for (size_t c = 0; c < comps; ++c)
+            d[i * sd + c] = f(a[i * sa + c * ca], b[i * sb + c * cb]);
+    }
+}
+
+void Vm::exec(const std::vector<Instr>& code, size_t begin, size_t end) {
     const std::vector<Builtin>& table = builtins();
     auto at = [&](int r, size_t i, int c = 0) -> float& {
         return data(r)[i * stride(r) + size_t(c)];
     };
     auto innermost = [&](Op kind, int levels = 1) -> Frame* {
-        for (auto it = frames_.rbegin(); it != frames_.rend(); ++it)
-            if (it->kind == kind && --levels == 0) return &*it;
+        for (size_t k = frames_; k-- > 0;)
+            if (framePool_[k].kind == kind && --levels == 0) return &framePool_[k];
         return nullptr;
     };
-    size_t pc = 0;
-    while (pc < code.size()) {
+    size_t pc = begin;
+    const size_t stop = std::min(end, code.size());
+    while (pc < stop) {
         const Instr& in = code[pc];
         const int comps = in.comps;
         switch (in.op) {
             case Op::Copy:
-                forResult(in.dst, [&](size_t i) {
-                    for (int c = 0; c < comps; ++c) at(in.dst, i, c) = at(in.a, i, c);
-                });
+                binary(in, [](float x, float) { return x; });
                 break;
             case Op::Make3:
                 forResult(in.dst, [&](size_t i) {
@@ -181,14 +310,9 @@ void Vm::exec(const std::vector<Instr>& code) {
                     for (int c = 0; c < comps; ++c) at(in.dst, i, c) = -at(in.a, i, c);
                 });
                 break;
-#define REYES_BINARY(OP, EXPR)                                                  \
-    case Op::OP:                                                                \
-        forResult(in.dst, [&](size_t i) {                                       \
-            for (int c = 0; c < comps; ++c) {                                   \
-                float x = at(in.a, i, c), y = at(in.b, i, c);                   \
-                at(in.dst, i, c) = (EXPR);                                      \
-            }                                                                   \
-        });                                                                     \
+#define REYES_BINARY(OP, EXPR) \
+    case Op::OP:               \
+        binary(in, [](float x, float y) { return (EXPR); }); \
         break;
                 REYES_BINARY(Add, x + y)
                 REYES_BINARY(Sub, x - y)
@@ -285,15 +409,13 @@ void Vm::exec(const std::vector<Instr>& code) {
                 }
                 break;
             case Op::IfBegin: {
-                Frame f;
-                f.kind = Op::IfBegin;
+                Frame& f = pushFrame(Op::IfBegin);
                 f.saved = mask_;
-                f.cond.assign(n_, 0);
+                f.cond.resize(n_);
                 for (size_t i = 0; i < n_; ++i) {
                     f.cond[i] = mask_[i] && at(in.a, i) != 0;
                     mask_[i] = f.cond[i];
                 }
-                frames_.push_back(std::move(f));
                 if (!any()) {
                     pc = size_t(in.target);
                     continue;
@@ -301,7 +423,7 @@ void Vm::exec(const std::vector<Instr>& code) {
                 break;
             }
             case Op::Else: {
-                Frame& f = frames_.back();
+                Frame& f = framePool_[frames_ - 1];
                 for (size_t i = 0; i < n_; ++i) mask_[i] = f.saved[i] && !f.cond[i];
                 restore(mask_);
                 if (!any()) {
@@ -313,18 +435,16 @@ void Vm::exec(const std::vector<Instr>& code) {
             case Op::IfEnd:
             case Op::LoopEnd:
             case Op::FuncEnd:
-                mask_ = std::move(frames_.back().saved);
-                frames_.pop_back();
+                mask_ = framePool_[--frames_].saved;
                 restore(mask_);
+                any();
                 break;
             case Op::LoopBegin:
             case Op::FuncBegin: {
-                Frame f;
-                f.kind = in.op;
+                Frame& f = pushFrame(in.op);
                 f.saved = mask_;
                 f.gone.assign(n_, 0);
                 if (in.op == Op::LoopBegin) f.skip.assign(n_, 0);
-                frames_.push_back(std::move(f));
                 break;
             }
             case Op::LoopCond: {
@@ -345,6 +465,7 @@ void Vm::exec(const std::vector<Instr>& code) {
                 std::fill(f.skip.begin(), f.skip.end(), 0);
                 mask_ = f.saved;
                 restore(mask_);
+                any();
                 break;
             }
             case Op::Break:
@@ -359,6 +480,7 @@ void Vm::exec(const std::vector<Instr>& code) {
                         if (mask_[i]) (leaves ? f->gone : f->skip)[i] = 1;
                 }
                 std::fill(mask_.begin(), mask_.end(), 0);
+                allActive_ = false;
                 break;
             }
             case Op::Return: {
@@ -366,20 +488,21 @@ void Vm::exec(const std::vector<Instr>& code) {
                 for (size_t i = 0; i < n_; ++i)
                     if (mask_[i]) f->gone[i] = 1;
                 std::fill(mask_.begin(), mask_.end(), 0);
+                allActive_ = false;
                 break;
             }
             case Op::IllumBegin: {
-                IlluminanceState st;
+                IlluminanceState& st = pushIllum();
+                st.light = 0;
                 st.category = in.args[0];
                 st.P = in.args[1];
                 st.axis = in.args[2];
                 st.angle = in.args[3];
                 st.saved = mask_;
-                illum_.push_back(std::move(st));
                 break;
             }
             case Op::IllumNext: {
-                IlluminanceState& st = illum_.back();
+                IlluminanceState& st = illum_[illumCount_ - 1];
                 bool found = false;
                 const size_t lights = services_ ? services_->lightCount() : 0;
                 while (!found && st.light < lights) {
@@ -419,13 +542,13 @@ void Vm::exec(const std::vector<Instr>& code) {
                 break;
             }
             case Op::IllumEnd:
-                mask_ = std::move(illum_.back().saved);
-                illum_.pop_back();
+                mask_ = illum_[--illumCount_].saved;
                 restore(mask_);
+                any();
                 break;
             case Op::IlluminateBegin:
             case Op::SolarBegin: {
-                IlluminanceState st;
+                IlluminanceState& st = pushIllum();
                 st.saved = mask_;
                 illuminated_ = true;
                 const bool solar = in.op == Op::SolarBegin;
@@ -452,13 +575,13 @@ void Vm::exec(const std::vector<Instr>& code) {
                         if (cosine < cosAngle) mask_[i] = 0;
                     }
                 }
-                illum_.push_back(std::move(st));
+                any();
                 break;
             }
             case Op::LightEnd:
-                mask_ = std::move(illum_.back().saved);
-                illum_.pop_back();
+                mask_ = illum_[--illumCount_].saved;
                 restore(mask_);
+                any();
                 break;
         }
         ++pc;

@@ -14,9 +14,13 @@ namespace reyes::sl {
 class Vm {
 public:
     Vm(const Program& program, ShadingGrid& grid, const ShadingServices* services);
+    ~Vm();
+    Vm(const Vm&) = delete;
+    Vm& operator=(const Vm&) = delete;
 
-    /// Runs the parameter defaults (call before binding values, then run()).
-    void runDefaults();
+    /// Runs the parameter defaults (call before binding values, then run()); `bound[k]` true
+    /// skips parameter k's, whose value the binding gives.
+    void runDefaults(const std::vector<uint8_t>* bound = nullptr);
     void run();
 
     const Program& program() const { return prog_; }
@@ -28,23 +32,26 @@ public:
     uint32_t randomCalls = 0;
     /// The lights at the grid's own P, gathered once for ambient(), diffuse(), specular().
     const std::vector<LightSample>& lightsAtP();
+    /// normalize(L) of each of those lights at each point (shared by diffuse and specular).
+    const std::vector<std::vector<ShadeVec>>& lightDirections();
     ShadingGrid& grid() { return grid_; }
     const ShadingServices* services() const { return services_; }
     size_t points() const { return n_; }
 
     /// Register storage: element `e` of register r; point i is at data + i * stride.
-    float* data(int r, int e = 0) { return &floats_[offset_[size_t(r)] + size_t(e) * block(r)]; }
-    size_t stride(int r) const {
-        const RegInfo& ri = prog_.regs[size_t(r)];
-        return ri.varying ? size_t(components(ri.type)) : 0;
-    }
+    float* data(int r, int e = 0) { return base_[size_t(r)] + size_t(e) * block_[size_t(r)]; }
+    size_t stride(int r) const { return stride_[size_t(r)]; }
     std::string& str(int r) { return strings_[size_t(r)]; }
-    bool varying(int r) const { return prog_.regs[size_t(r)].varying; }
+    bool varying(int r) const { return stride_[size_t(r)] != 0; }
 
     /// Active points, as 0/1 per point.
     const std::vector<uint8_t>& mask() const { return mask_; }
     template <class F>
     void forActive(F&& f) {
+        if (allActive_) {
+            for (size_t i = 0; i < n_; ++i) f(i);
+            return;
+        }
         for (size_t i = 0; i < n_; ++i)
             if (mask_[i]) f(i);
     }
@@ -67,16 +74,6 @@ public:
         int P = -1, axis = -1, angle = -1, category = -1;
     };
 
-private:
-    size_t block(int r) const {
-        const RegInfo& ri = prog_.regs[size_t(r)];
-        return size_t(components(ri.type)) * (ri.varying ? n_ : 1);
-    }
-    void exec(const std::vector<Instr>& code);
-    bool any() const;
-    void bindGlobals();
-    void storeGlobals();
-
     struct Frame {
         Op kind;                    // IfBegin, LoopBegin, FuncBegin
         std::vector<uint8_t> saved; // the mask on entry
@@ -84,21 +81,53 @@ private:
         std::vector<uint8_t> gone;  // loop/function: points that broke or returned
         std::vector<uint8_t> skip;  // loop: points that continued this iteration
     };
+    /// Storage reused from run to run on each thread (nested runs, lights inside surfaces,
+    /// take the next one): no allocation per grid.
+    struct Scratch {
+        std::vector<float> floats;
+        std::vector<float*> base;
+        std::vector<size_t> block, stride, offset;
+        std::vector<uint8_t> aliased;  // registers that are the grid's own arrays
+        std::vector<std::string> strings;
+        std::vector<uint8_t> mask;
+        std::vector<Frame> frames;
+        std::vector<IlluminanceState> illum;
+        std::vector<LightSample> lights;
+        std::vector<std::vector<ShadeVec>> directions;
+    };
+
+private:
+    void exec(const std::vector<Instr>& code, size_t begin = 0, size_t end = ~size_t(0));
+    /// True when some point is active; also notes whether all are.
+    bool any();
+    template <class F>
+    void binary(const Instr& in, F f);
+    void bindGlobals();
+    void storeGlobals();
+
     void restore(std::vector<uint8_t>& m);  // and-not every enclosing loop's gone points
+    Frame& pushFrame(Op kind);
 
     const Program& prog_;
     ShadingGrid& grid_;
     const ShadingServices* services_;
     size_t n_;
-    std::vector<float> floats_;
-    std::vector<size_t> offset_;
-    std::vector<std::string> strings_;
-    std::vector<uint8_t> mask_;
-    std::vector<Frame> frames_;
-    std::vector<IlluminanceState> illum_;
+    Scratch& scratch_;
+    std::vector<float*>& base_;
+    std::vector<size_t>& block_;
+    std::vector<size_t>& stride_;
+    std::vector<std::string>& strings_;
+    std::vector<uint8_t>& mask_;
+    std::vector<Frame>& framePool_;
+    size_t frames_ = 0;  // frames in use, innermost last
+    std::vector<IlluminanceState>& illum_;
+    size_t illumCount_ = 0;
+    IlluminanceState& pushIllum();
     bool illuminated_ = false;
+    bool allActive_ = true;
+    std::vector<uint8_t>& aliased_;
     bool lightsGathered_ = false;
-    std::vector<LightSample> lights_;
+    std::vector<LightSample>& lights_;
 };
 
 // Shadeop helpers: component c of register r at point i, and triples as vectors.
