@@ -1,4 +1,6 @@
 // Compiled shaders bound to parameter values: the Shader and LightShader the renderer runs.
+#include <atomic>
+#include <cstdio>
 #include <fstream>
 
 #include <glm/gtc/matrix_inverse.hpp>
@@ -146,6 +148,67 @@ struct Binding {
     }
 };
 
+// Primitive variables named like parameters replace their values (RISpec 3.2 §4.1 and §5.x),
+// point by point where both vary.
+void bindPrimvars(sl::Vm& vm, const ShadingGrid& grid) {
+    if (grid.inputs.empty()) return;
+    const sl::Program& p = vm.program();
+    for (const sl::ShaderParam& param : p.params) {
+        if (param.output) continue;
+        const ShadingVar* in = grid.findInput(param.name);
+        const sl::RegInfo& ri = p.regs[size_t(param.reg)];
+        if (!in || ri.type == sl::Type::String) continue;
+        const size_t comps = size_t(sl::components(ri.type));
+        if (size_t(in->components) != comps * size_t(ri.elements())) continue;
+        const size_t n = vm.points();
+        if (!in->uniform && !ri.varying) {
+            static std::atomic<bool> warned{false};
+            if (!warned.exchange(true))
+                std::fprintf(stderr,
+                             "reyes: warning: primitive variable \"%s\" varies but parameter "
+                             "\"%s\" of shader \"%s\" is uniform (declare it varying); its "
+                             "first value is used\n",
+                             in->name.c_str(), param.name.c_str(), p.name.c_str());
+        }
+        for (int e = 0; e < ri.elements(); ++e) {
+            float* d = vm.data(param.reg, e);
+            for (size_t i = 0; i < (ri.varying ? n : 1); ++i) {
+                size_t from = in->uniform ? 0 : i;
+                for (size_t c = 0; c < comps; ++c)
+                    d[i * comps + c] =
+                        in->values[from * size_t(in->components) + size_t(e) * comps + c];
+            }
+        }
+    }
+}
+
+// Output parameters become the grid's outputs (AOVs, and what message passing reads).
+void collectOutputs(sl::Vm& vm, ShadingGrid& grid) {
+    const sl::Program& p = vm.program();
+    for (const sl::ShaderParam& param : p.params) {
+        if (!param.output) continue;
+        const sl::RegInfo& ri = p.regs[size_t(param.reg)];
+        if (ri.type == sl::Type::String) continue;
+        const size_t comps = size_t(sl::components(ri.type)), n = ri.varying ? vm.points() : 1;
+        ShadingVar* out = grid.findOutput(param.name);
+        if (!out) {
+            grid.outputs.emplace_back();
+            out = &grid.outputs.back();
+            out->name = param.name;
+        }
+        out->components = int(comps) * ri.elements();
+        out->uniform = !ri.varying;
+        out->values.resize(n * size_t(out->components));
+        for (int e = 0; e < ri.elements(); ++e) {
+            const float* d = vm.data(param.reg, e);
+            for (size_t i = 0; i < n; ++i)
+                for (size_t c = 0; c < comps; ++c)
+                    out->values[i * size_t(out->components) + size_t(e) * comps + c] =
+                        d[i * comps + c];
+        }
+    }
+}
+
 class SlSurface : public Shader {
 public:
     SlSurface(std::shared_ptr<const CompiledShader> s, Binding b)
@@ -157,7 +220,9 @@ public:
         vm.shaderToCurrent = binding_.shaderToCurrent;
         vm.runDefaults(&binding_.bound);
         binding_.apply(vm);
+        bindPrimvars(vm, grid);
         vm.run();
+        collectOutputs(vm, grid);
     }
 
 private:

@@ -1,0 +1,133 @@
+// Shaders from the shading language in whole renders: found on the search path, their outputs
+// as AOVs, primitive variables bound to parameters, displacement, lights in their own space,
+// and broken or missing shaders that fall back without stopping the render.
+#include <catch2/catch.hpp>
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+
+#include "tests/render_harness.h"
+
+using namespace reyes;
+using namespace reyes::test;
+namespace fs = std::filesystem;
+
+namespace {
+
+struct ShaderDir {
+    fs::path path;
+    ShaderDir() {
+        static int count = 0;
+        path = fs::temp_directory_path() /
+               ("reyes_shaders_" + std::to_string(::getpid()) + "_" + std::to_string(++count));
+        fs::create_directories(path);
+    }
+    ~ShaderDir() {
+        std::error_code ec;
+        fs::remove_all(path, ec);
+    }
+    void write(const std::string& name, const std::string& text) const {
+        std::ofstream(path / name) << text;
+    }
+    std::string option() const {
+        return "Option \"searchpath\" \"shader\" [\"" + path.string() + ":@\"]\n";
+    }
+};
+
+
+
+}  // namespace
+
+TEST_CASE("a shader's output is an AOV and primitive variables bind to its parameters",
+          "[render][shading]") {
+    ShaderDir dir;
+    dir.write("weighted.sl", R"(
+        surface weighted(varying float weight = 1; output varying color mycolor = 0) {
+            mycolor = color (s, t, weight);
+            Ci = Cs * weight;
+            Oi = 1;
+        })");
+    // A square over the whole screen; weight runs 0 -> 1 from left to right.
+    Rendered r = render(orthoCamera(64, 2, dir.option() + "DisplayChannel \"varying color mycolor\"\n" +
+                                               "Display \"+aov.exr\" \"openexr\" \"mycolor\"\n") +
+                        "WorldBegin\nSurface \"weighted\"\nColor [1 1 1]\n"
+                        "Polygon \"P\" [-1 -1 0  1 -1 0  1 1 0  -1 1 0] "
+                        "\"st\" [0 0  1 0  1 1  0 1] \"varying float weight\" [0 1 1 0]\n"
+                        "WorldEnd\n");
+    INFO(r.diagnostics);
+    REQUIRE(r.errors == 0);
+    const FrameBuffer& fb = r.image();
+    int c = fb.channel("mycolor.r");
+    if (c < 0) c = fb.channel("mycolor.R");
+    INFO("channels: " << [&] {
+        std::string s;
+        for (const auto& n : fb.names()) s += n + " ";
+        return s;
+    }());
+    REQUIRE(c >= 0);
+    for (int x : {8, 32, 56}) {
+        const float* p = fb.pixel(x, 32);
+        float weight = (float(x) + 0.5f) / 64.0f;
+        CHECK(p[kR] == Approx(weight).margin(0.02));          // Ci = Cs * weight
+        CHECK(p[c + 2] == Approx(weight).margin(0.02));       // the AOV's third component
+        CHECK(p[c] == Approx(weight).margin(0.02));           // s runs with x as well
+    }
+}
+
+TEST_CASE("displacement moves the surface: a displaced sphere covers the larger disk",
+          "[render][shading][displacement]") {
+    ShaderDir dir;
+    dir.write("inflate.sl", R"(
+        displacement inflate(float amount = 0.1) {
+            P += amount * normalize(N);
+            N = calculatenormal(P);
+        })");
+    auto coverage = [&](const std::string& displacement) {
+        Rendered r = render(orthoCamera(200, 4, dir.option()) +
+                            "WorldBegin\nSurface \"constant\"\n"
+                            "Attribute \"displacementbound\" \"sphere\" [0.15]\n" +
+                            displacement + "Sphere 0.5 -0.5 0.5 360\nWorldEnd\n");
+        INFO(r.diagnostics);
+        CHECK(r.errors == 0);
+        return r.sum(kA);
+    };
+    double plain = coverage(""), inflated = coverage("Displacement \"inflate\" \"amount\" [0.1]\n");
+    // 200 px over [-1, 1]: a disk of radius r covers pi (100 r)^2 pixels.
+    CHECK(plain == Approx(reyes::kPi * 50 * 50).epsilon(0.01));
+    CHECK(inflated == Approx(reyes::kPi * 60 * 60).epsilon(0.01));
+}
+
+TEST_CASE("a light's parameters are in its own space", "[render][shading][lights]") {
+    // A distantlight shining along +z of its space, declared under a 60 degree turn about y
+    // (a transform block: an attribute block would turn the light off again): on a plane
+    // facing the camera, matte shows Kd * intensity * cos(60).
+    Rendered r = render(orthoCamera(32, 2) +
+                        "WorldBegin\nTransformBegin\nRotate 60 0 1 0\n"
+                        "LightSource \"distantlight\" 1 \"intensity\" [1] "
+                        "\"from\" [0 0 0] \"to\" [0 0 1]\nTransformEnd\n"
+                        "Surface \"matte\" \"Ka\" [0] \"Kd\" [1]\nColor [1 1 1]\n"
+                        "Polygon \"P\" [-1 -1 0  1 -1 0  1 1 0  -1 1 0]\nWorldEnd\n");
+    INFO(r.diagnostics);
+    REQUIRE(r.errors == 0);
+    CHECK(r.image().pixel(16, 16)[kR] == Approx(0.5).epsilon(0.01));
+}
+
+TEST_CASE("broken and missing shaders are reported and fall back to defaultsurface",
+          "[render][shading][errors]") {
+    ShaderDir dir;
+    dir.write("broken.sl", "surface broken() {\n    Ci = undefinedthing;\n}\n");
+    Rendered r = render(orthoCamera(32, 1, dir.option()) +
+                        "WorldBegin\nAttributeBegin\nSurface \"broken\"\n"
+                        "Polygon \"P\" [-1 -1 0  0 -1 0  0 1 0  -1 1 0]\nAttributeEnd\n"
+                        "Surface \"nosuchshader\"\n"
+                        "Polygon \"P\" [0 -1 0  1 -1 0  1 1 0  0 1 0]\nWorldEnd\n");
+    INFO(r.diagnostics);
+    CHECK(r.diagnostics.find("broken.sl:2:10: error: undeclared variable 'undefinedthing'") !=
+          std::string::npos);
+    CHECK(r.diagnostics.find("shader \"broken\" does not compile") != std::string::npos);
+    CHECK(r.diagnostics.find("shader \"nosuchshader\" not found") != std::string::npos);
+    CHECK(r.errors == 2);
+    // Both halves still render, with defaultsurface (facing the eye: Ka + Kd = 1).
+    CHECK(r.image().pixel(8, 16)[kA] == Approx(1));
+    CHECK(r.image().pixel(24, 16)[kR] == Approx(1).epsilon(0.01));
+}
