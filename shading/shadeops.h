@@ -34,6 +34,8 @@ struct Builtin {
     bool alwaysVarying = false;
     /// Extra trailing arguments are accepted ("name", value pairs of texture calls).
     bool optionalPairs = false;
+    /// Any number of extra arguments of any type (printf, format, concat).
+    bool variadic = false;
 };
 
 /// Every built-in, overloads next to each other.
@@ -43,5 +45,7 @@ const std::vector<Builtin>& builtins();
 void addMathBuiltins(std::vector<Builtin>& out);
 void addGeometryBuiltins(std::vector<Builtin>& out);
 void addLightingBuiltins(std::vector<Builtin>& out);
+void addNoiseBuiltins(std::vector<Builtin>& out);
+void addStringBuiltins(std::vector<Builtin>& out);
 
 }  // namespace reyes::sl

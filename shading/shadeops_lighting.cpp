@@ -141,6 +141,8 @@ const std::vector<Builtin>& builtins() {
         addMathBuiltins(t);
         addGeometryBuiltins(t);
         addLightingBuiltins(t);
+        addNoiseBuiltins(t);
+        addStringBuiltins(t);
         return t;
     }();
     return table;

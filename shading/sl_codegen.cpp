@@ -1003,7 +1003,7 @@ private:
             if (name != b.name) continue;
             known = true;
             if (args.size() < b.args.size()) continue;
-            if (args.size() > b.args.size() && !b.optionalPairs) continue;
+            if (args.size() > b.args.size() && !b.optionalPairs && !b.variadic) continue;
             if (b.optionalPairs && (args.size() - b.args.size()) % 2) continue;
             int score = 0;
             bool ok = true;
@@ -1011,7 +1011,12 @@ private:
                 ok = matches(b.args[i], args[i]);
                 score += exactness(b.args[i], args[i]);
             }
-            for (size_t i = b.args.size(); ok && i < args.size(); i += 2)
+            for (size_t i = b.args.size(); ok && b.optionalPairs && i < args.size(); i += 2)
+                ok = args[i].type == Type::String;
+            // concat joins strings only.
+            for (size_t i = b.args.size(); ok && b.variadic && b.result == Arg::String &&
+                                           std::string(b.name) == "concat" && i < args.size();
+                 ++i)
                 ok = args[i].type == Type::String;
             if (prefer != Arg::Void && b.result == prefer) score += 100;
             if (ok && score > bestScore) {

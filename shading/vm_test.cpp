@@ -303,3 +303,57 @@ TEST_CASE("the whole standard library compiles", "[shading][vm][stdlib]") {
     }
     CHECK(count == 14);
 }
+
+TEST_CASE("noise, pnoise and cellnoise", "[shading][vm][noise]") {
+    ShadingGrid g = planeGrid(40, 40);
+    auto shader = bindShader(compile(R"(
+        surface t() {
+            point p = point (s * 7.3, t * 5.1, 0.37);
+            float n = noise(p);
+            float lattice = noise(point (floor(s * 7), floor(t * 5), 2));
+            float periodic = pnoise(s * 8, 4) - pnoise(s * 8 + 4, 4);
+            color cn = color noise(p);
+            Ci = color (n, lattice, periodic);
+            Oi = color (cellnoise(floor(s * 4) + 0.25) - cellnoise(floor(s * 4) + 0.75),
+                        cellnoise(s * 4), comp(cn, 0) - comp(cn, 1));
+        })"),
+                             {});
+    shader->run(g, Lights());
+    double sum = 0, sumSq = 0;
+    float lo = 1, hi = 0;
+    bool componentsDiffer = false;
+    for (size_t k = 0; k < g.count(); ++k) {
+        float n = g.Ci[k].x;
+        lo = std::min(lo, n);
+        hi = std::max(hi, n);
+        sum += n;
+        sumSq += n * n;
+        CHECK(g.Ci[k].y == Approx(0.5f).margin(1e-6));  // gradient noise is 0.5 on the lattice
+        CHECK(g.Ci[k].z == Approx(0.0f).margin(1e-6));  // period 4: the same 4 further on
+        CHECK(g.Oi[k].x == Approx(0.0f).margin(1e-6));  // cellnoise: constant inside a cell
+        CHECK(g.Oi[k].y >= 0.0f);
+        CHECK(g.Oi[k].y < 1.0f);
+        componentsDiffer = componentsDiffer || std::fabs(g.Oi[k].z) > 1e-3f;
+    }
+    double mean = sum / double(g.count()), var = sumSq / double(g.count()) - mean * mean;
+    CHECK(lo >= 0.0f);
+    CHECK(hi <= 1.0f);
+    CHECK(mean == Approx(0.5).margin(0.05));
+    CHECK(var > 0.002);  // it varies
+    CHECK(componentsDiffer);
+    // Continuity: neighbours 0.18 noise units apart differ by far less than the range.
+    for (int j = 0; j <= g.nv; ++j)
+        for (int i = 0; i < g.nu; ++i)
+            CHECK(std::fabs(g.Ci[g.index(i + 1, j)].x - g.Ci[g.index(i, j)].x) < 0.25f);
+}
+
+TEST_CASE("string functions: format, concat, match", "[shading][vm][strings]") {
+    ShadingGrid g = shade(R"(
+        surface t(string name = "brick") {
+            string s = format("%s-%03d.%g", name, 7, 0.5);
+            string c = concat(s, ".tx");
+            Ci = color (match("^brick-007\\.0\\.5\\.tx$", c), match("stone", c), 0);
+        })");
+    CHECK(g.Ci[0].x == 1.0f);
+    CHECK(g.Ci[0].y == 0.0f);
+}

@@ -1,4 +1,4 @@
-// libFuzzer target for the shading-language front end: any bytes as a shader source must give
+// libFuzzer target for the shading-language compiler: any bytes as a shader source must give
 // diagnostics, never a crash, a hang or unbounded memory. #include is confined to a folder that
 // does not exist, so the target reads no files.
 #include <cstddef>
@@ -13,6 +13,7 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
     options.includePath.push_back("/nonexistent-reyes-fuzz");
     reyes::SlDiagnostics diag;
     std::string tree;
-    reyes::checkShaderSource(source, "/nonexistent-reyes-fuzz/fuzz.sl", options, diag, &tree);
+    if (reyes::checkShaderSource(source, "/nonexistent-reyes-fuzz/fuzz.sl", options, diag, &tree))
+        reyes::compileShaderSource(source, "/nonexistent-reyes-fuzz/fuzz.sl", options, diag);
     return 0;
 }
