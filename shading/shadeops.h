@@ -46,6 +46,7 @@ void addMathBuiltins(std::vector<Builtin>& out);
 void addGeometryBuiltins(std::vector<Builtin>& out);
 void addLightingBuiltins(std::vector<Builtin>& out);
 void addNoiseBuiltins(std::vector<Builtin>& out);
+void addSplineBuiltins(std::vector<Builtin>& out);
 void addStringBuiltins(std::vector<Builtin>& out);
 
 }  // namespace reyes::sl

@@ -142,6 +142,7 @@ const std::vector<Builtin>& builtins() {
         addGeometryBuiltins(t);
         addLightingBuiltins(t);
         addNoiseBuiltins(t);
+        addSplineBuiltins(t);
         addStringBuiltins(t);
         return t;
     }();

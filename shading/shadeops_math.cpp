@@ -2,6 +2,8 @@
 #include <algorithm>
 #include <cmath>
 #include <cstring>
+#include <string>
+#include <vector>
 
 #include "shading/shadeops.h"
 #include "shading/vm.h"
@@ -159,6 +161,107 @@ void addMathBuiltins(std::vector<Builtin>& out) {
     out.push_back({"filterstep", A::Float, {A::Float, A::Float}, opStep, false, true});
     out.push_back({"random", A::Float, {}, opRandom, true});
     out.push_back({"random", A::Color, {}, opRandom, true});
+}
+
+}  // namespace reyes::sl
+
+namespace reyes::sl {
+
+namespace {
+
+// spline([basis,] x, v0, v1, ... vn) (RISpec 3.2 §15.1): the value at x in [0, 1] of the
+// piecewise cubic with these control values in that basis ("catmull-rom" when not named;
+// "bezier", "bspline"/"b-spline", "hermite", "power", "linear"), segments spread evenly over x.
+struct SplineBasis {
+    float m[4][4];
+    int step;
+};
+
+bool basisNamed(const std::string& name, SplineBasis& b) {
+    static const SplineBasis catmull{{{-0.5f, 1.5f, -1.5f, 0.5f},
+                                      {1, -2.5f, 2, -0.5f},
+                                      {-0.5f, 0, 0.5f, 0},
+                                      {0, 1, 0, 0}},
+                                     1};
+    static const SplineBasis bezier{{{-1, 3, -3, 1}, {3, -6, 3, 0}, {-3, 3, 0, 0}, {1, 0, 0, 0}}, 3};
+    static const SplineBasis bspline{{{-1.0f / 6, 3.0f / 6, -3.0f / 6, 1.0f / 6},
+                                      {3.0f / 6, -1, 3.0f / 6, 0},
+                                      {-3.0f / 6, 0, 3.0f / 6, 0},
+                                      {1.0f / 6, 4.0f / 6, 1.0f / 6, 0}},
+                                     1};
+    static const SplineBasis hermite{{{2, 1, -2, 1}, {-3, -2, 3, -1}, {0, 1, 0, 0}, {1, 0, 0, 0}}, 2};
+    static const SplineBasis power{{{1, 0, 0, 0}, {0, 1, 0, 0}, {0, 0, 1, 0}, {0, 0, 0, 1}}, 4};
+    if (name == "catmull-rom" || name.empty()) b = catmull;
+    else if (name == "bezier") b = bezier;
+    else if (name == "bspline" || name == "b-spline") b = bspline;
+    else if (name == "hermite") b = hermite;
+    else if (name == "power") b = power;
+    else return false;
+    return true;
+}
+
+float evalSpline(const std::string& basis, float x, const float* v, int n) {
+    if (n <= 0) return 0;
+    x = std::clamp(x, 0.0f, 1.0f);
+    if (basis == "linear") {
+        if (n == 1) return v[0];
+        float f = x * float(n - 1);
+        int k = std::min(int(f), n - 2);
+        return v[k] + (v[k + 1] - v[k]) * (f - float(k));
+    }
+    if (basis == "constant") return v[std::min(int(x * float(n)), n - 1)];
+    SplineBasis b;
+    if (!basisNamed(basis, b) || n < 4) return v[0];
+    int segments = (n - 4) / b.step + 1;
+    float f = x * float(segments);
+    int seg = std::min(int(f), segments - 1);
+    float t = f - float(seg);
+    const float* p = v + seg * b.step;
+    float T[4] = {t * t * t, t * t, t, 1};
+    float out = 0;
+    for (int r = 0; r < 4; ++r) {
+        float coeff = 0;
+        for (int c = 0; c < 4; ++c) coeff += T[c] * b.m[c][r];
+        out += coeff * p[r];
+    }
+    return out;
+}
+
+void opSpline(Vm& vm, const Instr& in) {
+    const bool named = vm.program().regs[size_t(in.args[0])].type == Type::String;
+    const std::string basis = named ? vm.str(in.args[0]) : std::string();
+    const size_t first = named ? 2 : 1;
+    const int x = in.args[first - 1];
+    const int n = int(in.args.size() - first);
+    std::vector<float> values(size_t(std::max(0, n)));
+    vm.forResult(in.dst, [&](size_t i) {
+        float xv = at(vm, x, vm.varying(x) ? i : 0);
+        for (int c = 0; c < in.comps; ++c) {
+            for (int k = 0; k < n; ++k) {
+                int r = in.args[first + size_t(k)];
+                int comps = components(vm.program().regs[size_t(r)].type);
+                values[size_t(k)] = at(vm, r, vm.varying(r) ? i : 0, comps > 1 ? c : 0);
+            }
+            at(vm, in.dst, i, c) = evalSpline(basis, xv, values.data(), n);
+        }
+    });
+}
+
+}  // namespace
+
+void addSplineBuiltins(std::vector<Builtin>& out) {
+    using A = Arg;
+    for (const std::vector<Arg>& head :
+         {std::vector<Arg>{A::Float, A::Float}, std::vector<Arg>{A::String, A::Float, A::Float}}) {
+        Builtin f{"spline", A::Float, head, opSpline};
+        f.variadic = true;
+        out.push_back(f);
+        std::vector<Arg> triple = head;
+        triple.back() = A::Triple;
+        Builtin t{"spline", A::Triple, triple, opSpline};
+        t.variadic = true;
+        out.push_back(t);
+    }
 }
 
 }  // namespace reyes::sl

@@ -357,3 +357,23 @@ TEST_CASE("string functions: format, concat, match", "[shading][vm][strings]") {
     CHECK(g.Ci[0].x == 1.0f);
     CHECK(g.Ci[0].y == 0.0f);
 }
+
+TEST_CASE("spline: catmull-rom through its control values, other bases", "[shading][vm][spline]") {
+    ShadingGrid g = shade(R"(
+        surface t() {
+            // Catmull-rom over 0, 1, 4, 9, 16, 25: n - 3 = 3 segments, 1..4, 4..9, 9..16.
+            float cr = spline(s, 0, 1, 4, 9, 16, 25);
+            float lin = spline("linear", s, 0, 10, 30);
+            color c = spline("bezier", t, color 0, color 1, color 1, color 0);
+            Ci = color (cr, lin, comp(c, 1));
+        })");
+    for (size_t k = 0; k < g.count(); ++k) {
+        float s = g.s[k], t = g.t[k];
+        // Catmull-rom reproduces quadratics: the control values are x^2 at x = 0..5 and the
+        // curve runs from x = 1 to 4, so the value at s is (1 + 3 s)^2.
+        CHECK(g.Ci[k].x == Approx((1 + 3 * s) * (1 + 3 * s)).margin(1e-3));
+        CHECK(g.Ci[k].y == Approx(s < 0.5f ? 20 * s : 10 + 40 * (s - 0.5f)).margin(1e-4));
+        // A bezier 0, 1, 1, 0 is 3 t (1 - t).
+        CHECK(g.Ci[k].z == Approx(3 * t * (1 - t)).margin(1e-5));
+    }
+}
