@@ -73,7 +73,7 @@ struct PrimState {
     MotionTransform objectToCamera;
     Mat4 open{1.0f}, openInverse{1.0f};
     bool flip = false;
-    std::shared_ptr<const Shader> surface, displacement;
+    std::shared_ptr<const Shader> surface, displacement, atmosphere;
     std::shared_ptr<const TrimRegion> trim;
     std::vector<const LightShader*> lights;
     float displacementPad = 0;  // object space
@@ -198,7 +198,8 @@ class FrameRenderer {
     std::mutex primsMutex_;  // procedurals add primitives while buckets render
     std::vector<std::unique_ptr<PrimState>> prims_;
     std::vector<std::shared_ptr<const LightShader>> lights_;
-    std::map<const ShaderBinding*, std::shared_ptr<const Shader>> surfaces_, displacements_;
+    std::map<const ShaderBinding*, std::shared_ptr<const Shader>> surfaces_, displacements_,
+        atmospheres_;
     std::unique_ptr<ShaderLibrary> shaders_;
     std::map<const TrimLoops*, std::shared_ptr<const TrimRegion>> trims_;
     std::vector<AovSpec> aovs_;
@@ -612,6 +613,8 @@ std::shared_ptr<ShadedGrid> FrameRenderer::shade(DicedGrid& d, const PrimState& 
         }
     }
     prim.surface->run(g, services);
+    // The atmosphere between the eye and the surface changes what the surface sends.
+    if (prim.atmosphere) prim.atmosphere->run(g, services);
 
     auto out = std::make_shared<ShadedGrid>();
     ShadedGrid& s = *out;
@@ -1017,6 +1020,14 @@ void FrameRenderer::addPrimitive(const FramePrimitive& fp, uint64_t key, const B
                     .emplace(db, shaders_->shader(*db, "displacement", db->shaderToCamera.at(open)))
                     .first;
         p->displacement = d->second;
+    }
+    if (const ShaderBinding* ab = p->attrs->atmosphere.get()) {
+        auto a = atmospheres_.find(ab);
+        if (a == atmospheres_.end())
+            a = atmospheres_
+                    .emplace(ab, shaders_->shader(*ab, "volume", ab->shaderToCamera.at(open)))
+                    .first;
+        p->atmosphere = a->second;
     }
     if (p->attrs->trims && !p->attrs->trims->empty()) {
         auto& region = trims_[p->attrs->trims.get()];

@@ -396,7 +396,7 @@ void SceneBuilder::Option(const std::string& name, ParamList& params) {
 void SceneBuilder::RelativeDetail(float d) { s_->options.relativeDetail = d; }
 
 void SceneBuilder::Imager(const std::string& name, ParamList&) {
-    if (name != "null" && !name.empty()) warnOnce("Imager: imager shaders come with the shading language; ignored");
+    if (name != "null" && !name.empty()) warnOnce("Imager: imager shaders are not run yet; ignored");
 }
 
 // Attributes --------------------------------------------------------------------------------

@@ -131,3 +131,16 @@ TEST_CASE("broken and missing shaders are reported and fall back to defaultsurfa
     CHECK(r.image().pixel(8, 16)[kA] == Approx(1));
     CHECK(r.image().pixel(24, 16)[kR] == Approx(1).epsilon(0.01));
 }
+
+TEST_CASE("an atmosphere shader fogs what the surface sends", "[render][shading][volume]") {
+    // fog: Ci = mix(Ci, background, 1 - exp(-length(I) / distance)); the plane is 5 away
+    // (orthographic: I is (0, 0, z)), so with distance 5 white becomes exp(-1).
+    Rendered r = render(orthoCamera(16, 1) +
+                        "WorldBegin\nSurface \"constant\"\nColor [1 1 1]\n"
+                        "Atmosphere \"fog\" \"distance\" [5] \"background\" [0 0 0]\n"
+                        "Polygon \"P\" [-1 -1 0  1 -1 0  1 1 0  -1 1 0]\nWorldEnd\n");
+    INFO(r.diagnostics);
+    REQUIRE(r.errors == 0);
+    CHECK(r.image().pixel(8, 8)[kR] == Approx(std::exp(-1.0)).epsilon(0.01));
+    CHECK(r.image().pixel(8, 8)[kA] == Approx(1.0));
+}
