@@ -117,8 +117,29 @@ uint64_t mixKey(uint64_t parent, uint64_t child) {
 class GridServices : public ShadingServices {
   public:
     GridServices(const std::vector<const LightShader*>& lights, const FrameScene& frame,
-                 const Mat4& objectToCamera, float open)
-        : lights_(lights), frame_(frame), objectToCamera_(objectToCamera), open_(open) {}
+                 const Mat4& objectToCamera, float open, const Attributes& attrs)
+        : lights_(lights),
+          frame_(frame),
+          objectToCamera_(objectToCamera),
+          open_(open),
+          attrs_(attrs) {}
+    bool attribute(const std::string& name, ShaderValue& out) const override {
+        if (name == "ShadingRate") out.floats = {attrs_.shadingRate};
+        else if (name == "Sides") out.floats = {float(attrs_.sides)};
+        else if (name == "Matte") out.floats = {attrs_.matte ? 1.0f : 0.0f};
+        else if (name == "identifier:name") out.strings = {attrs_.name};
+        else if (name == "displacementbound:sphere") out.floats = {attrs_.displacementBound};
+        else return fromParams(attrs_.values, name, out);
+        return true;
+    }
+    bool option(const std::string& name, ShaderValue& out) const override {
+        const RenderOptions& o = frame_.options;
+        if (name == "Format") out.floats = {float(o.xres), float(o.yres), o.pixelAspect};
+        else if (name == "Shutter") out.floats = {o.shutterOpen, o.shutterClose};
+        else if (name == "Clipping") out.floats = {o.hither, o.yon};
+        else return fromParams(o.values, name, out);
+        return true;
+    }
     size_t lightCount() const override { return lights_.size(); }
     void illuminate(size_t i, const ShadingGrid& g, LightSample& out) const override {
         lights_[i]->illuminate(g, out);
@@ -154,10 +175,22 @@ class GridServices : public ShadingServices {
         return false;
     }
 
+    // Attribute and Option values by "name:token".
+    static bool fromParams(const std::map<std::string, Param>& values, const std::string& name,
+                           ShaderValue& out) {
+        auto it = values.find(name);
+        if (it == values.end()) return false;
+        out.floats = it->second.floats;
+        for (int i : it->second.ints) out.floats.push_back(float(i));
+        out.strings = it->second.strings;
+        return true;
+    }
+
     const std::vector<const LightShader*>& lights_;
     const FrameScene& frame_;
     Mat4 objectToCamera_;
     float open_;
+    const Attributes& attrs_;
 };
 
 class FrameRenderer {
@@ -583,7 +616,7 @@ std::shared_ptr<ShadedGrid> FrameRenderer::shade(DicedGrid& d, const PrimState& 
     }
     g.Ci.assign(n, Vec3(0.0f));
     g.Oi.assign(n, Vec3(1.0f));
-    GridServices services(prim.lights, frame_, M, open);
+    GridServices services(prim.lights, frame_, M, open, *prim.attrs);
     if (prim.displacement) {
         // Displacement at shutter open moves P (and sets N); the same object-space offset
         // moves every motion key, so the displaced surface blurs as the undisplaced one would.

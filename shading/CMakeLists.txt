@@ -4,6 +4,7 @@ add_library(shading
     shadeops_geometry.cpp
     shadeops_lighting.cpp
     shadeops_math.cpp
+    shadeops_message.cpp
     shadeops_noise.cpp
     shadeops_string.cpp
     sl_ast.cpp

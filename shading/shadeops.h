@@ -23,6 +23,7 @@ enum class Arg : uint8_t {
     Matrix,
     String,
     Void,
+    Output,  ///< a variable of any type the call writes (attribute(), option(), ...)
 };
 
 struct Builtin {
@@ -47,6 +48,7 @@ void addGeometryBuiltins(std::vector<Builtin>& out);
 void addLightingBuiltins(std::vector<Builtin>& out);
 void addNoiseBuiltins(std::vector<Builtin>& out);
 void addSplineBuiltins(std::vector<Builtin>& out);
+void addMessageBuiltins(std::vector<Builtin>& out);
 void addStringBuiltins(std::vector<Builtin>& out);
 
 }  // namespace reyes::sl

@@ -143,6 +143,7 @@ const std::vector<Builtin>& builtins() {
         addLightingBuiltins(t);
         addNoiseBuiltins(t);
         addSplineBuiltins(t);
+        addMessageBuiltins(t);
         addStringBuiltins(t);
         return t;
     }();

@@ -52,6 +52,12 @@ struct LightSample {
     bool ambient = false;      ///< no direction: ambient light
 };
 
+/// A value the renderer answers a shader's attribute(), option() or message with.
+struct ShaderValue {
+    std::vector<float> floats;
+    std::vector<std::string> strings;
+};
+
 class ShadingServices {
 public:
     virtual ~ShadingServices() = default;
@@ -71,6 +77,12 @@ public:
         m = glm::mat4(1.0f);
         return true;
     }
+    /// attribute("name") of the primitive being shaded (RISpec 3.2 §15.7: "ShadingRate",
+    /// "Sides", "Matte", "identifier:name", and any Attribute as "name:token"). False if unknown.
+    virtual bool attribute(const std::string& name, ShaderValue& out) const { return false; }
+    /// option("name") of the frame ("Format", "FrameAspectRatio", "Shutter", "Clipping", and
+    /// any Option as "name:token"). False if unknown.
+    virtual bool option(const std::string& name, ShaderValue& out) const { return false; }
 };
 
 /// A shader bound to its parameters.

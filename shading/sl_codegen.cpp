@@ -971,6 +971,7 @@ private:
     }
 
     static bool matches(Arg want, const Val& v) {
+        if (want == Arg::Output) return true;  // any variable, arrays too
         if (v.array) return false;
         switch (want) {
             case Arg::Float: return v.type == Type::Float;
@@ -980,6 +981,7 @@ private:
             case Arg::Matrix: return v.type == Type::Matrix;
             case Arg::String: return v.type == Type::String;
             case Arg::Void: return false;
+            case Arg::Output: return true;  // checked to be a variable below
         }
         return false;
     }
@@ -1048,6 +1050,16 @@ private:
         std::vector<int> regs;
         for (size_t i = 0; i < args.size(); ++i) {
             Val v = args[i];
+            if (i < b.args.size() && b.args[i] == Arg::Output) {
+                const RegInfo& ri = p_.regs[size_t(v.reg)];
+                if (ri.name.empty() || p_.globals.count(ri.name)) {
+                    error(loc, std::string("argument ") + std::to_string(i + 1) + " of '" + name +
+                                   "' must be a variable (the call sets it)");
+                    return {};
+                }
+                if (!ri.varying && varyingDepth_ > 0)
+                    error(loc, "cannot set uniform '" + ri.name + "' under a varying condition");
+            }
             if (i < b.args.size()) {
                 switch (b.args[i]) {
                     case Arg::Float: v = convert(v, Type::Float, false, loc); break;
@@ -1062,7 +1074,8 @@ private:
                 }
             }
             if (!v.ok()) return {};
-            varying = varying || v.varying;
+            // What a call sets does not make its result vary.
+            if (!(i < b.args.size() && b.args[i] == Arg::Output)) varying = varying || v.varying;
             regs.push_back(v.reg);
         }
         Type rt = Type::Void;
@@ -1073,7 +1086,8 @@ private:
             case Arg::Triple: rt = firstTriple; break;
             case Arg::Matrix: rt = Type::Matrix; break;
             case Arg::String: rt = Type::String; break;
-            case Arg::Void: rt = Type::Void; break;
+            case Arg::Void:
+            case Arg::Output: rt = Type::Void; break;
         }
         if (rt == Type::String) varying = false;
         // Results of vector-valued geometry keep point/vector/normal as RSL types them.

@@ -394,7 +394,7 @@ void Vm::exec(const std::vector<Instr>& code, size_t begin, size_t end) {
             case Op::IndexSet: {
                 const int elements = prog_.regs[size_t(in.dst)].elements();
                 forResult(in.dst, [&](size_t i) {
-                    int e = std::clamp(int(at(in.c, i)), 0, elements - 1);
+                    int e = std::clamp(int(at(in.b, i)), 0, elements - 1);
                     float* dst = data(in.dst, e) + i * stride(in.dst);
                     for (int c = 0; c < comps; ++c) dst[c] = at(in.a, i, c);
                 });

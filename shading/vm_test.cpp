@@ -377,3 +377,19 @@ TEST_CASE("spline: catmull-rom through its control values, other bases", "[shadi
         CHECK(g.Ci[k].z == Approx(3 * t * (1 - t)).margin(1e-5));
     }
 }
+
+TEST_CASE("arrays with varying indices", "[shading][vm][arrays]") {
+    ShadingGrid g = shade(R"(
+        surface t() {
+            float a[4] = {1, 2, 3, 4};
+            float i = floor(s * 3.99);
+            a[i] = a[i] * 10;
+            Ci = color (a[0], a[1], a[i]);
+        })");
+    for (size_t k = 0; k < g.count(); ++k) {
+        int i = int(std::floor(g.s[k] * 3.99f));
+        CHECK(g.Ci[k].x == Approx(i == 0 ? 10 : 1));
+        CHECK(g.Ci[k].y == Approx(i == 1 ? 20 : 2));
+        CHECK(g.Ci[k].z == Approx(float(i + 1) * 10));
+    }
+}

@@ -144,3 +144,35 @@ TEST_CASE("an atmosphere shader fogs what the surface sends", "[render][shading]
     CHECK(r.image().pixel(8, 8)[kR] == Approx(std::exp(-1.0)).epsilon(0.01));
     CHECK(r.image().pixel(8, 8)[kA] == Approx(1.0));
 }
+
+TEST_CASE("shaders ask the renderer: attribute(), option(), rendererinfo()",
+          "[render][shading][messages]") {
+    ShaderDir dir;
+    dir.write("ask.sl", R"(
+        surface ask() {
+            uniform float rate = 0, res[3] = {0, 0, 0}, tint = 0, nothing = 7;
+            uniform string who = "", name = "";
+            float a = attribute("ShadingRate", rate);
+            float b = option("Format", res);
+            float c = attribute("user:tint", tint);
+            float d = attribute("no:such", nothing);
+            float e = rendererinfo("renderer", who);
+            float f = attribute("identifier:name", name);
+            Ci = color (rate * a, comp(color (res[0], res[1], res[2]), 0) * b / 100, tint * c);
+            Oi = color (d + (nothing == 7 ? 1 : 0), (who == "reyes" ? e : 0),
+                        (name == "thing" ? f : 0));
+        })");
+    Rendered r = render(orthoCamera(16, 1, dir.option()) +
+                        "WorldBegin\nShadingRate 0.5\nAttribute \"user\" \"float tint\" [0.25]\n"
+                        "Attribute \"identifier\" \"name\" \"thing\"\nSurface \"ask\"\n"
+                        "Polygon \"P\" [-1 -1 0  1 -1 0  1 1 0  -1 1 0]\nWorldEnd\n");
+    INFO(r.diagnostics);
+    REQUIRE(r.errors == 0);
+    const float* p = r.image().pixel(8, 8);
+    CHECK(p[kR] == Approx(0.5));    // ShadingRate
+    CHECK(p[kG] == Approx(0.16));   // Format: 16 / 100
+    CHECK(p[kB] == Approx(0.25));   // user:tint
+    // Oi is the alpha's source: unknown names leave variables alone and answer 0; the
+    // renderer's name and the identifier come back too (all three components 1: alpha 1).
+    CHECK(p[kA] == Approx(1.0));
+}
