@@ -59,6 +59,47 @@ void opRendererinfo(Vm& vm, const Instr& in) {
     answer(vm, in, found, v);
 }
 
+// A named uniform value from a list of shader variables, as a ShaderValue.
+bool fromVars(const std::vector<ShadingVar>& vars, const std::string& name, ShaderValue& v) {
+    for (const ShadingVar& var : vars) {
+        if (var.name != name) continue;
+        v.floats.assign(var.values.begin(),
+                        var.values.begin() + std::min<long>(long(var.values.size()), var.components));
+        return true;
+    }
+    return false;
+}
+
+// lightsource("param", var): inside illuminance, the current light's parameter.
+void opLightsource(Vm& vm, const Instr& in) {
+    ShaderValue v;
+    const LightSample* light = vm.currentLight();
+    bool found = light && fromVars(light->params, vm.str(in.args[0]), v);
+    answer(vm, in, found, v);
+}
+
+// surface("param", var): in a volume shader, an output of the surface shader of the grid,
+// point by point when both vary.
+void opSurface(Vm& vm, const Instr& in) {
+    const ShadingVar* var = nullptr;
+    for (const ShadingVar& o : vm.grid().outputs)
+        if (o.name == vm.str(in.args[0])) var = &o;
+    const int reg = in.args[1];
+    const RegInfo& ri = vm.program().regs[size_t(reg)];
+    if (var && !var->uniform && ri.varying && ri.type != Type::String &&
+        var->components == components(ri.type) && var->values.size() >= vm.points() * size_t(var->components)) {
+        const size_t comps = size_t(var->components);
+        vm.forActive([&](size_t i) {
+            for (size_t c = 0; c < comps; ++c) at(vm, reg, i, int(c)) = var->values[i * comps + c];
+        });
+        vm.forResult(in.dst, [&](size_t i) { at(vm, in.dst, i) = 1; });
+        return;
+    }
+    ShaderValue v;
+    bool found = fromVars(vm.grid().outputs, vm.str(in.args[0]), v);
+    answer(vm, in, found, v);
+}
+
 }  // namespace
 
 void addMessageBuiltins(std::vector<Builtin>& out) {
@@ -66,6 +107,8 @@ void addMessageBuiltins(std::vector<Builtin>& out) {
     out.push_back({"attribute", A::Float, {A::String, A::Output}, opAttribute});
     out.push_back({"option", A::Float, {A::String, A::Output}, opOption});
     out.push_back({"rendererinfo", A::Float, {A::String, A::Output}, opRendererinfo});
+    out.push_back({"lightsource", A::Float, {A::String, A::Output}, opLightsource});
+    out.push_back({"surface", A::Float, {A::String, A::Output}, opSurface});
 }
 
 }  // namespace reyes::sl

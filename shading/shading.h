@@ -50,6 +50,8 @@ struct LightSample {
     std::vector<ShadeVec> Cl;  ///< colour arriving at each point
     std::vector<ShadeVec> L;   ///< from the surface point towards the light (unnormalised)
     bool ambient = false;      ///< no direction: ambient light
+    /// The light's parameters and outputs, for lightsource() in illuminance (uniform values).
+    std::vector<ShadingVar> params;
 };
 
 /// A value the renderer answers a shader's attribute(), option() or message with.

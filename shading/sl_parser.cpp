@@ -490,7 +490,9 @@ private:
             n->text = take().text;
             return n;
         }
-        if (t.kind == Tok::Identifier && !isReserved(t.text)) {
+        // surface("name", v) and displacement(...) are message-passing calls, not definitions.
+        const bool messageCall = t.kind == Tok::Identifier && isShaderType(t.text) && peek(1).is("(");
+        if (t.kind == Tok::Identifier && (!isReserved(t.text) || messageCall)) {
             std::string name = take().text;
             if (accept("(")) {
                 auto n = std::make_unique<Node>(NodeKind::Call, loc);

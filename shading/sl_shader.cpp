@@ -246,6 +246,21 @@ public:
         out.Cl.assign(n, ShadeVec(0.0f));
         out.L.assign(n, ShadeVec(0.0f));
         out.ambient = !vm.illuminated();
+        // Its parameters (uniform ones), for lightsource() in the surface's illuminance.
+        out.params.clear();
+        for (const sl::ShaderParam& param : vm.program().params) {
+            const sl::RegInfo& ri = vm.program().regs[size_t(param.reg)];
+            if (ri.type == sl::Type::String || ri.varying) continue;
+            ShadingVar v;
+            v.name = param.name;
+            v.components = sl::components(ri.type) * ri.elements();
+            v.uniform = true;
+            for (int e = 0; e < ri.elements(); ++e) {
+                const float* d = vm.data(param.reg, e);
+                v.values.insert(v.values.end(), d, d + sl::components(ri.type));
+            }
+            out.params.push_back(std::move(v));
+        }
         const auto& globals = vm.program().globals;
         auto Cl = globals.find("Cl"), L = globals.find("L");
         if (Cl != globals.end()) {

@@ -30,6 +30,11 @@ public:
     glm::mat4 shaderToCurrent{1.0f};
     /// random() calls so far in this run (each call draws new numbers).
     uint32_t randomCalls = 0;
+    /// The light the innermost illuminance is on (null outside illuminance).
+    const LightSample* currentLight() const {
+        return illumCount_ > 0 && illum_[illumCount_ - 1].P >= 0 ? &illum_[illumCount_ - 1].sample
+                                                                  : nullptr;
+    }
     /// The lights at the grid's own P, gathered once for ambient(), diffuse(), specular().
     const std::vector<LightSample>& lightsAtP();
     /// normalize(L) of each of those lights at each point (shared by diffuse and specular).

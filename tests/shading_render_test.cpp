@@ -176,3 +176,37 @@ TEST_CASE("shaders ask the renderer: attribute(), option(), rendererinfo()",
     // renderer's name and the identifier come back too (all three components 1: alpha 1).
     CHECK(p[kA] == Approx(1.0));
 }
+
+TEST_CASE("message passing: lightsource() in illuminance, surface() in an atmosphere",
+          "[render][shading][messages]") {
+    ShaderDir dir;
+    dir.write("tagged.sl", R"(
+        light tagged(float intensity = 1; float tag = 0) {
+            solar (vector (0, 0, 1), 0) Cl = intensity;
+        })");
+    dir.write("readtags.sl", R"(
+        surface readtags(output varying color seen = 0) {
+            float sum = 0;
+            illuminance (P) {
+                float tag = -1;
+                if (lightsource("tag", tag) == 1) sum += tag;
+            }
+            seen = color (sum, 0, 0);
+            Ci = 0;
+            Oi = 1;
+        })");
+    dir.write("showseen.sl", R"(
+        volume showseen() {
+            color c = 0;
+            if (surface("seen", c) == 1) Ci = c / 10;
+        })");
+    Rendered r = render(orthoCamera(16, 1, dir.option()) +
+                        "WorldBegin\nLightSource \"tagged\" 1 \"tag\" [3]\n"
+                        "LightSource \"tagged\" 2 \"tag\" [4]\n"
+                        "Surface \"readtags\"\nAtmosphere \"showseen\"\n"
+                        "Polygon \"P\" [-1 -1 0  1 -1 0  1 1 0  -1 1 0]\nWorldEnd\n");
+    INFO(r.diagnostics);
+    REQUIRE(r.errors == 0);
+    // Both lights' tags were summed (3 + 4) and the atmosphere read the surface's output.
+    CHECK(r.image().pixel(8, 8)[kR] == Approx(0.7));
+}
