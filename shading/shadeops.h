@@ -45,6 +45,7 @@ const std::vector<Builtin>& builtins();
 // The category tables that builtins() joins.
 void addMathBuiltins(std::vector<Builtin>& out);
 void addGeometryBuiltins(std::vector<Builtin>& out);
+void addMoreGeometryBuiltins(std::vector<Builtin>& out);
 void addLightingBuiltins(std::vector<Builtin>& out);
 void addNoiseBuiltins(std::vector<Builtin>& out);
 void addSplineBuiltins(std::vector<Builtin>& out);

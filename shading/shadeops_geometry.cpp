@@ -352,3 +352,121 @@ void addGeometryBuiltins(std::vector<Builtin>& out) {
 }
 
 }  // namespace reyes::sl
+
+namespace reyes::sl {
+
+namespace {
+
+// Writes a float or triple output argument at point i (uniform outputs once).
+void put(Vm& vm, int reg, size_t i, const ShadeVec& v, int comps) {
+    size_t k = vm.varying(reg) ? i : 0;
+    for (int c = 0; c < comps; ++c) at(vm, reg, k, c) = v[c];
+}
+
+// fresnel(I, N, eta, output Kr, output Kt [, output R, output T]) (RISpec 3.2 §15.2): the
+// dielectric reflection and transmission coefficients (unpolarised), and the directions.
+void opFresnel(Vm& vm, const Instr& in) {
+    vm.forActive([&](size_t i) {
+        ShadeVec I = glm::normalize(vec(vm, in.args[0], vm.varying(in.args[0]) ? i : 0));
+        ShadeVec N = glm::normalize(vec(vm, in.args[1], vm.varying(in.args[1]) ? i : 0));
+        float eta = at(vm, in.args[2], vm.varying(in.args[2]) ? i : 0);
+        float c = -glm::dot(I, N);
+        float k = 1 - eta * eta * (1 - c * c);
+        float kr = 1, kt = 0;
+        ShadeVec T(0.0f);
+        if (k >= 0) {
+            float ct = std::sqrt(k);
+            float rs = (eta * c - ct) / (eta * c + ct), rp = (c - eta * ct) / (c + eta * ct);
+            kr = std::clamp(0.5f * (rs * rs + rp * rp), 0.0f, 1.0f);
+            kt = 1 - kr;
+            T = eta * I + (eta * c - ct) * N;
+        }
+        ShadeVec R = I + 2.0f * c * N;
+        put(vm, in.args[3], i, ShadeVec(kr), 1);
+        put(vm, in.args[4], i, ShadeVec(kt), 1);
+        if (in.args.size() > 5) put(vm, in.args[5], i, R, 3);
+        if (in.args.size() > 6) put(vm, in.args[6], i, T, 3);
+    });
+}
+
+// setxcomp(output p, x) and its kind: one component of a triple.
+template <int kComp>
+void opSetcomp(Vm& vm, const Instr& in) {
+    const int p = in.args[0], x = in.args[kComp < 0 ? 2 : 1];
+    vm.forActive([&](size_t i) {
+        size_t k = vm.varying(p) ? i : 0;
+        int c = kComp >= 0 ? kComp
+                           : std::clamp(int(at(vm, in.args[1], vm.varying(in.args[1]) ? i : 0)), 0, 2);
+        at(vm, p, k, c) = at(vm, x, vm.varying(x) ? i : 0);
+    });
+}
+
+// ptlined(P0, P1, Q): the distance from Q to the segment P0 P1.
+void opPtlined(Vm& vm, const Instr& in) {
+    vm.forResult(in.dst, [&](size_t i) {
+        ShadeVec a = vec(vm, in.args[0], vm.varying(in.args[0]) ? i : 0);
+        ShadeVec b = vec(vm, in.args[1], vm.varying(in.args[1]) ? i : 0);
+        ShadeVec q = vec(vm, in.args[2], vm.varying(in.args[2]) ? i : 0);
+        ShadeVec ab = b - a;
+        float len2 = glm::dot(ab, ab);
+        float t = len2 > 0 ? std::clamp(glm::dot(q - a, ab) / len2, 0.0f, 1.0f) : 0.0f;
+        at(vm, in.dst, i) = glm::length(q - (a + t * ab));
+    });
+}
+
+// rotate(Q, angle, P0, P1): Q turned by angle (radians) about the axis through P0 and P1.
+void opRotatePoint(Vm& vm, const Instr& in) {
+    vm.forResult(in.dst, [&](size_t i) {
+        ShadeVec q = vec(vm, in.args[0], vm.varying(in.args[0]) ? i : 0);
+        float angle = at(vm, in.args[1], vm.varying(in.args[1]) ? i : 0);
+        ShadeVec a = vec(vm, in.args[2], vm.varying(in.args[2]) ? i : 0);
+        ShadeVec b = vec(vm, in.args[3], vm.varying(in.args[3]) ? i : 0);
+        ShadeVec axis = b - a;
+        float len = glm::length(axis);
+        if (len == 0) {
+            setVec(vm, in.dst, i, q);
+            return;
+        }
+        axis /= len;
+        ShadeVec v = q - a;
+        // Rodrigues' rotation formula.
+        ShadeVec r = v * std::cos(angle) + glm::cross(axis, v) * std::sin(angle) +
+                     axis * glm::dot(axis, v) * (1 - std::cos(angle));
+        setVec(vm, in.dst, i, a + r);
+    });
+}
+
+// determinant(m); comp(m, row, col).
+void opDeterminant(Vm& vm, const Instr& in) {
+    vm.forResult(in.dst, [&](size_t i) {
+        at(vm, in.dst, i) = glm::determinant(matrixAt(vm, in.args[0], vm.varying(in.args[0]) ? i : 0));
+    });
+}
+void opMatrixComp(Vm& vm, const Instr& in) {
+    vm.forResult(in.dst, [&](size_t i) {
+        int r = std::clamp(int(at(vm, in.args[1], vm.varying(in.args[1]) ? i : 0)), 0, 3);
+        int c = std::clamp(int(at(vm, in.args[2], vm.varying(in.args[2]) ? i : 0)), 0, 3);
+        at(vm, in.dst, i) = at(vm, in.args[0], vm.varying(in.args[0]) ? i : 0, r * 4 + c);
+    });
+}
+
+}  // namespace
+
+void addMoreGeometryBuiltins(std::vector<Builtin>& out) {
+    using A = Arg;
+    out.push_back({"fresnel", A::Void, {A::Point, A::Point, A::Float, A::Output, A::Output},
+                   opFresnel});
+    out.push_back({"fresnel", A::Void,
+                   {A::Point, A::Point, A::Float, A::Output, A::Output, A::Output, A::Output},
+                   opFresnel});
+    out.push_back({"setxcomp", A::Void, {A::Output, A::Float}, opSetcomp<0>});
+    out.push_back({"setycomp", A::Void, {A::Output, A::Float}, opSetcomp<1>});
+    out.push_back({"setzcomp", A::Void, {A::Output, A::Float}, opSetcomp<2>});
+    out.push_back({"setcomp", A::Void, {A::Output, A::Float, A::Float}, opSetcomp<-1>});
+    out.push_back({"ptlined", A::Float, {A::Point, A::Point, A::Point}, opPtlined});
+    out.push_back({"rotate", A::Point, {A::Point, A::Float, A::Point, A::Point}, opRotatePoint});
+    out.push_back({"determinant", A::Float, {A::Matrix}, opDeterminant});
+    out.push_back({"comp", A::Float, {A::Matrix, A::Float, A::Float}, opMatrixComp});
+}
+
+}  // namespace reyes::sl

@@ -140,6 +140,7 @@ const std::vector<Builtin>& builtins() {
         std::vector<Builtin> t;
         addMathBuiltins(t);
         addGeometryBuiltins(t);
+        addMoreGeometryBuiltins(t);
         addLightingBuiltins(t);
         addNoiseBuiltins(t);
         addSplineBuiltins(t);

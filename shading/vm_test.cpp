@@ -393,3 +393,31 @@ TEST_CASE("arrays with varying indices", "[shading][vm][arrays]") {
         CHECK(g.Ci[k].z == Approx(float(i + 1) * 10));
     }
 }
+
+TEST_CASE("fresnel, setcomp, ptlined, rotate, determinant", "[shading][vm][builtins]") {
+    ShadingGrid g = shade(R"(
+        surface t() {
+            float kr, kt;
+            vector R, T;
+            vector dir = normalize(vector (s - 0.5, 0, 1));
+            fresnel(dir, normal (0, 0, -1), 1 / 1.5, kr, kt, R, T);
+            point p = point (1, 2, 3);
+            setycomp(p, 7);
+            setcomp(p, 2, s);
+            float d = ptlined(point (0, 0, 0), point (2, 0, 0), point (1, t, 0));
+            point r = rotate(point (1, 0, 0), PI / 2, point (0, 0, 0), point (0, 0, 1));
+            float det = determinant(matrix (2, 0, 0, 0,  0, 3, 0, 0,  0, 0, 4, 0,  0, 0, 0, 1));
+            Ci = color (kr + kt, kr, ycomp(p) + zcomp(p));
+            Oi = color (d, ycomp(r), det);
+        })");
+    for (size_t k = 0; k < g.count(); ++k) {
+        CHECK(g.Ci[k].x == Approx(1));  // energy is kept
+        // At normal incidence ((n1 - n2) / (n1 + n2))^2 = 0.04 for glass; more at grazing.
+        if (std::fabs(g.s[k] - 0.5f) < 1e-6f) CHECK(g.Ci[k].y == Approx(0.04).epsilon(0.01));
+        CHECK(g.Ci[k].y >= 0.039f);
+        CHECK(g.Ci[k].z == Approx(7 + g.s[k]));
+        CHECK(g.Oi[k].x == Approx(g.t[k]).margin(1e-6));
+        CHECK(g.Oi[k].y == Approx(1).margin(1e-6));
+        CHECK(g.Oi[k].z == Approx(24));
+    }
+}
