@@ -246,21 +246,25 @@ public:
         out.Cl.assign(n, ShadeVec(0.0f));
         out.L.assign(n, ShadeVec(0.0f));
         out.ambient = !vm.illuminated();
-        // Its parameters (uniform ones), for lightsource() in the surface's illuminance.
-        out.params.clear();
+        // Its parameters (uniform ones), for lightsource() in the surface's illuminance. The
+        // sample is reused grid after grid: names are kept, values rewritten in place.
+        size_t k = 0;
         for (const sl::ShaderParam& param : vm.program().params) {
             const sl::RegInfo& ri = vm.program().regs[size_t(param.reg)];
             if (ri.type == sl::Type::String || ri.varying) continue;
-            ShadingVar v;
-            v.name = param.name;
-            v.components = sl::components(ri.type) * ri.elements();
+            if (k == out.params.size()) out.params.emplace_back();
+            ShadingVar& v = out.params[k++];
+            if (v.name != param.name) v.name = param.name;
+            const int comps = sl::components(ri.type);
+            v.components = comps * ri.elements();
             v.uniform = true;
+            v.values.resize(size_t(v.components));
             for (int e = 0; e < ri.elements(); ++e) {
                 const float* d = vm.data(param.reg, e);
-                v.values.insert(v.values.end(), d, d + sl::components(ri.type));
+                std::copy(d, d + comps, v.values.begin() + long(e * comps));
             }
-            out.params.push_back(std::move(v));
         }
+        out.params.resize(k);
         const auto& globals = vm.program().globals;
         auto Cl = globals.find("Cl"), L = globals.find("L");
         if (Cl != globals.end()) {
