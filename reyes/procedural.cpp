@@ -9,6 +9,7 @@
 
 #include "reyes/procedural_program.h"
 #include "reyes/scene.h"
+#include "reyes/search_path.h"
 #include "ribparse/ribparse.h"
 
 namespace reyes {
@@ -108,19 +109,9 @@ std::string ProceduralHost::find(const std::string& name, const SourceLoc& loc,
             if (fs::is_regular_file(name + suffix, ec)) return name + suffix;
         return {};
     }
-    std::vector<std::string> dirs;
-    const std::string& path = world_.options().proceduralPath;
-    for (size_t a = 0; a <= path.size();) {
-        size_t e = std::min(path.find(':', a), path.size());
-        if (e > a) dirs.push_back(path.substr(a, e - a));
-        a = e + 1;
-    }
-    // Relative folders are tried from the working directory, then from the RIB file's.
+    std::vector<std::string> dirs = searchFolders(world_.options().proceduralPath, loc);
     if (loc.file) {
         fs::path ribDir = fs::path(*loc.file).parent_path();
-        size_t n = dirs.size();
-        for (size_t i = 0; i < n; ++i)
-            if (fs::path(dirs[i]).is_relative()) dirs.push_back((ribDir / dirs[i]).string());
         dirs.push_back(ribDir.empty() ? std::string(".") : ribDir.string());
     }
     dirs.push_back(shippedPlugins());

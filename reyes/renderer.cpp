@@ -1046,22 +1046,18 @@ void FrameRenderer::addPrimitive(const FramePrimitive& fp, uint64_t key, const B
         it = surfaces_.emplace(sb, shader).first;
     }
     p->surface = it->second;
-    if (const ShaderBinding* db = p->attrs->displacement.get()) {
-        auto d = displacements_.find(db);
-        if (d == displacements_.end())
-            d = displacements_
-                    .emplace(db, shaders_->shader(*db, "displacement", db->shaderToCamera.at(open)))
-                    .first;
-        p->displacement = d->second;
-    }
-    if (const ShaderBinding* ab = p->attrs->atmosphere.get()) {
-        auto a = atmospheres_.find(ab);
-        if (a == atmospheres_.end())
-            a = atmospheres_
-                    .emplace(ab, shaders_->shader(*ab, "volume", ab->shaderToCamera.at(open)))
-                    .first;
-        p->atmosphere = a->second;
-    }
+    // Each binding is compiled and bound once per frame, then shared by its primitives.
+    auto boundShader = [&](std::map<const ShaderBinding*, std::shared_ptr<const Shader>>& cache,
+                           const ShaderBinding* b, const char* type) {
+        auto found = cache.find(b);
+        if (found == cache.end())
+            found = cache.emplace(b, shaders_->shader(*b, type, b->shaderToCamera.at(open))).first;
+        return found->second;
+    };
+    if (const ShaderBinding* db = p->attrs->displacement.get())
+        p->displacement = boundShader(displacements_, db, "displacement");
+    if (const ShaderBinding* ab = p->attrs->atmosphere.get())
+        p->atmosphere = boundShader(atmospheres_, ab, "volume");
     if (p->attrs->trims && !p->attrs->trims->empty()) {
         auto& region = trims_[p->attrs->trims.get()];
         if (!region)

@@ -2,6 +2,8 @@
 
 #include <filesystem>
 
+#include "reyes/search_path.h"
+
 namespace reyes {
 
 namespace fs = std::filesystem;
@@ -38,22 +40,7 @@ std::string ShaderLibrary::find(const std::string& name, const SourceLoc& loc) c
                            : name + ".sl";
     if (file.find('/') != std::string::npos)
         return fs::is_regular_file(file, ec) ? file : std::string();
-    std::vector<std::string> dirs;
-    for (size_t a = 0; a <= searchPath_.size();) {
-        size_t e = std::min(searchPath_.find(':', a), searchPath_.size());
-        std::string d = searchPath_.substr(a, e - a);
-        if (d == "@") d = shippedFolder();
-        if (!d.empty()) dirs.push_back(d);
-        a = e + 1;
-    }
-    // Relative folders: from the working directory, then from the RIB file's.
-    if (loc.file) {
-        fs::path ribDir = fs::path(*loc.file).parent_path();
-        size_t n = dirs.size();
-        for (size_t i = 0; i < n; ++i)
-            if (fs::path(dirs[i]).is_relative()) dirs.push_back((ribDir / dirs[i]).string());
-    }
-    for (const std::string& d : dirs) {
+    for (const std::string& d : searchFolders(searchPath_, loc, shippedFolder())) {
         fs::path candidate = fs::path(d) / file;
         if (fs::is_regular_file(candidate, ec)) return candidate.string();
     }
@@ -115,6 +102,15 @@ std::vector<ShaderArgument> ShaderLibrary::arguments(const ParamList& params) {
     return out;
 }
 
+// What binding said of the RIB parameters (unknown names, wrong sizes), at the RIB request.
+void ShaderLibrary::reportBinding(const SlDiagnostics& sd, const ShaderBinding& b) {
+    for (const std::string& line : sd.lines()) {
+        size_t at = line.find("warning: ");
+        diag_.report(ErrorCode::BadToken, Severity::Warning, b.loc,
+                     at == std::string::npos ? line : line.substr(at + 9));
+    }
+}
+
 std::shared_ptr<const Shader> ShaderLibrary::defaultSurface() {
     std::lock_guard lock(mutex_);
     if (!default_) {
@@ -138,11 +134,7 @@ std::shared_ptr<const Shader> ShaderLibrary::shader(const ShaderBinding& b,
     if (!c) return wantType == "surface" ? defaultSurface() : nullptr;
     SlDiagnostics sd;
     auto bound = bindShader(c, arguments(b.params), &sd, &shaderToCamera);
-    for (const std::string& line : sd.lines())
-        diag_.report(ErrorCode::BadToken, Severity::Warning, b.loc,
-                     line.substr(line.find("warning: ") == std::string::npos
-                                     ? 0
-                                     : line.find("warning: ") + 9));
+    reportBinding(sd, b);
     return bound;
 }
 
@@ -157,11 +149,7 @@ std::shared_ptr<const LightShader> ShaderLibrary::light(const ShaderBinding& b,
     if (!c) return nullptr;
     SlDiagnostics sd;
     auto bound = bindLightShader(c, arguments(b.params), &sd, &shaderToCamera);
-    for (const std::string& line : sd.lines())
-        diag_.report(ErrorCode::BadToken, Severity::Warning, b.loc,
-                     line.substr(line.find("warning: ") == std::string::npos
-                                     ? 0
-                                     : line.find("warning: ") + 9));
+    reportBinding(sd, b);
     return bound;
 }
 

@@ -11,11 +11,6 @@ namespace reyes::sl {
 
 namespace {
 
-ShadeVec normalized(const ShadeVec& v) {
-    float l = glm::length(v);
-    return l > 0 ? v / l : ShadeVec(0.0f);
-}
-
 void opXcomp(Vm& vm, const Instr& in) {
     vm.forResult(in.dst, [&](size_t i) { at(vm, in.dst, i) = at(vm, in.args[0], i, 0); });
 }

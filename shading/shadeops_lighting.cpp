@@ -12,11 +12,6 @@ namespace reyes::sl {
 
 namespace {
 
-ShadeVec normalized(const ShadeVec& v) {
-    float l = glm::length(v);
-    return l > 0 ? v / l : ShadeVec(0.0f);
-}
-
 // ambient(): the sum of the ambient lights.
 void opAmbient(Vm& vm, const Instr& in) {
     const auto& lights = vm.lightsAtP();

@@ -143,6 +143,10 @@ inline ShadeVec vec(Vm& vm, int r, size_t i) {
     const float* d = vm.data(r) + i * vm.stride(r);
     return ShadeVec(d[0], d[1], d[2]);
 }
+inline ShadeVec normalized(const ShadeVec& v) {
+    float l = glm::length(v);
+    return l > 0 ? v / l : ShadeVec(0.0f);
+}
 inline void setVec(Vm& vm, int r, size_t i, const ShadeVec& v) {
     float* d = vm.data(r) + i * vm.stride(r);
     d[0] = v.x;
