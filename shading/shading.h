@@ -52,6 +52,8 @@ struct LightSample {
     bool ambient = false;      ///< no direction: ambient light
     /// The light's parameters and outputs, for lightsource() in illuminance (uniform values).
     std::vector<ShadingVar> params;
+    /// Its "__category" parameter: comma-separated names illuminance("name", ...) selects by.
+    std::string category;
 };
 
 /// A value the renderer answers a shader's attribute(), option() or message with.

@@ -265,6 +265,11 @@ public:
             }
         }
         out.params.resize(k);
+        out.category.clear();
+        for (const sl::ShaderParam& param : vm.program().params)
+            if (param.name == "__category" &&
+                vm.program().regs[size_t(param.reg)].type == sl::Type::String)
+                out.category = vm.str(param.reg);
         const auto& globals = vm.program().globals;
         auto Cl = globals.find("Cl"), L = globals.find("L");
         if (Cl != globals.end()) {

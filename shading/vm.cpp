@@ -48,6 +48,24 @@ void storeMatrix(const glm::mat4& r, float* m) {
 
 namespace {
 
+// illuminance("cat", ...) (RISpec 3.2 §15.4, the PRMan convention): "" takes every light; a
+// name takes the lights whose comma-separated __category holds it; "-name" those that do not.
+bool inCategory(const std::string& lightCategories, const std::string& wanted) {
+    if (wanted.empty()) return true;
+    const bool exclude = wanted[0] == '-';
+    const std::string name = exclude ? wanted.substr(1) : wanted;
+    bool found = false;
+    for (size_t a = 0; a <= lightCategories.size() && !found;) {
+        size_t e = std::min(lightCategories.find(',', a), lightCategories.size());
+        std::string c = lightCategories.substr(a, e - a);
+        while (!c.empty() && c.front() == ' ') c.erase(c.begin());
+        while (!c.empty() && c.back() == ' ') c.pop_back();
+        found = c == name;
+        a = e + 1;
+    }
+    return exclude ? !found : found;
+}
+
 // Per thread: one scratch per nesting level of running programs.
 struct ScratchPool {
     std::vector<std::unique_ptr<Vm::Scratch>> levels;
@@ -513,6 +531,8 @@ void Vm::exec(const std::vector<Instr>& code, size_t begin, size_t end) {
                         lightGrid.P[i] = ShadeVec(at(st.P, i, 0), at(st.P, i, 1), at(st.P, i, 2));
                     services_->illuminate(st.light++, lightGrid, st.sample);
                     if (st.sample.ambient) continue;  // ambient lights are not in illuminance
+                    if (st.category >= 0 && !inCategory(st.sample.category, str(st.category)))
+                        continue;
                     mask_ = st.saved;
                     restore(mask_);
                     int L = prog_.globals.at("L"), Cl = prog_.globals.at("Cl");

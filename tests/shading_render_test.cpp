@@ -210,3 +210,33 @@ TEST_CASE("message passing: lightsource() in illuminance, surface() in an atmosp
     // Both lights' tags were summed (3 + 4) and the atmosphere read the surface's output.
     CHECK(r.image().pixel(8, 8)[kR] == Approx(0.7));
 }
+
+TEST_CASE("illuminance selects lights by category", "[render][shading][lights]") {
+    ShaderDir dir;
+    dir.write("catlight.sl", R"(
+        light catlight(float intensity = 1; string __category = "") {
+            solar (vector (0, 0, 1), 0) Cl = intensity;
+        })");
+    dir.write("bycategory.sl", R"(
+        surface bycategory() {
+            color rim = 0, key = 0, other = 0;
+            illuminance ("rim", P) rim += Cl;
+            illuminance ("-rim", P) key += Cl;
+            illuminance ("", P) other += Cl;
+            Ci = color (comp(rim, 0), comp(key, 0), comp(other, 0)) / 10;
+            Oi = 1;
+        })");
+    Rendered r = render(orthoCamera(8, 1, dir.option()) +
+                        "WorldBegin\n"
+                        "LightSource \"catlight\" 1 \"intensity\" [1] \"string __category\" [\"rim,back\"]\n"
+                        "LightSource \"catlight\" 2 \"intensity\" [2] \"string __category\" [\"key\"]\n"
+                        "LightSource \"catlight\" 3 \"intensity\" [4]\n"
+                        "Surface \"bycategory\"\n"
+                        "Polygon \"P\" [-1 -1 0  1 -1 0  1 1 0  -1 1 0]\nWorldEnd\n");
+    INFO(r.diagnostics);
+    REQUIRE(r.errors == 0);
+    const float* p = r.image().pixel(4, 4);
+    CHECK(p[kR] == Approx(0.1));  // the rim light only
+    CHECK(p[kG] == Approx(0.6));  // all but the rim light: 2 + 4
+    CHECK(p[kB] == Approx(0.7));  // every light
+}
