@@ -2,6 +2,7 @@
 // 3.2 §11: float promotes to any triple, point, vector and normal convert to each other, colour
 // stays colour; uniform values promote to varying, never the reverse. Parameters are uniform
 // and locals varying unless declared otherwise. User functions are inlined at each call.
+#include <algorithm>
 #include <cmath>
 #include <map>
 
@@ -106,7 +107,8 @@ bool namedConstant(const std::string& name, double& value) {
 
 class Gen {
 public:
-    Gen(Program& p, SlDiagnostics& diag) : p_(p), diag_(diag) {}
+    Gen(Program& p, SlDiagnostics& diag, const std::vector<std::string>& varyingParams)
+        : p_(p), diag_(diag), varyingParams_(varyingParams) {}
 
     bool shader(const Node& s, const std::vector<const Node*>& functions) {
         p_.name = s.name;
@@ -118,7 +120,10 @@ public:
         out_ = &p_.defaults;
         for (const auto& d : s.kids[0]->kids) {
             Type t = typeOf(d->type.base);
-            bool varying = d->type.detail == Detail::Varying;
+            bool varying = d->type.detail == Detail::Varying ||
+                           (d->type.detail == Detail::Default &&
+                            std::find(varyingParams_.begin(), varyingParams_.end(), d->name) !=
+                                varyingParams_.end());
             if (t == Type::Void) {
                 error(d->loc, "parameter '" + d->name + "' cannot be void");
                 continue;
@@ -1229,14 +1234,15 @@ private:
     std::map<std::string, int> stringConsts_;
     int loopDepth_ = 0, varyingDepth_ = 0, inlineDepth_ = 0;
     Arg preferResult_ = Arg::Void;
+    std::vector<std::string> varyingParams_;
 };
 
 }  // namespace
 
 std::shared_ptr<Program> generate(const Node& shader, const std::vector<const Node*>& functions,
-                                  SlDiagnostics& diag) {
+                                  SlDiagnostics& diag, const std::vector<std::string>& varyingParams) {
     auto p = std::make_shared<Program>();
-    Gen g(*p, diag);
+    Gen g(*p, diag, varyingParams);
     if (!g.shader(shader, functions)) return nullptr;
     return p;
 }

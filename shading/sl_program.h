@@ -114,9 +114,12 @@ struct Program {
 
 /// Compiles the shader definition `shader` (with the file's functions) into a program.
 /// Returns null after reporting errors.
+/// `varyingParams` names parameters of default detail to make varying (primitive variables
+/// that vary are bound to them).
 std::shared_ptr<Program> generate(const struct Node& shader,
                                   const std::vector<const struct Node*>& functions,
-                                  SlDiagnostics& diag);
+                                  SlDiagnostics& diag,
+                                  const std::vector<std::string>& varyingParams = {});
 
 /// The program as text, one instruction per line (what `slc --dump` prints).
 std::string disassemble(const Program& p);

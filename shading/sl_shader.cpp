@@ -2,6 +2,8 @@
 #include <atomic>
 #include <cstdio>
 #include <fstream>
+#include <map>
+#include <mutex>
 
 #include <glm/gtc/matrix_inverse.hpp>
 #include <sstream>
@@ -18,6 +20,32 @@ namespace reyes {
 
 struct CompiledShader {
     std::shared_ptr<const sl::Program> program;
+    // What it was compiled from, to compile variants with parameters made varying.
+    std::string source, name;
+    SlCompileOptions options;
+
+    /// The program with `names` (parameters) varying; null if that does not compile (a
+    /// uniform use of one of them). Compiled once per set.
+    std::shared_ptr<const sl::Program> variant(const std::vector<std::string>& names) const {
+        std::lock_guard lock(mutex);
+        auto it = variants.find(names);
+        if (it != variants.end()) return it->second;
+        SlDiagnostics diag;
+        std::shared_ptr<const sl::Program> p;
+        std::vector<sl::Token> tokens = sl::preprocess(source, name, options, diag);
+        sl::NodePtr tree = sl::parse(tokens, diag);
+        const sl::Node* shader = nullptr;
+        std::vector<const sl::Node*> functions;
+        for (const auto& d : tree->kids) {
+            if (d->kind == sl::NodeKind::Function) functions.push_back(d.get());
+            if (d->kind == sl::NodeKind::Shader && !shader) shader = d.get();
+        }
+        if (shader && diag.errorCount() == 0) p = sl::generate(*shader, functions, diag, names);
+        variants[names] = p;
+        return p;
+    }
+    mutable std::mutex mutex;
+    mutable std::map<std::vector<std::string>, std::shared_ptr<const sl::Program>> variants;
 };
 
 std::shared_ptr<const CompiledShader> compileShaderSource(const std::string& source,
@@ -49,6 +77,9 @@ std::shared_ptr<const CompiledShader> compileShaderSource(const std::string& sou
     if (!program) return nullptr;
     auto out = std::make_shared<CompiledShader>();
     out->program = std::move(program);
+    out->source = source;
+    out->name = name;
+    out->options = options;
     return out;
 }
 
@@ -74,7 +105,7 @@ namespace {
 // Parameter values checked against the program once, at binding.
 struct Binding {
     struct Value {
-        int reg;
+        size_t param;  // index in Program::params (variants number registers their own way)
         std::vector<float> floats;
         std::vector<std::string> strings;
     };
@@ -107,7 +138,7 @@ struct Binding {
                                                std::to_string(given) + "; left at its default");
                 continue;
             }
-            Value v{param->reg, a.floats, a.strings};
+            Value v{size_t(param - p.params.data()), a.floats, a.strings};
             // Points, vectors and normals come in the shader's space; the program runs in
             // "current" space.
             if (ri.type == sl::Type::Point || ri.type == sl::Type::Vector ||
@@ -125,21 +156,22 @@ struct Binding {
                 }
             }
             values.push_back(std::move(v));
-            bound[size_t(param - p.params.data())] = 1;
+            bound[values.back().param] = 1;
         }
     }
 
     void apply(sl::Vm& vm) const {
         vm.shaderToCurrent = shaderToCurrent;
         for (const Value& v : values) {
+            const int reg = vm.program().params[v.param].reg;
             if (!v.strings.empty()) {
-                vm.str(v.reg) = v.strings[0];
+                vm.str(reg) = v.strings[0];
                 continue;
             }
-            const sl::RegInfo& ri = vm.program().regs[size_t(v.reg)];
+            const sl::RegInfo& ri = vm.program().regs[size_t(reg)];
             const size_t comps = size_t(sl::components(ri.type));
             for (int e = 0; e < ri.elements(); ++e) {
-                float* d = vm.data(v.reg, e);
+                float* d = vm.data(reg, e);
                 size_t n = ri.varying ? vm.points() : 1;
                 for (size_t i = 0; i < n; ++i)
                     for (size_t c = 0; c < comps; ++c) d[i * comps + c] = v.floats[size_t(e) * comps + c];
@@ -162,13 +194,13 @@ void bindPrimvars(sl::Vm& vm, const ShadingGrid& grid) {
         if (size_t(in->components) != comps * size_t(ri.elements())) continue;
         const size_t n = vm.points();
         if (!in->uniform && !ri.varying) {
+            // Only when no varying variant compiled (the shader uses it as a uniform).
             static std::atomic<bool> warned{false};
             if (!warned.exchange(true))
                 std::fprintf(stderr,
-                             "reyes: warning: primitive variable \"%s\" varies but parameter "
-                             "\"%s\" of shader \"%s\" is uniform (declare it varying); its "
-                             "first value is used\n",
-                             in->name.c_str(), param.name.c_str(), p.name.c_str());
+                             "reyes: warning: primitive variable \"%s\" varies but shader \"%s\" "
+                             "needs parameter \"%s\" uniform; its first value is used\n",
+                             in->name.c_str(), p.name.c_str(), param.name.c_str());
         }
         for (int e = 0; e < ri.elements(); ++e) {
             float* d = vm.data(param.reg, e);
@@ -216,7 +248,7 @@ public:
     void run(ShadingGrid& grid, const ShadingServices& services) const override {
         grid.Ci.resize(grid.count());
         grid.Oi.resize(grid.count());
-        sl::Vm vm(*shader_->program, grid, &services);
+        sl::Vm vm(programFor(grid), grid, &services);
         vm.shaderToCurrent = binding_.shaderToCurrent;
         vm.runDefaults(&binding_.bound);
         binding_.apply(vm);
@@ -226,6 +258,23 @@ public:
     }
 
 private:
+    // The program, or a variant with the uniform parameters that varying primitive variables
+    // of this grid bind to made varying (RenderMan binds them point by point).
+    const sl::Program& programFor(const ShadingGrid& grid) const {
+        const sl::Program& p = *shader_->program;
+        if (grid.inputs.empty()) return p;
+        std::vector<std::string> names;
+        for (const sl::ShaderParam& param : p.params) {
+            const sl::RegInfo& ri = p.regs[size_t(param.reg)];
+            if (param.output || ri.varying || ri.type == sl::Type::String) continue;
+            const ShadingVar* in = grid.findInput(param.name);
+            if (in && !in->uniform) names.push_back(param.name);
+        }
+        if (names.empty()) return p;
+        auto v = shader_->variant(names);
+        return v ? *v : p;
+    }
+
     std::shared_ptr<const CompiledShader> shader_;
     Binding binding_;
 };

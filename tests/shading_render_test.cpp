@@ -240,3 +240,21 @@ TEST_CASE("illuminance selects lights by category", "[render][shading][lights]")
     CHECK(p[kG] == Approx(0.6));  // all but the rim light: 2 + 4
     CHECK(p[kB] == Approx(0.7));  // every light
 }
+
+TEST_CASE("a varying primitive variable binds point by point to a uniform-by-default parameter",
+          "[render][shading][primvars]") {
+    ShaderDir dir;
+    dir.write("gain.sl", R"(
+        surface gain(float g = 1) {
+            Ci = Cs * g;
+            Oi = 1;
+        })");
+    Rendered r = render(orthoCamera(64, 2, dir.option()) +
+                        "WorldBegin\nSurface \"gain\"\nColor [1 1 1]\n"
+                        "Polygon \"P\" [-1 -1 0  1 -1 0  1 1 0  -1 1 0] "
+                        "\"varying float g\" [0 1 1 0]\nWorldEnd\n");
+    INFO(r.diagnostics);
+    REQUIRE(r.errors == 0);
+    for (int x : {8, 32, 56})
+        CHECK(r.image().pixel(x, 32)[kR] == Approx((float(x) + 0.5f) / 64.0f).margin(0.02));
+}
