@@ -72,6 +72,10 @@ struct RenderOptions {
     float relativeDetail = 1;
     /// Every Option value, by "name:token".
     std::map<std::string, Param> values;
+    /// The Imager shader ("" or "null": none), its parameters and where it was named.
+    std::string imager;
+    ParamList imagerParams;
+    SourceLoc imagerLoc;
 
     /// Frame aspect ratio and screen window as RISpec's defaults make them.
     float aspect() const;

@@ -217,6 +217,9 @@ class FrameRenderer {
     void processBucket(Bucket& b);
     std::shared_ptr<ShadedGrid> shade(DicedGrid& diced, const PrimState& prim, uint64_t key);
     void writeBucket(const Bucket& b, const std::vector<float>& pixels);
+    void copyBucket(const Bucket& b, const std::vector<float>& pixels);
+    std::vector<const LightShader*> lights_none_;  // imagers see no lights
+    Attributes imagerAttributes_;
     void writeOutputs(double seconds);
 
     FrameScene& frame_;
@@ -234,6 +237,7 @@ class FrameRenderer {
     std::map<const ShaderBinding*, std::shared_ptr<const Shader>> surfaces_, displacements_,
         atmospheres_;
     std::unique_ptr<ShaderLibrary> shaders_;
+    std::shared_ptr<const Shader> imager_;
     std::map<const TrimLoops*, std::shared_ptr<const TrimRegion>> trims_;
     std::vector<AovSpec> aovs_;
     int aovSize_ = 0;
@@ -407,6 +411,13 @@ void FrameRenderer::setup() {
     shaders_ = std::make_unique<ShaderLibrary>(frame_.options.shaderPath, diag_);
     for (const FrameLight& l : frame_.lights)
         lights_.push_back(shaders_->light(*l.binding, l.binding->shaderToCamera.at(open)));
+    if (!frame_.options.imager.empty()) {
+        ShaderBinding b;
+        b.name = frame_.options.imager;
+        b.params = frame_.options.imagerParams;
+        b.loc = frame_.options.imagerLoc;
+        imager_ = shaders_->shader(b, "imager", Mat4(1.0f));
+    }
     planOutputs();
 }
 
@@ -995,6 +1006,44 @@ void FrameRenderer::processBucket(Bucket& b) {
 }
 
 void FrameRenderer::writeBucket(const Bucket& b, const std::vector<float>& pixels) {
+    const int stride = 5 + aovSize_;
+    if (imager_ && b.x1 > b.x0 && b.y1 > b.y0) {
+        // The imager sees the bucket's filtered pixels as a grid: P the pixel's raster
+        // centre, Ci its (premultiplied) colour, Oi and alpha its coverage.
+        ShadingGrid g;
+        g.nu = b.x1 - b.x0 - 1;
+        g.nv = b.y1 - b.y0 - 1;
+        const size_t n = g.count();
+        g.P.resize(n);
+        g.Ci.resize(n);
+        g.Oi.resize(n);
+        g.alpha.resize(n);
+        for (size_t i = 0; i < n; ++i) {
+            const float* src = &pixels[i * size_t(stride)];
+            int x = b.x0 + int(i % size_t(g.nu + 1)), y = b.y0 + int(i / size_t(g.nu + 1));
+            g.P[i] = Vec3(float(x) + 0.5f, float(y) + 0.5f, 0.0f);
+            g.Ci[i] = Vec3(src[0], src[1], src[2]);
+            g.Oi[i] = Vec3(src[3]);
+            g.alpha[i] = src[3];
+        }
+        GridServices services(lights_none_, frame_, Mat4(1.0f), camera_.shutterOpen(),
+                              imagerAttributes_);
+        imager_->run(g, services);
+        std::vector<float> out = pixels;
+        for (size_t i = 0; i < n; ++i) {
+            float* dst = &out[i * size_t(stride)];
+            dst[0] = g.Ci[i].x;
+            dst[1] = g.Ci[i].y;
+            dst[2] = g.Ci[i].z;
+            dst[3] = g.alpha[i];
+        }
+        copyBucket(b, out);
+        return;
+    }
+    copyBucket(b, pixels);
+}
+
+void FrameRenderer::copyBucket(const Bucket& b, const std::vector<float>& pixels) {
     const int stride = 5 + aovSize_;
     for (int y = b.y0; y < b.y1; ++y)
         for (int x = b.x0; x < b.x1; ++x) {

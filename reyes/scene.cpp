@@ -395,8 +395,10 @@ void SceneBuilder::Option(const std::string& name, ParamList& params) {
 
 void SceneBuilder::RelativeDetail(float d) { s_->options.relativeDetail = d; }
 
-void SceneBuilder::Imager(const std::string& name, ParamList&) {
-    if (name != "null" && !name.empty()) warnOnce("Imager: imager shaders are not run yet; ignored");
+void SceneBuilder::Imager(const std::string& name, ParamList& params) {
+    s_->options.imager = name == "null" ? std::string() : name;
+    s_->options.imagerParams = params;
+    s_->options.imagerLoc = location();
 }
 
 // Attributes --------------------------------------------------------------------------------

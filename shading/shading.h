@@ -39,6 +39,7 @@ struct ShadingGrid {
     std::vector<ShadingVar> inputs;  ///< primitive variables
     // Outputs
     std::vector<ShadeVec> Ci, Oi;
+    std::vector<float> alpha;         ///< imager shaders: each pixel's coverage
     std::vector<ShadingVar> outputs;  ///< shader output variables (AOVs)
 
     ShadingVar* findOutput(const std::string& name);

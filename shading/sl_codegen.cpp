@@ -820,6 +820,7 @@ private:
         if (t == "light") return name != "Cl" && name != "Ol" && name != "L";
         if (t == "displacement") return name != "P" && name != "N";
         if (t == "volume") return name != "Ci" && name != "Oi";
+        if (t == "imager") return name != "Ci" && name != "Oi" && name != "alpha";
         return false;
     }
 

@@ -31,6 +31,7 @@ std::vector<float>* floatOf(ShadingGrid& g, const std::string& name) {
     if (name == "t") return &g.t;
     if (name == "u") return &g.u;
     if (name == "v") return &g.v;
+    if (name == "alpha") return &g.alpha;
     return nullptr;
 }
 
@@ -171,7 +172,7 @@ void Vm::bindGlobals() {
 
 void Vm::storeGlobals() {
     if (prog_.shaderType != "surface" && prog_.shaderType != "displacement" &&
-        prog_.shaderType != "volume")
+        prog_.shaderType != "volume" && prog_.shaderType != "imager")
         return;
     for (const auto& [name, reg] : prog_.globals) {
         if (aliased_[size_t(reg)]) continue;

@@ -301,7 +301,7 @@ TEST_CASE("the whole standard library compiles", "[shading][vm][stdlib]") {
         CHECK(s);
         ++count;
     }
-    CHECK(count == 14);
+    CHECK(count == 15);
 }
 
 TEST_CASE("noise, pnoise and cellnoise", "[shading][vm][noise]") {

@@ -258,3 +258,19 @@ TEST_CASE("a varying primitive variable binds point by point to a uniform-by-def
     for (int x : {8, 32, 56})
         CHECK(r.image().pixel(x, 32)[kR] == Approx((float(x) + 0.5f) / 64.0f).margin(0.02));
 }
+
+TEST_CASE("an imager shader fills the uncovered pixels", "[render][shading][imager]") {
+    // The background imager: Ci += (1 - alpha) * background; alpha = 1.
+    Rendered r = render(orthoCamera(16, 2, "Imager \"background\" \"background\" [0 0 1]\n") +
+                        "WorldBegin\nSurface \"constant\"\nColor [1 0 0]\n"
+                        "Polygon \"P\" [-1 -1 0  0 -1 0  0 1 0  -1 1 0]\nWorldEnd\n");
+    INFO(r.diagnostics);
+    REQUIRE(r.errors == 0);
+    const float* covered = r.image().pixel(3, 8);
+    const float* empty = r.image().pixel(12, 8);
+    CHECK(covered[kR] == Approx(1));
+    CHECK(covered[kB] == Approx(0));
+    CHECK(empty[kR] == Approx(0));
+    CHECK(empty[kB] == Approx(1));
+    CHECK(empty[kA] == Approx(1));
+}
