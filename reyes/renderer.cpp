@@ -15,6 +15,7 @@
 #include <set>
 
 #include "reyes/shader_library.h"
+#include "shading/texture.h"
 #include "reyes/camera.h"
 #include "reyes/filters.h"
 #include "reyes/hider.h"
@@ -117,12 +118,15 @@ uint64_t mixKey(uint64_t parent, uint64_t child) {
 class GridServices : public ShadingServices {
   public:
     GridServices(const std::vector<const LightShader*>& lights, const FrameScene& frame,
-                 const Mat4& objectToCamera, float open, const Attributes& attrs)
+                 const Mat4& objectToCamera, float open, const Attributes& attrs,
+                 TextureCache* textures)
         : lights_(lights),
           frame_(frame),
           objectToCamera_(objectToCamera),
           open_(open),
-          attrs_(attrs) {}
+          attrs_(attrs),
+          textures_(textures) {}
+    TextureCache* textures() const override { return textures_; }
     bool attribute(const std::string& name, ShaderValue& out) const override {
         if (name == "ShadingRate") out.floats = {attrs_.shadingRate};
         else if (name == "Sides") out.floats = {float(attrs_.sides)};
@@ -191,6 +195,7 @@ class GridServices : public ShadingServices {
     Mat4 objectToCamera_;
     float open_;
     const Attributes& attrs_;
+    TextureCache* textures_;
 };
 
 class FrameRenderer {
@@ -238,6 +243,7 @@ class FrameRenderer {
         atmospheres_;
     std::unique_ptr<ShaderLibrary> shaders_;
     std::shared_ptr<const Shader> imager_;
+    std::unique_ptr<TextureCache> textures_;
     std::map<const TrimLoops*, std::shared_ptr<const TrimRegion>> trims_;
     std::vector<AovSpec> aovs_;
     int aovSize_ = 0;
@@ -409,6 +415,7 @@ void FrameRenderer::setup() {
     // Lights, in camera space at shutter open.
     float open = camera_.shutterOpen();
     shaders_ = std::make_unique<ShaderLibrary>(frame_.options.shaderPath, diag_);
+    textures_ = std::make_unique<TextureCache>(frame_.options.texturePath);
     for (const FrameLight& l : frame_.lights)
         lights_.push_back(shaders_->light(*l.binding, l.binding->shaderToCamera.at(open)));
     if (!frame_.options.imager.empty()) {
@@ -627,7 +634,7 @@ std::shared_ptr<ShadedGrid> FrameRenderer::shade(DicedGrid& d, const PrimState& 
     }
     g.Ci.assign(n, Vec3(0.0f));
     g.Oi.assign(n, Vec3(1.0f));
-    GridServices services(prim.lights, frame_, M, open, *prim.attrs);
+    GridServices services(prim.lights, frame_, M, open, *prim.attrs, textures_.get());
     if (prim.displacement) {
         // Displacement at shutter open moves P (and sets N); the same object-space offset
         // moves every motion key, so the displaced surface blurs as the undisplaced one would.
@@ -1027,7 +1034,7 @@ void FrameRenderer::writeBucket(const Bucket& b, const std::vector<float>& pixel
             g.alpha[i] = src[3];
         }
         GridServices services(lights_none_, frame_, Mat4(1.0f), camera_.shutterOpen(),
-                              imagerAttributes_);
+                              imagerAttributes_, textures_.get());
         imager_->run(g, services);
         std::vector<float> out = pixels;
         for (size_t i = 0; i < n; ++i) {

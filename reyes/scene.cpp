@@ -1,6 +1,7 @@
 #include "scene.h"
 
 #include <algorithm>
+#include <filesystem>
 #include <cmath>
 
 #define GLM_ENABLE_EXPERIMENTAL
@@ -12,6 +13,7 @@
 #include "reyes/polygons.h"
 #include "reyes/procedural.h"
 #include "reyes/quadrics.h"
+#include "shading/texture.h"
 #include "reyes/subdiv.h"
 
 namespace reyes {
@@ -953,6 +955,38 @@ void SceneBuilder::addPrimitive(std::shared_ptr<const PrimitiveFactory> factory)
     ctx->id = s_->nextId++;
     ctx->proceduralDepth = s_->proceduralDepth;
     s_->scene->primitives.push_back({ctx, std::move(factory)});
+}
+
+// Textures (RISpec 3.2 §8): tiled, mip-mapped OpenEXR files. The picture is found from the
+// working directory, then beside the RIB file; the texture is written where it is named.
+namespace {
+std::string besideRib(const std::string& name, const SourceLoc& loc) {
+    std::error_code ec;
+    if (std::filesystem::exists(name, ec) || !loc.file) return name;
+    std::filesystem::path p = std::filesystem::path(*loc.file).parent_path() / name;
+    return std::filesystem::exists(p, ec) ? p.string() : name;
+}
+}  // namespace
+
+void SceneBuilder::MakeTexture(const std::string& picture, const std::string& texture,
+                               const std::string& swrap, const std::string& twrap,
+                               const std::string&, float, float, ParamList&) {
+    std::string why;
+    if (!makeTexture(besideRib(picture, location()), texture, wrapNamed(swrap), wrapNamed(twrap),
+                     why))
+        diag_.report(ErrorCode::BadFile, Severity::Error, location(),
+                     "MakeTexture: cannot make \"" + texture + "\" from \"" + picture + "\": " + why);
+}
+
+void SceneBuilder::MakeLatLongEnvironment(const std::string& picture, const std::string& texture,
+                                          const std::string&, float, float, ParamList&) {
+    std::string why;
+    // Around the horizon it repeats; at the poles it stops.
+    if (!makeTexture(besideRib(picture, location()), texture, TextureWrap::Periodic,
+                     TextureWrap::Clamp, why))
+        diag_.report(ErrorCode::BadFile, Severity::Error, location(),
+                     "MakeLatLongEnvironment: cannot make \"" + texture + "\" from \"" + picture +
+                         "\": " + why);
 }
 
 void SceneBuilder::Procedural(const std::string& name, const Strings& args, const BoundBox& b) {

@@ -145,6 +145,12 @@ public:
     void Curves(const std::string& type, const Ints& nvertices, const std::string& wrap,
                 ParamList& params) override;
     void Points(ParamList& params) override;
+    void MakeTexture(const std::string& picture, const std::string& texture,
+                     const std::string& swrap, const std::string& twrap, const std::string& filter,
+                     float swidth, float twidth, ParamList& params) override;
+    void MakeLatLongEnvironment(const std::string& picture, const std::string& texture,
+                                const std::string& filter, float swidth, float twidth,
+                                ParamList& params) override;
     void Procedural(const std::string& name, const Strings& args, const BoundBox& bound) override;
     void ProceduralCallback(std::shared_ptr<ProceduralFunction> procedural,
                             const BoundBox& bound) override;

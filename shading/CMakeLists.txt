@@ -7,16 +7,18 @@ add_library(shading
     shadeops_message.cpp
     shadeops_noise.cpp
     shadeops_string.cpp
+    shadeops_texture.cpp
     sl_ast.cpp
     sl_codegen.cpp
     sl_lexer.cpp
     sl_parser.cpp
     sl_preprocessor.cpp
     sl_shader.cpp
+    texture.cpp
     vm.cpp
 )
 target_include_directories(shading PUBLIC ${PROJECT_SOURCE_DIR})
-target_link_libraries(shading PUBLIC glm::glm)
+target_link_libraries(shading PUBLIC glm::glm PRIVATE OpenEXR::OpenEXR Imath::Imath)
 
 reyes_add_module_tests(NAME shading_tests
     SOURCES grid_derivatives_test.cpp sl_parser_test.cpp vm_test.cpp

@@ -50,6 +50,7 @@ void addLightingBuiltins(std::vector<Builtin>& out);
 void addNoiseBuiltins(std::vector<Builtin>& out);
 void addSplineBuiltins(std::vector<Builtin>& out);
 void addMessageBuiltins(std::vector<Builtin>& out);
+void addTextureBuiltins(std::vector<Builtin>& out);
 void addStringBuiltins(std::vector<Builtin>& out);
 
 }  // namespace reyes::sl

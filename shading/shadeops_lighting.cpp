@@ -1,7 +1,7 @@
 // Lighting built-ins (RISpec 3.2 §15.4): ambient, diffuse, specular, specularbrdf, phong, and
 // the ray-traced and texture calls, which answer their documented neutral values until the
-// ray-tracing and texture work provides them (trace: black, transmission: fully visible,
-// occlusion: none, environment and texture: black, shadow: unshadowed).
+// ray-tracing work provides them (trace: black, transmission: fully visible, occlusion:
+// none, shadow: unshadowed).
 #include <algorithm>
 #include <cmath>
 
@@ -121,12 +121,7 @@ void addLightingBuiltins(std::vector<Builtin>& out) {
                    true});
     out.push_back({"indirectdiffuse", A::Color, {A::Point, A::Point, A::Float}, opConstant<0>,
                    true, true});
-    for (Arg result : {A::Color, A::Float}) {
-        out.push_back({"environment", result, {A::String, A::Point}, opConstant<0>, true, true});
-        out.push_back({"texture", result, {A::String}, opConstant<0>, true, true});
-        out.push_back({"texture", result, {A::String, A::Float, A::Float}, opConstant<0>, true,
-                       true});
-    }
+
     out.push_back({"shadow", A::Float, {A::String, A::Point}, opConstant<0>, true, true});
 }
 
@@ -140,6 +135,7 @@ const std::vector<Builtin>& builtins() {
         addNoiseBuiltins(t);
         addSplineBuiltins(t);
         addMessageBuiltins(t);
+        addTextureBuiltins(t);
         addStringBuiltins(t);
         return t;
     }();

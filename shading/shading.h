@@ -85,6 +85,8 @@ public:
     /// attribute("name") of the primitive being shaded (RISpec 3.2 §15.7: "ShadingRate",
     /// "Sides", "Matte", "identifier:name", and any Attribute as "name:token"). False if unknown.
     virtual bool attribute(const std::string& name, ShaderValue& out) const { return false; }
+    /// The textures shaders read (null: every texture is black).
+    virtual class TextureCache* textures() const { return nullptr; }
     /// option("name") of the frame ("Format", "FrameAspectRatio", "Shutter", "Clipping", and
     /// any Option as "name:token"). False if unknown.
     virtual bool option(const std::string& name, ShaderValue& out) const { return false; }

@@ -6,6 +6,11 @@
 #include <filesystem>
 #include <fstream>
 
+#include <ImfChannelList.h>
+#include <ImfFrameBuffer.h>
+#include <ImfHeader.h>
+#include <ImfOutputFile.h>
+
 #include "tests/render_harness.h"
 
 using namespace reyes;
@@ -273,4 +278,83 @@ TEST_CASE("an imager shader fills the uncovered pixels", "[render][shading][imag
     CHECK(empty[kR] == Approx(0));
     CHECK(empty[kB] == Approx(1));
     CHECK(empty[kA] == Approx(1));
+}
+
+namespace {
+
+// An RGBA EXR of w x h pixels whose red runs with x and green with y (texel centres), or a
+// black and white checkerboard of 1-pixel squares.
+void writeImage(const std::string& path, int w, int h, bool checker) {
+    Imf::Header header(w, h);
+    header.channels().insert("R", Imf::Channel(Imf::FLOAT));
+    header.channels().insert("G", Imf::Channel(Imf::FLOAT));
+    header.channels().insert("B", Imf::Channel(Imf::FLOAT));
+    std::vector<float> r(size_t(w * h)), g(size_t(w * h)), b(size_t(w * h));
+    for (int y = 0; y < h; ++y)
+        for (int x = 0; x < w; ++x) {
+            size_t k = size_t(y * w + x);
+            if (checker) {
+                r[k] = g[k] = b[k] = float((x + y) % 2);
+            } else {
+                r[k] = (float(x) + 0.5f) / float(w);
+                g[k] = (float(y) + 0.5f) / float(h);
+                b[k] = 0.5f;
+            }
+        }
+    Imf::FrameBuffer fb;
+    fb.insert("R", Imf::Slice(Imf::FLOAT, reinterpret_cast<char*>(r.data()), sizeof(float),
+                              sizeof(float) * size_t(w)));
+    fb.insert("G", Imf::Slice(Imf::FLOAT, reinterpret_cast<char*>(g.data()), sizeof(float),
+                              sizeof(float) * size_t(w)));
+    fb.insert("B", Imf::Slice(Imf::FLOAT, reinterpret_cast<char*>(b.data()), sizeof(float),
+                              sizeof(float) * size_t(w)));
+    Imf::OutputFile out(path.c_str(), header);
+    out.setFrameBuffer(fb);
+    out.writePixels(h);
+}
+
+}  // namespace
+
+TEST_CASE("MakeTexture and texture(): bilinear where magnified, mip-mapped where minified",
+          "[render][shading][texture]") {
+    ShaderDir dir;
+    writeImage((dir.path / "ramp.exr").string(), 16, 16, false);
+    writeImage((dir.path / "checker.exr").string(), 256, 256, true);
+    dir.write("textured.sl", R"(
+        surface textured(string map = "") {
+            Ci = color texture(map, s, t);
+            Oi = 1;
+        })");
+    const std::string tex = (dir.path / "ramp.tex").string(), chk = (dir.path / "checker.tex").string();
+    auto scene = [&](const std::string& map, float size) {
+        std::ostringstream s;
+        s << "MakeTexture \"" << (dir.path / "ramp.exr").string() << "\" \"" << tex
+          << "\" \"clamp\" \"clamp\" \"box\" 1 1\n"
+          << "MakeTexture \"" << (dir.path / "checker.exr").string() << "\" \"" << chk
+          << "\" \"periodic\" \"periodic\" \"box\" 1 1\n"
+          << orthoCamera(64, 2, dir.option()) << "WorldBegin\nSurface \"textured\" \"map\" \"" << map
+          << "\"\nPolygon \"P\" [" << -size << " " << -size << " 0  " << size << " " << -size
+          << " 0  " << size << " " << size << " 0  " << -size << " " << size << " 0] "
+          << "\"st\" [0 0  1 0  1 1  0 1]\nWorldEnd\n";
+        return render(s.str());
+    };
+    Rendered ramp = scene(tex, 1);
+    INFO(ramp.diagnostics);
+    REQUIRE(ramp.errors == 0);
+    // Magnified 4x: bilinear between texel centres reproduces the ramp (s and t themselves);
+    // raster y runs down while t runs up the polygon.
+    for (int x : {10, 32, 50})
+        for (int y : {12, 40}) {
+            float s = (float(x) + 0.5f) / 64, t = 1 - (float(y) + 0.5f) / 64;
+            CHECK(ramp.image().pixel(x, y)[kR] == Approx(s).margin(0.02));
+            CHECK(ramp.image().pixel(x, y)[kG] == Approx(t).margin(0.02));
+        }
+    // 256 texels of checkerboard over 8 pixels: the mip levels average it to grey, where a
+    // point sample would give black or white.
+    Rendered small = scene(chk, 0.125f);
+    REQUIRE(small.errors == 0);
+    for (int x = 29; x <= 34; ++x)
+        for (int y = 29; y <= 34; ++y) CHECK(small.image().pixel(x, y)[kR] == Approx(0.5).margin(0.1));
+    CHECK(fs::exists(tex));
+    CHECK(!fs::exists(tex + ".tmp"));
 }

@@ -1,0 +1,139 @@
+// Texture built-ins (RISpec 3.2 §15.5): texture(name [, s, t]) and environment(name, D), as float
+// (the first channel) or colour, filtered over the footprint of each point on the grid (the
+// derivatives of s and t, or of the direction, times du and dv), with the "blur", "width",
+// "swidth" and "twidth" options. A texture that cannot be read is black (reported once).
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+
+#include "shading/shadeops.h"
+#include "shading/texture.h"
+#include "shading/vm.h"
+
+namespace reyes::sl {
+
+namespace {
+
+constexpr float kPi = 3.14159265358979323846f;
+
+struct Options {
+    float blur = 0, swidth = 1, twidth = 1;
+};
+
+Options readOptions(Vm& vm, const Instr& in, size_t first) {
+    Options o;
+    for (size_t k = first; k + 1 < in.args.size(); k += 2) {
+        const std::string& name = vm.str(in.args[k]);
+        float v = at(vm, in.args[k + 1], 0);
+        if (name == "blur") o.blur = v;
+        else if (name == "width") o.swidth = o.twidth = v;
+        else if (name == "swidth") o.swidth = v;
+        else if (name == "twidth") o.twidth = v;
+    }
+    return o;
+}
+
+std::shared_ptr<const TextureImage> find(Vm& vm, const Instr& in) {
+    TextureCache* cache = vm.services() ? vm.services()->textures() : nullptr;
+    if (!cache) return nullptr;
+    std::string why;
+    auto t = cache->get(vm.str(in.args[0]), &why);
+    if (!t && !why.empty())
+        std::fprintf(stderr, "%s: warning: texture \"%s\" %s; black\n", in.loc.str().c_str(),
+                     vm.str(in.args[0]).c_str(), why.c_str());
+    return t;
+}
+
+// Values of a float register at every point, and their footprint along the grid.
+void footprint(Vm& vm, int reg, std::vector<float>& v, std::vector<float>& width) {
+    ShadingGrid& g = vm.grid();
+    const size_t n = vm.points();
+    v.resize(n);
+    for (size_t i = 0; i < n; ++i) v[i] = at(vm, reg, vm.varying(reg) ? i : 0);
+    width.assign(n, 0.0f);
+    if (g.count() != n || n < 2) return;
+    std::vector<float> du, dv;
+    gridDerivatives(g, v, du, dv);
+    for (size_t i = 0; i < n; ++i) width[i] = std::max(std::fabs(du[i] * g.du), std::fabs(dv[i] * g.dv));
+}
+
+void store(Vm& vm, const Instr& in, size_t i, const float rgba[4]) {
+    for (int c = 0; c < in.comps; ++c) at(vm, in.dst, i, c) = rgba[c];
+}
+
+void opTexture(Vm& vm, const Instr& in) {
+    auto tex = find(vm, in);
+    const bool explicitST = in.args.size() >= 3 &&
+                            vm.program().regs[size_t(in.args[1])].type == Type::Float;
+    Options o = readOptions(vm, in, explicitST ? 3 : 1);
+    std::vector<float> s, t, ws, wt;
+    if (explicitST) {
+        footprint(vm, in.args[1], s, ws);
+        footprint(vm, in.args[2], t, wt);
+    } else {
+        // texture("name"): the surface's own s and t.
+        ShadingGrid& g = vm.grid();
+        s = g.s;
+        t = g.t;
+        s.resize(vm.points(), 0.0f);
+        t.resize(vm.points(), 0.0f);
+        ws.assign(s.size(), 0.0f);
+        wt.assign(t.size(), 0.0f);
+        if (g.count() == vm.points() && vm.points() > 1) {
+            std::vector<float> du, dv;
+            gridDerivatives(g, s, du, dv);
+            for (size_t i = 0; i < s.size(); ++i) ws[i] = std::max(std::fabs(du[i] * g.du), std::fabs(dv[i] * g.dv));
+            gridDerivatives(g, t, du, dv);
+            for (size_t i = 0; i < t.size(); ++i) wt[i] = std::max(std::fabs(du[i] * g.du), std::fabs(dv[i] * g.dv));
+        }
+    }
+    vm.forResult(in.dst, [&](size_t i) {
+        float rgba[4] = {0, 0, 0, 1};
+        if (tex) tex->lookup(s[i], t[i], ws[i] * o.swidth, wt[i] * o.twidth, o.blur, rgba);
+        store(vm, in, i, rgba);
+    });
+}
+
+// environment(name, D): a lat-long map, +y up, s around from -z, t from the top.
+void opEnvironment(Vm& vm, const Instr& in) {
+    auto tex = find(vm, in);
+    Options o = readOptions(vm, in, 2);
+    const size_t n = vm.points();
+    std::vector<float> s(n), t(n);
+    for (size_t i = 0; i < n; ++i) {
+        ShadeVec d = normalized(vec(vm, in.args[1], vm.varying(in.args[1]) ? i : 0));
+        s[i] = 0.5f + std::atan2(d.x, -d.z) / (2 * kPi);
+        t[i] = std::acos(std::clamp(d.y, -1.0f, 1.0f)) / kPi;
+    }
+    std::vector<float> ws(n, 0.0f), wt(n, 0.0f);
+    ShadingGrid& g = vm.grid();
+    if (g.count() == n && n > 1) {
+        std::vector<float> du, dv;
+        gridDerivatives(g, s, du, dv);
+        for (size_t i = 0; i < n; ++i) {
+            // Across the seam s jumps by 1: the short way round.
+            float a = std::fabs(du[i] * g.du), b = std::fabs(dv[i] * g.dv);
+            ws[i] = std::min(std::max(a, b), 1.0f - std::max(a, b));
+        }
+        gridDerivatives(g, t, du, dv);
+        for (size_t i = 0; i < n; ++i) wt[i] = std::max(std::fabs(du[i] * g.du), std::fabs(dv[i] * g.dv));
+    }
+    vm.forResult(in.dst, [&](size_t i) {
+        float rgba[4] = {0, 0, 0, 1};
+        if (tex) tex->lookup(s[i], t[i], ws[i] * o.swidth, wt[i] * o.twidth, o.blur, rgba);
+        store(vm, in, i, rgba);
+    });
+}
+
+}  // namespace
+
+void addTextureBuiltins(std::vector<Builtin>& out) {
+    using A = Arg;
+    for (Arg result : {A::Color, A::Float}) {
+        out.push_back({"texture", result, {A::String}, opTexture, true, true});
+        out.push_back({"texture", result, {A::String, A::Float, A::Float}, opTexture, true, true});
+        out.push_back({"environment", result, {A::String, A::Point}, opEnvironment, true, true});
+    }
+}
+
+}  // namespace reyes::sl

@@ -1,0 +1,240 @@
+#include "shading/texture.h"
+
+#include <ImfArray.h>
+#include <ImfChannelList.h>
+#include <ImfFrameBuffer.h>
+#include <ImfHeader.h>
+#include <ImfInputFile.h>
+#include <ImfStringAttribute.h>
+#include <ImfTiledOutputFile.h>
+#include <ImfTiledInputFile.h>
+
+#include <algorithm>
+#include <cmath>
+#include <filesystem>
+
+namespace reyes {
+
+namespace fs = std::filesystem;
+
+TextureWrap wrapNamed(const std::string& name) {
+    if (name == "clamp") return TextureWrap::Clamp;
+    if (name == "black") return TextureWrap::Black;
+    return TextureWrap::Periodic;
+}
+
+namespace {
+
+const char* wrapName(TextureWrap w) {
+    return w == TextureWrap::Clamp ? "clamp" : w == TextureWrap::Black ? "black" : "periodic";
+}
+
+// Reads R, G, B, A (or Y) of an image into RGBA floats; grey images fill R = G = B.
+bool readImage(const std::string& path, TextureImage::Level& out, int& channels,
+               std::string& why) {
+    try {
+        Imf::InputFile in(path.c_str());
+        const Imf::Header& h = in.header();
+        Imath::Box2i dw = h.dataWindow();
+        int w = dw.max.x - dw.min.x + 1, ht = dw.max.y - dw.min.y + 1;
+        out.width = w;
+        out.height = ht;
+        out.rgba.assign(size_t(w) * size_t(ht) * 4, 0.0f);
+        const Imf::ChannelList& ch = h.channels();
+        const bool grey = ch.findChannel("Y") && !ch.findChannel("R");
+        channels = grey ? 1 : ch.findChannel("A") ? 4 : 3;
+        Imf::FrameBuffer fb;
+        char* base = reinterpret_cast<char*>(out.rgba.data()) -
+                     (size_t(dw.min.x) + size_t(dw.min.y) * size_t(w)) * 4 * sizeof(float);
+        const size_t xs = 4 * sizeof(float), ys = xs * size_t(w);
+        if (grey) {
+            fb.insert("Y", Imf::Slice(Imf::FLOAT, base, xs, ys, 1, 1, 0.0));
+        } else {
+            fb.insert("R", Imf::Slice(Imf::FLOAT, base, xs, ys, 1, 1, 0.0));
+            fb.insert("G", Imf::Slice(Imf::FLOAT, base + sizeof(float), xs, ys, 1, 1, 0.0));
+            fb.insert("B", Imf::Slice(Imf::FLOAT, base + 2 * sizeof(float), xs, ys, 1, 1, 0.0));
+        }
+        fb.insert("A", Imf::Slice(Imf::FLOAT, base + 3 * sizeof(float), xs, ys, 1, 1, 1.0));
+        in.setFrameBuffer(fb);
+        in.readPixels(dw.min.y, dw.max.y);
+        if (grey)
+            for (size_t i = 0; i < out.rgba.size(); i += 4) out.rgba[i + 1] = out.rgba[i + 2] = out.rgba[i];
+        return true;
+    } catch (const std::exception& e) {
+        why = e.what();
+        return false;
+    }
+}
+
+// The next mip level: each texel the mean of the (up to) 2x2 it covers.
+TextureImage::Level halve(const TextureImage::Level& a) {
+    TextureImage::Level b;
+    b.width = std::max(1, a.width / 2);
+    b.height = std::max(1, a.height / 2);
+    b.rgba.assign(size_t(b.width) * size_t(b.height) * 4, 0.0f);
+    for (int y = 0; y < b.height; ++y)
+        for (int x = 0; x < b.width; ++x) {
+            float sum[4] = {0, 0, 0, 0};
+            int count = 0;
+            for (int dy = 0; dy < 2; ++dy)
+                for (int dx = 0; dx < 2; ++dx) {
+                    int sx = std::min(a.width - 1, 2 * x + dx), sy = std::min(a.height - 1, 2 * y + dy);
+                    const float* p = &a.rgba[(size_t(sy) * size_t(a.width) + size_t(sx)) * 4];
+                    for (int c = 0; c < 4; ++c) sum[c] += p[c];
+                    ++count;
+                }
+            float* q = &b.rgba[(size_t(y) * size_t(b.width) + size_t(x)) * 4];
+            for (int c = 0; c < 4; ++c) q[c] = sum[c] / float(count);
+        }
+    return b;
+}
+
+bool wrap(int& i, int n, TextureWrap w) {
+    if (i >= 0 && i < n) return true;
+    switch (w) {
+        case TextureWrap::Periodic: i = ((i % n) + n) % n; return true;
+        case TextureWrap::Clamp: i = std::clamp(i, 0, n - 1); return true;
+        case TextureWrap::Black: return false;
+    }
+    return false;
+}
+
+void bilinear(const TextureImage::Level& l, TextureWrap sw, TextureWrap tw, float s, float t,
+              float out[4]) {
+    // Texel centres sit at (i + 0.5) / width.
+    float x = s * float(l.width) - 0.5f, y = t * float(l.height) - 0.5f;
+    int x0 = int(std::floor(x)), y0 = int(std::floor(y));
+    float fx = x - float(x0), fy = y - float(y0);
+    for (int c = 0; c < 4; ++c) out[c] = 0;
+    for (int dy = 0; dy < 2; ++dy)
+        for (int dx = 0; dx < 2; ++dx) {
+            int xi = x0 + dx, yi = y0 + dy;
+            if (!wrap(xi, l.width, sw) || !wrap(yi, l.height, tw)) continue;
+            float w = (dx ? fx : 1 - fx) * (dy ? fy : 1 - fy);
+            const float* p = &l.rgba[(size_t(yi) * size_t(l.width) + size_t(xi)) * 4];
+            for (int c = 0; c < 4; ++c) out[c] += w * p[c];
+        }
+}
+
+}  // namespace
+
+void TextureImage::lookup(float s, float t, float ds, float dt, float blur, float out[4]) const {
+    for (int c = 0; c < 4; ++c) out[c] = 0;
+    if (levels.empty()) return;
+    const Level& base = levels[0];
+    // The footprint in texels of the finest level picks the level (log2 of its size).
+    float texels = std::max(std::fabs(ds) * float(base.width), std::fabs(dt) * float(base.height));
+    texels = std::max(texels, blur * float(std::max(base.width, base.height)));
+    float lod = texels > 1 ? std::log2(texels) : 0.0f;
+    lod = std::min(lod, float(levels.size() - 1));
+    int l0 = int(std::floor(lod));
+    float f = lod - float(l0);
+    float a[4], b[4];
+    bilinear(levels[size_t(l0)], swrap, twrap, s, t, a);
+    if (f > 0 && size_t(l0 + 1) < levels.size()) {
+        bilinear(levels[size_t(l0 + 1)], swrap, twrap, s, t, b);
+        for (int c = 0; c < 4; ++c) out[c] = a[c] * (1 - f) + b[c] * f;
+    } else {
+        for (int c = 0; c < 4; ++c) out[c] = a[c];
+    }
+}
+
+bool makeTexture(const std::string& input, const std::string& output, TextureWrap swrap,
+                 TextureWrap twrap, std::string& why) {
+    TextureImage img;
+    img.levels.emplace_back();
+    if (!readImage(input, img.levels[0], img.channels, why)) return false;
+    while (img.levels.back().width > 1 || img.levels.back().height > 1)
+        img.levels.push_back(halve(img.levels.back()));
+    try {
+        const TextureImage::Level& l0 = img.levels[0];
+        Imf::Header h(l0.width, l0.height);
+        h.channels().insert("R", Imf::Channel(Imf::FLOAT));
+        h.channels().insert("G", Imf::Channel(Imf::FLOAT));
+        h.channels().insert("B", Imf::Channel(Imf::FLOAT));
+        h.channels().insert("A", Imf::Channel(Imf::FLOAT));
+        h.setTileDescription(Imf::TileDescription(64, 64, Imf::MIPMAP_LEVELS, Imf::ROUND_DOWN));
+        h.insert("wrapmodes", Imf::StringAttribute(std::string(wrapName(swrap)) + "," + wrapName(twrap)));
+        h.insert("reyes:channels", Imf::StringAttribute(std::to_string(img.channels)));
+        // Written beside, then renamed: an interrupted MakeTexture leaves no broken file.
+        std::string temp = output + ".tmp";
+        {
+            Imf::TiledOutputFile out(temp.c_str(), h);
+            for (int level = 0; level < out.numLevels() && size_t(level) < img.levels.size(); ++level) {
+                const TextureImage::Level& l = img.levels[size_t(level)];
+                Imf::FrameBuffer fb;
+                char* base = reinterpret_cast<char*>(const_cast<float*>(l.rgba.data()));
+                const size_t xs = 4 * sizeof(float), ys = xs * size_t(l.width);
+                const char* names[4] = {"R", "G", "B", "A"};
+                for (int c = 0; c < 4; ++c)
+                    fb.insert(names[c], Imf::Slice(Imf::FLOAT, base + size_t(c) * sizeof(float), xs, ys));
+                out.setFrameBuffer(fb);
+                out.writeTiles(0, out.numXTiles(level) - 1, 0, out.numYTiles(level) - 1, level);
+            }
+        }
+        fs::rename(temp, output);
+        return true;
+    } catch (const std::exception& e) {
+        why = e.what();
+        return false;
+    }
+}
+
+std::shared_ptr<const TextureImage> TextureCache::get(const std::string& name, std::string* why) {
+    std::lock_guard lock(mutex_);
+    auto it = loaded_.find(name);
+    if (it != loaded_.end()) return it->second;
+    std::shared_ptr<TextureImage> img;
+    std::string path, reason = "not found on the texture search path \"" + searchPath_ + "\"";
+    std::error_code ec;
+    if (name.find('/') != std::string::npos || fs::path(name).is_absolute()) {
+        if (fs::is_regular_file(name, ec)) path = name;
+    } else {
+        for (size_t a = 0; a <= searchPath_.size() && path.empty();) {
+            size_t e = std::min(searchPath_.find(':', a), searchPath_.size());
+            std::string d = searchPath_.substr(a, e - a);
+            fs::path candidate = fs::path(d.empty() ? "." : d) / name;
+            if (fs::is_regular_file(candidate, ec)) path = candidate.string();
+            a = e + 1;
+        }
+    }
+    if (!path.empty()) {
+        try {
+            Imf::TiledInputFile in(path.c_str());
+            img = std::make_shared<TextureImage>();
+            if (auto* wm = in.header().findTypedAttribute<Imf::StringAttribute>("wrapmodes")) {
+                const std::string& v = wm->value();
+                size_t comma = v.find(',');
+                img->swrap = wrapNamed(v.substr(0, comma));
+                img->twrap = wrapNamed(comma == std::string::npos ? v : v.substr(comma + 1));
+            }
+            for (int level = 0; level < in.numLevels(); ++level) {
+                TextureImage::Level l;
+                Imath::Box2i dw = in.dataWindowForLevel(level);
+                l.width = dw.max.x - dw.min.x + 1;
+                l.height = dw.max.y - dw.min.y + 1;
+                l.rgba.assign(size_t(l.width) * size_t(l.height) * 4, 0.0f);
+                Imf::FrameBuffer fb;
+                char* base = reinterpret_cast<char*>(l.rgba.data()) -
+                             (size_t(dw.min.x) + size_t(dw.min.y) * size_t(l.width)) * 4 * sizeof(float);
+                const size_t xs = 4 * sizeof(float), ys = xs * size_t(l.width);
+                const char* names[4] = {"R", "G", "B", "A"};
+                for (int c = 0; c < 4; ++c)
+                    fb.insert(names[c], Imf::Slice(Imf::FLOAT, base + size_t(c) * sizeof(float), xs,
+                                                   ys, 1, 1, c == 3 ? 1.0 : 0.0));
+                in.setFrameBuffer(fb);
+                in.readTiles(0, in.numXTiles(level) - 1, 0, in.numYTiles(level) - 1, level);
+                img->levels.push_back(std::move(l));
+            }
+        } catch (const std::exception& e) {
+            img.reset();
+            reason = std::string("cannot be read as a tiled texture (") + e.what() +
+                     "); make it with MakeTexture";
+        }
+    }
+    if (!img && why) *why = reason;
+    loaded_[name] = img;
+    return img;
+}
+
+}  // namespace reyes

@@ -1,0 +1,53 @@
+// Textures for shaders: mip-mapped images made by MakeTexture (tiled OpenEXR with every mip
+// level, wrap modes in the header) and filtered lookups over a footprint (trilinear: bilinear
+// in the two mip levels around the footprint's size, blended). OpenEXR already reads and
+// writes tiled mip-mapped files, so no other image library is needed for them.
+#pragma once
+
+#include <map>
+#include <memory>
+#include <mutex>
+#include <string>
+#include <vector>
+
+namespace reyes {
+
+enum class TextureWrap { Periodic, Clamp, Black };
+
+/// One texture in memory: its mip levels, finest first, each RGBA float.
+struct TextureImage {
+    struct Level {
+        int width = 0, height = 0;
+        std::vector<float> rgba;  // 4 floats per texel, rows top to bottom
+    };
+    std::vector<Level> levels;
+    int channels = 4;  // of the source: 1 (grey), 3 or 4
+    TextureWrap swrap = TextureWrap::Periodic, twrap = TextureWrap::Periodic;
+
+    /// The filtered value at (s, t) over a footprint `ds` x `dt` wide (in s and t units), in
+    /// `out[0..3]`. `blur` widens the footprint by that fraction of the texture.
+    void lookup(float s, float t, float ds, float dt, float blur, float out[4]) const;
+};
+
+/// Writes `input` (an OpenEXR image) as a tiled mip-mapped texture `output`. False with the
+/// reason in `why`.
+bool makeTexture(const std::string& input, const std::string& output, TextureWrap swrap,
+                 TextureWrap twrap, std::string& why);
+
+TextureWrap wrapNamed(const std::string& name);
+
+/// Textures by file name, loaded once, shared by all threads; names are looked up on a
+/// ':'-separated search path. A texture that cannot be read is reported once and looks black.
+class TextureCache {
+public:
+    explicit TextureCache(std::string searchPath) : searchPath_(std::move(searchPath)) {}
+    /// Null when it cannot be read (`why` says why, the first time).
+    std::shared_ptr<const TextureImage> get(const std::string& name, std::string* why = nullptr);
+
+private:
+    std::string searchPath_;
+    std::mutex mutex_;
+    std::map<std::string, std::shared_ptr<const TextureImage>> loaded_;
+};
+
+}  // namespace reyes
