@@ -146,7 +146,7 @@ class GridServices : public ShadingServices {
     }
     size_t lightCount() const override { return lights_.size(); }
     void illuminate(size_t i, const ShadingGrid& g, LightSample& out) const override {
-        lights_[i]->illuminate(g, out);
+        lights_[i]->illuminate(g, out, this);
     }
     bool transformMatrix(const std::string& from, const std::string& to,
                          glm::mat4& m) const override {

@@ -978,6 +978,14 @@ void SceneBuilder::MakeTexture(const std::string& picture, const std::string& te
                      "MakeTexture: cannot make \"" + texture + "\" from \"" + picture + "\": " + why);
 }
 
+void SceneBuilder::MakeShadow(const std::string& picture, const std::string& texture,
+                              ParamList&) {
+    std::string why;
+    if (!makeShadow(besideRib(picture, location()), texture, why))
+        diag_.report(ErrorCode::BadFile, Severity::Error, location(),
+                     "MakeShadow: cannot make \"" + texture + "\" from \"" + picture + "\": " + why);
+}
+
 void SceneBuilder::MakeLatLongEnvironment(const std::string& picture, const std::string& texture,
                                           const std::string&, float, float, ParamList&) {
     std::string why;

@@ -148,6 +148,8 @@ public:
     void MakeTexture(const std::string& picture, const std::string& texture,
                      const std::string& swrap, const std::string& twrap, const std::string& filter,
                      float swidth, float twidth, ParamList& params) override;
+    void MakeShadow(const std::string& picture, const std::string& texture,
+                    ParamList& params) override;
     void MakeLatLongEnvironment(const std::string& picture, const std::string& texture,
                                 const std::string& filter, float swidth, float twidth,
                                 ParamList& params) override;

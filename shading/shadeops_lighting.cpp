@@ -1,7 +1,7 @@
 // Lighting built-ins (RISpec 3.2 §15.4): ambient, diffuse, specular, specularbrdf, phong, and
 // the ray-traced and texture calls, which answer their documented neutral values until the
 // ray-tracing work provides them (trace: black, transmission: fully visible, occlusion:
-// none, shadow: unshadowed).
+// none).
 #include <algorithm>
 #include <cmath>
 
@@ -122,7 +122,7 @@ void addLightingBuiltins(std::vector<Builtin>& out) {
     out.push_back({"indirectdiffuse", A::Color, {A::Point, A::Point, A::Float}, opConstant<0>,
                    true, true});
 
-    out.push_back({"shadow", A::Float, {A::String, A::Point}, opConstant<0>, true, true});
+
 }
 
 const std::vector<Builtin>& builtins() {

@@ -125,9 +125,46 @@ void opEnvironment(Vm& vm, const Instr& in) {
     });
 }
 
+// shadow(name, P [, "samples", n, "bias", b, "width", w, "blur", b]): the fraction of the
+// shadow map's percentage-closer samples around P that see something nearer the light.
+void opShadow(Vm& vm, const Instr& in) {
+    TextureCache* cache = vm.services() ? vm.services()->textures() : nullptr;
+    std::string why;
+    auto map = cache ? cache->shadow(vm.str(in.args[0]), &why) : nullptr;
+    if (!map && cache && !why.empty())
+        std::fprintf(stderr, "%s: warning: shadow map \"%s\" %s; unshadowed\n",
+                     in.loc.str().c_str(), vm.str(in.args[0]).c_str(), why.c_str());
+    int samples = 16;
+    float bias = 0.01f, width = 1, blur = 0;
+    for (size_t k = 2; k + 1 < in.args.size(); k += 2) {
+        const std::string& name = vm.str(in.args[k]);
+        float v = at(vm, in.args[k + 1], 0);
+        if (name == "samples") samples = int(v);
+        else if (name == "bias") bias = v;
+        else if (name == "width") width = v;
+        else if (name == "blur") blur = v;
+    }
+    glm::mat4 toWorld(1.0f);
+    if (map && !vm.services()->transformMatrix("current", "world", toWorld)) map = nullptr;
+    vm.forResult(in.dst, [&](size_t i) {
+        float occluded = 0;
+        if (map) {
+            ShadeVec p = vec(vm, in.args[1], vm.varying(in.args[1]) ? i : 0);
+            glm::vec4 w = toWorld * glm::vec4(p, 1.0f);
+            float world[3] = {w.x, w.y, w.z};
+            // The footprint: `width` texels of the map, widened by blur (a fraction of it).
+            float footprint = width / float(std::max(map->width, map->height)) + blur;
+            occluded = map->occlusion(world, footprint, samples, bias);
+        }
+        for (int c = 0; c < in.comps; ++c) at(vm, in.dst, i, c) = occluded;
+    });
+}
+
 }  // namespace
 
 void addTextureBuiltins(std::vector<Builtin>& out) {
+    out.push_back({"shadow", Arg::Float, {Arg::String, Arg::Point}, opShadow, true, true});
+    out.push_back({"shadow", Arg::Color, {Arg::String, Arg::Point}, opShadow, true, true});
     using A = Arg;
     for (Arg result : {A::Color, A::Float}) {
         out.push_back({"texture", result, {A::String}, opTexture, true, true});

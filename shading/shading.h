@@ -103,7 +103,9 @@ public:
 class LightShader {
 public:
     virtual ~LightShader() = default;
-    virtual void illuminate(const ShadingGrid& grid, LightSample& out) const = 0;
+    /// `services`: the surface's renderer services (spaces, textures, shadow maps), if any.
+    virtual void illuminate(const ShadingGrid& grid, LightSample& out,
+                            const ShadingServices* services = nullptr) const = 0;
 };
 
 // Grid derivatives (RISpec 3.2 §15: Du, Dv, calculatenormal), by finite differences on the grid:

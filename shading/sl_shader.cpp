@@ -283,10 +283,11 @@ class SlLight : public LightShader {
 public:
     SlLight(std::shared_ptr<const CompiledShader> s, Binding b)
         : shader_(std::move(s)), binding_(std::move(b)) {}
-    void illuminate(const ShadingGrid& grid, LightSample& out) const override {
+    void illuminate(const ShadingGrid& grid, LightSample& out,
+                    const ShadingServices* services) const override {
         // A light reads the grid and writes only its own registers.
         ShadingGrid& g = const_cast<ShadingGrid&>(grid);
-        sl::Vm vm(*shader_->program, g, nullptr);
+        sl::Vm vm(*shader_->program, g, services);
         vm.shaderToCurrent = binding_.shaderToCurrent;
         vm.runDefaults(&binding_.bound);
         binding_.apply(vm);

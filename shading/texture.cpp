@@ -12,6 +12,7 @@
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
+#include <fstream>
 
 namespace reyes {
 
@@ -180,24 +181,26 @@ bool makeTexture(const std::string& input, const std::string& output, TextureWra
     }
 }
 
+std::string TextureCache::find(const std::string& name) const {
+    std::error_code ec;
+    if (name.find('/') != std::string::npos || fs::path(name).is_absolute())
+        return fs::is_regular_file(name, ec) ? name : std::string();
+    for (size_t a = 0; a <= searchPath_.size();) {
+        size_t e = std::min(searchPath_.find(':', a), searchPath_.size());
+        std::string d = searchPath_.substr(a, e - a);
+        fs::path candidate = fs::path(d.empty() ? "." : d) / name;
+        if (fs::is_regular_file(candidate, ec)) return candidate.string();
+        a = e + 1;
+    }
+    return {};
+}
+
 std::shared_ptr<const TextureImage> TextureCache::get(const std::string& name, std::string* why) {
     std::lock_guard lock(mutex_);
     auto it = loaded_.find(name);
     if (it != loaded_.end()) return it->second;
     std::shared_ptr<TextureImage> img;
-    std::string path, reason = "not found on the texture search path \"" + searchPath_ + "\"";
-    std::error_code ec;
-    if (name.find('/') != std::string::npos || fs::path(name).is_absolute()) {
-        if (fs::is_regular_file(name, ec)) path = name;
-    } else {
-        for (size_t a = 0; a <= searchPath_.size() && path.empty();) {
-            size_t e = std::min(searchPath_.find(':', a), searchPath_.size());
-            std::string d = searchPath_.substr(a, e - a);
-            fs::path candidate = fs::path(d.empty() ? "." : d) / name;
-            if (fs::is_regular_file(candidate, ec)) path = candidate.string();
-            a = e + 1;
-        }
-    }
+    std::string path = find(name), reason = "not found on the texture search path \"" + searchPath_ + "\"";
     if (!path.empty()) {
         try {
             Imf::TiledInputFile in(path.c_str());
@@ -235,6 +238,117 @@ std::shared_ptr<const TextureImage> TextureCache::get(const std::string& name, s
     if (!img && why) *why = reason;
     loaded_[name] = img;
     return img;
+}
+
+}  // namespace reyes
+
+namespace reyes {
+
+namespace {
+
+constexpr uint32_t kZfileMagic = 0x2f0867ab;
+constexpr uint32_t kShadowMagic = 0x72736d31;  // "rsm1": reyes shadow map
+
+bool readZfile(const std::string& path, ShadowMap& m, uint32_t wantMagic, std::string& why) {
+    std::ifstream f(path, std::ios::binary);
+    if (!f) {
+        why = "cannot open it";
+        return false;
+    }
+    uint32_t magic = 0;
+    int16_t w = 0, h = 0;
+    f.read(reinterpret_cast<char*>(&magic), 4);
+    f.read(reinterpret_cast<char*>(&w), 2);
+    f.read(reinterpret_cast<char*>(&h), 2);
+    if (!f || magic != wantMagic || w <= 0 || h <= 0) {
+        why = wantMagic == kZfileMagic ? "not a zfile" : "not a shadow map (make it with MakeShadow)";
+        return false;
+    }
+    m.width = w;
+    m.height = h;
+    f.read(reinterpret_cast<char*>(m.worldToNDC), sizeof m.worldToNDC);
+    f.read(reinterpret_cast<char*>(m.worldToCamera), sizeof m.worldToCamera);
+    m.depth.resize(size_t(w) * size_t(h));
+    f.read(reinterpret_cast<char*>(m.depth.data()), std::streamsize(m.depth.size() * sizeof(float)));
+    if (!f) {
+        why = "it is cut short";
+        return false;
+    }
+    return true;
+}
+
+// p' = M p for a column-major 4x4.
+void apply(const float* M, const float p[3], float out[4]) {
+    for (int r = 0; r < 4; ++r)
+        out[r] = M[0 * 4 + r] * p[0] + M[1 * 4 + r] * p[1] + M[2 * 4 + r] * p[2] + M[3 * 4 + r];
+}
+
+}  // namespace
+
+bool makeShadow(const std::string& zfile, const std::string& output, std::string& why) {
+    ShadowMap m;
+    if (!readZfile(zfile, m, kZfileMagic, why)) return false;
+    // The zfile's layout with our own magic: depths as they are, the matrices beside them.
+    std::string temp = output + ".tmp";
+    std::ofstream f(temp, std::ios::binary);
+    int16_t w = int16_t(m.width), h = int16_t(m.height);
+    f.write(reinterpret_cast<const char*>(&kShadowMagic), 4);
+    f.write(reinterpret_cast<const char*>(&w), 2);
+    f.write(reinterpret_cast<const char*>(&h), 2);
+    f.write(reinterpret_cast<const char*>(m.worldToNDC), sizeof m.worldToNDC);
+    f.write(reinterpret_cast<const char*>(m.worldToCamera), sizeof m.worldToCamera);
+    f.write(reinterpret_cast<const char*>(m.depth.data()), std::streamsize(m.depth.size() * sizeof(float)));
+    f.close();
+    std::error_code ec;
+    if (!f) {
+        fs::remove(temp, ec);
+        why = "cannot write " + temp;
+        return false;
+    }
+    fs::rename(temp, output, ec);
+    if (ec) {
+        why = ec.message();
+        return false;
+    }
+    return true;
+}
+
+float ShadowMap::occlusion(const float world[3], float footprint, int samples, float bias) const {
+    float ndc[4], cam[4];
+    apply(worldToNDC, world, ndc);
+    apply(worldToCamera, world, cam);
+    if (ndc[3] <= 0 || cam[2] <= 0) return 0;  // behind the light: not in its view
+    float x = ndc[0] / ndc[3], y = ndc[1] / ndc[3];
+    // Percentage-closer filtering: a grid of samples over the footprint (at least a texel),
+    // each depth compared, not averaged.
+    int k = std::max(1, int(std::lround(std::sqrt(float(std::max(1, samples))))));
+    float wx = std::max(footprint, 1.0f / float(width)), wy = std::max(footprint, 1.0f / float(height));
+    int occluded = 0, total = 0;
+    for (int j = 0; j < k; ++j)
+        for (int i = 0; i < k; ++i) {
+            float sx = x + wx * ((float(i) + 0.5f) / float(k) - 0.5f);
+            float sy = y + wy * ((float(j) + 0.5f) / float(k) - 0.5f);
+            int px = int(std::floor(sx * float(width))), py = int(std::floor(sy * float(height)));
+            ++total;
+            if (px < 0 || py < 0 || px >= width || py >= height) continue;  // outside: lit
+            if (depth[size_t(py) * size_t(width) + size_t(px)] < cam[2] - bias) ++occluded;
+        }
+    return total ? float(occluded) / float(total) : 0.0f;
+}
+
+std::shared_ptr<const ShadowMap> TextureCache::shadow(const std::string& name, std::string* why) {
+    std::lock_guard lock(mutex_);
+    auto it = shadows_.find(name);
+    if (it != shadows_.end()) return it->second;
+    std::string path = find(name), reason = "not found on the texture search path";
+    std::shared_ptr<ShadowMap> m;
+    if (!path.empty()) {
+        m = std::make_shared<ShadowMap>();
+        if (!readZfile(path, *m, kShadowMagic, reason)) m.reset();
+    }
+    if (!m && why) *why = reason;
+    shadows_[name] = m;
+    return m;
 }
 
 }  // namespace reyes

@@ -29,6 +29,22 @@ struct TextureImage {
     void lookup(float s, float t, float ds, float dt, float blur, float out[4]) const;
 };
 
+/// A depth map for shadow(): camera-space depths seen from a light, with that view's
+/// matrices (column vectors, as glm stores them).
+struct ShadowMap {
+    int width = 0, height = 0;
+    std::vector<float> depth;  // rows top to bottom
+    float worldToNDC[16], worldToCamera[16];
+
+    /// The fraction of `samples` depth comparisons over the footprint (in NDC units) around
+    /// the world-space point that find something nearer than its depth minus `bias`.
+    float occlusion(const float world[3], float width, int samples, float bias) const;
+};
+
+/// Writes a zfile (the "zfile"/"shadow" display's output) as a shadow map. False with the
+/// reason in `why`.
+bool makeShadow(const std::string& zfile, const std::string& output, std::string& why);
+
 /// Writes `input` (an OpenEXR image) as a tiled mip-mapped texture `output`. False with the
 /// reason in `why`.
 bool makeTexture(const std::string& input, const std::string& output, TextureWrap swrap,
@@ -43,11 +59,14 @@ public:
     explicit TextureCache(std::string searchPath) : searchPath_(std::move(searchPath)) {}
     /// Null when it cannot be read (`why` says why, the first time).
     std::shared_ptr<const TextureImage> get(const std::string& name, std::string* why = nullptr);
+    std::shared_ptr<const ShadowMap> shadow(const std::string& name, std::string* why = nullptr);
 
 private:
+    std::string find(const std::string& name) const;
     std::string searchPath_;
     std::mutex mutex_;
     std::map<std::string, std::shared_ptr<const TextureImage>> loaded_;
+    std::map<std::string, std::shared_ptr<const ShadowMap>> shadows_;
 };
 
 }  // namespace reyes

@@ -222,7 +222,8 @@ void Vm::runDefaults(const std::vector<uint8_t>* bound) {
 const std::vector<LightSample>& Vm::lightsAtP() {
     if (!lightsGathered_) {
         lightsGathered_ = true;
-        size_t count = services_ ? services_->lightCount() : 0;
+        // (A light asking for lights would run itself again.)
+        size_t count = services_ && prog_.shaderType != "light" ? services_->lightCount() : 0;
         lights_.resize(count);
         for (size_t l = 0; l < count; ++l) services_->illuminate(l, grid_, lights_[l]);
         auto& dirs = scratch_.directions;

@@ -358,3 +358,38 @@ TEST_CASE("MakeTexture and texture(): bilinear where magnified, mip-mapped where
     CHECK(fs::exists(tex));
     CHECK(!fs::exists(tex + ".tmp"));
 }
+
+TEST_CASE("MakeShadow and shadow(): a depth map from the light's view shadows what it hides",
+          "[render][shading][shadow]") {
+    ShaderDir dir;
+    dir.write("shadowlight.sl", R"(
+        light shadowlight(float intensity = 1; string shadowname = "") {
+            solar (vector (0, 0, 1), 0) {
+                Cl = intensity;
+                if (shadowname != "") Cl *= 1 - shadow(shadowname, Ps, "samples", 16);
+            }
+        })");
+    const std::string zfile = (dir.path / "light.z").string(), map = (dir.path / "light.shd").string();
+    const std::string camera = "Format 32 32 1\nPixelSamples 2 2\nPixelFilter \"box\" 1 1\n"
+                               "ScreenWindow -2 2 -2 2\nProjection \"orthographic\"\n";
+    const std::string ground = "Polygon \"P\" [-2 -2 10  2 -2 10  2 2 10  -2 2 10]\n";
+    Rendered r = render(dir.option() +
+                        // The light's view (the same as the camera's): the ground at depth 10
+                        // and an occluder at depth 5 over the left half.
+                        "FrameBegin 1\n" + camera + "Display \"" + zfile + "\" \"zfile\" \"z\"\n" +
+                        "WorldBegin\n" + ground +
+                        "Polygon \"P\" [-2 -2 5  0 -2 5  0 2 5  -2 2 5]\nWorldEnd\nFrameEnd\n" +
+                        "MakeShadow \"" + zfile + "\" \"" + map + "\"\n" +
+                        "FrameBegin 2\n" + camera + "Display \"" + (dir.path / "beauty.exr").string() +
+                        "\" \"openexr\" \"rgba\"\n" +
+                        "WorldBegin\nLightSource \"shadowlight\" 1 \"shadowname\" \"" + map + "\"\n" +
+                        "Surface \"matte\" \"Ka\" [0] \"Kd\" [1]\n" + ground + "WorldEnd\nFrameEnd\n",
+                        0, true);
+    INFO(r.diagnostics);
+    REQUIRE(r.errors == 0);
+    REQUIRE(r.frames.size() == 2);
+    CHECK(fs::exists(map));
+    const FrameBuffer& fb = r.frames[1];
+    CHECK(fb.pixel(6, 16)[kR] == Approx(0.0).margin(0.01));   // behind the occluder
+    CHECK(fb.pixel(26, 16)[kR] == Approx(1.0).margin(0.01));  // in the light
+}
