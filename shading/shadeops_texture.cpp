@@ -160,9 +160,60 @@ void opShadow(Vm& vm, const Instr& in) {
     });
 }
 
+// textureinfo(name, "resolution" | "type" | "channels" | "viewingmatrix" | "projectionmatrix",
+// output var): 1 when the texture exists and the value fits the variable.
+void opTextureinfo(Vm& vm, const Instr& in) {
+    TextureCache* cache = vm.services() ? vm.services()->textures() : nullptr;
+    const std::string& name = vm.str(in.args[0]);
+    const std::string& what = vm.str(in.args[1]);
+    const int reg = in.args[2];
+    const RegInfo& ri = vm.program().regs[size_t(reg)];
+    std::vector<float> floats;
+    std::string text;
+    bool known = false;
+    if (cache) {
+        if (auto shadow = cache->shadow(name)) {
+            known = true;
+            if (what == "resolution") floats = {float(shadow->width), float(shadow->height)};
+            else if (what == "type") text = "shadow";
+            else if (what == "channels") floats = {1};
+            else if (what == "viewingmatrix") floats.assign(shadow->worldToCamera, shadow->worldToCamera + 16);
+            else if (what == "projectionmatrix") floats.assign(shadow->worldToNDC, shadow->worldToNDC + 16);
+            else known = false;
+        } else if (auto tex = cache->get(name)) {
+            known = !tex->levels.empty();
+            if (!known) {
+            } else if (what == "resolution") {
+                floats = {float(tex->levels[0].width), float(tex->levels[0].height)};
+            } else if (what == "type") {
+                text = "texture";
+            } else if (what == "channels") {
+                floats = {float(tex->channels)};
+            } else {
+                known = false;
+            }
+        }
+    }
+    bool ok = false;
+    if (known && ri.type == Type::String && !text.empty()) {
+        vm.str(reg) = text;
+        ok = true;
+    } else if (known && ri.type != Type::String && !floats.empty() &&
+               floats.size() == size_t(components(ri.type)) * size_t(ri.elements())) {
+        const size_t comps = size_t(components(ri.type));
+        for (int e = 0; e < ri.elements(); ++e)
+            for (size_t i = 0; i < (ri.varying ? vm.points() : 1); ++i)
+                for (size_t c = 0; c < comps; ++c)
+                    vm.data(reg, e)[i * comps + c] = floats[size_t(e) * comps + c];
+        ok = true;
+    }
+    vm.forResult(in.dst, [&](size_t i) { at(vm, in.dst, i) = ok ? 1.0f : 0.0f; });
+}
+
 }  // namespace
 
 void addTextureBuiltins(std::vector<Builtin>& out) {
+    out.push_back({"textureinfo", Arg::Float, {Arg::String, Arg::String, Arg::Output}, opTextureinfo});
     out.push_back({"shadow", Arg::Float, {Arg::String, Arg::Point}, opShadow, true, true});
     out.push_back({"shadow", Arg::Color, {Arg::String, Arg::Point}, opShadow, true, true});
     using A = Arg;

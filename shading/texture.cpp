@@ -11,6 +11,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 
@@ -211,6 +212,8 @@ std::shared_ptr<const TextureImage> TextureCache::get(const std::string& name, s
                 img->swrap = wrapNamed(v.substr(0, comma));
                 img->twrap = wrapNamed(comma == std::string::npos ? v : v.substr(comma + 1));
             }
+            if (auto* ch = in.header().findTypedAttribute<Imf::StringAttribute>("reyes:channels"))
+                img->channels = std::clamp(std::atoi(ch->value().c_str()), 1, 4);
             for (int level = 0; level < in.numLevels(); ++level) {
                 TextureImage::Level l;
                 Imath::Box2i dw = in.dataWindowForLevel(level);

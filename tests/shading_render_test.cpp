@@ -357,6 +357,27 @@ TEST_CASE("MakeTexture and texture(): bilinear where magnified, mip-mapped where
         for (int y = 29; y <= 34; ++y) CHECK(small.image().pixel(x, y)[kR] == Approx(0.5).margin(0.1));
     CHECK(fs::exists(tex));
     CHECK(!fs::exists(tex + ".tmp"));
+
+    // textureinfo: what the file holds.
+    dir.write("info.sl", R"(
+        surface info(string map = "") {
+            uniform float res[2] = {0, 0}, channels = 0;
+            uniform string kind = "";
+            float a = textureinfo(map, "resolution", res);
+            float b = textureinfo(map, "channels", channels);
+            float c = textureinfo(map, "type", kind);
+            float d = textureinfo("missing.tex", "resolution", res);
+            Ci = color (res[0] / 100, channels / 10, (kind == "texture" ? 1 : 0) * a * b * c);
+            Oi = 1 - d;
+        })");
+    Rendered info = render(orthoCamera(8, 1, dir.option()) + "WorldBegin\nSurface \"info\" \"map\" \"" +
+                           tex + "\"\nPolygon \"P\" [-1 -1 0  1 -1 0  1 1 0  -1 1 0]\nWorldEnd\n");
+    INFO(info.diagnostics);
+    REQUIRE(info.errors == 0);
+    CHECK(info.image().pixel(4, 4)[kR] == Approx(0.16));  // 16 texels wide
+    CHECK(info.image().pixel(4, 4)[kG] == Approx(0.3));   // R, G, B
+    CHECK(info.image().pixel(4, 4)[kB] == Approx(1));
+    CHECK(info.image().pixel(4, 4)[kA] == Approx(1));     // the missing one answered 0
 }
 
 TEST_CASE("MakeShadow and shadow(): a depth map from the light's view shadows what it hides",
