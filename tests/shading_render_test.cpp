@@ -414,3 +414,29 @@ TEST_CASE("MakeShadow and shadow(): a depth map from the light's view shadows wh
     CHECK(fb.pixel(6, 16)[kR] == Approx(0.0).margin(0.01));   // behind the occluder
     CHECK(fb.pixel(26, 16)[kR] == Approx(1.0).margin(0.01));  // in the light
 }
+
+TEST_CASE("bumpy changes normals only", "[render][shading][bumpy]") {
+    ShaderDir dir;
+    writeImage((dir.path / "bumps.exr").string(), 64, 64, true);
+    const std::string bumps = (dir.path / "bumps.tex").string();
+    auto sphere = [&](const std::string& displacement) {
+        Rendered r = render("MakeTexture \"" + (dir.path / "bumps.exr").string() + "\" \"" + bumps +
+                            "\" \"periodic\" \"periodic\" \"box\" 1 1\n" + orthoCamera(100, 2) +
+                            "WorldBegin\nLightSource \"distantlight\" 1 \"from\" [0 0 0] \"to\" [0 0 1]\n"
+                            "Surface \"matte\" \"Ka\" [0]\n" + displacement +
+                            "Sphere 0.8 -0.8 0.8 360\nWorldEnd\n");
+        INFO(r.diagnostics);
+        CHECK(r.errors == 0);
+        return r;
+    };
+    Rendered plain = sphere(""), bumped = sphere("Displacement \"bumpy\" \"Km\" [0.02] \"texturename\" \"" +
+                                                 bumps + "\"\n");
+    // The silhouette is the same (P does not move) ...
+    CHECK(bumped.sum(kA) == Approx(plain.sum(kA)).epsilon(1e-4));
+    // ... but the shading is not (the normals do).
+    double differ = 0;
+    for (int y = 0; y < 100; ++y)
+        for (int x = 0; x < 100; ++x)
+            differ += std::fabs(bumped.image().pixel(x, y)[kR] - plain.image().pixel(x, y)[kR]);
+    CHECK(differ > 50);
+}

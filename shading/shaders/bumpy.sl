@@ -1,6 +1,7 @@
-/* bumpy.sl - displaces the surface along its normal by Km times a float
- * texture (the bump map) at (s,t), then recomputes the normal.
- * Written from RISpec 3.2 Appendix A (A.5, "Bumpy shader").
+/* bumpy.sl - bump mapping: the normal of the surface as if it were moved along its normal by
+ * Km times a float texture (the bump map) at (s,t); the surface itself stays where it is.
+ * Written from RISpec 3.2 Appendix A (A.5, "Bumpy shader"), whose version moves P as well:
+ * here only N changes, as a bump shader's should (use a displacement shader to move P).
  */
 
 displacement
@@ -10,6 +11,5 @@ bumpy(
 {
     float amp = Km * float texture(texturename, s, t);
 
-    P += amp * normalize(N);
-    N = calculatenormal(P);
+    N = calculatenormal(P + amp * normalize(N));
 }
