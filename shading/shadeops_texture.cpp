@@ -18,6 +18,7 @@ constexpr float kPi = 3.14159265358979323846f;
 
 struct Options {
     float blur = 0, swidth = 1, twidth = 1;
+    int channel = 0;  // texture("map"[k]): the first channel read
 };
 
 Options readOptions(Vm& vm, const Instr& in, size_t first) {
@@ -29,6 +30,7 @@ Options readOptions(Vm& vm, const Instr& in, size_t first) {
         else if (name == "width") o.swidth = o.twidth = v;
         else if (name == "swidth") o.swidth = v;
         else if (name == "twidth") o.twidth = v;
+        else if (name == "__channel") o.channel = std::clamp(int(v), 0, 3);
     }
     return o;
 }
@@ -57,8 +59,8 @@ void footprint(Vm& vm, int reg, std::vector<float>& v, std::vector<float>& width
     for (size_t i = 0; i < n; ++i) width[i] = std::max(std::fabs(du[i] * g.du), std::fabs(dv[i] * g.dv));
 }
 
-void store(Vm& vm, const Instr& in, size_t i, const float rgba[4]) {
-    for (int c = 0; c < in.comps; ++c) at(vm, in.dst, i, c) = rgba[c];
+void store(Vm& vm, const Instr& in, size_t i, const float rgba[4], int channel) {
+    for (int c = 0; c < in.comps; ++c) at(vm, in.dst, i, c) = rgba[std::min(3, channel + c)];
 }
 
 void opTexture(Vm& vm, const Instr& in) {
@@ -90,7 +92,7 @@ void opTexture(Vm& vm, const Instr& in) {
     vm.forResult(in.dst, [&](size_t i) {
         float rgba[4] = {0, 0, 0, 1};
         if (tex) tex->lookup(s[i], t[i], ws[i] * o.swidth, wt[i] * o.twidth, o.blur, rgba);
-        store(vm, in, i, rgba);
+        store(vm, in, i, rgba, o.channel);
     });
 }
 
@@ -121,7 +123,7 @@ void opEnvironment(Vm& vm, const Instr& in) {
     vm.forResult(in.dst, [&](size_t i) {
         float rgba[4] = {0, 0, 0, 1};
         if (tex) tex->lookup(s[i], t[i], ws[i] * o.swidth, wt[i] * o.twidth, o.blur, rgba);
-        store(vm, in, i, rgba);
+        store(vm, in, i, rgba, o.channel);
     });
 }
 

@@ -973,6 +973,18 @@ private:
             args.push_back(expr(*k));
             if (!args.back().ok()) return {};
         }
+        // texture("map"[1], ...): the channel to start from travels as a "__channel" option.
+        const bool lookup = e.name == "texture" || e.name == "environment" || e.name == "shadow";
+        if (lookup && !e.kids.empty() && e.kids[0]->kind == NodeKind::Index) {
+            Val channel = convert(expr(*e.kids[0]->kids[1]), Type::Float, false, e.loc);
+            if (!channel.ok()) return {};
+            if (channel.varying) {
+                error(e.loc, "a texture channel must be uniform");
+                return {};
+            }
+            args.push_back(valOf(stringConstant("__channel")));
+            args.push_back(channel);
+        }
         return callBuiltin(e.name, args, e.loc, prefer);
     }
 
