@@ -986,6 +986,20 @@ void SceneBuilder::MakeShadow(const std::string& picture, const std::string& tex
                      "MakeShadow: cannot make \"" + texture + "\" from \"" + picture + "\": " + why);
 }
 
+void SceneBuilder::MakeCubeFaceEnvironment(const std::string& px, const std::string& nx,
+                                           const std::string& py, const std::string& ny,
+                                           const std::string& pz, const std::string& nz,
+                                           const std::string& texture, float, const std::string&,
+                                           float, float, ParamList&) {
+    const std::string faces[6] = {besideRib(px, location()), besideRib(nx, location()),
+                                  besideRib(py, location()), besideRib(ny, location()),
+                                  besideRib(pz, location()), besideRib(nz, location())};
+    std::string why;
+    if (!makeCubeEnvironment(faces, texture, why))
+        diag_.report(ErrorCode::BadFile, Severity::Error, location(),
+                     "MakeCubeFaceEnvironment: cannot make \"" + texture + "\": " + why);
+}
+
 void SceneBuilder::MakeLatLongEnvironment(const std::string& picture, const std::string& texture,
                                           const std::string&, float, float, ParamList&) {
     std::string why;

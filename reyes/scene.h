@@ -150,6 +150,11 @@ public:
                      float swidth, float twidth, ParamList& params) override;
     void MakeShadow(const std::string& picture, const std::string& texture,
                     ParamList& params) override;
+    void MakeCubeFaceEnvironment(const std::string& px, const std::string& nx,
+                                 const std::string& py, const std::string& ny,
+                                 const std::string& pz, const std::string& nz,
+                                 const std::string& texture, float fov, const std::string& filter,
+                                 float swidth, float twidth, ParamList& params) override;
     void MakeLatLongEnvironment(const std::string& picture, const std::string& texture,
                                 const std::string& filter, float swidth, float twidth,
                                 ParamList& params) override;

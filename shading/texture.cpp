@@ -27,6 +27,10 @@ TextureWrap wrapNamed(const std::string& name) {
 
 namespace {
 
+struct ShadeDir {
+    float x, y, z;
+};
+
 const char* wrapName(TextureWrap w) {
     return w == TextureWrap::Clamp ? "clamp" : w == TextureWrap::Black ? "black" : "periodic";
 }
@@ -141,11 +145,71 @@ void TextureImage::lookup(float s, float t, float ds, float dt, float blur, floa
     }
 }
 
+namespace {
+bool writeTexture(TextureImage& img, const std::string& output, TextureWrap swrap,
+                  TextureWrap twrap, std::string& why);
+}
+
 bool makeTexture(const std::string& input, const std::string& output, TextureWrap swrap,
                  TextureWrap twrap, std::string& why) {
     TextureImage img;
     img.levels.emplace_back();
     if (!readImage(input, img.levels[0], img.channels, why)) return false;
+    return writeTexture(img, output, swrap, twrap, why);
+}
+
+bool makeCubeEnvironment(const std::string faces[6], const std::string& output, std::string& why) {
+    // Faces px nx py ny pz nz, each as a 90-degree camera at the centre sees it, looking down
+    // its axis (RenderMan's left-handed camera: x right, y up): right and up of each face.
+    const ShadeDir right[6] = {{0, 0, -1}, {0, 0, 1}, {1, 0, 0}, {1, 0, 0}, {1, 0, 0}, {-1, 0, 0}};
+    const ShadeDir up[6] = {{0, 1, 0}, {0, 1, 0}, {0, 0, -1}, {0, 0, 1}, {0, 1, 0}, {0, 1, 0}};
+    const ShadeDir forward[6] = {{1, 0, 0}, {-1, 0, 0}, {0, 1, 0}, {0, -1, 0}, {0, 0, 1}, {0, 0, -1}};
+    TextureImage::Level face[6];
+    int channels = 3;
+    for (int f = 0; f < 6; ++f)
+        if (!readImage(faces[f], face[f], channels, why)) {
+            why = faces[f] + ": " + why;
+            return false;
+        }
+    // Resampled into a lat-long map (+y up; s around from -z, t from the top), the layout
+    // environment() reads.
+    const int size = std::max(1, face[4].width);
+    TextureImage img;
+    img.channels = channels;
+    img.levels.emplace_back();
+    TextureImage::Level& ll = img.levels[0];
+    ll.width = 4 * size;
+    ll.height = 2 * size;
+    ll.rgba.assign(size_t(ll.width) * size_t(ll.height) * 4, 0.0f);
+    const float pi = 3.14159265358979f;
+    for (int j = 0; j < ll.height; ++j)
+        for (int i = 0; i < ll.width; ++i) {
+            float phi = ((float(i) + 0.5f) / float(ll.width) - 0.5f) * 2 * pi;
+            float theta = (float(j) + 0.5f) / float(ll.height) * pi;
+            float d[3] = {std::sin(theta) * std::sin(phi), std::cos(theta),
+                          -std::sin(theta) * std::cos(phi)};
+            int f = 0;
+            float best = -1;
+            for (int k = 0; k < 6; ++k) {
+                float dot = d[0] * forward[k].x + d[1] * forward[k].y + d[2] * forward[k].z;
+                if (dot > best) {
+                    best = dot;
+                    f = k;
+                }
+            }
+            float sc = (d[0] * right[f].x + d[1] * right[f].y + d[2] * right[f].z) / best;
+            float tc = (d[0] * up[f].x + d[1] * up[f].y + d[2] * up[f].z) / best;
+            float out[4];
+            bilinear(face[f], TextureWrap::Clamp, TextureWrap::Clamp, (sc + 1) / 2, (1 - tc) / 2, out);
+            std::copy(out, out + 4, &ll.rgba[(size_t(j) * size_t(ll.width) + size_t(i)) * 4]);
+        }
+    return writeTexture(img, output, TextureWrap::Periodic, TextureWrap::Clamp, why);
+}
+
+namespace {
+
+bool writeTexture(TextureImage& img, const std::string& output, TextureWrap swrap,
+                  TextureWrap twrap, std::string& why) {
     while (img.levels.back().width > 1 || img.levels.back().height > 1)
         img.levels.push_back(halve(img.levels.back()));
     try {
@@ -181,6 +245,8 @@ bool makeTexture(const std::string& input, const std::string& output, TextureWra
         return false;
     }
 }
+
+}  // namespace
 
 std::string TextureCache::find(const std::string& name) const {
     std::error_code ec;

@@ -50,6 +50,10 @@ bool makeShadow(const std::string& zfile, const std::string& output, std::string
 bool makeTexture(const std::string& input, const std::string& output, TextureWrap swrap,
                  TextureWrap twrap, std::string& why);
 
+/// Six cube faces (px nx py ny pz nz, each a 90-degree view down its axis with y up, or for
+/// the y faces -z / +z up) resampled into a lat-long environment map `output`.
+bool makeCubeEnvironment(const std::string faces[6], const std::string& output, std::string& why);
+
 TextureWrap wrapNamed(const std::string& name);
 
 /// Textures by file name, loaded once, shared by all threads; names are looked up on a

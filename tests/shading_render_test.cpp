@@ -441,3 +441,55 @@ TEST_CASE("bumpy changes normals only", "[render][shading][bumpy]") {
             differ += std::fabs(bumped.image().pixel(x, y)[kR] - plain.image().pixel(x, y)[kR]);
     CHECK(differ > 50);
 }
+
+namespace {
+void writeFlat(const std::string& path, int size, float r, float g, float b) {
+    Imf::Header header(size, size);
+    for (const char* c : {"R", "G", "B"}) header.channels().insert(c, Imf::Channel(Imf::FLOAT));
+    std::vector<float> pr(size_t(size * size), r), pg(size_t(size * size), g), pb(size_t(size * size), b);
+    Imf::FrameBuffer fb;
+    const size_t xs = sizeof(float), ys = sizeof(float) * size_t(size);
+    fb.insert("R", Imf::Slice(Imf::FLOAT, reinterpret_cast<char*>(pr.data()), xs, ys));
+    fb.insert("G", Imf::Slice(Imf::FLOAT, reinterpret_cast<char*>(pg.data()), xs, ys));
+    fb.insert("B", Imf::Slice(Imf::FLOAT, reinterpret_cast<char*>(pb.data()), xs, ys));
+    Imf::OutputFile out(path.c_str(), header);
+    out.setFrameBuffer(fb);
+    out.writePixels(size);
+}
+}  // namespace
+
+TEST_CASE("MakeCubeFaceEnvironment: each direction sees its face", "[render][shading][texture]") {
+    ShaderDir dir;
+    const char* names[6] = {"px", "nx", "py", "ny", "pz", "nz"};
+    const float colors[6][3] = {{1, 0, 0}, {0, 1, 0}, {0, 0, 1}, {1, 1, 0}, {1, 0, 1}, {0, 1, 1}};
+    std::string rib = "MakeCubeFaceEnvironment";
+    for (int f = 0; f < 6; ++f) {
+        std::string file = (dir.path / (std::string(names[f]) + ".exr")).string();
+        writeFlat(file, 16, colors[f][0], colors[f][1], colors[f][2]);
+        rib += " \"" + file + "\"";
+    }
+    const std::string env = (dir.path / "cube.env").string();
+    rib += " \"" + env + "\" 90 \"box\" 1 1\n";
+    // Six columns, each looking down one axis.
+    dir.write("look.sl", R"(
+        surface look(string map = "") {
+            float k = floor(s * 6);
+            vector d = k == 0 ? vector (1, 0, 0) : k == 1 ? vector (-1, 0, 0) :
+                       k == 2 ? vector (0, 1, 0) : k == 3 ? vector (0, -1, 0) :
+                       k == 4 ? vector (0, 0, 1) : vector (0, 0, -1);
+            Ci = color environment(map, d);
+            Oi = 1;
+        })");
+    Rendered r = render(rib + orthoCamera(60, 1, dir.option()) + "WorldBegin\nSurface \"look\" \"map\" \"" +
+                        env + "\"\nPolygon \"P\" [-1 -1 0  1 -1 0  1 1 0  -1 1 0] "
+                        "\"st\" [0 0  1 0  1 1  0 1]\nWorldEnd\n");
+    INFO(r.diagnostics);
+    REQUIRE(r.errors == 0);
+    for (int f = 0; f < 6; ++f) {
+        const float* p = r.image().pixel(f * 10 + 5, 30);
+        INFO("face " << names[f]);
+        CHECK(p[kR] == Approx(colors[f][0]).margin(0.02));
+        CHECK(p[kG] == Approx(colors[f][1]).margin(0.02));
+        CHECK(p[kB] == Approx(colors[f][2]).margin(0.02));
+    }
+}
