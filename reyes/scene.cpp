@@ -970,10 +970,10 @@ std::string besideRib(const std::string& name, const SourceLoc& loc) {
 
 void SceneBuilder::MakeTexture(const std::string& picture, const std::string& texture,
                                const std::string& swrap, const std::string& twrap,
-                               const std::string&, float, float, ParamList&) {
+                               const std::string&, float, float, ParamList& params) {
     std::string why;
     if (!makeTexture(besideRib(picture, location()), texture, wrapNamed(swrap), wrapNamed(twrap),
-                     why))
+                     why, params.getString("colorspace", "")))
         diag_.report(ErrorCode::BadFile, Severity::Error, location(),
                      "MakeTexture: cannot make \"" + texture + "\" from \"" + picture + "\": " + why);
 }

@@ -9,7 +9,11 @@
 #include <ImfTiledOutputFile.h>
 #include <ImfTiledInputFile.h>
 
+#include <png.h>
+#include <tiffio.h>
+
 #include <algorithm>
+#include <cctype>
 #include <cmath>
 #include <cstdlib>
 #include <filesystem>
@@ -35,9 +39,85 @@ const char* wrapName(TextureWrap w) {
     return w == TextureWrap::Clamp ? "clamp" : w == TextureWrap::Black ? "black" : "periodic";
 }
 
-// Reads R, G, B, A (or Y) of an image into RGBA floats; grey images fill R = G = B.
+// 8-bit pictures are sRGB-encoded: decoded to linear, as the renderer's colours are.
+float srgbToLinear(uint8_t v) {
+    float c = float(v) / 255.0f;
+    return c <= 0.04045f ? c / 12.92f : std::pow((c + 0.055f) / 1.055f, 2.4f);
+}
+
+bool readPng(const std::string& path, TextureImage::Level& out, int& channels, bool srgb,
+             std::string& why) {
+    png_image image{};
+    image.version = PNG_IMAGE_VERSION;
+    if (!png_image_begin_read_from_file(&image, path.c_str())) {
+        why = image.message;
+        return false;
+    }
+    channels = (image.format & PNG_FORMAT_FLAG_ALPHA) ? 4 : (image.format & PNG_FORMAT_FLAG_COLOR) ? 3 : 1;
+    image.format = PNG_FORMAT_RGBA;
+    std::vector<uint8_t> pixels(PNG_IMAGE_SIZE(image));
+    if (!png_image_finish_read(&image, nullptr, pixels.data(), 0, nullptr)) {
+        why = image.message;
+        png_image_free(&image);
+        return false;
+    }
+    out.width = int(image.width);
+    out.height = int(image.height);
+    out.rgba.resize(pixels.size());
+    for (size_t i = 0; i < pixels.size(); ++i)
+        out.rgba[i] = i % 4 == 3 || !srgb ? float(pixels[i]) / 255.0f : srgbToLinear(pixels[i]);
+    return true;
+}
+
+bool readTiff(const std::string& path, TextureImage::Level& out, int& channels, bool srgb,
+              std::string& why) {
+    TIFFSetWarningHandler(nullptr);
+    TIFF* tif = TIFFOpen(path.c_str(), "r");
+    if (!tif) {
+        why = "not a TIFF file";
+        return false;
+    }
+    uint32_t w = 0, h = 0;
+    uint16_t spp = 3;
+    TIFFGetField(tif, TIFFTAG_IMAGEWIDTH, &w);
+    TIFFGetField(tif, TIFFTAG_IMAGELENGTH, &h);
+    TIFFGetFieldDefaulted(tif, TIFFTAG_SAMPLESPERPIXEL, &spp);
+    std::vector<uint32_t> raster(size_t(w) * size_t(h));
+    bool ok = w > 0 && h > 0 &&
+              TIFFReadRGBAImageOriented(tif, w, h, raster.data(), ORIENTATION_TOPLEFT, 0);
+    TIFFClose(tif);
+    if (!ok) {
+        why = "cannot decode the TIFF";
+        return false;
+    }
+    channels = std::clamp(int(spp), 1, 4);
+    out.width = int(w);
+    out.height = int(h);
+    out.rgba.resize(raster.size() * 4);
+    for (size_t i = 0; i < raster.size(); ++i) {
+        uint32_t p = raster[i];
+        auto decode = [&](uint32_t v) {
+            return srgb ? srgbToLinear(uint8_t(v)) : float(v) / 255.0f;
+        };
+        out.rgba[4 * i] = decode(TIFFGetR(p));
+        out.rgba[4 * i + 1] = decode(TIFFGetG(p));
+        out.rgba[4 * i + 2] = decode(TIFFGetB(p));
+        out.rgba[4 * i + 3] = float(TIFFGetA(p)) / 255.0f;
+    }
+    return true;
+}
+
+// Reads R, G, B, A (or Y) of an image into RGBA floats; grey images fill R = G = B. OpenEXR
+// pictures are taken as they are (scene-linear). 8-bit pictures follow `colorspace`: "srgb"
+// decodes them, "linear" takes them as they are; by default PNG (display-referred by
+// convention) is sRGB and TIFF (what RenderMan's "tiff" display writes) linear.
 bool readImage(const std::string& path, TextureImage::Level& out, int& channels,
-               std::string& why) {
+               std::string& why, const std::string& colorspace = {}) {
+    std::string ext = fs::path(path).extension().string();
+    for (char& c : ext) c = char(std::tolower(static_cast<unsigned char>(c)));
+    if (ext == ".png") return readPng(path, out, channels, colorspace != "linear", why);
+    if (ext == ".tif" || ext == ".tiff")
+        return readTiff(path, out, channels, colorspace == "srgb", why);
     try {
         Imf::InputFile in(path.c_str());
         const Imf::Header& h = in.header();
@@ -151,10 +231,10 @@ bool writeTexture(TextureImage& img, const std::string& output, TextureWrap swra
 }
 
 bool makeTexture(const std::string& input, const std::string& output, TextureWrap swrap,
-                 TextureWrap twrap, std::string& why) {
+                 TextureWrap twrap, std::string& why, const std::string& colorspace) {
     TextureImage img;
     img.levels.emplace_back();
-    if (!readImage(input, img.levels[0], img.channels, why)) return false;
+    if (!readImage(input, img.levels[0], img.channels, why, colorspace)) return false;
     return writeTexture(img, output, swrap, twrap, why);
 }
 

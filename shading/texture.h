@@ -45,10 +45,11 @@ struct ShadowMap {
 /// reason in `why`.
 bool makeShadow(const std::string& zfile, const std::string& output, std::string& why);
 
-/// Writes `input` (an OpenEXR image) as a tiled mip-mapped texture `output`. False with the
-/// reason in `why`.
+/// Writes `input` (OpenEXR, PNG or TIFF) as a tiled mip-mapped texture `output`. 8-bit
+/// pictures are decoded as `colorspace` says ("srgb", "linear"; "": PNG sRGB, TIFF linear).
+/// False with the reason in `why`.
 bool makeTexture(const std::string& input, const std::string& output, TextureWrap swrap,
-                 TextureWrap twrap, std::string& why);
+                 TextureWrap twrap, std::string& why, const std::string& colorspace = {});
 
 /// Six cube faces (px nx py ny pz nz, each a 90-degree view down its axis with y up, or for
 /// the y faces -z / +z up) resampled into a lat-long environment map `output`.

@@ -493,3 +493,32 @@ TEST_CASE("MakeCubeFaceEnvironment: each direction sees its face", "[render][sha
         CHECK(p[kB] == Approx(colors[f][2]).margin(0.02));
     }
 }
+
+TEST_CASE("MakeTexture reads PNG (sRGB) and TIFF (linear) pictures", "[render][shading][texture]") {
+    ShaderDir dir;
+    const std::string png = (dir.path / "flat.png").string(), tif = (dir.path / "flat.tif").string();
+    // The renderer's own 8-bit outputs of a flat linear colour make the pictures.
+    Rendered pictures = render(
+        "Format 16 16 1\nPixelSamples 1 1\nPixelFilter \"box\" 1 1\nScreenWindow -1 1 -1 1\n"
+        "Projection \"orthographic\"\nQuantize \"rgba\" 255 0 255 0\n"
+        "Display \"" + png + "\" \"png\" \"rgba\"\nDisplay \"+" + tif + "\" \"tiff\" \"rgba\"\n"
+        "Translate 0 0 5\nWorldBegin\nSurface \"constant\"\nColor [0.5 0.2 0.8]\n"
+        "Polygon \"P\" [-1 -1 0  1 -1 0  1 1 0  -1 1 0]\nWorldEnd\n", 0, true);
+    INFO(pictures.diagnostics);
+    REQUIRE(fs::exists(png));
+    REQUIRE(fs::exists(tif));
+    dir.write("flat.sl", R"(
+        surface flat(string map = "") { Ci = color texture(map, 0.5, 0.5); Oi = 1; })");
+    for (const std::string& picture : {png, tif}) {
+        const std::string tex = picture + ".tex";
+        Rendered r = render("MakeTexture \"" + picture + "\" \"" + tex + "\" \"clamp\" \"clamp\" \"box\" 1 1\n" +
+                            orthoCamera(8, 1, dir.option()) + "WorldBegin\nSurface \"flat\" \"map\" \"" +
+                            tex + "\"\nPolygon \"P\" [-1 -1 0  1 -1 0  1 1 0  -1 1 0]\nWorldEnd\n");
+        INFO(picture << "\n" << r.diagnostics);
+        REQUIRE(r.errors == 0);
+        const float* p = r.image().pixel(4, 4);
+        CHECK(p[kR] == Approx(0.5).margin(0.02));
+        CHECK(p[kG] == Approx(0.2).margin(0.02));
+        CHECK(p[kB] == Approx(0.8).margin(0.02));
+    }
+}
