@@ -119,13 +119,14 @@ class GridServices : public ShadingServices {
   public:
     GridServices(const std::vector<const LightShader*>& lights, const FrameScene& frame,
                  const Mat4& objectToCamera, float open, const Attributes& attrs,
-                 TextureCache* textures)
+                 TextureCache* textures, const Camera& camera)
         : lights_(lights),
           frame_(frame),
           objectToCamera_(objectToCamera),
           open_(open),
           attrs_(attrs),
-          textures_(textures) {}
+          textures_(textures),
+          camera_(camera) {}
     TextureCache* textures() const override { return textures_; }
     bool attribute(const std::string& name, ShaderValue& out) const override {
         if (name == "ShadingRate") out.floats = {attrs_.shadingRate};
@@ -171,6 +172,19 @@ class GridServices : public ShadingServices {
             m = objectToCamera_;
             return true;
         }
+        // The projection's spaces: camera -> screen -> raster -> NDC (raster / resolution).
+        if (name == "screen" || name == "raster" || name == "NDC") {
+            Mat4 toSpace = camera_.cameraToScreen();
+            if (name != "screen") toSpace = camera_.screenToRaster() * toSpace;
+            if (name == "NDC") {
+                Mat4 ndc(1.0f);
+                ndc[0][0] = 1.0f / float(camera_.xres());
+                ndc[1][1] = 1.0f / float(camera_.yres());
+                toSpace = ndc * toSpace;
+            }
+            m = glm::inverse(toSpace);
+            return true;
+        }
         auto it = frame_.spaces.find(name);
         if (it != frame_.spaces.end()) {
             m = frame_.worldToCamera.at(open_) * it->second.at(open_);
@@ -196,6 +210,7 @@ class GridServices : public ShadingServices {
     float open_;
     const Attributes& attrs_;
     TextureCache* textures_;
+    const Camera& camera_;
 };
 
 class FrameRenderer {
@@ -634,7 +649,7 @@ std::shared_ptr<ShadedGrid> FrameRenderer::shade(DicedGrid& d, const PrimState& 
     }
     g.Ci.assign(n, Vec3(0.0f));
     g.Oi.assign(n, Vec3(1.0f));
-    GridServices services(prim.lights, frame_, M, open, *prim.attrs, textures_.get());
+    GridServices services(prim.lights, frame_, M, open, *prim.attrs, textures_.get(), camera_);
     if (prim.displacement) {
         // Displacement at shutter open moves P (and sets N); the same object-space offset
         // moves every motion key, so the displaced surface blurs as the undisplaced one would.
@@ -1034,7 +1049,7 @@ void FrameRenderer::writeBucket(const Bucket& b, const std::vector<float>& pixel
             g.alpha[i] = src[3];
         }
         GridServices services(lights_none_, frame_, Mat4(1.0f), camera_.shutterOpen(),
-                              imagerAttributes_, textures_.get());
+                              imagerAttributes_, textures_.get(), camera_);
         imager_->run(g, services);
         std::vector<float> out = pixels;
         for (size_t i = 0; i < n; ++i) {

@@ -109,6 +109,8 @@ void addMessageBuiltins(std::vector<Builtin>& out) {
     out.push_back({"rendererinfo", A::Float, {A::String, A::Output}, opRendererinfo});
     out.push_back({"lightsource", A::Float, {A::String, A::Output}, opLightsource});
     out.push_back({"surface", A::Float, {A::String, A::Output}, opSurface});
+    // In a surface shader: the displacement shader's outputs (it ran first on the same grid).
+    out.push_back({"displacement", A::Float, {A::String, A::Output}, opSurface});
 }
 
 }  // namespace reyes::sl

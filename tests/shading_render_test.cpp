@@ -522,3 +522,29 @@ TEST_CASE("MakeTexture reads PNG (sRGB) and TIFF (linear) pictures", "[render][s
         CHECK(p[kB] == Approx(0.8).margin(0.02));
     }
 }
+
+TEST_CASE("raster and NDC spaces; displacement() messages", "[render][shading][spaces]") {
+    ShaderDir dir;
+    dir.write("where.sl", R"(
+        surface where() {
+            point r = transform("raster", P), n = transform("NDC", P);
+            float amount = 0;
+            float got = displacement("amount", amount);
+            Ci = color (xcomp(r) / 64, ycomp(n), amount * got);
+            Oi = 1;
+        })");
+    dir.write("tagamount.sl", R"(
+        displacement tagamount(output uniform float amount = 0.25) { N = N; })");
+    Rendered r = render(orthoCamera(64, 1, dir.option()) +
+                        "WorldBegin\nDisplacement \"tagamount\"\nSurface \"where\"\n"
+                        "Polygon \"P\" [-1 -1 0  1 -1 0  1 1 0  -1 1 0]\nWorldEnd\n");
+    INFO(r.diagnostics);
+    REQUIRE(r.errors == 0);
+    for (int x : {5, 30, 60})
+        for (int y : {7, 40}) {
+            const float* p = r.image().pixel(x, y);
+            CHECK(p[kR] == Approx((float(x) + 0.5f) / 64).margin(0.01));  // raster x
+            CHECK(p[kG] == Approx((float(y) + 0.5f) / 64).margin(0.01));  // NDC y runs down
+            CHECK(p[kB] == Approx(0.25));
+        }
+}
