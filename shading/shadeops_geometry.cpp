@@ -63,10 +63,20 @@ void opRefract(Vm& vm, const Instr& in) {
                k < 0 ? ShadeVec(0.0f) : eta * I - (eta * IdotN + std::sqrt(k)) * N);
     });
 }
-// depth(P): camera-space z, as a fraction between the clipping planes when the renderer says
-// where they are (raster z in "NDC"); until then z itself.
+// depth(P) (RISpec 3.2 §15.2): camera-space z as a fraction of the way from the near to the
+// far clipping plane (option "Clipping"); z itself when the renderer does not say.
 void opDepth(Vm& vm, const Instr& in) {
-    vm.forResult(in.dst, [&](size_t i) { at(vm, in.dst, i) = at(vm, in.args[0], i, 2); });
+    ShaderValue clip;
+    float near = 0, far = 1;
+    if (vm.services() && vm.services()->option("Clipping", clip) && clip.floats.size() == 2 &&
+        clip.floats[1] > clip.floats[0]) {
+        near = clip.floats[0];
+        far = clip.floats[1];
+    }
+    const int p = in.args[0];
+    vm.forResult(in.dst, [&](size_t i) {
+        at(vm, in.dst, i) = (at(vm, p, vm.varying(p) ? i : 0, 2) - near) / (far - near);
+    });
 }
 
 // --- Spaces ---

@@ -37,7 +37,8 @@ Options readOptions(Vm& vm, const Instr& in, size_t first) {
 
 std::shared_ptr<const TextureImage> find(Vm& vm, const Instr& in) {
     TextureCache* cache = vm.services() ? vm.services()->textures() : nullptr;
-    if (!cache) return nullptr;
+    // No name: no texture, quietly (bumpy and paintedplastic default to "").
+    if (!cache || vm.str(in.args[0]).empty()) return nullptr;
     std::string why;
     auto t = cache->get(vm.str(in.args[0]), &why);
     if (!t && !why.empty())

@@ -50,7 +50,13 @@ ShadingGrid planeGrid(int nu = 7, int nv = 5) {
 
 struct Lights : ShadingServices {
     std::vector<std::shared_ptr<const LightShader>> lights;
+    float hither = 0, yon = 0;  // Clipping, when yon > hither
     size_t lightCount() const override { return lights.size(); }
+    bool option(const std::string& name, ShaderValue& out) const override {
+        if (name != "Clipping" || !(yon > hither)) return false;
+        out.floats = {hither, yon};
+        return true;
+    }
     void illuminate(size_t index, const ShadingGrid& grid, LightSample& out) const override {
         lights[index]->illuminate(grid, out);
     }
@@ -420,4 +426,42 @@ TEST_CASE("fresnel, setcomp, ptlined, rotate, determinant", "[shading][vm][built
         CHECK(g.Oi[k].y == Approx(1).margin(1e-6));
         CHECK(g.Oi[k].z == Approx(24));
     }
+}
+
+TEST_CASE("metal, shinymetal and paintedplastic follow their definitions", "[shading][vm][stdlib]") {
+    Lights lights;
+    lights.lights.push_back(bindLightShader(library("pointlight"), {{"intensity", {25.0f}, {}}}));
+    lights.lights.push_back(bindLightShader(library("ambientlight"), {{"intensity", {0.2f}, {}}}));
+    auto run = [&](const std::string& name, std::vector<ShaderArgument> args) {
+        ShadingGrid g = planeGrid();
+        g.Cs.assign(g.count(), ShadeVec(0.8f, 0.6f, 0.4f));
+        bindShader(library(name), args)->run(g, lights);
+        return g;
+    };
+    // metal: Cs (Ka ambient + Ks specular); the pointlight at the eye lights (0, 0) head on.
+    ShadingGrid metal = run("metal", {{"Ks", {1.0f}, {}}, {"Ka", {1.0f}, {}}, {"roughness", {0.1f}, {}}});
+    size_t k = metal.index(0, 0);
+    CHECK(metal.Ci[k].x == Approx(0.8f * (0.2f + 1.0f)).epsilon(0.01));
+    CHECK(metal.Ci[k].z == Approx(0.4f * (0.2f + 1.0f)).epsilon(0.01));
+    // shinymetal with no map is metal; paintedplastic with no map is plastic.
+    ShadingGrid shiny = run("shinymetal", {{"Ks", {1.0f}, {}}, {"Ka", {1.0f}, {}}, {"roughness", {0.1f}, {}}});
+    ShadingGrid painted = run("paintedplastic", {});
+    ShadingGrid plastic = run("plastic", {});
+    for (size_t i = 0; i < metal.count(); ++i) {
+        CHECK(shiny.Ci[i].x == Approx(metal.Ci[i].x));
+        CHECK(painted.Ci[i].y == Approx(plastic.Ci[i].y));
+    }
+}
+
+TEST_CASE("depthcue blends by depth between the clipping planes", "[shading][vm][stdlib]") {
+    Lights lights;
+    lights.hither = 0;
+    lights.yon = 10;  // the plane at z = 5 is at depth 0.5
+    ShadingGrid g = planeGrid();
+    g.Ci.assign(g.count(), ShadeVec(1.0f));
+    g.Oi.assign(g.count(), ShadeVec(1.0f));
+    bindShader(library("depthcue"), {{"mindistance", {0.0f}, {}}, {"maxdistance", {1.0f}, {}},
+                                     {"background", {0, 0, 0}, {}}})
+        ->run(g, lights);
+    for (size_t i = 0; i < g.count(); ++i) CHECK(g.Ci[i].x == Approx(0.5f));
 }
