@@ -7,6 +7,7 @@
 
 #include "shading/shadeops.h"
 #include "shading/vm.h"
+#include "shading/shading.h"
 
 namespace reyes::sl {
 
@@ -86,6 +87,40 @@ NARY(opMix, a * (1 - c) + b * c)
 NARY(opStep, b < a ? 0.0f : 1.0f)
 #undef NARY
 
+// filterstep(edge, s1 [, s2] [, "width", w]) (RISpec 3.2 §15.1): step(edge, s) box-filtered
+// over [s1, s2], or over s1's own footprint on the grid (its change across a micropolygon in u
+// and in v) times "width".
+void opFilterstep(Vm& vm, const Instr& in) {
+    const int edge = in.args[0], s1 = in.args[1];
+    const bool range = in.args.size() >= 3 && vm.program().regs[size_t(in.args[2])].type ==
+                                                  Type::Float && (in.args.size() % 2 == 1);
+    float widthScale = 1;
+    for (size_t k = range ? 3 : 2; k + 1 < in.args.size(); k += 2)
+        if (vm.str(in.args[k]) == "width") widthScale = at(vm, in.args[k + 1], 0);
+    std::vector<float> lo(vm.points()), hi(vm.points());
+    ShadingGrid& g = vm.grid();
+    std::vector<float> values(vm.points());
+    for (size_t i = 0; i < vm.points(); ++i) values[i] = at(vm, s1, vm.varying(s1) ? i : 0);
+    std::vector<float> du, dv;
+    const bool grid = !range && g.count() == vm.points() && vm.points() > 1;
+    if (grid) gridDerivatives(g, values, du, dv);
+    for (size_t i = 0; i < vm.points(); ++i) {
+        if (range) {
+            lo[i] = values[i];
+            hi[i] = at(vm, in.args[2], vm.varying(in.args[2]) ? i : 0);
+        } else {
+            float w = grid ? (std::fabs(du[i] * g.du) + std::fabs(dv[i] * g.dv)) * widthScale : 0.0f;
+            lo[i] = values[i] - 0.5f * w;
+            hi[i] = values[i] + 0.5f * w;
+        }
+    }
+    vm.forResult(in.dst, [&](size_t i) {
+        float e = at(vm, edge, vm.varying(edge) ? i : 0);
+        float a = std::min(lo[i], hi[i]), b = std::max(lo[i], hi[i]);
+        at(vm, in.dst, i) = b > a ? std::clamp((b - e) / (b - a), 0.0f, 1.0f) : (a < e ? 0.0f : 1.0f);
+    });
+}
+
 // smoothstep(min, max, x): 0 below min, 1 above max, the Hermite cubic between.
 void opSmoothstep(Vm& vm, const Instr& in) {
     mapN(vm, in, [](float lo, float hi, float x) {
@@ -157,8 +192,8 @@ void addMathBuiltins(std::vector<Builtin>& out) {
     out.push_back({"mix", A::Triple, {A::Triple, A::Triple, A::Triple}, opMix});
     out.push_back({"step", A::Float, {A::Float, A::Float}, opStep});
     out.push_back({"smoothstep", A::Float, {A::Float, A::Float, A::Float}, opSmoothstep});
-    // filterstep without derivatives of its own yet: the step it filters.
-    out.push_back({"filterstep", A::Float, {A::Float, A::Float}, opStep, false, true});
+    out.push_back({"filterstep", A::Float, {A::Float, A::Float}, opFilterstep, true, true});
+    out.push_back({"filterstep", A::Float, {A::Float, A::Float, A::Float}, opFilterstep, true, true});
     out.push_back({"random", A::Float, {}, opRandom, true});
     out.push_back({"random", A::Color, {}, opRandom, true});
 }

@@ -973,6 +973,16 @@ private:
             args.push_back(expr(*k));
             if (!args.back().ok()) return {};
         }
+        // spline([basis,] x, values[]): the array's elements are the control values.
+        if (e.name == "spline" && !args.empty() && args.back().array > 0) {
+            Val arr = args.back();
+            args.pop_back();
+            for (int k = 0; k < arr.array; ++k) {
+                int r = temp(arr.type, arr.varying);
+                emit(Op::IndexGet, e.loc, r, arr.reg, constant(float(k))).comps = components(arr.type);
+                args.push_back(valOf(r));
+            }
+        }
         // texture("map"[1], ...): the channel to start from travels as a "__channel" option.
         const bool lookup = e.name == "texture" || e.name == "environment" || e.name == "shadow";
         if (lookup && !e.kids.empty() && e.kids[0]->kind == NodeKind::Index) {

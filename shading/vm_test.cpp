@@ -371,7 +371,10 @@ TEST_CASE("spline: catmull-rom through its control values, other bases", "[shadi
             float cr = spline(s, 0, 1, 4, 9, 16, 25);
             float lin = spline("linear", s, 0, 10, 30);
             color c = spline("bezier", t, color 0, color 1, color 1, color 0);
+            float knots[6] = {0, 1, 4, 9, 16, 25};
+            float fromArray = spline(s, knots);
             Ci = color (cr, lin, comp(c, 1));
+            Oi = color (fromArray - cr, 0, 0);
         })");
     for (size_t k = 0; k < g.count(); ++k) {
         float s = g.s[k], t = g.t[k];
@@ -381,6 +384,7 @@ TEST_CASE("spline: catmull-rom through its control values, other bases", "[shadi
         CHECK(g.Ci[k].y == Approx(s < 0.5f ? 20 * s : 10 + 40 * (s - 0.5f)).margin(1e-4));
         // A bezier 0, 1, 1, 0 is 3 t (1 - t).
         CHECK(g.Ci[k].z == Approx(3 * t * (1 - t)).margin(1e-5));
+        CHECK(g.Oi[k].x == Approx(0).margin(1e-6));  // the array form gives the same curve
     }
 }
 
@@ -464,4 +468,20 @@ TEST_CASE("depthcue blends by depth between the clipping planes", "[shading][vm]
                                      {"background", {0, 0, 0}, {}}})
         ->run(g, lights);
     for (size_t i = 0; i < g.count(); ++i) CHECK(g.Ci[i].x == Approx(0.5f));
+}
+
+TEST_CASE("filterstep: the step box-filtered over a range or the point's footprint",
+          "[shading][vm][builtins]") {
+    ShadingGrid g = shade(R"(
+        surface t() {
+            Ci = color (filterstep(0.5, s - 0.1, s + 0.1), filterstep(0.45, s),
+                        filterstep(0.45, s, "width", 2));
+        })");
+    const float w = 1.0f / 7.0f;  // s changes by 1/7 per micropolygon across, not at all down
+    for (size_t k = 0; k < g.count(); ++k) {
+        float s = g.s[k];
+        CHECK(g.Ci[k].x == Approx(std::clamp((s + 0.1f - 0.5f) / 0.2f, 0.0f, 1.0f)).margin(1e-5));
+        CHECK(g.Ci[k].y == Approx(std::clamp((s + w / 2 - 0.45f) / w, 0.0f, 1.0f)).margin(1e-4));
+        CHECK(g.Ci[k].z == Approx(std::clamp((s + w - 0.45f) / (2 * w), 0.0f, 1.0f)).margin(1e-4));
+    }
 }
