@@ -19,6 +19,7 @@ constexpr float kPi = 3.14159265358979323846f;
 struct Options {
     float blur = 0, swidth = 1, twidth = 1;
     int channel = 0;  // texture("map"[k]): the first channel read
+    float fill = 0;   // what channels beyond the texture's own read as
 };
 
 Options readOptions(Vm& vm, const Instr& in, size_t first) {
@@ -31,6 +32,7 @@ Options readOptions(Vm& vm, const Instr& in, size_t first) {
         else if (name == "swidth") o.swidth = v;
         else if (name == "twidth") o.twidth = v;
         else if (name == "__channel") o.channel = std::clamp(int(v), 0, 3);
+        else if (name == "fill") o.fill = v;
     }
     return o;
 }
@@ -60,8 +62,14 @@ void footprint(Vm& vm, int reg, std::vector<float>& v, std::vector<float>& width
     for (size_t i = 0; i < n; ++i) width[i] = std::max(std::fabs(du[i] * g.du), std::fabs(dv[i] * g.dv));
 }
 
-void store(Vm& vm, const Instr& in, size_t i, const float rgba[4], int channel) {
-    for (int c = 0; c < in.comps; ++c) at(vm, in.dst, i, c) = rgba[std::min(3, channel + c)];
+void store(Vm& vm, const Instr& in, size_t i, const float rgba[4], const Options& o,
+           const TextureImage* tex) {
+    // A grey texture's one channel serves R, G and B; past its channels "fill" answers.
+    const int have = !tex ? 4 : tex->channels == 1 ? 3 : tex->channels;
+    for (int c = 0; c < in.comps; ++c) {
+        int k = o.channel + c;
+        at(vm, in.dst, i, c) = k < have ? rgba[std::min(3, k)] : o.fill;
+    }
 }
 
 void opTexture(Vm& vm, const Instr& in) {
@@ -93,7 +101,7 @@ void opTexture(Vm& vm, const Instr& in) {
     vm.forResult(in.dst, [&](size_t i) {
         float rgba[4] = {0, 0, 0, 1};
         if (tex) tex->lookup(s[i], t[i], ws[i] * o.swidth, wt[i] * o.twidth, o.blur, rgba);
-        store(vm, in, i, rgba, o.channel);
+        store(vm, in, i, rgba, o, tex.get());
     });
 }
 
@@ -124,7 +132,7 @@ void opEnvironment(Vm& vm, const Instr& in) {
     vm.forResult(in.dst, [&](size_t i) {
         float rgba[4] = {0, 0, 0, 1};
         if (tex) tex->lookup(s[i], t[i], ws[i] * o.swidth, wt[i] * o.twidth, o.blur, rgba);
-        store(vm, in, i, rgba, o.channel);
+        store(vm, in, i, rgba, o, tex.get());
     });
 }
 

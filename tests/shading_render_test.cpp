@@ -368,8 +368,9 @@ TEST_CASE("MakeTexture and texture(): bilinear where magnified, mip-mapped where
             float c = textureinfo(map, "type", kind);
             float d = textureinfo("missing.tex", "resolution", res);
             float green = float texture(map[1], 0.75, 0.25);  // the G channel: t of the texel
+            float beyond = float texture(map[3], 0.5, 0.5, "fill", 0.6);  // no 4th channel
             Ci = color (res[0] / 100, channels / 10, (kind == "texture" ? 1 : 0) * a * b * c);
-            Oi = color (1 - d, green, 0);
+            Oi = color (1 - d, green, beyond);
         })");
     Rendered info = render(orthoCamera(8, 1, dir.option()) + "WorldBegin\nSurface \"info\" \"map\" \"" +
                            tex + "\"\nPolygon \"P\" [-1 -1 0  1 -1 0  1 1 0  -1 1 0]\nWorldEnd\n");
@@ -378,7 +379,7 @@ TEST_CASE("MakeTexture and texture(): bilinear where magnified, mip-mapped where
     CHECK(info.image().pixel(4, 4)[kR] == Approx(0.16));  // 16 texels wide
     CHECK(info.image().pixel(4, 4)[kG] == Approx(0.3));   // R, G, B
     CHECK(info.image().pixel(4, 4)[kB] == Approx(1));
-    CHECK(info.image().pixel(4, 4)[kA] == Approx((1 + 0.25 + 0) / 3).margin(0.01));  // Oi average
+    CHECK(info.image().pixel(4, 4)[kA] == Approx((1 + 0.25 + 0.6) / 3).margin(0.01));  // Oi mean
 }
 
 TEST_CASE("MakeShadow and shadow(): a depth map from the light's view shadows what it hides",
