@@ -16,27 +16,6 @@ namespace fs = std::filesystem;
 
 namespace {
 
-// A folder of its own for each test's files, removed afterwards.
-struct TempDir {
-    fs::path path;
-    TempDir() {
-        static int count = 0;
-        path = fs::temp_directory_path() /
-               ("reyes_procedural_" + std::to_string(::getpid()) + "_" + std::to_string(++count));
-        fs::create_directories(path);
-    }
-    ~TempDir() {
-        std::error_code ec;
-        fs::remove_all(path, ec);
-    }
-    std::string write(const std::string& name, const std::string& text,
-                      bool executable = false) const {
-        fs::path p = path / name;
-        std::ofstream(p) << text;
-        if (executable) ::chmod(p.c_str(), 0755);
-        return p.string();
-    }
-};
 
 // 200 px over [-1, 1]: a disk of radius r covers pi (100 r)^2 pixels.
 double diskPixels(double r) {
@@ -47,7 +26,7 @@ double diskPixels(double r) {
 
 TEST_CASE("DelayedReadArchive reads its file within the procedural's attributes and transformation",
           "[render][procedural]") {
-    TempDir dir;
+    TempDir dir("procedural");
     std::string archive = dir.write("disk.rib", "Disk 0 0.3 360\n");
     Rendered r = render(orthoCamera(200, 4) +
                         "WorldBegin\nSurface \"constant\"\nColor 1 0.5 0.25\n"
@@ -72,7 +51,7 @@ TEST_CASE("DelayedReadArchive reads its file within the procedural's attributes 
 
 TEST_CASE("DelayedReadArchive expands inline archives, nests, and instances the world's objects",
           "[render][procedural]") {
-    TempDir dir;
+    TempDir dir("procedural");
     // The archive holds a second procedural that instances an object of the main file.
     std::string inner = dir.write("inner.rib", "ObjectInstance \"ball\"\n");
     Rendered r = render(
@@ -118,7 +97,7 @@ TEST_CASE("a procedural whose bound is off screen is never expanded", "[render][
 
 TEST_CASE("a procedural that expands to itself stops at the nesting limit",
           "[render][procedural]") {
-    TempDir dir;
+    TempDir dir("procedural");
     std::string self = (dir.path / "self.rib").string();
     dir.write("self.rib",
               "Procedural \"DelayedReadArchive\" [\"" + self + "\"] [-1 1 -1 1 -1 1]\n");
@@ -133,7 +112,7 @@ TEST_CASE("a procedural that expands to itself stops at the nesting limit",
 
 TEST_CASE("RunProgram speaks the pipe protocol with one long-lived program",
           "[render][procedural]") {
-    TempDir dir;
+    TempDir dir("procedural");
     // Logs each request's detail and its own process id, answers with a disk of the radius asked.
     std::string log = (dir.path / "log").string();
     std::string program = dir.write("disks.sh",
@@ -171,7 +150,7 @@ TEST_CASE("RunProgram speaks the pipe protocol with one long-lived program",
 
 TEST_CASE("a RunProgram that fails or is missing is reported, not waited for",
           "[render][procedural]") {
-    TempDir dir;
+    TempDir dir("procedural");
     // Ends without answering; then, one that answers with broken RIB and no terminator.
     std::string quits = dir.write("quits.sh", "#!/bin/sh\nexit 0\n", true);
     std::string rambles =

@@ -1,7 +1,12 @@
 // Renders RIB text in memory for image tests: every frame's frame buffer comes back.
 #pragma once
 
+#include <sys/stat.h>
+#include <unistd.h>
+
 #include <cmath>
+#include <filesystem>
+#include <fstream>
 #include <memory>
 #include <sstream>
 #include <string>
@@ -49,6 +54,31 @@ inline Rendered render(const std::string& rib, int threads = 0, bool writeDispla
     out.errors = diag.errorCount();
     return out;
 }
+
+/// A folder of its own for a test's files (named after `what`), removed afterwards.
+struct TempDir {
+    std::filesystem::path path;
+    explicit TempDir(const std::string& what = "test") {
+        static int count = 0;
+        path = std::filesystem::temp_directory_path() /
+               ("reyes_" + what + "_" + std::to_string(::getpid()) + "_" + std::to_string(++count));
+        std::filesystem::create_directories(path);
+    }
+    ~TempDir() {
+        std::error_code ec;
+        std::filesystem::remove_all(path, ec);
+    }
+    TempDir(const TempDir&) = delete;
+    TempDir& operator=(const TempDir&) = delete;
+    /// Writes `text` to `name` in the folder; returns its path.
+    std::string write(const std::string& name, const std::string& text,
+                      bool executable = false) const {
+        std::filesystem::path p = path / name;
+        std::ofstream(p) << text;
+        if (executable) ::chmod(p.c_str(), 0755);
+        return p.string();
+    }
+};
 
 /// Channel indices of the frame buffer.
 enum Channel { kR = 0, kG = 1, kB = 2, kA = 3, kZ = 4 };

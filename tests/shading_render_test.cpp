@@ -19,21 +19,9 @@ namespace fs = std::filesystem;
 
 namespace {
 
-struct ShaderDir {
-    fs::path path;
-    ShaderDir() {
-        static int count = 0;
-        path = fs::temp_directory_path() /
-               ("reyes_shaders_" + std::to_string(::getpid()) + "_" + std::to_string(++count));
-        fs::create_directories(path);
-    }
-    ~ShaderDir() {
-        std::error_code ec;
-        fs::remove_all(path, ec);
-    }
-    void write(const std::string& name, const std::string& text) const {
-        std::ofstream(path / name) << text;
-    }
+// A temporary folder on the shader search path (before the shipped library).
+struct ShaderDir : TempDir {
+    ShaderDir() : TempDir("shaders") {}
     std::string option() const {
         return "Option \"searchpath\" \"shader\" [\"" + path.string() + ":@\"]\n";
     }
