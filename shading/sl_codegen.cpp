@@ -269,6 +269,7 @@ private:
         for (const GlobalSpec& spec : globalsFor(p_.shaderType)) {
             if (name == spec.name) {
                 int r = newReg(spec.type, spec.varying, 0, name);
+                p_.regs[size_t(r)].global = true;
                 p_.globals[name] = r;
                 return r;
             }

@@ -30,6 +30,7 @@ struct RegInfo {
     bool varying = false;
     int array = 0;  ///< elements; 0: not an array
     std::string name;  ///< variables and parameters; empty for temporaries
+    bool global = false;  ///< a global variable (P, N, Ci...): bound to the grid at each run
     int elements() const { return array > 0 ? array : 1; }
 };
 

@@ -117,7 +117,7 @@ Vm::Vm(const Program& program, ShadingGrid& grid, const ShadingServices* service
     for (size_t r = 0; r < regs; ++r) {
         base_[r] = scratch_.floats.data() + offset[r];
         // (Globals are mostly the grid's own arrays: see bindGlobals, which zeroes the rest.)
-        if (!prog_.regs[r].name.empty() && !prog_.globals.count(prog_.regs[r].name))
+        if (!prog_.regs[r].name.empty() && !prog_.regs[r].global)
             std::fill(base_[r], base_[r] + block_[r] * size_t(prog_.regs[r].elements()), 0.0f);
     }
     strings_.resize(regs);

@@ -19,6 +19,9 @@ namespace fs = std::filesystem;
 
 namespace {
 
+// A square over the whole screen of orthoCamera(), facing it.
+const std::string kScreenSquare = "Polygon \"P\" [-1 -1 0  1 -1 0  1 1 0  -1 1 0]\n";
+
 // A temporary folder on the shader search path (before the shipped library).
 struct ShaderDir : TempDir {
     ShaderDir() : TempDir("shaders") {}
@@ -98,8 +101,8 @@ TEST_CASE("a light's parameters are in its own space", "[render][shading][lights
                         "WorldBegin\nTransformBegin\nRotate 60 0 1 0\n"
                         "LightSource \"distantlight\" 1 \"intensity\" [1] "
                         "\"from\" [0 0 0] \"to\" [0 0 1]\nTransformEnd\n"
-                        "Surface \"matte\" \"Ka\" [0] \"Kd\" [1]\nColor [1 1 1]\n"
-                        "Polygon \"P\" [-1 -1 0  1 -1 0  1 1 0  -1 1 0]\nWorldEnd\n");
+                        "Surface \"matte\" \"Ka\" [0] \"Kd\" [1]\nColor [1 1 1]\n" +
+                        kScreenSquare + "WorldEnd\n");
     INFO(r.diagnostics);
     REQUIRE(r.errors == 0);
     CHECK(r.image().pixel(16, 16)[kR] == Approx(0.5).epsilon(0.01));
@@ -130,8 +133,8 @@ TEST_CASE("an atmosphere shader fogs what the surface sends", "[render][shading]
     // (orthographic: I is (0, 0, z)), so with distance 5 white becomes exp(-1).
     Rendered r = render(orthoCamera(16, 1) +
                         "WorldBegin\nSurface \"constant\"\nColor [1 1 1]\n"
-                        "Atmosphere \"fog\" \"distance\" [5] \"background\" [0 0 0]\n"
-                        "Polygon \"P\" [-1 -1 0  1 -1 0  1 1 0  -1 1 0]\nWorldEnd\n");
+                        "Atmosphere \"fog\" \"distance\" [5] \"background\" [0 0 0]\n" +
+                        kScreenSquare + "WorldEnd\n");
     INFO(r.diagnostics);
     REQUIRE(r.errors == 0);
     CHECK(r.image().pixel(8, 8)[kR] == Approx(std::exp(-1.0)).epsilon(0.01));
@@ -157,8 +160,8 @@ TEST_CASE("shaders ask the renderer: attribute(), option(), rendererinfo()",
         })");
     Rendered r = render(orthoCamera(16, 1, dir.option()) +
                         "WorldBegin\nShadingRate 0.5\nAttribute \"user\" \"float tint\" [0.25]\n"
-                        "Attribute \"identifier\" \"name\" \"thing\"\nSurface \"ask\"\n"
-                        "Polygon \"P\" [-1 -1 0  1 -1 0  1 1 0  -1 1 0]\nWorldEnd\n");
+                        "Attribute \"identifier\" \"name\" \"thing\"\nSurface \"ask\"\n" +
+                        kScreenSquare + "WorldEnd\n");
     INFO(r.diagnostics);
     REQUIRE(r.errors == 0);
     const float* p = r.image().pixel(8, 8);
@@ -196,8 +199,8 @@ TEST_CASE("message passing: lightsource() in illuminance, surface() in an atmosp
     Rendered r = render(orthoCamera(16, 1, dir.option()) +
                         "WorldBegin\nLightSource \"tagged\" 1 \"tag\" [3]\n"
                         "LightSource \"tagged\" 2 \"tag\" [4]\n"
-                        "Surface \"readtags\"\nAtmosphere \"showseen\"\n"
-                        "Polygon \"P\" [-1 -1 0  1 -1 0  1 1 0  -1 1 0]\nWorldEnd\n");
+                        "Surface \"readtags\"\nAtmosphere \"showseen\"\n" +
+                        kScreenSquare + "WorldEnd\n");
     INFO(r.diagnostics);
     REQUIRE(r.errors == 0);
     // Both lights' tags were summed (3 + 4) and the atmosphere read the surface's output.
@@ -224,8 +227,8 @@ TEST_CASE("illuminance selects lights by category", "[render][shading][lights]")
                         "LightSource \"catlight\" 1 \"intensity\" [1] \"string __category\" [\"rim,back\"]\n"
                         "LightSource \"catlight\" 2 \"intensity\" [2] \"string __category\" [\"key\"]\n"
                         "LightSource \"catlight\" 3 \"intensity\" [4]\n"
-                        "Surface \"bycategory\"\n"
-                        "Polygon \"P\" [-1 -1 0  1 -1 0  1 1 0  -1 1 0]\nWorldEnd\n");
+                        "Surface \"bycategory\"\n" +
+                        kScreenSquare + "WorldEnd\n");
     INFO(r.diagnostics);
     REQUIRE(r.errors == 0);
     const float* p = r.image().pixel(4, 4);
@@ -361,7 +364,7 @@ TEST_CASE("MakeTexture and texture(): bilinear where magnified, mip-mapped where
             Oi = color (1 - d, green, beyond);
         })");
     Rendered info = render(orthoCamera(8, 1, dir.option()) + "WorldBegin\nSurface \"info\" \"map\" \"" +
-                           tex + "\"\nPolygon \"P\" [-1 -1 0  1 -1 0  1 1 0  -1 1 0]\nWorldEnd\n");
+                           tex + "\"\n" + kScreenSquare + "WorldEnd\n");
     INFO(info.diagnostics);
     REQUIRE(info.errors == 0);
     CHECK(info.image().pixel(4, 4)[kR] == Approx(0.16));  // 16 texels wide
@@ -491,8 +494,8 @@ TEST_CASE("MakeTexture reads PNG (sRGB) and TIFF (linear) pictures", "[render][s
         "Format 16 16 1\nPixelSamples 1 1\nPixelFilter \"box\" 1 1\nScreenWindow -1 1 -1 1\n"
         "Projection \"orthographic\"\nQuantize \"rgba\" 255 0 255 0\n"
         "Display \"" + png + "\" \"png\" \"rgba\"\nDisplay \"+" + tif + "\" \"tiff\" \"rgba\"\n"
-        "Translate 0 0 5\nWorldBegin\nSurface \"constant\"\nColor [0.5 0.2 0.8]\n"
-        "Polygon \"P\" [-1 -1 0  1 -1 0  1 1 0  -1 1 0]\nWorldEnd\n", 0, true);
+        "Translate 0 0 5\nWorldBegin\nSurface \"constant\"\nColor [0.5 0.2 0.8]\n" +
+        kScreenSquare + "WorldEnd\n", 0, true);
     INFO(pictures.diagnostics);
     REQUIRE(fs::exists(png));
     REQUIRE(fs::exists(tif));
@@ -502,7 +505,7 @@ TEST_CASE("MakeTexture reads PNG (sRGB) and TIFF (linear) pictures", "[render][s
         const std::string tex = picture + ".tex";
         Rendered r = render("MakeTexture \"" + picture + "\" \"" + tex + "\" \"clamp\" \"clamp\" \"box\" 1 1\n" +
                             orthoCamera(8, 1, dir.option()) + "WorldBegin\nSurface \"flat\" \"map\" \"" +
-                            tex + "\"\nPolygon \"P\" [-1 -1 0  1 -1 0  1 1 0  -1 1 0]\nWorldEnd\n");
+                            tex + "\"\n" + kScreenSquare + "WorldEnd\n");
         INFO(picture << "\n" << r.diagnostics);
         REQUIRE(r.errors == 0);
         const float* p = r.image().pixel(4, 4);
@@ -525,8 +528,8 @@ TEST_CASE("raster and NDC spaces; displacement() messages", "[render][shading][s
     dir.write("tagamount.sl", R"(
         displacement tagamount(output uniform float amount = 0.25) { N = N; })");
     Rendered r = render(orthoCamera(64, 1, dir.option()) +
-                        "WorldBegin\nDisplacement \"tagamount\"\nSurface \"where\"\n"
-                        "Polygon \"P\" [-1 -1 0  1 -1 0  1 1 0  -1 1 0]\nWorldEnd\n");
+                        "WorldBegin\nDisplacement \"tagamount\"\nSurface \"where\"\n" +
+                        kScreenSquare + "WorldEnd\n");
     INFO(r.diagnostics);
     REQUIRE(r.errors == 0);
     for (int x : {5, 30, 60})
