@@ -35,6 +35,7 @@ include(cmake/ReyesTesting.cmake)
 
 add_subdirectory(ribparse)
 add_subdirectory(shading)
+add_subdirectory(raytrace)
 add_subdirectory(reyes)
 add_subdirectory(apps)
 if(REYES_TESTS)

@@ -1,0 +1,247 @@
+// Ray queries with Tabellion-Lamorlette ray offsetting (book §3.2.1, Fig. 3.2):
+//   1. find all intersections within the offset distance on both sides of the origin;
+//   2. stop traversal once an intersection beyond the offset is reported;
+//   3. the nearest intersection within the offset becomes the effective origin (the origin is
+//      unchanged when there is none);
+//   4. the next hit along the ray is the result.
+// The ray starts `offset` behind its origin and a context filter sorts the hits Embree reports
+// (in no particular order) as it traverses once: hits inside the band are recorded and
+// rejected, so traversal goes on through them; a hit beyond the band is accepted, which
+// shortens the ray to it (step 2: nothing farther is visited). Debian's Embree asserts
+// tnear >= 0, so moving the origin back is how hits behind it are found.
+#include <embree3/rtcore.h>
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+#include "raytrace/scene.h"
+#include "raytrace/scene_impl.h"
+
+namespace raytrace {
+
+namespace {
+
+constexpr int kBandHits = 16;
+
+struct BandHit {
+    float s;  // along the ray from the original origin, in units of |dir|
+    unsigned geom, prim, inst;
+    float u, v;
+    float ngx, ngy, ngz;
+};
+
+// RTCIntersectContext first: Embree hands the filter a pointer to it.
+struct OffsetContext {
+    RTCIntersectContext ctx;
+    float band = 0;  // the offset in units of |dir|
+    float tmax = 0;  // from the original origin
+    int count = 0;
+    BandHit hits[kBandHits];
+};
+
+// Records a hit inside the band; false when it lies beyond.
+inline bool recordBandHit(OffsetContext& c, const RTCFilterFunctionNArguments* args, unsigned i) {
+    const unsigned N = args->N;
+    const float s = RTCRayN_tfar(args->ray, N, i) - c.band;
+    if (s > c.band) return false;
+    const unsigned geom = RTCHitN_geomID(args->hit, N, i);
+    const unsigned prim = RTCHitN_primID(args->hit, N, i);
+    const unsigned inst = RTCHitN_instID(args->hit, N, i, 0);
+    // High-quality builds may report a triangle twice (spatial splits).
+    for (int k = 0; k < c.count; ++k)
+        if (c.hits[k].prim == prim && c.hits[k].geom == geom && c.hits[k].inst == inst) return true;
+    int slot = c.count;
+    if (slot == kBandHits) {
+        // Full: keep the hits nearest the origin, which decide the effective origin.
+        slot = 0;
+        for (int k = 1; k < kBandHits; ++k)
+            if (std::fabs(c.hits[k].s) > std::fabs(c.hits[slot].s)) slot = k;
+        if (std::fabs(s) >= std::fabs(c.hits[slot].s)) return true;
+    } else {
+        ++c.count;
+    }
+    c.hits[slot] = BandHit{s,
+                           geom,
+                           prim,
+                           inst,
+                           RTCHitN_u(args->hit, N, i),
+                           RTCHitN_v(args->hit, N, i),
+                           RTCHitN_Ng_x(args->hit, N, i),
+                           RTCHitN_Ng_y(args->hit, N, i),
+                           RTCHitN_Ng_z(args->hit, N, i)};
+    return true;
+}
+
+void intersectFilter(const RTCFilterFunctionNArguments* args) {
+    auto& c = *reinterpret_cast<OffsetContext*>(args->context);
+    for (unsigned i = 0; i < args->N; ++i) {
+        if (args->valid[i] != -1) continue;
+        if (recordBandHit(c, args, i)) args->valid[i] = 0;  // inside the band: keep going
+    }
+}
+
+void occludedFilter(const RTCFilterFunctionNArguments* args) {
+    auto& c = *reinterpret_cast<OffsetContext*>(args->context);
+    for (unsigned i = 0; i < args->N; ++i) {
+        if (args->valid[i] != -1) continue;
+        if (recordBandHit(c, args, i)) args->valid[i] = 0;
+    }
+}
+
+// Step 3: the band hit nearest the origin, as a distance along the ray (0: none).
+inline float effectiveOrigin(const OffsetContext& c, int& which) {
+    which = -1;
+    float best = std::numeric_limits<float>::infinity();
+    for (int k = 0; k < c.count; ++k) {
+        if (std::fabs(c.hits[k].s) < best) {
+            best = std::fabs(c.hits[k].s);
+            which = k;
+        }
+    }
+    return which < 0 ? 0.0f : c.hits[which].s;
+}
+
+// The next band hit past the effective origin (and before tmax), or -1. Hits within a hair of
+// the effective origin are the same crossing (a shared edge reports both triangles).
+inline int nextBandHit(const OffsetContext& c, int origin, float sOrigin) {
+    const float hair = 1e-4f * c.band;
+    int next = -1;
+    for (int k = 0; k < c.count; ++k) {
+        if (k == origin) continue;
+        const float s = c.hits[k].s;
+        if (s <= sOrigin + hair || s > c.tmax) continue;
+        if (next < 0 || s < c.hits[next].s) next = k;
+    }
+    return next;
+}
+
+inline void setupRay(RTCRay& r, const Ray& ray, float back) {
+    r.org_x = ray.org.x - back * ray.dir.x;
+    r.org_y = ray.org.y - back * ray.dir.y;
+    r.org_z = ray.org.z - back * ray.dir.z;
+    r.dir_x = ray.dir.x;
+    r.dir_y = ray.dir.y;
+    r.dir_z = ray.dir.z;
+    r.tnear = 0;
+    r.tfar = ray.tmax + back;
+    r.time = std::clamp(ray.time, 0.0f, 1.0f);
+    r.mask = ray.mask;
+    r.id = 0;
+    r.flags = 0;
+}
+
+// The offset in units of the ray's parameter.
+inline float bandOf(const Ray& ray) {
+    if (!(ray.offset > 0)) return 0;
+    float len = std::sqrt(glm::dot(ray.dir, ray.dir));
+    return len > 0 ? ray.offset / len : 0.0f;
+}
+
+inline bool validRay(const Ray& r) {
+    return std::isfinite(r.org.x) && std::isfinite(r.org.y) && std::isfinite(r.org.z) &&
+           std::isfinite(r.dir.x) && std::isfinite(r.dir.y) && std::isfinite(r.dir.z) &&
+           glm::dot(r.dir, r.dir) > 0 && r.tmax > 0 && !std::isnan(r.tmax);
+}
+
+}  // namespace
+
+// Embree reports instanced hits' normals in the instance's object space.
+void Scene::Impl::toWorld(Hit& h, float time) const {
+    if (h.instance == kNone) return;
+    Mat4 xf;
+    rtcGetGeometryTransform(instances[h.instance]->geometry, time,
+                            RTC_FORMAT_FLOAT4X4_COLUMN_MAJOR, &xf[0][0]);
+    h.Ng = Vec3(glm::transpose(glm::inverse(xf)) * glm::vec4(h.Ng, 0.0f));
+}
+
+Hit Scene::intersect(const Ray& ray) const {
+    Hit h;
+    if (!validRay(ray)) return h;
+    const float band = bandOf(ray);
+    OffsetContext c;
+    rtcInitIntersectContext(&c.ctx);
+    c.ctx.filter = band > 0 ? intersectFilter : nullptr;
+    c.band = band;
+    c.tmax = ray.tmax;
+    RTCRayHit rh;
+    setupRay(rh.ray, ray, band);
+    rh.hit.geomID = RTC_INVALID_GEOMETRY_ID;
+    rh.hit.instID[0] = RTC_INVALID_GEOMETRY_ID;
+    rtcIntersect1(impl_->scene, &c.ctx, &rh);
+    int origin = -1;
+    const float sOrigin = band > 0 ? effectiveOrigin(c, origin) : 0.0f;
+    const int next = band > 0 ? nextBandHit(c, origin, sOrigin) : -1;
+    auto fromInst = [](unsigned inst) { return inst == RTC_INVALID_GEOMETRY_ID ? kNone : inst; };
+    if (next >= 0) {
+        const BandHit& b = c.hits[next];
+        h.t = b.s;
+        h.instance = fromInst(b.inst);
+        h.mesh = b.geom;
+        h.triangle = b.prim;
+        h.b1 = b.u;
+        h.b2 = b.v;
+        h.Ng = Vec3(b.ngx, b.ngy, b.ngz);
+    } else if (rh.hit.geomID != RTC_INVALID_GEOMETRY_ID) {
+        h.t = rh.ray.tfar - band;
+        h.instance = fromInst(rh.hit.instID[0]);
+        h.mesh = rh.hit.geomID;
+        h.triangle = rh.hit.primID;
+        h.b1 = rh.hit.u;
+        h.b2 = rh.hit.v;
+        h.Ng = Vec3(rh.hit.Ng_x, rh.hit.Ng_y, rh.hit.Ng_z);
+    }
+    h.originShift = sOrigin;
+    if (h.valid()) impl_->toWorld(h, rh.ray.time);
+    return h;
+}
+
+bool Scene::occluded(const Ray& ray) const {
+    if (!validRay(ray)) return false;
+    const float band = bandOf(ray);
+    OffsetContext c;
+    rtcInitIntersectContext(&c.ctx);
+    c.ctx.filter = band > 0 ? occludedFilter : nullptr;
+    c.band = band;
+    c.tmax = ray.tmax;
+    RTCRay r;
+    setupRay(r, ray, band);
+    rtcOccluded1(impl_->scene, &c.ctx, &r);
+    if (r.tfar == -std::numeric_limits<float>::infinity()) return true;  // a hit past the band
+    if (band <= 0) return false;
+    int origin = -1;
+    const float sOrigin = effectiveOrigin(c, origin);
+    return nextBandHit(c, origin, sOrigin) >= 0;
+}
+
+void Scene::intersect(const Ray* rays, Hit* hits, size_t n) const {
+    for (size_t i = 0; i < n; ++i) hits[i] = intersect(rays[i]);
+}
+
+void Scene::occluded(const Ray* rays, uint8_t* blocked, size_t n) const {
+    for (size_t i = 0; i < n; ++i) blocked[i] = occluded(rays[i]) ? 1 : 0;
+}
+
+void Scene::intersectRaw(const Ray* rays, Hit* hits, size_t n) const {
+    RTCIntersectContext ctx;
+    rtcInitIntersectContext(&ctx);
+    for (size_t i = 0; i < n; ++i) {
+        RTCRayHit rh;
+        setupRay(rh.ray, rays[i], 0.0f);
+        rh.hit.geomID = RTC_INVALID_GEOMETRY_ID;
+        rh.hit.instID[0] = RTC_INVALID_GEOMETRY_ID;
+        rtcIntersect1(impl_->scene, &ctx, &rh);
+        Hit& h = hits[i];
+        h = Hit{};
+        if (rh.hit.geomID != RTC_INVALID_GEOMETRY_ID) {
+            h.t = rh.ray.tfar;
+            h.mesh = rh.hit.geomID;
+            h.triangle = rh.hit.primID;
+            h.b1 = rh.hit.u;
+            h.b2 = rh.hit.v;
+            h.Ng = Vec3(rh.hit.Ng_x, rh.hit.Ng_y, rh.hit.Ng_z);
+        }
+    }
+}
+
+}  // namespace raytrace

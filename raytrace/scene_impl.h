@@ -1,0 +1,40 @@
+// The Embree side of raytrace::Scene, shared by its building and its queries. Private.
+#pragma once
+
+#include <embree3/rtcore.h>
+
+#include <memory>
+#include <vector>
+
+#include "raytrace/scene.h"
+
+namespace raytrace {
+
+struct Scene::Impl {
+    struct Prototype {
+        std::vector<std::unique_ptr<Mesh>> meshes;  // by geometry id in the prototype scene
+        size_t triangles = 0;
+    };
+    struct Instance {
+        uint32_t prototype = 0;
+        RTCGeometry geometry = nullptr;
+        uint32_t user = kNone;
+    };
+
+    Impl();
+    ~Impl();
+    RTCGeometry makeGeometry(Mesh& m);
+    /// Instanced hits' normals come in the instance's object space: to world space.
+    void toWorld(Hit& h, float time) const;
+
+    RTCDevice device = nullptr;
+    RTCScene scene = nullptr;
+    bool committed = false;
+    // By geometry id of the top scene: a mesh or an instance (the other entry is null).
+    std::vector<std::unique_ptr<Mesh>> meshes;
+    std::vector<std::unique_ptr<Instance>> instances;
+    std::vector<Prototype> prototypes;
+    std::vector<RTCScene> prototypeScenes;
+};
+
+}  // namespace raytrace

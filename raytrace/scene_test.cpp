@@ -1,0 +1,225 @@
+// raytrace::Scene on scenes whose answers are known by construction: stacked quads for the
+// offsetting rules, moving quads for time, instances for transforms.
+#include <catch2/catch.hpp>
+
+#include <cmath>
+
+#include <glm/gtc/matrix_transform.hpp>
+
+#include "raytrace/scene.h"
+
+using namespace raytrace;
+
+namespace {
+
+// A square of side 2 centred on (cx, cy) at height z, facing +z, with uv over its corners and
+// one per-vertex variable "w" equal to x.
+Mesh square(float z, float cx = 0, float cy = 0, float half = 1) {
+    Mesh m;
+    m.P.push_back({{cx - half, cy - half, z}, {cx + half, cy - half, z}, {cx - half, cy + half, z},
+                   {cx + half, cy + half, z}});
+    m.triangles = {0, 1, 3, 0, 3, 2};
+    m.uv = {{0, 0}, {1, 0}, {0, 1}, {1, 1}};
+    m.N = {{0, 0, 1}, {0, 0, 1}, {0, 0, 1}, {0, 0, 1}};
+    MeshVar w;
+    w.name = "w";
+    for (const Vec3& p : m.P[0]) w.values.push_back(p.x);
+    m.vars.push_back(w);
+    return m;
+}
+
+Ray up(Vec3 org, float offset = 0, float tmax = 1e30f) {
+    Ray r;
+    r.org = org;
+    r.dir = {0, 0, 1};
+    r.offset = offset;
+    r.tmax = tmax;
+    return r;
+}
+
+}  // namespace
+
+TEST_CASE("plain rays hit the nearest triangle and report where", "[raytrace]") {
+    Scene s;
+    for (int k = 1; k <= 5; ++k) s.add(square(float(k)));
+    s.commit();
+    Hit h = s.intersect(up({0.25f, -0.5f, 0}));
+    REQUIRE(h.valid());
+    CHECK(h.t == Approx(1.0f));
+    CHECK(h.mesh == 0);
+    SurfacePoint sp = s.surface(up({0.25f, -0.5f, 0}), h);
+    CHECK(sp.P.z == Approx(1.0f));
+    CHECK(sp.uv.x == Approx(0.625f));
+    CHECK(sp.uv.y == Approx(0.25f));
+    CHECK(glm::normalize(sp.Ng).z == Approx(1.0f).margin(1e-6));
+    float w = 0;
+    s.interpolate(h, 0, &w);
+    CHECK(w == Approx(0.25f));
+    CHECK_FALSE(s.intersect(up({5, 5, 0})).valid());
+    CHECK(s.occluded(up({0, 0, 0}, 0, 1.5f)));
+    CHECK_FALSE(s.occluded(up({0, 0, 0}, 0, 0.5f)));
+}
+
+TEST_CASE("offsetting: a surface within the offset moves the origin, the next one is hit",
+          "[raytrace]") {
+    Scene s;
+    s.add(square(1.0f));   // the coarse version of the surface the ray leaves
+    s.add(square(1.35f));  // real geometry just beyond the offset
+    s.add(square(3.0f));
+    s.commit();
+    // Leaving from just above the coarse surface (it lies behind): its hit becomes the origin.
+    Hit h = s.intersect(up({0, 0, 1.05f}, 0.2f));
+    REQUIRE(h.valid());
+    CHECK(h.mesh == 1);
+    CHECK(h.t == Approx(0.30f));
+    CHECK(h.originShift == Approx(-0.05f));
+    // From just below it (the coarse surface is in front): it is skipped all the same.
+    h = s.intersect(up({0, 0, 0.9f}, 0.2f));
+    CHECK(h.mesh == 1);
+    CHECK(h.originShift == Approx(0.1f));
+    // Without offsetting the ray hits its own surface.
+    CHECK(s.intersect(up({0, 0, 0.9f})).mesh == 0);
+    // Both surfaces inside a wide band: the nearer becomes the origin and the other is the
+    // next hit along the ray (step 4), not lost.
+    h = s.intersect(up({0, 0, 1.02f}, 0.5f));
+    CHECK(h.mesh == 1);
+    CHECK(h.t == Approx(0.33f));
+    // Shadow rays follow the same rules, and stop at tmax.
+    CHECK(s.occluded(up({0, 0, 1.05f}, 0.2f, 0.5f)));
+    CHECK_FALSE(s.occluded(up({0, 0, 1.05f}, 0.2f, 0.25f)));
+    CHECK_FALSE(s.occluded(up({0, 0, 0.9f}, 0.2f, 0.4f)));
+    CHECK(s.occluded(up({0, 0, 0.9f}, 0.0f, 0.4f)));
+    // Nothing within the offset: the origin stays, and no band hit is invented.
+    h = s.intersect(up({0, 0, 2.0f}, 0.2f));
+    CHECK(h.mesh == 2);
+    CHECK(h.t == Approx(1.0f));
+    CHECK(h.originShift == 0.0f);
+}
+
+TEST_CASE("a ray through a shared edge of the surface it leaves does not hit it twice",
+          "[raytrace]") {
+    Scene s;
+    s.add(square(1.0f));
+    s.commit();
+    // (0.3, 0.3) lies on the diagonal both triangles share.
+    CHECK_FALSE(s.intersect(up({0.3f, 0.3f, 1.001f}, 0.01f)).valid());
+    CHECK_FALSE(s.occluded(up({0.3f, 0.3f, 0.999f}, 0.01f)));
+}
+
+TEST_CASE("a moving occluder blocks a ray only while it passes", "[raytrace]") {
+    Scene s;
+    // Side 2, from x = -10 at shutter open to x = +10 at close: over x = 0 while t in
+    // [0.45, 0.55].
+    Mesh m = square(1.0f, -10.0f);
+    std::vector<Vec3> later = m.P[0];
+    for (Vec3& p : later) p.x += 20.0f;
+    m.P.push_back(later);
+    s.add(std::move(m));
+    // Three keys over half the shutter: x = -10, 0, 10 at times 0.5, 0.75, 1.
+    Mesh m3 = square(2.0f, -10.0f);
+    std::vector<Vec3> k1 = m3.P[0], k2 = m3.P[0];
+    for (Vec3& p : k1) p.x += 10.0f;
+    for (Vec3& p : k2) p.x += 20.0f;
+    m3.P.push_back(k1);
+    m3.P.push_back(k2);
+    m3.timeBegin = 0.5f;
+    m3.timeEnd = 1.0f;
+    m3.user = 7;
+    s.add(std::move(m3));
+    s.commit();
+    auto at = [&](float time, float tmax) {
+        Ray r = up({0, 0, 0}, 0, tmax);
+        r.time = time;
+        return r;
+    };
+    CHECK_FALSE(s.occluded(at(0.0f, 1.5f)));
+    CHECK_FALSE(s.occluded(at(0.40f, 1.5f)));
+    CHECK(s.occluded(at(0.47f, 1.5f)));
+    CHECK(s.occluded(at(0.53f, 1.5f)));
+    CHECK_FALSE(s.occluded(at(0.60f, 1.5f)));
+    CHECK_FALSE(s.occluded(at(1.0f, 1.5f)));
+    // The second only near its middle key, t = 0.75 (x within 1: t in [0.725, 0.775]).
+    Hit h = s.intersect(at(0.75f, 10.0f));
+    CHECK(h.valid());
+    CHECK(h.t == Approx(2.0f));
+    CHECK(s.surface(at(0.75f, 10.0f), h).user == 7);
+    CHECK_FALSE(s.intersect(at(0.70f, 10.0f)).valid());
+    CHECK(s.intersect(at(0.76f, 10.0f)).valid());
+    CHECK_FALSE(s.intersect(at(0.80f, 10.0f)).valid());
+}
+
+TEST_CASE("instances are hit with their own transforms, moving or not", "[raytrace]") {
+    Scene s;
+    std::vector<Mesh> proto;
+    proto.push_back(square(0.0f));
+    proto.back().user = 3;
+    uint32_t p = s.addPrototype(std::move(proto));
+    // One lifted to z = 5; one turned to face +x at x = 2 (rotation about y), far off in y.
+    Mat4 lift = glm::translate(Mat4(1.0f), Vec3(0, 0, 5));
+    uint32_t i0 = s.addInstance(p, {lift});
+    Mat4 turned = glm::translate(Mat4(1.0f), Vec3(2, 20, 0)) *
+                  glm::rotate(Mat4(1.0f), glm::radians(90.0f), Vec3(0, 1, 0));
+    uint32_t i1 = s.addInstance(p, {turned}, 0, 1, kAllRays, 11);
+    // One moving from y = 40 to y = 60 at z = 1 over the shutter.
+    uint32_t i2 = s.addInstance(p,
+                                {glm::translate(Mat4(1.0f), Vec3(0, 40, 1)),
+                                 glm::translate(Mat4(1.0f), Vec3(0, 60, 1))});
+    s.commit();
+    CHECK(s.stats().instances == 3);
+    Hit h = s.intersect(up({0.5f, 0, 0}));
+    REQUIRE(h.valid());
+    CHECK(h.instance == i0);
+    CHECK(h.t == Approx(5.0f));
+    CHECK(s.surface(up({0.5f, 0, 0}), h).user == 3);
+    CHECK(s.surface(up({0.5f, 0, 0}), h).uv.x == Approx(0.75f));
+
+    Ray side;
+    side.org = {0, 20.5f, 0.25f};
+    side.dir = {1, 0, 0};
+    h = s.intersect(side);
+    REQUIRE(h.valid());
+    CHECK(h.instance == i1);
+    CHECK(h.t == Approx(2.0f));
+    SurfacePoint sp = s.surface(side, h);
+    CHECK(sp.user == 11);
+    CHECK(std::fabs(glm::normalize(sp.Ng).x) == Approx(1.0f).margin(1e-5));
+    CHECK(glm::normalize(sp.N).x == Approx(1.0f).margin(1e-5));
+
+    Ray moving = up({0, 50, 0});
+    moving.time = 0.5f;
+    h = s.intersect(moving);
+    CHECK(h.instance == i2);
+    CHECK(h.t == Approx(1.0f));
+    moving.time = 0.0f;
+    CHECK_FALSE(s.intersect(moving).valid());
+}
+
+TEST_CASE("masks select what rays see, and bad rays find nothing", "[raytrace]") {
+    Scene s;
+    Mesh shadowOnly = square(1.0f);
+    shadowOnly.mask = kTransmissionRays;
+    s.add(std::move(shadowOnly));
+    Mesh traceOnly = square(2.0f);
+    traceOnly.mask = kTraceRays;
+    s.add(std::move(traceOnly));
+    s.commit();
+    Ray r = up({0, 0, 0});
+    r.mask = kTraceRays;
+    CHECK(s.intersect(r).t == Approx(2.0f));
+    r.mask = kTransmissionRays;
+    CHECK(s.intersect(r).t == Approx(1.0f));
+    Ray bad = up({std::nanf(""), 0, 0});
+    CHECK_FALSE(s.intersect(bad).valid());
+    CHECK_FALSE(s.occluded(bad));
+    Ray zero = up({0, 0, 0});
+    zero.dir = Vec3(0.0f);
+    CHECK_FALSE(s.intersect(zero).valid());
+}
+
+TEST_CASE("an empty scene answers every ray with a miss", "[raytrace]") {
+    Scene s;
+    s.commit();
+    CHECK(s.empty());
+    CHECK_FALSE(s.intersect(up({0, 0, 0}, 0.1f)).valid());
+    CHECK_FALSE(s.occluded(up({0, 0, 0}, 0.1f)));
+}
