@@ -168,6 +168,9 @@ SurfacePoint Scene::surface(const Ray& ray, const Hit& hit) const {
     const Mesh& m = mesh(hit);
     sp.mesh = &m;
     sp.user = m.user;
+    sp.triangle = hit.triangle;
+    sp.b1 = hit.b1;
+    sp.b2 = hit.b2;
     sp.P = ray.org + hit.t * ray.dir;
     sp.Ng = hit.Ng;
     const uint32_t* tri = &m.triangles[size_t(hit.triangle) * 3];
@@ -195,10 +198,19 @@ SurfacePoint Scene::surface(const Ray& ray, const Hit& hit) const {
 }
 
 void Scene::interpolate(const Hit& hit, size_t var, float* out) const {
-    const Mesh& m = mesh(hit);
+    SurfacePoint sp;
+    sp.mesh = &mesh(hit);
+    sp.triangle = hit.triangle;
+    sp.b1 = hit.b1;
+    sp.b2 = hit.b2;
+    interpolate(sp, var, out);
+}
+
+void Scene::interpolate(const SurfacePoint& sp, size_t var, float* out) {
+    const Mesh& m = *sp.mesh;
     const MeshVar& v = m.vars.at(var);
-    const uint32_t* tri = &m.triangles[size_t(hit.triangle) * 3];
-    const float w[3] = {1.0f - hit.b1 - hit.b2, hit.b1, hit.b2};
+    const uint32_t* tri = &m.triangles[size_t(sp.triangle) * 3];
+    const float w[3] = {1.0f - sp.b1 - sp.b2, sp.b1, sp.b2};
     const size_t c = size_t(v.components);
     for (size_t k = 0; k < c; ++k) {
         float s = 0;

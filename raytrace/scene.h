@@ -83,7 +83,9 @@ struct SurfacePoint {
     Vec3 P{0.0f}, Ng{0.0f}, N{0.0f};
     Vec2 uv{0.0f};
     uint32_t user = 0;
-    const Mesh* mesh = nullptr;
+    const Mesh* mesh = nullptr;  ///< null: no hit
+    uint32_t triangle = kNone;
+    float b1 = 0, b2 = 0;
 };
 
 struct SceneStats {
@@ -126,6 +128,7 @@ class Scene {
     SurfacePoint surface(const Ray& ray, const Hit& hit) const;
     /// Interpolates per-vertex variable `var` of the hit mesh at the hit into out[components].
     void interpolate(const Hit& hit, size_t var, float* out) const;
+    static void interpolate(const SurfacePoint& point, size_t var, float* out);
     const Mesh& mesh(const Hit& hit) const;
 
     /// The offset a ray leaving mesh `m` (world mesh index) takes: a little more than its

@@ -56,7 +56,7 @@ struct Attributes {
     std::shared_ptr<const TrimLoops> trims;
     std::string trimSense = "inside";
     float textureCoords[8] = {0, 0, 1, 0, 0, 1, 1, 1};
-    bool visibleToCamera = true, visibleToTrace = false, visibleToTransmission = false;
+    bool visibleToCamera = true, visibleToTrace = true, visibleToTransmission = true;
     float traceTessellation = 0.05f;
     /// Every Attribute value, by "name:token".
     std::map<std::string, Param> values;

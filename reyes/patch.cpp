@@ -114,6 +114,18 @@ PatchDomain PatchDomain::rectangle(float u0, float u1, float v0, float v1) {
     return d;
 }
 
+float TessellationContext::measure(const Vec3* objectP, size_t n) const {
+    float length = 0;
+    Vec3 prev{0.0f};
+    for (size_t i = 0; i < n; ++i) {
+        Vec3 r = toRaster(objectP[i]);
+        if (!(r.z >= hither())) return -1;
+        if (i > 0) length += glm::length(Vec2(r) - Vec2(prev));
+        prev = r;
+    }
+    return length;
+}
+
 int edgeFactor(const PatchSource& source, const PatchEdge& e, const TessellationContext& ctx,
                int maxFactor) {
     // Sample the edge in canonical order so that both patches sharing it get the same length.
@@ -123,14 +135,8 @@ int edgeFactor(const PatchSource& source, const PatchEdge& e, const Tessellation
         pts[i] = e.pointAt(lo + (hi - lo) * (float(i) / float(kEdgeSamples)));
     Vec3 P[kEdgeSamples + 1];
     source.evaluate(pts, kEdgeSamples + 1, 0, P, nullptr, nullptr, nullptr);
-    float length = 0;
-    Vec3 prev{0.0f};
-    for (int i = 0; i <= kEdgeSamples; ++i) {
-        Vec3 r = ctx.toRaster(P[i]);
-        if (!(r.z >= ctx.hither())) return kNotFinal;  // crosses the eye plane (or NaN)
-        if (i > 0) length += glm::length(Vec2(r) - Vec2(prev));
-        prev = r;
-    }
+    float length = ctx.measure(P, kEdgeSamples + 1);
+    if (!(length >= 0)) return kNotFinal;  // crosses the eye plane (or NaN)
     float f = std::ceil(length / ctx.micropolygonLength());
     if (!(f <= float(maxFactor))) return kNotFinal;
     return std::max(1, int(f));

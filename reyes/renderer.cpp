@@ -1,5 +1,6 @@
 #include "renderer.h"
 
+#include <tbb/collaborative_call_once.h>
 #include <tbb/enumerable_thread_specific.h>
 #include <tbb/global_control.h>
 #include <tbb/parallel_for_each.h>
@@ -21,6 +22,8 @@
 #include "reyes/hider.h"
 #include "reyes/image.h"
 #include "reyes/nurbs.h"
+#include "reyes/ray_services.h"
+#include "reyes/trace_scene.h"
 
 namespace reyes {
 
@@ -113,6 +116,16 @@ uint64_t mixKey(uint64_t parent, uint64_t child) {
     return h;
 }
 
+// Where grids get their ray services: the frame's trace scene (built at the first ray) and
+// the shading of what trace() hits.
+class RayProvider {
+  public:
+    virtual ~RayProvider() = default;
+    virtual const TraceScene* traceScene() const = 0;
+    virtual const HitShader* hitShader() const = 0;
+    virtual int maxTraceDepth() const = 0;
+};
+
 // What shaders of one primitive may ask: its lights, and the spaces of the frame ("current"
 // is camera space; "object" the primitive's at shutter open).
 class GridServices : public ShadingServices {
@@ -128,6 +141,24 @@ class GridServices : public ShadingServices {
           textures_(textures),
           camera_(camera) {}
     TextureCache* textures() const override { return textures_; }
+    /// Rays leave this grid's primitive `ctx`, `depth` trace() calls deep.
+    void enableRays(const RayProvider* provider, const PrimitiveContext* ctx, int depth) {
+        provider_ = provider;
+        rayPrim_ = ctx;
+        depth_ = depth;
+    }
+    const RayServices* rays() const override {
+        if (!provider_) return nullptr;
+        if (!rays_) {
+            const TraceScene* ts = provider_->traceScene();
+            if (!ts || ts->rays().empty()) return nullptr;
+            rays_ = std::make_unique<TraceServices>(*ts, ts->offsetFor(rayPrim_),
+                                                    ts->rayTime(open_), depth_,
+                                                    provider_->hitShader(),
+                                                    provider_->maxTraceDepth());
+        }
+        return rays_.get();
+    }
     bool attribute(const std::string& name, ShaderValue& out) const override {
         if (name == "ShadingRate") out.floats = {attrs_.shadingRate};
         else if (name == "Sides") out.floats = {float(attrs_.sides)};
@@ -206,6 +237,10 @@ class GridServices : public ShadingServices {
 
     const std::vector<const LightShader*>& lights_;
     const FrameScene& frame_;
+    const RayProvider* provider_ = nullptr;
+    const PrimitiveContext* rayPrim_ = nullptr;
+    int depth_ = 0;
+    mutable std::unique_ptr<TraceServices> rays_;
     Mat4 objectToCamera_;
     float open_;
     const Attributes& attrs_;
@@ -213,7 +248,7 @@ class GridServices : public ShadingServices {
     const Camera& camera_;
 };
 
-class FrameRenderer {
+class FrameRenderer : public RayProvider, public HitShader {
   public:
     FrameRenderer(FrameScene& frame, Diagnostics& diag, const RenderSettings& settings)
         : frame_(frame),
@@ -223,7 +258,17 @@ class FrameRenderer {
 
     void render();
 
+    const TraceScene* traceScene() const override;
+    const HitShader* hitShader() const override { return this; }
+    int maxTraceDepth() const override { return maxTraceDepth_; }
+    void shadeHits(const raytrace::SurfacePoint* hits, const ShadeVec* I, size_t n, int depth,
+                   ShadeVec* Ci) const override;
+
   private:
+    /// Shaders, lights and transformations of a primitive (primsMutex_ held).
+    void bindPrimitive(PrimState& p, const FramePrimitive& fp);
+    /// The bound state of a primitive rays hit (made at its first hit).
+    const PrimState* rayPrimitive(const std::shared_ptr<const PrimitiveContext>& ctx) const;
     void setup();
     void planOutputs();
     void warnOnce(const std::string& what, const SourceLoc& loc);
@@ -273,6 +318,13 @@ class FrameRenderer {
         micropolygonVisits_{0}, culledBlocks_{0}, occluded_{0}, sampleTests_{0}, sampleHits_{0},
         culled_{0}, lost_{0}, expanded_{0}, eyeCulled_{0};
     std::atomic<int64_t> tessNs_{0}, shadeNs_{0}, sampleNs_{0}, filterNs_{0};
+    // The trace scene, made by the first grid that asks for rays (the threads that ask while
+    // it is built help build it).
+    mutable tbb::collaborative_once_flag traceOnce_;
+    mutable std::unique_ptr<TraceScene> trace_;
+    mutable std::mutex rayPrimsMutex_;
+    mutable std::map<const PrimitiveContext*, std::unique_ptr<PrimState>> rayPrims_;
+    int maxTraceDepth_ = 4;
 };
 
 void FrameRenderer::warnOnce(const std::string& what, const SourceLoc& loc) {
@@ -439,6 +491,13 @@ void FrameRenderer::setup() {
         b.params = frame_.options.imagerParams;
         b.loc = frame_.options.imagerLoc;
         imager_ = shaders_->shader(b, "imager", Mat4(1.0f));
+    }
+    // Option "trace" "int maxdepth": how many trace() calls deep hits are shaded.
+    auto depth = frame_.options.values.find("trace:maxdepth");
+    if (depth != frame_.options.values.end()) {
+        const Param& d = depth->second;
+        if (!d.ints.empty()) maxTraceDepth_ = std::max(0, d.ints[0]);
+        else if (!d.floats.empty()) maxTraceDepth_ = std::max(0, int(d.floats[0]));
     }
     planOutputs();
 }
@@ -650,6 +709,7 @@ std::shared_ptr<ShadedGrid> FrameRenderer::shade(DicedGrid& d, const PrimState& 
     g.Ci.assign(n, Vec3(0.0f));
     g.Oi.assign(n, Vec3(1.0f));
     GridServices services(prim.lights, frame_, M, open, *prim.attrs, textures_.get(), camera_);
+    services.enableRays(this, prim.ctx.get(), 0);
     if (prim.displacement) {
         // Displacement at shutter open moves P (and sets N); the same object-space offset
         // moves every motion key, so the displaced surface blurs as the undisplaced one would.
@@ -1099,16 +1159,38 @@ void FrameRenderer::writeOutputs(double renderSeconds) {
 }
 
 void FrameRenderer::addPrimitive(const FramePrimitive& fp, uint64_t key, const Bucket* current) {
-    float open = camera_.shutterOpen();
+    if (!fp.context->attrs->visibleToCamera) return;
     auto p = std::make_unique<PrimState>();
+    std::unique_lock lock(primsMutex_);
+    bindPrimitive(*p, fp);
+    PrimState* state = p.get();
+    prims_.push_back(std::move(p));
+    lock.unlock();
+    std::vector<std::unique_ptr<Surface>> surfaces;
+    EmitContext ectx;
+    ectx.objectToCamera = state->open;
+    ectx.perspective = camera_.perspective();
+    Bound3 known;
+    if (fp.factory->bound(known))
+        surfaces.push_back(std::make_unique<DeferredSurface>(fp.factory, ectx, known));
+    else
+        fp.factory->emit(surfaces, ectx);
+    uint64_t k = 0;
+    for (auto& s : surfaces) {
+        Item item{std::move(s), state, mixKey(key, ++k)};
+        place(std::move(item), current);
+    }
+}
+
+void FrameRenderer::bindPrimitive(PrimState& prim, const FramePrimitive& fp) {
+    float open = camera_.shutterOpen();
+    PrimState* p = &prim;
     p->ctx = fp.context;
     p->attrs = fp.context->attrs.get();
-    if (!p->attrs->visibleToCamera) return;
     p->objectToCamera = fp.context->objectToWorld.then(frame_.worldToCamera);
     p->open = p->objectToCamera.at(open);
     p->openInverse = glm::inverse(p->open);
     p->flip = p->attrs->flipNormals(p->open);
-    std::unique_lock lock(primsMutex_);
     const ShaderBinding* sb = p->attrs->surface.get();
     auto it = surfaces_.find(sb);
     if (it == surfaces_.end()) {
@@ -1154,22 +1236,95 @@ void FrameRenderer::addPrimitive(const FramePrimitive& fp, uint64_t key, const B
         }
         p->displacementPad = bound;
     }
-    PrimState* state = p.get();
-    prims_.push_back(std::move(p));
-    lock.unlock();
-    std::vector<std::unique_ptr<Surface>> surfaces;
-    EmitContext ectx;
-    ectx.objectToCamera = state->open;
-    ectx.perspective = camera_.perspective();
-    Bound3 known;
-    if (fp.factory->bound(known))
-        surfaces.push_back(std::make_unique<DeferredSurface>(fp.factory, ectx, known));
-    else
-        fp.factory->emit(surfaces, ectx);
-    uint64_t k = 0;
-    for (auto& s : surfaces) {
-        Item item{std::move(s), state, mixKey(key, ++k)};
-        place(std::move(item), current);
+}
+
+const TraceScene* FrameRenderer::traceScene() const {
+    tbb::collaborative_call_once(traceOnce_, [&] { trace_ = std::make_unique<TraceScene>(frame_, camera_); });
+    return trace_.get();
+}
+
+const PrimState* FrameRenderer::rayPrimitive(
+    const std::shared_ptr<const PrimitiveContext>& ctx) const {
+    std::lock_guard lock(rayPrimsMutex_);
+    auto& slot = rayPrims_[ctx.get()];
+    if (!slot) {
+        slot = std::make_unique<PrimState>();
+        auto* self = const_cast<FrameRenderer*>(this);
+        std::lock_guard primsLock(self->primsMutex_);
+        self->bindPrimitive(*slot, FramePrimitive{ctx, nullptr});
+    }
+    return slot.get();
+}
+
+void FrameRenderer::shadeHits(const raytrace::SurfacePoint* hits, const ShadeVec* I, size_t n,
+                              int depth, ShadeVec* Ci) const {
+    // One grid per primitive hit, in the order the primitives first appear: the points of a
+    // grid are unrelated, so the grid has one row and no useful derivatives.
+    std::vector<std::pair<uint32_t, std::vector<size_t>>> groups;
+    std::map<uint32_t, size_t> slot;
+    for (size_t i = 0; i < n; ++i) {
+        if (!hits[i].mesh) continue;
+        auto [it, fresh] = slot.emplace(hits[i].user, groups.size());
+        if (fresh) groups.push_back({hits[i].user, {}});
+        groups[it->second].second.push_back(i);
+    }
+    const float open = camera_.shutterOpen();
+    for (auto& [user, idx] : groups) {
+        std::shared_ptr<const PrimitiveContext> ctx = trace_->primitive(user);
+        if (!ctx) continue;
+        const PrimState& prim = *rayPrimitive(ctx);
+        if (!prim.surface) continue;
+        const size_t m = idx.size();
+        ShadingGrid g;
+        g.nu = int(m) - 1;
+        g.nv = 0;
+        g.P.resize(m);
+        g.N.resize(m);
+        g.Ng.resize(m);
+        g.I.resize(m);
+        g.dPdu.assign(m, Vec3(0.0f));
+        g.dPdv.assign(m, Vec3(0.0f));
+        g.u.resize(m);
+        g.v.resize(m);
+        g.s.resize(m);
+        g.t.resize(m);
+        g.Cs.assign(m, prim.attrs->color);
+        g.Os.assign(m, prim.attrs->opacity);
+        const raytrace::Mesh& mesh = *hits[idx[0]].mesh;
+        for (size_t k = 0; k < m; ++k) {
+            const raytrace::SurfacePoint& h = hits[idx[k]];
+            g.P[k] = h.P;
+            Vec3 ng = glm::normalize(h.Ng), nn = glm::length(h.N) > 0 ? glm::normalize(h.N) : ng;
+            // The coarse triangle's winding says nothing: the interpolated normal knows
+            // which side is out.
+            if (glm::dot(ng, nn) < 0) ng = -ng;
+            g.Ng[k] = ng;
+            g.N[k] = nn;
+            g.I[k] = I[idx[k]];
+            g.u[k] = h.uv.x;
+            g.v[k] = h.uv.y;
+            g.s[k] = h.uv.x;
+            g.t[k] = h.uv.y;
+        }
+        for (size_t var = 0; var < mesh.vars.size(); ++var) {
+            const raytrace::MeshVar& mv = mesh.vars[var];
+            std::vector<float> vals(m * size_t(mv.components));
+            for (size_t k = 0; k < m; ++k)
+                raytrace::Scene::interpolate(hits[idx[k]], var,
+                                             &vals[k * size_t(mv.components)]);
+            if (mv.name == "s") for (size_t k = 0; k < m; ++k) g.s[k] = vals[k];
+            else if (mv.name == "t") for (size_t k = 0; k < m; ++k) g.t[k] = vals[k];
+            else if (mv.name == "Cs") for (size_t k = 0; k < m; ++k) g.Cs[k] = Vec3(vals[3 * k], vals[3 * k + 1], vals[3 * k + 2]);
+            else if (mv.name == "Os") for (size_t k = 0; k < m; ++k) g.Os[k] = Vec3(vals[3 * k], vals[3 * k + 1], vals[3 * k + 2]);
+            else g.inputs.push_back(ShadingVar{mv.name, mv.components, false, std::move(vals)});
+        }
+        g.Ci.assign(m, Vec3(0.0f));
+        g.Oi.assign(m, Vec3(1.0f));
+        GridServices services(prim.lights, frame_, prim.open, open, *prim.attrs, textures_.get(),
+                              camera_);
+        services.enableRays(this, ctx.get(), depth);
+        prim.surface->run(g, services);
+        for (size_t k = 0; k < m; ++k) Ci[idx[k]] = g.Ci[k];
     }
 }
 
@@ -1226,6 +1381,7 @@ void FrameRenderer::render() {
                      "Clipping's near plane out or raise Option \"limits\" \"eyesplits\"",
                  SourceLoc{});
     if (Stats* st = settings_.stats) {
+        if (trace_) trace_->report(*st);
         st->add("reyes.eye_culled", int64_t(eyeCulled_.load()));
         st->add("reyes.buckets", int64_t(total));
         st->add("reyes.primitives", int64_t(frame_.primitives.size()));

@@ -437,9 +437,13 @@ void SceneBuilder::Attribute(const std::string& name, ParamList& params) {
         } else if (name == "visibility" && p.name == "camera") {
             a.visibleToCamera = f(1) != 0;
         } else if (name == "visibility" && p.name == "trace") {
-            a.visibleToTrace = f(0) != 0;
+            a.visibleToTrace = f(1) != 0;
         } else if (name == "visibility" && p.name == "transmission") {
-            a.visibleToTransmission = f(0) != 0;
+            // PRMan's older string form: "transparent" lets shadows through.
+            if (p.isString() && !p.strings.empty())
+                a.visibleToTransmission = p.strings[0] != "transparent";
+            else
+                a.visibleToTransmission = f(1) != 0;
         } else if (name == "trace" && p.name == "tessellation") {
             a.traceTessellation = std::max(0.0f, f(0.05f));
         } else if (name == "trimcurve" && p.name == "sense" && p.isString() && !p.strings.empty()) {

@@ -26,6 +26,10 @@ public:
     virtual float hither() const = 0;
     /// Raster length of one micropolygon edge: sqrt(ShadingRate).
     virtual float micropolygonLength() const = 0;
+    /// The length of a polyline of object-space points in the units of micropolygonLength()
+    /// (raster pixels through toRaster() by default); negative when it cannot be measured
+    /// (it crosses the eye plane).
+    virtual float measure(const Vec3* objectP, size_t n) const;
     /// Most micropolygons in one grid (Option "limits" "gridsize").
     virtual int gridSize() const = 0;
     /// The attributes of the primitive being tessellated.

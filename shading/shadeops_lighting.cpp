@@ -1,7 +1,7 @@
 // Lighting built-ins (RISpec 3.2 §15.4): ambient, diffuse, specular, specularbrdf, phong, and
-// the ray-traced and texture calls, which answer their documented neutral values until the
-// ray-tracing work provides them (trace: black, transmission: fully visible, occlusion:
-// none).
+// the ray-traced calls, answered by the renderer's RayServices; without a trace scene they
+// give their documented neutral values (trace: black, transmission: fully visible,
+// occlusion: none).
 #include <algorithm>
 #include <cmath>
 
@@ -98,6 +98,69 @@ void opPhong(Vm& vm, const Instr& in) {
         });
 }
 
+// The active points' values of a triple argument, compacted.
+std::vector<ShadeVec> activeTriples(Vm& vm, int r, const std::vector<size_t>& active) {
+    std::vector<ShadeVec> out(active.size());
+    const bool v = vm.varying(r);
+    for (size_t k = 0; k < active.size(); ++k) out[k] = vec(vm, r, v ? active[k] : 0);
+    return out;
+}
+
+std::vector<size_t> activePoints(Vm& vm, int dst) {
+    std::vector<size_t> active;
+    vm.forResult(dst, [&](size_t i) { active.push_back(i); });
+    return active;
+}
+
+// transmission(Psrc, Pdst): the light that gets through from one point to the other.
+void opTransmission(Vm& vm, const Instr& in) {
+    const RayServices* rays = vm.services() ? vm.services()->rays() : nullptr;
+    std::vector<size_t> active = activePoints(vm, in.dst);
+    std::vector<ShadeVec> out(active.size(), ShadeVec(1.0f));
+    if (rays) {
+        std::vector<ShadeVec> from = activeTriples(vm, in.args[0], active),
+                              to = activeTriples(vm, in.args[1], active);
+        rays->transmission(from.data(), to.data(), active.size(), out.data());
+    }
+    for (size_t k = 0; k < active.size(); ++k) setVec(vm, in.dst, active[k], out[k]);
+}
+
+// occlusion(P, N, samples [, "maxdist", d, "coneangle", a]): the blocked fraction of a
+// cosine-weighted cone of rays (brute force; the irradiance cache answers it later).
+void opOcclusion(Vm& vm, const Instr& in) {
+    const RayServices* rays = vm.services() ? vm.services()->rays() : nullptr;
+    std::vector<size_t> active = activePoints(vm, in.dst);
+    std::vector<float> out(active.size(), 0.0f);
+    if (rays) {
+        OcclusionRequest req;
+        req.samples = std::max(1, int(at(vm, in.args[2], 0)));
+        for (size_t k = 3; k + 1 < in.args.size(); k += 2) {
+            const std::string& name = vm.str(in.args[k]);
+            if (name == "maxdist") req.maxdist = at(vm, in.args[k + 1], 0);
+            else if (name == "coneangle") req.coneangle = at(vm, in.args[k + 1], 0);
+            else if (name == "samples") req.samples = std::max(1, int(at(vm, in.args[k + 1], 0)));
+        }
+        std::vector<ShadeVec> P = activeTriples(vm, in.args[0], active),
+                              N = activeTriples(vm, in.args[1], active);
+        rays->occlusion(P.data(), N.data(), active.size(), req, out.data());
+    }
+    for (size_t k = 0; k < active.size(); ++k) at(vm, in.dst, active[k]) = out[k];
+}
+
+// trace(P, R): the colour seen along the ray.
+void opTrace(Vm& vm, const Instr& in) {
+    const RayServices* rays = vm.services() ? vm.services()->rays() : nullptr;
+    std::vector<size_t> active = activePoints(vm, in.dst);
+    std::vector<ShadeVec> out(active.size(), ShadeVec(0.0f));
+    if (rays) {
+        std::vector<float> dist(active.size());
+        std::vector<ShadeVec> P = activeTriples(vm, in.args[0], active),
+                              R = activeTriples(vm, in.args[1], active);
+        rays->trace(P.data(), R.data(), active.size(), out.data(), dist.data());
+    }
+    for (size_t k = 0; k < active.size(); ++k) setVec(vm, in.dst, active[k], out[k]);
+}
+
 template <int kValue>
 void opConstant(Vm& vm, const Instr& in) {
     vm.forResult(in.dst, [&](size_t i) {
@@ -115,9 +178,9 @@ void addLightingBuiltins(std::vector<Builtin>& out) {
     out.push_back({"specularbrdf", A::Color, {A::Point, A::Point, A::Point, A::Float},
                    opSpecularbrdf});
     out.push_back({"phong", A::Color, {A::Point, A::Point, A::Float}, opPhong, true});
-    out.push_back({"trace", A::Color, {A::Point, A::Point}, opConstant<0>, true});
-    out.push_back({"transmission", A::Color, {A::Point, A::Point}, opConstant<1>, true, true});
-    out.push_back({"occlusion", A::Float, {A::Point, A::Point, A::Float}, opConstant<0>, true,
+    out.push_back({"trace", A::Color, {A::Point, A::Point}, opTrace, true, true});
+    out.push_back({"transmission", A::Color, {A::Point, A::Point}, opTransmission, true, true});
+    out.push_back({"occlusion", A::Float, {A::Point, A::Point, A::Float}, opOcclusion, true,
                    true});
     out.push_back({"indirectdiffuse", A::Color, {A::Point, A::Point, A::Float}, opConstant<0>,
                    true, true});

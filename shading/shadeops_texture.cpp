@@ -136,9 +136,49 @@ void opEnvironment(Vm& vm, const Instr& in) {
     });
 }
 
+// shadow("raytrace", P): a shadow ray from P to the light: inside illuminate() to its
+// position (Ps - L), inside solar() along -L without end, elsewhere to the origin of the
+// light's shader space. 1 where blocked.
+void shadowRaytraced(Vm& vm, const Instr& in) {
+    const RayServices* rays = vm.services() ? vm.services()->rays() : nullptr;
+    std::vector<size_t> active;
+    vm.forResult(in.dst, [&](size_t i) { active.push_back(i); });
+    std::vector<ShadeVec> through(active.size(), ShadeVec(1.0f));
+    if (rays && !active.empty()) {
+        const int kind = vm.lightKind();
+        const auto& globals = vm.program().globals;
+        auto Lit = globals.find("L"), Psit = globals.find("Ps");
+        const int L = Lit != globals.end() ? Lit->second : -1;
+        const int Ps = Psit != globals.end() ? Psit->second : -1;
+        const int Parg = in.args[1];
+        std::vector<ShadeVec> from(active.size()), to(active.size());
+        ShadeVec origin = ShadeVec(vm.shaderToCurrent * glm::vec4(0, 0, 0, 1));
+        for (size_t k = 0; k < active.size(); ++k) {
+            size_t i = active[k];
+            from[k] = vec(vm, Parg, vm.varying(Parg) ? i : 0);
+            ShadeVec l = L >= 0 ? vec(vm, L, vm.varying(L) ? i : 0) : ShadeVec(0.0f);
+            if (kind == 2) to[k] = -l;
+            else if (kind == 1 && Ps >= 0) to[k] = vec(vm, Ps, vm.varying(Ps) ? i : 0) - l;
+            else to[k] = origin;
+        }
+        if (kind == 2)
+            rays->transmissionToward(from.data(), to.data(), active.size(), through.data());
+        else
+            rays->transmission(from.data(), to.data(), active.size(), through.data());
+    }
+    for (size_t k = 0; k < active.size(); ++k) {
+        float blocked = 1.0f - (through[k].x + through[k].y + through[k].z) / 3.0f;
+        for (int c = 0; c < in.comps; ++c) at(vm, in.dst, active[k], c) = blocked;
+    }
+}
+
 // shadow(name, P [, "samples", n, "bias", b, "width", w, "blur", b]): the fraction of the
 // shadow map's percentage-closer samples around P that see something nearer the light.
 void opShadow(Vm& vm, const Instr& in) {
+    if (vm.str(in.args[0]) == "raytrace") {
+        shadowRaytraced(vm, in);
+        return;
+    }
     TextureCache* cache = vm.services() ? vm.services()->textures() : nullptr;
     std::string why;
     auto map = cache ? cache->shadow(vm.str(in.args[0]), &why) : nullptr;

@@ -63,8 +63,39 @@ struct ShaderValue {
     std::vector<std::string> strings;
 };
 
+/// occlusion()'s options (RISpec-era PRMan names).
+struct OcclusionRequest {
+    int samples = 16;
+    float maxdist = 1e30f;
+    float coneangle = 1.5707963f;  ///< half-angle of the cone around N
+};
+
+/// The ray-traced queries of shaders (trace, transmission, occlusion, ray-traced shadows),
+/// over a batch of points in current space. The renderer answers them from its trace scene;
+/// rays leave the surface being shaded, offset past its coarse version.
+class RayServices {
+public:
+    virtual ~RayServices() = default;
+    /// How much light gets from from[i] to to[i] (per channel: 1 where nothing blocks).
+    virtual void transmission(const ShadeVec* from, const ShadeVec* to, size_t n,
+                              ShadeVec* out) const = 0;
+    /// The same towards direction dir[i] without end (distant lights).
+    virtual void transmissionToward(const ShadeVec* from, const ShadeVec* dir, size_t n,
+                                    ShadeVec* out) const = 0;
+    /// The fraction of a cosine-weighted cone of rays around N[i] that hits something.
+    virtual void occlusion(const ShadeVec* P, const ShadeVec* N, size_t n,
+                           const OcclusionRequest& request, float* out) const = 0;
+    /// The colour seen along each ray from P[i] in direction R[i] (the hit surface's shader),
+    /// and the distance to the hit (a very large value when nothing is hit).
+    virtual void trace(const ShadeVec* P, const ShadeVec* R, size_t n, ShadeVec* colour,
+                       float* distance) const = 0;
+};
+
 class ShadingServices {
 public:
+    /// Ray-traced queries; null when the renderer has no trace scene (the shadeops then answer
+    /// their neutral values).
+    virtual const RayServices* rays() const { return nullptr; }
     virtual ~ShadingServices() = default;
     /// Lights that illuminate this grid.
     virtual size_t lightCount() const = 0;

@@ -514,6 +514,7 @@ void Vm::exec(const std::vector<Instr>& code, size_t begin, size_t end) {
             case Op::IllumBegin: {
                 IlluminanceState& st = pushIllum();
                 st.light = 0;
+                st.lightKind = 0;
                 st.category = in.args[0];
                 st.P = in.args[1];
                 st.axis = in.args[2];
@@ -574,6 +575,7 @@ void Vm::exec(const std::vector<Instr>& code, size_t begin, size_t end) {
                 st.saved = mask_;
                 illuminated_ = true;
                 const bool solar = in.op == Op::SolarBegin;
+                st.lightKind = solar ? 2 : 1;
                 int from = solar ? -1 : in.args[0];
                 int axis = in.args[solar ? 0 : 1], angle = in.args[solar ? 1 : 2];
                 int L = prog_.globals.at("L"), Ps = prog_.globals.at("Ps");

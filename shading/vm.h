@@ -77,7 +77,14 @@ public:
         LightSample sample;
         std::vector<uint8_t> saved;
         int P = -1, axis = -1, angle = -1, category = -1;
+        int lightKind = 0;  ///< illuminate (1) or solar (2) in a light shader
     };
+    /// The light construct the shader is inside: 0 none, 1 illuminate, 2 solar.
+    int lightKind() const {
+        for (size_t k = illumCount_; k > 0; --k)
+            if (illum_[k - 1].lightKind) return illum_[k - 1].lightKind;
+        return 0;
+    }
 
     struct Frame {
         Op kind;                    // IfBegin, LoopBegin, FuncBegin

@@ -1,7 +1,8 @@
 /* spotlight.sl - point light restricted to a cone around from -> to: the
  * beam falls off as cos(angle)^beamdistribution and 1/distance^2, and its
  * edge is blended over conedeltaangle with smoothstep.
- * Written from RISpec 3.2 Appendix A (A.3, "Spotlight source").
+ * Written from RISpec 3.2 Appendix A (A.3, "Spotlight source"), with the
+ * common shadowname parameter: a shadow map, or "raytrace" for shadow rays.
  */
 
 light
@@ -12,7 +13,8 @@ spotlight(
     point to = point "shader" (0, 0, 1);
     float coneangle = radians(30);
     float conedeltaangle = radians(5);
-    float beamdistribution = 2)
+    float beamdistribution = 2;
+    string shadowname = "")
 {
     float atten, cosangle;
     uniform vector A = (to - from) / length(to - from);
@@ -23,5 +25,7 @@ spotlight(
         atten *= smoothstep(cos(coneangle), cos(coneangle - conedeltaangle),
                             cosangle);
         Cl = atten * intensity * lightcolor;
+        if (shadowname != "")
+            Cl *= 1 - shadow(shadowname, Ps);
     }
 }

@@ -1,0 +1,161 @@
+#include "reyes/ray_services.h"
+
+#include <cmath>
+#include <cstring>
+#include <vector>
+
+namespace reyes {
+
+namespace {
+
+uint32_t mix(uint32_t h) {
+    h ^= h >> 16;
+    h *= 0x7feb352du;
+    h ^= h >> 15;
+    h *= 0x846ca68bu;
+    h ^= h >> 16;
+    return h;
+}
+
+float toUnit(uint32_t bits) { return float(bits >> 8) * (1.0f / 16777216.0f); }
+
+float radicalInverse2(uint32_t i) {
+    i = (i << 16) | (i >> 16);
+    i = ((i & 0x00ff00ffu) << 8) | ((i & 0xff00ff00u) >> 8);
+    i = ((i & 0x0f0f0f0fu) << 4) | ((i & 0xf0f0f0f0u) >> 4);
+    i = ((i & 0x33333333u) << 2) | ((i & 0xccccccccu) >> 2);
+    i = ((i & 0x55555555u) << 1) | ((i & 0xaaaaaaaau) >> 1);
+    return toUnit(i);
+}
+
+// An orthonormal frame around unit n (Duff et al. 2017).
+void frame(const Vec3& n, Vec3& t, Vec3& b) {
+    float sign = std::copysign(1.0f, n.z);
+    float a = -1.0f / (sign + n.z);
+    float c = n.x * n.y * a;
+    t = Vec3(1.0f + sign * n.x * n.x * a, sign * c, -sign * n.x);
+    b = Vec3(c, sign + n.y * n.y * a, -n.y);
+}
+
+}  // namespace
+
+uint32_t pointSeed(const ShadeVec& p, uint32_t salt) {
+    uint32_t bits[3];
+    std::memcpy(bits, &p.x, sizeof bits);
+    return mix(bits[0] ^ mix(bits[1] ^ mix(bits[2] ^ mix(salt + 0x9e3779b9u))));
+}
+
+Vec3 TraceServices::toWorldPoint(const ShadeVec& p) const {
+    return transformPoint(scene_.cameraToWorld(), p);
+}
+Vec3 TraceServices::toWorldVector(const ShadeVec& v) const {
+    return transformVector(scene_.cameraToWorld(), v);
+}
+
+void TraceServices::transmission(const ShadeVec* from, const ShadeVec* to, size_t n,
+                                 ShadeVec* out) const {
+    for (size_t i = 0; i < n; ++i) {
+        raytrace::Ray r;
+        r.org = toWorldPoint(from[i]);
+        r.dir = toWorldPoint(to[i]) - r.org;
+        float len = glm::length(r.dir);
+        if (!(len > offset_)) {
+            out[i] = ShadeVec(1.0f);
+            continue;
+        }
+        // Stop short of the far end by the same margin: it often lies on a surface (a light's
+        // geometry, another object) that must not shadow itself.
+        r.tmax = 1.0f - std::max(offset_ / len, 1e-5f);
+        r.offset = offset_;
+        r.time = time_;
+        r.mask = raytrace::kTransmissionRays;
+        out[i] = ShadeVec(scene_.rays().occluded(r) ? 0.0f : 1.0f);
+    }
+}
+
+void TraceServices::transmissionToward(const ShadeVec* from, const ShadeVec* dir, size_t n,
+                                       ShadeVec* out) const {
+    for (size_t i = 0; i < n; ++i) {
+        raytrace::Ray r;
+        r.org = toWorldPoint(from[i]);
+        r.dir = toWorldVector(dir[i]);
+        r.offset = offset_;
+        r.time = time_;
+        r.mask = raytrace::kTransmissionRays;
+        out[i] = ShadeVec(scene_.rays().occluded(r) ? 0.0f : 1.0f);
+    }
+}
+
+void TraceServices::occlusion(const ShadeVec* P, const ShadeVec* N, size_t n,
+                              const OcclusionRequest& req, float* out) const {
+    const int samples = std::max(1, req.samples);
+    const float sin2Cone = std::pow(std::sin(std::clamp(req.coneangle, 0.0f, 1.5707963f)), 2.0f);
+    for (size_t i = 0; i < n; ++i) {
+        Vec3 nw = toWorldVector(N[i]);
+        float len = glm::length(nw);
+        if (!(len > 0)) {
+            out[i] = 0;
+            continue;
+        }
+        nw /= len;
+        Vec3 t, b;
+        frame(nw, t, b);
+        const Vec3 org = toWorldPoint(P[i]);
+        // A Hammersley set under a per-point Cranley-Patterson rotation: stratified, and the
+        // same whatever thread or grid order.
+        const uint32_t seed = pointSeed(P[i], uint32_t(samples));
+        const float r1 = toUnit(mix(seed)), r2 = toUnit(mix(seed ^ 0x68bc21ebu));
+        int blocked = 0;
+        for (int s = 0; s < samples; ++s) {
+            float u1 = (float(s) + 0.5f) / float(samples) + r1;
+            float u2 = radicalInverse2(uint32_t(s)) + r2;
+            u1 -= std::floor(u1);
+            u2 -= std::floor(u2);
+            // Cosine-weighted within the cone: sin^2(theta) uniform in [0, sin^2(cone)].
+            float sin2 = u1 * sin2Cone;
+            float sinT = std::sqrt(sin2), cosT = std::sqrt(std::max(0.0f, 1.0f - sin2));
+            float phi = 6.2831853f * u2;
+            raytrace::Ray r;
+            r.org = org;
+            r.dir = sinT * std::cos(phi) * t + sinT * std::sin(phi) * b + cosT * nw;
+            r.tmax = req.maxdist;
+            r.offset = offset_;
+            r.time = time_;
+            r.mask = raytrace::kTraceRays;
+            if (scene_.rays().occluded(r)) ++blocked;
+        }
+        out[i] = float(blocked) / float(samples);
+    }
+}
+
+void TraceServices::trace(const ShadeVec* P, const ShadeVec* R, size_t n, ShadeVec* colour,
+                          float* distance) const {
+    std::vector<raytrace::SurfacePoint> hits(n);
+    std::vector<ShadeVec> I(n);
+    const Mat4& toCamera = scene_.worldToCamera();
+    for (size_t i = 0; i < n; ++i) {
+        raytrace::Ray r;
+        r.org = toWorldPoint(P[i]);
+        r.dir = toWorldVector(R[i]);
+        r.offset = offset_;
+        r.time = time_;
+        r.mask = raytrace::kTraceRays;
+        colour[i] = ShadeVec(0.0f);
+        distance[i] = 1e30f;
+        raytrace::Hit h = scene_.rays().intersect(r);
+        if (!h.valid()) continue;
+        float len = glm::length(r.dir);
+        distance[i] = h.t * len;
+        hits[i] = scene_.rays().surface(r, h);
+        // Back to camera space for shading.
+        hits[i].P = transformPoint(toCamera, hits[i].P);
+        Mat4 normalMatrix = glm::transpose(scene_.cameraToWorld());
+        hits[i].N = Vec3(normalMatrix * Vec4(hits[i].N, 0.0f));
+        hits[i].Ng = Vec3(normalMatrix * Vec4(hits[i].Ng, 0.0f));
+        I[i] = R[i];
+    }
+    if (hitShader_ && depth_ + 1 <= maxDepth_)
+        hitShader_->shadeHits(hits.data(), I.data(), n, depth_ + 1, colour);
+}
+
+}  // namespace reyes

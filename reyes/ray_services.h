@@ -1,0 +1,57 @@
+// The renderer's answers to shaders' ray-traced queries (trace, transmission, occlusion,
+// shadow("raytrace")) for one grid being shaded: rays in world space through the frame's
+// TraceScene, leaving the grid's surface with its Tabellion-Lamorlette offset, at the
+// shading time (shutter open: shading happens before visibility, book §3.3).
+#pragma once
+
+#include <cstdint>
+
+#include "reyes/trace_scene.h"
+#include "shading/shading.h"
+
+namespace reyes {
+
+/// Shades hit points for trace(): the hits' own surface shaders, `depth` rays deep.
+class HitShader {
+  public:
+    virtual ~HitShader() = default;
+    /// Ci of each hit seen along camera-space direction I[i] (hits[i].mesh may be null: a
+    /// miss, to be left black).
+    virtual void shadeHits(const raytrace::SurfacePoint* hits, const ShadeVec* I, size_t n,
+                           int depth, ShadeVec* Ci) const = 0;
+};
+
+class TraceServices : public RayServices {
+  public:
+    /// `offset`: world-space offset of rays leaving the surface being shaded. `depth`: how
+    /// many trace() calls deep this grid is (0: camera grids).
+    TraceServices(const TraceScene& scene, float offset, float rayTime, int depth,
+                  const HitShader* hitShader, int maxDepth)
+        : scene_(scene), offset_(offset), time_(rayTime), depth_(depth), hitShader_(hitShader),
+          maxDepth_(maxDepth) {}
+
+    void transmission(const ShadeVec* from, const ShadeVec* to, size_t n,
+                      ShadeVec* out) const override;
+    void transmissionToward(const ShadeVec* from, const ShadeVec* dir, size_t n,
+                            ShadeVec* out) const override;
+    void occlusion(const ShadeVec* P, const ShadeVec* N, size_t n, const OcclusionRequest& request,
+                   float* out) const override;
+    void trace(const ShadeVec* P, const ShadeVec* R, size_t n, ShadeVec* colour,
+               float* distance) const override;
+
+  private:
+    Vec3 toWorldPoint(const ShadeVec& p) const;
+    Vec3 toWorldVector(const ShadeVec& v) const;
+
+    const TraceScene& scene_;
+    float offset_, time_;
+    int depth_;
+    const HitShader* hitShader_;
+    int maxDepth_;
+};
+
+/// A hash of a point's position and a counter, for per-point random numbers that do not
+/// depend on which thread shades the grid.
+uint32_t pointSeed(const ShadeVec& p, uint32_t salt);
+
+}  // namespace reyes

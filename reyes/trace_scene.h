@@ -1,0 +1,63 @@
+// The ray-trace version of a frame (book §3.2.1): every primitive visible to rays diced once,
+// coarsely, into triangles for raytrace::Scene, with the largest distance between the fine
+// REYES surface and the coarse one recorded per primitive, so that rays leaving the fine
+// surface are offset past their own coarse surface.
+//
+// The rate is Attribute "trace" "float tessellation" [f]: triangle edges of about f times the
+// primitive's bounding-box diagonal, whatever the camera (0: the camera's dicing rate). The
+// scene is in world space; primitives drawn more than once (ObjectInstance) at a camera-free
+// rate are diced once and placed as Embree instances.
+#pragma once
+
+#include <map>
+#include <memory>
+#include <vector>
+
+#include "raytrace/scene.h"
+#include "reyes/camera.h"
+#include "reyes/frame.h"
+
+namespace reyes {
+
+class Stats;
+
+struct TraceSceneCounts {
+    size_t primitives = 0;  ///< primitives visible to rays (procedural expansions included)
+    size_t triangles = 0, instancedTriangles = 0, instances = 0;
+    double diceSeconds = 0, buildSeconds = 0;
+    float maxError = 0;  ///< the largest fine-to-coarse distance (world units)
+};
+
+class TraceScene {
+  public:
+    /// Dices and builds on the cores of the calling task arena.
+    TraceScene(const FrameScene& frame, const Camera& camera);
+
+    const raytrace::Scene& rays() const { return scene_; }
+    /// The offset of rays leaving primitive `ctx` (world units): a little more than its
+    /// fine-to-coarse distance plus its displacement bound, or Attribute "trace" "offset".
+    /// Primitives the scene does not know (those procedurals make while buckets render)
+    /// get the largest offset of the scene.
+    float offsetFor(const PrimitiveContext* ctx) const;
+    /// The primitive a hit's SurfacePoint::user names.
+    std::shared_ptr<const PrimitiveContext> primitive(uint32_t user) const {
+        return user < prims_.size() ? prims_[user] : nullptr;
+    }
+    const Mat4& cameraToWorld() const { return cameraToWorld_; }
+    const Mat4& worldToCamera() const { return worldToCamera_; }
+    /// Ray time in [0, 1] of a shutter time.
+    float rayTime(float shutterTime) const;
+    const TraceSceneCounts& counts() const { return counts_; }
+    void report(Stats& stats) const;
+
+  private:
+    raytrace::Scene scene_;
+    std::vector<std::shared_ptr<const PrimitiveContext>> prims_;
+    std::map<const PrimitiveContext*, float> offsets_;
+    float fallbackOffset_ = 0;
+    Mat4 cameraToWorld_{1.0f}, worldToCamera_{1.0f};
+    float open_ = 0, close_ = 0;
+    TraceSceneCounts counts_;
+};
+
+}  // namespace reyes
