@@ -131,11 +131,19 @@ inline void setupRay(RTCRay& r, const Ray& ray, float back) {
     r.flags = 0;
 }
 
-// The offset in units of the ray's parameter.
+// The offset in units of the ray's parameter, stretched by 1 / cos(theta) when the ray
+// knows the normal it leaves.
 inline float bandOf(const Ray& ray) {
     if (!(ray.offset > 0)) return 0;
     float len = std::sqrt(glm::dot(ray.dir, ray.dir));
-    return len > 0 ? ray.offset / len : 0.0f;
+    if (!(len > 0)) return 0.0f;
+    float stretch = 1;
+    float nl = std::sqrt(glm::dot(ray.normal, ray.normal));
+    if (nl > 0) {
+        float c = std::fabs(glm::dot(ray.dir, ray.normal)) / (len * nl);
+        stretch = 1.0f / std::max(c, 1.0f / kMaxOffsetStretch);
+    }
+    return ray.offset * stretch / len;
 }
 
 inline bool validRay(const Ray& r) {

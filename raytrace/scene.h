@@ -52,6 +52,8 @@ struct Mesh {
 };
 
 constexpr uint32_t kNone = 0xffffffffu;
+/// How far the offset band may stretch for grazing rays (1 / the smallest cosine).
+constexpr float kMaxOffsetStretch = 10.0f;
 
 struct Ray {
     Vec3 org{0.0f};
@@ -61,6 +63,11 @@ struct Ray {
     /// Tabellion-Lamorlette offset: hits within this distance on either side of the origin
     /// move the origin (0: plain ray from tnear 0).
     float offset = 0;
+    /// The normal of the surface the ray leaves (zero: unknown). The offset is a distance
+    /// between the fine and coarse surfaces measured along the normal; along a ray at angle
+    /// theta to it the same gap is offset / cos(theta) long, so the band widens with it (up
+    /// to kMaxOffsetStretch times).
+    Vec3 normal{0.0f};
     uint32_t mask = kTraceRays;
 };
 

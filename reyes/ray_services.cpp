@@ -119,6 +119,7 @@ void TraceServices::occlusion(const ShadeVec* P, const ShadeVec* N, size_t n,
             r.org = org;
             r.dir = sinT * std::cos(phi) * t + sinT * std::sin(phi) * b + cosT * nw;
             r.tmax = req.maxdist;
+            r.normal = nw;
             r.offset = offset_;
             r.time = time_;
             r.mask = raytrace::kTraceRays;

@@ -21,6 +21,12 @@ using Clock = std::chrono::steady_clock;
 // of offset against float rounding: this fraction of the primitive's size.
 constexpr float kRelativeFloor = 2e-5f;
 
+// The most a coarse edge may turn (radians), beside the edge length the tessellation rate asks
+// for. Grazing rays leaving a concave part of a fine surface cross its coarse version twice
+// within the offset when coarse edges bend more than their elevation; 0.15 keeps that below
+// 1e-4 of cosine-distributed rays (tests/trace_test.cpp: the torus).
+constexpr float kMaxTurn = 0.15f;
+
 // The deviation of the true surface from the chord between two grid vertices, from the angle
 // between their normals: for an arc of angle theta over chord h the sagitta is
 // (h / 2) tan(theta / 4).
@@ -60,9 +66,22 @@ class CoarseTessellation : public TessellationContext {
     float hither() const override { return camera_.hither(); }
     float micropolygonLength() const override { return target_ > 0 ? target_ : mpLength_; }
     float measure(const Vec3* p, size_t n) const override {
-        float length = 0;
-        for (size_t i = 1; i < n; ++i) length += glm::length(p[i] - p[i - 1]);
-        if (target_ > 0) return length;
+        float length = 0, turn = 0;
+        for (size_t i = 1; i < n; ++i) {
+            Vec3 a = p[i] - p[i - 1];
+            length += glm::length(a);
+            if (i + 1 < n) {
+                Vec3 b = p[i + 1] - p[i];
+                float la = glm::length(a), lb = glm::length(b);
+                if (la > 0 && lb > 0)
+                    turn += std::acos(std::clamp(glm::dot(a, b) / (la * lb), -1.0f, 1.0f));
+            }
+        }
+        // Curved edges also split by how far they turn, so that no coarse edge bends by more
+        // than kMaxTurn: what a ray leaving the fine surface at a grazing angle sees of its
+        // own coarse surface stays within the offset.
+        if (n > 2) turn *= float(n - 1) / float(n - 2);  // the chords see (n-2)/(n-1) of it
+        if (target_ > 0) return std::max(length, turn / maxTurn * target_);
         // The camera's rate where the camera sees it; elsewhere (behind the eye) the default
         // fraction of the primitive's size.
         float raster = TessellationContext::measure(p, n);
@@ -87,6 +106,7 @@ class CoarseTessellation : public TessellationContext {
     }
 
     float fallbackTarget = 1;
+    float maxTurn = kMaxTurn;
     CoarseMesh mesh;
     std::vector<FramePrimitive> expanded;
 
@@ -265,7 +285,7 @@ struct Diced {
 };
 
 void dice(const FramePrimitive& fp, const Camera& camera, const MotionTransform& worldToCamera,
-          bool objectSpaceRate, Diced& out, int depth) {
+          bool objectSpaceRate, Diced& out, int depth, float fraction = -1) {
     out.ctx = fp.context;
     const Attributes& attrs = *fp.context->attrs;
     const float open = camera.shutterOpen();
@@ -277,7 +297,7 @@ void dice(const FramePrimitive& fp, const Camera& camera, const MotionTransform&
     fp.factory->emit(surfaces, ectx);
     for (const auto& s : surfaces) out.bound.extend(s->bound());
     const float diagonal = out.bound.diagonal();
-    float target = attrs.traceTessellation * diagonal;
+    float target = (fraction >= 0 ? fraction : attrs.traceTessellation) * diagonal;
     if (!objectSpaceRate) target = 0;
     std::unique_ptr<TrimRegion> trim;
     if (attrs.trims && !attrs.trims->empty())
@@ -342,6 +362,22 @@ std::vector<Mat4> instanceKeys(const MotionTransform& xf, float open, float clos
 }
 
 }  // namespace
+
+TraceDicing diceForTrace(const FramePrimitive& fp, const Camera& camera,
+                         const MotionTransform& worldToCamera, float fraction) {
+    Diced d;
+    dice(fp, camera, worldToCamera, fraction > 0, d, 64, fraction);
+    TraceDicing out;
+    if (!d.mesh.P.empty()) out.P = std::move(d.mesh.P[0]);
+    out.N = std::move(d.mesh.N);
+    for (Vec3& n : out.N) {
+        float l = glm::length(n);
+        n = l > 0 ? n / l : Vec3(0.0f);
+    }
+    out.triangles = std::move(d.mesh.triangles);
+    out.errorBound = d.mesh.error;
+    return out;
+}
 
 TraceScene::TraceScene(const FrameScene& frame, const Camera& camera) {
     auto t0 = Clock::now();

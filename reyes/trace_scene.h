@@ -28,6 +28,16 @@ struct TraceSceneCounts {
     float maxError = 0;  ///< the largest fine-to-coarse distance (world units)
 };
 
+/// One primitive diced for rays as TraceScene dices it, at `fraction` of its bound's diagonal
+/// (0: the camera's rate), in object space at shutter open. Tests dice fine surfaces with it.
+struct TraceDicing {
+    std::vector<Vec3> P, N;  ///< vertices; N as shading orients it (unit length)
+    std::vector<uint32_t> triangles;
+    float errorBound = 0;  ///< object space
+};
+TraceDicing diceForTrace(const FramePrimitive& fp, const Camera& camera,
+                         const MotionTransform& worldToCamera, float fraction);
+
 class TraceScene {
   public:
     /// Dices and builds on the cores of the calling task arena.

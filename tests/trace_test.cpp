@@ -1,0 +1,211 @@
+// The trace scene against the fine REYES surface it stands in for (book §3.2.1): rays leave
+// points of a finely diced surface and are traced against the coarse one, with and without
+// Tabellion-Lamorlette offsetting.
+#include <catch2/catch.hpp>
+
+#include <cstdio>
+#include <random>
+
+#include "reyes/trace_scene.h"
+#include "tests/render_harness.h"
+
+using namespace reyes;
+
+namespace {
+
+// The frames a RIB text describes, without rendering them.
+std::vector<FrameScene> framesOf(const std::string& rib) {
+    std::vector<FrameScene> frames;
+    std::ostringstream log;
+    Diagnostics diag(&log);
+    SceneBuilder builder(diag, [&](FrameScene& f) { frames.push_back(f); });
+    RibParser parser(builder, diag);
+    builder.setParser(&parser);
+    parser.parseString(rib, "trace_test.rib");
+    parser.finish();
+    INFO(log.str());
+    REQUIRE(diag.errorCount() == 0);
+    return frames;
+}
+
+std::string sceneWith(const std::string& world) {
+    return "Format 64 64 1\nProjection \"perspective\" \"fov\" [40]\nTranslate 0 0 6\n"
+           "WorldBegin\n" + world + "\nWorldEnd\n";
+}
+
+Vec3 cosineAround(const Vec3& n, float u1, float u2) {
+    Vec3 a = std::fabs(n.x) < 0.9f ? Vec3(1, 0, 0) : Vec3(0, 1, 0);
+    Vec3 t = glm::normalize(glm::cross(a, n)), b = glm::cross(n, t);
+    float r = std::sqrt(u1), phi = 6.2831853f * u2;
+    return r * std::cos(phi) * t + r * std::sin(phi) * b + std::sqrt(std::max(0.0f, 1 - u1)) * n;
+}
+
+struct SelfHits {
+    size_t rays = 0;
+    size_t selfWithOffset = 0;     // hits within the offset band, offsetting on
+    size_t selfWithoutOffset = 0;  // the same with plain rays
+    // Hit, though the fine surface lets the ray escape: near the origin (within 4 bands:
+    // what offsetting is for), and farther (where the coarse surface stands out of the fine
+    // one: a ray passing a concave part closely).
+    size_t blockedNear = 0, blockedFar = 0;
+    float offset = 0;
+    size_t blocked() const { return blockedNear + blockedFar; }
+};
+
+// Rays from fine-surface points into the outer hemisphere, against the coarse trace scene.
+// `outward` gives the outer normal at a fine point.
+template <class Outward>
+SelfHits shoot(const std::string& world, size_t rays, Outward outward) {
+    std::vector<FrameScene> frames = framesOf(sceneWith(world));
+    REQUIRE(frames.size() == 1);
+    FrameScene& frame = frames[0];
+    REQUIRE(frame.primitives.size() == 1);
+    Camera camera(frame.options, frame.worldToCamera);
+    TraceScene coarse(frame, camera);
+    TraceDicing fine = diceForTrace(frame.primitives[0], camera, frame.worldToCamera, 0.002f);
+    REQUIRE(fine.P.size() > 10000);
+    REQUIRE(coarse.counts().triangles * 20 < fine.triangles.size());
+    // The fine surface itself as a trace scene: what should escape does escape it.
+    raytrace::Scene reference;
+    raytrace::Mesh m;
+    m.P.push_back(fine.P);
+    m.triangles = fine.triangles;
+    reference.add(std::move(m));
+    reference.commit();
+    const float fineOffset = 1.25f * fine.errorBound + 1e-5f;
+
+    SelfHits out;
+    out.offset = coarse.offsetFor(frame.primitives[0].context.get());
+    std::mt19937 rng(12345);
+    std::uniform_int_distribution<size_t> pick(0, fine.P.size() - 1);
+    std::uniform_real_distribution<float> unit(0.0f, 1.0f);
+    for (size_t i = 0; i < rays; ++i) {
+        size_t k = pick(rng);
+        Vec3 n = outward(fine.P[k], fine.N[k]);
+        raytrace::Ray r;
+        r.org = fine.P[k];
+        r.dir = cosineAround(n, unit(rng), unit(rng));
+        r.offset = out.offset;
+        r.normal = n;
+        raytrace::Hit with = coarse.rays().intersect(r);
+        // What the fine surface itself answers (its vertices are the ray origins: a hair of
+        // offset is enough there).
+        raytrace::Ray ref = r;
+        ref.offset = fineOffset;
+        raytrace::Hit truth = reference.intersect(ref);
+        // The band this ray had: the offset along the normal, stretched along the ray.
+        const float band =
+            out.offset / std::max(glm::dot(r.dir, n), 1 / raytrace::kMaxOffsetStretch);
+        // A hit within the band that the fine surface does not have there is the ray meeting
+        // its own coarse surface. (Grazing rays in a concave part meet the fine surface again
+        // close by too: those hits are real.)
+        auto selfHit = [&](const raytrace::Hit& h) {
+            return h.valid() && std::fabs(h.t) <= band &&
+                   !(truth.valid() && std::fabs(truth.t - h.t) <= band);
+        };
+        if (selfHit(with)) ++out.selfWithOffset;
+        if (with.valid() && !truth.valid())
+            ++(with.t <= 4 * band ? out.blockedNear : out.blockedFar);
+        raytrace::Ray plain = r;
+        plain.offset = 0;
+        plain.normal = Vec3(0.0f);
+        if (selfHit(coarse.rays().intersect(plain))) ++out.selfWithoutOffset;
+        ++out.rays;
+    }
+    std::printf("self-intersection %-12s %zu coarse / %zu fine triangles, offset %.5f: "
+                "own-surface hits within the offset %zu of %zu rays (%.2e) with offsetting, "
+                "%zu (%.2e) without; escaping rays blocked near %zu, far %zu\n",
+                world.substr(0, 12).c_str(), coarse.counts().triangles, fine.triangles.size(),
+                out.offset, out.selfWithOffset, out.rays,
+                double(out.selfWithOffset) / double(out.rays), out.selfWithoutOffset,
+                double(out.selfWithoutOffset) / double(out.rays), out.blockedNear,
+                out.blockedFar);
+    return out;
+}
+
+}  // namespace
+
+TEST_CASE("offsetting keeps rays from fine surfaces off their coarse versions", "[trace]") {
+    const size_t kRays = 340000;  // three shapes: about a million rays
+    SECTION("sphere") {
+        SelfHits s = shoot("Sphere 1 -1 1 360", kRays, [](const Vec3& p, const Vec3&) {
+            return glm::normalize(p);
+        });
+        CHECK(double(s.selfWithOffset) < 1e-4 * double(s.rays));
+        CHECK(s.blocked() == 0);  // convex: every outward ray escapes
+        CHECK(s.selfWithoutOffset > 10 * s.selfWithOffset);
+    }
+    SECTION("torus") {
+        SelfHits s = shoot("Torus 1 0.35 0 360 360", kRays, [](const Vec3& p, const Vec3&) {
+            // Away from the nearest point of the tube's centre circle.
+            Vec3 ring = glm::length(Vec2(p.x, p.y)) > 0
+                            ? glm::normalize(Vec3(p.x, p.y, 0.0f))
+                            : Vec3(1, 0, 0);
+            return glm::normalize(p - ring);
+        });
+        CHECK(double(s.selfWithOffset) < 1e-4 * double(s.rays));
+        CHECK(double(s.blockedNear) < 1e-4 * double(s.rays));
+        // Rays that pass the inner ring closely: the coarse ring stands out of the fine one by
+        // at most its error bound, so only a sliver of rays may differ.
+        CHECK(double(s.blockedFar) < 2e-4 * double(s.rays));
+        CHECK(double(s.selfWithoutOffset) > 0.05 * double(s.rays));
+    }
+    SECTION("subdivision surface") {
+        SelfHits s = shoot(
+            "SubdivisionMesh \"catmull-clark\" [4 4 4 4 4 4] "
+            "[0 1 3 2 2 3 5 4 4 5 7 6 6 7 1 0 1 7 5 3 6 0 2 4] [] [] [] [] "
+            "\"P\" [-1 -1 1 1 -1 1 -1 1 1 1 1 1 -1 1 -1 1 1 -1 -1 -1 -1 1 -1 -1]",
+            kRays, [](const Vec3& p, const Vec3& n) {
+                // The limit surface of a cube is convex around its centre.
+                return glm::dot(n, p) >= 0 ? n : -n;
+            });
+        CHECK(double(s.selfWithOffset) < 1e-4 * double(s.rays));
+        CHECK(s.blocked() == 0);
+        CHECK(s.selfWithoutOffset > s.selfWithOffset);
+    }
+}
+
+TEST_CASE("real geometry just beyond the offset is still hit", "[trace]") {
+    // A shell around a unit sphere, twice the sphere's offset out: every ray leaving the
+    // sphere must meet it (no lost contact shadows).
+    std::vector<FrameScene> one = framesOf(sceneWith("Sphere 1 -1 1 360"));
+    Camera camera1(one[0].options, one[0].worldToCamera);
+    const float offset = TraceScene(one[0], camera1).offsetFor(one[0].primitives[0].context.get());
+    const float gap = 2 * offset;
+    char shell[128];
+    std::snprintf(shell, sizeof shell, "Sphere %.6f %.6f %.6f 360", 1 + gap, -1 - gap, 1 + gap);
+    std::vector<FrameScene> frames = framesOf(sceneWith("Sphere 1 -1 1 360\n" + std::string(shell)));
+    FrameScene& frame = frames[0];
+    Camera camera(frame.options, frame.worldToCamera);
+    TraceScene coarse(frame, camera);
+    REQUIRE(coarse.offsetFor(frame.primitives[0].context.get()) == Approx(offset));
+    TraceDicing fine = diceForTrace(frame.primitives[0], camera, frame.worldToCamera, 0.002f);
+    std::mt19937 rng(777);
+    std::uniform_int_distribution<size_t> pick(0, fine.P.size() - 1);
+    std::uniform_real_distribution<float> unit(0.0f, 1.0f);
+    size_t lost = 0, wrongDistance = 0;
+    const size_t kRays = 100000;
+    for (size_t i = 0; i < kRays; ++i) {
+        const Vec3 p = fine.P[pick(rng)], n = glm::normalize(p);
+        raytrace::Ray r;
+        r.org = p;
+        r.dir = cosineAround(n, unit(rng), unit(rng));
+        r.offset = offset;
+        r.normal = n;
+        raytrace::Hit h = coarse.rays().intersect(r);
+        if (!h.valid() || h.mesh != 1) {
+            ++lost;
+            continue;
+        }
+        // Where the true shell is along the ray, give or take the coarse error (which grazing
+        // rays see stretched: they are left out of this check).
+        if (glm::dot(r.dir, n) < 0.3f) continue;
+        float b = glm::dot(p, r.dir), c = glm::dot(p, p) - (1 + gap) * (1 + gap);
+        float t = -b + std::sqrt(b * b - c);
+        if (std::fabs(h.t - t) > 2 * offset) ++wrongDistance;
+    }
+    std::printf("contact: shell %.5f beyond a sphere whose offset is %.5f: %zu of %zu rays lost\n",
+                gap, offset, lost, kRays);
+    CHECK(lost == 0);
+    CHECK(wrongDistance == 0);
+}
