@@ -9,3 +9,6 @@ add_dependencies(reyes_bench reyes)
 add_executable(shading_bench shading_bench.cpp)
 target_link_libraries(shading_bench PRIVATE shading)
 target_compile_definitions(shading_bench PRIVATE REYES_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+
+add_executable(raytrace_bench raytrace_bench.cpp)
+target_link_libraries(raytrace_bench PRIVATE raytrace reyes_core TBB::tbb)
