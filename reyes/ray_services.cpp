@@ -45,6 +45,14 @@ uint32_t pointSeed(const ShadeVec& p, uint32_t salt) {
     return mix(bits[0] ^ mix(bits[1] ^ mix(bits[2] ^ mix(salt + 0x9e3779b9u))));
 }
 
+void stratified2D(uint32_t seed, int k, int count, float& u1, float& u2) {
+    const float r1 = toUnit(mix(seed)), r2 = toUnit(mix(seed ^ 0x68bc21ebu));
+    u1 = (float(k) + 0.5f) / float(std::max(count, 1)) + r1;
+    u2 = radicalInverse2(uint32_t(k)) + r2;
+    u1 -= std::floor(u1);
+    u2 -= std::floor(u2);
+}
+
 Vec3 TraceServices::toWorldPoint(const ShadeVec& p) const {
     return transformPoint(scene_.cameraToWorld(), p);
 }
@@ -104,13 +112,10 @@ void TraceServices::occlusion(const ShadeVec* P, const ShadeVec* N, size_t n,
         // A Hammersley set under a per-point Cranley-Patterson rotation: stratified, and the
         // same whatever thread or grid order.
         const uint32_t seed = pointSeed(P[i], uint32_t(samples));
-        const float r1 = toUnit(mix(seed)), r2 = toUnit(mix(seed ^ 0x68bc21ebu));
         int blocked = 0;
         for (int s = 0; s < samples; ++s) {
-            float u1 = (float(s) + 0.5f) / float(samples) + r1;
-            float u2 = radicalInverse2(uint32_t(s)) + r2;
-            u1 -= std::floor(u1);
-            u2 -= std::floor(u2);
+            float u1, u2;
+            stratified2D(seed, s, samples, u1, u2);
             // Cosine-weighted within the cone: sin^2(theta) uniform in [0, sin^2(cone)].
             float sin2 = u1 * sin2Cone;
             float sinT = std::sqrt(sin2), cosT = std::sqrt(std::max(0.0f, 1.0f - sin2));

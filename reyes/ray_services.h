@@ -54,4 +54,8 @@ class TraceServices : public RayServices {
 /// depend on which thread shades the grid.
 uint32_t pointSeed(const ShadeVec& p, uint32_t salt);
 
+/// Sample k of `count` in [0, 1)^2: a Hammersley set rotated by `seed` (Cranley-Patterson),
+/// stratified and independent of thread order.
+void stratified2D(uint32_t seed, int k, int count, float& u1, float& u2);
+
 }  // namespace reyes

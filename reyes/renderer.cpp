@@ -84,6 +84,8 @@ struct PrimState {
     bool visible = true;
 };
 
+void addEmission(const PrimState& prim, ShadingGrid& g);
+
 struct Item {
     std::unique_ptr<Surface> surface;
     PrimState* prim = nullptr;
@@ -125,6 +127,14 @@ class RayProvider {
     virtual const HitShader* hitShader() const = 0;
     virtual int maxTraceDepth() const = 0;
 };
+
+// The area lights of a frame: what each one's shape is, and how many points of it each lit
+// point samples.
+struct AreaLight {
+    const ShaderBinding* binding = nullptr;
+    int samples = 16;
+};
+using AreaLightTable = std::map<const LightShader*, AreaLight>;
 
 // What shaders of one primitive may ask: its lights, and the spaces of the frame ("current"
 // is camera space; "object" the primitive's at shutter open).
@@ -176,9 +186,21 @@ class GridServices : public ShadingServices {
         else return fromParams(o.values, name, out);
         return true;
     }
-    size_t lightCount() const override { return lights_.size(); }
+    void setAreaLights(const AreaLightTable* table) { areas_ = table; }
+    // Each area light counts as one light per sample of its shape, so that illuminance,
+    // diffuse() and specular() see every sampled direction.
+    size_t lightCount() const override {
+        planLights();
+        return plan_.size();
+    }
     void illuminate(size_t i, const ShadingGrid& g, LightSample& out) const override {
-        lights_[i]->illuminate(g, out, this);
+        planLights();
+        const LightPlan& p = plan_[i];
+        if (!p.shape) {
+            lights_[p.light]->illuminate(g, out, this);
+            return;
+        }
+        illuminateArea(p, g, out);
     }
     bool transformMatrix(const std::string& from, const std::string& to,
                          glm::mat4& m) const override {
@@ -189,6 +211,70 @@ class GridServices : public ShadingServices {
     }
 
   private:
+    struct LightPlan {
+        size_t light = 0;
+        const LightShape* shape = nullptr;  // area lights
+        int sample = 0, samples = 1;
+    };
+    void planLights() const {
+        if (planned_) return;
+        planned_ = true;
+        for (size_t l = 0; l < lights_.size(); ++l) {
+            auto it = areas_ ? areas_->find(lights_[l]) : AreaLightTable::const_iterator();
+            if (!areas_ || it == areas_->end()) {
+                plan_.push_back({l, nullptr, 0, 1});
+                continue;
+            }
+            const TraceScene* ts = provider_ ? provider_->traceScene() : nullptr;
+            const LightShape* shape = ts ? ts->lightShape(it->second.binding) : nullptr;
+            if (!shape) continue;  // no geometry: no light
+            for (int k = 0; k < it->second.samples; ++k)
+                plan_.push_back({l, shape, k, it->second.samples});
+        }
+    }
+    // Sample p.sample of an area light at every point: a point of its shape per lit point
+    // (stratified over the samples), the light's shader run there, a shadow ray to it, and
+    // the weight area / samples (the estimator of the integral over the shape).
+    void illuminateArea(const LightPlan& p, const ShadingGrid& g, LightSample& out) const {
+        const size_t n = g.count();
+        const TraceScene& ts = *provider_->traceScene();
+        ShadingGrid& lg = lightGrid_;
+        lg.nu = g.nu;
+        lg.nv = g.nv;
+        lg.du = g.du;
+        lg.dv = g.dv;
+        lg.P = g.P;
+        lg.Ng = g.Ng;
+        lg.I = g.I;
+        lg.areaP.resize(n);
+        lg.areaN.resize(n);
+        const Mat4& toCamera = ts.worldToCamera();
+        const Mat4 normalMatrix = glm::transpose(ts.cameraToWorld());
+        for (size_t i = 0; i < n; ++i) {
+            float u1, u2;
+            stratified2D(pointSeed(g.P[i], uint32_t(p.light) * 7919u + 1u), p.sample, p.samples,
+                         u1, u2);
+            Vec3 wp, wn;
+            p.shape->sample(u1, u2, wp, wn);
+            lg.areaP[i] = transformPoint(toCamera, wp);
+            lg.areaN[i] = glm::normalize(Vec3(normalMatrix * Vec4(wn, 0.0f)));
+        }
+        lights_[p.light]->illuminate(lg, out, this);
+        // Shadow rays only where the light gives something.
+        std::vector<size_t> lit;
+        for (size_t i = 0; i < n && i < out.Cl.size(); ++i)
+            if (out.Cl[i] != ShadeVec(0.0f)) lit.push_back(i);
+        const float weight = p.shape->area / float(p.samples);
+        std::vector<ShadeVec> from(lit.size()), to(lit.size()), through(lit.size(), ShadeVec(1.0f));
+        for (size_t k = 0; k < lit.size(); ++k) {
+            from[k] = g.P[lit[k]];
+            to[k] = lg.areaP[lit[k]];
+        }
+        if (const RayServices* r = rays())
+            r->transmission(from.data(), to.data(), lit.size(), through.data());
+        for (size_t k = 0; k < lit.size(); ++k) out.Cl[lit[k]] *= through[k] * weight;
+    }
+
     // The matrix from space `name` to camera space.
     bool toCamera(const std::string& name, Mat4& m) const {
         if (name == "current" || name == "camera") {
@@ -237,6 +323,10 @@ class GridServices : public ShadingServices {
 
     const std::vector<const LightShader*>& lights_;
     const FrameScene& frame_;
+    const AreaLightTable* areas_ = nullptr;
+    mutable bool planned_ = false;
+    mutable std::vector<LightPlan> plan_;
+    mutable ShadingGrid lightGrid_;
     const RayProvider* provider_ = nullptr;
     const PrimitiveContext* rayPrim_ = nullptr;
     int depth_ = 0;
@@ -325,6 +415,7 @@ class FrameRenderer : public RayProvider, public HitShader {
     mutable std::mutex rayPrimsMutex_;
     mutable std::map<const PrimitiveContext*, std::unique_ptr<PrimState>> rayPrims_;
     int maxTraceDepth_ = 4;
+    AreaLightTable areaLights_;
 };
 
 void FrameRenderer::warnOnce(const std::string& what, const SourceLoc& loc) {
@@ -483,8 +574,19 @@ void FrameRenderer::setup() {
     float open = camera_.shutterOpen();
     shaders_ = std::make_unique<ShaderLibrary>(frame_.options.shaderPath, diag_);
     textures_ = std::make_unique<TextureCache>(frame_.options.texturePath);
-    for (const FrameLight& l : frame_.lights)
+    for (const FrameLight& l : frame_.lights) {
         lights_.push_back(shaders_->light(*l.binding, l.binding->shaderToCamera.at(open)));
+        if (!l.area || !lights_.back()) continue;
+        AreaLight a;
+        a.binding = l.binding.get();
+        for (const Param& p : l.binding->params)
+            if (p.name == "samples") {
+                if (!p.floats.empty()) a.samples = int(p.floats[0]);
+                else if (!p.ints.empty()) a.samples = p.ints[0];
+            }
+        a.samples = std::clamp(a.samples, 1, 4096);
+        areaLights_[lights_.back().get()] = a;
+    }
     if (!frame_.options.imager.empty()) {
         ShaderBinding b;
         b.name = frame_.options.imager;
@@ -710,6 +812,7 @@ std::shared_ptr<ShadedGrid> FrameRenderer::shade(DicedGrid& d, const PrimState& 
     g.Oi.assign(n, Vec3(1.0f));
     GridServices services(prim.lights, frame_, M, open, *prim.attrs, textures_.get(), camera_);
     services.enableRays(this, prim.ctx.get(), 0);
+    services.setAreaLights(&areaLights_);
     if (prim.displacement) {
         // Displacement at shutter open moves P (and sets N); the same object-space offset
         // moves every motion key, so the displaced surface blurs as the undisplaced one would.
@@ -739,6 +842,7 @@ std::shared_ptr<ShadedGrid> FrameRenderer::shade(DicedGrid& d, const PrimState& 
         }
     }
     prim.surface->run(g, services);
+    addEmission(prim, g);
     // The atmosphere between the eye and the surface changes what the surface sends.
     if (prim.atmosphere) prim.atmosphere->run(g, services);
 
@@ -1238,6 +1342,22 @@ void FrameRenderer::bindPrimitive(PrimState& prim, const FramePrimitive& fp) {
     }
 }
 
+// The shape of an area light glows with the light's intensity * lightcolor on the side it
+// emits towards.
+void addEmission(const PrimState& prim, ShadingGrid& g) {
+    const ShaderBinding* light = prim.attrs->areaLight.get();
+    if (!light) return;
+    float intensity = 1;
+    Vec3 colour(1.0f);
+    for (const Param& p : light->params) {
+        if (p.name == "intensity" && !p.floats.empty()) intensity = p.floats[0];
+        if (p.name == "lightcolor" && p.floats.size() >= 3)
+            colour = Vec3(p.floats[0], p.floats[1], p.floats[2]);
+    }
+    for (size_t i = 0; i < g.Ci.size(); ++i)
+        if (glm::dot(g.N[i], g.I[i]) < 0) g.Ci[i] += g.Oi[i] * intensity * colour;
+}
+
 const TraceScene* FrameRenderer::traceScene() const {
     tbb::collaborative_call_once(traceOnce_, [&] { trace_ = std::make_unique<TraceScene>(frame_, camera_); });
     return trace_.get();
@@ -1323,7 +1443,9 @@ void FrameRenderer::shadeHits(const raytrace::SurfacePoint* hits, const ShadeVec
         GridServices services(prim.lights, frame_, prim.open, open, *prim.attrs, textures_.get(),
                               camera_);
         services.enableRays(this, ctx.get(), depth);
+        services.setAreaLights(&areaLights_);
         prim.surface->run(g, services);
+        addEmission(prim, g);
         for (size_t k = 0; k < m; ++k) Ci[idx[k]] = g.Ci[k];
     }
 }

@@ -507,10 +507,13 @@ void SceneBuilder::LightSource(const std::string& name, const Handle& handle, Pa
 
 void SceneBuilder::AreaLightSource(const std::string& name, const Handle& handle,
                                    ParamList& params) {
-    warnOnce("AreaLightSource: area lights come with the ray tracer; the light is ignored");
-    (void)name;
-    (void)handle;
-    (void)params;
+    // RISpec 3.2 §4.1.2: a light like LightSource, on for the rest of the attribute block,
+    // whose shape is the geometry that follows in the block.
+    LightSource(name, handle, params);
+    const FrameLight& added = s_->inWorld && s_->scene ? s_->scene->lights.back() : s_->lights.back();
+    if (s_->inWorld && s_->scene) s_->scene->lights.back().area = true;
+    else s_->lights.back().area = true;
+    editAttributes().areaLight = added.binding;
 }
 
 void SceneBuilder::Illuminate(const Handle& light, int on) {

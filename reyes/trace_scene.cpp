@@ -361,7 +361,39 @@ std::vector<Mat4> instanceKeys(const MotionTransform& xf, float open, float clos
     return keys;
 }
 
+// The emitting triangles of a world-space mesh at shutter open, added to an area light.
+void addLightShape(LightShape& shape, const raytrace::Mesh& m, float offset) {
+    const std::vector<Vec3>& P = m.P.front();
+    for (size_t t = 0; t + 2 < m.triangles.size(); t += 3) {
+        const uint32_t a = m.triangles[t], b = m.triangles[t + 1], c = m.triangles[t + 2];
+        Vec3 n = glm::cross(P[b] - P[a], P[c] - P[a]);
+        float twice = glm::length(n);
+        if (!(twice > 0)) continue;
+        n /= twice;
+        if (!m.N.empty() && glm::dot(n, m.N[a] + m.N[b] + m.N[c]) < 0) n = -n;
+        shape.P.insert(shape.P.end(), {P[a], P[b], P[c]});
+        shape.N.push_back(n);
+        shape.area += 0.5f * twice;
+        shape.cdf.push_back(shape.area);
+    }
+    shape.offset = std::max(shape.offset, offset);
+}
+
 }  // namespace
+
+void LightShape::sample(float u1, float u2, Vec3& p, Vec3& n) const {
+    // Pick a triangle by area with u1, then reuse what is left of u1 inside it, so that a
+    // stratified (u1, u2) stays stratified over the whole shape.
+    float target = u1 * area;
+    size_t t = size_t(std::upper_bound(cdf.begin(), cdf.end(), target) - cdf.begin());
+    t = std::min(t, cdf.size() - 1);
+    float lo = t ? cdf[t - 1] : 0.0f, width = cdf[t] - lo;
+    float v1 = width > 0 ? std::clamp((target - lo) / width, 0.0f, 1.0f) : 0.5f;
+    float r = std::sqrt(v1);
+    const Vec3 &a = P[3 * t], &b = P[3 * t + 1], &c = P[3 * t + 2];
+    p = (1 - r) * a + r * (1 - u2) * b + r * u2 * c;
+    n = N[t];
+}
 
 TraceDicing diceForTrace(const FramePrimitive& fp, const Camera& camera,
                          const MotionTransform& worldToCamera, float fraction) {
@@ -396,7 +428,8 @@ TraceScene::TraceScene(const FrameScene& frame, const Camera& camera) {
     for (size_t i = 0; i < frame.primitives.size(); ++i) {
         const FramePrimitive& fp = frame.primitives[i];
         const Attributes& a = *fp.context->attrs;
-        if (!maskOf(a)) continue;
+        // Area lights' shapes are diced even when rays do not see them: they are sampled.
+        if (!maskOf(a) && !a.areaLight) continue;
         Mat4 toCamera = worldToCamera_ * fp.context->objectToWorld.at(open_);
         auto key = std::make_tuple(fp.factory.get(), a.traceTessellation, a.flipNormals(toCamera));
         auto found = a.traceTessellation > 0 ? byFactory.find(key) : byFactory.end();
@@ -443,6 +476,7 @@ TraceScene::TraceScene(const FrameScene& frame, const Camera& camera) {
             raytrace::Mesh m = toMesh(d.mesh, &d.ctx->objectToWorld, open_, close_, user,
                                       maskOf(*d.ctx->attrs));
             m.errorBound = d.mesh.error * largestScale(d.ctx->objectToWorld.at(open_));
+            if (d.ctx->attrs->areaLight) addLightShape(lightShapes_[d.ctx->attrs->areaLight.get()], m, off);
             scene_.add(std::move(m));
         }
         for (Diced& c : d.children) addOne(c);

@@ -28,6 +28,18 @@ struct TraceSceneCounts {
     float maxError = 0;  ///< the largest fine-to-coarse distance (world units)
 };
 
+/// The shape of an area light: the coarse triangles of the primitives that follow its
+/// AreaLightSource, in world space at shutter open, for sampling by area.
+struct LightShape {
+    std::vector<Vec3> P;     ///< three corners per triangle
+    std::vector<Vec3> N;     ///< unit normal per triangle, on the side that emits
+    std::vector<float> cdf;  ///< running sum of the triangle areas
+    float area = 0;
+    float offset = 0;        ///< the largest offset of its primitives
+    /// The point and normal for (u1, u2) in [0, 1)^2, uniform by area.
+    void sample(float u1, float u2, Vec3& p, Vec3& n) const;
+};
+
 /// One primitive diced for rays as TraceScene dices it, at `fraction` of its bound's diagonal
 /// (0: the camera's rate), in object space at shutter open. Tests dice fine surfaces with it.
 struct TraceDicing {
@@ -58,12 +70,18 @@ class TraceScene {
     /// Ray time in [0, 1] of a shutter time.
     float rayTime(float shutterTime) const;
     const TraceSceneCounts& counts() const { return counts_; }
+    /// The shape of the area light `binding` declared (null: it has no geometry).
+    const LightShape* lightShape(const ShaderBinding* binding) const {
+        auto it = lightShapes_.find(binding);
+        return it != lightShapes_.end() && it->second.area > 0 ? &it->second : nullptr;
+    }
     void report(Stats& stats) const;
 
   private:
     raytrace::Scene scene_;
     std::vector<std::shared_ptr<const PrimitiveContext>> prims_;
     std::map<const PrimitiveContext*, float> offsets_;
+    std::map<const ShaderBinding*, LightShape> lightShapes_;
     float fallbackOffset_ = 0;
     Mat4 cameraToWorld_{1.0f}, worldToCamera_{1.0f};
     float open_ = 0, close_ = 0;

@@ -36,6 +36,9 @@ struct ShadingGrid {
     std::vector<float> u, v, s, t;
     float du = 0, dv = 0;
     std::vector<ShadeVec> Cs, Os;
+    /// Area lights only: the point sampled on the light's shape for each lit point, and the
+    /// shape's normal there (a light shader's P and N).
+    std::vector<ShadeVec> areaP, areaN;
     std::vector<ShadingVar> inputs;  ///< primitive variables
     // Outputs
     std::vector<ShadeVec> Ci, Oi;

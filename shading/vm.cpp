@@ -13,8 +13,11 @@ namespace {
 
 // Grid arrays that global variables start from (and surface and displacement results go back to).
 std::vector<ShadeVec>* tripleOf(ShadingGrid& g, const std::string& name) {
-    if (name == "P" || name == "Ps") return &g.P;  // lights: the point being lit
-    if (name == "N") return &g.N;
+    // Lights: Ps is the point being lit; P and N are the light's own point (area lights: the
+    // point sampled on their shape), the lit point when the light has none.
+    if (name == "Ps") return &g.P;
+    if (name == "P") return g.areaP.empty() ? &g.P : &g.areaP;
+    if (name == "N") return g.areaN.empty() ? &g.N : &g.areaN;
     if (name == "Ng") return &g.Ng;
     if (name == "I") return &g.I;
     if (name == "dPdu") return &g.dPdu;
