@@ -309,7 +309,8 @@ void dice(const FramePrimitive& fp, const Camera& camera, const MotionTransform&
     out.mesh = std::move(ctx.mesh);
     if (depth < 64)
         for (const FramePrimitive& child : ctx.expanded) {
-            if (!child.context || !maskOf(*child.context->attrs)) continue;
+            if (!child.context) continue;
+            if (!maskOf(*child.context->attrs) && !child.context->attrs->areaLight) continue;
             Diced d;
             dice(child, camera, worldToCamera, child.context->attrs->traceTessellation > 0, d,
                  depth + 1);

@@ -209,3 +209,71 @@ TEST_CASE("real geometry just beyond the offset is still hit", "[trace]") {
     CHECK(lost == 0);
     CHECK(wrongDistance == 0);
 }
+
+TEST_CASE("instances become Embree instances, hit with their own transforms", "[trace]") {
+    std::vector<FrameScene> frames = framesOf(sceneWith(
+        "ObjectBegin 1\n  Sphere 1 -1 1 360\nObjectEnd\n"
+        "AttributeBegin\n  Translate -3 0 0\n  ObjectInstance 1\nAttributeEnd\n"
+        "AttributeBegin\n  Translate 3 0 0\n  Scale 2 2 2\n  ObjectInstance 1\nAttributeEnd\n"));
+    FrameScene& frame = frames[0];
+    REQUIRE(frame.primitives.size() == 2);
+    Camera camera(frame.options, frame.worldToCamera);
+    TraceScene ts(frame, camera);
+    CHECK(ts.counts().instances == 2);
+    CHECK(ts.counts().triangles == 0);  // nothing but the instanced prototype
+    CHECK(ts.counts().instancedTriangles > 1000);
+    auto down = [&](float x) {
+        raytrace::Ray r;
+        r.org = Vec3(x, 10, 0);
+        r.dir = Vec3(0, -1, 0);
+        return r;
+    };
+    raytrace::Hit a = ts.rays().intersect(down(-3));
+    raytrace::Hit b = ts.rays().intersect(down(3));
+    REQUIRE(a.valid());
+    REQUIRE(b.valid());
+    CHECK(a.t == Approx(9.0f).margin(0.01));   // unit sphere at x = -3
+    CHECK(b.t == Approx(8.0f).margin(0.02));   // radius 2 at x = 3
+    CHECK_FALSE(ts.rays().intersect(down(0)).valid());
+    // Each hit names its own primitive, and the offsets follow each instance's scale.
+    CHECK(ts.primitive(ts.rays().surface(down(-3), a).user) == frame.primitives[0].context);
+    CHECK(ts.primitive(ts.rays().surface(down(3), b).user) == frame.primitives[1].context);
+    CHECK(ts.offsetFor(frame.primitives[1].context.get()) ==
+          Approx(2 * ts.offsetFor(frame.primitives[0].context.get())));
+    CHECK(glm::normalize(ts.rays().surface(down(3), b).N).y == Approx(1.0f).margin(0.01));
+}
+
+TEST_CASE("moving and deforming primitives move in the trace scene", "[trace]") {
+    std::vector<FrameScene> frames = framesOf(
+        "Format 64 64 1\nProjection \"perspective\" \"fov\" [40]\nShutter 0 1\n"
+        "Translate 0 0 6\nWorldBegin\n"
+        "AttributeBegin\n  MotionBegin [0 1]\n    Translate -3 0 0\n    Translate 3 0 0\n"
+        "  MotionEnd\n  Sphere 1 -1 1 360\nAttributeEnd\n"
+        "AttributeBegin\n  Translate 0 5 0\n  MotionBegin [0 0.5 1]\n"
+        "    Polygon \"P\" [-1 -1 0  1 -1 0  1 1 0  -1 1 0]\n"
+        "    Polygon \"P\" [4 -1 0  6 -1 0  6 1 0  4 1 0]\n"
+        "    Polygon \"P\" [9 -1 0  11 -1 0  11 1 0  9 1 0]\n"
+        "  MotionEnd\nAttributeEnd\nWorldEnd\n");
+    FrameScene& frame = frames[0];
+    Camera camera(frame.options, frame.worldToCamera);
+    TraceScene ts(frame, camera);
+    auto at = [&](Vec3 org, Vec3 dir, float time) {
+        raytrace::Ray r;
+        r.org = org;
+        r.dir = dir;
+        r.time = ts.rayTime(time);
+        return ts.rays().occluded(r);
+    };
+    // The sphere from x = -3 to x = 3 over the shutter.
+    CHECK(at({-3, 10, 0}, {0, -1, 0}, 0.0f));
+    CHECK_FALSE(at({-3, 10, 0}, {0, -1, 0}, 1.0f));
+    CHECK(at({0, 10, 0}, {0, -1, 0}, 0.5f));
+    CHECK(at({3, 10, 0}, {0, -1, 0}, 1.0f));
+    CHECK_FALSE(at({3, 10, 0}, {0, -1, 0}, 0.0f));
+    // The polygon deforms through x = 0, 5, 10 at times 0, 0.5, 1.
+    CHECK(at({0, 5, -5}, {0, 0, 1}, 0.0f));
+    CHECK_FALSE(at({0, 5, -5}, {0, 0, 1}, 0.5f));
+    CHECK(at({5, 5, -5}, {0, 0, 1}, 0.5f));
+    CHECK(at({10, 5, -5}, {0, 0, 1}, 1.0f));
+    CHECK_FALSE(at({10, 5, -5}, {0, 0, 1}, 0.25f));
+}

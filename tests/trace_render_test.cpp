@@ -1,0 +1,191 @@
+// Ray-traced shading in REYES renders, against answers known in closed form: ray-traced
+// shadows, occlusion next to a wall, a mirror, and the penumbra of a square area light behind
+// a square occluder (the form factor of the part of the light each point sees).
+#include <catch2/catch.hpp>
+
+#include <cmath>
+#include <cstdio>
+
+#include "tests/render_harness.h"
+
+using namespace reyes;
+using reyes::test::render;
+
+namespace {
+
+// A camera-facing receiver at depth 10 filling an orthographic view of [-w, w] x [-h, h].
+std::string orthoView(int xres, int yres, float w, float h) {
+    char buf[256];
+    std::snprintf(buf, sizeof buf,
+                  "Format %d %d 1\nProjection \"orthographic\"\nScreenWindow %g %g %g %g\n"
+                  "PixelFilter \"box\" 1 1\n",
+                  xres, yres, -w, w, -h, h);
+    return buf;
+}
+
+// The integral of cos(light) cos(receiver) / d^2 over the rectangle [0, X] x [0, Y] of a plane
+// at height h above the receiving point, parallel to it (signed: odd in X and in Y).
+double corner(double X, double Y, double h) {
+    X /= h;
+    Y /= h;
+    double a = std::sqrt(X * X + 1), b = std::sqrt(Y * Y + 1);
+    return 0.5 * (X / a * std::atan(Y / a) + Y / b * std::atan(X / b));
+}
+// The same over [x0, x1] x [y0, y1], seen from (px, py).
+double rectangle(double x0, double x1, double y0, double y1, double px, double py, double h) {
+    if (x1 <= x0 || y1 <= y0) return 0;
+    return corner(x1 - px, y1 - py, h) - corner(x0 - px, y1 - py, h) -
+           corner(x1 - px, y0 - py, h) + corner(x0 - px, y0 - py, h);
+}
+
+// Square light of side 1 at height 1 over the receiver, square occluder of side `b` at height
+// 0.5: the irradiance at (px, py) is the light's integral less that of the occluder's shadow
+// on the light's plane (its projection from the point, twice its size about the point).
+double penumbra(double px, double py, double b) {
+    const double H = 1, Ho = 0.5, a = 0.5;
+    double s = H / Ho;
+    double ox0 = px + (-b / 2 - px) * s, ox1 = px + (b / 2 - px) * s;
+    double oy0 = py + (-b / 2 - py) * s, oy1 = py + (b / 2 - py) * s;
+    double full = rectangle(-a, a, -a, a, px, py, H);
+    double hidden = rectangle(std::max(-a, ox0), std::min(a, ox1), std::max(-a, oy0),
+                              std::min(a, oy1), px, py, H);
+    return full - hidden;
+}
+
+std::string areaScene(int samples) {
+    char light[512];
+    std::snprintf(light, sizeof light,
+                  "AttributeBegin\n"
+                  "  Attribute \"visibility\" \"camera\" [0]\n"
+                  "  AreaLightSource \"arealight\" 1 \"intensity\" [1] \"samples\" [%d]\n"
+                  "  Polygon \"P\" [-0.5 -0.5 9  0.5 -0.5 9  0.5 0.5 9  -0.5 0.5 9]\n"
+                  "AttributeEnd\n",
+                  samples);
+    return orthoView(64, 8, 1.6f, 0.2f) +
+           "PixelSamples 4 4\nShadingRate 0.25\nWorldBegin\n" + light +
+           "Illuminate 1 1\n"
+           "AttributeBegin\n"
+           "  Attribute \"visibility\" \"camera\" [0]\n"
+           "  Polygon \"P\" [-0.2 -0.2 9.5  -0.2 0.2 9.5  0.2 0.2 9.5  0.2 -0.2 9.5]\n"
+           "AttributeEnd\n"
+           "Surface \"matte\" \"Ka\" [0] \"Kd\" [1]\n"
+           "Polygon \"P\" [-5 -5 10  5 -5 10  5 5 10  -5 5 10]\n"
+           "WorldEnd\n";
+}
+
+// RMS difference from the analytic penumbra over the image, relative to the brightest value.
+double penumbraError(int samples, double* brightest = nullptr) {
+    auto r = render(areaScene(samples));
+    INFO(r.diagnostics);
+    REQUIRE(r.errors == 0);
+    const FrameBuffer& fb = r.image();
+    double sum2 = 0, peak = 0;
+    int n = 0;
+    for (int y = 0; y < fb.height(); ++y)
+        for (int x = 0; x < fb.width(); ++x) {
+            // Pixel centres; raster y runs down, the view's y up.
+            double px = -1.6 + 3.2 * (x + 0.5) / fb.width();
+            double py = 0.2 - 0.4 * (y + 0.5) / fb.height();
+            double want = penumbra(px, py, 0.4);
+            peak = std::max(peak, want);
+            double got = fb.pixel(x, y)[0];
+            sum2 += (got - want) * (got - want);
+            ++n;
+        }
+    if (brightest) *brightest = peak;
+    return std::sqrt(sum2 / n) / peak;
+}
+
+}  // namespace
+
+TEST_CASE("the penumbra of a square area light matches the form factor", "[trace][arealight]") {
+    double peak = 0;
+    double fine = penumbraError(256, &peak);
+    double coarse = penumbraError(16);
+    std::printf("area light penumbra: RMS error / peak %.4f at 256 samples, %.4f at 16 "
+                "(peak irradiance %.4f)\n",
+                fine, coarse, peak);
+    CHECK(peak > 0.3);
+    CHECK(fine < 0.02);
+    CHECK(fine < 0.6 * coarse);  // converges with the sample count
+}
+
+TEST_CASE("ray-traced shadows from distant and point lights fall where they should",
+          "[trace][shadow]") {
+    // An occluder over x < 0.2 at depth 9, a receiver at depth 10; lights along the view.
+    const std::string world =
+        "AttributeBegin\n  Attribute \"visibility\" \"camera\" [0]\n"
+        "  Polygon \"P\" [-5 -5 9  0.2 -5 9  0.2 5 9  -5 5 9]\nAttributeEnd\n"
+        "Surface \"matte\" \"Ka\" [0] \"Kd\" [1]\n"
+        "Polygon \"P\" [-5 -5 10  5 -5 10  5 5 10  -5 5 10]\nWorldEnd\n";
+    SECTION("distant") {
+        auto r = render(orthoView(40, 4, 1, 0.1f) + "PixelSamples 2 2\nWorldBegin\n"
+                        "LightSource \"distantlight\" 1 \"from\" [0 0 0] \"to\" [0 0 1] "
+                        "\"shadowname\" [\"raytrace\"]\n" + world);
+        INFO(r.diagnostics);
+        REQUIRE(r.errors == 0);
+        // Pixel i covers x in [-1 + i/20, -1 + (i+1)/20]: the edge x = 0.2 is between 23 and 24.
+        for (int x = 0; x < 40; ++x) {
+            float v = r.channel(0, x, 2, 0);
+            if (x <= 22) CHECK(v == Approx(0.0f).margin(1e-6));
+            if (x >= 25) CHECK(v == Approx(1.0f).epsilon(1e-4));
+        }
+    }
+    SECTION("point") {
+        // From depth 5 the edge x = 0.2 at depth 9 shadows x < 0.2 * 5 / 4 = 0.25 at depth 10.
+        auto r = render(orthoView(40, 4, 1, 0.1f) + "PixelSamples 2 2\nWorldBegin\n"
+                        "LightSource \"pointlight\" 1 \"from\" [0 0 5] \"intensity\" [25] "
+                        "\"shadowname\" [\"raytrace\"]\n" + world);
+        INFO(r.diagnostics);
+        REQUIRE(r.errors == 0);
+        for (int x = 0; x < 40; ++x) {
+            float v = r.channel(0, x, 2, 0);
+            float px = -1 + (x + 0.5f) / 20;
+            float d2 = px * px + 25, want = 25 / d2 * (5 / std::sqrt(d2));
+            if (x <= 23) CHECK(v == Approx(0.0f).margin(1e-6));
+            if (x >= 26) CHECK(v == Approx(want).epsilon(0.01));
+        }
+    }
+}
+
+TEST_CASE("occlusion beside a wall is its form factor", "[trace][occlusion]") {
+    // A wall of height 1 standing on the receiver along x = 0 (long in y): the occluded part
+    // of the cosine-weighted hemisphere at distance d is (1 - d / sqrt(d^2 + 1)) / 2.
+    auto r = render(orthoView(40, 4, 2, 0.2f) +
+                    "PixelSamples 2 2\nShadingRate 0.5\nWorldBegin\n"
+                    "LightSource \"ambientlight\" 1 \"intensity\" [1]\n"
+                    "AttributeBegin\n  Attribute \"visibility\" \"camera\" [0]\n"
+                    "  Polygon \"P\" [0 -100 9  0 100 9  0 100 10  0 -100 10]\nAttributeEnd\n"
+                    "Surface \"occlusionmatte\" \"Kd\" [0] \"samples\" [256]\n"
+                    "Polygon \"P\" [-5 -5 10  5 -5 10  5 5 10  -5 5 10]\nWorldEnd\n");
+    INFO(r.diagnostics);
+    REQUIRE(r.errors == 0);
+    double sum2 = 0;
+    int n = 0;
+    for (int x = 0; x < 40; ++x) {
+        double px = -2 + (x + 0.5) * 0.1, d = std::fabs(px);
+        if (d < 0.1) continue;  // the pixels the wall stands in
+        double want = 1 - 0.5 * (1 - d / std::sqrt(d * d + 1));
+        for (int y = 0; y < 4; ++y) {
+            double got = r.channel(0, x, y, 0);
+            sum2 += (got - want) * (got - want);
+            ++n;
+        }
+    }
+    double rms = std::sqrt(sum2 / n);
+    std::printf("occlusion beside a wall: RMS error %.4f over %d pixels (256 rays a point)\n",
+                rms, n);
+    CHECK(rms < 0.01);
+}
+
+TEST_CASE("a mirror shows what trace() finds behind the camera", "[trace][mirror]") {
+    auto r = render(orthoView(8, 8, 1, 1) + "WorldBegin\n"
+                    "AttributeBegin\n  Surface \"constant\"\n  Color [0.2 0.4 0.8]\n"
+                    "  Polygon \"P\" [-5 -5 -5  5 -5 -5  5 5 -5  -5 5 -5]\nAttributeEnd\n"
+                    "Surface \"mirror\" \"Ks\" [0]\n"
+                    "Polygon \"P\" [-5 -5 10  5 -5 10  5 5 10  -5 5 10]\nWorldEnd\n");
+    INFO(r.diagnostics);
+    REQUIRE(r.errors == 0);
+    for (int c = 0; c < 3; ++c)
+        CHECK(r.channel(0, 4, 4, c) == Approx(std::vector<float>{0.2f, 0.4f, 0.8f}[size_t(c)]).epsilon(1e-4));
+}
