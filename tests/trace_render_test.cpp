@@ -189,3 +189,31 @@ TEST_CASE("a mirror shows what trace() finds behind the camera", "[trace][mirror
     for (int c = 0; c < 3; ++c)
         CHECK(r.channel(0, 4, 4, c) == Approx(std::vector<float>{0.2f, 0.4f, 0.8f}[size_t(c)]).epsilon(1e-4));
 }
+
+TEST_CASE("ray-traced shading does not depend on the number of threads", "[trace][threads]") {
+    // Occlusion, an area light and a mirror: every random number comes from the point it is
+    // drawn for, so one thread and two give the same image to the bit.
+    const std::string rib = orthoView(48, 32, 1.5f, 1.0f) +
+        "PixelSamples 2 2\nOption \"limits\" \"bucketsize\" [8 8]\nWorldBegin\n"
+        "LightSource \"ambientlight\" 2 \"intensity\" [0.3]\n"
+        "AttributeBegin\n  Attribute \"visibility\" \"camera\" [0]\n"
+        "  AreaLightSource \"arealight\" 1 \"samples\" [8]\n"
+        "  Polygon \"P\" [-0.5 -0.5 7  0.5 -0.5 7  0.5 0.5 7  -0.5 0.5 7]\nAttributeEnd\n"
+        "Illuminate 1 1\n"
+        "AttributeBegin\n  Surface \"mirror\"\n  Translate 0.6 0 9\n  Sphere 0.4 -0.4 0.4 360\n"
+        "AttributeEnd\n"
+        "AttributeBegin\n  Surface \"occlusionmatte\" \"samples\" [16]\n  Translate -0.6 0 9\n"
+        "  Sphere 0.4 -0.4 0.4 360\nAttributeEnd\n"
+        "Surface \"occlusionmatte\" \"samples\" [16]\n"
+        "Polygon \"P\" [-5 -5 10  5 -5 10  5 5 10  -5 5 10]\nWorldEnd\n";
+    auto one = render(rib, 1), two = render(rib, 2);
+    INFO(one.diagnostics);
+    REQUIRE(one.errors == 0);
+    const FrameBuffer &a = one.image(), &b = two.image();
+    size_t differ = 0;
+    for (int y = 0; y < a.height(); ++y)
+        for (int x = 0; x < a.width(); ++x)
+            for (int c = 0; c < 4; ++c) differ += a.pixel(x, y)[c] != b.pixel(x, y)[c];
+    CHECK(differ == 0);
+    CHECK(one.sum(0) > 10.0);
+}
