@@ -135,7 +135,7 @@ void TraceServices::occlusion(const ShadeVec* P, const ShadeVec* N, size_t n,
 }
 
 void TraceServices::trace(const ShadeVec* P, const ShadeVec* R, size_t n, ShadeVec* colour,
-                          float* distance) const {
+                          float* distance, bool shade) const {
     std::vector<raytrace::SurfacePoint> hits(n);
     std::vector<ShadeVec> I(n);
     const Mat4& toCamera = scene_.worldToCamera();
@@ -152,6 +152,7 @@ void TraceServices::trace(const ShadeVec* P, const ShadeVec* R, size_t n, ShadeV
         if (!h.valid()) continue;
         float len = glm::length(r.dir);
         distance[i] = h.t * len;
+        if (!shade) continue;
         hits[i] = scene_.rays().surface(r, h);
         // Back to camera space for shading.
         hits[i].P = transformPoint(toCamera, hits[i].P);
@@ -160,7 +161,7 @@ void TraceServices::trace(const ShadeVec* P, const ShadeVec* R, size_t n, ShadeV
         hits[i].Ng = Vec3(normalMatrix * Vec4(hits[i].Ng, 0.0f));
         I[i] = R[i];
     }
-    if (hitShader_ && depth_ + 1 <= maxDepth_)
+    if (shade && hitShader_ && depth_ + 1 <= maxDepth_)
         hitShader_->shadeHits(hits.data(), I.data(), n, depth_ + 1, colour);
 }
 

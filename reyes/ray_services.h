@@ -37,7 +37,7 @@ class TraceServices : public RayServices {
     void occlusion(const ShadeVec* P, const ShadeVec* N, size_t n, const OcclusionRequest& request,
                    float* out) const override;
     void trace(const ShadeVec* P, const ShadeVec* R, size_t n, ShadeVec* colour,
-               float* distance) const override;
+               float* distance, bool shade = true) const override;
 
   private:
     Vec3 toWorldPoint(const ShadeVec& p) const;

@@ -88,10 +88,11 @@ public:
     /// The fraction of a cosine-weighted cone of rays around N[i] that hits something.
     virtual void occlusion(const ShadeVec* P, const ShadeVec* N, size_t n,
                            const OcclusionRequest& request, float* out) const = 0;
-    /// The colour seen along each ray from P[i] in direction R[i] (the hit surface's shader),
-    /// and the distance to the hit (a very large value when nothing is hit).
+    /// The colour seen along each ray from P[i] in direction R[i] (the hit surface's shader;
+    /// black unless `shade`), and the distance to the hit (a very large value when nothing is
+    /// hit).
     virtual void trace(const ShadeVec* P, const ShadeVec* R, size_t n, ShadeVec* colour,
-                       float* distance) const = 0;
+                       float* distance, bool shade = true) const = 0;
 };
 
 class ShadingServices {

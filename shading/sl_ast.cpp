@@ -37,6 +37,7 @@ const char* nodeKindName(NodeKind k) {
         case NodeKind::Continue: return "continue";
         case NodeKind::Return: return "return";
         case NodeKind::Illuminance: return "illuminance";
+        case NodeKind::Gather: return "gather";
         case NodeKind::Illuminate: return "illuminate";
         case NodeKind::Solar: return "solar";
         case NodeKind::Empty: return "empty";

@@ -40,6 +40,7 @@ enum class NodeKind : uint8_t {
     Illuminance, // kids: args..., body (last)
     Illuminate,  // kids: args..., body (last)
     Solar,       // kids: args..., body (last)
+    Gather,      // kids: args..., body, [else body]; text = "else" when it has one
     Empty,       // an empty statement or a missing for-clause
     // Expressions
     Number,      // number

@@ -324,6 +324,7 @@ private:
                 break;
             case NodeKind::Return: returnStatement(s); break;
             case NodeKind::Illuminance: illuminance(s); break;
+            case NodeKind::Gather: gather(s); break;
             case NodeKind::Illuminate:
             case NodeKind::Solar: lightBlock(s); break;
             default: error(s.loc, std::string("unexpected ") + nodeKindName(s.kind)); break;
@@ -564,6 +565,97 @@ private:
         emit(Op::Jump, s.loc).target = next;
         (*out_)[size_t(next)].target = here();
         emit(Op::IllumEnd, s.loc);
+    }
+
+    // gather(category, P, dir, angle, samples, "name", variable, ...) statement [else statement]
+    // (PRMan's ray-traced loop): `samples` rays from each point in the cone of half-angle
+    // `angle` around dir; the statement runs for the rays that hit, the else for the others,
+    // with the named variables set from each ray.
+    void gather(const Node& s) {
+        if (p_.shaderType != "surface" && p_.shaderType != "volume" &&
+            p_.shaderType != "light") {
+            error(s.loc, "gather is for surface, volume and light shaders");
+            return;
+        }
+        const bool hasElse = s.text == "else";
+        const size_t nargs = s.kids.size() - (hasElse ? 2 : 1);
+        if (nargs < 5 || (nargs - 5) % 2 != 0) {
+            error(s.loc, "gather takes (category, P, dir, angle, samples) and then "
+                         "\"name\", variable pairs");
+            return;
+        }
+        Val category = expr(*s.kids[0]);
+        if (category.ok() && category.type != Type::String) {
+            error(s.kids[0]->loc, "gather's category must be a string");
+            return;
+        }
+        Val P = convert(expr(*s.kids[1]), Type::Point, true, s.loc);
+        Val dir = convert(expr(*s.kids[2]), Type::Vector, true, s.loc);
+        Val angle = convert(expr(*s.kids[3]), Type::Float, false, s.loc);
+        Val samples = convert(expr(*s.kids[4]), Type::Float, false, s.loc);
+        if (!P.ok() || !dir.ok() || !angle.ok() || !samples.ok()) return;
+        std::vector<int> args = {P.reg, dir.reg, angle.reg, samples.reg};
+        static const struct {
+            const char* name;
+            GatherOutput what;
+            Type type;
+        } kOutputs[] = {{"surface:Ci", GatherOutput::SurfaceCi, Type::Color},
+                        {"surface:Oi", GatherOutput::SurfaceOi, Type::Color},
+                        {"ray:length", GatherOutput::RayLength, Type::Float},
+                        {"ray:direction", GatherOutput::RayDirection, Type::Vector},
+                        {"primitive:P", GatherOutput::HitP, Type::Point}};
+        for (size_t k = 5; k + 1 < nargs + 1; k += 2) {
+            const Node& name = *s.kids[k];
+            const Node& var = *s.kids[k + 1];
+            if (name.kind != NodeKind::String) {
+                error(name.loc, "gather's outputs are named by string literals");
+                return;
+            }
+            int found = -1;
+            for (size_t o = 0; o < std::size(kOutputs); ++o)
+                if (name.text == kOutputs[o].name) found = int(o);
+            if (found < 0) {
+                error(name.loc, "gather knows the outputs \"surface:Ci\", \"surface:Oi\", "
+                                "\"ray:length\", \"ray:direction\" and \"primitive:P\", not \"" +
+                                    name.text + "\"");
+                return;
+            }
+            int reg = var.kind == NodeKind::Ident ? lookup(var.name) : -1;
+            if (reg < 0) {
+                error(var.loc, "gather's \"" + name.text + "\" needs a variable to set");
+                return;
+            }
+            const RegInfo& ri = p_.regs[size_t(reg)];
+            const Type want = kOutputs[found].type;
+            const bool triple = want != Type::Float;
+            if (!ri.varying || ri.elements() != 1 ||
+                (triple ? components(ri.type) != 3 : ri.type != Type::Float)) {
+                error(var.loc, "gather's \"" + name.text + "\" needs a varying " +
+                                   typeName(want) + " variable");
+                return;
+            }
+            args.push_back(int(kOutputs[found].what));
+            args.push_back(reg);
+        }
+        Instr& begin = emit(Op::GatherBegin, s.loc);
+        begin.args = args;
+        const int beginAt = here() - 1;
+        const int next = here();
+        emit(Op::GatherNext, s.loc);
+        ++varyingDepth_;
+        releaseTemps();
+        statement(*s.kids[nargs]);
+        const int elseAt = here();
+        emit(Op::GatherElse, s.loc);
+        if (hasElse) statement(*s.kids[nargs + 1]);
+        --varyingDepth_;
+        const int back = here();
+        emit(Op::Jump, s.loc).target = next;
+        (*out_)[size_t(next)].target = here();
+        (*out_)[size_t(next)].b = elseAt;
+        (*out_)[size_t(elseAt)].target = back;
+        (*out_)[size_t(beginAt)].target = here();
+        emit(Op::GatherEnd, s.loc);
     }
 
     void lightBlock(const Node& s) {
@@ -1152,6 +1244,7 @@ private:
                     if (readsVarying(*f->kids[1], depth + 1)) return true;
                 break;
             case NodeKind::Illuminance:
+            case NodeKind::Gather:
             case NodeKind::Illuminate:
             case NodeKind::Solar: return true;
             default: break;
@@ -1320,6 +1413,10 @@ const char* opName(Op op) {
         case Op::IllumBegin: return "illuminance";
         case Op::IllumNext: return "nextlight";
         case Op::IllumEnd: return "endilluminance";
+        case Op::GatherBegin: return "gather";
+        case Op::GatherNext: return "nextray";
+        case Op::GatherElse: return "gatherelse";
+        case Op::GatherEnd: return "endgather";
         case Op::IlluminateBegin: return "illuminate";
         case Op::SolarBegin: return "solar";
         case Op::LightEnd: return "endlight";

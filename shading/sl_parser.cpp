@@ -18,7 +18,7 @@ bool isShaderType(const std::string& s) {
 
 bool isReserved(const std::string& s) {
     static const char* const words[] = {
-        "break", "continue", "else", "extern", "for", "if", "illuminance", "illuminate",
+        "break", "continue", "else", "extern", "for", "gather", "if", "illuminance", "illuminate",
         "output", "return", "solar", "uniform", "varying", "while", "float", "color",
         "point", "vector", "normal", "matrix", "string", "void", "surface", "displacement",
         "light", "volume", "imager"};
@@ -337,9 +337,11 @@ private:
             expect(";");
             return n;
         }
-        if (t.isIdent("illuminance") || t.isIdent("illuminate") || t.isIdent("solar")) {
+        if (t.isIdent("illuminance") || t.isIdent("illuminate") || t.isIdent("solar") ||
+            t.isIdent("gather")) {
             NodeKind k = t.text == "illuminance"  ? NodeKind::Illuminance
                          : t.text == "illuminate" ? NodeKind::Illuminate
+                         : t.text == "gather"     ? NodeKind::Gather
                                                   : NodeKind::Solar;
             take();
             auto n = std::make_unique<Node>(k, loc);
@@ -351,6 +353,11 @@ private:
             }
             expect(")");
             n->add(statement());
+            if (k == NodeKind::Gather && peek().isIdent("else")) {
+                take();
+                n->add(statement());
+                n->text = "else";
+            }
             return n;
         }
         if (startsType()) {

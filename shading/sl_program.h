@@ -70,12 +70,26 @@ enum class Op : uint8_t {
     IllumBegin,  // illuminance: args = {category or -1, P, axis or -1, angle or -1}; target: end
     IllumNext,   // the next light: sets L, Cl; none left: to target (end)
     IllumEnd,
+    GatherBegin,  // gather: args = {P, dir, angle, samples, then (GatherOutput, reg) pairs}
+    GatherNext,   // the next ray of each point: outputs set, mask = hits; none left: to target
+                  // (the GatherEnd); no hits: to `b` (the GatherElse)
+    GatherElse,   // mask = the misses; none: to target (the jump back)
+    GatherEnd,
     IlluminateBegin,  // light shaders: args = {from, axis or -1, angle or -1}
     SolarBegin,       // args = {axis or -1, angle or -1}
     LightEnd,
 };
 
 const char* opName(Op op);
+
+/// What a gather() output variable receives from each ray.
+enum class GatherOutput : int {
+    SurfaceCi = 0,  ///< "surface:Ci": the colour the hit surface's shader gives
+    SurfaceOi,      ///< "surface:Oi": its opacity (1: opaque)
+    RayLength,      ///< "ray:length"
+    RayDirection,   ///< "ray:direction" (current space, unit length)
+    HitP,           ///< "primitive:P": where the ray hit
+};
 
 struct Instr {
     Op op = Op::Copy;

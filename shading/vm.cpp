@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 
 #include <glm/gtc/matrix_inverse.hpp>
 
@@ -135,6 +136,90 @@ Vm::Vm(const Program& program, ShadingGrid& grid, const ShadingServices* service
 }
 
 Vm::~Vm() { --tlPool.depth; }
+
+namespace {
+
+uint32_t mixBits(uint32_t h) {
+    h ^= h >> 16;
+    h *= 0x7feb352du;
+    h ^= h >> 15;
+    h *= 0x846ca68bu;
+    h ^= h >> 16;
+    return h;
+}
+
+float unitOf(uint32_t bits) { return float(bits >> 8) * (1.0f / 16777216.0f); }
+
+}  // namespace
+
+// One ray per active point for sample st.sample: cosine-weighted in the cone around the
+// axis, stratified over the samples (a Hammersley set rotated per point, seeded by the
+// point's position so that it does not depend on the thread), traced, and the outputs set.
+void Vm::gatherRays(const Instr& begin, GatherState& st) {
+    auto at = [&](int r, size_t i, int c = 0) -> float& {
+        return data(r)[i * stride(r) + size_t(c)];
+    };
+    const int Preg = begin.args[0], Dreg = begin.args[1];
+    const float angle = std::clamp(at(begin.args[2], 0), 0.0f, 1.5707963f);
+    const float sin2Cone = std::sin(angle) * std::sin(angle);
+    bool wantColour = false;
+    for (size_t k = 4; k + 1 < begin.args.size(); k += 2)
+        wantColour = wantColour || begin.args[k] == int(GatherOutput::SurfaceCi);
+    std::vector<size_t> active;
+    for (size_t i = 0; i < n_; ++i)
+        if (mask_[i]) active.push_back(i);
+    std::vector<ShadeVec> P(active.size()), R(active.size()), colour(active.size(), ShadeVec(0.0f));
+    std::vector<float> dist(active.size(), 1e30f);
+    for (size_t k = 0; k < active.size(); ++k) {
+        const size_t i = active[k];
+        P[k] = ShadeVec(at(Preg, varying(Preg) ? i : 0, 0), at(Preg, varying(Preg) ? i : 0, 1),
+                        at(Preg, varying(Preg) ? i : 0, 2));
+        ShadeVec axis = normalized(ShadeVec(at(Dreg, varying(Dreg) ? i : 0, 0),
+                                            at(Dreg, varying(Dreg) ? i : 0, 1),
+                                            at(Dreg, varying(Dreg) ? i : 0, 2)));
+        uint32_t bits[3];
+        std::memcpy(bits, &P[k].x, sizeof bits);
+        uint32_t seed = mixBits(bits[0] ^ mixBits(bits[1] ^ mixBits(bits[2] ^ 0x5bd1e995u)));
+        float u1 = (float(st.sample) + 0.5f) / float(std::max(st.samples, 1)) + unitOf(mixBits(seed));
+        uint32_t rev = uint32_t(st.sample);
+        rev = (rev << 16) | (rev >> 16);
+        rev = ((rev & 0x00ff00ffu) << 8) | ((rev & 0xff00ff00u) >> 8);
+        rev = ((rev & 0x0f0f0f0fu) << 4) | ((rev & 0xf0f0f0f0u) >> 4);
+        rev = ((rev & 0x33333333u) << 2) | ((rev & 0xccccccccu) >> 2);
+        rev = ((rev & 0x55555555u) << 1) | ((rev & 0xaaaaaaaau) >> 1);
+        float u2 = unitOf(rev) + unitOf(mixBits(seed ^ 0x68bc21ebu));
+        u1 -= std::floor(u1);
+        u2 -= std::floor(u2);
+        float sin2 = u1 * sin2Cone, sinT = std::sqrt(sin2), cosT = std::sqrt(1 - sin2);
+        float phi = 6.2831853f * u2;
+        ShadeVec a = std::fabs(axis.x) < 0.9f ? ShadeVec(1, 0, 0) : ShadeVec(0, 1, 0);
+        ShadeVec t = normalized(glm::cross(a, axis)), b = glm::cross(axis, t);
+        R[k] = sinT * std::cos(phi) * t + sinT * std::sin(phi) * b + cosT * axis;
+    }
+    const RayServices* rays = services_ ? services_->rays() : nullptr;
+    if (rays && !active.empty())
+        rays->trace(P.data(), R.data(), active.size(), colour.data(), dist.data(), wantColour);
+    st.hit.assign(n_, 0);
+    for (size_t k = 0; k < active.size(); ++k) {
+        const size_t i = active[k];
+        const bool hit = dist[k] < 1e29f;
+        st.hit[i] = hit ? 1 : 0;
+        for (size_t a = 4; a + 1 < begin.args.size(); a += 2) {
+            const int reg = begin.args[a + 1];
+            ShadeVec v(0.0f);
+            switch (GatherOutput(begin.args[a])) {
+                case GatherOutput::SurfaceCi: v = colour[k]; break;
+                case GatherOutput::SurfaceOi: v = ShadeVec(hit ? 1.0f : 0.0f); break;
+                case GatherOutput::RayLength: at(reg, i, 0) = dist[k]; continue;
+                case GatherOutput::RayDirection: v = R[k]; break;
+                case GatherOutput::HitP: v = P[k] + R[k] * (hit ? dist[k] : 0.0f); break;
+            }
+            at(reg, i, 0) = v.x;
+            at(reg, i, 1) = v.y;
+            at(reg, i, 2) = v.z;
+        }
+    }
+}
 
 Vm::IlluminanceState& Vm::pushIllum() {
     if (illumCount_ == illum_.size()) illum_.emplace_back();
@@ -569,6 +654,48 @@ void Vm::exec(const std::vector<Instr>& code, size_t begin, size_t end) {
             }
             case Op::IllumEnd:
                 mask_ = illum_[--illumCount_].saved;
+                restore(mask_);
+                any();
+                break;
+            case Op::GatherBegin: {
+                GatherState& st = gathers_.emplace_back();
+                st.saved = mask_;
+                st.sample = 0;
+                st.samples = std::max(0, int(std::lround(at(in.args[3], 0))));
+                break;
+            }
+            case Op::GatherNext: {
+                GatherState& st = gathers_.back();
+                if (st.sample >= st.samples) {
+                    pc = size_t(in.target);
+                    continue;
+                }
+                mask_ = st.saved;
+                restore(mask_);
+                // The GatherBegin is the instruction before this one.
+                gatherRays(code[pc - 1], st);
+                for (size_t i = 0; i < n_; ++i) mask_[i] = mask_[i] && st.hit[i];
+                ++st.sample;
+                if (!any()) {
+                    pc = size_t(in.b);
+                    continue;
+                }
+                break;
+            }
+            case Op::GatherElse: {
+                GatherState& st = gathers_.back();
+                mask_ = st.saved;
+                restore(mask_);
+                for (size_t i = 0; i < n_; ++i) mask_[i] = mask_[i] && !st.hit[i];
+                if (!any()) {
+                    pc = size_t(in.target);
+                    continue;
+                }
+                break;
+            }
+            case Op::GatherEnd:
+                mask_ = gathers_.back().saved;
+                gathers_.pop_back();
                 restore(mask_);
                 any();
                 break;

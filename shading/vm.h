@@ -135,6 +135,12 @@ private:
     std::vector<IlluminanceState>& illum_;
     size_t illumCount_ = 0;
     IlluminanceState& pushIllum();
+    struct GatherState {
+        std::vector<uint8_t> saved, hit;
+        int sample = 0, samples = 0;
+    };
+    std::vector<GatherState> gathers_;
+    void gatherRays(const Instr& begin, GatherState& st);
     bool illuminated_ = false;
     bool allActive_ = true;
     std::vector<uint8_t>& aliased_;

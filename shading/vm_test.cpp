@@ -485,3 +485,22 @@ TEST_CASE("filterstep: the step box-filtered over a range or the point's footpri
         CHECK(g.Ci[k].z == Approx(std::clamp((s + w - 0.45f) / (2 * w), 0.0f, 1.0f)).margin(1e-4));
     }
 }
+
+TEST_CASE("gather's outputs are checked when it compiles", "[shading][vm][gather]") {
+    CHECK(compileError("surface t() { color c = 0; gather(\"\", P, N, 1, 4, \"surface:Cx\", c) "
+                       "{ Ci = c; } }")
+              .find("gather knows the outputs") != std::string::npos);
+    CHECK(compileError("surface t() { uniform float l = 0; gather(\"\", P, N, 1, 4, "
+                       "\"ray:length\", l) { Ci = l; } }")
+              .find("needs a varying float variable") != std::string::npos);
+    CHECK(compileError("surface t() { gather(\"\", P, N, 1) { Ci = 1; } }")
+              .find("gather takes") != std::string::npos);
+    // Without a renderer's rays every ray misses: the else branch runs once per sample.
+    ShadingGrid g = shade("surface t() { float hits = 0, misses = 0; vector d = 0;\n"
+                          "  gather(\"\", P, N, PI / 2, 8, \"ray:direction\", d) { hits += 1; }\n"
+                          "  else { misses += 1; }\n"
+                          "  Ci = color(hits, misses, length(d)); }");
+    CHECK(g.Ci[0].x == 0.0f);
+    CHECK(g.Ci[0].y == 8.0f);
+    CHECK(g.Ci[0].z == Approx(1.0f));
+}

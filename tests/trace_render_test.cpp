@@ -10,6 +10,7 @@
 
 using namespace reyes;
 using reyes::test::render;
+using reyes::test::TempDir;
 
 namespace {
 
@@ -216,4 +217,50 @@ TEST_CASE("ray-traced shading does not depend on the number of threads", "[trace
             for (int c = 0; c < 4; ++c) differ += a.pixel(x, y)[c] != b.pixel(x, y)[c];
     CHECK(differ == 0);
     CHECK(one.sum(0) > 10.0);
+}
+
+TEST_CASE("gather runs its body for the rays that hit and else for the others", "[trace][gather]") {
+    // A constant-coloured half-plane over x < 0, one unit in front of the receiver: from the
+    // receiver at x = d the rays hit it with the probability (1 - d / sqrt(d^2 + 1)) / 2 for
+    // d > 0 (the wall's form factor: the same rays), and 1 - that for d < 0.
+    TempDir dir("gather");
+    dir.write("gathertest.sl",
+              "surface gathertest(float samples = 256) {\n"
+              "    color sum = 0, hitColour = 0;\n"
+              "    float len = 0;\n"
+              "    normal Nf = faceforward(normalize(N), I);\n"
+              "    gather(\"illuminance\", P, Nf, PI / 2, samples, \"surface:Ci\", hitColour,\n"
+              "           \"ray:length\", len) {\n"
+              "        sum += hitColour;\n"
+              "    } else {\n"
+              "        sum += color(0, 0, 1);\n"
+              "    }\n"
+              "    Ci = sum / samples;\n"
+              "}\n");
+    auto r = render("Option \"searchpath\" \"shader\" [\"" + dir.path.string() + ":@\"]\n" +
+                    orthoView(40, 4, 2, 0.2f) + "PixelSamples 2 2\nWorldBegin\n"
+                    "AttributeBegin\n  Attribute \"visibility\" \"camera\" [0]\n"
+                    "  Surface \"constant\"\n  Color [1 0 0]\n"
+                    "  Polygon \"P\" [-100 -100 9  0 -100 9  0 100 9  -100 100 9]\nAttributeEnd\n"
+                    "Surface \"gathertest\"\n"
+                    "Polygon \"P\" [-5 -5 10  5 -5 10  5 5 10  -5 5 10]\nWorldEnd\n");
+    INFO(r.diagnostics);
+    REQUIRE(r.errors == 0);
+    double sum2 = 0;
+    int n = 0;
+    for (int x = 0; x < 40; ++x) {
+        double px = -2 + (x + 0.5) * 0.1, d = std::fabs(px);
+        if (d < 0.1) continue;
+        double f = 0.5 * (1 - d / std::sqrt(d * d + 1));
+        double hitFraction = px > 0 ? f : 1 - f;
+        for (int y = 0; y < 4; ++y) {
+            double red = r.channel(0, x, y, 0), blue = r.channel(0, x, y, 2);
+            sum2 += (red - hitFraction) * (red - hitFraction);
+            sum2 += (blue - (1 - hitFraction)) * (blue - (1 - hitFraction));
+            n += 2;
+        }
+    }
+    double rms = std::sqrt(sum2 / n);
+    std::printf("gather beside a half-plane: RMS error %.4f (256 rays a point)\n", rms);
+    CHECK(rms < 0.01);
 }
