@@ -38,7 +38,20 @@ struct OffsetContext {
     float tmax = 0;  // from the original origin
     int count = 0;
     BandHit hits[kBandHits];
+    // transmittance(): the light left after what the ray passed beyond the band, and the
+    // translucent triangles already counted (a triangle may be reported more than once).
+    const Scene::Impl* scene = nullptr;
+    Vec3 through{1.0f};
+    int counted = 0;
+    unsigned countedMesh[2 * kBandHits];
+    float countedT[kBandHits];
 };
+
+// The same crossing of a mesh: a ray through an edge it shares reports both triangles at
+// the same distance.
+inline bool sameCrossing(float a, float b) {
+    return std::fabs(a - b) <= 1e-5f * std::max(1.0f, std::max(std::fabs(a), std::fabs(b)));
+}
 
 // Records a hit inside the band; false when it lies beyond.
 inline bool recordBandHit(OffsetContext& c, const RTCFilterFunctionNArguments* args, unsigned i) {
@@ -86,6 +99,39 @@ void occludedFilter(const RTCFilterFunctionNArguments* args) {
     for (unsigned i = 0; i < args->N; ++i) {
         if (args->valid[i] != -1) continue;
         if (recordBandHit(c, args, i)) args->valid[i] = 0;
+    }
+}
+
+// Shadow rays through translucent meshes: opaque hits beyond the band end the ray (accepted),
+// translucent ones attenuate it and traversal goes on; band hits wait for step 3.
+void transmittanceFilter(const RTCFilterFunctionNArguments* args) {
+    auto& c = *reinterpret_cast<OffsetContext*>(args->context);
+    for (unsigned i = 0; i < args->N; ++i) {
+        if (args->valid[i] != -1) continue;
+        if (recordBandHit(c, args, i)) {
+            args->valid[i] = 0;
+            continue;
+        }
+        const unsigned N = args->N;
+        const unsigned geom = RTCHitN_geomID(args->hit, N, i),
+                       inst = RTCHitN_instID(args->hit, N, i, 0);
+        const float t = RTCRayN_tfar(args->ray, N, i);
+        const Mesh* m = c.scene->meshOf(geom, inst);
+        if (!m || !glm::any(glm::lessThan(m->opacity, Vec3(1.0f)))) continue;  // opaque: stop
+        bool seen = false;
+        for (int k = 0; k < c.counted && !seen; ++k)
+            seen = c.countedMesh[2 * k] == geom && c.countedMesh[2 * k + 1] == inst &&
+                   sameCrossing(c.countedT[k], t);
+        if (!seen) {
+            c.through *= Vec3(1.0f) - glm::clamp(m->opacity, 0.0f, 1.0f);
+            if (c.counted < kBandHits) {
+                c.countedMesh[2 * c.counted] = geom;
+                c.countedMesh[2 * c.counted + 1] = inst;
+                c.countedT[c.counted] = t;
+                ++c.counted;
+            }
+        }
+        args->valid[i] = 0;
     }
 }
 
@@ -220,6 +266,39 @@ bool Scene::occluded(const Ray& ray) const {
     int origin = -1;
     const float sOrigin = effectiveOrigin(c, origin);
     return nextBandHit(c, origin, sOrigin) >= 0;
+}
+
+Vec3 Scene::transmittance(const Ray& ray) const {
+    if (!translucent_) return Vec3(occluded(ray) ? 0.0f : 1.0f);
+    if (!validRay(ray)) return Vec3(1.0f);
+    const float band = bandOf(ray);
+    OffsetContext c;
+    rtcInitIntersectContext(&c.ctx);
+    c.ctx.filter = transmittanceFilter;
+    c.band = band;
+    c.tmax = ray.tmax;
+    c.scene = impl_.get();
+    RTCRay r;
+    setupRay(r, ray, band);
+    rtcOccluded1(impl_->scene, &c.ctx, &r);
+    if (r.tfar == -std::numeric_limits<float>::infinity()) return Vec3(0.0f);
+    if (band <= 0) return c.through;
+    // Band hits past the effective origin count like any other.
+    int origin = -1;
+    const float sOrigin = effectiveOrigin(c, origin);
+    const float hair = 1e-4f * c.band;
+    for (int k = 0; k < c.count; ++k) {
+        const BandHit& b = c.hits[k];
+        if (k == origin || b.s <= sOrigin + hair || b.s > c.tmax) continue;
+        bool seen = false;  // the other triangle of a shared edge
+        for (int j = 0; j < k && !seen; ++j)
+            seen = j != origin && c.hits[j].geom == b.geom && c.hits[j].inst == b.inst &&
+                   sameCrossing(c.hits[j].s, b.s);
+        const Mesh* m = impl_->meshOf(b.geom, b.inst);
+        if (!m || seen) continue;
+        c.through *= Vec3(1.0f) - glm::clamp(m->opacity, 0.0f, 1.0f);
+    }
+    return c.through;
 }
 
 void Scene::intersect(const Ray* rays, Hit* hits, size_t n) const {

@@ -84,6 +84,7 @@ Scene::~Scene() = default;
 
 uint32_t Scene::add(Mesh mesh) {
     auto m = std::make_unique<Mesh>(std::move(mesh));
+    if (glm::any(glm::lessThan(m->opacity, Vec3(1.0f)))) translucent_ = true;
     stats_.triangles += m->triangleCount();
     ++stats_.meshes;
     RTCGeometry g = impl_->makeGeometry(*m);
@@ -102,6 +103,7 @@ uint32_t Scene::addPrototype(std::vector<Mesh> meshes) {
     rtcSetSceneBuildQuality(s, RTC_BUILD_QUALITY_MEDIUM);
     for (Mesh& mesh : meshes) {
         auto m = std::make_unique<Mesh>(std::move(mesh));
+        if (glm::any(glm::lessThan(m->opacity, Vec3(1.0f)))) translucent_ = true;
         proto.triangles += m->triangleCount();
         RTCGeometry g = impl_->makeGeometry(*m);
         unsigned id = rtcAttachGeometry(s, g);

@@ -46,6 +46,8 @@ struct Mesh {
     /// surface use a little more than this as their offset.
     float errorBound = 0;
     uint32_t mask = kAllRays;
+    /// How much of the light a transmission ray carries it stops, per channel (1: opaque).
+    Vec3 opacity{1.0f};
     uint32_t user = 0;  ///< the renderer's id of what the mesh came from
     size_t vertexCount() const { return P.empty() ? 0 : P[0].size(); }
     size_t triangleCount() const { return triangles.size() / 3; }
@@ -128,6 +130,11 @@ class Scene {
     /// Whether anything blocks each ray before tmax, with offsetting (1: blocked).
     void occluded(const Ray* rays, uint8_t* blocked, size_t n) const;
     bool occluded(const Ray& ray) const;
+    /// The fraction of light (per channel) that gets through along the ray before tmax: the
+    /// product of (1 - opacity) of what it passes, with offsetting (0 at the first opaque hit).
+    Vec3 transmittance(const Ray& ray) const;
+    /// True when some mesh is not opaque (transmittance() then differs from occluded()).
+    bool hasTranslucency() const { return translucent_; }
     /// Rays without any offsetting through raw rtcIntersect1 (the benchmark's reference).
     void intersectRaw(const Ray* rays, Hit* hits, size_t n) const;
 
@@ -145,10 +152,13 @@ class Scene {
     bool empty() const;
     const SceneStats& stats() const { return stats_; }
 
-  private:
+    /// The Embree side (raytrace/scene_impl.h, private to the module).
     struct Impl;
+
+  private:
     std::unique_ptr<Impl> impl_;
     SceneStats stats_;
+    bool translucent_ = false;
 };
 
 }  // namespace raytrace

@@ -26,6 +26,15 @@ struct Scene::Impl {
     RTCGeometry makeGeometry(Mesh& m);
     /// Instanced hits' normals come in the instance's object space: to world space.
     void toWorld(Hit& h, float time) const;
+    /// The mesh an Embree hit names (instance id kNone or RTC_INVALID_GEOMETRY_ID: none).
+    const Mesh* meshOf(unsigned geom, unsigned inst) const {
+        if (inst != RTC_INVALID_GEOMETRY_ID && inst != kNone) {
+            if (inst >= instances.size() || !instances[inst]) return nullptr;
+            const Prototype& p = prototypes[instances[inst]->prototype];
+            return geom < p.meshes.size() ? p.meshes[geom].get() : nullptr;
+        }
+        return geom < meshes.size() ? meshes[geom].get() : nullptr;
+    }
 
     RTCDevice device = nullptr;
     RTCScene scene = nullptr;

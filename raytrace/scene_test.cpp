@@ -223,3 +223,32 @@ TEST_CASE("an empty scene answers every ray with a miss", "[raytrace]") {
     CHECK_FALSE(s.intersect(up({0, 0, 0}, 0.1f)).valid());
     CHECK_FALSE(s.occluded(up({0, 0, 0}, 0.1f)));
 }
+
+TEST_CASE("shadow rays through translucent meshes carry what their opacities let through",
+          "[raytrace]") {
+    Scene s;
+    s.add(square(1.0f));  // the surface the ray leaves: opaque, within the offset
+    Mesh half = square(2.0f);
+    half.opacity = Vec3(0.5f);
+    s.add(std::move(half));
+    Mesh tinted = square(3.0f);
+    tinted.opacity = Vec3(0.25f, 0.5f, 0.75f);
+    s.add(std::move(tinted));
+    Mesh wall = square(5.0f);
+    s.add(std::move(wall));
+    s.commit();
+    REQUIRE(s.hasTranslucency());
+    auto through = [&](float tmax) { return s.transmittance(up({0, 0, 1.02f}, 0.1f, tmax)); };
+    CHECK(through(0.5f) == Vec3(1.0f));
+    Vec3 t = through(1.5f);
+    CHECK(t.x == Approx(0.5f));
+    CHECK(t.z == Approx(0.5f));
+    t = through(3.0f);
+    CHECK(t.x == Approx(0.5f * 0.75f));
+    CHECK(t.y == Approx(0.5f * 0.5f));
+    CHECK(t.z == Approx(0.5f * 0.25f));
+    CHECK(through(10.0f) == Vec3(0.0f));  // the opaque wall
+    // A translucent surface within the band past the effective origin counts too.
+    Vec3 near = s.transmittance(up({0, 0, 1.02f}, 1.5f, 1.5f));
+    CHECK(near.x == Approx(0.5f));
+}

@@ -57,6 +57,9 @@ struct Attributes {
     std::string trimSense = "inside";
     float textureCoords[8] = {0, 0, 1, 0, 0, 1, 1, 1};
     bool visibleToCamera = true, visibleToTrace = true, visibleToTransmission = true;
+    /// Attribute "visibility" "string transmission" ["Os"]: shadow rays are dimmed by the
+    /// Opacity instead of stopped.
+    bool transmissionOs = false;
     float traceTessellation = 0.05f;
     /// Every Attribute value, by "name:token".
     std::map<std::string, Param> values;

@@ -77,7 +77,7 @@ void TraceServices::transmission(const ShadeVec* from, const ShadeVec* to, size_
         r.offset = offset_;
         r.time = time_;
         r.mask = raytrace::kTransmissionRays;
-        out[i] = ShadeVec(scene_.rays().occluded(r) ? 0.0f : 1.0f);
+        out[i] = scene_.rays().transmittance(r);
     }
 }
 
@@ -90,7 +90,7 @@ void TraceServices::transmissionToward(const ShadeVec* from, const ShadeVec* dir
         r.offset = offset_;
         r.time = time_;
         r.mask = raytrace::kTransmissionRays;
-        out[i] = ShadeVec(scene_.rays().occluded(r) ? 0.0f : 1.0f);
+        out[i] = scene_.rays().transmittance(r);
     }
 }
 

@@ -439,11 +439,15 @@ void SceneBuilder::Attribute(const std::string& name, ParamList& params) {
         } else if (name == "visibility" && p.name == "trace") {
             a.visibleToTrace = f(1) != 0;
         } else if (name == "visibility" && p.name == "transmission") {
-            // PRMan's older string form: "transparent" lets shadows through.
-            if (p.isString() && !p.strings.empty())
+            // PRMan's older string form: "opaque", "Os" (dimmed by the Opacity), or
+            // "transparent" (shadows go through).
+            if (p.isString() && !p.strings.empty()) {
                 a.visibleToTransmission = p.strings[0] != "transparent";
-            else
+                a.transmissionOs = p.strings[0] == "Os";
+            } else {
                 a.visibleToTransmission = f(1) != 0;
+                a.transmissionOs = false;
+            }
         } else if (name == "trace" && p.name == "tessellation") {
             a.traceTessellation = std::max(0.0f, f(0.05f));
         } else if (name == "trimcurve" && p.name == "sense" && p.isString() && !p.strings.empty()) {

@@ -320,7 +320,7 @@ void dice(const FramePrimitive& fp, const Camera& camera, const MotionTransform&
 
 // The raytrace mesh of a diced primitive: world space (`xf` given) or object space.
 raytrace::Mesh toMesh(CoarseMesh& m, const MotionTransform* xf, float open, float close,
-                      uint32_t user, uint32_t mask) {
+                      uint32_t user, uint32_t mask, const Attributes& attrs) {
     raytrace::Mesh out;
     KeyPlan plan = planKeys(m.keyTimes, xf, open, close);
     out.timeBegin = plan.begin;
@@ -348,6 +348,7 @@ raytrace::Mesh toMesh(CoarseMesh& m, const MotionTransform* xf, float open, floa
     out.triangles = std::move(m.triangles);
     out.user = user;
     out.mask = mask;
+    if (attrs.transmissionOs) out.opacity = glm::clamp(attrs.opacity, 0.0f, 1.0f);
     std::vector<std::vector<Vec3>>().swap(m.P);
     return out;
 }
@@ -433,13 +434,14 @@ TraceScene::TraceScene(const FrameScene& frame, const Camera& camera) {
         if (!maskOf(a) && !a.areaLight) continue;
         Mat4 toCamera = worldToCamera_ * fp.context->objectToWorld.at(open_);
         auto key = std::make_tuple(fp.factory.get(), a.traceTessellation, a.flipNormals(toCamera));
-        auto found = a.traceTessellation > 0 ? byFactory.find(key) : byFactory.end();
+        const bool instanceable = a.traceTessellation > 0 && !a.transmissionOs;
+        auto found = instanceable ? byFactory.find(key) : byFactory.end();
         if (found != byFactory.end()) {
             work[found->second].prims.push_back(i);
             work[found->second].instanced = true;
             continue;
         }
-        if (a.traceTessellation > 0) byFactory[key] = work.size();
+        if (instanceable) byFactory[key] = work.size();
         work.push_back(Work{{i}, false});
     }
     std::vector<Diced> diced(work.size());
@@ -475,7 +477,7 @@ TraceScene::TraceScene(const FrameScene& frame, const Camera& camera) {
         fallbackOffset_ = std::max(fallbackOffset_, off);
         if (!d.mesh.triangles.empty()) {
             raytrace::Mesh m = toMesh(d.mesh, &d.ctx->objectToWorld, open_, close_, user,
-                                      maskOf(*d.ctx->attrs));
+                                      maskOf(*d.ctx->attrs), *d.ctx->attrs);
             m.errorBound = d.mesh.error * largestScale(d.ctx->objectToWorld.at(open_));
             if (d.ctx->attrs->areaLight) addLightShape(lightShapes_[d.ctx->attrs->areaLight.get()], m, off);
             scene_.add(std::move(m));
@@ -500,7 +502,8 @@ TraceScene::TraceScene(const FrameScene& frame, const Camera& camera) {
             fallbackOffset_ = std::max(fallbackOffset_, off);
         }
         if (d.mesh.triangles.empty()) continue;
-        raytrace::Mesh proto = toMesh(d.mesh, nullptr, open_, close_, users[0], raytrace::kAllRays);
+        raytrace::Mesh proto = toMesh(d.mesh, nullptr, open_, close_, users[0], raytrace::kAllRays,
+                                      *d.ctx->attrs);
         std::vector<raytrace::Mesh> meshes;
         meshes.push_back(std::move(proto));
         uint32_t id = scene_.addPrototype(std::move(meshes));

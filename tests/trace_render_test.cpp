@@ -264,3 +264,22 @@ TEST_CASE("gather runs its body for the rays that hit and else for the others", 
     std::printf("gather beside a half-plane: RMS error %.4f (256 rays a point)\n", rms);
     CHECK(rms < 0.01);
 }
+
+TEST_CASE("transmission \"Os\" dims shadows by the occluder's opacity", "[trace][shadow]") {
+    auto r = render(orthoView(40, 4, 1, 0.1f) + "PixelSamples 2 2\nWorldBegin\n"
+                    "LightSource \"distantlight\" 1 \"from\" [0 0 0] \"to\" [0 0 1] "
+                    "\"shadowname\" [\"raytrace\"]\n"
+                    "AttributeBegin\n  Attribute \"visibility\" \"camera\" [0] "
+                    "\"string transmission\" [\"Os\"]\n  Opacity [0.25 0.5 0.75]\n"
+                    "  Polygon \"P\" [-5 -5 9  0 -5 9  0 5 9  -5 5 9]\nAttributeEnd\n"
+                    "AttributeBegin\n  Attribute \"visibility\" \"camera\" [0] "
+                    "\"string transmission\" [\"transparent\"]\n"
+                    "  Polygon \"P\" [0 -5 9  5 -5 9  5 5 9  0 5 9]\nAttributeEnd\n"
+                    "Surface \"matte\" \"Ka\" [0] \"Kd\" [1]\n"
+                    "Polygon \"P\" [-5 -5 10  5 -5 10  5 5 10  -5 5 10]\nWorldEnd\n");
+    INFO(r.diagnostics);
+    REQUIRE(r.errors == 0);
+    // shadow() is the mean blocked fraction: 1 - (0.75 + 0.5 + 0.25) / 3 = 0.5 of it.
+    CHECK(r.channel(0, 5, 2, 0) == Approx(0.5f).epsilon(1e-4));
+    CHECK(r.channel(0, 35, 2, 0) == Approx(1.0f).epsilon(1e-4));
+}
