@@ -614,13 +614,19 @@ void Vm::exec(const std::vector<Instr>& code, size_t begin, size_t end) {
                 IlluminanceState& st = illum_[illumCount_ - 1];
                 bool found = false;
                 const size_t lights = services_ ? services_->lightCount() : 0;
-                while (!found && st.light < lights) {
-                    // The lights see the position illuminance names as their surface point.
-                    ShadingGrid lightGrid = grid_;
-                    lightGrid.P.resize(n_);
+                // The lights see the position illuminance names as their surface point: the
+                // grid's own P (no copy) or another one.
+                const bool ownP = aliased_[size_t(st.P)] && !grid_.P.empty() &&
+                                  base_[size_t(st.P)] == &grid_.P[0].x;
+                ShadingGrid otherP;
+                if (!ownP && st.light < lights) {
+                    otherP = grid_;
+                    otherP.P.resize(n_);
                     for (size_t i = 0; i < n_; ++i)
-                        lightGrid.P[i] = ShadeVec(at(st.P, i, 0), at(st.P, i, 1), at(st.P, i, 2));
-                    services_->illuminate(st.light++, lightGrid, st.sample);
+                        otherP.P[i] = ShadeVec(at(st.P, i, 0), at(st.P, i, 1), at(st.P, i, 2));
+                }
+                while (!found && st.light < lights) {
+                    services_->illuminate(st.light++, ownP ? grid_ : otherP, st.sample);
                     if (st.sample.ambient) continue;  // ambient lights are not in illuminance
                     if (st.category >= 0 && !inCategory(st.sample.category, str(st.category)))
                         continue;
