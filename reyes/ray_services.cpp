@@ -62,6 +62,7 @@ Vec3 TraceServices::toWorldVector(const ShadeVec& v) const {
 
 void TraceServices::transmission(const ShadeVec* from, const ShadeVec* to, size_t n,
                                  ShadeVec* out) const {
+    scene_.shadowRays.fetch_add(n, std::memory_order_relaxed);
     for (size_t i = 0; i < n; ++i) {
         raytrace::Ray r;
         r.org = toWorldPoint(from[i]);
@@ -83,6 +84,7 @@ void TraceServices::transmission(const ShadeVec* from, const ShadeVec* to, size_
 
 void TraceServices::transmissionToward(const ShadeVec* from, const ShadeVec* dir, size_t n,
                                        ShadeVec* out) const {
+    scene_.shadowRays.fetch_add(n, std::memory_order_relaxed);
     for (size_t i = 0; i < n; ++i) {
         raytrace::Ray r;
         r.org = toWorldPoint(from[i]);
@@ -97,6 +99,7 @@ void TraceServices::transmissionToward(const ShadeVec* from, const ShadeVec* dir
 void TraceServices::occlusion(const ShadeVec* P, const ShadeVec* N, size_t n,
                               const OcclusionRequest& req, float* out) const {
     const int samples = std::max(1, req.samples);
+    scene_.occlusionRays.fetch_add(n * size_t(samples), std::memory_order_relaxed);
     const float sin2Cone = std::pow(std::sin(std::clamp(req.coneangle, 0.0f, 1.5707963f)), 2.0f);
     for (size_t i = 0; i < n; ++i) {
         Vec3 nw = toWorldVector(N[i]);
@@ -136,6 +139,7 @@ void TraceServices::occlusion(const ShadeVec* P, const ShadeVec* N, size_t n,
 
 void TraceServices::trace(const ShadeVec* P, const ShadeVec* R, size_t n, ShadeVec* colour,
                           float* distance, bool shade) const {
+    scene_.traceRays.fetch_add(n, std::memory_order_relaxed);
     std::vector<raytrace::SurfacePoint> hits(n);
     std::vector<ShadeVec> I(n);
     const Mat4& toCamera = scene_.worldToCamera();

@@ -536,6 +536,9 @@ void TraceScene::report(Stats& st) const {
     st.add("trace.triangles", int64_t(counts_.triangles));
     st.add("trace.instances", int64_t(counts_.instances));
     st.add("trace.instanced_triangles", int64_t(counts_.instancedTriangles));
+    st.add("trace.shadow_rays", int64_t(shadowRays.load()));
+    st.add("trace.occlusion_rays", int64_t(occlusionRays.load()));
+    st.add("trace.trace_rays", int64_t(traceRays.load()));
     st.add("time.trace_dice_s", counts_.diceSeconds);
     st.add("time.trace_build_s", counts_.buildSeconds);
 }

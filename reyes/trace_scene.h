@@ -9,6 +9,7 @@
 // rate are diced once and placed as Embree instances.
 #pragma once
 
+#include <atomic>
 #include <map>
 #include <memory>
 #include <vector>
@@ -70,6 +71,8 @@ class TraceScene {
     /// Ray time in [0, 1] of a shutter time.
     float rayTime(float shutterTime) const;
     const TraceSceneCounts& counts() const { return counts_; }
+    /// Rays traced so far, by kind (for --stats).
+    mutable std::atomic<uint64_t> shadowRays{0}, occlusionRays{0}, traceRays{0};
     /// The shape of the area light `binding` declared (null: it has no geometry).
     const LightShape* lightShape(const ShaderBinding* binding) const {
         auto it = lightShapes_.find(binding);
