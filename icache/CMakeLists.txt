@@ -1,9 +1,13 @@
 add_library(icache
+    cache.cpp
+    cache_file.cpp
     hemisphere.cpp
+    octree.cpp
+    record.cpp
 )
 target_include_directories(icache PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(icache PUBLIC glm::glm)
 
 reyes_add_module_tests(NAME icache_tests
-    SOURCES hemisphere_test.cpp
+    SOURCES cache_test.cpp hemisphere_test.cpp
     LIBS icache)

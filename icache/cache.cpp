@@ -1,0 +1,169 @@
+#include "icache/cache.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <unordered_set>
+
+namespace icache {
+
+Cache::Cache(const Settings& settings)
+    : settings_(settings), chunks_(new std::atomic<Record*>[kMaxChunks]) {
+    for (size_t i = 0; i < kMaxChunks; ++i) chunks_[i].store(nullptr, std::memory_order_relaxed);
+}
+
+Cache::~Cache() {
+    for (size_t i = 0; i < kMaxChunks; ++i) delete[] chunks_[i].load(std::memory_order_relaxed);
+}
+
+const Record& Cache::record(uint32_t i) const {
+    return chunks_[i / kChunk].load(std::memory_order_acquire)[i % kChunk];
+}
+
+float Cache::indexRadius(float R) const {
+    // The widest validity the queries may ask for: the accuracy eased by maxSmoothing.
+    const float s = std::max(1.0f, settings_.maxSmoothing);
+    const float accuracy = settings_.weighting == Weighting::Ward ? settings_.accuracy * s
+                                                                  : settings_.accuracy / s;
+    return validityRadius(settings_.weighting, accuracy, R);
+}
+
+bool Cache::query(const Vec3& p, const Vec3& n, Interpolated& out, float smoothing) const {
+    const float s = std::max(smoothing, 1e-3f);
+    const float accuracy = settings_.weighting == Weighting::Ward ? settings_.accuracy * s
+                                                                  : settings_.accuracy / s;
+    Color sum(0.0f);
+    Vec3 dominant[3] = {Vec3(0.0f), Vec3(0.0f), Vec3(0.0f)};
+    float weights = 0;
+    int used = 0;
+    octree_.lookup(p, [&](uint32_t id) {
+        const Record& r = record(id);
+        const float w = weight(settings_.weighting, accuracy, r, p, n);
+        if (!(w > 0) || inFront(r, p, n, settings_.inFrontTolerance)) return;
+        // eq. 2.6 with eq. 2.7
+        sum += w * (settings_.useGradients ? extrapolate(r, p, n) : r.E);
+        for (int c = 0; c < 3; ++c) dominant[c] += w * r.dominant[c];
+        weights += w;
+        ++used;
+    });
+    out = Interpolated{};
+    out.weightSum = weights;
+    out.records = used;
+    if (!(weights > 0)) return false;
+    out.E = sum / weights;
+    for (int c = 0; c < 3; ++c) {
+        float len = glm::length(dominant[c]);
+        out.dominant[c] = len > 0 ? dominant[c] / len : Vec3(0.0f);
+    }
+    return true;
+}
+
+Record Cache::make(const Vec3& p, const Vec3& n, float pixelSize, const HemisphereSampler& sampler,
+                   uint32_t seed, float time) const {
+    const Frame frame = Frame::around(n);
+    const Stratification strata = Stratification::forSamples(settings_.samples);
+    std::vector<Vec3> directions;
+    hemisphereDirections(frame, strata, seed, directions);
+    std::vector<RadianceSample> samples(directions.size());
+    sampler(p, frame.n, directions, samples);
+    const HemisphereEstimate e = estimate(frame, strata, directions, samples, settings_.tangentCosine);
+
+    Record r;
+    r.P = p;
+    r.N = frame.n;
+    r.E = e.E;
+    for (int c = 0; c < 3; ++c) {
+        r.rotationGradient[c] = e.rotationGradient[c];
+        r.translationGradient[c] = e.translationGradient[c];
+        r.dominant[c] = e.dominant[c];
+    }
+    r.time = time;
+    float R = settings_.minimumDistance ? e.minimumDistance : e.harmonicDistance;
+    // eq. 2.16: the split sphere's bound E / R may not be below the gradient's magnitude.
+    if (settings_.gradientSpacingLimit)
+        for (int c = 0; c < 3; ++c) {
+            float g = glm::length(r.translationGradient[c]);
+            if (g > 0 && r.E[c] > 0) R = std::min(R, r.E[c] / g);
+        }
+    // eq. 2.15 limits, in pixels projected to the record when the renderer knows them.
+    if (pixelSize > 0) {
+        r.Rmin = settings_.minPixels * pixelSize;
+        r.Rmax = settings_.maxPixels * pixelSize;
+    } else {
+        r.Rmin = settings_.worldMinSpacing;
+        r.Rmax = settings_.worldMaxSpacing;
+    }
+    r.Rmax = std::max(r.Rmax, r.Rmin);
+    // eq. 2.17: gradients no larger than R_i / R_min allows (corners: tiny ray lengths).
+    if (settings_.gradientMagnitudeLimit && r.Rmin > 0 && R < r.Rmin)
+        for (int c = 0; c < 3; ++c) r.translationGradient[c] *= R / r.Rmin;
+    if (!std::isfinite(R)) R = r.Rmax;  // every ray missed: as far as the limits allow
+    r.Roriginal.store(R, std::memory_order_relaxed);
+    r.R.store(std::clamp(R, r.Rmin, r.Rmax), std::memory_order_relaxed);
+    return r;
+}
+
+// Algorithm 6: R_i and R_j of nearby records may not differ by more than their distance.
+void Cache::clampNeighbours(Record& fresh) {
+    const float Ri = fresh.R.load(std::memory_order_relaxed);
+    // Every record whose validity sphere overlaps this one's is referenced by a node that
+    // overlaps this one's: a sphere query finds them all.
+    const float reach = validityRadius(settings_.weighting, settings_.accuracy, Ri);
+    std::unordered_set<uint32_t> seen;
+    std::vector<uint32_t> near;
+    octree_.overlapping(fresh.P, reach, [&](uint32_t id) {
+        if (!seen.insert(id).second) return;
+        const Record& r = record(id);
+        const float d = glm::length(r.P - fresh.P);
+        // Their validity areas overlap, and the neighbour passes the "in front" test.
+        if (d > validityRadius(settings_.weighting, settings_.accuracy, Ri) +
+                    validityRadius(settings_.weighting, settings_.accuracy,
+                                   r.R.load(std::memory_order_relaxed)))
+            return;
+        if (inFront(r, fresh.P, fresh.N, settings_.inFrontTolerance)) return;
+        near.push_back(id);
+    });
+    float own = fresh.Roriginal.load(std::memory_order_relaxed);
+    for (uint32_t id : near) {
+        const Record& r = record(id);
+        own = std::min(own, r.Roriginal.load(std::memory_order_relaxed) + glm::length(r.P - fresh.P));
+    }
+    fresh.Roriginal.store(own, std::memory_order_relaxed);
+    fresh.R.store(std::clamp(own, fresh.Rmin, fresh.Rmax), std::memory_order_relaxed);
+    for (uint32_t id : near) {
+        Record& r = const_cast<Record&>(record(id));
+        const float d = glm::length(r.P - fresh.P);
+        const float clamped = std::min(r.Roriginal.load(std::memory_order_relaxed), own + d);
+        r.Roriginal.store(clamped, std::memory_order_relaxed);
+        r.R.store(std::clamp(clamped, r.Rmin, r.Rmax), std::memory_order_relaxed);
+    }
+}
+
+uint32_t Cache::store(const Record& r) {
+    const uint32_t id = count_.load(std::memory_order_relaxed);
+    const size_t chunk = id / kChunk;
+    if (chunk >= kMaxChunks) return id;  // full (268M records): the record is dropped
+    Record* block = chunks_[chunk].load(std::memory_order_relaxed);
+    if (!block) {
+        block = new Record[kChunk];
+        chunks_[chunk].store(block, std::memory_order_release);
+    }
+    block[id % kChunk] = r;
+    count_.store(id + 1, std::memory_order_release);
+    octree_.insert(id, r.P, indexRadius(r.R.load(std::memory_order_relaxed)));
+    return id;
+}
+
+uint32_t Cache::insert(const Record& record) {
+    std::lock_guard lock(writer_);
+    Record r = record;
+    if (settings_.neighbourClamping) clampNeighbours(r);
+    return store(r);
+}
+
+uint32_t Cache::create(const Vec3& p, const Vec3& n, float pixelSize, const HemisphereSampler& sampler,
+                       uint32_t seed, float time) {
+    return insert(make(p, n, pixelSize, sampler, seed, time));
+}
+
+}  // namespace icache

@@ -1,0 +1,103 @@
+// The irradiance cache (book chapter 2): records made by hemisphere sampling through a
+// callback (the cache knows no renderer and no ray tracer), kept in a multiple-reference
+// octree, interpolated with gradients (eq. 2.6-2.7) where their weights reach.
+//
+// Threads: query() never locks and may run while other threads create records; create()
+// samples the hemisphere without a lock and takes the writer lock only to clamp neighbours
+// and insert.
+#pragma once
+
+#include <functional>
+#include <memory>
+#include <mutex>
+#include <string>
+
+#include "icache/octree.h"
+#include "icache/record.h"
+
+namespace icache {
+
+struct Settings {
+    Weighting weighting = Weighting::Ward;
+    /// Ward's a (eq. 2.8, larger: fewer records) or Tabellion's kappa (eq. 2.11, larger: more).
+    float accuracy = 0.25f;
+    int samples = 256;             ///< hemisphere rays per record (M x N cells, N about pi M)
+    bool minimumDistance = false;  ///< R_i as the minimum ray length (eq. 2.14), else harmonic (2.13)
+    float tangentCosine = 0.17364818f;  ///< rays this near the tangent plane skip the minimum
+    /// Spacing limits in pixels projected to the record (§2.2.2.1, eq. 2.15); used when
+    /// create() is given a pixel size, else the world-space limits below.
+    float minPixels = 1.5f, maxPixels = 20.0f;
+    float worldMinSpacing = 0.0f, worldMaxSpacing = 1e6f;
+    bool gradientSpacingLimit = true;   ///< eq. 2.16
+    bool gradientMagnitudeLimit = true; ///< eq. 2.17
+    bool neighbourClamping = true;      ///< Algorithm 6
+    bool useGradients = true;           ///< extrapolate with eq. 2.7 (off: E_i as is)
+    float inFrontTolerance = 0.01f;     ///< eq. 2.10's "small negative value", times R_i
+    /// The largest smoothing factor queries will use (§3.1.3): the octree indexes each record
+    /// over its validity radius at that accuracy.
+    float maxSmoothing = 2.0f;
+};
+
+/// Traces the rays of one record: for each direction (world space, unit) the incoming
+/// radiance and the distance to the hit (infinity for a miss).
+using HemisphereSampler = std::function<void(const Vec3& P, const Vec3& N,
+                                             const std::vector<Vec3>& directions,
+                                             std::vector<RadianceSample>& samples)>;
+
+struct Interpolated {
+    Color E{0.0f};
+    float weightSum = 0;  ///< 0: no record reaches the point (a cache miss)
+    int records = 0;      ///< how many contributed
+    Vec3 dominant[3];     ///< weighted and renormalised (§4.2.4.2)
+};
+
+class Cache {
+  public:
+    explicit Cache(const Settings& settings = Settings());
+    ~Cache();
+    Cache(const Cache&) = delete;
+    Cache& operator=(const Cache&) = delete;
+
+    const Settings& settings() const { return settings_; }
+
+    /// Interpolates at (p, n) (eq. 2.6) from the records whose weights reach it and that are
+    /// not in front of it (eq. 2.10), at the accuracy times `smoothing` (final pass: 1.5).
+    /// False when none does.
+    bool query(const Vec3& p, const Vec3& n, Interpolated& out, float smoothing = 1.0f) const;
+
+    /// Makes and stores a record at (p, n) (Algorithm 7): samples the hemisphere through
+    /// `sampler` (directions from `seed`), then E, the gradients, R_i and its limits (eq.
+    /// 2.13-2.17, `pixelSize`: the projected pixel size at p, 0 for none) and neighbour
+    /// clamping (Algorithm 6). Returns its index.
+    uint32_t create(const Vec3& p, const Vec3& n, float pixelSize, const HemisphereSampler& sampler,
+                    uint32_t seed, float time = 0);
+    /// Makes a record without storing it (the same steps but the neighbours).
+    Record make(const Vec3& p, const Vec3& n, float pixelSize, const HemisphereSampler& sampler,
+                uint32_t seed, float time = 0) const;
+    /// Stores a record made elsewhere (make(), a file, another tile), clamping neighbours.
+    uint32_t insert(const Record& record);
+
+    size_t size() const { return count_.load(std::memory_order_acquire); }
+    const Record& record(uint32_t i) const;
+    const Octree& octree() const { return octree_; }
+
+    /// Writes every record to `path` (binary, atomically: a temporary file, then a rename).
+    bool save(const std::string& path, std::string* error = nullptr) const;
+    /// Adds the records of a file written by save().
+    bool load(const std::string& path, std::string* error = nullptr);
+
+  private:
+    float indexRadius(float R) const;
+    void clampNeighbours(Record& fresh);
+    uint32_t store(const Record& r);
+
+    Settings settings_;
+    // Records in chunks that never move: readers follow ids the octree hands out.
+    static constexpr size_t kChunk = 4096, kMaxChunks = 1 << 16;
+    std::unique_ptr<std::atomic<Record*>[]> chunks_;
+    std::atomic<uint32_t> count_{0};
+    Octree octree_;
+    std::mutex writer_;
+};
+
+}  // namespace icache

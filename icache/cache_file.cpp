@@ -1,0 +1,133 @@
+// Cache files: every record, so that later renders (other frames, the preview) start from a
+// full cache. Little-endian binary: magic, version, count, then 41 floats per record.
+#include <cstdio>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <vector>
+
+#include "icache/cache.h"
+
+namespace icache {
+
+namespace {
+
+constexpr char kMagic[8] = {'R', 'Y', 'I', 'C', 'A', 'C', 'H', 'E'};
+constexpr uint32_t kVersion = 1;
+constexpr size_t kFloats = 41;
+
+void pack(const Record& r, float* f) {
+    size_t k = 0;
+    auto put = [&](const Vec3& v) {
+        f[k++] = v.x;
+        f[k++] = v.y;
+        f[k++] = v.z;
+    };
+    put(r.P);
+    put(r.N);
+    put(r.E);
+    for (int c = 0; c < 3; ++c) put(r.rotationGradient[c]);
+    for (int c = 0; c < 3; ++c) put(r.translationGradient[c]);
+    for (int c = 0; c < 3; ++c) put(r.dominant[c]);
+    f[k++] = r.R.load(std::memory_order_relaxed);
+    f[k++] = r.Roriginal.load(std::memory_order_relaxed);
+    f[k++] = r.Rmin;
+    f[k++] = r.Rmax;
+    f[k++] = r.time;
+}
+
+bool unpack(const float* f, Record& r) {
+    for (size_t k = 0; k < kFloats; ++k)
+        if (!std::isfinite(f[k])) return false;
+    size_t k = 0;
+    auto get = [&](Vec3& v) {
+        v = Vec3(f[k], f[k + 1], f[k + 2]);
+        k += 3;
+    };
+    get(r.P);
+    get(r.N);
+    get(r.E);
+    for (int c = 0; c < 3; ++c) get(r.rotationGradient[c]);
+    for (int c = 0; c < 3; ++c) get(r.translationGradient[c]);
+    for (int c = 0; c < 3; ++c) get(r.dominant[c]);
+    r.R.store(f[k++], std::memory_order_relaxed);
+    r.Roriginal.store(f[k++], std::memory_order_relaxed);
+    r.Rmin = f[k++];
+    r.Rmax = f[k++];
+    r.time = f[k++];
+    const float len = glm::length(r.N);
+    if (!(len > 0) || !(r.R.load() > 0)) return false;
+    r.N /= len;
+    return true;
+}
+
+}  // namespace
+
+bool Cache::save(const std::string& path, std::string* error) const {
+    const std::string temp = path + ".tmp";
+    {
+        std::ofstream out(temp, std::ios::binary | std::ios::trunc);
+        if (!out) {
+            if (error) *error = "cannot write " + temp;
+            return false;
+        }
+        const uint64_t count = size();
+        out.write(kMagic, sizeof kMagic);
+        out.write(reinterpret_cast<const char*>(&kVersion), sizeof kVersion);
+        out.write(reinterpret_cast<const char*>(&count), sizeof count);
+        std::vector<float> f(kFloats);
+        for (uint64_t i = 0; i < count; ++i) {
+            pack(record(uint32_t(i)), f.data());
+            out.write(reinterpret_cast<const char*>(f.data()), std::streamsize(kFloats * sizeof(float)));
+        }
+        if (!out.flush()) {
+            if (error) *error = "writing " + temp + " failed";
+            return false;
+        }
+    }
+    std::error_code ec;
+    std::filesystem::rename(temp, path, ec);
+    if (ec) {
+        if (error) *error = "cannot rename " + temp + " to " + path + ": " + ec.message();
+        std::filesystem::remove(temp, ec);
+        return false;
+    }
+    return true;
+}
+
+bool Cache::load(const std::string& path, std::string* error) {
+    std::ifstream in(path, std::ios::binary);
+    auto fail = [&](const std::string& why) {
+        if (error) *error = path + ": " + why;
+        return false;
+    };
+    if (!in) return fail("cannot open the file");
+    char magic[8];
+    uint32_t version = 0;
+    uint64_t count = 0;
+    if (!in.read(magic, sizeof magic) || std::memcmp(magic, kMagic, sizeof magic) != 0)
+        return fail("not an irradiance cache file (bad magic)");
+    if (!in.read(reinterpret_cast<char*>(&version), sizeof version) || version != kVersion)
+        return fail("unsupported cache file version " + std::to_string(version));
+    if (!in.read(reinterpret_cast<char*>(&count), sizeof count)) return fail("truncated header");
+    // The file must hold what its header says, before anything is allocated for it.
+    const auto start = in.tellg();
+    in.seekg(0, std::ios::end);
+    const auto bytes = uint64_t(in.tellg() - start);
+    in.seekg(start);
+    if (count > bytes / (kFloats * sizeof(float)) || bytes != count * kFloats * sizeof(float))
+        return fail("the header says " + std::to_string(count) + " records, the file holds " +
+                    std::to_string(bytes / (kFloats * sizeof(float))));
+    std::vector<float> f(kFloats);
+    for (uint64_t i = 0; i < count; ++i) {
+        if (!in.read(reinterpret_cast<char*>(f.data()), std::streamsize(kFloats * sizeof(float))))
+            return fail("truncated at record " + std::to_string(i));
+        Record r;
+        if (!unpack(f.data(), r)) return fail("record " + std::to_string(i) + " is not valid");
+        std::lock_guard lock(writer_);
+        store(r);
+    }
+    return true;
+}
+
+}  // namespace icache

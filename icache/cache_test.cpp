@@ -1,0 +1,265 @@
+// The cache's weights, octree, heuristics and files, and interpolation against a scene whose
+// irradiance is known in closed form.
+#include <catch2/catch.hpp>
+
+#include <atomic>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <limits>
+#include <random>
+#include <thread>
+#include <unistd.h>
+
+#include "icache/cache.h"
+
+using namespace icache;
+
+namespace {
+
+constexpr float kPi = 3.14159265358979f;
+const float kInf = std::numeric_limits<float>::infinity();
+
+Record recordAt(Vec3 p, float R, Vec3 n = Vec3(0, 0, 1)) {
+    Record r;
+    r.P = p;
+    r.N = n;
+    r.E = Color(1.0f);
+    for (int c = 0; c < 3; ++c) r.rotationGradient[c] = r.translationGradient[c] = r.dominant[c] = Vec3(0.0f);
+    r.R = R;
+    r.Roriginal = R;
+    r.Rmin = 0;
+    r.Rmax = 1e6f;
+    return r;
+}
+
+// The floor z = 0 under a plane at height 1 that glows (L = 1) over x > 0: irradiance
+// pi/2 (1 + x / sqrt(x^2 + 1)) on the floor.
+void halfLitSampler(const Vec3& P, const Vec3&, const std::vector<Vec3>& dirs,
+                    std::vector<RadianceSample>& out) {
+    for (size_t i = 0; i < dirs.size(); ++i) {
+        const Vec3& d = dirs[i];
+        if (d.z <= 0) {
+            out[i] = RadianceSample{Color(0.0f), kInf};
+            continue;
+        }
+        float t = (1 - P.z) / d.z;
+        out[i] = RadianceSample{Color(P.x + t * d.x > 0 ? 1.0f : 0.0f), t};
+    }
+}
+float halfLitE(float x) { return 0.5f * kPi * (1 + x / std::sqrt(x * x + 1)); }
+
+}  // namespace
+
+TEST_CASE("Ward and Tabellion weights vanish at the border of the validity area", "[icache]") {
+    Record r = recordAt(Vec3(0.0f), 2.0f);
+    const Vec3 up(0, 0, 1);
+    // Ward: a R away (same normal) the weight is 0; nearer it is positive and grows.
+    CHECK(weight(Weighting::Ward, 0.25f, r, Vec3(0.5f, 0, 0), up) == Approx(0.0f).margin(1e-5));
+    CHECK(weight(Weighting::Ward, 0.25f, r, Vec3(0.25f, 0, 0), up) == Approx(4.0f));
+    CHECK(weight(Weighting::Ward, 0.25f, r, Vec3(0.6f, 0, 0), up) == 0.0f);
+    CHECK(validityRadius(Weighting::Ward, 0.25f, 2.0f) == Approx(0.5f));
+    // Tabellion: 1 at the record, 0 at R / (2 kappa), and at 10 degrees of normal for kappa 1.
+    CHECK(weight(Weighting::Tabellion, 1.0f, r, Vec3(0.0f), up) == Approx(1.0f));
+    CHECK(weight(Weighting::Tabellion, 1.0f, r, Vec3(0.5f, 0, 0), up) == Approx(0.5f));
+    CHECK(weight(Weighting::Tabellion, 1.0f, r, Vec3(1.0f, 0, 0), up) == Approx(0.0f).margin(1e-6));
+    float ten = 10 * kPi / 180;
+    Vec3 tilted(std::sin(ten), 0, std::cos(ten));
+    CHECK(weight(Weighting::Tabellion, 1.0f, r, Vec3(0.0f), tilted) == Approx(0.0f).margin(1e-4));
+    CHECK(weight(Weighting::Tabellion, 1.0f, r, Vec3(0.0f), glm::normalize(Vec3(0.05f, 0, 1))) > 0.4f);
+}
+
+TEST_CASE("records in front of a point are not used there", "[icache]") {
+    Record r = recordAt(Vec3(0.0f), 1.0f);
+    CHECK(inFront(r, Vec3(0.1f, 0, -0.1f), Vec3(0, 0, 1)));   // the record is above p
+    CHECK_FALSE(inFront(r, Vec3(0.1f, 0, 0.1f), Vec3(0, 0, 1)));
+    CHECK_FALSE(inFront(r, Vec3(0.3f, 0, -0.005f), Vec3(0, 0, 1)));  // within the tolerance
+}
+
+TEST_CASE("extrapolation adds both gradients (eq. 2.7)", "[icache]") {
+    Record r = recordAt(Vec3(1, 2, 0), 1.0f);
+    r.E = Color(1.0f, 2.0f, 3.0f);
+    r.translationGradient[0] = Vec3(0.5f, 0, 0);
+    r.rotationGradient[1] = Vec3(0, 1, 0);
+    Vec3 n = glm::normalize(Vec3(0.1f, 0, 1));  // n_i x n = (0, 0.0995, 0)
+    Color e = extrapolate(r, Vec3(1.2f, 2, 0), n);
+    CHECK(e.x == Approx(1.1f));
+    CHECK(e.y == Approx(2.0f + glm::cross(r.N, n).y));
+    CHECK(e.z == Approx(3.0f));
+}
+
+TEST_CASE("the octree finds every record whose sphere holds a point", "[icache][octree]") {
+    Octree tree(Vec3(0.0f), 0.5f);  // small on purpose: it must grow
+    std::mt19937 rng(3);
+    std::uniform_real_distribution<float> pos(-20, 20), rad(0.01f, 3.0f);
+    std::vector<std::pair<Vec3, float>> spheres;
+    for (uint32_t i = 0; i < 3000; ++i) {
+        spheres.push_back({Vec3(pos(rng), pos(rng), pos(rng) * 0.1f), rad(rng) * rad(rng)});
+        tree.insert(i, spheres.back().first, spheres.back().second);
+    }
+    size_t missing = 0, found = 0, visited = 0;
+    for (int q = 0; q < 3000; ++q) {
+        Vec3 p(pos(rng), pos(rng), pos(rng) * 0.1f);
+        std::vector<uint8_t> seen(spheres.size(), 0);
+        tree.lookup(p, [&](uint32_t id) {
+            seen[id] = 1;
+            ++visited;
+        });
+        for (size_t i = 0; i < spheres.size(); ++i)
+            if (glm::length(p - spheres[i].first) <= spheres[i].second) {
+                ++found;
+                if (!seen[i]) ++missing;
+            }
+    }
+    CHECK(found > 1000);
+    CHECK(missing == 0);
+    // A lookup examines few more records than it needs (the multiple-reference property).
+    CHECK(double(visited) < 8.0 * double(found));
+    std::printf("octree: %zu nodes, %zu references for 3000 records; %zu visits for %zu hits\n",
+                tree.nodeCount(), tree.referenceCount(), visited, found);
+}
+
+TEST_CASE("lookups run while records are inserted", "[icache][octree]") {
+    Cache cache;
+    std::atomic<bool> done{false};
+    std::atomic<size_t> answered{0};
+    std::thread reader([&] {
+        std::mt19937 rng(5);
+        std::uniform_real_distribution<float> pos(-10, 10);
+        while (!done.load()) {
+            Interpolated out;
+            if (cache.query(Vec3(pos(rng), pos(rng), 0), Vec3(0, 0, 1), out)) {
+                CHECK(out.E.x == Approx(1.0f));
+                ++answered;
+            }
+        }
+    });
+    std::mt19937 rng(6);
+    std::uniform_real_distribution<float> pos(-10, 10);
+    for (int i = 0; i < 20000; ++i) cache.insert(recordAt(Vec3(pos(rng), pos(rng), 0), 0.5f));
+    done = true;
+    reader.join();
+    CHECK(cache.size() == 20000);
+    CHECK(answered.load() > 0);
+}
+
+TEST_CASE("neighbour clamping enforces the triangle inequality both ways", "[icache]") {
+    Settings s;
+    s.accuracy = 1.0f;
+    Cache cache(s);
+    cache.insert(recordAt(Vec3(0.0f), 0.1f));
+    // A record 0.3 away that missed the feature the first one saw: at most 0.1 + 0.3.
+    uint32_t b = cache.insert(recordAt(Vec3(0.3f, 0, 0), 10.0f));
+    CHECK(cache.record(b).Roriginal.load() == Approx(0.4f));
+    CHECK(cache.record(b).R.load() == Approx(0.4f));
+    // And a new close one with a small R pulls its neighbours down.
+    cache.insert(recordAt(Vec3(0.5f, 0, 0), 0.05f));
+    CHECK(cache.record(b).R.load() == Approx(0.25f));
+    // One in front of it is no neighbour.
+    Settings t;
+    t.accuracy = 1.0f;
+    Cache other(t);
+    other.insert(recordAt(Vec3(0, 0, 0.5f), 0.1f));
+    uint32_t c = other.insert(recordAt(Vec3(0.0f), 10.0f));
+    CHECK(other.record(c).R.load() == Approx(10.0f));
+}
+
+TEST_CASE("record spacing: limits in pixels and by the gradient", "[icache]") {
+    Settings s;
+    s.samples = 1024;
+    Cache cache(s);
+    // At x = -0.8 E = 0.589 and |grad| = 0.748: R_i <= E / |grad| = 0.79 (the harmonic mean
+    // of the ray lengths alone would give 1.5).
+    Record r = cache.make(Vec3(-0.8f, 0, 0), Vec3(0, 0, 1), 0.0f, halfLitSampler, 1);
+    const float E = halfLitE(-0.8f), g = 0.5f * kPi / std::pow(1.64f, 1.5f);
+    CHECK(r.Roriginal.load() == Approx(E / g).epsilon(0.05));
+    // With a pixel 0.001 wide the spacing is kept between 1.5 and 20 pixels.
+    Record near = cache.make(Vec3(0.0f), Vec3(0, 0, 1), 0.001f, halfLitSampler, 1);
+    CHECK(near.Rmin == Approx(0.0015f));
+    CHECK(near.Rmax == Approx(0.02f));
+    CHECK(near.R.load() == Approx(0.02f));
+    // A uniform open sky: every ray misses, R is as large as the limits allow.
+    Record open = cache.make(Vec3(0.0f), Vec3(0, 0, 1), 0.01f,
+                             [](const Vec3&, const Vec3&, const std::vector<Vec3>& d,
+                                std::vector<RadianceSample>& out) {
+                                 for (size_t i = 0; i < d.size(); ++i) out[i] = {Color(1.0f), kInf};
+                             },
+                             1);
+    CHECK(open.R.load() == Approx(0.2f));
+    CHECK(open.E.x == Approx(kPi));
+}
+
+TEST_CASE("interpolated irradiance follows the closed form, better with gradients", "[icache]") {
+    // Lazy evaluation (Algorithm 5) over a grid of floor points, then queries in between.
+    auto run = [](bool gradients, double& rms, size_t& records) {
+        Settings s;
+        s.samples = 2048;
+        s.accuracy = 0.3f;
+        s.useGradients = gradients;
+        s.worldMaxSpacing = 2.0f;
+        Cache cache(s);
+        uint32_t seed = 1;
+        for (int j = 0; j <= 40; ++j)
+            for (int i = 0; i <= 80; ++i) {
+                Vec3 p(-2 + 0.05f * float(i), -1 + 0.05f * float(j), 0);
+                Interpolated out;
+                if (!cache.query(p, Vec3(0, 0, 1), out)) cache.create(p, Vec3(0, 0, 1), 0.0f, halfLitSampler, seed++);
+            }
+        double sum2 = 0;
+        int n = 0;
+        for (int j = 0; j < 20; ++j)
+            for (int i = 0; i < 79; ++i) {
+                Vec3 p(-1.975f + 0.05f * float(i), -0.5f + 0.05f * float(j) + 0.0125f, 0);
+                Interpolated out;
+                if (!cache.query(p, Vec3(0, 0, 1), out)) {
+                    // Lazy evaluation: where no record reaches, one is made.
+                    cache.create(p, Vec3(0, 0, 1), 0.0f, halfLitSampler, seed++);
+                    REQUIRE(cache.query(p, Vec3(0, 0, 1), out));
+                }
+                double want = halfLitE(p.x), got = out.E.x;
+                sum2 += (got - want) * (got - want) / (want * want);
+                ++n;
+            }
+        rms = std::sqrt(sum2 / n);
+        records = cache.size();
+    };
+    double withGradients = 0, without = 0;
+    size_t records = 0, records2 = 0;
+    run(true, withGradients, records);
+    run(false, without, records2);
+    std::printf("interpolation against the closed form: RMS relative error %.4f with gradients, "
+                "%.4f without (%zu and %zu records)\n",
+                withGradients, without, records, records2);
+    CHECK(records < 200);  // far fewer than the 3321 points
+    CHECK(withGradients < 0.02);
+    CHECK(withGradients < 0.7 * without);
+}
+
+TEST_CASE("cache files round-trip and bad ones are refused", "[icache][file]") {
+    Cache cache;
+    for (int i = 0; i < 100; ++i) cache.create(Vec3(float(i) * 0.1f, 0, 0), Vec3(0, 0, 1), 0.0f, halfLitSampler, uint32_t(i));
+    const std::string path = (std::filesystem::temp_directory_path() /
+                              ("icache_test_" + std::to_string(::getpid()) + ".icache")).string();
+    std::string error;
+    REQUIRE(cache.save(path, &error));
+    Cache back;
+    REQUIRE(back.load(path, &error));
+    REQUIRE(back.size() == 100);
+    for (uint32_t i = 0; i < 100; ++i) {
+        CHECK(back.record(i).P == cache.record(i).P);
+        CHECK(back.record(i).E == cache.record(i).E);
+        CHECK(back.record(i).translationGradient[0] == cache.record(i).translationGradient[0]);
+        CHECK(back.record(i).R.load() == cache.record(i).R.load());
+    }
+    // Truncated: refused with the reason, nothing half-loaded past the damage.
+    std::filesystem::resize_file(path, std::filesystem::file_size(path) - 10);
+    Cache broken;
+    CHECK_FALSE(broken.load(path, &error));
+    CHECK(error.find("records") != std::string::npos);
+    std::ofstream(path, std::ios::binary | std::ios::trunc) << "not a cache";
+    CHECK_FALSE(broken.load(path, &error));
+    CHECK(error.find("magic") != std::string::npos);
+    CHECK_FALSE(broken.load(path + ".missing", &error));
+    std::filesystem::remove(path);
+}

@@ -1,0 +1,49 @@
+// An irradiance cache record (book §2.2.3) and the weights that decide where it is reused:
+// Ward et al.'s (eq. 2.8) and Tabellion and Lamorlette's (eq. 2.11-2.12), the "in front" test
+// (eq. 2.10) and extrapolation with both gradients (eq. 2.7).
+#pragma once
+
+#include <atomic>
+
+#include "icache/hemisphere.h"
+
+namespace icache {
+
+struct Record {
+    Vec3 P{0.0f}, N{0.0f, 0.0f, 1.0f};
+    Color E{0.0f};
+    Vec3 rotationGradient[3];     ///< per colour channel, world space
+    Vec3 translationGradient[3];  ///< per colour channel, world space
+    /// R_i^clamp: the distance to surfaces interpolation uses (changed by neighbour clamping
+    /// while other threads read it: atomic).
+    std::atomic<float> R{0};
+    std::atomic<float> Roriginal{0};  ///< R_i before the spacing limits (neighbour clamping)
+    float Rmin = 0, Rmax = 0;         ///< spacing limits (eq. 2.15), world units
+    Vec3 dominant[3];                 ///< per colour channel (§4.2.4.2)
+    float time = 0;                   ///< when it was made (frame time; temporal caching)
+
+    Record() = default;
+    Record(const Record& o) { *this = o; }
+    Record& operator=(const Record& o);
+};
+
+enum class Weighting {
+    Ward,       ///< eq. 2.8, w = 1 / (|p - pi| / Ri + sqrt(1 - n . ni)) - 1 / a
+    Tabellion,  ///< eq. 2.11, w = 1 - kappa max(|p - pi| / (Ri / 2), sqrt(1 - n . ni) / sqrt(1 - cos 10))
+};
+
+/// How far from its position a record can have weight, for the accuracy `a` (Ward) or
+/// `kappa` (Tabellion): a R (Ward, for an equal normal), R / (2 kappa) (Tabellion).
+float validityRadius(Weighting w, float accuracy, float R);
+
+/// The weight of record `r` at (p, n), 0 outside its validity area.
+float weight(Weighting w, float accuracy, const Record& r, const Vec3& p, const Vec3& n);
+
+/// eq. 2.10: true when the record lies in front of p (it must not be used there).
+/// `tolerance` is the "small negative value", as a fraction of the record's R.
+bool inFront(const Record& r, const Vec3& p, const Vec3& n, float tolerance = 0.01f);
+
+/// eq. 2.7: the record's irradiance carried to (p, n) with both gradients.
+Color extrapolate(const Record& r, const Vec3& p, const Vec3& n);
+
+}  // namespace icache
