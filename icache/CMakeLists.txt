@@ -2,6 +2,7 @@ add_library(icache
     cache.cpp
     cache_file.cpp
     hemisphere.cpp
+    occlusion.cpp
     octree.cpp
     record.cpp
 )

@@ -13,6 +13,7 @@
 #include <unistd.h>
 
 #include "icache/cache.h"
+#include "icache/occlusion.h"
 
 using namespace icache;
 
@@ -262,4 +263,42 @@ TEST_CASE("cache files round-trip and bad ones are refused", "[icache][file]") {
     CHECK(error.find("magic") != std::string::npos);
     CHECK_FALSE(broken.load(path + ".missing", &error));
     std::filesystem::remove(path);
+}
+
+TEST_CASE("ambient occlusion is cached like irradiance (§3.4)", "[icache][occlusion]") {
+    // The floor beside a wall of height 1 standing on it along x = 0: at distance d the wall
+    // hides (1 - d / sqrt(d^2 + 1)) / 2 of the cosine-weighted hemisphere.
+    auto wall = [](const Vec3& P, const Vec3& d) {
+        if (d.x >= 0 || P.x <= 0) return kInf;
+        float t = -P.x / d.x;
+        float z = P.z + t * d.z;
+        return z >= 0 && z <= 1 ? t : kInf;
+    };
+    Settings s;
+    s.samples = 1024;
+    s.worldMaxSpacing = 1.0f;
+    Cache cache(s);
+    HemisphereSampler sampler = visibilitySampler(wall);
+    uint32_t seed = 1;
+    double sum2 = 0;
+    int n = 0;
+    for (int pass = 0; pass < 2; ++pass)
+        for (int i = 0; i < 200; ++i) {
+            Vec3 p(0.05f + 0.01f * float(i) + (pass ? 0.005f : 0.0f), 0.3f, 0);
+            float A = 0;
+            if (!queryOcclusion(cache, p, Vec3(0, 0, 1), A)) {
+                cache.create(p, Vec3(0, 0, 1), 0.0f, sampler, seed++);
+                REQUIRE(queryOcclusion(cache, p, Vec3(0, 0, 1), A));
+            }
+            if (pass == 1) {
+                double d = p.x, want = 1 - 0.5 * (1 - d / std::sqrt(d * d + 1));
+                sum2 += (A - want) * (A - want);
+                ++n;
+            }
+        }
+    double rms = std::sqrt(sum2 / n);
+    std::printf("occlusion caching beside a wall: RMS error %.4f with %zu records for 400 points\n",
+                rms, cache.size());
+    CHECK(rms < 0.01);
+    CHECK(cache.size() < 100);
 }
