@@ -193,10 +193,16 @@ TEST_CASE("record spacing: limits in pixels and by the gradient", "[icache]") {
 
 TEST_CASE("interpolated irradiance follows the closed form, better with gradients", "[icache]") {
     // Lazy evaluation (Algorithm 5) over a grid of floor points, then queries in between.
-    auto run = [](bool gradients, double& rms, size_t& records) {
+    auto run = [](bool gradients, double& rms, size_t& records, bool tabellion = false) {
         Settings s;
         s.samples = 2048;
         s.accuracy = 0.3f;
+        if (tabellion) {
+            // Tabellion and Lamorlette's weight with the minimum ray length (their pairing).
+            s.weighting = Weighting::Tabellion;
+            s.minimumDistance = true;
+            s.accuracy = 1.5f;
+        }
         s.useGradients = gradients;
         s.worldMaxSpacing = 2.0f;
         Cache cache(s);
@@ -235,6 +241,12 @@ TEST_CASE("interpolated irradiance follows the closed form, better with gradient
     CHECK(records < 200);  // far fewer than the 3321 points
     CHECK(withGradients < 0.02);
     CHECK(withGradients < 0.7 * without);
+    double tabellion = 0;
+    size_t records3 = 0;
+    run(true, tabellion, records3, true);
+    std::printf("  Tabellion weights, minimum distance: %.4f (%zu records)\n", tabellion, records3);
+    CHECK(tabellion < 0.02);
+    CHECK(records3 < 400);
 }
 
 TEST_CASE("cache files round-trip and bad ones are refused", "[icache][file]") {
