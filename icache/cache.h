@@ -51,6 +51,33 @@ struct Interpolated {
     Vec3 dominant[3];     ///< weighted and renormalised (§4.2.4.2)
 };
 
+/// Last-query reuse (§2.3.3): a shading context (one per thread) answers a query with the
+/// previous one when both are for the same pixel, nearer than the projected pixel size and
+/// with normals within n . n' > 0.95.
+class LastQuery {
+  public:
+    bool reuse(uint64_t pixel, const Vec3& p, const Vec3& n, float pixelSize, Interpolated& out) const {
+        if (!valid_ || pixel != pixel_ || !(glm::length(p - p_) < pixelSize) || !(glm::dot(n, n_) > 0.95f))
+            return false;
+        out = result_;
+        return true;
+    }
+    void remember(uint64_t pixel, const Vec3& p, const Vec3& n, const Interpolated& result) {
+        valid_ = true;
+        pixel_ = pixel;
+        p_ = p;
+        n_ = n;
+        result_ = result;
+    }
+    void forget() { valid_ = false; }
+
+  private:
+    bool valid_ = false;
+    uint64_t pixel_ = 0;
+    Vec3 p_{0.0f}, n_{0.0f};
+    Interpolated result_;
+};
+
 class Cache {
   public:
     explicit Cache(const Settings& settings = Settings());

@@ -314,3 +314,16 @@ TEST_CASE("ambient occlusion is cached like irradiance (§3.4)", "[icache][occlu
     CHECK(rms < 0.01);
     CHECK(cache.size() < 100);
 }
+
+TEST_CASE("the last query is reused only within its pixel, its size and its normal", "[icache]") {
+    LastQuery last;
+    Interpolated r, out;
+    r.E = Color(2.0f);
+    CHECK_FALSE(last.reuse(7, Vec3(0.0f), Vec3(0, 0, 1), 0.1f, out));
+    last.remember(7, Vec3(0.0f), Vec3(0, 0, 1), r);
+    CHECK(last.reuse(7, Vec3(0.05f, 0, 0), Vec3(0, 0, 1), 0.1f, out));
+    CHECK(out.E.x == 2.0f);
+    CHECK_FALSE(last.reuse(8, Vec3(0.05f, 0, 0), Vec3(0, 0, 1), 0.1f, out));   // another pixel
+    CHECK_FALSE(last.reuse(7, Vec3(0.15f, 0, 0), Vec3(0, 0, 1), 0.1f, out));   // too far
+    CHECK_FALSE(last.reuse(7, Vec3(0.0f), glm::normalize(Vec3(0.5f, 0, 1)), 0.1f, out));  // turned
+}
