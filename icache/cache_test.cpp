@@ -124,14 +124,15 @@ TEST_CASE("the octree finds every record whose sphere holds a point", "[icache][
 TEST_CASE("lookups run while records are inserted", "[icache][octree]") {
     Cache cache;
     std::atomic<bool> done{false};
-    std::atomic<size_t> answered{0};
+    std::atomic<size_t> answered{0}, wrong{0};
+    // (Catch2 assertions are not thread-safe: the reader counts, the main thread checks.)
     std::thread reader([&] {
         std::mt19937 rng(5);
         std::uniform_real_distribution<float> pos(-10, 10);
         while (!done.load()) {
             Interpolated out;
             if (cache.query(Vec3(pos(rng), pos(rng), 0), Vec3(0, 0, 1), out)) {
-                CHECK(out.E.x == Approx(1.0f));
+                if (std::fabs(out.E.x - 1.0f) > 1e-5f) ++wrong;
                 ++answered;
             }
         }
@@ -143,6 +144,7 @@ TEST_CASE("lookups run while records are inserted", "[icache][octree]") {
     reader.join();
     CHECK(cache.size() == 20000);
     CHECK(answered.load() > 0);
+    CHECK(wrong.load() == 0);
 }
 
 TEST_CASE("neighbour clamping enforces the triangle inequality both ways", "[icache]") {
