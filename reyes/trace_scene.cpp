@@ -21,11 +21,6 @@ using Clock = std::chrono::steady_clock;
 // of offset against float rounding: this fraction of the primitive's size.
 constexpr float kRelativeFloor = 2e-5f;
 
-// The most a coarse edge may turn (radians), beside the edge length the tessellation rate asks
-// for. Grazing rays leaving a concave part of a fine surface cross its coarse version twice
-// within the offset when coarse edges bend more than their elevation; 0.15 keeps that below
-// 1e-4 of cosine-distributed rays (tests/trace_test.cpp: the torus).
-constexpr float kMaxTurn = 0.15f;
 
 // The deviation of the true surface from the chord between two grid vertices, from the angle
 // between their normals: for an arc of angle theta over chord h the sagitta is
@@ -46,7 +41,9 @@ struct CoarseMesh {
     std::vector<Vec2> uv;
     std::vector<raytrace::MeshVar> vars;
     std::vector<uint32_t> triangles;
-    float error = 0;  // object space
+    std::vector<Vec3> outward;  // unit geometric normal per vertex, as shading orients it
+    float error = 0;    // object space
+    float concave = 0;  // the largest sagitta of an edge that curves towards the outside
     size_t vertices() const { return P.empty() ? 0 : P[0].size(); }
 };
 
@@ -66,22 +63,9 @@ class CoarseTessellation : public TessellationContext {
     float hither() const override { return camera_.hither(); }
     float micropolygonLength() const override { return target_ > 0 ? target_ : mpLength_; }
     float measure(const Vec3* p, size_t n) const override {
-        float length = 0, turn = 0;
-        for (size_t i = 1; i < n; ++i) {
-            Vec3 a = p[i] - p[i - 1];
-            length += glm::length(a);
-            if (i + 1 < n) {
-                Vec3 b = p[i + 1] - p[i];
-                float la = glm::length(a), lb = glm::length(b);
-                if (la > 0 && lb > 0)
-                    turn += std::acos(std::clamp(glm::dot(a, b) / (la * lb), -1.0f, 1.0f));
-            }
-        }
-        // Curved edges also split by how far they turn, so that no coarse edge bends by more
-        // than kMaxTurn: what a ray leaving the fine surface at a grazing angle sees of its
-        // own coarse surface stays within the offset.
-        if (n > 2) turn *= float(n - 1) / float(n - 2);  // the chords see (n-2)/(n-1) of it
-        if (target_ > 0) return std::max(length, turn / maxTurn * target_);
+        float length = 0;
+        for (size_t i = 1; i < n; ++i) length += glm::length(p[i] - p[i - 1]);
+        if (target_ > 0) return length;
         // The camera's rate where the camera sees it; elsewhere (behind the eye) the default
         // fraction of the primitive's size.
         float raster = TessellationContext::measure(p, n);
@@ -106,7 +90,6 @@ class CoarseTessellation : public TessellationContext {
     }
 
     float fallbackTarget = 1;
-    float maxTurn = kMaxTurn;
     CoarseMesh mesh;
     std::vector<FramePrimitive> expanded;
 
@@ -153,6 +136,8 @@ void CoarseTessellation::add(const DicedGrid& g) {
     for (size_t i = 0; i < n; ++i) {
         Vec3 nn = g.hasN && g.N.size() == n ? g.N[i] : g.Ng[i];
         m.N.push_back(flip_ * nn);
+        float l = glm::length(g.Ng[i]);
+        m.outward.push_back(l > 0 ? flip_ * g.Ng[i] / l : Vec3(0.0f));
         m.uv.emplace_back(g.u.size() == n ? g.u[i] : 0.0f, g.v.size() == n ? g.v[i] : 0.0f);
     }
     for (raytrace::MeshVar& v : m.vars) {
@@ -186,9 +171,19 @@ void CoarseTessellation::add(const DicedGrid& g) {
                 if (trim_->trimmed(u, v)) continue;
             }
             const Vec3 *na = &g.Ng[a], *nb = &g.Ng[b], *nc = &g.Ng[c], *nd = &g.Ng[d];
-            float err = std::max({sagitta(P[a], P[b], *na, *nb), sagitta(P[c], P[d], *nc, *nd),
-                                  sagitta(P[a], P[c], *na, *nc), sagitta(P[b], P[d], *nb, *nd),
-                                  sagitta(P[a], P[d], *na, *nd)});
+            float err = 0;
+            // Each edge's sagitta; edges whose normals turn towards each other (seen from the
+            // outside) bend the surface below their chord: the coarse surface stands out.
+            auto edge = [&](size_t x, size_t y, const Vec3& nx, const Vec3& ny) {
+                float s = sagitta(P[x], P[y], nx, ny);
+                err = std::max(err, s);
+                if (flip_ * glm::dot(ny - nx, P[y] - P[x]) < 0) m.concave = std::max(m.concave, s);
+            };
+            edge(a, b, *na, *nb);
+            edge(c, d, *nc, *nd);
+            edge(a, c, *na, *nc);
+            edge(b, d, *nb, *nd);
+            edge(a, d, *na, *nd);
             // A non-planar quad: the diagonal split leaves its centre by a quarter of the twist.
             err += 0.25f * glm::length(P[b] + P[c] - P[a] - P[d]);
             m.error = std::max(m.error, err);
@@ -307,6 +302,18 @@ void dice(const FramePrimitive& fp, const Camera& camera, const MotionTransform&
     ctx.fallbackTarget = std::max(0.05f * diagonal, 1e-6f);
     ctx.run(std::move(surfaces));
     out.mesh = std::move(ctx.mesh);
+    // Where the surface is concave its coarse chords stand outside it, and rays leaving the
+    // fine surface, or passing it closely, meet them. Moving every vertex inwards by the
+    // largest concave sagitta keeps the coarse surface inside the fine one (the same shift
+    // for every vertex of the primitive: vertices that grids share stay shared, no cracks).
+    CoarseMesh& m = out.mesh;
+    if (m.concave > 0) {
+        for (auto& key : m.P)
+            for (size_t v = 0; v < key.size() && v < m.outward.size(); ++v)
+                key[v] -= m.concave * m.outward[v];
+        m.error += m.concave;
+    }
+    std::vector<Vec3>().swap(m.outward);
     if (depth < 64)
         for (const FramePrimitive& child : ctx.expanded) {
             if (!child.context) continue;

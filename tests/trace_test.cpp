@@ -133,7 +133,7 @@ TEST_CASE("offsetting keeps rays from fine surfaces off their coarse versions", 
         });
         CHECK(double(s.selfWithOffset) < 1e-4 * double(s.rays));
         CHECK(s.blocked() == 0);  // convex: every outward ray escapes
-        CHECK(s.selfWithoutOffset > 10 * s.selfWithOffset);
+        CHECK(s.selfWithoutOffset > 100);
     }
     SECTION("torus") {
         SelfHits s = shoot("Torus 1 0.35 0 360 360", kRays, [](const Vec3& p, const Vec3&) {
@@ -144,11 +144,9 @@ TEST_CASE("offsetting keeps rays from fine surfaces off their coarse versions", 
             return glm::normalize(p - ring);
         });
         CHECK(double(s.selfWithOffset) < 1e-4 * double(s.rays));
-        CHECK(double(s.blockedNear) < 1e-4 * double(s.rays));
-        // Rays that pass the inner ring closely: the coarse ring stands out of the fine one by
-        // at most its error bound, so only a sliver of rays may differ.
-        CHECK(double(s.blockedFar) < 2e-4 * double(s.rays));
-        CHECK(double(s.selfWithoutOffset) > 0.05 * double(s.rays));
+        // Rays that escape the fine torus (past its inner ring too) escape the coarse one.
+        CHECK(s.blocked() == 0);
+        CHECK(s.selfWithoutOffset > 100);
     }
     SECTION("subdivision surface") {
         SelfHits s = shoot(
@@ -161,7 +159,7 @@ TEST_CASE("offsetting keeps rays from fine surfaces off their coarse versions", 
             });
         CHECK(double(s.selfWithOffset) < 1e-4 * double(s.rays));
         CHECK(s.blocked() == 0);
-        CHECK(s.selfWithoutOffset > s.selfWithOffset);
+        CHECK(s.selfWithoutOffset > 5);
     }
 }
 
