@@ -174,12 +174,12 @@ Rate timeRun(int threads, size_t n, F f) {
     return r;
 }
 
-// About 1M coarse triangles from RIB: 440 spheres and 440 bicubic patches.
+// About 1M coarse triangles from RIB: 520 spheres and 520 bicubic patches.
 std::string millionTriangleRib() {
     std::ostringstream rib;
     rib << "Format 640 480 1\nProjection \"perspective\" \"fov\" [40]\nTranslate 0 0 40\n"
            "WorldBegin\n";
-    for (int k = 0; k < 440; ++k) {
+    for (int k = 0; k < 520; ++k) {
         rib << "AttributeBegin\nTranslate " << (k % 20) - 10 << " " << (k / 20) - 10 << " 0\n"
             << "Sphere 0.45 -0.45 0.45 360\nAttributeEnd\n";
         rib << "AttributeBegin\nTranslate " << (k % 20) - 10 << " " << (k / 20) - 10 << " 3\n"
