@@ -29,6 +29,11 @@ float Cache::indexRadius(float R) const {
 }
 
 bool Cache::query(const Vec3& p, const Vec3& n, Interpolated& out, float smoothing) const {
+    return query(p, n, out, smoothing, nullptr);
+}
+
+bool Cache::query(const Vec3& p, const Vec3& n, Interpolated& out, float smoothing,
+                  const std::function<bool(const Record&)>& visible) const {
     const float s = std::max(smoothing, 1e-3f);
     const float accuracy = settings_.weighting == Weighting::Ward ? settings_.accuracy * s
                                                                   : settings_.accuracy / s;
@@ -38,6 +43,7 @@ bool Cache::query(const Vec3& p, const Vec3& n, Interpolated& out, float smoothi
     int used = 0;
     octree_.lookup(p, [&](uint32_t id) {
         const Record& r = record(id);
+        if (visible && !visible(r)) return;
         const float w = weight(settings_.weighting, accuracy, r, p, n);
         if (!(w > 0) || inFront(r, p, n, settings_.inFrontTolerance)) return;
         // eq. 2.6 with eq. 2.7
@@ -59,14 +65,14 @@ bool Cache::query(const Vec3& p, const Vec3& n, Interpolated& out, float smoothi
 }
 
 Record Cache::make(const Vec3& p, const Vec3& n, float pixelSize, const HemisphereSampler& sampler,
-                   uint32_t seed, float time) const {
+                   uint32_t seed, float time, int samples) const {
     const Frame frame = Frame::around(n);
-    const Stratification strata = Stratification::forSamples(settings_.samples);
+    const Stratification strata = Stratification::forSamples(samples > 0 ? samples : settings_.samples);
     std::vector<Vec3> directions;
     hemisphereDirections(frame, strata, seed, directions);
-    std::vector<RadianceSample> samples(directions.size());
-    sampler(p, frame.n, directions, samples);
-    const HemisphereEstimate e = estimate(frame, strata, directions, samples, settings_.tangentCosine);
+    std::vector<RadianceSample> radiance(directions.size());
+    sampler(p, frame.n, directions, radiance);
+    const HemisphereEstimate e = estimate(frame, strata, directions, radiance, settings_.tangentCosine);
 
     Record r;
     r.P = p;
@@ -85,10 +91,13 @@ Record Cache::make(const Vec3& p, const Vec3& n, float pixelSize, const Hemisphe
             float g = glm::length(r.translationGradient[c]);
             if (g > 0 && r.E[c] > 0) R = std::min(R, r.E[c] / g);
         }
-    // eq. 2.15 limits, in pixels projected to the record when the renderer knows them.
+    // eq. 2.15 limits, in pixels projected to the record when the renderer knows them. They
+    // bound the record spacing, the validity radius ([TL04]: 1-3 pixels to 20): R_i is the
+    // distance that gives a validity radius of that many pixels at this accuracy.
     if (pixelSize > 0) {
-        r.Rmin = settings_.minPixels * pixelSize;
-        r.Rmax = settings_.maxPixels * pixelSize;
+        const float perPixel = pixelSize / validityRadius(settings_.weighting, settings_.accuracy, 1.0f);
+        r.Rmin = settings_.minPixels * perPixel;
+        r.Rmax = settings_.maxPixels * perPixel;
     } else {
         r.Rmin = settings_.worldMinSpacing;
         r.Rmax = settings_.worldMaxSpacing;

@@ -24,8 +24,9 @@ struct Settings {
     int samples = 256;             ///< hemisphere rays per record (M x N cells, N about pi M)
     bool minimumDistance = false;  ///< R_i as the minimum ray length (eq. 2.14), else harmonic (2.13)
     float tangentCosine = 0.17364818f;  ///< rays this near the tangent plane skip the minimum
-    /// Spacing limits in pixels projected to the record (§2.2.2.1, eq. 2.15); used when
-    /// create() is given a pixel size, else the world-space limits below.
+    /// Spacing limits in pixels projected to the record (§2.2.2.1, eq. 2.15): the validity
+    /// radius stays between them (R_i between the distances that give those radii); used
+    /// when create() is given a pixel size, else the world-space limits (on R_i) below.
     float minPixels = 1.5f, maxPixels = 20.0f;
     float worldMinSpacing = 0.0f, worldMaxSpacing = 1e6f;
     bool gradientSpacingLimit = true;   ///< eq. 2.16
@@ -91,6 +92,11 @@ class Cache {
     /// not in front of it (eq. 2.10), at the accuracy times `smoothing` (final pass: 1.5).
     /// False when none does.
     bool query(const Vec3& p, const Vec3& n, Interpolated& out, float smoothing = 1.0f) const;
+    /// The same over the records `visible(record)` accepts (a renderer keeps its result
+    /// independent of thread timing by showing each tile only the records of tiles done
+    /// before it).
+    bool query(const Vec3& p, const Vec3& n, Interpolated& out, float smoothing,
+               const std::function<bool(const Record&)>& visible) const;
 
     /// Makes and stores a record at (p, n) (Algorithm 7): samples the hemisphere through
     /// `sampler` (directions from `seed`), then E, the gradients, R_i and its limits (eq.
@@ -98,9 +104,10 @@ class Cache {
     /// clamping (Algorithm 6). Returns its index.
     uint32_t create(const Vec3& p, const Vec3& n, float pixelSize, const HemisphereSampler& sampler,
                     uint32_t seed, float time = 0);
-    /// Makes a record without storing it (the same steps but the neighbours).
+    /// Makes a record without storing it (the same steps but the neighbours); `samples` 0
+    /// takes the settings'.
     Record make(const Vec3& p, const Vec3& n, float pixelSize, const HemisphereSampler& sampler,
-                uint32_t seed, float time = 0) const;
+                uint32_t seed, float time = 0, int samples = 0) const;
     /// Stores a record made elsewhere (make(), a file, another tile), clamping neighbours.
     uint32_t insert(const Record& record);
 

@@ -177,11 +177,12 @@ TEST_CASE("record spacing: limits in pixels and by the gradient", "[icache]") {
     Record r = cache.make(Vec3(-0.8f, 0, 0), Vec3(0, 0, 1), 0.0f, halfLitSampler, 1);
     const float E = halfLitE(-0.8f), g = 0.5f * kPi / std::pow(1.64f, 1.5f);
     CHECK(r.Roriginal.load() == Approx(E / g).epsilon(0.05));
-    // With a pixel 0.001 wide the spacing is kept between 1.5 and 20 pixels.
+    // With a pixel 0.001 wide the validity radius (a R_i, a = 0.25) is kept between 1.5 and
+    // 20 pixels.
     Record near = cache.make(Vec3(0.0f), Vec3(0, 0, 1), 0.001f, halfLitSampler, 1);
-    CHECK(near.Rmin == Approx(0.0015f));
-    CHECK(near.Rmax == Approx(0.02f));
-    CHECK(near.R.load() == Approx(0.02f));
+    CHECK(near.Rmin == Approx(0.006f));
+    CHECK(near.Rmax == Approx(0.08f));
+    CHECK(near.R.load() == Approx(0.08f));
     // A uniform open sky: every ray misses, R is as large as the limits allow.
     Record open = cache.make(Vec3(0.0f), Vec3(0, 0, 1), 0.01f,
                              [](const Vec3&, const Vec3&, const std::vector<Vec3>& d,
@@ -189,7 +190,7 @@ TEST_CASE("record spacing: limits in pixels and by the gradient", "[icache]") {
                                  for (size_t i = 0; i < d.size(); ++i) out[i] = {Color(1.0f), kInf};
                              },
                              1);
-    CHECK(open.R.load() == Approx(0.2f));
+    CHECK(open.R.load() == Approx(0.8f));
     CHECK(open.E.x == Approx(kPi));
 }
 

@@ -24,6 +24,7 @@ Record& Record::operator=(const Record& o) {
     Rmin = o.Rmin;
     Rmax = o.Rmax;
     time = o.time;
+    owner = o.owner;
     return *this;
 }
 

@@ -21,6 +21,7 @@ struct Record {
     float Rmin = 0, Rmax = 0;         ///< spacing limits (eq. 2.15), world units
     Vec3 dominant[3];                 ///< per colour channel (§4.2.4.2)
     float time = 0;                   ///< when it was made (frame time; temporal caching)
+    uint32_t owner = 0;               ///< the renderer's tag (which pass and tile made it)
 
     Record() = default;
     Record(const Record& o) { *this = o; }

@@ -37,7 +37,7 @@ add_library(reyes_core
 )
 target_include_directories(reyes_core PUBLIC ${PROJECT_SOURCE_DIR}
                            PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/generated)
-target_link_libraries(reyes_core PUBLIC ribparse shading raytrace glm::glm TBB::tbb
+target_link_libraries(reyes_core PUBLIC ribparse shading raytrace icache glm::glm TBB::tbb
                       PRIVATE OpenEXR::OpenEXR Imath::Imath OpenColorIO::OpenColorIO PNG::PNG TIFF::TIFF
                       OpenSubdiv::osdCPU)
 target_compile_definitions(reyes_core PRIVATE REYES_VERSION_STRING="${PROJECT_VERSION}"

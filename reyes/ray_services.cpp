@@ -2,6 +2,7 @@
 
 #include <cmath>
 #include <cstring>
+#include <limits>
 #include <vector>
 
 namespace reyes {
@@ -167,6 +168,92 @@ void TraceServices::trace(const ShadeVec* P, const ShadeVec* R, size_t n, ShadeV
     }
     if (shade && hitShader_ && depth_ + 1 <= maxDepth_)
         hitShader_->shadeHits(hits.data(), I.data(), n, depth_ + 1, colour);
+}
+
+}  // namespace reyes
+
+namespace reyes {
+
+void TraceServices::indirectDiffuse(const ShadeVec* P, const ShadeVec* N, size_t n,
+                                    const IndirectRequest& req, ShadeVec* out) const {
+    const IrradianceContext* ic = irradiance_;
+    const ShadeVec background = ic ? ic->background : ShadeVec(0.0f);
+    const Mat4& toCamera = scene_.worldToCamera();
+    // The hemisphere sampler the cache calls: rays from the fine surface (offset past its
+    // coarse one), radiance at the hits = direct light x diffuse reflectance (§4.3).
+    icache::HemisphereSampler sampler = [&](const Vec3& Pw, const Vec3& Nw,
+                                            const std::vector<Vec3>& dirs,
+                                            std::vector<icache::RadianceSample>& samples) {
+        scene_.occlusionRays.fetch_add(dirs.size(), std::memory_order_relaxed);
+        std::vector<raytrace::SurfacePoint> hits;
+        std::vector<ShadeVec> I;
+        std::vector<size_t> which;
+        for (size_t k = 0; k < dirs.size(); ++k) {
+            raytrace::Ray r;
+            r.org = Pw;
+            r.dir = dirs[k];
+            r.tmax = req.maxdist;
+            r.offset = offset_;
+            r.normal = Nw;
+            r.time = time_;
+            r.mask = raytrace::kTraceRays;
+            raytrace::Hit h = scene_.rays().intersect(r);
+            if (!h.valid()) {
+                samples[k] = icache::RadianceSample{background, std::numeric_limits<float>::infinity()};
+                continue;
+            }
+            samples[k].r = std::max(h.t, 1e-6f);
+            raytrace::SurfacePoint sp = scene_.rays().surface(r, h);
+            sp.P = transformPoint(toCamera, sp.P);
+            const Mat4 normalMatrix = glm::transpose(scene_.cameraToWorld());
+            sp.N = Vec3(normalMatrix * Vec4(sp.N, 0.0f));
+            sp.Ng = Vec3(normalMatrix * Vec4(sp.Ng, 0.0f));
+            hits.push_back(sp);
+            I.push_back(transformVector(toCamera, dirs[k]));
+            which.push_back(k);
+        }
+        std::vector<ShadeVec> L(hits.size(), ShadeVec(0.0f));
+        if (hitShader_ && !hits.empty()) hitShader_->hitRadiance(hits.data(), I.data(), hits.size(), L.data());
+        for (size_t h = 0; h < hits.size(); ++h) samples[which[h]].L = L[h];
+    };
+    const bool cached = ic && ic->cache && req.maxerror != 0;
+    for (size_t i = 0; i < n; ++i) {
+        const Vec3 Pw = toWorldPoint(P[i]);
+        Vec3 Nw = toWorldVector(N[i]);
+        const float len = glm::length(Nw);
+        if (!(len > 0)) {
+            out[i] = ShadeVec(0.0f);
+            continue;
+        }
+        Nw /= len;
+        const uint32_t seed = pointSeed(P[i], ic ? ic->owner : 0u);
+        if (!cached) {
+            // Brute force: this point's own hemisphere, E / pi = the mean radiance (eq. 2.2).
+            icache::Frame frame = icache::Frame::around(Nw);
+            icache::Stratification s = icache::Stratification::forSamples(req.samples);
+            std::vector<Vec3> dirs;
+            icache::hemisphereDirections(frame, s, seed, dirs);
+            std::vector<icache::RadianceSample> samples(dirs.size());
+            sampler(Pw, Nw, dirs, samples);
+            ShadeVec sum(0.0f);
+            for (const auto& smp : samples) sum += smp.L;
+            out[i] = sum / float(std::max<size_t>(1, samples.size()));
+            continue;
+        }
+        icache::Interpolated q;
+        if (ic->cache->query(Pw, Nw, q, ic->smoothing, ic->visible)) {
+            out[i] = q.E * (1.0f / 3.14159265f);
+            if (ic->interpolated) ic->interpolated->fetch_add(1, std::memory_order_relaxed);
+            continue;
+        }
+        // Algorithm 5: none reaches the point, a record is made here.
+        const float pixel = ic->pixelSize ? ic->pixelSize(P[i]) : 0.0f;
+        icache::Record rec = ic->cache->make(Pw, Nw, pixel, sampler, seed, 0, req.samples);
+        rec.owner = ic->owner;
+        ic->cache->insert(rec);
+        if (ic->created) ic->created->fetch_add(1, std::memory_order_relaxed);
+        out[i] = rec.E * (1.0f / 3.14159265f);
+    }
 }
 
 }  // namespace reyes

@@ -5,7 +5,9 @@
 #pragma once
 
 #include <cstdint>
+#include <functional>
 
+#include "icache/cache.h"
 #include "reyes/trace_scene.h"
 #include "shading/shading.h"
 
@@ -19,6 +21,24 @@ class HitShader {
     /// miss, to be left black).
     virtual void shadeHits(const raytrace::SurfacePoint* hits, const ShadeVec* I, size_t n,
                            int depth, ShadeVec* Ci) const = 0;
+    /// The radiance leaving each hit towards -I for indirect diffuse light (book §4.3): its
+    /// direct light times its diffuse reflectance (Cs), as a matte surface would shade it.
+    virtual void hitRadiance(const raytrace::SurfacePoint* hits, const ShadeVec* I, size_t n,
+                             ShadeVec* L) const = 0;
+};
+
+/// What indirectDiffuse() needs of the renderer for one grid: the frame's irradiance cache,
+/// which of its records the grid may use (so that what it gets does not depend on thread
+/// timing), the tag its own records get, and the pixel size projected to a point.
+struct IrradianceContext {
+    icache::Cache* cache = nullptr;  ///< null: every point samples its own hemisphere
+    uint32_t owner = 0;
+    std::function<bool(const icache::Record&)> visible;
+    std::function<float(const ShadeVec& cameraP)> pixelSize;
+    ShadeVec background{0.0f};  ///< what rays that hit nothing bring
+    float smoothing = 1;
+    std::atomic<uint64_t>* created = nullptr;      ///< counters for --stats
+    std::atomic<uint64_t>* interpolated = nullptr;
 };
 
 class TraceServices : public RayServices {
@@ -26,9 +46,10 @@ class TraceServices : public RayServices {
     /// `offset`: world-space offset of rays leaving the surface being shaded. `depth`: how
     /// many trace() calls deep this grid is (0: camera grids).
     TraceServices(const TraceScene& scene, float offset, float rayTime, int depth,
-                  const HitShader* hitShader, int maxDepth)
+                  const HitShader* hitShader, int maxDepth,
+                  const IrradianceContext* irradiance = nullptr)
         : scene_(scene), offset_(offset), time_(rayTime), depth_(depth), hitShader_(hitShader),
-          maxDepth_(maxDepth) {}
+          maxDepth_(maxDepth), irradiance_(irradiance) {}
 
     void transmission(const ShadeVec* from, const ShadeVec* to, size_t n,
                       ShadeVec* out) const override;
@@ -38,6 +59,8 @@ class TraceServices : public RayServices {
                    float* out) const override;
     void trace(const ShadeVec* P, const ShadeVec* R, size_t n, ShadeVec* colour,
                float* distance, bool shade = true) const override;
+    void indirectDiffuse(const ShadeVec* P, const ShadeVec* N, size_t n,
+                         const IndirectRequest& request, ShadeVec* out) const override;
 
   private:
     Vec3 toWorldPoint(const ShadeVec& p) const;
@@ -48,6 +71,7 @@ class TraceServices : public RayServices {
     int depth_;
     const HitShader* hitShader_;
     int maxDepth_;
+    const IrradianceContext* irradiance_;
 };
 
 /// A hash of a point's position and a counter, for per-point random numbers that do not

@@ -157,6 +157,8 @@ class GridServices : public ShadingServices {
         rayPrim_ = ctx;
         depth_ = depth;
     }
+    /// indirectdiffuse() goes through this view of the frame's irradiance cache.
+    void setIrradiance(const IrradianceContext* ic) { irradiance_ = ic; }
     const RayServices* rays() const override {
         if (!provider_) return nullptr;
         if (!rays_) {
@@ -165,7 +167,7 @@ class GridServices : public ShadingServices {
             rays_ = std::make_unique<TraceServices>(*ts, ts->offsetFor(rayPrim_),
                                                     ts->rayTime(open_), depth_,
                                                     provider_->hitShader(),
-                                                    provider_->maxTraceDepth());
+                                                    provider_->maxTraceDepth(), irradiance_);
         }
         return rays_.get();
     }
@@ -328,6 +330,7 @@ class GridServices : public ShadingServices {
     mutable std::vector<LightPlan> plan_;
     mutable ShadingGrid lightGrid_;
     const RayProvider* provider_ = nullptr;
+    const IrradianceContext* irradiance_ = nullptr;
     const PrimitiveContext* rayPrim_ = nullptr;
     int depth_ = 0;
     mutable std::unique_ptr<TraceServices> rays_;
@@ -353,6 +356,8 @@ class FrameRenderer : public RayProvider, public HitShader {
     int maxTraceDepth() const override { return maxTraceDepth_; }
     void shadeHits(const raytrace::SurfacePoint* hits, const ShadeVec* I, size_t n, int depth,
                    ShadeVec* Ci) const override;
+    void hitRadiance(const raytrace::SurfacePoint* hits, const ShadeVec* I, size_t n,
+                     ShadeVec* L) const override;
 
   private:
     /// Shaders, lights and transformations of a primitive (primsMutex_ held).
@@ -370,7 +375,10 @@ class FrameRenderer : public RayProvider, public HitShader {
     /// `current` on (null: from the start). False when it is not visible to the camera.
     void addPrimitive(const FramePrimitive& fp, uint64_t key, const Bucket* current);
     void processBucket(Bucket& b);
-    std::shared_ptr<ShadedGrid> shade(DicedGrid& diced, const PrimState& prim, uint64_t key);
+    std::shared_ptr<ShadedGrid> shade(DicedGrid& diced, const PrimState& prim, uint64_t key,
+                                      const Bucket& bucket);
+    /// The irradiance cache's view for a grid of bucket `b` (see IrradianceContext).
+    IrradianceContext irradianceFor(const Bucket& b) const;
     void writeBucket(const Bucket& b, const std::vector<float>& pixels);
     void copyBucket(const Bucket& b, const std::vector<float>& pixels);
     std::vector<const LightShader*> lights_none_;  // imagers see no lights
@@ -416,6 +424,10 @@ class FrameRenderer : public RayProvider, public HitShader {
     mutable std::map<const PrimitiveContext*, std::unique_ptr<PrimState>> rayPrims_;
     int maxTraceDepth_ = 4;
     AreaLightTable areaLights_;
+    // The frame's irradiance cache (book chapter 2), and what it did.
+    std::unique_ptr<icache::Cache> irradiance_;
+    ShadeVec irradianceBackground_{0.0f};
+    mutable std::atomic<uint64_t> recordsCreated_{0}, recordsInterpolated_{0};
 };
 
 void FrameRenderer::warnOnce(const std::string& what, const SourceLoc& loc) {
@@ -594,6 +606,34 @@ void FrameRenderer::setup() {
         b.loc = frame_.options.imagerLoc;
         imager_ = shaders_->shader(b, "imager", Mat4(1.0f));
     }
+    // Option "irradiance" ...: the irradiance cache's settings (book §2.2).
+    {
+        icache::Settings ic;
+        const auto& v = frame_.options.values;
+        auto number = [&](const char* name, float fallback) {
+            auto it = v.find(std::string("irradiance:") + name);
+            if (it == v.end()) return fallback;
+            if (!it->second.floats.empty()) return it->second.floats[0];
+            if (!it->second.ints.empty()) return float(it->second.ints[0]);
+            return fallback;
+        };
+        auto it = v.find("irradiance:weighting");
+        if (it != v.end() && !it->second.strings.empty() && it->second.strings[0] == "tabellion") {
+            ic.weighting = icache::Weighting::Tabellion;
+            ic.minimumDistance = true;
+            ic.accuracy = 1.5f;
+        }
+        ic.accuracy = std::max(1e-3f, number("accuracy", ic.accuracy));
+        ic.minPixels = std::max(0.0f, number("minpixels", ic.minPixels));
+        ic.maxPixels = std::max(ic.minPixels, number("maxpixels", ic.maxPixels));
+        ic.useGradients = number("gradients", 1) != 0;
+        ic.neighbourClamping = number("neighbourclamping", 1) != 0;
+        ic.gradientSpacingLimit = number("gradientlimit", 1) != 0;
+        if (number("cache", 1) != 0) irradiance_ = std::make_unique<icache::Cache>(ic);
+        auto bg = v.find("irradiance:background");
+        if (bg != v.end() && bg->second.floats.size() >= 3)
+            irradianceBackground_ = Vec3(bg->second.floats[0], bg->second.floats[1], bg->second.floats[2]);
+    }
     // Option "trace" "int maxdepth": how many trace() calls deep hits are shaded.
     auto depth = frame_.options.values.find("trace:maxdepth");
     if (depth != frame_.options.values.end()) {
@@ -725,7 +765,7 @@ void FrameRenderer::planOutputs() {
 }
 
 std::shared_ptr<ShadedGrid> FrameRenderer::shade(DicedGrid& d, const PrimState& prim,
-                                                 uint64_t key) {
+                                                 uint64_t key, const Bucket& bucket) {
     const size_t n = d.count();
     const float open = camera_.shutterOpen(), close = camera_.shutterClose();
     // Object-space positions at time t, between deformation keys.
@@ -813,6 +853,8 @@ std::shared_ptr<ShadedGrid> FrameRenderer::shade(DicedGrid& d, const PrimState& 
     GridServices services(prim.lights, frame_, M, open, *prim.attrs, textures_.get(), camera_);
     services.enableRays(this, prim.ctx.get(), 0);
     services.setAreaLights(&areaLights_);
+    const IrradianceContext irradiance = irradianceFor(bucket);
+    services.setIrradiance(&irradiance);
     if (prim.displacement) {
         // Displacement at shutter open moves P (and sets N); the same object-space offset
         // moves every motion key, so the displaced surface blurs as the undisplaced one would.
@@ -1145,7 +1187,7 @@ void FrameRenderer::processBucket(Bucket& b) {
             micropolygons_ += uint64_t(d->nu) * uint64_t(d->nv);
             auto ts = Clock::now();
             std::shared_ptr<const ShadedGrid> grid =
-                shade(*d, *item.prim, mixKey(item.key, ++child));
+                shade(*d, *item.prim, mixKey(item.key, ++child), b);
             auto tsample = Clock::now();
             shadeTime += (tsample - ts).count();
             int i0, j0, i1, j1;
@@ -1358,6 +1400,99 @@ void addEmission(const PrimState& prim, ShadingGrid& g) {
         if (glm::dot(g.N[i], g.I[i]) < 0) g.Ci[i] += g.Oi[i] * intensity * colour;
 }
 
+IrradianceContext FrameRenderer::irradianceFor(const Bucket& b) const {
+    IrradianceContext ic;
+    ic.cache = irradiance_.get();
+    // A bucket starts when the buckets above and to its left are done, so the records of
+    // every bucket (i', j') with i' <= i and j' <= j are in the cache before it starts, and no
+    // others are certain to be: it sees exactly those (and its own), whatever the threads.
+    const uint32_t i = uint32_t(b.i), j = uint32_t(b.j);
+    ic.owner = (j << 16) | (i & 0xffffu);
+    ic.visible = [i, j](const icache::Record& r) {
+        return (r.owner & 0xffffu) <= i && (r.owner >> 16) <= j;
+    };
+    ic.pixelSize = [this](const ShadeVec& p) {
+        // The raster footprint of a camera-space step at p.
+        const float step = std::max(1e-4f, 1e-3f * std::fabs(p.z));
+        if (camera_.perspective() && p.z < camera_.hither()) return 0.0f;
+        Vec3 a = camera_.toRaster(p), c = camera_.toRaster(p + Vec3(step, 0, 0));
+        const float pixels = std::fabs(c.x - a.x);
+        return pixels > 0 ? step / pixels : 0.0f;
+    };
+    ic.background = irradianceBackground_;
+    ic.created = &recordsCreated_;
+    ic.interpolated = &recordsInterpolated_;
+    return ic;
+}
+
+void FrameRenderer::hitRadiance(const raytrace::SurfacePoint* hits, const ShadeVec* I, size_t n,
+                                ShadeVec* L) const {
+    std::vector<std::pair<uint32_t, std::vector<size_t>>> groups;
+    std::map<uint32_t, size_t> slot;
+    for (size_t i = 0; i < n; ++i) {
+        L[i] = ShadeVec(0.0f);
+        if (!hits[i].mesh) continue;
+        auto [it, fresh] = slot.emplace(hits[i].user, groups.size());
+        if (fresh) groups.push_back({hits[i].user, {}});
+        groups[it->second].second.push_back(i);
+    }
+    const float open = camera_.shutterOpen();
+    for (auto& [user, idx] : groups) {
+        std::shared_ptr<const PrimitiveContext> ctx = trace_->primitive(user);
+        if (!ctx) continue;
+        const PrimState& prim = *rayPrimitive(ctx);
+        const size_t m = idx.size();
+        ShadingGrid g;
+        g.nu = int(m) - 1;
+        g.nv = 0;
+        g.P.resize(m);
+        g.N.resize(m);
+        g.Ng.resize(m);
+        g.I.resize(m);
+        g.dPdu.assign(m, Vec3(0.0f));
+        g.dPdv.assign(m, Vec3(0.0f));
+        g.u.assign(m, 0.0f);
+        g.v.assign(m, 0.0f);
+        g.s.assign(m, 0.0f);
+        g.t.assign(m, 0.0f);
+        g.Cs.assign(m, prim.attrs->color);
+        g.Os.assign(m, prim.attrs->opacity);
+        const raytrace::Mesh& mesh = *hits[idx[0]].mesh;
+        for (size_t k = 0; k < m; ++k) {
+            const raytrace::SurfacePoint& h = hits[idx[k]];
+            g.P[k] = h.P;
+            Vec3 nn = glm::length(h.N) > 0 ? glm::normalize(h.N) : glm::normalize(h.Ng);
+            // The side the ray came from.
+            if (glm::dot(nn, I[idx[k]]) > 0) nn = -nn;
+            g.N[k] = g.Ng[k] = nn;
+            g.I[k] = I[idx[k]];
+        }
+        for (size_t var = 0; var < mesh.vars.size(); ++var)
+            if (mesh.vars[var].name == "Cs")
+                for (size_t k = 0; k < m; ++k) {
+                    float c[3];
+                    raytrace::Scene::interpolate(hits[idx[k]], var, c);
+                    g.Cs[k] = Vec3(c[0], c[1], c[2]);
+                }
+        GridServices services(prim.lights, frame_, prim.open, open, *prim.attrs, textures_.get(),
+                              camera_);
+        services.enableRays(this, ctx.get(), maxTraceDepth_);
+        services.setAreaLights(&areaLights_);
+        // Direct light times the diffuse reflectance: a matte surface of colour Cs (§4.3).
+        LightSample sample;
+        for (size_t l = 0; l < services.lightCount(); ++l) {
+            services.illuminate(l, g, sample);
+            if (sample.ambient) continue;
+            for (size_t k = 0; k < m && k < sample.Cl.size() && k < sample.L.size(); ++k) {
+                float len = glm::length(sample.L[k]);
+                if (!(len > 0)) continue;
+                float cosine = glm::dot(g.N[k], sample.L[k] / len);
+                if (cosine > 0) L[idx[k]] += g.Cs[k] * sample.Cl[k] * cosine;
+            }
+        }
+    }
+}
+
 const TraceScene* FrameRenderer::traceScene() const {
     tbb::collaborative_call_once(traceOnce_, [&] { trace_ = std::make_unique<TraceScene>(frame_, camera_); });
     return trace_.get();
@@ -1488,6 +1623,13 @@ void FrameRenderer::render() {
     }
     double renderSeconds = seconds(Clock::now() - start);
     auto w0 = Clock::now();
+    // Option "irradiance" "string writefile" ["name.icache"]: the cache for later renders.
+    auto file = frame_.options.values.find("irradiance:writefile");
+    if (irradiance_ && file != frame_.options.values.end() && !file->second.strings.empty()) {
+        std::string why, name = substituteFrame(file->second.strings[0], frame_.frameNumber);
+        if (!irradiance_->save(name, &why))
+            diag_.report(ErrorCode::System, Severity::Error, SourceLoc{}, "irradiance cache: " + why);
+    }
     if (settings_.onImage) settings_.onImage(fb_, frame_);
     if (settings_.writeDisplays) writeOutputs(renderSeconds);
     if (lost_ > 0)
@@ -1504,6 +1646,11 @@ void FrameRenderer::render() {
                  SourceLoc{});
     if (Stats* st = settings_.stats) {
         if (trace_) trace_->report(*st);
+        if (irradiance_) {
+            st->add("irradiance.records", int64_t(irradiance_->size()));
+            st->add("irradiance.records_made", int64_t(recordsCreated_.load()));
+            st->add("irradiance.interpolated", int64_t(recordsInterpolated_.load()));
+        }
         st->add("reyes.eye_culled", int64_t(eyeCulled_.load()));
         st->add("reyes.buckets", int64_t(total));
         st->add("reyes.primitives", int64_t(frame_.primitives.size()));

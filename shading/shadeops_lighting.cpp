@@ -147,6 +147,27 @@ void opOcclusion(Vm& vm, const Instr& in) {
     for (size_t k = 0; k < active.size(); ++k) at(vm, in.dst, active[k]) = out[k];
 }
 
+// indirectdiffuse(P, N, samples [, "maxdist", d, "maxerror", e]): one bounce of diffuse light.
+void opIndirectdiffuse(Vm& vm, const Instr& in) {
+    const RayServices* rays = vm.services() ? vm.services()->rays() : nullptr;
+    std::vector<size_t> active = activePoints(vm, in.dst);
+    std::vector<ShadeVec> out(active.size(), ShadeVec(0.0f));
+    if (rays && !active.empty()) {
+        IndirectRequest req;
+        req.samples = std::max(1, int(at(vm, in.args[2], 0)));
+        for (size_t k = 3; k + 1 < in.args.size(); k += 2) {
+            const std::string& name = vm.str(in.args[k]);
+            if (name == "maxdist") req.maxdist = at(vm, in.args[k + 1], 0);
+            else if (name == "maxerror") req.maxerror = at(vm, in.args[k + 1], 0);
+            else if (name == "samples") req.samples = std::max(1, int(at(vm, in.args[k + 1], 0)));
+        }
+        std::vector<ShadeVec> P = activeTriples(vm, in.args[0], active),
+                              N = activeTriples(vm, in.args[1], active);
+        rays->indirectDiffuse(P.data(), N.data(), active.size(), req, out.data());
+    }
+    for (size_t k = 0; k < active.size(); ++k) setVec(vm, in.dst, active[k], out[k]);
+}
+
 // trace(P, R): the colour seen along the ray.
 void opTrace(Vm& vm, const Instr& in) {
     const RayServices* rays = vm.services() ? vm.services()->rays() : nullptr;
@@ -182,7 +203,7 @@ void addLightingBuiltins(std::vector<Builtin>& out) {
     out.push_back({"transmission", A::Color, {A::Point, A::Point}, opTransmission, true, true});
     out.push_back({"occlusion", A::Float, {A::Point, A::Point, A::Float}, opOcclusion, true,
                    true});
-    out.push_back({"indirectdiffuse", A::Color, {A::Point, A::Point, A::Float}, opConstant<0>,
+    out.push_back({"indirectdiffuse", A::Color, {A::Point, A::Point, A::Float}, opIndirectdiffuse,
                    true, true});
 
 

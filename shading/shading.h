@@ -73,6 +73,15 @@ struct OcclusionRequest {
     float coneangle = 1.5707963f;  ///< half-angle of the cone around N
 };
 
+/// indirectdiffuse()'s options (PRMan names).
+struct IndirectRequest {
+    int samples = 64;
+    float maxdist = 1e30f;
+    /// The irradiance cache's accuracy (Ward's a); negative: the renderer's setting; 0: no
+    /// cache (every point samples its own hemisphere).
+    float maxerror = -1;
+};
+
 /// The ray-traced queries of shaders (trace, transmission, occlusion, ray-traced shadows),
 /// over a batch of points in current space. The renderer answers them from its trace scene;
 /// rays leave the surface being shaded, offset past its coarse version.
@@ -93,6 +102,12 @@ public:
     /// hit).
     virtual void trace(const ShadeVec* P, const ShadeVec* R, size_t n, ShadeVec* colour,
                        float* distance, bool shade = true) const = 0;
+    /// Indirect diffuse light at each point (one bounce, from the irradiance cache or brute
+    /// force), scaled like diffuse(): a white surface under a uniform environment of 1 gets 1.
+    virtual void indirectDiffuse(const ShadeVec* P, const ShadeVec* N, size_t n,
+                                 const IndirectRequest& request, ShadeVec* out) const {
+        for (size_t i = 0; i < n; ++i) out[i] = ShadeVec(0.0f);
+    }
 };
 
 class ShadingServices {

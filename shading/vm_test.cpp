@@ -307,7 +307,7 @@ TEST_CASE("the whole standard library compiles", "[shading][vm][stdlib]") {
         CHECK(s);
         ++count;
     }
-    CHECK(count == 18);
+    CHECK(count == 19);
 }
 
 TEST_CASE("noise, pnoise and cellnoise", "[shading][vm][noise]") {
