@@ -37,21 +37,42 @@ bool Cache::query(const Vec3& p, const Vec3& n, Interpolated& out, float smoothi
     const float s = std::max(smoothing, 1e-3f);
     const float accuracy = settings_.weighting == Weighting::Ward ? settings_.accuracy * s
                                                                   : settings_.accuracy / s;
-    Color sum(0.0f);
-    Vec3 dominant[3] = {Vec3(0.0f), Vec3(0.0f), Vec3(0.0f)};
-    float weights = 0;
-    int used = 0;
+    // The records that contribute, summed in an order of their own (by position), not in the
+    // order they were inserted: the same set gives the same sum to the bit, whatever order
+    // threads made them in.
+    struct Contribution {
+        const Record* r;
+        float w;
+    };
+    thread_local std::vector<Contribution> found;
+    found.clear();
     octree_.lookup(p, [&](uint32_t id) {
         const Record& r = record(id);
         if (visible && !visible(r)) return;
         const float w = weight(settings_.weighting, accuracy, r, p, n);
         if (!(w > 0) || inFront(r, p, n, settings_.inFrontTolerance)) return;
+        found.push_back({&r, w});
+    });
+    std::sort(found.begin(), found.end(), [](const Contribution& a, const Contribution& b) {
+        const Vec3 &pa = a.r->P, &pb = b.r->P;
+        if (pa.x != pb.x) return pa.x < pb.x;
+        if (pa.y != pb.y) return pa.y < pb.y;
+        if (pa.z != pb.z) return pa.z < pb.z;
+        return a.r < b.r;
+    });
+    Color sum(0.0f);
+    Vec3 dominant[3] = {Vec3(0.0f), Vec3(0.0f), Vec3(0.0f)};
+    float weights = 0;
+    int used = 0;
+    for (const Contribution& c : found) {
+        const Record& r = *c.r;
+        const float w = c.w;
         // eq. 2.6 with eq. 2.7
         sum += w * (settings_.useGradients ? extrapolate(r, p, n) : r.E);
-        for (int c = 0; c < 3; ++c) dominant[c] += w * r.dominant[c];
+        for (int ch = 0; ch < 3; ++ch) dominant[ch] += w * r.dominant[ch];
         weights += w;
         ++used;
-    });
+    }
     out = Interpolated{};
     out.weightSum = weights;
     out.records = used;
@@ -113,7 +134,8 @@ Record Cache::make(const Vec3& p, const Vec3& n, float pixelSize, const Hemisphe
 }
 
 // Algorithm 6: R_i and R_j of nearby records may not differ by more than their distance.
-void Cache::clampNeighbours(Record& fresh) {
+void Cache::clampNeighbours(Record& fresh, const std::function<bool(const Record&)>& visible,
+                            const std::function<bool(const Record&)>& mayChange) {
     const float Ri = fresh.R.load(std::memory_order_relaxed);
     // Every record whose validity sphere overlaps this one's is referenced by a node that
     // overlaps this one's: a sphere query finds them all.
@@ -123,6 +145,7 @@ void Cache::clampNeighbours(Record& fresh) {
     octree_.overlapping(fresh.P, reach, [&](uint32_t id) {
         if (!seen.insert(id).second) return;
         const Record& r = record(id);
+        if (visible && !visible(r)) return;
         const float d = glm::length(r.P - fresh.P);
         // Their validity areas overlap, and the neighbour passes the "in front" test.
         if (d > validityRadius(settings_.weighting, settings_.accuracy, Ri) +
@@ -141,6 +164,7 @@ void Cache::clampNeighbours(Record& fresh) {
     fresh.R.store(std::clamp(own, fresh.Rmin, fresh.Rmax), std::memory_order_relaxed);
     for (uint32_t id : near) {
         Record& r = const_cast<Record&>(record(id));
+        if (mayChange && !mayChange(r)) continue;
         const float d = glm::length(r.P - fresh.P);
         const float clamped = std::min(r.Roriginal.load(std::memory_order_relaxed), own + d);
         r.Roriginal.store(clamped, std::memory_order_relaxed);
@@ -163,10 +187,11 @@ uint32_t Cache::store(const Record& r) {
     return id;
 }
 
-uint32_t Cache::insert(const Record& record) {
+uint32_t Cache::insert(const Record& record, const std::function<bool(const Record&)>& visible,
+                       const std::function<bool(const Record&)>& mayChange) {
     std::lock_guard lock(writer_);
     Record r = record;
-    if (settings_.neighbourClamping) clampNeighbours(r);
+    if (settings_.neighbourClamping) clampNeighbours(r, visible, mayChange);
     return store(r);
 }
 

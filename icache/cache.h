@@ -108,8 +108,13 @@ class Cache {
     /// takes the settings'.
     Record make(const Vec3& p, const Vec3& n, float pixelSize, const HemisphereSampler& sampler,
                 uint32_t seed, float time = 0, int samples = 0) const;
-    /// Stores a record made elsewhere (make(), a file, another tile), clamping neighbours.
-    uint32_t insert(const Record& record);
+    /// Stores a record made elsewhere (make(), a file, another tile), clamping neighbours:
+    /// the new record by every neighbour `visible` accepts, and those of them `mayChange`
+    /// accepts by it (a renderer that wants results independent of thread timing lets a
+    /// tile change only its own records). Empty predicates accept all.
+    uint32_t insert(const Record& record,
+                    const std::function<bool(const Record&)>& visible = nullptr,
+                    const std::function<bool(const Record&)>& mayChange = nullptr);
 
     size_t size() const { return count_.load(std::memory_order_acquire); }
     const Record& record(uint32_t i) const;
@@ -122,7 +127,8 @@ class Cache {
 
   private:
     float indexRadius(float R) const;
-    void clampNeighbours(Record& fresh);
+    void clampNeighbours(Record& fresh, const std::function<bool(const Record&)>& visible,
+                         const std::function<bool(const Record&)>& mayChange);
     uint32_t store(const Record& r);
 
     Settings settings_;

@@ -250,7 +250,11 @@ void TraceServices::indirectDiffuse(const ShadeVec* P, const ShadeVec* N, size_t
         const float pixel = ic->pixelSize ? ic->pixelSize(P[i]) : 0.0f;
         icache::Record rec = ic->cache->make(Pw, Nw, pixel, sampler, seed, 0, req.samples);
         rec.owner = ic->owner;
-        ic->cache->insert(rec);
+        // Neighbour clamping changes only this bucket's own records: others' are read by
+        // buckets running meanwhile, and must stay as they were when those started.
+        const uint32_t owner = ic->owner;
+        ic->cache->insert(rec, ic->visible,
+                          [owner](const icache::Record& r) { return r.owner == owner; });
         if (ic->created) ic->created->fetch_add(1, std::memory_order_relaxed);
         out[i] = rec.E * (1.0f / 3.14159265f);
     }

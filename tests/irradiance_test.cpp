@@ -1,0 +1,96 @@
+// The irradiance cache inside REYES renders: against brute-force hemisphere sampling at every
+// point, and independent of the number of threads.
+#include <catch2/catch.hpp>
+
+#include <cmath>
+#include <cstdio>
+
+#include "tests/render_harness.h"
+
+using namespace reyes;
+using reyes::test::render;
+using reyes::test::TempDir;
+
+namespace {
+
+// Indirect light only, on the inside of an open box lit by a point light with ray-traced
+// shadows: maxerror 0 samples every point's own hemisphere.
+std::string boxScene(const std::string& shaderFolder, int samples, float maxerror, int res) {
+    char buf[2048];
+    std::snprintf(buf, sizeof buf,
+                  "Option \"searchpath\" \"shader\" [\"%s:@\"]\n"
+                  "Format %d %d 1\nPixelSamples 2 2\nProjection \"perspective\" \"fov\" [45]\n"
+                  "Translate 0 0 3\nWorldBegin\n"
+                  "LightSource \"pointlight\" 1 \"from\" [0.3 0.8 -0.2] \"intensity\" [0.6] "
+                  "\"shadowname\" [\"raytrace\"]\n"
+                  "Surface \"indirectonly\" \"samples\" [%d] \"maxerror\" [%g]\n"
+                  "Color [0.8 0.8 0.8]\n"
+                  "Polygon \"P\" [-1 -1 1  1 -1 1  1 -1 -1  -1 -1 -1]\n"   // floor
+                  "Polygon \"P\" [-1 1 -1  1 1 -1  1 1 1  -1 1 1]\n"       // ceiling
+                  "Polygon \"P\" [-1 -1 1  -1 1 1  1 1 1  1 -1 1]\n"       // back
+                  "Color [0.8 0.2 0.1]\n"
+                  "Polygon \"P\" [-1 -1 -1  -1 1 -1  -1 1 1  -1 -1 1]\n"   // left
+                  "Color [0.1 0.6 0.2]\n"
+                  "Polygon \"P\" [1 -1 1  1 1 1  1 1 -1  1 -1 -1]\n"       // right
+                  "AttributeBegin\n  Color [0.9 0.9 0.9]\n  Translate -0.3 -0.6 0.2\n"
+                  "  Sphere 0.4 -0.4 0.4 360\nAttributeEnd\nWorldEnd\n",
+                  shaderFolder.c_str(), res, res, samples, maxerror);
+    return buf;
+}
+
+std::string writeShader(const TempDir& dir) {
+    dir.write("indirectonly.sl",
+              "surface indirectonly(float samples = 256; float maxerror = -1) {\n"
+              "    normal Nf = faceforward(normalize(N), I);\n"
+              "    Oi = 1;\n"
+              "    Ci = Cs * indirectdiffuse(P, Nf, samples, \"maxerror\", maxerror);\n"
+              "}\n");
+    return dir.path.string();
+}
+
+}  // namespace
+
+TEST_CASE("cached indirect light matches brute force", "[irradiance]") {
+    TempDir dir("irradiance");
+    const std::string folder = writeShader(dir);
+    auto brute = render(boxScene(folder, 1024, 0, 96));
+    auto cached = render(boxScene(folder, 1024, -1, 96));
+    INFO(brute.diagnostics << cached.diagnostics);
+    REQUIRE(brute.errors == 0);
+    REQUIRE(cached.errors == 0);
+    const FrameBuffer &a = brute.image(), &b = cached.image();
+    double sum2 = 0, sum = 0;
+    int n = 0;
+    for (int y = 0; y < a.height(); ++y)
+        for (int x = 0; x < a.width(); ++x)
+            for (int c = 0; c < 3; ++c) {
+                double d = b.pixel(x, y)[c] - a.pixel(x, y)[c];
+                sum2 += d * d;
+                sum += a.pixel(x, y)[c];
+                ++n;
+            }
+    double rms = std::sqrt(sum2 / n), mean = sum / n;
+    const double records = cached.stats->get("irradiance.records");
+    const double points = cached.stats->get("irradiance.interpolated") + records;
+    std::printf("irradiance cache vs brute force: RMS %.4f of a mean %.4f (%.1f%%), %g records "
+                "for %g shading points\n",
+                rms, mean, 100 * rms / mean, records, points);
+    CHECK(mean > 0.02);
+    CHECK(rms < 0.05 * mean);
+    CHECK(records < 0.25 * points);
+}
+
+TEST_CASE("cached indirect light does not depend on the number of threads", "[irradiance][threads]") {
+    TempDir dir("irradiance_threads");
+    const std::string folder = writeShader(dir);
+    const std::string rib = boxScene(folder, 256, -1, 40);
+    auto one = render(rib, 1), two = render(rib, 2);
+    REQUIRE(one.errors == 0);
+    size_t differ = 0;
+    const FrameBuffer &a = one.image(), &b = two.image();
+    for (int y = 0; y < a.height(); ++y)
+        for (int x = 0; x < a.width(); ++x)
+            for (int c = 0; c < 4; ++c) differ += a.pixel(x, y)[c] != b.pixel(x, y)[c];
+    CHECK(differ == 0);
+    CHECK(one.stats->get("irradiance.records") == two.stats->get("irradiance.records"));
+}
