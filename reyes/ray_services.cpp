@@ -217,7 +217,19 @@ void TraceServices::indirectDiffuse(const ShadeVec* P, const ShadeVec* N, size_t
         for (size_t h = 0; h < hits.size(); ++h) samples[which[h]].L = L[h];
     };
     const bool cached = ic && ic->cache && req.maxerror != 0;
-    for (size_t i = 0; i < n; ++i) {
+    // Points in bit-reversed order of their index, a hierarchical order over the grid (book
+    // §3.1, Fig. 3.1 b): the first records spread out over it, the rest fill between them.
+    std::vector<size_t> order;
+    order.reserve(n);
+    int bits = 0;
+    while ((size_t(1) << bits) < n) ++bits;
+    for (size_t k = 0; k < (size_t(1) << bits); ++k) {
+        size_t r = 0;
+        for (int b = 0; b < bits; ++b)
+            if (k & (size_t(1) << b)) r |= size_t(1) << (bits - 1 - b);
+        if (r < n) order.push_back(r);
+    }
+    for (size_t i : order) {
         const Vec3 Pw = toWorldPoint(P[i]);
         Vec3 Nw = toWorldVector(N[i]);
         const float len = glm::length(Nw);

@@ -377,6 +377,8 @@ class FrameRenderer : public RayProvider, public HitShader {
     void processBucket(Bucket& b);
     std::shared_ptr<ShadedGrid> shade(DicedGrid& diced, const PrimState& prim, uint64_t key,
                                       const Bucket& bucket);
+    void makeBuckets();
+    void runBuckets();
     /// The irradiance cache's view for a grid of bucket `b` (see IrradianceContext).
     IrradianceContext irradianceFor(const Bucket& b) const;
     void writeBucket(const Bucket& b, const std::vector<float>& pixels);
@@ -427,6 +429,12 @@ class FrameRenderer : public RayProvider, public HitShader {
     // The frame's irradiance cache (book chapter 2), and what it did.
     std::unique_ptr<icache::Cache> irradiance_;
     ShadeVec irradianceBackground_{0.0f};
+    static constexpr int kPrepass = 0, kFinalPass = 1;
+    int pass_ = kFinalPass;
+    bool prepass_ = true;
+    float smoothing_ = 1.5f;
+    double prepassSeconds_ = 0;
+    size_t prepassRecords_ = 0;
     mutable std::atomic<uint64_t> recordsCreated_{0}, recordsInterpolated_{0};
 };
 
@@ -551,6 +559,22 @@ void FrameRenderer::place(Item item, const Bucket* current) {
     b.queue.push_back(std::move(item));
 }
 
+void FrameRenderer::makeBuckets() {
+    buckets_.clear();
+    for (int j = 0; j < nby_; ++j)
+        for (int i = 0; i < nbx_; ++i) {
+            auto b = std::make_unique<Bucket>();
+            b->i = i;
+            b->j = j;
+            b->x0 = camera_.cropX0 + i * bw_;
+            b->y0 = camera_.cropY0 + j * bh_;
+            b->x1 = std::min(b->x0 + bw_, camera_.cropX1);
+            b->y1 = std::min(b->y0 + bh_, camera_.cropY1);
+            b->waiting = (i > 0) + (j > 0);
+            buckets_.push_back(std::move(b));
+        }
+}
+
 void FrameRenderer::setup() {
     const RenderOptions& o = frame_.options;
     if (!filter_.set(o.filter, o.filterWidth[0], o.filterWidth[1])) {
@@ -570,18 +594,7 @@ void FrameRenderer::setup() {
     int cw = camera_.cropX1 - camera_.cropX0, ch = camera_.cropY1 - camera_.cropY0;
     nbx_ = cw > 0 ? (cw + bw_ - 1) / bw_ : 0;
     nby_ = ch > 0 ? (ch + bh_ - 1) / bh_ : 0;
-    for (int j = 0; j < nby_; ++j)
-        for (int i = 0; i < nbx_; ++i) {
-            auto b = std::make_unique<Bucket>();
-            b->i = i;
-            b->j = j;
-            b->x0 = camera_.cropX0 + i * bw_;
-            b->y0 = camera_.cropY0 + j * bh_;
-            b->x1 = std::min(b->x0 + bw_, camera_.cropX1);
-            b->y1 = std::min(b->y0 + bh_, camera_.cropY1);
-            b->waiting = (i > 0) + (j > 0);
-            buckets_.push_back(std::move(b));
-        }
+    makeBuckets();
     // Lights, in camera space at shutter open.
     float open = camera_.shutterOpen();
     shaders_ = std::make_unique<ShaderLibrary>(frame_.options.shaderPath, diag_);
@@ -629,6 +642,9 @@ void FrameRenderer::setup() {
         ic.useGradients = number("gradients", 1) != 0;
         ic.neighbourClamping = number("neighbourclamping", 1) != 0;
         ic.gradientSpacingLimit = number("gradientlimit", 1) != 0;
+        prepass_ = number("prepass", 1) != 0;
+        smoothing_ = std::max(1.0f, number("smoothing", 1.5f));
+        ic.maxSmoothing = std::max(ic.maxSmoothing, smoothing_);
         if (number("cache", 1) != 0) irradiance_ = std::make_unique<icache::Cache>(ic);
         auto bg = v.find("irradiance:background");
         if (bg != v.end() && bg->second.floats.size() >= 3)
@@ -1222,9 +1238,11 @@ void FrameRenderer::processBucket(Bucket& b) {
     shadeNs_ += shadeTime;
     sampleNs_ += sampleTime;
     auto t2 = Clock::now();
-    std::vector<float> pixels;
-    samples.resolve(filter_, depthFilter_, pixels);
-    writeBucket(b, pixels);
+    if (pass_ == kFinalPass) {  // the prepass only fills the irradiance cache
+        std::vector<float> pixels;
+        samples.resolve(filter_, depthFilter_, pixels);
+        writeBucket(b, pixels);
+    }
     filterNs_ += (Clock::now() - t2).count();
     micropolygonVisits_ += hs.micropolygons;
     culledBlocks_ += hs.culledBlocks;
@@ -1406,11 +1424,17 @@ IrradianceContext FrameRenderer::irradianceFor(const Bucket& b) const {
     // A bucket starts when the buckets above and to its left are done, so the records of
     // every bucket (i', j') with i' <= i and j' <= j are in the cache before it starts, and no
     // others are certain to be: it sees exactly those (and its own), whatever the threads.
-    const uint32_t i = uint32_t(b.i), j = uint32_t(b.j);
-    ic.owner = (j << 16) | (i & 0xffffu);
-    ic.visible = [i, j](const icache::Record& r) {
-        return (r.owner & 0xffffu) <= i && (r.owner >> 16) <= j;
+    // Tags: bit 31 the pass, bits 16-30 the bucket row, 0-15 its column. The final pass
+    // sees the whole prepass too (it is done before the frame starts).
+    const uint32_t i = uint32_t(b.i) & 0xffffu, j = uint32_t(b.j) & 0x7fffu;
+    const uint32_t pass = pass_ == kFinalPass ? 1u : 0u;
+    ic.owner = (pass << 31) | (j << 16) | i;
+    ic.visible = [i, j, pass](const icache::Record& r) {
+        const uint32_t rp = r.owner >> 31, ri = r.owner & 0xffffu, rj = (r.owner >> 16) & 0x7fffu;
+        return rp < pass || (ri <= i && rj <= j);
     };
+    // Smoothing (§3.1.3): the frame reads the prepass's records with the accuracy eased.
+    ic.smoothing = pass_ == kFinalPass && prepassRecords_ > 0 ? smoothing_ : 1.0f;
     ic.pixelSize = [this](const ShadeVec& p) {
         // The raster footprint of a camera-space step at p.
         const float step = std::max(1e-4f, 1e-3f * std::fabs(p.z));
@@ -1585,12 +1609,7 @@ void FrameRenderer::shadeHits(const raytrace::SurfacePoint* hits, const ShadeVec
     }
 }
 
-void FrameRenderer::render() {
-    auto start = Clock::now();
-    setup();
-    // Primitives: shaders bound, transformations to camera space, first buckets.
-    for (const FramePrimitive& fp : frame_.primitives)
-        addPrimitive(fp, mixKey(uint64_t(fp.context->id) << 20, 0), nullptr);
+void FrameRenderer::runBuckets() {
     // Buckets in a wavefront from the top left: a bucket starts when the ones above and to its
     // left are done, since only they can hand it geometry.
     int total = int(buckets_.size());
@@ -1601,7 +1620,7 @@ void FrameRenderer::render() {
             first.begin(), first.end(), [&](Bucket* b, tbb::feeder<Bucket*>& feeder) {
                 processBucket(*b);
                 int done = ++bucketsDone_;
-                if (settings_.progress) {
+                if (settings_.progress && pass_ == kFinalPass) {
                     std::lock_guard lock(progressMutex_);
                     settings_.progress(done, total);
                 }
@@ -1621,6 +1640,35 @@ void FrameRenderer::render() {
     } else {
         run();
     }
+}
+
+void FrameRenderer::render() {
+    auto start = Clock::now();
+    setup();
+    // Primitives: shaders bound, transformations to camera space, first buckets.
+    for (const FramePrimitive& fp : frame_.primitives)
+        addPrimitive(fp, mixKey(uint64_t(fp.context->id) << 20, 0), nullptr);
+    // Two-pass rendering (book §3.1) when a surface asks for cached indirect light: a
+    // prepass that only fills the cache, then the frame, reading it with the accuracy eased
+    // by the smoothing factor (records are still made where the prepass left a gap).
+    bool usesCache = false;
+    for (const auto& [binding, shader] : surfaces_)
+        if (shader && shader->calls("indirectdiffuse")) usesCache = true;
+    if (usesCache && irradiance_ && prepass_) {
+        auto p0 = Clock::now();
+        pass_ = kPrepass;
+        runBuckets();
+        // Everything again for the frame itself.
+        pass_ = kFinalPass;
+        bucketsDone_ = 0;
+        prims_.clear();
+        makeBuckets();
+        for (const FramePrimitive& fp : frame_.primitives)
+            addPrimitive(fp, mixKey(uint64_t(fp.context->id) << 20, 0), nullptr);
+        prepassSeconds_ = seconds(Clock::now() - p0);
+        prepassRecords_ = irradiance_->size();
+    }
+    runBuckets();
     double renderSeconds = seconds(Clock::now() - start);
     auto w0 = Clock::now();
     // Option "irradiance" "string writefile" ["name.icache"]: the cache for later renders.
@@ -1650,9 +1698,11 @@ void FrameRenderer::render() {
             st->add("irradiance.records", int64_t(irradiance_->size()));
             st->add("irradiance.records_made", int64_t(recordsCreated_.load()));
             st->add("irradiance.interpolated", int64_t(recordsInterpolated_.load()));
+            st->add("irradiance.prepass_records", int64_t(prepassRecords_));
+            st->add("time.irradiance_prepass_s", prepassSeconds_);
         }
         st->add("reyes.eye_culled", int64_t(eyeCulled_.load()));
-        st->add("reyes.buckets", int64_t(total));
+        st->add("reyes.buckets", int64_t(buckets_.size()));
         st->add("reyes.primitives", int64_t(frame_.primitives.size()));
         st->add("reyes.procedural_primitives", int64_t(expanded_.load()));
         st->add("reyes.splits", int64_t(surfacesSplit_.load()));

@@ -147,6 +147,8 @@ class Shader {
 public:
     virtual ~Shader() = default;
     virtual void run(ShadingGrid& grid, const ShadingServices& services) const = 0;
+    /// True when the shader calls the built-in `name` (the renderer plans passes by it).
+    virtual bool calls(const std::string& name) const { return false; }
 };
 
 /// A light source bound to its parameters and coordinate system.

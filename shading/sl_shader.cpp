@@ -10,6 +10,7 @@
 
 #include "shading/compiler.h"
 #include "shading/shading.h"
+#include "shading/shadeops.h"
 #include "shading/sl_ast.h"
 #include "shading/sl_parser.h"
 #include "shading/sl_preprocessor.h"
@@ -255,6 +256,14 @@ public:
         bindPrimvars(vm, grid);
         vm.run();
         collectOutputs(vm, grid);
+    }
+    bool calls(const std::string& name) const override {
+        const auto& table = sl::builtins();
+        for (const sl::Instr& in : shader_->program->code)
+            if (in.op == sl::Op::Call && in.fn >= 0 && size_t(in.fn) < table.size() &&
+                name == table[size_t(in.fn)].name)
+                return true;
+        return false;
     }
 
 private:

@@ -78,6 +78,8 @@ TEST_CASE("cached indirect light matches brute force", "[irradiance]") {
     CHECK(mean > 0.02);
     CHECK(rms < 0.05 * mean);
     CHECK(records < 0.25 * points);
+    // Two passes: the prepass made nearly all of them, the frame read them smoothed.
+    CHECK(cached.stats->get("irradiance.prepass_records") > 0.95 * records);
 }
 
 TEST_CASE("cached indirect light does not depend on the number of threads", "[irradiance][threads]") {
