@@ -239,10 +239,19 @@ void TraceServices::indirectDiffuse(const ShadeVec* P, const ShadeVec* N, size_t
         }
         Nw /= len;
         const uint32_t seed = pointSeed(P[i], ic ? ic->owner : 0u);
-        if (!cached) {
-            // Brute force: this point's own hemisphere, E / pi = the mean radiance (eq. 2.2).
+        icache::Interpolated q;
+        const bool found = cached && ic->cache->query(Pw, Nw, q, ic->smoothing, ic->visible);
+        if (found) {
+            out[i] = q.E * (1.0f / 3.14159265f);
+            if (ic->interpolated) ic->interpolated->fetch_add(1, std::memory_order_relaxed);
+            continue;
+        }
+        if (!cached || !ic->mayCreate) {
+            // Brute force: this point's own hemisphere, E / pi = the mean radiance (eq. 2.2);
+            // a small one where the cache could not answer.
             icache::Frame frame = icache::Frame::around(Nw);
-            icache::Stratification s = icache::Stratification::forSamples(req.samples);
+            icache::Stratification s = icache::Stratification::forSamples(
+                cached ? std::max(16, req.samples / 8) : req.samples);
             std::vector<Vec3> dirs;
             icache::hemisphereDirections(frame, s, seed, dirs);
             std::vector<icache::RadianceSample> samples(dirs.size());
@@ -250,12 +259,6 @@ void TraceServices::indirectDiffuse(const ShadeVec* P, const ShadeVec* N, size_t
             ShadeVec sum(0.0f);
             for (const auto& smp : samples) sum += smp.L;
             out[i] = sum / float(std::max<size_t>(1, samples.size()));
-            continue;
-        }
-        icache::Interpolated q;
-        if (ic->cache->query(Pw, Nw, q, ic->smoothing, ic->visible)) {
-            out[i] = q.E * (1.0f / 3.14159265f);
-            if (ic->interpolated) ic->interpolated->fetch_add(1, std::memory_order_relaxed);
             continue;
         }
         // Algorithm 5: none reaches the point, a record is made here.

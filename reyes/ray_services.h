@@ -37,6 +37,9 @@ struct IrradianceContext {
     std::function<float(const ShadeVec& cameraP)> pixelSize;
     ShadeVec background{0.0f};  ///< what rays that hit nothing bring
     float smoothing = 1;
+    /// False: read the cache only; where no record reaches, sample a small hemisphere (what
+    /// trace() hits do: their records would depend on which bucket's rays found them).
+    bool mayCreate = true;
     std::atomic<uint64_t>* created = nullptr;      ///< counters for --stats
     std::atomic<uint64_t>* interpolated = nullptr;
 };

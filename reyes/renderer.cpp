@@ -1603,6 +1603,19 @@ void FrameRenderer::shadeHits(const raytrace::SurfacePoint* hits, const ShadeVec
                               camera_);
         services.enableRays(this, ctx.get(), depth);
         services.setAreaLights(&areaLights_);
+        // Hits read the finished prepass's records only (and make none): what they get does
+        // not depend on which bucket's rays found them first.
+        IrradianceContext ic;
+        ic.cache = irradiance_.get();
+        // (During the prepass the cache is still filling: hits then sample for themselves.)
+        const bool prepassDone = pass_ == kFinalPass;
+        ic.visible = [prepassDone](const icache::Record& r) {
+            return prepassDone && (r.owner >> 31) == 0;
+        };
+        ic.mayCreate = false;
+        ic.smoothing = smoothing_;
+        ic.background = irradianceBackground_;
+        services.setIrradiance(&ic);
         prim.surface->run(g, services);
         addEmission(prim, g);
         for (size_t k = 0; k < m; ++k) Ci[idx[k]] = g.Ci[k];
