@@ -1,10 +1,13 @@
 // Cache files: every record, so that later renders (other frames, the preview) start from a
-// full cache. Little-endian binary: magic, version, count, then 41 floats per record.
+// full cache. Little-endian binary: magic, version, record count, CRC-32 of the records, then
+// 41 floats per record. Damage anywhere is found before a record is used.
 #include <cstdio>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <vector>
+
+#include <zlib.h>
 
 #include "icache/cache.h"
 
@@ -13,7 +16,7 @@ namespace icache {
 namespace {
 
 constexpr char kMagic[8] = {'R', 'Y', 'I', 'C', 'A', 'C', 'H', 'E'};
-constexpr uint32_t kVersion = 1;
+constexpr uint32_t kVersion = 2;
 constexpr size_t kFloats = 41;
 
 void pack(const Record& r, float* f) {
@@ -72,14 +75,15 @@ bool Cache::save(const std::string& path, std::string* error) const {
             return false;
         }
         const uint64_t count = size();
+        std::vector<float> all(static_cast<size_t>(count) * kFloats);
+        for (uint64_t i = 0; i < count; ++i) pack(record(uint32_t(i)), &all[size_t(i) * kFloats]);
+        const uint32_t crc = uint32_t(crc32(0L, reinterpret_cast<const Bytef*>(all.data()),
+                                            uInt(all.size() * sizeof(float))));
         out.write(kMagic, sizeof kMagic);
         out.write(reinterpret_cast<const char*>(&kVersion), sizeof kVersion);
         out.write(reinterpret_cast<const char*>(&count), sizeof count);
-        std::vector<float> f(kFloats);
-        for (uint64_t i = 0; i < count; ++i) {
-            pack(record(uint32_t(i)), f.data());
-            out.write(reinterpret_cast<const char*>(f.data()), std::streamsize(kFloats * sizeof(float)));
-        }
+        out.write(reinterpret_cast<const char*>(&crc), sizeof crc);
+        out.write(reinterpret_cast<const char*>(all.data()), std::streamsize(all.size() * sizeof(float)));
         if (!out.flush()) {
             if (error) *error = "writing " + temp + " failed";
             return false;
@@ -109,7 +113,10 @@ bool Cache::load(const std::string& path, std::string* error) {
         return fail("not an irradiance cache file (bad magic)");
     if (!in.read(reinterpret_cast<char*>(&version), sizeof version) || version != kVersion)
         return fail("unsupported cache file version " + std::to_string(version));
-    if (!in.read(reinterpret_cast<char*>(&count), sizeof count)) return fail("truncated header");
+    uint32_t crc = 0;
+    if (!in.read(reinterpret_cast<char*>(&count), sizeof count) ||
+        !in.read(reinterpret_cast<char*>(&crc), sizeof crc))
+        return fail("truncated header");
     // The file must hold what its header says, before anything is allocated for it.
     const auto start = in.tellg();
     in.seekg(0, std::ios::end);
@@ -118,15 +125,18 @@ bool Cache::load(const std::string& path, std::string* error) {
     if (count > bytes / (kFloats * sizeof(float)) || bytes != count * kFloats * sizeof(float))
         return fail("the header says " + std::to_string(count) + " records, the file holds " +
                     std::to_string(bytes / (kFloats * sizeof(float))));
-    std::vector<float> f(kFloats);
-    for (uint64_t i = 0; i < count; ++i) {
-        if (!in.read(reinterpret_cast<char*>(f.data()), std::streamsize(kFloats * sizeof(float))))
-            return fail("truncated at record " + std::to_string(i));
-        Record r;
-        if (!unpack(f.data(), r)) return fail("record " + std::to_string(i) + " is not valid");
-        std::lock_guard lock(writer_);
-        store(r);
-    }
+    std::vector<float> all(static_cast<size_t>(count) * kFloats);
+    if (!in.read(reinterpret_cast<char*>(all.data()), std::streamsize(all.size() * sizeof(float))))
+        return fail("truncated");
+    if (uint32_t(crc32(0L, reinterpret_cast<const Bytef*>(all.data()), uInt(all.size() * sizeof(float)))) != crc)
+        return fail("the records do not match their checksum (the file is damaged)");
+    std::vector<Record> records(static_cast<size_t>(count));
+    for (uint64_t i = 0; i < count; ++i)
+        if (!unpack(&all[size_t(i) * kFloats], records[size_t(i)]))
+            return fail("record " + std::to_string(i) + " is not valid");
+    // Only a whole, valid file adds anything.
+    std::lock_guard lock(writer_);
+    for (const Record& r : records) store(r);
     return true;
 }
 

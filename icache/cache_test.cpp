@@ -276,6 +276,21 @@ TEST_CASE("cache files round-trip and bad ones are refused", "[icache][file]") {
     std::ofstream(path, std::ios::binary | std::ios::trunc) << "not a cache";
     CHECK_FALSE(broken.load(path, &error));
     CHECK(error.find("magic") != std::string::npos);
+    // One flipped byte in the middle: the checksum finds it, nothing is added.
+    REQUIRE(cache.save(path, &error));
+    {
+        std::fstream f(path, std::ios::binary | std::ios::in | std::ios::out);
+        f.seekp(1000);
+        char c = 0;
+        f.read(&c, 1);
+        f.seekp(1000);
+        c = char(c ^ 0x40);
+        f.write(&c, 1);
+    }
+    Cache damaged;
+    CHECK_FALSE(damaged.load(path, &error));
+    CHECK(error.find("checksum") != std::string::npos);
+    CHECK(damaged.size() == 0);
     CHECK_FALSE(broken.load(path + ".missing", &error));
     std::filesystem::remove(path);
 }

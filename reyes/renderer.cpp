@@ -11,6 +11,7 @@
 #include <cfloat>
 #include <chrono>
 #include <cmath>
+#include <filesystem>
 #include <map>
 #include <mutex>
 #include <set>
@@ -434,7 +435,9 @@ class FrameRenderer : public RayProvider, public HitShader {
     bool prepass_ = true;
     float smoothing_ = 1.5f;
     double prepassSeconds_ = 0;
-    size_t prepassRecords_ = 0;
+    size_t prepassRecords_ = 0, loadedRecords_ = 0;
+    std::string icacheFile_;
+    bool icacheWrite_ = false;
     mutable std::atomic<uint64_t> recordsCreated_{0}, recordsInterpolated_{0};
 };
 
@@ -619,18 +622,18 @@ void FrameRenderer::setup() {
         b.loc = frame_.options.imagerLoc;
         imager_ = shaders_->shader(b, "imager", Mat4(1.0f));
     }
-    // Option "irradiance" ...: the irradiance cache's settings (book §2.2).
+    // Option "icache" ...: the irradiance cache's settings (book §2.2).
     {
         icache::Settings ic;
         const auto& v = frame_.options.values;
         auto number = [&](const char* name, float fallback) {
-            auto it = v.find(std::string("irradiance:") + name);
+            auto it = v.find(std::string("icache:") + name);
             if (it == v.end()) return fallback;
             if (!it->second.floats.empty()) return it->second.floats[0];
             if (!it->second.ints.empty()) return float(it->second.ints[0]);
             return fallback;
         };
-        auto it = v.find("irradiance:weighting");
+        auto it = v.find("icache:weighting");
         if (it != v.end() && !it->second.strings.empty() && it->second.strings[0] == "tabellion") {
             ic.weighting = icache::Weighting::Tabellion;
             ic.minimumDistance = true;
@@ -646,7 +649,27 @@ void FrameRenderer::setup() {
         smoothing_ = std::max(1.0f, number("smoothing", 1.5f));
         ic.maxSmoothing = std::max(ic.maxSmoothing, smoothing_);
         if (number("cache", 1) != 0) irradiance_ = std::make_unique<icache::Cache>(ic);
-        auto bg = v.find("irradiance:background");
+        // Option "icache" "string file" ["shot.#4f.icache"] "string mode" ["r"|"w"|"rw"]: read
+        // the records at the start of the frame, write them at its end. A file that cannot be
+        // read is reported and ignored: the render computes what it needs.
+        auto file = v.find("icache:file");
+        auto mode = v.find("icache:mode");
+        const std::string m = mode != v.end() && !mode->second.strings.empty() ? mode->second.strings[0] : "w";
+        if (file != v.end() && !file->second.strings.empty() && irradiance_) {
+            icacheFile_ = substituteFrame(file->second.strings[0], frame_.frameNumber);
+            icacheWrite_ = m.find('w') != std::string::npos;
+            if (m.find('r') != std::string::npos && std::filesystem::exists(icacheFile_)) {
+                std::string why;
+                if (!irradiance_->load(icacheFile_, &why)) {
+                    diag_.report(ErrorCode::System, Severity::Warning, SourceLoc{},
+                                 "icache: " + why + "; computing the cache anew");
+                    irradiance_ = std::make_unique<icache::Cache>(ic);
+                } else {
+                    loadedRecords_ = irradiance_->size();
+                }
+            }
+        }
+        auto bg = v.find("icache:background");
         if (bg != v.end() && bg->second.floats.size() >= 3)
             irradianceBackground_ = Vec3(bg->second.floats[0], bg->second.floats[1], bg->second.floats[2]);
     }
@@ -1684,12 +1707,12 @@ void FrameRenderer::render() {
     runBuckets();
     double renderSeconds = seconds(Clock::now() - start);
     auto w0 = Clock::now();
-    // Option "irradiance" "string writefile" ["name.icache"]: the cache for later renders.
-    auto file = frame_.options.values.find("irradiance:writefile");
-    if (irradiance_ && file != frame_.options.values.end() && !file->second.strings.empty()) {
-        std::string why, name = substituteFrame(file->second.strings[0], frame_.frameNumber);
-        if (!irradiance_->save(name, &why))
-            diag_.report(ErrorCode::System, Severity::Error, SourceLoc{}, "irradiance cache: " + why);
+    // Option "icache" "string file" [...] "string mode" ["w" | "rw"]: the records for later
+    // frames and renders.
+    if (irradiance_ && icacheWrite_ && !icacheFile_.empty()) {
+        std::string why;
+        if (!irradiance_->save(icacheFile_, &why))
+            diag_.report(ErrorCode::System, Severity::Error, SourceLoc{}, "icache: " + why);
     }
     if (settings_.onImage) settings_.onImage(fb_, frame_);
     if (settings_.writeDisplays) writeOutputs(renderSeconds);
@@ -1712,6 +1735,7 @@ void FrameRenderer::render() {
             st->add("irradiance.records_made", int64_t(recordsCreated_.load()));
             st->add("irradiance.interpolated", int64_t(recordsInterpolated_.load()));
             st->add("irradiance.prepass_records", int64_t(prepassRecords_));
+            st->add("irradiance.loaded_records", int64_t(loadedRecords_));
             st->add("time.irradiance_prepass_s", prepassSeconds_);
         }
         st->add("reyes.eye_culled", int64_t(eyeCulled_.load()));

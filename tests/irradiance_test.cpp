@@ -4,6 +4,7 @@
 
 #include <cmath>
 #include <cstdio>
+#include <fstream>
 
 #include "tests/render_harness.h"
 
@@ -95,4 +96,41 @@ TEST_CASE("cached indirect light does not depend on the number of threads", "[ir
             for (int c = 0; c < 4; ++c) differ += a.pixel(x, y)[c] != b.pixel(x, y)[c];
     CHECK(differ == 0);
     CHECK(one.stats->get("irradiance.records") == two.stats->get("irradiance.records"));
+}
+
+TEST_CASE("cache files carry the records to the next render", "[irradiance][file]") {
+    TempDir dir("irradiance_file");
+    const std::string folder = writeShader(dir);
+    const std::string file = (dir.path / "box.icache").string();
+    auto scene = [&](const char* mode) {
+        return "Option \"icache\" \"string file\" [\"" + file + "\"] \"string mode\" [\"" + mode +
+               "\"]\n" + boxScene(folder, 256, -1, 40);
+    };
+    auto first = render(scene("w"));
+    REQUIRE(first.errors == 0);
+    const double made = first.stats->get("irradiance.records_made");
+    REQUIRE(made > 50);
+    // Read back: the same view, nothing left to compute.
+    auto second = render(scene("r"));
+    INFO(second.diagnostics);
+    REQUIRE(second.errors == 0);
+    CHECK(second.stats->get("irradiance.loaded_records") == made);
+    CHECK(second.stats->get("irradiance.records_made") < 0.02 * made);
+    double diff = 0, sum = 0;
+    for (int y = 0; y < 40; ++y)
+        for (int x = 0; x < 40; ++x) {
+            diff += std::fabs(second.channel(0, x, y, 0) - first.channel(0, x, y, 0));
+            sum += first.channel(0, x, y, 0);
+        }
+    CHECK(diff < 0.02 * sum);
+    // A damaged file is reported and ignored: the render computes the cache again.
+    {
+        std::fstream f(file, std::ios::binary | std::ios::in | std::ios::out);
+        f.seekp(200);
+        f.write("garbage!", 8);
+    }
+    auto third = render(scene("r"));
+    CHECK(third.errors == 0);
+    CHECK(third.diagnostics.find("checksum") != std::string::npos);
+    CHECK(third.stats->get("irradiance.records_made") == made);
 }
