@@ -99,6 +99,12 @@ void TraceServices::transmissionToward(const ShadeVec* from, const ShadeVec* dir
 
 void TraceServices::occlusion(const ShadeVec* P, const ShadeVec* N, size_t n,
                               const OcclusionRequest& req, float* out) const {
+    const IrradianceContext* ic = irradiance_;
+    // Cached (book §3.4) for the whole hemisphere, when asked; cones sample every point.
+    if (ic && ic->occlusion && req.maxerror != 0 && req.coneangle >= 1.5707f) {
+        cachedOcclusion(P, N, n, req, out);
+        return;
+    }
     const int samples = std::max(1, req.samples);
     scene_.occlusionRays.fetch_add(n * size_t(samples), std::memory_order_relaxed);
     const float sin2Cone = std::pow(std::sin(std::clamp(req.coneangle, 0.0f, 1.5707963f)), 2.0f);
@@ -272,6 +278,68 @@ void TraceServices::indirectDiffuse(const ShadeVec* P, const ShadeVec* N, size_t
                           [owner](const icache::Record& r) { return r.owner == owner; });
         if (ic->created) ic->created->fetch_add(1, std::memory_order_relaxed);
         out[i] = rec.E * (1.0f / 3.14159265f);
+    }
+}
+
+}  // namespace reyes
+
+namespace reyes {
+
+void TraceServices::cachedOcclusion(const ShadeVec* P, const ShadeVec* N, size_t n,
+                                    const OcclusionRequest& req, float* out) const {
+    const IrradianceContext* ic = irradiance_;
+    // Visibility samples: 1 where a ray escapes (within maxdist), 0 where it hits (eq. 3.1).
+    icache::HemisphereSampler sampler = [&](const Vec3& Pw, const Vec3& Nw,
+                                            const std::vector<Vec3>& dirs,
+                                            std::vector<icache::RadianceSample>& samples) {
+        scene_.occlusionRays.fetch_add(dirs.size(), std::memory_order_relaxed);
+        for (size_t k = 0; k < dirs.size(); ++k) {
+            raytrace::Ray r;
+            r.org = Pw;
+            r.dir = dirs[k];
+            r.tmax = req.maxdist;
+            r.offset = offset_;
+            r.normal = Nw;
+            r.time = time_;
+            r.mask = raytrace::kTraceRays;
+            raytrace::Hit h = scene_.rays().intersect(r);
+            samples[k] = h.valid() ? icache::RadianceSample{ShadeVec(0.0f), std::max(h.t, 1e-6f)}
+                                   : icache::RadianceSample{ShadeVec(1.0f), std::numeric_limits<float>::infinity()};
+        }
+    };
+    for (size_t i = 0; i < n; ++i) {
+        const Vec3 Pw = toWorldPoint(P[i]);
+        Vec3 Nw = toWorldVector(N[i]);
+        const float len = glm::length(Nw);
+        if (!(len > 0)) {
+            out[i] = 0;
+            continue;
+        }
+        Nw /= len;
+        icache::Interpolated q;
+        if (ic->occlusion->query(Pw, Nw, q, ic->smoothing, ic->visible)) {
+            out[i] = std::clamp(1.0f - q.E.x / 3.14159265f, 0.0f, 1.0f);
+            continue;
+        }
+        if (!ic->mayCreate) {
+            // Read-only (trace() hits): a point of its own, with fewer rays.
+            float blocked = 0;
+            OcclusionRequest small = req;
+            small.maxerror = 0;
+            small.samples = std::max(16, req.samples / 8);
+            TraceServices plain(scene_, offset_, time_, depth_, hitShader_, maxDepth_, nullptr);
+            plain.occlusion(&P[i], &N[i], 1, small, &blocked);
+            out[i] = blocked;
+            continue;
+        }
+        const float pixel = ic->pixelSize ? ic->pixelSize(P[i]) : 0.0f;
+        icache::Record rec = ic->occlusion->make(Pw, Nw, pixel, sampler, pointSeed(P[i], ic->owner ^ 0x0cc1u),
+                                                 0, req.samples);
+        rec.owner = ic->owner;
+        const uint32_t owner = ic->owner;
+        ic->occlusion->insert(rec, ic->visible,
+                              [owner](const icache::Record& r) { return r.owner == owner; });
+        out[i] = std::clamp(1.0f - rec.E.x / 3.14159265f, 0.0f, 1.0f);
     }
 }
 

@@ -32,6 +32,7 @@ class HitShader {
 /// timing), the tag its own records get, and the pixel size projected to a point.
 struct IrradianceContext {
     icache::Cache* cache = nullptr;  ///< null: every point samples its own hemisphere
+    icache::Cache* occlusion = nullptr;  ///< the same for occlusion() (visibility records)
     uint32_t owner = 0;
     std::function<bool(const icache::Record&)> visible;
     std::function<float(const ShadeVec& cameraP)> pixelSize;
@@ -64,6 +65,8 @@ class TraceServices : public RayServices {
                float* distance, bool shade = true) const override;
     void indirectDiffuse(const ShadeVec* P, const ShadeVec* N, size_t n,
                          const IndirectRequest& request, ShadeVec* out) const override;
+    void cachedOcclusion(const ShadeVec* P, const ShadeVec* N, size_t n,
+                         const OcclusionRequest& request, float* out) const;
 
   private:
     Vec3 toWorldPoint(const ShadeVec& p) const;

@@ -428,7 +428,7 @@ class FrameRenderer : public RayProvider, public HitShader {
     int maxTraceDepth_ = 4;
     AreaLightTable areaLights_;
     // The frame's irradiance cache (book chapter 2), and what it did.
-    std::unique_ptr<icache::Cache> irradiance_;
+    std::unique_ptr<icache::Cache> irradiance_, occlusion_;
     ShadeVec irradianceBackground_{0.0f};
     static constexpr int kPrepass = 0, kFinalPass = 1;
     int pass_ = kFinalPass;
@@ -648,7 +648,10 @@ void FrameRenderer::setup() {
         prepass_ = number("prepass", 1) != 0;
         smoothing_ = std::max(1.0f, number("smoothing", 1.5f));
         ic.maxSmoothing = std::max(ic.maxSmoothing, smoothing_);
-        if (number("cache", 1) != 0) irradiance_ = std::make_unique<icache::Cache>(ic);
+        if (number("cache", 1) != 0) {
+            irradiance_ = std::make_unique<icache::Cache>(ic);
+            occlusion_ = std::make_unique<icache::Cache>(ic);
+        }
         // Option "icache" "string file" ["shot.#4f.icache"] "string mode" ["r"|"w"|"rw"]: read
         // the records at the start of the frame, write them at its end. A file that cannot be
         // read is reported and ignored: the render computes what it needs.
@@ -1444,6 +1447,7 @@ void addEmission(const PrimState& prim, ShadingGrid& g) {
 IrradianceContext FrameRenderer::irradianceFor(const Bucket& b) const {
     IrradianceContext ic;
     ic.cache = irradiance_.get();
+    ic.occlusion = occlusion_.get();
     // A bucket starts when the buckets above and to its left are done, so the records of
     // every bucket (i', j') with i' <= i and j' <= j are in the cache before it starts, and no
     // others are certain to be: it sees exactly those (and its own), whatever the threads.
@@ -1630,6 +1634,7 @@ void FrameRenderer::shadeHits(const raytrace::SurfacePoint* hits, const ShadeVec
         // not depend on which bucket's rays found them first.
         IrradianceContext ic;
         ic.cache = irradiance_.get();
+        ic.occlusion = occlusion_.get();
         // (During the prepass the cache is still filling: hits then sample for themselves.)
         const bool prepassDone = pass_ == kFinalPass;
         ic.visible = [prepassDone](const icache::Record& r) {
@@ -1689,7 +1694,7 @@ void FrameRenderer::render() {
     // by the smoothing factor (records are still made where the prepass left a gap).
     bool usesCache = false;
     for (const auto& [binding, shader] : surfaces_)
-        if (shader && shader->calls("indirectdiffuse")) usesCache = true;
+        if (shader && (shader->calls("indirectdiffuse") || shader->calls("occlusion"))) usesCache = true;
     if (usesCache && irradiance_ && prepass_) {
         auto p0 = Clock::now();
         pass_ = kPrepass;
@@ -1736,6 +1741,7 @@ void FrameRenderer::render() {
             st->add("irradiance.interpolated", int64_t(recordsInterpolated_.load()));
             st->add("irradiance.prepass_records", int64_t(prepassRecords_));
             st->add("irradiance.loaded_records", int64_t(loadedRecords_));
+            st->add("occlusion.records", int64_t(occlusion_ ? occlusion_->size() : 0));
             st->add("time.irradiance_prepass_s", prepassSeconds_);
         }
         st->add("reyes.eye_culled", int64_t(eyeCulled_.load()));

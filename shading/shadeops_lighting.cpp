@@ -138,6 +138,7 @@ void opOcclusion(Vm& vm, const Instr& in) {
             const std::string& name = vm.str(in.args[k]);
             if (name == "maxdist") req.maxdist = at(vm, in.args[k + 1], 0);
             else if (name == "coneangle") req.coneangle = at(vm, in.args[k + 1], 0);
+            else if (name == "maxerror") req.maxerror = at(vm, in.args[k + 1], 0);
             else if (name == "samples") req.samples = std::max(1, int(at(vm, in.args[k + 1], 0)));
         }
         std::vector<ShadeVec> P = activeTriples(vm, in.args[0], active),

@@ -71,6 +71,8 @@ struct OcclusionRequest {
     int samples = 16;
     float maxdist = 1e30f;
     float coneangle = 1.5707963f;  ///< half-angle of the cone around N
+    /// The occlusion cache's accuracy: negative, the renderer's; 0, every point samples.
+    float maxerror = -1;
 };
 
 /// indirectdiffuse()'s options (PRMan names).

@@ -134,3 +134,39 @@ TEST_CASE("cache files carry the records to the next render", "[irradiance][file
     CHECK(third.diagnostics.find("checksum") != std::string::npos);
     CHECK(third.stats->get("irradiance.records_made") == made);
 }
+
+TEST_CASE("cached occlusion matches every point's own", "[irradiance][occlusion]") {
+    // The floor of the box scene's kind under a sphere, ambient occlusion only.
+    auto scene = [](float maxerror) {
+        char buf[1024];
+        std::snprintf(buf, sizeof buf,
+                      "Format 64 64 1\nPixelSamples 2 2\nProjection \"perspective\" \"fov\" [45]\n"
+                      "Translate 0 0 3\nRotate -30 1 0 0\nWorldBegin\n"
+                      "LightSource \"ambientlight\" 1 \"intensity\" [1]\n"
+                      "Surface \"occlusionmatte\" \"Kd\" [0] \"samples\" [512] \"maxerror\" [%g]\n"
+                      "Polygon \"P\" [-2 -0.5 2  2 -0.5 2  2 -0.5 -2  -2 -0.5 -2]\n"
+                      "Sphere 0.5 -0.5 0.5 360\nWorldEnd\n",
+                      maxerror);
+        return std::string(buf);
+    };
+    auto brute = render(scene(0)), cached = render(scene(-1));
+    REQUIRE(brute.errors == 0);
+    REQUIRE(cached.errors == 0);
+    double sum2 = 0, sum = 0;
+    int n = 0;
+    for (int y = 0; y < 64; ++y)
+        for (int x = 0; x < 64; ++x) {
+            double a = brute.channel(0, x, y, 0), b = cached.channel(0, x, y, 0);
+            sum2 += (a - b) * (a - b);
+            sum += a;
+            ++n;
+        }
+    double rms = std::sqrt(sum2 / n), mean = sum / n;
+    const double records = cached.stats->get("occlusion.records");
+    std::printf("occlusion cache vs every point: RMS %.4f of a mean %.4f (%.1f%%), %g records\n",
+                rms, mean, 100 * rms / mean, records);
+    CHECK(mean > 0.2);
+    CHECK(rms < 0.03 * mean);
+    CHECK(records > 10);
+    CHECK(records < 2000);
+}

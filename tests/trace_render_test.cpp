@@ -157,7 +157,7 @@ TEST_CASE("occlusion beside a wall is its form factor", "[trace][occlusion]") {
                     "LightSource \"ambientlight\" 1 \"intensity\" [1]\n"
                     "AttributeBegin\n  Attribute \"visibility\" \"camera\" [0]\n"
                     "  Polygon \"P\" [0 -100 9  0 100 9  0 100 10  0 -100 10]\nAttributeEnd\n"
-                    "Surface \"occlusionmatte\" \"Kd\" [0] \"samples\" [256]\n"
+                    "Surface \"occlusionmatte\" \"Kd\" [0] \"samples\" [256] \"maxerror\" [0]\n"
                     "Polygon \"P\" [-5 -5 10  5 -5 10  5 5 10  -5 5 10]\nWorldEnd\n");
     INFO(r.diagnostics);
     REQUIRE(r.errors == 0);
