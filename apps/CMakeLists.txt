@@ -22,3 +22,7 @@ reyes_add_module_tests(NAME apps_tests
 
 add_executable(slc slc.cpp)
 target_link_libraries(slc PRIVATE shading)
+
+add_executable(icache_tool icache_tool.cpp)
+target_link_libraries(icache_tool PRIVATE icache)
+set_target_properties(icache_tool PROPERTIES OUTPUT_NAME icache)

@@ -1,0 +1,118 @@
+// icache: looks into irradiance cache files (Option "icache" "string file").
+//
+//   icache info FILE                       records, bounds, distances, irradiance
+//   icache dump FILE [--ply]               records as CSV (or PLY points, to look at them)
+//   icache query FILE x y z nx ny nz [--accuracy a] [--weighting ward|tabellion]
+//                                          the interpolated irradiance there
+// Exit status: 0 done, 1 the file could not be read, 2 a usage error.
+#include <algorithm>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <string>
+#include <vector>
+
+#include "icache/cache.h"
+
+namespace {
+
+int usage() {
+    std::fprintf(stderr,
+                 "usage: icache info FILE\n"
+                 "       icache dump FILE [--ply]\n"
+                 "       icache query FILE x y z nx ny nz [--accuracy a] [--weighting ward|tabellion]\n");
+    return 2;
+}
+
+bool number(const char* s, float& out) {
+    char* end = nullptr;
+    out = std::strtof(s, &end);
+    return end && *end == 0 && end != s;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+    if (argc < 3) return usage();
+    const std::string command = argv[1], path = argv[2];
+    icache::Settings settings;
+    std::vector<float> coords;
+    bool ply = false;
+    for (int i = 3; i < argc; ++i) {
+        const std::string a = argv[i];
+        if (a == "--ply") ply = true;
+        else if (a == "--accuracy" && i + 1 < argc) {
+            if (!number(argv[++i], settings.accuracy) || !(settings.accuracy > 0)) return usage();
+        } else if (a == "--weighting" && i + 1 < argc) {
+            std::string w = argv[++i];
+            if (w == "tabellion") settings.weighting = icache::Weighting::Tabellion;
+            else if (w != "ward") return usage();
+        } else {
+            float v;
+            if (!number(argv[i], v)) return usage();
+            coords.push_back(v);
+        }
+    }
+    if (command != "info" && command != "dump" && command != "query") return usage();
+    if (command == "query" && coords.size() != 6) return usage();
+    icache::Cache cache(settings);
+    std::string error;
+    if (!cache.load(path, &error)) {
+        std::fprintf(stderr, "icache: %s\n", error.c_str());
+        return 1;
+    }
+    const size_t n = cache.size();
+    if (command == "info") {
+        icache::Vec3 lo(1e30f), hi(-1e30f);
+        icache::Color mean(0.0f);
+        std::vector<float> R;
+        for (uint32_t i = 0; i < n; ++i) {
+            const icache::Record& r = cache.record(i);
+            lo = glm::min(lo, r.P);
+            hi = glm::max(hi, r.P);
+            mean += r.E / float(n);
+            R.push_back(r.R.load());
+        }
+        std::sort(R.begin(), R.end());
+        std::printf("%s: %zu records\n", path.c_str(), n);
+        if (n) {
+            std::printf("bounds: (%g %g %g) - (%g %g %g)\n", lo.x, lo.y, lo.z, hi.x, hi.y, hi.z);
+            std::printf("R: min %g, median %g, max %g\n", R.front(), R[R.size() / 2], R.back());
+            std::printf("mean irradiance: %g %g %g\n", mean.x, mean.y, mean.z);
+            std::printf("octree: %zu nodes, %zu references\n", cache.octree().nodeCount(),
+                        cache.octree().referenceCount());
+        }
+        return 0;
+    }
+    if (command == "dump") {
+        if (ply) {
+            std::printf("ply\nformat ascii 1.0\nelement vertex %zu\nproperty float x\nproperty float y\n"
+                        "property float z\nproperty float nx\nproperty float ny\nproperty float nz\n"
+                        "property float red\nproperty float green\nproperty float blue\nproperty float radius\n"
+                        "end_header\n",
+                        n);
+        } else {
+            std::printf("x,y,z,nx,ny,nz,E_r,E_g,E_b,R,R_original,R_min,R_max\n");
+        }
+        for (uint32_t i = 0; i < n; ++i) {
+            const icache::Record& r = cache.record(i);
+            if (ply)
+                std::printf("%g %g %g %g %g %g %g %g %g %g\n", r.P.x, r.P.y, r.P.z, r.N.x, r.N.y, r.N.z,
+                            r.E.x, r.E.y, r.E.z, r.R.load());
+            else
+                std::printf("%g,%g,%g,%g,%g,%g,%g,%g,%g,%g,%g,%g,%g\n", r.P.x, r.P.y, r.P.z, r.N.x,
+                            r.N.y, r.N.z, r.E.x, r.E.y, r.E.z, r.R.load(), r.Roriginal.load(), r.Rmin,
+                            r.Rmax);
+        }
+        return 0;
+    }
+    icache::Vec3 p(coords[0], coords[1], coords[2]), nn(coords[3], coords[4], coords[5]);
+    if (!(glm::length(nn) > 0)) return usage();
+    icache::Interpolated q;
+    if (!cache.query(p, glm::normalize(nn), q)) {
+        std::printf("no record reaches (%g %g %g)\n", p.x, p.y, p.z);
+        return 0;
+    }
+    std::printf("E = %g %g %g from %d records (weight %g)\n", q.E.x, q.E.y, q.E.z, q.records, q.weightSum);
+    return 0;
+}
