@@ -33,7 +33,9 @@ bool Cache::query(const Vec3& p, const Vec3& n, Interpolated& out, float smoothi
 }
 
 bool Cache::query(const Vec3& p, const Vec3& n, Interpolated& out, float smoothing,
-                  const std::function<bool(const Record&)>& visible) const {
+                  const std::function<bool(const Record&)>& visible,
+                  const Vec3* shadingNormal) const {
+    const Vec3& towards = shadingNormal ? *shadingNormal : n;
     const float s = std::max(smoothing, 1e-3f);
     const float accuracy = settings_.weighting == Weighting::Ward ? settings_.accuracy * s
                                                                   : settings_.accuracy / s;
@@ -68,7 +70,7 @@ bool Cache::query(const Vec3& p, const Vec3& n, Interpolated& out, float smoothi
         const Record& r = *c.r;
         const float w = c.w;
         // eq. 2.6 with eq. 2.7
-        sum += w * (settings_.useGradients ? extrapolate(r, p, n) : r.E);
+        sum += w * (settings_.useGradients ? extrapolate(r, p, towards) : r.E);
         for (int ch = 0; ch < 3; ++ch) dominant[ch] += w * r.dominant[ch];
         weights += w;
         ++used;

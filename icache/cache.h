@@ -94,9 +94,12 @@ class Cache {
     bool query(const Vec3& p, const Vec3& n, Interpolated& out, float smoothing = 1.0f) const;
     /// The same over the records `visible(record)` accepts (a renderer keeps its result
     /// independent of thread timing by showing each tile only the records of tiles done
-    /// before it).
+    /// before it). With `shadingNormal`, records are chosen and weighed by `n` (the surface's
+    /// own, unbumped normal) and extrapolated to the shading normal with their rotation
+    /// gradients (bump mapping, §3.2.2).
     bool query(const Vec3& p, const Vec3& n, Interpolated& out, float smoothing,
-               const std::function<bool(const Record&)>& visible) const;
+               const std::function<bool(const Record&)>& visible,
+               const Vec3* shadingNormal = nullptr) const;
 
     /// Makes and stores a record at (p, n) (Algorithm 7): samples the hemisphere through
     /// `sampler` (directions from `seed`), then E, the gradients, R_i and its limits (eq.

@@ -237,16 +237,24 @@ void TraceServices::indirectDiffuse(const ShadeVec* P, const ShadeVec* N, size_t
     }
     for (size_t i : order) {
         const Vec3 Pw = toWorldPoint(P[i]);
-        Vec3 Nw = toWorldVector(N[i]);
-        const float len = glm::length(Nw);
+        Vec3 Nshade = toWorldVector(N[i]);
+        const float len = glm::length(Nshade);
         if (!(len > 0)) {
             out[i] = ShadeVec(0.0f);
             continue;
         }
-        Nw /= len;
+        Nshade /= len;
+        // Records and queries on the surface's own normal, extrapolated to the bumped one.
+        Vec3 Nw = Nshade;
+        if (req.geometricNormals) {
+            Vec3 g = toWorldVector(req.geometricNormals[i]);
+            if (glm::length(g) > 0) Nw = glm::normalize(g);
+        }
+        const bool bumped = glm::dot(Nw, Nshade) < 0.99999f;
         const uint32_t seed = pointSeed(P[i], ic ? ic->owner : 0u);
         icache::Interpolated q;
-        const bool found = cached && ic->cache->query(Pw, Nw, q, ic->smoothing, ic->visible);
+        const bool found = cached && ic->cache->query(Pw, Nw, q, ic->smoothing, ic->visible,
+                                                      bumped ? &Nshade : nullptr);
         if (found) {
             out[i] = q.E * (1.0f / 3.14159265f);
             if (ic->interpolated) ic->interpolated->fetch_add(1, std::memory_order_relaxed);
@@ -255,13 +263,13 @@ void TraceServices::indirectDiffuse(const ShadeVec* P, const ShadeVec* N, size_t
         if (!cached || !ic->mayCreate) {
             // Brute force: this point's own hemisphere, E / pi = the mean radiance (eq. 2.2);
             // a small one where the cache could not answer.
-            icache::Frame frame = icache::Frame::around(Nw);
+            icache::Frame frame = icache::Frame::around(Nshade);
             icache::Stratification s = icache::Stratification::forSamples(
                 cached ? std::max(16, req.samples / 8) : req.samples);
             std::vector<Vec3> dirs;
             icache::hemisphereDirections(frame, s, seed, dirs);
             std::vector<icache::RadianceSample> samples(dirs.size());
-            sampler(Pw, Nw, dirs, samples);
+            sampler(Pw, Nshade, dirs, samples);
             ShadeVec sum(0.0f);
             for (const auto& smp : samples) sum += smp.L;
             out[i] = sum / float(std::max<size_t>(1, samples.size()));
@@ -277,7 +285,7 @@ void TraceServices::indirectDiffuse(const ShadeVec* P, const ShadeVec* N, size_t
         ic->cache->insert(rec, ic->visible,
                           [owner](const icache::Record& r) { return r.owner == owner; });
         if (ic->created) ic->created->fetch_add(1, std::memory_order_relaxed);
-        out[i] = rec.E * (1.0f / 3.14159265f);
+        out[i] = (bumped ? icache::extrapolate(rec, Pw, Nshade) : rec.E) * (1.0f / 3.14159265f);
     }
 }
 

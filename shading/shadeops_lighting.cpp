@@ -164,6 +164,17 @@ void opIndirectdiffuse(Vm& vm, const Instr& in) {
         }
         std::vector<ShadeVec> P = activeTriples(vm, in.args[0], active),
                               N = activeTriples(vm, in.args[1], active);
+        // The grid's geometric normals, turned to the side N is on (§3.2.2).
+        std::vector<ShadeVec> Ng;
+        const ShadingGrid& g = vm.grid();
+        if (g.Ng.size() == vm.points() && vm.varying(in.args[1])) {
+            Ng.resize(active.size());
+            for (size_t k = 0; k < active.size(); ++k) {
+                ShadeVec ng = normalized(g.Ng[active[k]]);
+                Ng[k] = glm::dot(ng, N[k]) < 0 ? -ng : ng;
+            }
+            req.geometricNormals = Ng.data();
+        }
         rays->indirectDiffuse(P.data(), N.data(), active.size(), req, out.data());
     }
     for (size_t k = 0; k < active.size(); ++k) setVec(vm, in.dst, active[k], out[k]);

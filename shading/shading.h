@@ -82,6 +82,9 @@ struct IndirectRequest {
     /// The irradiance cache's accuracy (Ward's a); negative: the renderer's setting; 0: no
     /// cache (every point samples its own hemisphere).
     float maxerror = -1;
+    /// The surface's own normals (Ng, facing like N) at the points, when known: the cache is
+    /// queried with them and extrapolated to N, so bump maps do not multiply records.
+    const ShadeVec* geometricNormals = nullptr;
 };
 
 /// The ray-traced queries of shaders (trace, transmission, occlusion, ray-traced shadows),

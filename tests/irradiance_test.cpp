@@ -170,3 +170,59 @@ TEST_CASE("cached occlusion matches every point's own", "[irradiance][occlusion]
     CHECK(records > 10);
     CHECK(records < 2000);
 }
+
+TEST_CASE("a uniform background gives its own value (furnace)", "[irradiance]") {
+    // A lone plane under a sky of radiance 0.3: every ray escapes, E = pi 0.3, and
+    // indirectdiffuse returns E / pi, through the cache and without it.
+    TempDir dir("irradiance_furnace");
+    const std::string folder = writeShader(dir);
+    for (float maxerror : {-1.0f, 0.0f}) {
+        char buf[1024];
+        std::snprintf(buf, sizeof buf,
+                      "Option \"searchpath\" \"shader\" [\"%s:@\"]\n"
+                      "Option \"icache\" \"color background\" [0.3 0.3 0.3]\n"
+                      "Format 16 16 1\nProjection \"perspective\" \"fov\" [40]\nTranslate 0 0 3\n"
+                      "WorldBegin\nSurface \"indirectonly\" \"samples\" [64] \"maxerror\" [%g]\n"
+                      "Polygon \"P\" [-5 -5 0  5 -5 0  5 5 0  -5 5 0]\nWorldEnd\n",
+                      folder.c_str(), maxerror);
+        auto r = render(buf);
+        INFO(r.diagnostics);
+        REQUIRE(r.errors == 0);
+        for (int y = 0; y < 16; y += 5)
+            for (int x = 0; x < 16; x += 5) CHECK(r.channel(0, x, y, 0) == Approx(0.3f).epsilon(1e-4));
+    }
+}
+
+TEST_CASE("bump-mapped normals extrapolate from the surface's records (§3.2.2)", "[irradiance]") {
+    // The box, its walls bumped hard: records are made and found with the geometric normal,
+    // so the bumps cost no more records than the flat walls.
+    TempDir dir("irradiance_bump");
+    dir.write("bumpyindirect.sl",
+              "surface bumpyindirect(float amount = 0) {\n"
+              "    normal Nf = faceforward(normalize(N), I);\n"
+              "    vector b = vector(sin(60 * s), cos(53 * t), sin(47 * (s + t)));\n"
+              "    normal Nb = normalize(Nf + amount * (b - (b . Nf) * Nf));\n"
+              "    Oi = 1;\n"
+              "    Ci = Cs * indirectdiffuse(P, Nb, 128);\n"
+              "}\n");
+    writeShader(dir);
+    auto scene = [&](float amount) {
+        std::string s = boxScene(dir.path.string(), 128, -1, 48);
+        char with[128];
+        std::snprintf(with, sizeof with, "Surface \"bumpyindirect\" \"amount\" [%g]", amount);
+        size_t at = s.find("Surface \"indirectonly\"");
+        s.replace(at, s.find('\n', at) - at, with);
+        return s;
+    };
+    auto flat = render(scene(0)), bumpy = render(scene(0.6f));
+    INFO(bumpy.diagnostics);
+    REQUIRE(bumpy.errors == 0);
+    const double a = flat.stats->get("irradiance.records"), b = bumpy.stats->get("irradiance.records");
+    std::printf("bump mapping: %g records flat, %g bumped\n", a, b);
+    CHECK(b < 1.2 * a);
+    // And the bumps show: the images differ.
+    double diff = 0;
+    for (int y = 0; y < 48; ++y)
+        for (int x = 0; x < 48; ++x) diff += std::fabs(flat.channel(0, x, y, 0) - bumpy.channel(0, x, y, 0));
+    CHECK(diff > 0.5);
+}
