@@ -12,3 +12,6 @@ target_compile_definitions(shading_bench PRIVATE REYES_SOURCE_DIR="${PROJECT_SOU
 
 add_executable(raytrace_bench raytrace_bench.cpp)
 target_link_libraries(raytrace_bench PRIVATE raytrace reyes_core TBB::tbb)
+
+add_executable(irradiance_bench irradiance_bench.cpp)
+target_link_libraries(irradiance_bench PRIVATE reyes_core icache)

@@ -48,14 +48,20 @@ bool Cache::query(const Vec3& p, const Vec3& n, Interpolated& out, float smoothi
     };
     thread_local std::vector<Contribution> found;
     found.clear();
+    // Most records a lookup meets are too far to count: reject them by distance alone, before
+    // the weight's square roots.
+    const float reach = validityRadius(settings_.weighting, accuracy, 1.0f);
     octree_.lookup(p, [&](uint32_t id) {
         const Record& r = record(id);
+        const Vec3 d = p - r.P;
+        const float radius = reach * r.R.load(std::memory_order_relaxed);
+        if (glm::dot(d, d) >= radius * radius) return;
         if (visible && !visible(r)) return;
         const float w = weight(settings_.weighting, accuracy, r, p, n);
         if (!(w > 0) || inFront(r, p, n, settings_.inFrontTolerance)) return;
         found.push_back({&r, w});
     });
-    std::sort(found.begin(), found.end(), [](const Contribution& a, const Contribution& b) {
+    if (found.size() > 1) std::sort(found.begin(), found.end(), [](const Contribution& a, const Contribution& b) {
         const Vec3 &pa = a.r->P, &pb = b.r->P;
         if (pa.x != pb.x) return pa.x < pb.x;
         if (pa.y != pb.y) return pa.y < pb.y;

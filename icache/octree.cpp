@@ -20,7 +20,7 @@ Octree::Node* Octree::makeNode(const glm::vec3& centre, float half) {
     return &n;
 }
 
-void Octree::add(Node& n, uint32_t id) {
+void Octree::add(Node& n, uint32_t id, const glm::vec3& c, float r) {
     const uint32_t count = n.count.load(std::memory_order_relaxed);
     const uint32_t slot = count % kBlock;
     if (slot == 0) {
@@ -30,6 +30,7 @@ void Octree::add(Node& n, uint32_t id) {
         n.tail = b;
     }
     n.tail->ids[slot] = id;
+    n.tail->spheres[slot] = glm::vec4(c, r * r);
     n.count.store(count + 1, std::memory_order_release);  // publishes the id
     ++references_;
 }
@@ -37,7 +38,7 @@ void Octree::add(Node& n, uint32_t id) {
 void Octree::insertInto(Node& n, uint32_t id, const glm::vec3& c, float r, int depth) {
     // Stop where the node is about the sphere's size (its half side within the radius).
     if (n.half <= r || depth >= kMaxDepth) {
-        add(n, id);
+        add(n, id, c, r);
         return;
     }
     const float h = 0.5f * n.half;

@@ -27,7 +27,8 @@ class Octree {
     void insert(uint32_t id, const glm::vec3& centre, float radius);
 
     /// Calls f(id) for each record referenced on the way from the root to the leaf holding p
-    /// (Algorithm 9): every record whose sphere holds p is among them (some more may be).
+    /// (Algorithm 9) whose sphere holds p (the spheres are kept beside the ids in the nodes,
+    /// so records that do not reach p are never touched).
     template <class F>
     void lookup(const glm::vec3& p, F&& f) const;
 
@@ -43,6 +44,7 @@ class Octree {
     static constexpr int kBlock = 14;
     struct Block {
         uint32_t ids[kBlock];
+        glm::vec4 spheres[kBlock];  // centre, radius squared
         std::atomic<Block*> next{nullptr};
     };
     struct Node {
@@ -55,13 +57,15 @@ class Octree {
     };
 
     Node* makeNode(const glm::vec3& centre, float half);
-    void add(Node& n, uint32_t id);
+    void add(Node& n, uint32_t id, const glm::vec3& c, float r);
     void insertInto(Node& n, uint32_t id, const glm::vec3& c, float r, int depth);
     static int octant(const Node& n, const glm::vec3& p) {
         return (p.x >= n.centre.x ? 1 : 0) | (p.y >= n.centre.y ? 2 : 0) | (p.z >= n.centre.z ? 4 : 0);
     }
     template <class F>
     static void visit(const Node& n, F& f);
+    template <class F>
+    static void visitHolding(const Node& n, const glm::vec3& p, F& f);
     template <class F>
     void overlapsInto(const Node& n, const glm::vec3& c, float r, F& f) const;
 
@@ -92,10 +96,23 @@ void Octree::visit(const Node& n, F& f) {
 }
 
 template <class F>
+void Octree::visitHolding(const Node& n, const glm::vec3& p, F& f) {
+    const uint32_t count = n.count.load(std::memory_order_acquire);
+    const Block* b = n.head.load(std::memory_order_acquire);
+    for (uint32_t i = 0; i < count && b; ++i) {
+        const uint32_t slot = i % kBlock;
+        const glm::vec4& s = b->spheres[slot];
+        const glm::vec3 d = p - glm::vec3(s);
+        if (glm::dot(d, d) <= s.w) f(b->ids[slot]);
+        if (slot == kBlock - 1) b = b->next.load(std::memory_order_acquire);
+    }
+}
+
+template <class F>
 void Octree::lookup(const glm::vec3& p, F&& f) const {
     const Node* n = root_.load(std::memory_order_acquire);
     while (n) {
-        visit(*n, f);
+        visitHolding(*n, p, f);
         if (std::abs(p.x - n->centre.x) > n->half || std::abs(p.y - n->centre.y) > n->half ||
             std::abs(p.z - n->centre.z) > n->half)
             return;
