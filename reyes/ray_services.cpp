@@ -352,3 +352,28 @@ void TraceServices::cachedOcclusion(const ShadeVec* P, const ShadeVec* N, size_t
 }
 
 }  // namespace reyes
+
+namespace reyes {
+
+void TraceServices::queryIrradiance(const ShadeVec* P, const ShadeVec* N, size_t n, ShadeVec* E,
+                                    ShadeVec* direction, uint8_t* found) const {
+    const IrradianceContext* ic = irradiance_;
+    const Mat4& toCamera = scene_.worldToCamera();
+    for (size_t i = 0; i < n; ++i) {
+        found[i] = 0;
+        if (!ic || !ic->cache) continue;
+        Vec3 Nw = toWorldVector(N[i]);
+        if (!(glm::length(Nw) > 0)) continue;
+        icache::Interpolated q;
+        if (!ic->cache->query(toWorldPoint(P[i]), glm::normalize(Nw), q, ic->smoothing, ic->visible))
+            continue;
+        found[i] = 1;
+        E[i] = q.E;
+        // One direction for the three channels: theirs weighed by their irradiance.
+        Vec3 d = q.E.x * q.dominant[0] + q.E.y * q.dominant[1] + q.E.z * q.dominant[2];
+        d = transformVector(toCamera, d);
+        direction[i] = glm::length(d) > 0 ? glm::normalize(d) : ShadeVec(0.0f);
+    }
+}
+
+}  // namespace reyes

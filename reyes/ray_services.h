@@ -67,6 +67,8 @@ class TraceServices : public RayServices {
                          const IndirectRequest& request, ShadeVec* out) const override;
     void cachedOcclusion(const ShadeVec* P, const ShadeVec* N, size_t n,
                          const OcclusionRequest& request, float* out) const;
+    void queryIrradiance(const ShadeVec* P, const ShadeVec* N, size_t n, ShadeVec* E,
+                         ShadeVec* direction, uint8_t* found) const override;
 
   private:
     Vec3 toWorldPoint(const ShadeVec& p) const;

@@ -180,6 +180,31 @@ void opIndirectdiffuse(Vm& vm, const Instr& in) {
     for (size_t k = 0; k < active.size(); ++k) setVec(vm, in.dst, active[k], out[k]);
 }
 
+// irradiancecache("query", P, N, E, dir): 1 where the cache answers, with the interpolated
+// irradiance in E (a color) and its dominant direction in dir (a vector); 0 elsewhere (E and
+// dir untouched there).
+void opIrradiancecache(Vm& vm, const Instr& in) {
+    const RayServices* rays = vm.services() ? vm.services()->rays() : nullptr;
+    std::vector<size_t> active = activePoints(vm, in.dst);
+    const int Ereg = in.args[3], Dreg = in.args[4];
+    const auto& regs = vm.program().regs;
+    const bool ok = vm.str(in.args[0]) == "query" && components(regs[size_t(Ereg)].type) == 3 &&
+                    components(regs[size_t(Dreg)].type) == 3 && vm.varying(Ereg) && vm.varying(Dreg);
+    std::vector<ShadeVec> E(active.size()), dir(active.size());
+    std::vector<uint8_t> found(active.size(), 0);
+    if (rays && ok && !active.empty()) {
+        std::vector<ShadeVec> P = activeTriples(vm, in.args[1], active),
+                              N = activeTriples(vm, in.args[2], active);
+        rays->queryIrradiance(P.data(), N.data(), active.size(), E.data(), dir.data(), found.data());
+    }
+    for (size_t k = 0; k < active.size(); ++k) {
+        at(vm, in.dst, active[k]) = found[k] ? 1.0f : 0.0f;
+        if (!found[k]) continue;
+        setVec(vm, Ereg, active[k], E[k]);
+        setVec(vm, Dreg, active[k], dir[k]);
+    }
+}
+
 // trace(P, R): the colour seen along the ray.
 void opTrace(Vm& vm, const Instr& in) {
     const RayServices* rays = vm.services() ? vm.services()->rays() : nullptr;
@@ -217,6 +242,8 @@ void addLightingBuiltins(std::vector<Builtin>& out) {
                    true});
     out.push_back({"indirectdiffuse", A::Color, {A::Point, A::Point, A::Float}, opIndirectdiffuse,
                    true, true});
+    out.push_back({"irradiancecache", A::Float, {A::String, A::Point, A::Point, A::Output, A::Output},
+                   opIrradiancecache, true});
 
 
 }

@@ -113,6 +113,12 @@ public:
                                  const IndirectRequest& request, ShadeVec* out) const {
         for (size_t i = 0; i < n; ++i) out[i] = ShadeVec(0.0f);
     }
+    /// Reads the irradiance cache without adding to it: irradiance E and its dominant
+    /// direction (§4.2.4.2) where records reach (found[i] = 1), nothing elsewhere.
+    virtual void queryIrradiance(const ShadeVec* P, const ShadeVec* N, size_t n, ShadeVec* E,
+                                 ShadeVec* direction, uint8_t* found) const {
+        for (size_t i = 0; i < n; ++i) found[i] = 0;
+    }
 };
 
 class ShadingServices {

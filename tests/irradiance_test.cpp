@@ -226,3 +226,30 @@ TEST_CASE("bump-mapped normals extrapolate from the surface's records (§3.2.2)"
         for (int x = 0; x < 48; ++x) diff += std::fabs(flat.channel(0, x, y, 0) - bumpy.channel(0, x, y, 0));
     CHECK(diff > 0.5);
 }
+
+TEST_CASE("irradiancecache(\"query\") reads what indirectdiffuse put in the cache", "[irradiance]") {
+    TempDir dir("irradiance_query");
+    dir.write("querytest.sl",
+              "surface querytest() {\n"
+              "    normal Nf = faceforward(normalize(N), I);\n"
+              "    color ind = indirectdiffuse(P, Nf, 64);\n"
+              "    color E = 0;\n"
+              "    vector d = 0;\n"
+              "    float ok = irradiancecache(\"query\", P, Nf, E, d);\n"
+              "    Oi = 1;\n"
+              "    Ci = color(ok, comp(E, 0) / PI, d . Nf);\n"
+              "}\n");
+    auto r = render("Option \"searchpath\" \"shader\" [\"" + dir.path.string() + ":@\"]\n"
+                    "Option \"icache\" \"color background\" [0.3 0.3 0.3]\n"
+                    "Format 16 16 1\nProjection \"perspective\" \"fov\" [40]\nTranslate 0 0 3\n"
+                    "WorldBegin\nSurface \"querytest\"\n"
+                    "Polygon \"P\" [-5 -5 0  5 -5 0  5 5 0  -5 5 0]\nWorldEnd\n");
+    INFO(r.diagnostics);
+    REQUIRE(r.errors == 0);
+    for (int y = 0; y < 16; y += 5)
+        for (int x = 0; x < 16; x += 5) {
+            CHECK(r.channel(0, x, y, 0) == Approx(1.0f));              // answered
+            CHECK(r.channel(0, x, y, 1) == Approx(0.3f).epsilon(1e-4)); // E = pi 0.3
+            CHECK(r.channel(0, x, y, 2) == Approx(1.0f).epsilon(0.01));  // a uniform sky: along N
+        }
+}
