@@ -219,7 +219,9 @@ void TraceServices::indirectDiffuse(const ShadeVec* P, const ShadeVec* N, size_t
             which.push_back(k);
         }
         std::vector<ShadeVec> L(hits.size(), ShadeVec(0.0f));
-        if (hitShader_ && !hits.empty()) hitShader_->hitRadiance(hits.data(), I.data(), hits.size(), L.data());
+        if (hitShader_ && !hits.empty())
+            hitShader_->hitRadiance(hits.data(), I.data(), hits.size(), L.data(), ic,
+                                    ic ? ic->level : 1, req.samples, req.maxerror);
         for (size_t h = 0; h < hits.size(); ++h) samples[which[h]].L = L[h];
     };
     const bool cached = ic && ic->cache && req.maxerror != 0;

@@ -22,9 +22,13 @@ class HitShader {
     virtual void shadeHits(const raytrace::SurfacePoint* hits, const ShadeVec* I, size_t n,
                            int depth, ShadeVec* Ci) const = 0;
     /// The radiance leaving each hit towards -I for indirect diffuse light (book §4.3): its
-    /// direct light times its diffuse reflectance (Cs), as a matte surface would shade it.
+    /// direct light times its diffuse reflectance (Cs), as a matte surface would shade it,
+    /// plus, below the last bounce, its own indirect light from the next level's cache
+    /// (`level`: the bounce these hits are, 1 for the first; `samples`: the rays of this
+    /// level's hemispheres).
     virtual void hitRadiance(const raytrace::SurfacePoint* hits, const ShadeVec* I, size_t n,
-                             ShadeVec* L) const = 0;
+                             ShadeVec* L, const struct IrradianceContext* context, int level,
+                             int samples, float maxerror) const = 0;
 };
 
 /// What indirectDiffuse() needs of the renderer for one grid: the frame's irradiance cache,
@@ -38,6 +42,7 @@ struct IrradianceContext {
     std::function<float(const ShadeVec& cameraP)> pixelSize;
     ShadeVec background{0.0f};  ///< what rays that hit nothing bring
     float smoothing = 1;
+    int level = 1;  ///< the bounce this cache is for (§4.3.2: one cache per level)
     /// False: read the cache only; where no record reaches, sample a small hemisphere (what
     /// trace() hits do: their records would depend on which bucket's rays found them).
     bool mayCreate = true;

@@ -358,7 +358,8 @@ class FrameRenderer : public RayProvider, public HitShader {
     void shadeHits(const raytrace::SurfacePoint* hits, const ShadeVec* I, size_t n, int depth,
                    ShadeVec* Ci) const override;
     void hitRadiance(const raytrace::SurfacePoint* hits, const ShadeVec* I, size_t n,
-                     ShadeVec* L) const override;
+                     ShadeVec* L, const IrradianceContext* context, int level, int samples,
+                     float maxerror) const override;
 
   private:
     /// Shaders, lights and transformations of a primitive (primsMutex_ held).
@@ -429,6 +430,9 @@ class FrameRenderer : public RayProvider, public HitShader {
     AreaLightTable areaLights_;
     // The frame's irradiance cache (book chapter 2), and what it did.
     std::unique_ptr<icache::Cache> irradiance_, occlusion_;
+    // Option "icache" "int bounces": one cache per level below the first (§4.3.2).
+    int bounces_ = 1;
+    std::vector<std::unique_ptr<icache::Cache>> bounceCaches_;
     ShadeVec irradianceBackground_{0.0f};
     static constexpr int kPrepass = 0, kFinalPass = 1;
     int pass_ = kFinalPass;
@@ -651,6 +655,14 @@ void FrameRenderer::setup() {
         if (number("cache", 1) != 0) {
             irradiance_ = std::make_unique<icache::Cache>(ic);
             occlusion_ = std::make_unique<icache::Cache>(ic);
+        }
+        bounces_ = std::clamp(int(number("bounces", 1)), 1, 8);
+        bounceCaches_.resize(size_t(bounces_));  // [0] unused: the first level is irradiance_
+        for (int level = 1; level < bounces_ && irradiance_; ++level) {
+            icache::Settings deeper = ic;
+            const float ease = std::pow(std::sqrt(2.0f), float(level));
+            deeper.accuracy = ic.weighting == icache::Weighting::Ward ? ic.accuracy * ease : ic.accuracy / ease;
+            bounceCaches_[size_t(level)] = std::make_unique<icache::Cache>(deeper);
         }
         // Option "icache" "string file" ["shot.#4f.icache"] "string mode" ["r"|"w"|"rw"]: read
         // the records at the start of the frame, write them at its end. A file that cannot be
@@ -1477,7 +1489,8 @@ IrradianceContext FrameRenderer::irradianceFor(const Bucket& b) const {
 }
 
 void FrameRenderer::hitRadiance(const raytrace::SurfacePoint* hits, const ShadeVec* I, size_t n,
-                                ShadeVec* L) const {
+                                ShadeVec* L, const IrradianceContext* context, int level,
+                                int samples, float maxerror) const {
     std::vector<std::pair<uint32_t, std::vector<size_t>>> groups;
     std::map<uint32_t, size_t> slot;
     for (size_t i = 0; i < n; ++i) {
@@ -1529,6 +1542,24 @@ void FrameRenderer::hitRadiance(const raytrace::SurfacePoint* hits, const ShadeV
                               camera_);
         services.enableRays(this, ctx.get(), maxTraceDepth_);
         services.setAreaLights(&areaLights_);
+        // Below the last bounce, the hits' own indirect light from the next level's cache,
+        // with half the rays and the accuracy eased by sqrt 2 (§4.3.2).
+        if (level < bounces_) {
+            IrradianceContext next = context ? *context : IrradianceContext{};
+            next.level = level + 1;
+            next.cache = size_t(level) < bounceCaches_.size() ? bounceCaches_[size_t(level)].get() : nullptr;
+            next.smoothing = 1;
+            next.created = next.interpolated = nullptr;
+            const TraceScene& ts = *trace_;
+            TraceServices rays(ts, ts.offsetFor(ctx.get()), ts.rayTime(open), maxTraceDepth_, this,
+                               maxTraceDepth_, &next);
+            IndirectRequest req;
+            req.samples = std::max(16, samples / 2);
+            req.maxerror = maxerror;
+            std::vector<ShadeVec> indirect(m, ShadeVec(0.0f));
+            rays.indirectDiffuse(g.P.data(), g.N.data(), m, req, indirect.data());
+            for (size_t k = 0; k < m; ++k) L[idx[k]] += g.Cs[k] * indirect[k];
+        }
         // Direct light times the diffuse reflectance: a matte surface of colour Cs (§4.3).
         LightSample sample;
         for (size_t l = 0; l < services.lightCount(); ++l) {

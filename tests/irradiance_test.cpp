@@ -253,3 +253,26 @@ TEST_CASE("irradiancecache(\"query\") reads what indirectdiffuse put in the cach
             CHECK(r.channel(0, x, y, 2) == Approx(1.0f).epsilon(0.01));  // a uniform sky: along N
         }
 }
+
+TEST_CASE("more bounces add light, through a cache per level (§4.3.2)", "[irradiance][bounces]") {
+    TempDir dir("irradiance_bounces");
+    const std::string folder = writeShader(dir);
+    auto scene = [&](int bounces) {
+        return "Option \"icache\" \"int bounces\" [" + std::to_string(bounces) + "]\n" +
+               boxScene(folder, 128, -1, 32);
+    };
+    auto one = render(scene(1)), two = render(scene(2)), twoAgain = render(scene(2), 1);
+    INFO(two.diagnostics);
+    REQUIRE(two.errors == 0);
+    double a = one.sum(0) + one.sum(1) + one.sum(2), b = two.sum(0) + two.sum(1) + two.sum(2);
+    std::printf("bounces: indirect light x %.3f with a second bounce\n", b / a);
+    // The walls reflect 0.1-0.8 of what reaches them: a second bounce adds a good part more.
+    CHECK(b > 1.15 * a);
+    CHECK(b < 2.0 * a);
+    // Still independent of the threads.
+    size_t differ = 0;
+    for (int y = 0; y < 32; ++y)
+        for (int x = 0; x < 32; ++x)
+            for (int c = 0; c < 3; ++c) differ += two.channel(0, x, y, c) != twoAgain.channel(0, x, y, c);
+    CHECK(differ == 0);
+}
