@@ -187,9 +187,15 @@ void TraceServices::indirectDiffuse(const ShadeVec* P, const ShadeVec* N, size_t
     const Mat4& toCamera = scene_.worldToCamera();
     // The hemisphere sampler the cache calls: rays from the fine surface (offset past its
     // coarse one), radiance at the hits = direct light x diffuse reflectance (§4.3).
-    icache::HemisphereSampler sampler = [&](const Vec3& Pw, const Vec3& Nw,
+    // Where the rays of the point being sampled leave from: the surface itself, or on a
+    // displaced one the displaced point (its record sits on the undisplaced surface).
+    Vec3 rayOrigin(0.0f), rayNormal(0.0f);
+    bool fromDisplaced = false;
+    icache::HemisphereSampler sampler = [&](const Vec3& recordP, const Vec3& recordN,
                                             const std::vector<Vec3>& dirs,
                                             std::vector<icache::RadianceSample>& samples) {
+        const Vec3 Pw = fromDisplaced ? rayOrigin : recordP;
+        const Vec3 Nw = fromDisplaced ? rayNormal : recordN;
         scene_.occlusionRays.fetch_add(dirs.size(), std::memory_order_relaxed);
         std::vector<raytrace::SurfacePoint> hits;
         std::vector<ShadeVec> I;
@@ -253,9 +259,17 @@ void TraceServices::indirectDiffuse(const ShadeVec* P, const ShadeVec* N, size_t
             if (glm::length(g) > 0) Nw = glm::normalize(g);
         }
         const bool bumped = glm::dot(Nw, Nshade) < 0.99999f;
+        // Displaced: the record's place is the undisplaced point, the rays leave the displaced.
+        Vec3 Precord = Pw;
+        fromDisplaced = req.basePositions != nullptr;
+        if (fromDisplaced) {
+            Precord = toWorldPoint(req.basePositions[i]);
+            rayOrigin = Pw;
+            rayNormal = Nshade;
+        }
         const uint32_t seed = pointSeed(P[i], ic ? ic->owner : 0u);
         icache::Interpolated q;
-        const bool found = cached && ic->cache->query(Pw, Nw, q, ic->smoothing, ic->visible,
+        const bool found = cached && ic->cache->query(Precord, Nw, q, ic->smoothing, ic->visible,
                                                       bumped ? &Nshade : nullptr);
         if (found) {
             out[i] = q.E * (1.0f / 3.14159265f);
@@ -271,6 +285,9 @@ void TraceServices::indirectDiffuse(const ShadeVec* P, const ShadeVec* N, size_t
             std::vector<Vec3> dirs;
             icache::hemisphereDirections(frame, s, seed, dirs);
             std::vector<icache::RadianceSample> samples(dirs.size());
+            rayOrigin = Pw;
+            rayNormal = Nshade;
+            fromDisplaced = true;  // brute force: always from the shaded point itself
             sampler(Pw, Nshade, dirs, samples);
             ShadeVec sum(0.0f);
             for (const auto& smp : samples) sum += smp.L;
@@ -279,7 +296,7 @@ void TraceServices::indirectDiffuse(const ShadeVec* P, const ShadeVec* N, size_t
         }
         // Algorithm 5: none reaches the point, a record is made here.
         const float pixel = ic->pixelSize ? ic->pixelSize(P[i]) : 0.0f;
-        icache::Record rec = ic->cache->make(Pw, Nw, pixel, sampler, seed, 0, req.samples);
+        icache::Record rec = ic->cache->make(Precord, Nw, pixel, sampler, seed, 0, req.samples);
         rec.owner = ic->owner;
         // Neighbour clamping changes only this bucket's own records: others' are read by
         // buckets running meanwhile, and must stay as they were when those started.
@@ -287,7 +304,7 @@ void TraceServices::indirectDiffuse(const ShadeVec* P, const ShadeVec* N, size_t
         ic->cache->insert(rec, ic->visible,
                           [owner](const icache::Record& r) { return r.owner == owner; });
         if (ic->created) ic->created->fetch_add(1, std::memory_order_relaxed);
-        out[i] = (bumped ? icache::extrapolate(rec, Pw, Nshade) : rec.E) * (1.0f / 3.14159265f);
+        out[i] = (bumped ? icache::extrapolate(rec, Precord, Nshade) : rec.E) * (1.0f / 3.14159265f);
     }
 }
 

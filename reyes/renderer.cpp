@@ -912,7 +912,7 @@ std::shared_ptr<ShadedGrid> FrameRenderer::shade(DicedGrid& d, const PrimState& 
     if (prim.displacement) {
         // Displacement at shutter open moves P (and sets N); the same object-space offset
         // moves every motion key, so the displaced surface blurs as the undisplaced one would.
-        std::vector<Vec3> before = g.P;
+        std::vector<Vec3> before = g.P, ngBefore = g.Ng;
         prim.displacement->run(g, services);
         bool moved = false;
         for (size_t i = 0; i < n; ++i) {
@@ -935,6 +935,9 @@ std::shared_ptr<ShadedGrid> FrameRenderer::shade(DicedGrid& d, const PrimState& 
             for (size_t i = 0; i < n; ++i)
                 if (perspective) g.I[i] = g.P[i];
                 else g.I[i] = Vec3(0, 0, g.P[i].z);
+            // Irradiance records stay on the undisplaced surface (§3.2.3).
+            g.Pbase = std::move(before);
+            g.Nbase = std::move(ngBefore);
         }
     }
     prim.surface->run(g, services);

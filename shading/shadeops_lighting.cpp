@@ -164,16 +164,24 @@ void opIndirectdiffuse(Vm& vm, const Instr& in) {
         }
         std::vector<ShadeVec> P = activeTriples(vm, in.args[0], active),
                               N = activeTriples(vm, in.args[1], active);
-        // The grid's geometric normals, turned to the side N is on (§3.2.2).
-        std::vector<ShadeVec> Ng;
+        // The grid's geometric normals, turned to the side N is on (§3.2.2); on displaced
+        // grids the undisplaced surface's points and normals (§3.2.3).
+        std::vector<ShadeVec> Ng, base;
         const ShadingGrid& g = vm.grid();
-        if (g.Ng.size() == vm.points() && vm.varying(in.args[1])) {
+        const bool displaced = g.Pbase.size() == vm.points() && g.Nbase.size() == vm.points();
+        const std::vector<ShadeVec>& normals = displaced ? g.Nbase : g.Ng;
+        if (normals.size() == vm.points() && vm.varying(in.args[1])) {
             Ng.resize(active.size());
             for (size_t k = 0; k < active.size(); ++k) {
-                ShadeVec ng = normalized(g.Ng[active[k]]);
+                ShadeVec ng = normalized(normals[active[k]]);
                 Ng[k] = glm::dot(ng, N[k]) < 0 ? -ng : ng;
             }
             req.geometricNormals = Ng.data();
+            if (displaced) {
+                base.resize(active.size());
+                for (size_t k = 0; k < active.size(); ++k) base[k] = g.Pbase[active[k]];
+                req.basePositions = base.data();
+            }
         }
         rays->indirectDiffuse(P.data(), N.data(), active.size(), req, out.data());
     }

@@ -39,6 +39,9 @@ struct ShadingGrid {
     /// Area lights only: the point sampled on the light's shape for each lit point, and the
     /// shape's normal there (a light shader's P and N).
     std::vector<ShadeVec> areaP, areaN;
+    /// Displaced grids: the surface before displacement (positions, geometric normals), where
+    /// irradiance records live (book §3.2.3); empty otherwise.
+    std::vector<ShadeVec> Pbase, Nbase;
     std::vector<ShadingVar> inputs;  ///< primitive variables
     // Outputs
     std::vector<ShadeVec> Ci, Oi;
@@ -85,6 +88,9 @@ struct IndirectRequest {
     /// The surface's own normals (Ng, facing like N) at the points, when known: the cache is
     /// queried with them and extrapolated to N, so bump maps do not multiply records.
     const ShadeVec* geometricNormals = nullptr;
+    /// Displaced surfaces: the points before displacement (records and queries go there, the
+    /// rays leave from P), with geometricNormals then the undisplaced normals (§3.2.3).
+    const ShadeVec* basePositions = nullptr;
 };
 
 /// The ray-traced queries of shaders (trace, transmission, occlusion, ray-traced shadows),

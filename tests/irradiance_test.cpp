@@ -276,3 +276,33 @@ TEST_CASE("more bounces add light, through a cache per level (§4.3.2)", "[irrad
             for (int c = 0; c < 3; ++c) differ += two.channel(0, x, y, c) != twoAgain.channel(0, x, y, c);
     CHECK(differ == 0);
 }
+
+TEST_CASE("displaced surfaces keep their records on the undisplaced one (§3.2.3)", "[irradiance]") {
+    TempDir dir("irradiance_displace");
+    dir.write("ripples.sl",
+              "displacement ripples(float amp = 0) {\n"
+              "    P += amp * sin(50 * s) * sin(43 * t) * normalize(N);\n"
+              "    N = calculatenormal(P);\n"
+              "}\n");
+    writeShader(dir);
+    auto scene = [&](float amp) {
+        std::string s = boxScene(dir.path.string(), 128, -1, 48);
+        char with[160];
+        std::snprintf(with, sizeof with,
+                      "Attribute \"displacementbound\" \"sphere\" [0.05]\n"
+                      "Displacement \"ripples\" \"amp\" [%g]\n",
+                      amp);
+        s.insert(s.find("Surface \"indirectonly\""), with);
+        return s;
+    };
+    auto flat = render(scene(0)), rippled = render(scene(0.03f));
+    INFO(rippled.diagnostics);
+    REQUIRE(rippled.errors == 0);
+    const double a = flat.stats->get("irradiance.records"), b = rippled.stats->get("irradiance.records");
+    std::printf("displacement: %g records flat, %g displaced\n", a, b);
+    CHECK(b < 1.3 * a);
+    double diff = 0;
+    for (int y = 0; y < 48; ++y)
+        for (int x = 0; x < 48; ++x) diff += std::fabs(flat.channel(0, x, y, 0) - rippled.channel(0, x, y, 0));
+    CHECK(diff > 0.2);  // the ripples show (rays leave the displaced surface, bumps extrapolated)
+}
