@@ -3,7 +3,7 @@ reyes_add_module_tests(NAME integration_tests
     SOURCES cli_test.cpp roundtrip_test.cpp
     LIBS ribparse)
 target_include_directories(integration_tests PRIVATE ${PROJECT_SOURCE_DIR})
-add_dependencies(integration_tests reyes)
+add_dependencies(integration_tests reyes obj2rib)
 
 # Image tests: scenes rendered in memory and compared with analytic answers.
 reyes_add_module_tests(NAME render_tests

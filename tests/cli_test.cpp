@@ -197,3 +197,34 @@ TEST_CASE("option --progress reports on stderr", "[cli]") {
     CHECK(r.status == 0);
     CHECK(r.err.find("100%") != std::string::npos);
 }
+
+TEST_CASE("obj2rib converts OBJ faces and reports bad ones with file and line", "[cli][obj2rib]") {
+    const std::string bin = std::string(REYES_BINARY_DIR) + "/bin/obj2rib";
+    const std::string obj = tempPath("quad.obj"), mtl = tempPath("quad.mtl");
+    std::ofstream(mtl) << "newmtl red\nKd 0.8 0.1 0.1\n";
+    std::ofstream(obj) << "mtllib " << fs::path(mtl).filename().string() << "\n"
+                       << "v 0 0 0\nv 1 0 0\nv 1 1 0\nv 0 1 0\nvn 0 0 1\n"
+                       << "usemtl red\nf 1//1 2//1 3//1 4//1\n";
+    ProgramResult r = runProgram({bin, "--surface", "matte", obj});
+    INFO(r.err);
+    CHECK(r.status == 0);
+    CHECK(r.out.find("Color [0.8 0.1 0.1]") != std::string::npos);
+    CHECK(r.out.find("PointsPolygons [4 ]") != std::string::npos);
+    CHECK(r.out.find("\"N\" [0 0 1 0 0 1 0 0 1 0 0 1 ]") != std::string::npos);
+    // What it writes renders without complaint.
+    const std::string rib = tempPath("quad.rib");
+    std::ofstream(rib) << "Format 8 8 1\nProjection \"perspective\"\nTranslate -0.5 -0.5 3\nWorldBegin\n"
+                       << r.out << "WorldEnd\n";
+    const std::string image = tempPath("quad.exr");
+    ProgramResult rendered = runReyes({"-o", image, rib});
+    INFO(rendered.err);
+    CHECK(rendered.status == 0);
+    fs::remove(image);
+    std::ofstream(obj) << "v 0 0 0\nv 1 0 0\nf 1 2 7\n";
+    r = runProgram({bin, obj});
+    CHECK(r.status == 1);
+    CHECK(r.err.find(":3: error: index 7 out of range") != std::string::npos);
+    fs::remove(obj);
+    fs::remove(mtl);
+    fs::remove(rib);
+}
