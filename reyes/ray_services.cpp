@@ -294,6 +294,16 @@ void TraceServices::indirectDiffuse(const ShadeVec* P, const ShadeVec* N, size_t
             out[i] = sum / float(std::max<size_t>(1, samples.size()));
             continue;
         }
+        // A hidden point needs no record: the prepass drops it, the frame reads what the
+        // cache has nearby (with a much looser accuracy) or leaves it dark, since it is not
+        // seen.
+        if (ic->maybeVisible && !ic->maybeVisible(P[i])) {
+            icache::Interpolated loose;
+            out[i] = ic->finalPass && ic->cache->query(Precord, Nw, loose, 4 * ic->smoothing, ic->visible)
+                         ? loose.E * (1.0f / 3.14159265f)
+                         : ShadeVec(0.0f);
+            continue;
+        }
         // Algorithm 5: none reaches the point, a record is made here.
         const float pixel = ic->pixelSize ? ic->pixelSize(P[i]) : 0.0f;
         icache::Record rec = ic->cache->make(Precord, Nw, pixel, sampler, seed, 0, req.samples);
@@ -346,6 +356,13 @@ void TraceServices::cachedOcclusion(const ShadeVec* P, const ShadeVec* N, size_t
         icache::Interpolated q;
         if (ic->occlusion->query(Pw, Nw, q, ic->smoothing, ic->visible)) {
             out[i] = std::clamp(1.0f - q.E.x / 3.14159265f, 0.0f, 1.0f);
+            continue;
+        }
+        if (ic->maybeVisible && !ic->maybeVisible(P[i])) {
+            icache::Interpolated loose;
+            out[i] = ic->finalPass && ic->occlusion->query(Pw, Nw, loose, 4 * ic->smoothing, ic->visible)
+                         ? std::clamp(1.0f - loose.E.x / 3.14159265f, 0.0f, 1.0f)
+                         : 0.0f;
             continue;
         }
         if (!ic->mayCreate) {

@@ -43,6 +43,10 @@ struct IrradianceContext {
     ShadeVec background{0.0f};  ///< what rays that hit nothing bring
     float smoothing = 1;
     int level = 1;  ///< the bounce this cache is for (§4.3.2: one cache per level)
+    /// False where a camera-space point is certainly hidden (behind what a depth pass saw in
+    /// its pixel): no record is made for it. Null: every point may be visible.
+    std::function<bool(const ShadeVec& cameraP)> maybeVisible;
+    bool finalPass = true;  ///< the prepass's results are never seen: hidden points get 0
     /// False: read the cache only; where no record reaches, sample a small hemisphere (what
     /// trace() hits do: their records would depend on which bucket's rays found them).
     bool mayCreate = true;

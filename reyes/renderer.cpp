@@ -434,9 +434,12 @@ class FrameRenderer : public RayProvider, public HitShader {
     int bounces_ = 1;
     std::vector<std::unique_ptr<icache::Cache>> bounceCaches_;
     ShadeVec irradianceBackground_{0.0f};
-    static constexpr int kPrepass = 0, kFinalPass = 1;
+    static constexpr int kPrepass = 0, kFinalPass = 1, kVisibilityPass = 2;
+    // The visibility pass's farthest depth per pixel of the crop window (FLT_MAX: empty).
+    std::vector<float> visibleDepth_;
+    bool haveDepth_ = false;
     int pass_ = kFinalPass;
-    bool prepass_ = true;
+    bool prepass_ = true, visibilityPass_ = true;
     float smoothing_ = 1.5f;
     double prepassSeconds_ = 0;
     size_t prepassRecords_ = 0, loadedRecords_ = 0;
@@ -650,6 +653,7 @@ void FrameRenderer::setup() {
         ic.neighbourClamping = number("neighbourclamping", 1) != 0;
         ic.gradientSpacingLimit = number("gradientlimit", 1) != 0;
         prepass_ = number("prepass", 1) != 0;
+        visibilityPass_ = number("visibilitypass", 1) != 0;
         smoothing_ = std::max(1.0f, number("smoothing", 1.5f));
         ic.maxSmoothing = std::max(ic.maxSmoothing, smoothing_);
         if (number("cache", 1) != 0) {
@@ -940,10 +944,16 @@ std::shared_ptr<ShadedGrid> FrameRenderer::shade(DicedGrid& d, const PrimState& 
             g.Nbase = std::move(ngBefore);
         }
     }
-    prim.surface->run(g, services);
-    addEmission(prim, g);
-    // The atmosphere between the eye and the surface changes what the surface sends.
-    if (prim.atmosphere) prim.atmosphere->run(g, services);
+    if (pass_ == kVisibilityPass) {
+        // Only where surfaces are: no shading.
+        std::fill(g.Ci.begin(), g.Ci.end(), Vec3(0.0f));
+        std::fill(g.Oi.begin(), g.Oi.end(), Vec3(1.0f));
+    } else {
+        prim.surface->run(g, services);
+        addEmission(prim, g);
+        // The atmosphere between the eye and the surface changes what the surface sends.
+        if (prim.atmosphere) prim.atmosphere->run(g, services);
+    }
 
     auto out = std::make_shared<ShadedGrid>();
     ShadedGrid& s = *out;
@@ -1283,6 +1293,17 @@ void FrameRenderer::processBucket(Bucket& b) {
         std::vector<float> pixels;
         samples.resolve(filter_, depthFilter_, pixels);
         writeBucket(b, pixels);
+    } else if (pass_ == kVisibilityPass) {
+        // The farthest depth of each pixel: nothing behind it can show there.
+        std::vector<float> pixels;
+        samples.resolve(filter_, SampleBuffer::DepthFilter::Max, pixels);
+        const int stride = 5 + aovSize_, cw = camera_.cropX1 - camera_.cropX0;
+        for (int y = b.y0; y < b.y1; ++y)
+            for (int x = b.x0; x < b.x1; ++x) {
+                size_t src = (size_t(y - b.y0) * size_t(b.x1 - b.x0) + size_t(x - b.x0)) * size_t(stride);
+                visibleDepth_[size_t(y - camera_.cropY0) * size_t(cw) + size_t(x - camera_.cropX0)] =
+                    pixels[src + 4];
+            }
     }
     filterNs_ += (Clock::now() - t2).count();
     micropolygonVisits_ += hs.micropolygons;
@@ -1485,6 +1506,31 @@ IrradianceContext FrameRenderer::irradianceFor(const Bucket& b) const {
         const float pixels = std::fabs(c.x - a.x);
         return pixels > 0 ? step / pixels : 0.0f;
     };
+    ic.finalPass = pass_ == kFinalPass;
+    if (haveDepth_) {
+        ic.maybeVisible = [this](const ShadeVec& p) {
+            if (camera_.perspective() && p.z < camera_.hither()) return false;
+            const Vec3 r = camera_.toRaster(p);
+            const int px = int(std::floor(r.x)), py = int(std::floor(r.y));
+            const int cw = camera_.cropX1 - camera_.cropX0;
+            float farthest = -1;
+            bool inside = false;
+            // The 3 x 3 pixels around: a grid point's micropolygons reach its neighbours.
+            for (int y = py - 1; y <= py + 1; ++y)
+                for (int x = px - 1; x <= px + 1; ++x) {
+                    if (x < camera_.cropX0 || x >= camera_.cropX1 || y < camera_.cropY0 ||
+                        y >= camera_.cropY1)
+                        continue;
+                    inside = true;
+                    const float z = visibleDepth_[size_t(y - camera_.cropY0) * size_t(cw) +
+                                                  size_t(x - camera_.cropX0)];
+                    if (z >= 1e30f) return true;  // an empty pixel: nothing in front
+                    farthest = std::max(farthest, z);
+                }
+            if (!inside) return false;  // off the image
+            return p.z <= farthest * 1.002f + 1e-4f;
+        };
+    }
     ic.background = irradianceBackground_;
     ic.created = &recordsCreated_;
     ic.interpolated = &recordsInterpolated_;
@@ -1731,6 +1777,24 @@ void FrameRenderer::render() {
         if (shader && (shader->calls("indirectdiffuse") || shader->calls("occlusion"))) usesCache = true;
     if (usesCache && irradiance_ && prepass_) {
         auto p0 = Clock::now();
+        auto again = [&] {
+            bucketsDone_ = 0;
+            prims_.clear();
+            makeBuckets();
+            for (const FramePrimitive& fp : frame_.primitives)
+                addPrimitive(fp, mixKey(uint64_t(fp.context->id) << 20, 0), nullptr);
+        };
+        // First where the visible surfaces are (no shading): records only where they can be
+        // seen. REYES shades hidden surfaces too, and records there would be wasted.
+        if (visibilityPass_) {
+            pass_ = kVisibilityPass;
+            visibleDepth_.assign(size_t(std::max(0, camera_.cropX1 - camera_.cropX0)) *
+                                     size_t(std::max(0, camera_.cropY1 - camera_.cropY0)),
+                                 FLT_MAX);
+            runBuckets();
+            haveDepth_ = true;
+            again();
+        }
         pass_ = kPrepass;
         runBuckets();
         // Everything again for the frame itself.
