@@ -9,49 +9,26 @@ namespace reyes {
 
 namespace {
 
-uint32_t mix(uint32_t h) {
-    h ^= h >> 16;
-    h *= 0x7feb352du;
-    h ^= h >> 15;
-    h *= 0x846ca68bu;
-    h ^= h >> 16;
-    return h;
-}
-
-float toUnit(uint32_t bits) { return float(bits >> 8) * (1.0f / 16777216.0f); }
-
-float radicalInverse2(uint32_t i) {
-    i = (i << 16) | (i >> 16);
-    i = ((i & 0x00ff00ffu) << 8) | ((i & 0xff00ff00u) >> 8);
-    i = ((i & 0x0f0f0f0fu) << 4) | ((i & 0xf0f0f0f0u) >> 4);
-    i = ((i & 0x33333333u) << 2) | ((i & 0xccccccccu) >> 2);
-    i = ((i & 0x55555555u) << 1) | ((i & 0xaaaaaaaau) >> 1);
-    return toUnit(i);
-}
-
-// An orthonormal frame around unit n (Duff et al. 2017).
+// An orthonormal frame around unit n.
 void frame(const Vec3& n, Vec3& t, Vec3& b) {
-    float sign = std::copysign(1.0f, n.z);
-    float a = -1.0f / (sign + n.z);
-    float c = n.x * n.y * a;
-    t = Vec3(1.0f + sign * n.x * n.x * a, sign * c, -sign * n.x);
-    b = Vec3(c, sign + n.y * n.y * a, -n.y);
+    const icache::Frame f = icache::Frame::around(n);
+    t = f.t;
+    b = f.b;
 }
 
 }  // namespace
 
-uint32_t pointSeed(const ShadeVec& p, uint32_t salt) {
-    uint32_t bits[3];
-    std::memcpy(bits, &p.x, sizeof bits);
-    return mix(bits[0] ^ mix(bits[1] ^ mix(bits[2] ^ mix(salt + 0x9e3779b9u))));
-}
-
-void stratified2D(uint32_t seed, int k, int count, float& u1, float& u2) {
-    const float r1 = toUnit(mix(seed)), r2 = toUnit(mix(seed ^ 0x68bc21ebu));
-    u1 = (float(k) + 0.5f) / float(std::max(count, 1)) + r1;
-    u2 = radicalInverse2(uint32_t(k)) + r2;
-    u1 -= std::floor(u1);
-    u2 -= std::floor(u2);
+raytrace::Ray TraceServices::surfaceRay(const Vec3& org, const Vec3& normal, const Vec3& dir,
+                                        float tmax, uint32_t mask) const {
+    raytrace::Ray r;
+    r.org = org;
+    r.dir = dir;
+    r.tmax = tmax;
+    r.offset = offset_;
+    r.normal = normal;
+    r.time = time_;
+    r.mask = mask;
+    return r;
 }
 
 Vec3 TraceServices::toWorldPoint(const ShadeVec& p) const {
@@ -130,14 +107,9 @@ void TraceServices::occlusion(const ShadeVec* P, const ShadeVec* N, size_t n,
             float sin2 = u1 * sin2Cone;
             float sinT = std::sqrt(sin2), cosT = std::sqrt(std::max(0.0f, 1.0f - sin2));
             float phi = 6.2831853f * u2;
-            raytrace::Ray r;
-            r.org = org;
-            r.dir = sinT * std::cos(phi) * t + sinT * std::sin(phi) * b + cosT * nw;
-            r.tmax = req.maxdist;
-            r.normal = nw;
-            r.offset = offset_;
-            r.time = time_;
-            r.mask = raytrace::kTraceRays;
+            const raytrace::Ray r = surfaceRay(
+                org, nw, sinT * std::cos(phi) * t + sinT * std::sin(phi) * b + cosT * nw,
+                req.maxdist, raytrace::kTraceRays);
             if (scene_.rays().occluded(r)) ++blocked;
         }
         out[i] = float(blocked) / float(samples);
@@ -201,14 +173,7 @@ void TraceServices::indirectDiffuse(const ShadeVec* P, const ShadeVec* N, size_t
         std::vector<ShadeVec> I;
         std::vector<size_t> which;
         for (size_t k = 0; k < dirs.size(); ++k) {
-            raytrace::Ray r;
-            r.org = Pw;
-            r.dir = dirs[k];
-            r.tmax = req.maxdist;
-            r.offset = offset_;
-            r.normal = Nw;
-            r.time = time_;
-            r.mask = raytrace::kTraceRays;
+            const raytrace::Ray r = surfaceRay(Pw, Nw, dirs[k], req.maxdist, raytrace::kTraceRays);
             raytrace::Hit h = scene_.rays().intersect(r);
             if (!h.valid()) {
                 samples[k] = icache::RadianceSample{background, std::numeric_limits<float>::infinity()};
@@ -331,14 +296,7 @@ void TraceServices::cachedOcclusion(const ShadeVec* P, const ShadeVec* N, size_t
                                             std::vector<icache::RadianceSample>& samples) {
         scene_.occlusionRays.fetch_add(dirs.size(), std::memory_order_relaxed);
         for (size_t k = 0; k < dirs.size(); ++k) {
-            raytrace::Ray r;
-            r.org = Pw;
-            r.dir = dirs[k];
-            r.tmax = req.maxdist;
-            r.offset = offset_;
-            r.normal = Nw;
-            r.time = time_;
-            r.mask = raytrace::kTraceRays;
+            const raytrace::Ray r = surfaceRay(Pw, Nw, dirs[k], req.maxdist, raytrace::kTraceRays);
             raytrace::Hit h = scene_.rays().intersect(r);
             samples[k] = h.valid() ? icache::RadianceSample{ShadeVec(0.0f), std::max(h.t, 1e-6f)}
                                    : icache::RadianceSample{ShadeVec(1.0f), std::numeric_limits<float>::infinity()};

@@ -10,6 +10,7 @@
 #include "icache/cache.h"
 #include "reyes/trace_scene.h"
 #include "shading/shading.h"
+#include "shading/stratified.h"
 
 namespace reyes {
 
@@ -81,6 +82,9 @@ class TraceServices : public RayServices {
 
   private:
     Vec3 toWorldPoint(const ShadeVec& p) const;
+    /// A world-space ray leaving the surface being shaded (its offset and normal, time).
+    raytrace::Ray surfaceRay(const Vec3& org, const Vec3& normal, const Vec3& dir, float tmax,
+                             uint32_t mask) const;
     Vec3 toWorldVector(const ShadeVec& v) const;
 
     const TraceScene& scene_;
@@ -91,12 +95,6 @@ class TraceServices : public RayServices {
     const IrradianceContext* irradiance_;
 };
 
-/// A hash of a point's position and a counter, for per-point random numbers that do not
-/// depend on which thread shades the grid.
-uint32_t pointSeed(const ShadeVec& p, uint32_t salt);
 
-/// Sample k of `count` in [0, 1)^2: a Hammersley set rotated by `seed` (Cranley-Patterson),
-/// stratified and independent of thread order.
-void stratified2D(uint32_t seed, int k, int count, float& u1, float& u2);
 
 }  // namespace reyes

@@ -1537,56 +1537,89 @@ IrradianceContext FrameRenderer::irradianceFor(const Bucket& b) const {
     return ic;
 }
 
-void FrameRenderer::hitRadiance(const raytrace::SurfacePoint* hits, const ShadeVec* I, size_t n,
-                                ShadeVec* L, const IrradianceContext* context, int level,
-                                int samples, float maxerror) const {
+// Hits grouped by the primitive they belong to, in the order the primitives first appear.
+std::vector<std::pair<uint32_t, std::vector<size_t>>> groupHits(const raytrace::SurfacePoint* hits,
+                                                                size_t n) {
     std::vector<std::pair<uint32_t, std::vector<size_t>>> groups;
     std::map<uint32_t, size_t> slot;
     for (size_t i = 0; i < n; ++i) {
-        L[i] = ShadeVec(0.0f);
         if (!hits[i].mesh) continue;
         auto [it, fresh] = slot.emplace(hits[i].user, groups.size());
         if (fresh) groups.push_back({hits[i].user, {}});
         groups[it->second].second.push_back(i);
     }
+    return groups;
+}
+
+// A grid of the hits idx of one primitive: the points of a grid are unrelated, so it has one
+// row and no useful derivatives. `everything`: all primitive variables (for its surface
+// shader); else only Cs (a diffuse reflectance for indirect light). `facingRay`: normals turned
+// to the side the ray came from; else to the interpolated normal's side.
+ShadingGrid hitGrid(const PrimState& prim, const raytrace::SurfacePoint* hits,
+                    const std::vector<size_t>& idx, const ShadeVec* I, bool everything,
+                    bool facingRay) {
+    const size_t m = idx.size();
+    ShadingGrid g;
+    g.nu = int(m) - 1;
+    g.nv = 0;
+    g.P.resize(m);
+    g.N.resize(m);
+    g.Ng.resize(m);
+    g.I.resize(m);
+    g.dPdu.assign(m, Vec3(0.0f));
+    g.dPdv.assign(m, Vec3(0.0f));
+    g.u.resize(m);
+    g.v.resize(m);
+    g.s.resize(m);
+    g.t.resize(m);
+    g.Cs.assign(m, prim.attrs->color);
+    g.Os.assign(m, prim.attrs->opacity);
+    for (size_t k = 0; k < m; ++k) {
+        const raytrace::SurfacePoint& h = hits[idx[k]];
+        g.P[k] = h.P;
+        Vec3 ng = glm::normalize(h.Ng), nn = glm::length(h.N) > 0 ? glm::normalize(h.N) : ng;
+        if (facingRay && glm::dot(nn, I[idx[k]]) > 0) nn = -nn;
+        // The coarse triangle's winding says nothing: the interpolated normal knows which
+        // side is out.
+        if (glm::dot(ng, nn) < 0) ng = -ng;
+        g.Ng[k] = ng;
+        g.N[k] = nn;
+        g.I[k] = I[idx[k]];
+        g.u[k] = g.s[k] = h.uv.x;
+        g.v[k] = g.t[k] = h.uv.y;
+    }
+    const raytrace::Mesh& mesh = *hits[idx[0]].mesh;
+    for (size_t var = 0; var < mesh.vars.size(); ++var) {
+        const raytrace::MeshVar& mv = mesh.vars[var];
+        if (!everything && mv.name != "Cs") continue;
+        std::vector<float> vals(m * size_t(mv.components));
+        for (size_t k = 0; k < m; ++k)
+            raytrace::Scene::interpolate(hits[idx[k]], var, &vals[k * size_t(mv.components)]);
+        auto triples = [&](std::vector<Vec3>& dst) {
+            for (size_t k = 0; k < m; ++k) dst[k] = Vec3(vals[3 * k], vals[3 * k + 1], vals[3 * k + 2]);
+        };
+        if (mv.name == "s") std::copy(vals.begin(), vals.end(), g.s.begin());
+        else if (mv.name == "t") std::copy(vals.begin(), vals.end(), g.t.begin());
+        else if (mv.name == "Cs") triples(g.Cs);
+        else if (mv.name == "Os") triples(g.Os);
+        else g.inputs.push_back(ShadingVar{mv.name, mv.components, false, std::move(vals)});
+    }
+    g.Ci.assign(m, Vec3(0.0f));
+    g.Oi.assign(m, Vec3(1.0f));
+    return g;
+}
+
+void FrameRenderer::hitRadiance(const raytrace::SurfacePoint* hits, const ShadeVec* I, size_t n,
+                                ShadeVec* L, const IrradianceContext* context, int level,
+                                int samples, float maxerror) const {
+    for (size_t i = 0; i < n; ++i) L[i] = ShadeVec(0.0f);
     const float open = camera_.shutterOpen();
-    for (auto& [user, idx] : groups) {
+    for (auto& [user, idx] : groupHits(hits, n)) {
         std::shared_ptr<const PrimitiveContext> ctx = trace_->primitive(user);
         if (!ctx) continue;
         const PrimState& prim = *rayPrimitive(ctx);
         const size_t m = idx.size();
-        ShadingGrid g;
-        g.nu = int(m) - 1;
-        g.nv = 0;
-        g.P.resize(m);
-        g.N.resize(m);
-        g.Ng.resize(m);
-        g.I.resize(m);
-        g.dPdu.assign(m, Vec3(0.0f));
-        g.dPdv.assign(m, Vec3(0.0f));
-        g.u.assign(m, 0.0f);
-        g.v.assign(m, 0.0f);
-        g.s.assign(m, 0.0f);
-        g.t.assign(m, 0.0f);
-        g.Cs.assign(m, prim.attrs->color);
-        g.Os.assign(m, prim.attrs->opacity);
-        const raytrace::Mesh& mesh = *hits[idx[0]].mesh;
-        for (size_t k = 0; k < m; ++k) {
-            const raytrace::SurfacePoint& h = hits[idx[k]];
-            g.P[k] = h.P;
-            Vec3 nn = glm::length(h.N) > 0 ? glm::normalize(h.N) : glm::normalize(h.Ng);
-            // The side the ray came from.
-            if (glm::dot(nn, I[idx[k]]) > 0) nn = -nn;
-            g.N[k] = g.Ng[k] = nn;
-            g.I[k] = I[idx[k]];
-        }
-        for (size_t var = 0; var < mesh.vars.size(); ++var)
-            if (mesh.vars[var].name == "Cs")
-                for (size_t k = 0; k < m; ++k) {
-                    float c[3];
-                    raytrace::Scene::interpolate(hits[idx[k]], var, c);
-                    g.Cs[k] = Vec3(c[0], c[1], c[2]);
-                }
+        ShadingGrid g = hitGrid(prim, hits, idx, I, false, true);
         GridServices services(prim.lights, frame_, prim.open, open, *prim.attrs, textures_.get(),
                               camera_);
         services.enableRays(this, ctx.get(), maxTraceDepth_);
@@ -1644,68 +1677,14 @@ const PrimState* FrameRenderer::rayPrimitive(
 
 void FrameRenderer::shadeHits(const raytrace::SurfacePoint* hits, const ShadeVec* I, size_t n,
                               int depth, ShadeVec* Ci) const {
-    // One grid per primitive hit, in the order the primitives first appear: the points of a
-    // grid are unrelated, so the grid has one row and no useful derivatives.
-    std::vector<std::pair<uint32_t, std::vector<size_t>>> groups;
-    std::map<uint32_t, size_t> slot;
-    for (size_t i = 0; i < n; ++i) {
-        if (!hits[i].mesh) continue;
-        auto [it, fresh] = slot.emplace(hits[i].user, groups.size());
-        if (fresh) groups.push_back({hits[i].user, {}});
-        groups[it->second].second.push_back(i);
-    }
     const float open = camera_.shutterOpen();
-    for (auto& [user, idx] : groups) {
+    for (auto& [user, idx] : groupHits(hits, n)) {
         std::shared_ptr<const PrimitiveContext> ctx = trace_->primitive(user);
         if (!ctx) continue;
         const PrimState& prim = *rayPrimitive(ctx);
         if (!prim.surface) continue;
         const size_t m = idx.size();
-        ShadingGrid g;
-        g.nu = int(m) - 1;
-        g.nv = 0;
-        g.P.resize(m);
-        g.N.resize(m);
-        g.Ng.resize(m);
-        g.I.resize(m);
-        g.dPdu.assign(m, Vec3(0.0f));
-        g.dPdv.assign(m, Vec3(0.0f));
-        g.u.resize(m);
-        g.v.resize(m);
-        g.s.resize(m);
-        g.t.resize(m);
-        g.Cs.assign(m, prim.attrs->color);
-        g.Os.assign(m, prim.attrs->opacity);
-        const raytrace::Mesh& mesh = *hits[idx[0]].mesh;
-        for (size_t k = 0; k < m; ++k) {
-            const raytrace::SurfacePoint& h = hits[idx[k]];
-            g.P[k] = h.P;
-            Vec3 ng = glm::normalize(h.Ng), nn = glm::length(h.N) > 0 ? glm::normalize(h.N) : ng;
-            // The coarse triangle's winding says nothing: the interpolated normal knows
-            // which side is out.
-            if (glm::dot(ng, nn) < 0) ng = -ng;
-            g.Ng[k] = ng;
-            g.N[k] = nn;
-            g.I[k] = I[idx[k]];
-            g.u[k] = h.uv.x;
-            g.v[k] = h.uv.y;
-            g.s[k] = h.uv.x;
-            g.t[k] = h.uv.y;
-        }
-        for (size_t var = 0; var < mesh.vars.size(); ++var) {
-            const raytrace::MeshVar& mv = mesh.vars[var];
-            std::vector<float> vals(m * size_t(mv.components));
-            for (size_t k = 0; k < m; ++k)
-                raytrace::Scene::interpolate(hits[idx[k]], var,
-                                             &vals[k * size_t(mv.components)]);
-            if (mv.name == "s") for (size_t k = 0; k < m; ++k) g.s[k] = vals[k];
-            else if (mv.name == "t") for (size_t k = 0; k < m; ++k) g.t[k] = vals[k];
-            else if (mv.name == "Cs") for (size_t k = 0; k < m; ++k) g.Cs[k] = Vec3(vals[3 * k], vals[3 * k + 1], vals[3 * k + 2]);
-            else if (mv.name == "Os") for (size_t k = 0; k < m; ++k) g.Os[k] = Vec3(vals[3 * k], vals[3 * k + 1], vals[3 * k + 2]);
-            else g.inputs.push_back(ShadingVar{mv.name, mv.components, false, std::move(vals)});
-        }
-        g.Ci.assign(m, Vec3(0.0f));
-        g.Oi.assign(m, Vec3(1.0f));
+        ShadingGrid g = hitGrid(prim, hits, idx, I, true, false);
         GridServices services(prim.lights, frame_, prim.open, open, *prim.attrs, textures_.get(),
                               camera_);
         services.enableRays(this, ctx.get(), depth);

@@ -7,6 +7,7 @@
 #include <glm/gtc/matrix_inverse.hpp>
 
 #include "shading/shadeops.h"
+#include "shading/stratified.h"
 
 namespace reyes::sl {
 
@@ -137,20 +138,6 @@ Vm::Vm(const Program& program, ShadingGrid& grid, const ShadingServices* service
 
 Vm::~Vm() { --tlPool.depth; }
 
-namespace {
-
-uint32_t mixBits(uint32_t h) {
-    h ^= h >> 16;
-    h *= 0x7feb352du;
-    h ^= h >> 15;
-    h *= 0x846ca68bu;
-    h ^= h >> 16;
-    return h;
-}
-
-float unitOf(uint32_t bits) { return float(bits >> 8) * (1.0f / 16777216.0f); }
-
-}  // namespace
 
 // One ray per active point for sample st.sample: cosine-weighted in the cone around the
 // axis, stratified over the samples (a Hammersley set rotated per point, seeded by the
@@ -177,19 +164,8 @@ void Vm::gatherRays(const Instr& begin, GatherState& st) {
         ShadeVec axis = normalized(ShadeVec(at(Dreg, varying(Dreg) ? i : 0, 0),
                                             at(Dreg, varying(Dreg) ? i : 0, 1),
                                             at(Dreg, varying(Dreg) ? i : 0, 2)));
-        uint32_t bits[3];
-        std::memcpy(bits, &P[k].x, sizeof bits);
-        uint32_t seed = mixBits(bits[0] ^ mixBits(bits[1] ^ mixBits(bits[2] ^ 0x5bd1e995u)));
-        float u1 = (float(st.sample) + 0.5f) / float(std::max(st.samples, 1)) + unitOf(mixBits(seed));
-        uint32_t rev = uint32_t(st.sample);
-        rev = (rev << 16) | (rev >> 16);
-        rev = ((rev & 0x00ff00ffu) << 8) | ((rev & 0xff00ff00u) >> 8);
-        rev = ((rev & 0x0f0f0f0fu) << 4) | ((rev & 0xf0f0f0f0u) >> 4);
-        rev = ((rev & 0x33333333u) << 2) | ((rev & 0xccccccccu) >> 2);
-        rev = ((rev & 0x55555555u) << 1) | ((rev & 0xaaaaaaaau) >> 1);
-        float u2 = unitOf(rev) + unitOf(mixBits(seed ^ 0x68bc21ebu));
-        u1 -= std::floor(u1);
-        u2 -= std::floor(u2);
+        float u1, u2;
+        stratified2D(pointSeed(P[k], 0x5bd1e995u), st.sample, st.samples, u1, u2);
         float sin2 = u1 * sin2Cone, sinT = std::sqrt(sin2), cosT = std::sqrt(1 - sin2);
         float phi = 6.2831853f * u2;
         ShadeVec a = std::fabs(axis.x) < 0.9f ? ShadeVec(1, 0, 0) : ShadeVec(0, 1, 0);
