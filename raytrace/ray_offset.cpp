@@ -43,6 +43,9 @@ struct OffsetContext {
     const Scene::Impl* scene = nullptr;
     Vec3 through{1.0f};
     int counted = 0;
+    /// Ready for `ray`; returns its band (in units of the ray parameter). The filter runs only
+    /// with a band, unless `always`.
+    float start(const Ray& ray, RTCFilterFunctionN filter, bool always = false);
     unsigned countedMesh[2 * kBandHits];
     float countedT[kBandHits];
 };
@@ -192,6 +195,14 @@ inline float bandOf(const Ray& ray) {
     return ray.offset * stretch / len;
 }
 
+float OffsetContext::start(const Ray& ray, RTCFilterFunctionN f, bool always) {
+    rtcInitIntersectContext(&ctx);
+    band = bandOf(ray);
+    tmax = ray.tmax;
+    ctx.filter = band > 0 || always ? f : nullptr;
+    return band;
+}
+
 inline bool validRay(const Ray& r) {
     return std::isfinite(r.org.x) && std::isfinite(r.org.y) && std::isfinite(r.org.z) &&
            std::isfinite(r.dir.x) && std::isfinite(r.dir.y) && std::isfinite(r.dir.z) &&
@@ -212,12 +223,8 @@ void Scene::Impl::toWorld(Hit& h, float time) const {
 Hit Scene::intersect(const Ray& ray) const {
     Hit h;
     if (!validRay(ray)) return h;
-    const float band = bandOf(ray);
     OffsetContext c;
-    rtcInitIntersectContext(&c.ctx);
-    c.ctx.filter = band > 0 ? intersectFilter : nullptr;
-    c.band = band;
-    c.tmax = ray.tmax;
+    const float band = c.start(ray, intersectFilter);
     RTCRayHit rh;
     setupRay(rh.ray, ray, band);
     rh.hit.geomID = RTC_INVALID_GEOMETRY_ID;
@@ -252,12 +259,8 @@ Hit Scene::intersect(const Ray& ray) const {
 
 bool Scene::occluded(const Ray& ray) const {
     if (!validRay(ray)) return false;
-    const float band = bandOf(ray);
     OffsetContext c;
-    rtcInitIntersectContext(&c.ctx);
-    c.ctx.filter = band > 0 ? occludedFilter : nullptr;
-    c.band = band;
-    c.tmax = ray.tmax;
+    const float band = c.start(ray, occludedFilter);
     RTCRay r;
     setupRay(r, ray, band);
     rtcOccluded1(impl_->scene, &c.ctx, &r);
@@ -271,12 +274,8 @@ bool Scene::occluded(const Ray& ray) const {
 Vec3 Scene::transmittance(const Ray& ray) const {
     if (!translucent_) return Vec3(occluded(ray) ? 0.0f : 1.0f);
     if (!validRay(ray)) return Vec3(1.0f);
-    const float band = bandOf(ray);
     OffsetContext c;
-    rtcInitIntersectContext(&c.ctx);
-    c.ctx.filter = transmittanceFilter;
-    c.band = band;
-    c.tmax = ray.tmax;
+    const float band = c.start(ray, transmittanceFilter, true);
     c.scene = impl_.get();
     RTCRay r;
     setupRay(r, ray, band);

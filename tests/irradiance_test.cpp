@@ -89,11 +89,7 @@ TEST_CASE("cached indirect light does not depend on the number of threads", "[ir
     const std::string rib = boxScene(folder, 256, -1, 40);
     auto one = render(rib, 1), two = render(rib, 2);
     REQUIRE(one.errors == 0);
-    size_t differ = 0;
-    const FrameBuffer &a = one.image(), &b = two.image();
-    for (int y = 0; y < a.height(); ++y)
-        for (int x = 0; x < a.width(); ++x)
-            for (int c = 0; c < 4; ++c) differ += a.pixel(x, y)[c] != b.pixel(x, y)[c];
+    const size_t differ = reyes::test::differingValues(one.image(), two.image());
     CHECK(differ == 0);
     CHECK(one.stats->get("irradiance.records") == two.stats->get("irradiance.records"));
 }
@@ -116,12 +112,8 @@ TEST_CASE("cache files carry the records to the next render", "[irradiance][file
     REQUIRE(second.errors == 0);
     CHECK(second.stats->get("irradiance.loaded_records") == made);
     CHECK(second.stats->get("irradiance.records_made") < 0.02 * made);
-    double diff = 0, sum = 0;
-    for (int y = 0; y < 40; ++y)
-        for (int x = 0; x < 40; ++x) {
-            diff += std::fabs(second.channel(0, x, y, 0) - first.channel(0, x, y, 0));
-            sum += first.channel(0, x, y, 0);
-        }
+    const double diff = reyes::test::absoluteDifference(second.image(), first.image());
+    const double sum = first.sum(0);
     CHECK(diff < 0.02 * sum);
     // A damaged file is reported and ignored: the render computes the cache again.
     {
@@ -221,9 +213,7 @@ TEST_CASE("bump-mapped normals extrapolate from the surface's records (§3.2.2)"
     std::printf("bump mapping: %g records flat, %g bumped\n", a, b);
     CHECK(b < 1.2 * a);
     // And the bumps show: the images differ.
-    double diff = 0;
-    for (int y = 0; y < 48; ++y)
-        for (int x = 0; x < 48; ++x) diff += std::fabs(flat.channel(0, x, y, 0) - bumpy.channel(0, x, y, 0));
+    const double diff = reyes::test::absoluteDifference(flat.image(), bumpy.image());
     CHECK(diff > 0.5);
 }
 
@@ -270,10 +260,7 @@ TEST_CASE("more bounces add light, through a cache per level (§4.3.2)", "[irrad
     CHECK(b > 1.15 * a);
     CHECK(b < 2.0 * a);
     // Still independent of the threads.
-    size_t differ = 0;
-    for (int y = 0; y < 32; ++y)
-        for (int x = 0; x < 32; ++x)
-            for (int c = 0; c < 3; ++c) differ += two.channel(0, x, y, c) != twoAgain.channel(0, x, y, c);
+    const size_t differ = reyes::test::differingValues(two.image(), twoAgain.image());
     CHECK(differ == 0);
 }
 
@@ -301,8 +288,6 @@ TEST_CASE("displaced surfaces keep their records on the undisplaced one (§3.2.3
     const double a = flat.stats->get("irradiance.records"), b = rippled.stats->get("irradiance.records");
     std::printf("displacement: %g records flat, %g displaced\n", a, b);
     CHECK(b < 1.3 * a);
-    double diff = 0;
-    for (int y = 0; y < 48; ++y)
-        for (int x = 0; x < 48; ++x) diff += std::fabs(flat.channel(0, x, y, 0) - rippled.channel(0, x, y, 0));
+    const double diff = reyes::test::absoluteDifference(flat.image(), rippled.image());
     CHECK(diff > 0.2);  // the ripples show (rays leave the displaced surface, bumps extrapolated)
 }

@@ -55,6 +55,23 @@ inline Rendered render(const std::string& rib, int threads = 0, bool writeDispla
     return out;
 }
 
+/// How many values of the colour and alpha channels differ at all between two images.
+inline size_t differingValues(const FrameBuffer& a, const FrameBuffer& b) {
+    size_t n = 0;
+    for (int y = 0; y < a.height(); ++y)
+        for (int x = 0; x < a.width(); ++x)
+            for (int c = 0; c < 4; ++c) n += a.pixel(x, y)[c] != b.pixel(x, y)[c];
+    return n;
+}
+
+/// The sum over pixels of |a - b| in channel c.
+inline double absoluteDifference(const FrameBuffer& a, const FrameBuffer& b, int c = 0) {
+    double d = 0;
+    for (int y = 0; y < a.height(); ++y)
+        for (int x = 0; x < a.width(); ++x) d += std::fabs(a.pixel(x, y)[c] - b.pixel(x, y)[c]);
+    return d;
+}
+
 /// A folder of its own for a test's files (named after `what`), removed afterwards.
 struct TempDir {
     std::filesystem::path path;

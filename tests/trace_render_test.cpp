@@ -210,11 +210,7 @@ TEST_CASE("ray-traced shading does not depend on the number of threads", "[trace
     auto one = render(rib, 1), two = render(rib, 2);
     INFO(one.diagnostics);
     REQUIRE(one.errors == 0);
-    const FrameBuffer &a = one.image(), &b = two.image();
-    size_t differ = 0;
-    for (int y = 0; y < a.height(); ++y)
-        for (int x = 0; x < a.width(); ++x)
-            for (int c = 0; c < 4; ++c) differ += a.pixel(x, y)[c] != b.pixel(x, y)[c];
+    const size_t differ = reyes::test::differingValues(one.image(), two.image());
     CHECK(differ == 0);
     CHECK(one.sum(0) > 10.0);
 }
