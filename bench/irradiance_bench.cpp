@@ -151,8 +151,18 @@ int main(int argc, char** argv) {
         for (const auto& p : points) found += cache.query(p, icache::Vec3(0, 0, 1), q);
         double c = cpu() - c0;
         std::printf("octree: %d lookups (with interpolation) over 10000 records in %.3f cpu-s: "
-                    "%.2f M lookups/s per core, %.0f%% answered\n",
+                    "%.2f M lookups/s per core, %.0f%% answered (random points)\n",
                     queries, c, queries / c * 1e-6, 100.0 * double(found) / queries);
+        // As shading asks: point after point along grid rows (0.01 apart).
+        for (int k = 0; k < queries; ++k)
+            points[size_t(k)] = icache::Vec3(-10 + 0.01f * float(k % 2000), -10 + 0.01f * float(k / 2000), 0);
+        c0 = cpu();
+        found = 0;
+        for (const auto& p : points) found += cache.query(p, icache::Vec3(0, 0, 1), q);
+        c = cpu() - c0;
+        std::printf("octree: %.2f M lookups/s per core along rows (coherent, as grids query), "
+                    "%.0f%% answered\n",
+                    queries / c * 1e-6, 100.0 * double(found) / queries);
     }
     if (octreeOnly) return 0;
     namespace fs = std::filesystem;
