@@ -31,6 +31,17 @@ raytrace::Ray TraceServices::surfaceRay(const Vec3& org, const Vec3& normal, con
     return r;
 }
 
+raytrace::SurfacePoint TraceServices::cameraHit(const raytrace::Ray& r, const raytrace::Hit& h) const {
+    // World space to camera space for shading; the normal matrix of a world-to-camera
+    // transform is the transpose of camera-to-world.
+    raytrace::SurfacePoint sp = scene_.rays().surface(r, h);
+    sp.P = transformPoint(scene_.worldToCamera(), sp.P);
+    const glm::mat3 normalMatrix = glm::transpose(glm::mat3(scene_.cameraToWorld()));
+    sp.N = normalMatrix * sp.N;
+    sp.Ng = normalMatrix * sp.Ng;
+    return sp;
+}
+
 Vec3 TraceServices::toWorldPoint(const ShadeVec& p) const {
     return transformPoint(scene_.cameraToWorld(), p);
 }
@@ -42,9 +53,9 @@ void TraceServices::transmission(const ShadeVec* from, const ShadeVec* to, size_
                                  ShadeVec* out) const {
     scene_.shadowRays.fetch_add(n, std::memory_order_relaxed);
     for (size_t i = 0; i < n; ++i) {
-        raytrace::Ray r;
-        r.org = toWorldPoint(from[i]);
-        r.dir = toWorldPoint(to[i]) - r.org;
+        const Vec3 org = toWorldPoint(from[i]);
+        raytrace::Ray r = surfaceRay(org, Vec3(0.0f), toWorldPoint(to[i]) - org, 0,
+                                     raytrace::kTransmissionRays);
         float len = glm::length(r.dir);
         if (!(len > offset_)) {
             out[i] = ShadeVec(1.0f);
@@ -53,9 +64,6 @@ void TraceServices::transmission(const ShadeVec* from, const ShadeVec* to, size_
         // Stop short of the far end by the same margin: it often lies on a surface (a light's
         // geometry, another object) that must not shadow itself.
         r.tmax = 1.0f - std::max(offset_ / len, 1e-5f);
-        r.offset = offset_;
-        r.time = time_;
-        r.mask = raytrace::kTransmissionRays;
         out[i] = scene_.rays().transmittance(r);
     }
 }
@@ -64,12 +72,9 @@ void TraceServices::transmissionToward(const ShadeVec* from, const ShadeVec* dir
                                        ShadeVec* out) const {
     scene_.shadowRays.fetch_add(n, std::memory_order_relaxed);
     for (size_t i = 0; i < n; ++i) {
-        raytrace::Ray r;
-        r.org = toWorldPoint(from[i]);
-        r.dir = toWorldVector(dir[i]);
-        r.offset = offset_;
-        r.time = time_;
-        r.mask = raytrace::kTransmissionRays;
+        const raytrace::Ray r = surfaceRay(toWorldPoint(from[i]), Vec3(0.0f), toWorldVector(dir[i]),
+                                           std::numeric_limits<float>::infinity(),
+                                           raytrace::kTransmissionRays);
         out[i] = scene_.rays().transmittance(r);
     }
 }
@@ -121,14 +126,10 @@ void TraceServices::trace(const ShadeVec* P, const ShadeVec* R, size_t n, ShadeV
     scene_.traceRays.fetch_add(n, std::memory_order_relaxed);
     std::vector<raytrace::SurfacePoint> hits(n);
     std::vector<ShadeVec> I(n);
-    const Mat4& toCamera = scene_.worldToCamera();
     for (size_t i = 0; i < n; ++i) {
-        raytrace::Ray r;
-        r.org = toWorldPoint(P[i]);
-        r.dir = toWorldVector(R[i]);
-        r.offset = offset_;
-        r.time = time_;
-        r.mask = raytrace::kTraceRays;
+        const raytrace::Ray r = surfaceRay(toWorldPoint(P[i]), Vec3(0.0f), toWorldVector(R[i]),
+                                           std::numeric_limits<float>::infinity(),
+                                           raytrace::kTraceRays);
         colour[i] = ShadeVec(0.0f);
         distance[i] = 1e30f;
         raytrace::Hit h = scene_.rays().intersect(r);
@@ -136,12 +137,7 @@ void TraceServices::trace(const ShadeVec* P, const ShadeVec* R, size_t n, ShadeV
         float len = glm::length(r.dir);
         distance[i] = h.t * len;
         if (!shade) continue;
-        hits[i] = scene_.rays().surface(r, h);
-        // Back to camera space for shading.
-        hits[i].P = transformPoint(toCamera, hits[i].P);
-        Mat4 normalMatrix = glm::transpose(scene_.cameraToWorld());
-        hits[i].N = Vec3(normalMatrix * Vec4(hits[i].N, 0.0f));
-        hits[i].Ng = Vec3(normalMatrix * Vec4(hits[i].Ng, 0.0f));
+        hits[i] = cameraHit(r, h);
         I[i] = R[i];
     }
     if (shade && hitShader_ && depth_ + 1 <= maxDepth_)
@@ -180,12 +176,7 @@ void TraceServices::indirectDiffuse(const ShadeVec* P, const ShadeVec* N, size_t
                 continue;
             }
             samples[k].r = std::max(h.t, 1e-6f);
-            raytrace::SurfacePoint sp = scene_.rays().surface(r, h);
-            sp.P = transformPoint(toCamera, sp.P);
-            const Mat4 normalMatrix = glm::transpose(scene_.cameraToWorld());
-            sp.N = Vec3(normalMatrix * Vec4(sp.N, 0.0f));
-            sp.Ng = Vec3(normalMatrix * Vec4(sp.Ng, 0.0f));
-            hits.push_back(sp);
+            hits.push_back(cameraHit(r, h));
             I.push_back(transformVector(toCamera, dirs[k]));
             which.push_back(k);
         }

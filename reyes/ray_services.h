@@ -82,6 +82,8 @@ class TraceServices : public RayServices {
 
   private:
     Vec3 toWorldPoint(const ShadeVec& p) const;
+    /// A hit as shading sees it: in camera space.
+    raytrace::SurfacePoint cameraHit(const raytrace::Ray& r, const raytrace::Hit& h) const;
     /// A world-space ray leaving the surface being shaded (its offset and normal, time).
     raytrace::Ray surfaceRay(const Vec3& org, const Vec3& normal, const Vec3& dir, float tmax,
                              uint32_t mask) const;

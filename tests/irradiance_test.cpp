@@ -39,6 +39,17 @@ std::string boxScene(const std::string& shaderFolder, int samples, float maxerro
     return buf;
 }
 
+// The box scene with `before` inserted ahead of its Surface line, and that line replaced by
+// `surface` when given.
+std::string boxSceneWith(const std::string& folder, const std::string& before,
+                         const std::string& surface = "") {
+    std::string s = boxScene(folder, 128, -1, 48);
+    size_t at = s.find("Surface \"indirectonly\"");
+    if (!surface.empty()) s.replace(at, s.find('\n', at) - at, surface);
+    s.insert(at, before);
+    return s;
+}
+
 std::string writeShader(const TempDir& dir) {
     dir.write("indirectonly.sl",
               "surface indirectonly(float samples = 256; float maxerror = -1) {\n"
@@ -199,12 +210,8 @@ TEST_CASE("bump-mapped normals extrapolate from the surface's records (§3.2.2)"
               "}\n");
     writeShader(dir);
     auto scene = [&](float amount) {
-        std::string s = boxScene(dir.path.string(), 128, -1, 48);
-        char with[128];
-        std::snprintf(with, sizeof with, "Surface \"bumpyindirect\" \"amount\" [%g]", amount);
-        size_t at = s.find("Surface \"indirectonly\"");
-        s.replace(at, s.find('\n', at) - at, with);
-        return s;
+        return boxSceneWith(dir.path.string(), "",
+                            "Surface \"bumpyindirect\" \"amount\" [" + std::to_string(amount) + "]");
     };
     auto flat = render(scene(0)), bumpy = render(scene(0.6f));
     INFO(bumpy.diagnostics);
@@ -273,14 +280,9 @@ TEST_CASE("displaced surfaces keep their records on the undisplaced one (§3.2.3
               "}\n");
     writeShader(dir);
     auto scene = [&](float amp) {
-        std::string s = boxScene(dir.path.string(), 128, -1, 48);
-        char with[160];
-        std::snprintf(with, sizeof with,
-                      "Attribute \"displacementbound\" \"sphere\" [0.05]\n"
-                      "Displacement \"ripples\" \"amp\" [%g]\n",
-                      amp);
-        s.insert(s.find("Surface \"indirectonly\""), with);
-        return s;
+        return boxSceneWith(dir.path.string(),
+                            "Attribute \"displacementbound\" \"sphere\" [0.05]\n"
+                            "Displacement \"ripples\" \"amp\" [" + std::to_string(amp) + "]\n");
     };
     auto flat = render(scene(0)), rippled = render(scene(0.03f));
     INFO(rippled.diagnostics);

@@ -119,10 +119,12 @@ TEST_CASE("ray-traced shadows from distant and point lights fall where they shou
         "  Polygon \"P\" [-5 -5 9  0.2 -5 9  0.2 5 9  -5 5 9]\nAttributeEnd\n"
         "Surface \"matte\" \"Ka\" [0] \"Kd\" [1]\n"
         "Polygon \"P\" [-5 -5 10  5 -5 10  5 5 10  -5 5 10]\nWorldEnd\n";
+    auto lit = [&](const std::string& light) {
+        return render(orthoView(40, 4, 1, 0.1f) + "PixelSamples 2 2\nWorldBegin\n" + light +
+                      " \"shadowname\" [\"raytrace\"]\n" + world);
+    };
     SECTION("distant") {
-        auto r = render(orthoView(40, 4, 1, 0.1f) + "PixelSamples 2 2\nWorldBegin\n"
-                        "LightSource \"distantlight\" 1 \"from\" [0 0 0] \"to\" [0 0 1] "
-                        "\"shadowname\" [\"raytrace\"]\n" + world);
+        auto r = lit("LightSource \"distantlight\" 1 \"from\" [0 0 0] \"to\" [0 0 1]");
         INFO(r.diagnostics);
         REQUIRE(r.errors == 0);
         // Pixel i covers x in [-1 + i/20, -1 + (i+1)/20]: the edge x = 0.2 is between 23 and 24.
@@ -134,9 +136,7 @@ TEST_CASE("ray-traced shadows from distant and point lights fall where they shou
     }
     SECTION("point") {
         // From depth 5 the edge x = 0.2 at depth 9 shadows x < 0.2 * 5 / 4 = 0.25 at depth 10.
-        auto r = render(orthoView(40, 4, 1, 0.1f) + "PixelSamples 2 2\nWorldBegin\n"
-                        "LightSource \"pointlight\" 1 \"from\" [0 0 5] \"intensity\" [25] "
-                        "\"shadowname\" [\"raytrace\"]\n" + world);
+        auto r = lit("LightSource \"pointlight\" 1 \"from\" [0 0 5] \"intensity\" [25]");
         INFO(r.diagnostics);
         REQUIRE(r.errors == 0);
         for (int x = 0; x < 40; ++x) {
