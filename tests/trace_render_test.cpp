@@ -97,6 +97,26 @@ double penumbraError(int samples, double* brightest = nullptr) {
     return std::sqrt(sum2 / n) / peak;
 }
 
+// The RMS difference between a 40 x 4 image of [-2, 2] x [-0.2, 0.2] and `want(d, channel)`,
+// d the signed distance of the pixel centre from the line x = 0 (the pixels on it left out),
+// over the given channels.
+template <class Want>
+double profileError(const reyes::test::Rendered& r, std::initializer_list<int> channels, Want want) {
+    double sum2 = 0;
+    int n = 0;
+    for (int x = 0; x < 40; ++x) {
+        const double px = -2 + (x + 0.5) * 0.1;
+        if (std::fabs(px) < 0.1) continue;
+        for (int y = 0; y < 4; ++y)
+            for (int c : channels) {
+                const double d = r.channel(0, x, y, c) - want(px, c);
+                sum2 += d * d;
+                ++n;
+            }
+    }
+    return std::sqrt(sum2 / n);
+}
+
 }  // namespace
 
 TEST_CASE("the penumbra of a square area light matches the form factor", "[trace][arealight]") {
@@ -161,21 +181,12 @@ TEST_CASE("occlusion beside a wall is its form factor", "[trace][occlusion]") {
                     "Polygon \"P\" [-5 -5 10  5 -5 10  5 5 10  -5 5 10]\nWorldEnd\n");
     INFO(r.diagnostics);
     REQUIRE(r.errors == 0);
-    double sum2 = 0;
-    int n = 0;
-    for (int x = 0; x < 40; ++x) {
-        double px = -2 + (x + 0.5) * 0.1, d = std::fabs(px);
-        if (d < 0.1) continue;  // the pixels the wall stands in
-        double want = 1 - 0.5 * (1 - d / std::sqrt(d * d + 1));
-        for (int y = 0; y < 4; ++y) {
-            double got = r.channel(0, x, y, 0);
-            sum2 += (got - want) * (got - want);
-            ++n;
-        }
-    }
-    double rms = std::sqrt(sum2 / n);
-    std::printf("occlusion beside a wall: RMS error %.4f over %d pixels (256 rays a point)\n",
-                rms, n);
+    // The wall is at x = 0 (the pixels it stands in left out).
+    const double rms = profileError(r, {0}, [](double px, int) {
+        const double d = std::fabs(px);
+        return 1 - 0.5 * (1 - d / std::sqrt(d * d + 1));
+    });
+    std::printf("occlusion beside a wall: RMS error %.4f (256 rays a point)\n", rms);
     CHECK(rms < 0.01);
 }
 
@@ -242,21 +253,12 @@ TEST_CASE("gather runs its body for the rays that hit and else for the others", 
                     "Polygon \"P\" [-5 -5 10  5 -5 10  5 5 10  -5 5 10]\nWorldEnd\n");
     INFO(r.diagnostics);
     REQUIRE(r.errors == 0);
-    double sum2 = 0;
-    int n = 0;
-    for (int x = 0; x < 40; ++x) {
-        double px = -2 + (x + 0.5) * 0.1, d = std::fabs(px);
-        if (d < 0.1) continue;
-        double f = 0.5 * (1 - d / std::sqrt(d * d + 1));
-        double hitFraction = px > 0 ? f : 1 - f;
-        for (int y = 0; y < 4; ++y) {
-            double red = r.channel(0, x, y, 0), blue = r.channel(0, x, y, 2);
-            sum2 += (red - hitFraction) * (red - hitFraction);
-            sum2 += (blue - (1 - hitFraction)) * (blue - (1 - hitFraction));
-            n += 2;
-        }
-    }
-    double rms = std::sqrt(sum2 / n);
+    // Red: the fraction of rays that hit; blue: the fraction that missed.
+    const double rms = profileError(r, {0, 2}, [](double px, int c) {
+        const double d = std::fabs(px), f = 0.5 * (1 - d / std::sqrt(d * d + 1));
+        const double hitFraction = px > 0 ? f : 1 - f;
+        return c == 0 ? hitFraction : 1 - hitFraction;
+    });
     std::printf("gather beside a half-plane: RMS error %.4f (256 rays a point)\n", rms);
     CHECK(rms < 0.01);
 }
