@@ -101,11 +101,15 @@ Record Cache::make(const Vec3& p, const Vec3& n, float pixelSize, const Hemisphe
     hemisphereDirections(frame, strata, seed, directions);
     std::vector<RadianceSample> radiance(directions.size());
     sampler(p, frame.n, directions, radiance);
-    const HemisphereEstimate e = estimate(frame, strata, directions, radiance, settings_.tangentCosine);
+    return fromEstimate(p, frame.n, estimate(frame, strata, directions, radiance, settings_.tangentCosine),
+                        pixelSize, time);
+}
 
+Record Cache::fromEstimate(const Vec3& p, const Vec3& n, const HemisphereEstimate& e, float pixelSize,
+                           float time) const {
     Record r;
     r.P = p;
-    r.N = frame.n;
+    r.N = n;
     r.E = e.E;
     for (int c = 0; c < 3; ++c) {
         r.rotationGradient[c] = e.rotationGradient[c];

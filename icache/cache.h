@@ -49,7 +49,8 @@ struct Interpolated {
     Color E{0.0f};
     float weightSum = 0;  ///< 0: no record reaches the point (a cache miss)
     int records = 0;      ///< how many contributed
-    Vec3 dominant[3];     ///< weighted and renormalised (§4.2.4.2)
+    /// weighted and renormalised (§4.2.4.2)
+    Vec3 dominant[3] = {Vec3(0.0f), Vec3(0.0f), Vec3(0.0f)};
 };
 
 /// Last-query reuse (§2.3.3): a shading context (one per thread) answers a query with the
@@ -111,6 +112,10 @@ class Cache {
     /// takes the settings'.
     Record make(const Vec3& p, const Vec3& n, float pixelSize, const HemisphereSampler& sampler,
                 uint32_t seed, float time = 0, int samples = 0) const;
+    /// A record from a hemisphere estimated elsewhere (GPU plane sampling, book §5.3): R_i
+    /// from its distances with the limits of eq. 2.15-2.17, as make() does. `n` unit.
+    Record fromEstimate(const Vec3& p, const Vec3& n, const HemisphereEstimate& e, float pixelSize,
+                        float time = 0) const;
     /// Stores a record made elsewhere (make(), a file, another tile), clamping neighbours:
     /// the new record by every neighbour `visible` accepts, and those of them `mayChange`
     /// accepts by it (a renderer that wants results independent of thread timing lets a

@@ -42,11 +42,14 @@ void hemisphereDirections(const Frame& frame, const Stratification& s, uint32_t 
 
 struct HemisphereEstimate {
     Color E{0.0f};
-    Vec3 rotationGradient[3];     ///< per colour channel, world space (eq. 2.4)
-    Vec3 translationGradient[3];  ///< per colour channel, world space (eq. 2.5)
+    /// per colour channel, world space (eq. 2.4)
+    Vec3 rotationGradient[3] = {Vec3(0.0f), Vec3(0.0f), Vec3(0.0f)};
+    /// per colour channel, world space (eq. 2.5)
+    Vec3 translationGradient[3] = {Vec3(0.0f), Vec3(0.0f), Vec3(0.0f)};
     float harmonicDistance = 0;   ///< eq. 2.13 (infinity when every ray missed)
     float minimumDistance = 0;    ///< eq. 2.14, rays near the tangent plane left out
-    Vec3 dominant[3];             ///< per channel, unit (or zero when no light came)
+    /// per channel, unit (or zero when no light came)
+    Vec3 dominant[3] = {Vec3(0.0f), Vec3(0.0f), Vec3(0.0f)};
 };
 
 /// Estimates from the cells' samples (index j * N + k, the directions' order). Rays within

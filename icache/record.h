@@ -12,14 +12,17 @@ namespace icache {
 struct Record {
     Vec3 P{0.0f}, N{0.0f, 0.0f, 1.0f};
     Color E{0.0f};
-    Vec3 rotationGradient[3];     ///< per colour channel, world space
-    Vec3 translationGradient[3];  ///< per colour channel, world space
+    /// per colour channel, world space
+    Vec3 rotationGradient[3] = {Vec3(0.0f), Vec3(0.0f), Vec3(0.0f)};
+    /// per colour channel, world space
+    Vec3 translationGradient[3] = {Vec3(0.0f), Vec3(0.0f), Vec3(0.0f)};
     /// R_i^clamp: the distance to surfaces interpolation uses (changed by neighbour clamping
     /// while other threads read it: atomic).
     std::atomic<float> R{0};
     std::atomic<float> Roriginal{0};  ///< R_i before the spacing limits (neighbour clamping)
     float Rmin = 0, Rmax = 0;         ///< spacing limits (eq. 2.15), world units
-    Vec3 dominant[3];                 ///< per colour channel (§4.2.4.2)
+    /// per colour channel (§4.2.4.2)
+    Vec3 dominant[3] = {Vec3(0.0f), Vec3(0.0f), Vec3(0.0f)};
     float time = 0;                   ///< when it was made (frame time; temporal caching)
     uint32_t owner = 0;               ///< the renderer's tag (which pass and tile made it)
 
