@@ -2,6 +2,7 @@
 
 #include <charconv>
 #include <climits>
+#include <cstdlib>
 
 namespace reyes {
 
@@ -62,6 +63,17 @@ const char* usageText() {
            "  --catrib           print the RIB as normalised ASCII RIB on stdout\n"
            "  --binary           with --catrib: write binary RIB\n"
            "  --gzip             with --catrib: gzip-compress the output\n"
+           "  --preview          fast preview: indirect light splatted from irradiance records\n"
+           "                     over the trace scene's visible points (OpenGL, else CPU);\n"
+           "                     writes NAME.preview.exr beside each frame's first Display\n"
+           "                     (or -o PATH; .png for PNG)\n"
+           "  --preview-cache F  start the preview from the records of cache file F\n"
+           "  --preview-accuracy A  the preview's accuracy a (default: Option \"icache\")\n"
+           "  --preview-samples N   hemisphere rays per new record (default 256)\n"
+           "  --preview-records K   make at most K new records (progressive; 0: no limit)\n"
+           "  --preview-sampler rays|plane  new records by ray tracing or by rasterising\n"
+           "                     the scene on one plane above each (book 5.3)\n"
+           "  --preview-cpu      splat on the CPU even where OpenGL works\n"
            "  --version          print the version\n"
            "  --help             print this help\n"
            "\n"
@@ -130,6 +142,45 @@ bool parseCommandLine(const std::vector<std::string>& args, Options& o, std::str
             o.binary = true;
         } else if (a == "--gzip") {
             o.gzip = true;
+        } else if (a == "--preview") {
+            o.preview = true;
+        } else if (a == "--preview-cache") {
+            if (!need(i, 1, a)) return false;
+            o.previewCache = args[++i];
+            o.preview = true;
+        } else if (a == "--preview-accuracy") {
+            if (!need(i, 1, a)) return false;
+            char* end = nullptr;
+            const std::string& v = args[++i];
+            o.previewAccuracy = std::strtof(v.c_str(), &end);
+            if (v.empty() || *end || !(o.previewAccuracy > 0) || o.previewAccuracy > 100) {
+                error = "--preview-accuracy needs a positive number, not '" + v + "'";
+                return false;
+            }
+            o.preview = true;
+        } else if (a == "--preview-samples" || a == "--preview-records") {
+            if (!need(i, 1, a)) return false;
+            int n = 0;
+            const bool samples = a == "--preview-samples";
+            if (!toInt(args[++i], n) || n < (samples ? 4 : 0) || n > (samples ? 65536 : INT_MAX)) {
+                error = a + (samples ? " needs an integer from 4 to 65536" : " needs a non-negative integer") +
+                        ", not '" + args[i] + "'";
+                return false;
+            }
+            (samples ? o.previewSamples : o.previewRecords) = n;
+            o.preview = true;
+        } else if (a == "--preview-sampler") {
+            if (!need(i, 1, a)) return false;
+            const std::string& v = args[++i];
+            if (v != "rays" && v != "plane") {
+                error = "--preview-sampler needs rays or plane, not '" + v + "'";
+                return false;
+            }
+            o.previewPlane = v == "plane";
+            o.preview = true;
+        } else if (a == "--preview-cpu") {
+            o.previewCpu = true;
+            o.preview = true;
         } else if (a == "--version") {
             o.version = true;
         } else if (a == "--help" || a == "-h") {
@@ -142,6 +193,10 @@ bool parseCommandLine(const std::vector<std::string>& args, Options& o, std::str
     if (o.help || o.version) return true;
     if ((o.binary || o.gzip) && !o.catrib) {
         error = "--binary and --gzip go with --catrib";
+        return false;
+    }
+    if (o.preview && (o.catrib || o.parseOnly)) {
+        error = "--preview cannot be combined with --catrib or --parse-only";
         return false;
     }
     if (o.catrib && o.parseOnly) {

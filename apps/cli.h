@@ -34,6 +34,14 @@ struct Options {
     std::vector<FrameRange> frames;  ///< --frames; empty: all
     bool version = false;
     bool help = false;
+    // --preview: splatted indirect light over a G-buffer of the trace scene (book chapter 5)
+    bool preview = false;
+    std::string previewCache;      ///< --preview-cache FILE.icache
+    float previewAccuracy = 0;     ///< --preview-accuracy A (0: the scene's)
+    int previewSamples = 256;      ///< --preview-samples N
+    int previewRecords = 0;        ///< --preview-records K: at most K new records (0: no limit)
+    bool previewCpu = false;       ///< --preview-cpu: splat on the CPU even where GL works
+    bool previewPlane = false;     ///< --preview-sampler plane: records by rasterisation (§5.3)
 
     bool frameSelected(int frame) const;
 };

@@ -12,6 +12,7 @@
 #include "apps/cli.h"
 #include "apps/progress.h"
 #include "reyes/overrides.h"
+#include "reyes/preview_render.h"
 #include "reyes/renderer.h"
 #include "reyes/scene.h"
 #include "reyes/stats.h"
@@ -30,6 +31,44 @@ namespace {
 // The target behind --parse-only: every request has been read and checked by the time it
 // arrives; nothing is rendered.
 class CheckOnly : public Ri {};
+
+// Where a frame's preview goes: -o as given, else beside its first Display with ".preview"
+// before the extension (never over the final render).
+std::string previewPath(const FrameScene& frame, const Options& opt) {
+    if (!opt.output.empty()) return substituteFrame(opt.output, frame.frameNumber);
+    std::string name = frame.options.displays.empty() ? "preview.exr" : frame.options.displays[0].name;
+    const size_t slash = name.find_last_of('/');
+    const size_t dot = name.find_last_of('.');
+    std::string ext = ".exr";
+    if (dot != std::string::npos && (slash == std::string::npos || dot > slash)) {
+        if (name.substr(dot) == ".png") ext = ".png";
+        name = name.substr(0, dot);
+    }
+    return name + ".preview" + ext;
+}
+
+void previewFrame(FrameScene& frame, Diagnostics& diag, const RenderSettings& settings, const Options& opt) {
+    PreviewOptions po;
+    po.accuracy = opt.previewAccuracy;
+    po.cacheFile = opt.previewCache;
+    po.samples = opt.previewSamples;
+    po.maxNewRecords = size_t(opt.previewRecords);
+    po.gpu = !opt.previewCpu;
+    po.planeSampling = opt.previewPlane;
+    PreviewResult r = renderPreview(frame, diag, settings, po);
+    const std::string path = previewPath(frame, opt);
+    std::string error;
+    if (!writePreview(r, frame, path, error)) {
+        diag.report(ErrorCode::System, Severity::Error, SourceLoc{}, "preview: " + error);
+        return;
+    }
+    std::fprintf(stderr,
+                 "reyes: preview of frame %d: %s (%s): %zu records (%zu loaded, %zu made), "
+                 "%zu pixels uncovered; G-buffer %.2f s, records %.2f s, splatting %.3f s, total %.2f s\n",
+                 frame.frameNumber, path.c_str(), r.splatter.c_str(), r.records, r.loadedRecords,
+                 r.fill.created, r.image.uncovered, r.gbufferSeconds, r.fill.createSeconds,
+                 r.fill.splatSeconds + r.finalSplatSeconds, r.totalSeconds);
+}
 
 std::string megabytes(uint64_t bytes) { return strprintf("%.1f MB", double(bytes) / 1e6); }
 
@@ -60,6 +99,10 @@ int run(const Options& opt) {
     } else if (render) {
         auto b = std::make_unique<SceneBuilder>(diag, [&](FrameScene& frame) {
             currentFrame = frame.frameNumber;
+            if (opt.preview) {
+                previewFrame(frame, diag, settings, opt);
+                return;
+            }
             renderFrame(frame, diag, settings);
             if (bar) bar->done();
             if (opt.progress && !bar) std::fprintf(stderr, "reyes: frame %d done\n", currentFrame);

@@ -32,12 +32,13 @@ add_library(reyes_core
     shader_library.cpp
     stats.cpp
     subdiv.cpp
+    preview_render.cpp
     ray_services.cpp
     trace_scene.cpp
 )
 target_include_directories(reyes_core PUBLIC ${PROJECT_SOURCE_DIR}
                            PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/generated)
-target_link_libraries(reyes_core PUBLIC ribparse shading raytrace icache glm::glm TBB::tbb
+target_link_libraries(reyes_core PUBLIC ribparse shading raytrace icache preview glm::glm TBB::tbb
                       PRIVATE OpenEXR::OpenEXR Imath::Imath OpenColorIO::OpenColorIO PNG::PNG TIFF::TIFF
                       OpenSubdiv::osdCPU)
 target_compile_definitions(reyes_core PRIVATE REYES_VERSION_STRING="${PROJECT_VERSION}"

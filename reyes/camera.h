@@ -38,6 +38,9 @@ class Camera {
     float maxCoc(float zmin, float zmax) const;
 
     bool perspective() const { return perspective_; }
+    float focal() const { return focal_; }  ///< 1 / tan(fov / 2)
+    /// The effective ScreenWindow: left, right, bottom, top.
+    float screenWindow(int i) const { return screen_[i]; }
     float hither() const { return hither_; }
     float yon() const { return yon_; }
     float shutterOpen() const { return open_; }

@@ -26,10 +26,10 @@ class HitShader {
     /// direct light times its diffuse reflectance (Cs), as a matte surface would shade it,
     /// plus, below the last bounce, its own indirect light from the next level's cache
     /// (`level`: the bounce these hits are, 1 for the first; `samples`: the rays of this
-    /// level's hemispheres).
+    /// level's hemispheres). `reflectance`, when given, gets each hit's Cs.
     virtual void hitRadiance(const raytrace::SurfacePoint* hits, const ShadeVec* I, size_t n,
                              ShadeVec* L, const struct IrradianceContext* context, int level,
-                             int samples, float maxerror) const = 0;
+                             int samples, float maxerror, ShadeVec* reflectance = nullptr) const = 0;
 };
 
 /// What indirectDiffuse() needs of the renderer for one grid: the frame's irradiance cache,

@@ -351,6 +351,30 @@ class FrameRenderer : public RayProvider, public HitShader {
           camera_(frame.options, frame.worldToCamera) {}
 
     void render();
+    /// What a PreparedFrame needs: the frame set up for rays, nothing rendered.
+    void prepare() {
+        setup();
+        traceScene();
+    }
+    const Camera& camera() const { return camera_; }
+    icache::Cache* irradianceCache() const { return irradiance_.get(); }
+    float smoothing() const { return smoothing_; }
+    int bounces() const { return bounces_; }
+    /// The cache context of rays that are not a bucket's (the whole cache visible).
+    IrradianceContext rayContext() const {
+        IrradianceContext ic;
+        ic.cache = irradiance_.get();
+        ic.occlusion = occlusion_.get();
+        ic.background = irradianceBackground_;
+        return ic;
+    }
+    void saveCache() {
+        if (irradiance_ && icacheWrite_ && !icacheFile_.empty()) {
+            std::string why;
+            if (!irradiance_->save(icacheFile_, &why))
+                diag_.report(ErrorCode::System, Severity::Error, SourceLoc{}, "icache: " + why);
+        }
+    }
 
     const TraceScene* traceScene() const override;
     const HitShader* hitShader() const override { return this; }
@@ -359,7 +383,7 @@ class FrameRenderer : public RayProvider, public HitShader {
                    ShadeVec* Ci) const override;
     void hitRadiance(const raytrace::SurfacePoint* hits, const ShadeVec* I, size_t n,
                      ShadeVec* L, const IrradianceContext* context, int level, int samples,
-                     float maxerror) const override;
+                     float maxerror, ShadeVec* reflectance = nullptr) const override;
 
   private:
     /// Shaders, lights and transformations of a primitive (primsMutex_ held).
@@ -1611,8 +1635,10 @@ ShadingGrid hitGrid(const PrimState& prim, const raytrace::SurfacePoint* hits,
 
 void FrameRenderer::hitRadiance(const raytrace::SurfacePoint* hits, const ShadeVec* I, size_t n,
                                 ShadeVec* L, const IrradianceContext* context, int level,
-                                int samples, float maxerror) const {
+                                int samples, float maxerror, ShadeVec* reflectance) const {
     for (size_t i = 0; i < n; ++i) L[i] = ShadeVec(0.0f);
+    if (reflectance)
+        for (size_t i = 0; i < n; ++i) reflectance[i] = ShadeVec(0.0f);
     const float open = camera_.shutterOpen();
     for (auto& [user, idx] : groupHits(hits, n)) {
         std::shared_ptr<const PrimitiveContext> ctx = trace_->primitive(user);
@@ -1620,6 +1646,8 @@ void FrameRenderer::hitRadiance(const raytrace::SurfacePoint* hits, const ShadeV
         const PrimState& prim = *rayPrimitive(ctx);
         const size_t m = idx.size();
         ShadingGrid g = hitGrid(prim, hits, idx, I, false, true);
+        if (reflectance)
+            for (size_t k = 0; k < m; ++k) reflectance[idx[k]] = g.Cs[k];
         GridServices services(prim.lights, frame_, prim.open, open, *prim.attrs, textures_.get(),
                               camera_);
         services.enableRays(this, ctx.get(), maxTraceDepth_);
@@ -1791,11 +1819,7 @@ void FrameRenderer::render() {
     auto w0 = Clock::now();
     // Option "icache" "string file" [...] "string mode" ["w" | "rw"]: the records for later
     // frames and renders.
-    if (irradiance_ && icacheWrite_ && !icacheFile_.empty()) {
-        std::string why;
-        if (!irradiance_->save(icacheFile_, &why))
-            diag_.report(ErrorCode::System, Severity::Error, SourceLoc{}, "icache: " + why);
-    }
+    saveCache();
     if (settings_.onImage) settings_.onImage(fb_, frame_);
     if (settings_.writeDisplays) writeOutputs(renderSeconds);
     if (lost_ > 0)
@@ -1844,6 +1868,35 @@ void FrameRenderer::render() {
 }
 
 }  // namespace
+
+namespace {
+class PreparedFrameImpl final : public PreparedFrame {
+  public:
+    PreparedFrameImpl(FrameScene& frame, Diagnostics& diag, const RenderSettings& settings)
+        : r_(frame, diag, settings) {
+        r_.prepare();
+        context_ = r_.rayContext();
+    }
+    const Camera& camera() const override { return r_.camera(); }
+    const TraceScene& traceScene() const override { return *r_.traceScene(); }
+    const HitShader& hitShader() const override { return r_; }
+    icache::Cache* irradianceCache() const override { return r_.irradianceCache(); }
+    float smoothing() const override { return r_.smoothing(); }
+    int bounces() const override { return r_.bounces(); }
+    Vec3 background() const override { return context_.background; }
+    const IrradianceContext& irradianceContext() const override { return context_; }
+    void saveCache() override { r_.saveCache(); }
+
+  private:
+    FrameRenderer r_;
+    IrradianceContext context_;
+};
+}  // namespace
+
+std::unique_ptr<PreparedFrame> prepareFrame(FrameScene& frame, Diagnostics& diag,
+                                            const RenderSettings& settings) {
+    return std::make_unique<PreparedFrameImpl>(frame, diag, settings);
+}
 
 void renderFrame(FrameScene& frame, Diagnostics& diag, const RenderSettings& settings) {
     FrameRenderer r(frame, diag, settings);

@@ -4,8 +4,11 @@
 #pragma once
 
 #include <functional>
+#include <memory>
 #include <string>
 
+#include "icache/cache.h"
+#include "reyes/camera.h"
 #include "reyes/frame.h"
 #include "reyes/stats.h"
 #include "ribparse/diagnostics.h"
@@ -26,6 +29,32 @@ struct RenderSettings {
 
 /// Renders `frame` and writes its displays. Problems with the scene are reported to `diag`.
 void renderFrame(FrameScene& frame, Diagnostics& diag, const RenderSettings& settings);
+
+class TraceScene;
+class HitShader;
+
+/// A frame set up for rays without being rendered (shaders bound, Option "icache" read, the
+/// trace scene built): what a preview needs of it (apps/ and reyes/preview_render.*).
+class PreparedFrame {
+  public:
+    virtual ~PreparedFrame() = default;
+    virtual const Camera& camera() const = 0;
+    virtual const TraceScene& traceScene() const = 0;
+    /// Shades hits: hitRadiance() gives direct light x Cs (and Cs), as indirect light sees it.
+    virtual const HitShader& hitShader() const = 0;
+    /// The frame's first-level irradiance cache, with the records its file gave (Option
+    /// "icache" "file"); null with "cache" 0.
+    virtual icache::Cache* irradianceCache() const = 0;
+    virtual float smoothing() const = 0;  ///< the final pass's (§3.1.3)
+    virtual int bounces() const = 0;
+    virtual Vec3 background() const = 0;  ///< what escaping rays bring
+    /// The IrradianceContext hits of bounce `level` get (the next level's caches below).
+    virtual const struct IrradianceContext& irradianceContext() const = 0;
+    /// Writes the cache to Option "icache" "file" when its mode says "w".
+    virtual void saveCache() = 0;
+};
+std::unique_ptr<PreparedFrame> prepareFrame(FrameScene& frame, Diagnostics& diag,
+                                            const RenderSettings& settings);
 
 /// Replaces '#' frame patterns in a display name: "#4f" (padded frame number), "#f", "##".
 std::string substituteFrame(const std::string& name, int frame);

@@ -1,0 +1,257 @@
+#include "reyes/preview_render.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <limits>
+
+#include <tbb/blocked_range.h>
+#include <tbb/parallel_for.h>
+
+#include "reyes/image.h"
+#include "reyes/ray_services.h"
+#include "reyes/trace_scene.h"
+#include "shading/stratified.h"
+
+namespace reyes {
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+double since(Clock::time_point t) { return std::chrono::duration<double>(Clock::now() - t).count(); }
+
+preview::View viewOf(const Camera& cam, const FrameScene& frame) {
+    preview::View v;
+    v.width = cam.xres();
+    v.height = cam.yres();
+    v.worldToCamera = frame.worldToCamera.at(cam.shutterOpen());
+    v.perspective = cam.perspective();
+    v.focal = cam.focal();
+    for (int i = 0; i < 4; ++i) v.screen[i] = cam.screenWindow(i);
+    v.hither = cam.hither();
+    return v;
+}
+
+// A world-space hit as shading sees it: in camera space.
+raytrace::SurfacePoint toCamera(const TraceScene& ts, raytrace::SurfacePoint sp) {
+    sp.P = transformPoint(ts.worldToCamera(), sp.P);
+    const glm::mat3 normalMatrix = glm::transpose(glm::mat3(ts.cameraToWorld()));
+    sp.N = normalMatrix * sp.N;
+    sp.Ng = normalMatrix * sp.Ng;
+    return sp;
+}
+
+// Per pixel beyond the G-buffer: the offset of rays leaving it and its camera depth.
+struct PixelExtras {
+    std::vector<float> offset, depth;
+};
+
+// The G-buffer: one ray per pixel centre through the trace scene (the coarse tessellation),
+// each row's hits shaded together as indirect light sees them (direct x Cs, and Cs).
+void castGBuffer(const PreparedFrame& pf, preview::GBuffer& g, PixelExtras& extras) {
+    const TraceScene& ts = pf.traceScene();
+    const preview::View& v = g.view;
+    const Mat4 toWorld = ts.cameraToWorld();
+    const float time = ts.rayTime(pf.camera().shutterOpen());
+    extras.offset.assign(g.size(), 0.0f);
+    extras.depth.assign(g.size(), 0.0f);
+    tbb::parallel_for(tbb::blocked_range<int>(0, v.height), [&](const tbb::blocked_range<int>& rows) {
+        std::vector<raytrace::SurfacePoint> hits;
+        std::vector<ShadeVec> I, L, Cs;
+        std::vector<size_t> where;
+        for (int y = rows.begin(); y < rows.end(); ++y) {
+            hits.clear();
+            I.clear();
+            where.clear();
+            for (int x = 0; x < v.width; ++x) {
+                Vec3 o, d;
+                v.rasterRay(float(x) + 0.5f, float(y) + 0.5f, o, d);
+                raytrace::Ray r;
+                r.org = transformPoint(toWorld, o);
+                r.dir = transformVector(toWorld, d);
+                r.time = time;
+                r.mask = raytrace::kTraceRays;
+                const raytrace::Hit h = ts.rays().intersect(r);
+                if (!h.valid()) continue;
+                const raytrace::SurfacePoint world = ts.rays().surface(r, h);
+                const size_t i = size_t(y) * size_t(v.width) + size_t(x);
+                Vec3 n = glm::length(world.N) > 0 ? world.N : world.Ng;
+                n = glm::normalize(n);
+                if (glm::dot(n, r.dir) > 0) n = -n;  // the side the camera sees
+                g.P[i] = world.P;
+                g.N[i] = n;
+                g.valid[i] = 1;
+                extras.depth[i] = transformPoint(ts.worldToCamera(), world.P).z;
+                extras.offset[i] = ts.offsetFor(ts.primitive(world.user).get());
+                hits.push_back(toCamera(ts, world));
+                I.push_back(d);
+                where.push_back(i);
+            }
+            if (hits.empty()) continue;
+            L.assign(hits.size(), ShadeVec(0.0f));
+            Cs.assign(hits.size(), ShadeVec(0.0f));
+            // The last level: direct light only (indirect light is what the records bring).
+            pf.hitShader().hitRadiance(hits.data(), I.data(), hits.size(), L.data(),
+                                       &pf.irradianceContext(), pf.bounces(), 64, 0.0f, Cs.data());
+            for (size_t k = 0; k < hits.size(); ++k) {
+                g.direct[where[k]] = L[k];
+                g.albedo[where[k]] = Cs[k];
+            }
+        }
+    });
+}
+
+// Records by ray tracing: the renderer's own hemisphere sampler (rays offset past the coarse
+// surface, radiance at hits = direct light x Cs, §4.3), rays in parallel chunks.
+preview::RecordMaker rayTracedMaker(const PreparedFrame& pf, icache::Cache& cache,
+                                    const PixelExtras& extras, int samples) {
+    return [&pf, &cache, &extras, samples](const preview::GBuffer& g, int x, int y) {
+        const size_t i = size_t(y) * size_t(g.view.width) + size_t(x);
+        const TraceScene& ts = pf.traceScene();
+        const float offset = extras.offset[i];
+        const float time = ts.rayTime(pf.camera().shutterOpen());
+        const Vec3 background = pf.background();
+        icache::HemisphereSampler sampler = [&](const Vec3& P, const Vec3& N, const std::vector<Vec3>& dirs,
+                                                std::vector<icache::RadianceSample>& out) {
+            ts.occlusionRays.fetch_add(dirs.size(), std::memory_order_relaxed);
+            tbb::parallel_for(tbb::blocked_range<size_t>(0, dirs.size(), 32), [&](const tbb::blocked_range<size_t>& chunk) {
+                std::vector<raytrace::SurfacePoint> hits;
+                std::vector<ShadeVec> I, L;
+                std::vector<size_t> which;
+                for (size_t k = chunk.begin(); k < chunk.end(); ++k) {
+                    raytrace::Ray r;
+                    r.org = P;
+                    r.dir = dirs[k];
+                    r.offset = offset;
+                    r.normal = N;
+                    r.time = time;
+                    r.mask = raytrace::kTraceRays;
+                    const raytrace::Hit h = ts.rays().intersect(r);
+                    if (!h.valid()) {
+                        out[k] = icache::RadianceSample{background, std::numeric_limits<float>::infinity()};
+                        continue;
+                    }
+                    out[k].r = std::max(h.t, 1e-6f);
+                    hits.push_back(toCamera(ts, ts.rays().surface(r, h)));
+                    I.push_back(transformVector(ts.worldToCamera(), dirs[k]));
+                    which.push_back(k);
+                }
+                if (hits.empty()) return;
+                L.assign(hits.size(), ShadeVec(0.0f));
+                pf.hitShader().hitRadiance(hits.data(), I.data(), hits.size(), L.data(),
+                                           &pf.irradianceContext(), 1, samples, 0.2f);
+                for (size_t h = 0; h < hits.size(); ++h) out[which[h]].L = L[h];
+            });
+        };
+        const uint32_t seed = hash32(uint32_t(i) ^ 0x5bd1e995u);
+        return cache.make(g.P[i], g.N[i], g.view.pixelSize(extras.depth[i]), sampler, seed, 0, samples);
+    };
+}
+
+}  // namespace
+
+PreviewResult renderPreview(FrameScene& frame, Diagnostics& diag, const RenderSettings& settings,
+                            const PreviewOptions& options) {
+    const auto start = Clock::now();
+    PreviewResult result;
+    std::unique_ptr<PreparedFrame> pf = prepareFrame(frame, diag, settings);
+    // The preview's own cache: the frame's settings (Option "icache"), at the preview's
+    // accuracy, starting from the records of --preview-cache or of the frame's cache file.
+    icache::Settings cs = pf->irradianceCache() ? pf->irradianceCache()->settings() : icache::Settings();
+    if (options.accuracy > 0) cs.accuracy = options.accuracy;
+    cs.samples = options.samples;
+    cs.maxSmoothing = std::max(cs.maxSmoothing, pf->smoothing());
+    icache::Cache cache(cs);
+    if (!options.cacheFile.empty()) {
+        std::string why;
+        if (!cache.load(options.cacheFile, &why))
+            diag.report(ErrorCode::System, Severity::Warning, SourceLoc{},
+                        "--preview-cache: " + why + "; starting from an empty cache");
+    } else if (const icache::Cache* own = pf->irradianceCache()) {
+        for (size_t k = 0; k < own->size(); ++k) cache.insert(own->record(uint32_t(k)));
+    }
+    result.loadedRecords = cache.size();
+
+    auto t = Clock::now();
+    preview::GBuffer& g = result.gbuffer;
+    g.resize(viewOf(pf->camera(), frame));
+    PixelExtras extras;
+    castGBuffer(*pf, g, extras);
+    result.gbufferSeconds = since(t);
+
+    std::unique_ptr<preview::Splatter> splatter = preview::makeSplatter(options.gpu);
+    result.splatter = splatter->name();
+    splatter->setGBuffer(g);
+    if (options.fill) {
+        preview::FillSettings fill;
+        fill.detect = preview::splatSettingsFor(cs, 1.0f);
+        fill.maxNewRecords = options.maxNewRecords;
+        result.fill = preview::fillCache(*splatter, g, cache, rayTracedMaker(*pf, cache, extras, options.samples), fill);
+    }
+    // Step 5: every record at the final pass's accuracy (smoothing, §3.1.3), normalised.
+    t = Clock::now();
+    std::vector<preview::Vec4> sums;
+    splatter->clear();
+    splatter->splat(cache, 0, cache.size(), preview::splatSettingsFor(cs, pf->smoothing()));
+    splatter->read(sums);
+    result.finalSplatSeconds = since(t);
+    result.image = preview::compose(g, sums);
+    result.records = cache.size();
+    result.totalSeconds = since(start);
+    if (Stats* st = settings.stats) {
+        st->add("preview.records", int64_t(result.records));
+        st->add("preview.loaded_records", int64_t(result.loadedRecords));
+        st->add("preview.records_made", int64_t(result.fill.created));
+        st->add("preview.uncovered_pixels", int64_t(result.image.uncovered));
+        st->add("time.preview_gbuffer_s", result.gbufferSeconds);
+        st->add("time.preview_records_s", result.fill.createSeconds);
+        st->add("time.preview_splat_s", result.fill.splatSeconds + result.finalSplatSeconds);
+        st->add("time.preview_total_s", result.totalSeconds);
+        pf->traceScene().report(*st);
+    }
+    return result;
+}
+
+bool writePreview(const PreviewResult& result, const FrameScene& frame, const std::string& path,
+                  std::string& error) {
+    const preview::GBuffer& g = result.gbuffer;
+    const int w = g.view.width, h = g.view.height;
+    const bool png = path.size() > 4 && path.compare(path.size() - 4, 4, ".png") == 0;
+    std::vector<std::string> names = {"R", "G", "B", "A", "Z", "irradiance.R", "irradiance.G", "irradiance.B"};
+    FrameBuffer fb(w, h, names);
+    for (int y = 0; y < h; ++y)
+        for (int x = 0; x < w; ++x) {
+            const size_t i = size_t(y) * size_t(w) + size_t(x);
+            float* p = fb.pixel(x, y);
+            const Vec3 L = result.image.radiance[i], E = result.image.irradiance[i];
+            const Vec3 camera = transformPoint(g.view.worldToCamera, g.P[i]);
+            p[0] = L.x;
+            p[1] = L.y;
+            p[2] = L.z;
+            p[3] = g.valid[i] ? 1.0f : 0.0f;
+            p[4] = g.valid[i] ? camera.z : std::numeric_limits<float>::max();
+            p[5] = E.x;
+            p[6] = E.y;
+            p[7] = E.z;
+        }
+    OutputPlan plan;
+    plan.display.name = path;
+    plan.display.type = png ? "png" : "openexr";
+    plan.display.mode = "rgba";
+    const int channels = png ? 3 : 8;
+    for (int c = 0; c < channels; ++c) {
+        plan.source.push_back(c);
+        plan.names.push_back(names[size_t(c)]);
+        plan.isColor.push_back(c < 3 || c >= 5);
+    }
+    ImageMetadata meta;
+    meta.frame = frame.frameNumber;
+    meta.worldToCamera = g.view.worldToCamera;
+    meta.cropX1 = w;
+    meta.cropY1 = h;
+    meta.renderSeconds = result.totalSeconds;
+    return writeOutput(plan, fb, frame.options, meta, error);
+}
+
+}  // namespace reyes

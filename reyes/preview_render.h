@@ -1,0 +1,45 @@
+// Fast previews of indirect light (book chapter 5): the frame's visible points found by rays
+// through the trace scene (a G-buffer of the coarse tessellation), shaded with direct light
+// x Cs as indirect light sees surfaces, and irradiance records splatted over them on the GPU
+// (preview::Splatter), records made only where splatting finds a pixel no record reaches.
+#pragma once
+
+#include <string>
+
+#include "preview/preview.h"
+#include "reyes/frame.h"
+#include "reyes/renderer.h"
+
+namespace reyes {
+
+struct PreviewOptions {
+    float accuracy = 0;  ///< --preview-accuracy (0: Option "icache" "accuracy")
+    std::string cacheFile;  ///< --preview-cache: records to start from (none: the frame's own file)
+    int samples = 256;   ///< hemisphere rays per new record
+    bool fill = true;    ///< make records where none reaches (false: splat what there is)
+    size_t maxNewRecords = 0;  ///< progressive filling (0: no limit)
+    bool gpu = true;     ///< splat with OpenGL where a context can be made
+    /// Records by rasterising the scene on a plane above each (book §5.3) instead of rays.
+    bool planeSampling = false;
+    int planeResolution = 64;
+};
+
+struct PreviewResult {
+    preview::GBuffer gbuffer;
+    preview::Composite image;
+    preview::FillReport fill;
+    std::string splatter;
+    size_t loadedRecords = 0, records = 0;
+    double gbufferSeconds = 0, finalSplatSeconds = 0, totalSeconds = 0;
+};
+
+/// Previews `frame` (its camera, full resolution, no crop).
+PreviewResult renderPreview(FrameScene& frame, Diagnostics& diag, const RenderSettings& settings,
+                            const PreviewOptions& options);
+
+/// Writes a preview: EXR (RGBA, Z, irradiance.RGB) or PNG (RGB through the display
+/// transform), by the file name's extension. False with the reason in `error`.
+bool writePreview(const PreviewResult& result, const FrameScene& frame, const std::string& path,
+                  std::string& error);
+
+}  // namespace reyes

@@ -1,0 +1,138 @@
+// Previews (book chapter 5) against the final render: the splatted irradiance over the trace
+// scene's G-buffer must match what the two-pass REYES render computes at the same pixels.
+#include <catch2/catch.hpp>
+
+#include <cmath>
+#include <cstdio>
+#include <sstream>
+
+#include "reyes/preview_render.h"
+#include "tests/render_harness.h"
+
+using namespace reyes;
+using reyes::test::render;
+using reyes::test::TempDir;
+
+namespace {
+
+// The Cornell-style box of the irradiance tests, with a shader whose Ci is the indirect light
+// E / pi alone (Cs 1 on the surface itself, the walls' colours seen by the rays).
+std::string cornell(const std::string& folder, int res, int samples, float accuracy) {
+    char buf[2048];
+    std::snprintf(buf, sizeof buf,
+                  "Option \"searchpath\" \"shader\" [\"%s:@\"]\n"
+                  "Option \"icache\" \"float accuracy\" [%g]\n"
+                  "Format %d %d 1\nPixelSamples 1 1\nPixelFilter \"box\" 1 1\nHider \"hidden\" \"int jitter\" [0]\n"
+                  "Projection \"perspective\" \"fov\" [45]\n"
+                  "Translate 0 0 3\nWorldBegin\n"
+                  "LightSource \"pointlight\" 1 \"from\" [0.3 0.1 -0.2] \"intensity\" [0.6] "
+                  "\"shadowname\" [\"raytrace\"]\n"
+                  "Surface \"indirectonly\" \"samples\" [%d]\n"
+                  "Color [0.8 0.8 0.8]\n"
+                  "Polygon \"P\" [-1 -1 1  1 -1 1  1 -1 -1  -1 -1 -1]\n"
+                  "Polygon \"P\" [-1 1 -1  1 1 -1  1 1 1  -1 1 1]\n"
+                  "Polygon \"P\" [-1 -1 1  -1 1 1  1 1 1  1 -1 1]\n"
+                  "Color [0.8 0.2 0.1]\n"
+                  "Polygon \"P\" [-1 -1 -1  -1 1 -1  -1 1 1  -1 -1 1]\n"
+                  "Color [0.1 0.6 0.2]\n"
+                  "Polygon \"P\" [1 -1 1  1 1 1  1 1 -1  1 -1 -1]\n"
+                  "AttributeBegin\n  Color [0.9 0.9 0.9]\n  Translate -0.3 -0.6 0.2\n"
+                  "  Sphere 0.4 -0.4 0.4 360\nAttributeEnd\nWorldEnd\n",
+                  folder.c_str(), accuracy, res, res, samples);
+    return buf;
+}
+
+std::string writeShader(const TempDir& dir) {
+    dir.write("indirectonly.sl",
+              "surface indirectonly(float samples = 256) {\n"
+              "    normal Nf = faceforward(normalize(N), I);\n"
+              "    Oi = 1;\n"
+              "    Ci = indirectdiffuse(P, Nf, samples);\n"
+              "}\n");
+    return dir.path.string();
+}
+
+struct Previewed {
+    std::vector<PreviewResult> frames;
+    std::string diagnostics;
+    int errors = 0;
+};
+
+Previewed previewScene(const std::string& rib, const PreviewOptions& options) {
+    Previewed out;
+    std::ostringstream log;
+    Diagnostics diag(&log);
+    RenderSettings settings;
+    SceneBuilder builder(diag, [&](FrameScene& frame) {
+        out.frames.push_back(renderPreview(frame, diag, settings, options));
+    });
+    RibParser parser(builder, diag);
+    builder.setParser(&parser);
+    parser.parseString(rib, "test.rib");
+    parser.finish();
+    out.diagnostics = log.str();
+    out.errors = diag.errorCount();
+    return out;
+}
+
+}  // namespace
+
+TEST_CASE("the preview of the Cornell box matches the final IC render within 3% of the indirect level",
+          "[preview][irradiance]") {
+    TempDir dir("preview");
+    const std::string rib = cornell(writeShader(dir), 96, 1024, 0.15f);
+    auto final = render(rib);
+    PreviewOptions po;
+    po.samples = 1024;
+    auto quick = previewScene(rib, po);
+    INFO(final.diagnostics << quick.diagnostics);
+    REQUIRE(final.errors == 0);
+    REQUIRE(quick.errors == 0);
+    REQUIRE(quick.frames.size() == 1);
+    const PreviewResult& p = quick.frames[0];
+    INFO(p.splatter << ": " << p.records << " records");
+    CHECK(p.image.uncovered == 0);
+    CHECK(p.fill.created == p.records);
+    // Crease and silhouette pixels (a neighbour on another surface: another normal, or a jump
+    // in distance) differ by construction: the preview point-samples the pixel centre, REYES
+    // shades micropolygon vertices up to a pixel away. They are measured apart.
+    const preview::GBuffer& g = p.gbuffer;
+    auto interior = [&](int x, int y) {
+        const size_t i = size_t(y) * size_t(g.view.width) + size_t(x);
+        for (int dy = -1; dy <= 1; ++dy)
+            for (int dx = -1; dx <= 1; ++dx) {
+                const int xx = x + dx, yy = y + dy;
+                if (xx < 0 || yy < 0 || xx >= g.view.width || yy >= g.view.height) return false;
+                const size_t j = size_t(yy) * size_t(g.view.width) + size_t(xx);
+                if (!g.valid[j] || glm::dot(g.N[i], g.N[j]) < 0.95f) return false;
+                if (glm::length(g.P[i] - g.P[j]) > 0.1f) return false;
+            }
+        return true;
+    };
+    const FrameBuffer& f = final.image();
+    double sum2[2] = {0, 0}, level[2] = {0, 0};
+    size_t n[2] = {0, 0};
+    for (int y = 0; y < f.height(); ++y)
+        for (int x = 0; x < f.width(); ++x) {
+            const size_t i = size_t(y) * size_t(f.width()) + size_t(x);
+            if (!g.valid[i] || f.pixel(x, y)[3] < 1) continue;
+            for (int k = 0; k < 2; ++k) {
+                if (k == 1 && !interior(x, y)) continue;
+                for (int c = 0; c < 3; ++c) {
+                    const double reference = f.pixel(x, y)[c];
+                    const double d = double(p.image.irradiance[i][c]) / M_PI - reference;
+                    sum2[k] += d * d;
+                    level[k] += reference;
+                    ++n[k];
+                }
+            }
+        }
+    REQUIRE(n[1] > 0);
+    const double all = std::sqrt(sum2[0] / double(n[0])) / (level[0] / double(n[0]));
+    const double inside = std::sqrt(sum2[1] / double(n[1])) / (level[1] / double(n[1]));
+    INFO("relative RMSE " << inside << " over " << n[1] / 3 << " pixels off creases and silhouettes, "
+                          << all << " over all " << n[0] / 3);
+    CHECK(double(n[1]) > 0.6 * double(n[0]));
+    CHECK(inside < 0.03);
+    CHECK(all < 0.06);
+}
