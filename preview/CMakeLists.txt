@@ -2,7 +2,9 @@ add_library(preview
     cache_fill.cpp
     cpu_splatter.cpp
     gl_context.cpp
+    gl_plane_renderer.cpp
     gl_splatter.cpp
+    plane_sampler.cpp
     view.cpp
 )
 target_include_directories(preview PUBLIC ${PROJECT_SOURCE_DIR})

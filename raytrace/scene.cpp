@@ -165,6 +165,9 @@ const Mesh& Scene::mesh(const Hit& hit) const {
     return *impl_->meshes[hit.mesh];
 }
 
+size_t Scene::worldMeshCount() const { return impl_->meshes.size(); }
+const Mesh& Scene::worldMesh(size_t i) const { return *impl_->meshes[i]; }
+
 SurfacePoint Scene::surface(const Ray& ray, const Hit& hit) const {
     SurfacePoint sp;
     const Mesh& m = mesh(hit);

@@ -144,6 +144,9 @@ class Scene {
     void interpolate(const Hit& hit, size_t var, float* out) const;
     static void interpolate(const SurfacePoint& point, size_t var, float* out);
     const Mesh& mesh(const Hit& hit) const;
+    /// The world-space meshes added with add() (not the prototypes'), in order.
+    size_t worldMeshCount() const;
+    const Mesh& worldMesh(size_t i) const;
 
     /// The offset a ray leaving mesh `m` (world mesh index) takes: a little more than its
     /// fine-to-coarse error bound, and never less than `floor`.

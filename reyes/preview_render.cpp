@@ -9,6 +9,7 @@
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
 
+#include "preview/plane_sampler.h"
 #include "reyes/image.h"
 #include "reyes/ray_services.h"
 #include "reyes/trace_scene.h"
@@ -66,13 +67,21 @@ void castGBuffer(const PreparedFrame& pf, preview::GBuffer& g, PixelExtras& extr
             where.clear();
             for (int x = 0; x < v.width; ++x) {
                 Vec3 o, d;
-                v.rasterRay(float(x) + 0.5f, float(y) + 0.5f, o, d);
                 raytrace::Ray r;
-                r.org = transformPoint(toWorld, o);
-                r.dir = transformVector(toWorld, d);
-                r.time = time;
-                r.mask = raytrace::kTraceRays;
-                const raytrace::Hit h = ts.rays().intersect(r);
+                raytrace::Hit h;
+                // A ray that slips through a crack between the coarse grids of one surface
+                // (they are diced apart) tries again a third of a pixel away.
+                static const float kRetry[5][2] = {{0.5f, 0.5f}, {0.17f, 0.17f}, {0.83f, 0.83f},
+                                                   {0.17f, 0.83f}, {0.83f, 0.17f}};
+                for (const auto& at : kRetry) {
+                    v.rasterRay(float(x) + at[0], float(y) + at[1], o, d);
+                    r.org = transformPoint(toWorld, o);
+                    r.dir = transformVector(toWorld, d);
+                    r.time = time;
+                    r.mask = raytrace::kTraceRays;
+                    h = ts.rays().intersect(r);
+                    if (h.valid()) break;
+                }
                 if (!h.valid()) continue;
                 const raytrace::SurfacePoint world = ts.rays().surface(r, h);
                 const size_t i = size_t(y) * size_t(v.width) + size_t(x);
@@ -149,6 +158,77 @@ preview::RecordMaker rayTracedMaker(const PreparedFrame& pf, icache::Cache& cach
     };
 }
 
+// The trace scene as the hemisphere rasteriser draws it (book §5.3): its world meshes at
+// shutter open, each vertex carrying the radiance indirect light sees leave it (direct light
+// x Cs, as rays' hits get). Instanced prototypes are left out (said once).
+preview::RadianceMesh radianceMesh(const PreparedFrame& pf, Diagnostics& diag) {
+    const TraceScene& ts = pf.traceScene();
+    const raytrace::Scene& scene = ts.rays();
+    preview::RadianceMesh out;
+    std::vector<raytrace::SurfacePoint> points;
+    std::vector<ShadeVec> I;
+    for (size_t mi = 0; mi < scene.worldMeshCount(); ++mi) {
+        const raytrace::Mesh& m = scene.worldMesh(mi);
+        if (!(m.mask & raytrace::kTraceRays) || m.P.empty()) continue;
+        const uint32_t base = uint32_t(out.P.size());
+        // Each vertex as a corner of one of its triangles (barycentrics 0 or 1 there).
+        std::vector<uint32_t> triangleOf(m.vertexCount(), raytrace::kNone);
+        std::vector<uint8_t> cornerOf(m.vertexCount(), 0);
+        for (size_t t = 0; t < m.triangleCount(); ++t)
+            for (int c = 0; c < 3; ++c) {
+                const uint32_t v = m.triangles[3 * t + size_t(c)];
+                if (triangleOf[v] == raytrace::kNone) {
+                    triangleOf[v] = uint32_t(t);
+                    cornerOf[v] = uint8_t(c);
+                }
+            }
+        for (size_t v = 0; v < m.vertexCount(); ++v) {
+            out.P.push_back(m.P[0][v]);
+            raytrace::SurfacePoint sp;
+            sp.P = m.P[0][v];
+            sp.user = m.user;
+            sp.mesh = &m;
+            sp.triangle = triangleOf[v];
+            sp.b1 = cornerOf[v] == 1 ? 1.0f : 0.0f;
+            sp.b2 = cornerOf[v] == 2 ? 1.0f : 0.0f;
+            if (sp.triangle != raytrace::kNone) {
+                const uint32_t* tri = &m.triangles[3 * size_t(sp.triangle)];
+                sp.Ng = glm::cross(m.P[0][tri[1]] - m.P[0][tri[0]], m.P[0][tri[2]] - m.P[0][tri[0]]);
+            }
+            sp.N = m.N.size() > v ? m.N[v] : sp.Ng;
+            if (!m.uv.empty()) sp.uv = m.uv[v];
+            const Vec3 n = glm::length(sp.N) > 0 ? glm::normalize(sp.N) : Vec3(0, 0, 1);
+            points.push_back(sp.triangle != raytrace::kNone ? toCamera(ts, sp) : raytrace::SurfacePoint{});
+            I.push_back(transformVector(ts.worldToCamera(), -n));
+        }
+        for (uint32_t t : m.triangles) out.triangles.push_back(base + t);
+    }
+    if (ts.counts().instances > 0)
+        diag.report(ErrorCode::Unimplement, Severity::Warning, SourceLoc{},
+                    "--preview-sampler plane: instanced objects are not drawn on the sampling planes");
+    out.L.assign(points.size(), Vec3(0.0f));
+    tbb::parallel_for(tbb::blocked_range<size_t>(0, points.size(), 256), [&](const tbb::blocked_range<size_t>& r) {
+        std::vector<ShadeVec> L(r.size(), ShadeVec(0.0f));
+        pf.hitShader().hitRadiance(points.data() + r.begin(), I.data() + r.begin(), r.size(), L.data(),
+                                   &pf.irradianceContext(), 1, 64, 0.2f);
+        for (size_t k = 0; k < r.size(); ++k) out.L[r.begin() + k] = L[k];
+    });
+    return out;
+}
+
+// Records by rasterising (book §5.3): the radiance mesh drawn on the plane above each.
+preview::RecordMaker planeMaker(preview::GlPlaneRenderer& gpu, const preview::PlaneSampling& plane,
+                                icache::Cache& cache, const PixelExtras& extras) {
+    return [&gpu, &plane, &cache, &extras](const preview::GBuffer& g, int x, int y) {
+        const size_t i = size_t(y) * size_t(g.view.width) + size_t(x);
+        std::vector<preview::Vec4> px;
+        gpu.render({g.P[i]}, {g.N[i]}, std::max(extras.offset[i], 1e-5f * std::abs(extras.depth[i])), px);
+        const icache::Frame frame = icache::Frame::around(g.N[i]);
+        const icache::HemisphereEstimate e = plane.estimate(frame, px.data(), cache.settings().tangentCosine);
+        return cache.fromEstimate(g.P[i], frame.n, e, g.view.pixelSize(extras.depth[i]));
+    };
+}
+
 }  // namespace
 
 PreviewResult renderPreview(FrameScene& frame, Diagnostics& diag, const RenderSettings& settings,
@@ -187,7 +267,22 @@ PreviewResult renderPreview(FrameScene& frame, Diagnostics& diag, const RenderSe
         preview::FillSettings fill;
         fill.detect = preview::splatSettingsFor(cs, 1.0f);
         fill.maxNewRecords = options.maxNewRecords;
-        result.fill = preview::fillCache(*splatter, g, cache, rayTracedMaker(*pf, cache, extras, options.samples), fill);
+        std::unique_ptr<preview::GlPlaneRenderer> gpu;
+        if (options.planeSampling) {
+            std::string why;
+            gpu = preview::GlPlaneRenderer::create(options.planeResolution, &why);
+            if (!gpu)
+                diag.report(ErrorCode::System, Severity::Warning, SourceLoc{},
+                            "--preview-sampler plane: no OpenGL context (" + why + "); tracing rays instead");
+        }
+        if (gpu) {
+            gpu->setMesh(radianceMesh(*pf, diag), pf->background());
+            const preview::PlaneSampling plane(options.planeResolution);
+            result.fill = preview::fillCache(*splatter, g, cache, planeMaker(*gpu, plane, cache, extras), fill);
+        } else {
+            result.fill = preview::fillCache(*splatter, g, cache,
+                                             rayTracedMaker(*pf, cache, extras, options.samples), fill);
+        }
     }
     // Step 5: every record at the final pass's accuracy (smoothing, §3.1.3), normalised.
     t = Clock::now();

@@ -228,3 +228,64 @@ TEST_CASE("obj2rib converts OBJ faces and reports bad ones with file and line", 
     fs::remove(mtl);
     fs::remove(rib);
 }
+
+TEST_CASE("option --preview writes a splatted preview beside the final render's name", "[cli][preview]") {
+    const std::string dir = tempPath("preview");
+    fs::create_directories(dir);
+    const std::string rib = dir + "/box.rib";
+    {
+        std::ofstream f(rib);
+        f << "Option \"icache\" \"float accuracy\" [0.3] \"string file\" [\"" << dir
+          << "/box.icache\"] \"string mode\" [\"w\"]\n"
+             "Format 64 64 1\nProjection \"perspective\" \"fov\" [45]\nDisplay \""
+          << dir << "/box.exr\" \"openexr\" \"rgba\"\nTranslate 0 0 3\nWorldBegin\n"
+             "LightSource \"pointlight\" 1 \"from\" [0 0.5 0] \"intensity\" [0.5]\n"
+             "Surface \"indirectmatte\" \"samples\" [128]\n"
+             "Polygon \"P\" [-1 -1 1  1 -1 1  1 -1 -1  -1 -1 -1]\n"
+             "Polygon \"P\" [-1 1 -1  1 1 -1  1 1 1  -1 1 1]\n"
+             "Polygon \"P\" [-1 -1 1  -1 1 1  1 1 1  1 -1 1]\n"
+             "Color [0.8 0.2 0.1]\nPolygon \"P\" [-1 -1 -1  -1 1 -1  -1 1 1  -1 -1 1]\n"
+             "Color [0.1 0.6 0.2]\nPolygon \"P\" [1 -1 1  1 1 1  1 1 -1  1 -1 -1]\nWorldEnd\n";
+    }
+    const std::string stats = dir + "/stats.json";
+    ProgramResult r = runReyes({"--preview", "--preview-samples", "128", "--stats", stats, rib});
+    INFO(r.err);
+    CHECK(r.status == 0);
+    CHECK(r.err.find("reyes: preview of frame 0: " + dir + "/box.preview.exr") != std::string::npos);
+    CHECK(fs::exists(dir + "/box.preview.exr"));
+    CHECK(!fs::exists(dir + "/box.exr"));  // the final render is left alone
+    std::string json = readFile(stats);
+    const double fromEmpty = jsonNumber(json, "records_made");
+    CHECK(fromEmpty > 10);
+    CHECK(jsonNumber(json, "uncovered_pixels") == 0);
+
+    // From the records of the final render: few or none are needed.
+    ProgramResult final = runReyes({rib});
+    CHECK(final.status == 0);
+    REQUIRE(fs::exists(dir + "/box.icache"));
+    r = runReyes({"--preview-cache", dir + "/box.icache", "-o", dir + "/again.png", "--stats", stats, rib});
+    CHECK(r.status == 0);
+    CHECK(fs::exists(dir + "/again.png"));
+    json = readFile(stats);
+    CHECK(jsonNumber(json, "loaded_records") > 10);
+    CHECK(jsonNumber(json, "records_made") < 0.2 * fromEmpty);
+    CHECK(jsonNumber(json, "uncovered_pixels") == 0);
+
+    // A damaged cache file is reported and ignored: the preview makes its own records.
+    {
+        std::ofstream f(dir + "/bad.icache", std::ios::binary);
+        f << "not a cache";
+    }
+    r = runReyes({"--preview-cache", dir + "/bad.icache", "-o", dir + "/bad.exr", rib});
+    CHECK(r.status == 0);
+    CHECK(r.err.find("--preview-cache:") != std::string::npos);
+    CHECK(fs::exists(dir + "/bad.exr"));
+
+    for (auto args : std::vector<std::vector<std::string>>{{"--preview-accuracy", "-1", rib},
+                                                           {"--preview-sampler", "hemicube", rib},
+                                                           {"--preview", "--catrib", rib}}) {
+        ProgramResult bad = runReyes(args);
+        CHECK(bad.status == 2);
+    }
+    fs::remove_all(dir);
+}
