@@ -73,7 +73,8 @@ const char* usageText() {
            "  --preview-records K   make at most K new records (progressive; 0: no limit)\n"
            "  --preview-sampler rays|plane  new records by ray tracing or by rasterising\n"
            "                     the scene on one plane above each (book 5.3)\n"
-           "  --preview-cpu      splat on the CPU even where OpenGL works\n"
+           "  --preview-splatter auto|gl|cpu  where records are splatted (auto: OpenGL on\n"
+           "                     a GPU, the CPU where OpenGL is software or missing)\n"
            "  --version          print the version\n"
            "  --help             print this help\n"
            "\n"
@@ -178,8 +179,14 @@ bool parseCommandLine(const std::vector<std::string>& args, Options& o, std::str
             }
             o.previewPlane = v == "plane";
             o.preview = true;
-        } else if (a == "--preview-cpu") {
-            o.previewCpu = true;
+        } else if (a == "--preview-splatter") {
+            if (!need(i, 1, a)) return false;
+            const std::string& v = args[++i];
+            if (v != "auto" && v != "gl" && v != "cpu") {
+                error = "--preview-splatter needs auto, gl or cpu, not '" + v + "'";
+                return false;
+            }
+            o.previewSplatter = v;
             o.preview = true;
         } else if (a == "--version") {
             o.version = true;

@@ -40,7 +40,7 @@ struct Options {
     float previewAccuracy = 0;     ///< --preview-accuracy A (0: the scene's)
     int previewSamples = 256;      ///< --preview-samples N
     int previewRecords = 0;        ///< --preview-records K: at most K new records (0: no limit)
-    bool previewCpu = false;       ///< --preview-cpu: splat on the CPU even where GL works
+    std::string previewSplatter = "auto";  ///< --preview-splatter auto|gl|cpu
     bool previewPlane = false;     ///< --preview-sampler plane: records by rasterisation (§5.3)
 
     bool frameSelected(int frame) const;

@@ -53,7 +53,9 @@ void previewFrame(FrameScene& frame, Diagnostics& diag, const RenderSettings& se
     po.cacheFile = opt.previewCache;
     po.samples = opt.previewSamples;
     po.maxNewRecords = size_t(opt.previewRecords);
-    po.gpu = !opt.previewCpu;
+    po.splatter = opt.previewSplatter == "gl"    ? preview::SplatterChoice::OpenGL
+                  : opt.previewSplatter == "cpu" ? preview::SplatterChoice::Cpu
+                                                 : preview::SplatterChoice::Automatic;
     po.planeSampling = opt.previewPlane;
     PreviewResult r = renderPreview(frame, diag, settings, po);
     const std::string path = previewPath(frame, opt);

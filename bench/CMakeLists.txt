@@ -15,3 +15,7 @@ target_link_libraries(raytrace_bench PRIVATE raytrace reyes_core TBB::tbb)
 
 add_executable(irradiance_bench irradiance_bench.cpp)
 target_link_libraries(irradiance_bench PRIVATE reyes_core icache)
+
+add_executable(preview_bench preview_bench.cpp)
+target_link_libraries(preview_bench PRIVATE reyes_core preview)
+target_compile_definitions(preview_bench PRIVATE REYES_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

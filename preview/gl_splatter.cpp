@@ -262,14 +262,25 @@ std::unique_ptr<Splatter> makeGlSplatter(std::string* why) {
     return s;
 }
 
-std::unique_ptr<Splatter> makeSplatter(bool preferGpu) {
-    if (preferGpu) {
-        std::string why;
-        if (auto gl = makeGlSplatter(&why)) return gl;
-        static bool said = false;
-        if (!said) std::fprintf(stderr, "preview: no OpenGL context (%s): splatting on the CPU\n", why.c_str());
-        said = true;
+bool softwareRenderer(const std::string& name) {
+    return name.find("llvmpipe") != std::string::npos || name.find("softpipe") != std::string::npos ||
+           name.find("swrast") != std::string::npos;
+}
+
+std::unique_ptr<Splatter> makeSplatter(SplatterChoice choice) {
+    if (choice == SplatterChoice::Cpu) return makeCpuSplatter();
+    static bool said = false;
+    std::string why;
+    if (auto gl = makeGlSplatter(&why)) {
+        // A software rasteriser runs the same fragments several times slower than the CPU
+        // splatter's loops (docs/preview.md): automatic choice takes the CPU then.
+        if (choice == SplatterChoice::OpenGL || !softwareRenderer(gl->name())) return gl;
+        if (!said) std::fprintf(stderr, "preview: OpenGL is software here (%s): splatting on the CPU\n",
+                                gl->name().c_str());
+    } else if (!said) {
+        std::fprintf(stderr, "preview: no OpenGL context (%s): splatting on the CPU\n", why.c_str());
     }
+    said = true;
     return makeCpuSplatter();
 }
 

@@ -84,8 +84,15 @@ class Splatter {
 std::unique_ptr<Splatter> makeCpuSplatter();
 /// The OpenGL splatter, or null with `why` when no context can be made here.
 std::unique_ptr<Splatter> makeGlSplatter(std::string* why);
-/// The OpenGL splatter where possible, else the CPU one (saying why once on stderr).
-std::unique_ptr<Splatter> makeSplatter(bool preferGpu = true);
+enum class SplatterChoice {
+    Automatic,  ///< OpenGL on a hardware GPU; the CPU where GL is software (llvmpipe) or absent
+    OpenGL,     ///< OpenGL whatever renders it (the CPU one only where no context can be made)
+    Cpu,
+};
+/// The splatter `choice` asks for; a fallback to the CPU one is said once on stderr.
+std::unique_ptr<Splatter> makeSplatter(SplatterChoice choice = SplatterChoice::Automatic);
+/// True for Mesa's software rasterisers (llvmpipe, softpipe, swrast): slower than the CPU splatter.
+bool softwareRenderer(const std::string& name);
 
 /// Splats one record into `sums` on the CPU (the scan of Algorithm 17 step 4).
 void splatRecord(const GBuffer& g, const icache::Record& r, const SplatSettings& settings,
@@ -98,7 +105,7 @@ using RecordMaker = std::function<icache::Record(const GBuffer& g, int x, int y)
 struct FillSettings {
     SplatSettings detect;   ///< weighing for the cache-miss scan (the cache's own accuracy)
     size_t maxNewRecords = 0;  ///< progressive filling (§5.5.2): at most this many (0: no limit)
-    int maxRounds = 4;      ///< rescans after neighbour clamping shrank records
+    int maxRounds = 16;     ///< rescans after neighbour clamping shrank records
 };
 
 struct FillReport {

@@ -196,7 +196,7 @@ TEST_CASE("cache-miss detection leaves no pixel without weight; re-splatting nee
     settings.maxPixels = 30;
     icache::Cache cache(settings);
     int calls = 0;
-    auto splatter = makeSplatter(true);
+    auto splatter = makeSplatter(SplatterChoice::OpenGL);
     splatter->setGBuffer(g);
     FillSettings fill;
     fill.detect = splatSettingsFor(settings, 1.0f);

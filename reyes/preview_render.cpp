@@ -260,7 +260,7 @@ PreviewResult renderPreview(FrameScene& frame, Diagnostics& diag, const RenderSe
     castGBuffer(*pf, g, extras);
     result.gbufferSeconds = since(t);
 
-    std::unique_ptr<preview::Splatter> splatter = preview::makeSplatter(options.gpu);
+    std::unique_ptr<preview::Splatter> splatter = preview::makeSplatter(options.splatter);
     result.splatter = splatter->name();
     splatter->setGBuffer(g);
     if (options.fill) {

@@ -18,7 +18,7 @@ struct PreviewOptions {
     int samples = 256;   ///< hemisphere rays per new record
     bool fill = true;    ///< make records where none reaches (false: splat what there is)
     size_t maxNewRecords = 0;  ///< progressive filling (0: no limit)
-    bool gpu = true;     ///< splat with OpenGL where a context can be made
+    preview::SplatterChoice splatter = preview::SplatterChoice::Automatic;
     /// Records by rasterising the scene on a plane above each (book §5.3) instead of rays.
     bool planeSampling = false;
     int planeResolution = 64;

@@ -84,6 +84,7 @@ TEST_CASE("the preview of the Cornell box matches the final IC render within 3% 
     auto final = render(rib);
     PreviewOptions po;
     po.samples = 1024;
+    po.splatter = preview::SplatterChoice::OpenGL;  // the GL path end to end (llvmpipe in CI)
     auto quick = previewScene(rib, po);
     INFO(final.diagnostics << quick.diagnostics);
     REQUIRE(final.errors == 0);
@@ -91,6 +92,7 @@ TEST_CASE("the preview of the Cornell box matches the final IC render within 3% 
     REQUIRE(quick.frames.size() == 1);
     const PreviewResult& p = quick.frames[0];
     INFO(p.splatter << ": " << p.records << " records");
+    CHECK(p.splatter.rfind("OpenGL: ", 0) == 0);
     CHECK(p.image.uncovered == 0);
     CHECK(p.fill.created == p.records);
     // Crease and silhouette pixels (a neighbour on another surface: another normal, or a jump
