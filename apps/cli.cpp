@@ -73,6 +73,8 @@ const char* usageText() {
            "  --preview-records K   make at most K new records (progressive; 0: no limit)\n"
            "  --preview-sampler rays|plane  new records by ray tracing or by rasterising\n"
            "                     the scene on one plane above each (book 5.3)\n"
+           "  --preview-gbuffer auto|rays|gl  visible points by rays or rasterised (auto:\n"
+           "                     OpenGL on a GPU, rays where OpenGL is software)\n"
            "  --preview-splatter auto|gl|cpu  where records are splatted (auto: OpenGL on\n"
            "                     a GPU, the CPU where OpenGL is software or missing)\n"
            "  --version          print the version\n"
@@ -178,6 +180,15 @@ bool parseCommandLine(const std::vector<std::string>& args, Options& o, std::str
                 return false;
             }
             o.previewPlane = v == "plane";
+            o.preview = true;
+        } else if (a == "--preview-gbuffer") {
+            if (!need(i, 1, a)) return false;
+            const std::string& v = args[++i];
+            if (v != "auto" && v != "gl" && v != "rays") {
+                error = "--preview-gbuffer needs auto, rays or gl, not '" + v + "'";
+                return false;
+            }
+            o.previewGBuffer = v;
             o.preview = true;
         } else if (a == "--preview-splatter") {
             if (!need(i, 1, a)) return false;

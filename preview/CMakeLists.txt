@@ -4,6 +4,7 @@ add_library(preview
     gl_context.cpp
     gl_plane_renderer.cpp
     gl_splatter.cpp
+    gl_visibility.cpp
     plane_sampler.cpp
     view.cpp
 )

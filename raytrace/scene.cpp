@@ -166,7 +166,20 @@ const Mesh& Scene::mesh(const Hit& hit) const {
 }
 
 size_t Scene::worldMeshCount() const { return impl_->meshes.size(); }
-const Mesh& Scene::worldMesh(size_t i) const { return *impl_->meshes[i]; }
+const Mesh* Scene::worldMesh(size_t i) const { return i < impl_->meshes.size() ? impl_->meshes[i].get() : nullptr; }
+
+std::vector<Vec3> Scene::worldVertices(size_t i) const {
+    std::vector<Vec3> out;
+    const Mesh* m = worldMesh(i);
+    if (!m || m->triangles.empty()) return out;
+    const uint32_t count = *std::max_element(m->triangles.begin(), m->triangles.end()) + 1;
+    RTCGeometry g = rtcGetGeometry(impl_->scene, unsigned(i));
+    const auto* v = static_cast<const float*>(rtcGetGeometryBufferData(g, RTC_BUFFER_TYPE_VERTEX, 0));
+    if (!v) return out;
+    out.resize(count);
+    for (uint32_t k = 0; k < count; ++k) out[k] = Vec3(v[3 * k], v[3 * k + 1], v[3 * k + 2]);
+    return out;
+}
 
 SurfacePoint Scene::surface(const Ray& ray, const Hit& hit) const {
     SurfacePoint sp;

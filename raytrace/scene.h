@@ -144,9 +144,13 @@ class Scene {
     void interpolate(const Hit& hit, size_t var, float* out) const;
     static void interpolate(const SurfacePoint& point, size_t var, float* out);
     const Mesh& mesh(const Hit& hit) const;
-    /// The world-space meshes added with add() (not the prototypes'), in order.
+    /// The world-space meshes added with add() (not the prototypes'), by the index hits
+    /// name them with; null where an index belongs to an instance.
     size_t worldMeshCount() const;
-    const Mesh& worldMesh(size_t i) const;
+    const Mesh* worldMesh(size_t i) const;
+    /// The positions of world mesh i at its first motion key (Embree holds them once added:
+    /// the Mesh itself no longer does).
+    std::vector<Vec3> worldVertices(size_t i) const;
 
     /// The offset a ray leaving mesh `m` (world mesh index) takes: a little more than its
     /// fine-to-coarse error bound, and never less than `floor`.

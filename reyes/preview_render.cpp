@@ -10,6 +10,7 @@
 #include <tbb/parallel_for.h>
 
 #include "preview/plane_sampler.h"
+#include "preview/visibility.h"
 #include "reyes/image.h"
 #include "reyes/ray_services.h"
 #include "reyes/trace_scene.h"
@@ -43,18 +44,29 @@ raytrace::SurfacePoint toCamera(const TraceScene& ts, raytrace::SurfacePoint sp)
     return sp;
 }
 
+// The trace scene's world meshes' positions at shutter open (Embree keeps them, the meshes
+// do not), by mesh index.
+using WorldVertices = std::vector<std::vector<Vec3>>;
+WorldVertices worldVertices(const raytrace::Scene& scene) {
+    WorldVertices out(scene.worldMeshCount());
+    tbb::parallel_for(size_t(0), out.size(), [&](size_t i) { out[i] = scene.worldVertices(i); });
+    return out;
+}
+
 // Per pixel beyond the G-buffer: the offset of rays leaving it and its camera depth.
 struct PixelExtras {
     std::vector<float> offset, depth;
 };
 
-// The G-buffer: one ray per pixel centre through the trace scene (the coarse tessellation),
-// each row's hits shaded together as indirect light sees them (direct x Cs, and Cs).
-void castGBuffer(const PreparedFrame& pf, preview::GBuffer& g, PixelExtras& extras) {
+// What a pixel centre sees: the world-space hit and the camera-space direction it was seen
+// along. False: nothing.
+using PixelFinder = std::function<bool(int x, int y, raytrace::SurfacePoint& world, Vec3& cameraDir)>;
+
+// The G-buffer from what each pixel centre sees, each row's hits shaded together as indirect
+// light sees them (direct light x Cs, and Cs).
+void shadeGBuffer(const PreparedFrame& pf, const PixelFinder& find, preview::GBuffer& g, PixelExtras& extras) {
     const TraceScene& ts = pf.traceScene();
     const preview::View& v = g.view;
-    const Mat4 toWorld = ts.cameraToWorld();
-    const float time = ts.rayTime(pf.camera().shutterOpen());
     extras.offset.assign(g.size(), 0.0f);
     extras.depth.assign(g.size(), 0.0f);
     tbb::parallel_for(tbb::blocked_range<int>(0, v.height), [&](const tbb::blocked_range<int>& rows) {
@@ -66,28 +78,14 @@ void castGBuffer(const PreparedFrame& pf, preview::GBuffer& g, PixelExtras& extr
             I.clear();
             where.clear();
             for (int x = 0; x < v.width; ++x) {
-                Vec3 o, d;
-                raytrace::Ray r;
-                raytrace::Hit h;
-                // A ray that slips through a crack between the coarse grids of one surface
-                // (they are diced apart) tries again a third of a pixel away.
-                static const float kRetry[5][2] = {{0.5f, 0.5f}, {0.17f, 0.17f}, {0.83f, 0.83f},
-                                                   {0.17f, 0.83f}, {0.83f, 0.17f}};
-                for (const auto& at : kRetry) {
-                    v.rasterRay(float(x) + at[0], float(y) + at[1], o, d);
-                    r.org = transformPoint(toWorld, o);
-                    r.dir = transformVector(toWorld, d);
-                    r.time = time;
-                    r.mask = raytrace::kTraceRays;
-                    h = ts.rays().intersect(r);
-                    if (h.valid()) break;
-                }
-                if (!h.valid()) continue;
-                const raytrace::SurfacePoint world = ts.rays().surface(r, h);
+                raytrace::SurfacePoint world;
+                Vec3 d;
+                if (!find(x, y, world, d)) continue;
                 const size_t i = size_t(y) * size_t(v.width) + size_t(x);
                 Vec3 n = glm::length(world.N) > 0 ? world.N : world.Ng;
+                if (!(glm::length(n) > 0)) continue;
                 n = glm::normalize(n);
-                if (glm::dot(n, r.dir) > 0) n = -n;  // the side the camera sees
+                if (glm::dot(n, transformVector(ts.cameraToWorld(), d)) > 0) n = -n;  // the side the camera sees
                 g.P[i] = world.P;
                 g.N[i] = n;
                 g.valid[i] = 1;
@@ -109,6 +107,74 @@ void castGBuffer(const PreparedFrame& pf, preview::GBuffer& g, PixelExtras& extr
             }
         }
     });
+}
+
+// One ray per pixel centre through the trace scene (the coarse tessellation).
+PixelFinder rayFinder(const PreparedFrame& pf, const preview::View& v) {
+    return [&pf, &v](int x, int y, raytrace::SurfacePoint& world, Vec3& d) {
+        const TraceScene& ts = pf.traceScene();
+        Vec3 o;
+        raytrace::Ray r;
+        raytrace::Hit h;
+        // A ray that slips through a crack between the coarse grids of one surface (they are
+        // diced apart) tries again a third of a pixel away.
+        static const float kRetry[5][2] = {{0.5f, 0.5f}, {0.17f, 0.17f}, {0.83f, 0.83f}, {0.17f, 0.83f}, {0.83f, 0.17f}};
+        for (const auto& at : kRetry) {
+            v.rasterRay(float(x) + at[0], float(y) + at[1], o, d);
+            r.org = transformPoint(ts.cameraToWorld(), o);
+            r.dir = transformVector(ts.cameraToWorld(), d);
+            r.time = ts.rayTime(pf.camera().shutterOpen());
+            r.mask = raytrace::kTraceRays;
+            h = ts.rays().intersect(r);
+            if (h.valid()) break;
+        }
+        if (!h.valid()) return false;
+        world = ts.rays().surface(r, h);
+        return true;
+    };
+}
+
+// The trace scene's world meshes at shutter open as a triangle soup for the GPU.
+preview::TriangleSoup triangleSoup(const raytrace::Scene& scene, const WorldVertices& vertices) {
+    preview::TriangleSoup soup;
+    for (size_t mi = 0; mi < scene.worldMeshCount(); ++mi) {
+        const raytrace::Mesh* mp = scene.worldMesh(mi);
+        if (!mp || !(mp->mask & raytrace::kTraceRays) || vertices[mi].empty()) continue;
+        const raytrace::Mesh& m = *mp;
+        for (size_t t = 0; t < m.triangleCount(); ++t) {
+            for (int c = 0; c < 3; ++c) soup.P.push_back(vertices[mi][m.triangles[3 * t + size_t(c)]]);
+            soup.mesh.push_back(uint32_t(mi));
+            soup.triangle.push_back(uint32_t(t));
+        }
+    }
+    return soup;
+}
+
+// The triangles rasterised on the GPU (a visibility buffer), each pixel's hit rebuilt from its
+// triangle and barycentrics.
+PixelFinder rasterFinder(const PreparedFrame& pf, const preview::View& v, const WorldVertices& vertices,
+                         const std::vector<preview::VisibleTriangle>& seen) {
+    return [&pf, &v, &vertices, &seen](int x, int y, raytrace::SurfacePoint& world, Vec3& d) {
+        const preview::VisibleTriangle& s = seen[size_t(y) * size_t(v.width) + size_t(x)];
+        if (s.mesh == preview::VisibleTriangle::kNone) return false;
+        const TraceScene& ts = pf.traceScene();
+        const raytrace::Mesh& m = *ts.rays().worldMesh(s.mesh);
+        const uint32_t* tri = &m.triangles[3 * size_t(s.triangle)];
+        const std::vector<Vec3>& P = vertices[s.mesh];
+        const Vec3 &p0 = P[tri[0]], &p1 = P[tri[1]], &p2 = P[tri[2]];
+        raytrace::Hit h;
+        h.mesh = s.mesh;
+        h.triangle = s.triangle;
+        h.b1 = s.b1;
+        h.b2 = s.b2;
+        h.t = 0;
+        h.Ng = glm::cross(p1 - p0, p2 - p0);
+        raytrace::Ray r;
+        r.org = (1.0f - s.b1 - s.b2) * p0 + s.b1 * p1 + s.b2 * p2;
+        world = ts.rays().surface(r, h);
+        d = v.perspective ? glm::normalize(transformPoint(ts.worldToCamera(), world.P)) : Vec3(0, 0, 1);
+        return true;
+    };
 }
 
 // Records by ray tracing: the renderer's own hemisphere sampler (rays offset past the coarse
@@ -161,19 +227,21 @@ preview::RecordMaker rayTracedMaker(const PreparedFrame& pf, icache::Cache& cach
 // The trace scene as the hemisphere rasteriser draws it (book §5.3): its world meshes at
 // shutter open, each vertex carrying the radiance indirect light sees leave it (direct light
 // x Cs, as rays' hits get). Instanced prototypes are left out (said once).
-preview::RadianceMesh radianceMesh(const PreparedFrame& pf, Diagnostics& diag) {
+preview::RadianceMesh radianceMesh(const PreparedFrame& pf, const WorldVertices& vertices, Diagnostics& diag) {
     const TraceScene& ts = pf.traceScene();
     const raytrace::Scene& scene = ts.rays();
     preview::RadianceMesh out;
     std::vector<raytrace::SurfacePoint> points;
     std::vector<ShadeVec> I;
     for (size_t mi = 0; mi < scene.worldMeshCount(); ++mi) {
-        const raytrace::Mesh& m = scene.worldMesh(mi);
-        if (!(m.mask & raytrace::kTraceRays) || m.P.empty()) continue;
+        const raytrace::Mesh* mp = scene.worldMesh(mi);
+        if (!mp || !(mp->mask & raytrace::kTraceRays) || vertices[mi].empty()) continue;
+        const raytrace::Mesh& m = *mp;
+        const std::vector<Vec3>& P = vertices[mi];
         const uint32_t base = uint32_t(out.P.size());
         // Each vertex as a corner of one of its triangles (barycentrics 0 or 1 there).
-        std::vector<uint32_t> triangleOf(m.vertexCount(), raytrace::kNone);
-        std::vector<uint8_t> cornerOf(m.vertexCount(), 0);
+        std::vector<uint32_t> triangleOf(P.size(), raytrace::kNone);
+        std::vector<uint8_t> cornerOf(P.size(), 0);
         for (size_t t = 0; t < m.triangleCount(); ++t)
             for (int c = 0; c < 3; ++c) {
                 const uint32_t v = m.triangles[3 * t + size_t(c)];
@@ -182,10 +250,10 @@ preview::RadianceMesh radianceMesh(const PreparedFrame& pf, Diagnostics& diag) {
                     cornerOf[v] = uint8_t(c);
                 }
             }
-        for (size_t v = 0; v < m.vertexCount(); ++v) {
-            out.P.push_back(m.P[0][v]);
+        for (size_t v = 0; v < P.size(); ++v) {
+            out.P.push_back(P[v]);
             raytrace::SurfacePoint sp;
-            sp.P = m.P[0][v];
+            sp.P = P[v];
             sp.user = m.user;
             sp.mesh = &m;
             sp.triangle = triangleOf[v];
@@ -193,7 +261,7 @@ preview::RadianceMesh radianceMesh(const PreparedFrame& pf, Diagnostics& diag) {
             sp.b2 = cornerOf[v] == 2 ? 1.0f : 0.0f;
             if (sp.triangle != raytrace::kNone) {
                 const uint32_t* tri = &m.triangles[3 * size_t(sp.triangle)];
-                sp.Ng = glm::cross(m.P[0][tri[1]] - m.P[0][tri[0]], m.P[0][tri[2]] - m.P[0][tri[0]]);
+                sp.Ng = glm::cross(P[tri[1]] - P[tri[0]], P[tri[2]] - P[tri[0]]);
             }
             sp.N = m.N.size() > v ? m.N[v] : sp.Ng;
             if (!m.uv.empty()) sp.uv = m.uv[v];
@@ -257,7 +325,42 @@ PreviewResult renderPreview(FrameScene& frame, Diagnostics& diag, const RenderSe
     preview::GBuffer& g = result.gbuffer;
     g.resize(viewOf(pf->camera(), frame));
     PixelExtras extras;
-    castGBuffer(*pf, g, extras);
+    // The visible points: rasterised on a GPU (or when asked), else traced; instanced objects
+    // are only in the ray-traced scene.
+    std::unique_ptr<preview::GlVisibility> raster;
+    const bool instanced = pf->traceScene().counts().instances > 0;
+    if (options.gbuffer != GBufferSource::Rays && !instanced) {
+        std::string why;
+        raster = preview::GlVisibility::create(&why);
+        if (raster && options.gbuffer == GBufferSource::Automatic && preview::softwareRenderer(raster->name()))
+            raster.reset();  // llvmpipe: Embree is as fast and needs no copy of the scene
+        if (!raster && options.gbuffer == GBufferSource::OpenGL)
+            diag.report(ErrorCode::System, Severity::Warning, SourceLoc{},
+                        "--preview-gbuffer gl: no OpenGL context (" + why + "); tracing rays instead");
+    } else if (options.gbuffer == GBufferSource::OpenGL) {
+        diag.report(ErrorCode::Unimplement, Severity::Warning, SourceLoc{},
+                    "--preview-gbuffer gl: the scene has instanced objects; tracing rays instead");
+    }
+    std::vector<preview::VisibleTriangle> seen;
+    WorldVertices vertices;
+    if (raster || options.planeSampling) vertices = worldVertices(pf->traceScene().rays());
+    if (raster) {
+        const preview::TriangleSoup soup = triangleSoup(pf->traceScene().rays(), vertices);
+        raster->setTriangles(soup);
+        Vec3 lo(1e30f), hi(-1e30f);
+        for (const auto& mesh : vertices)
+            for (const Vec3& p : mesh) {
+                const Vec3 c = transformPoint(pf->traceScene().worldToCamera(), p);
+                lo = glm::min(lo, c);
+                hi = glm::max(hi, c);
+            }
+        raster->render(g.view, std::max(1e-3f, 1.01f * std::max(std::abs(hi.z), std::abs(lo.z))), seen);
+        result.gbufferSource = raster->name();
+        shadeGBuffer(*pf, rasterFinder(*pf, g.view, vertices, seen), g, extras);
+    } else {
+        result.gbufferSource = "rays";
+        shadeGBuffer(*pf, rayFinder(*pf, g.view), g, extras);
+    }
     result.gbufferSeconds = since(t);
 
     std::unique_ptr<preview::Splatter> splatter = preview::makeSplatter(options.splatter);
@@ -276,7 +379,7 @@ PreviewResult renderPreview(FrameScene& frame, Diagnostics& diag, const RenderSe
                             "--preview-sampler plane: no OpenGL context (" + why + "); tracing rays instead");
         }
         if (gpu) {
-            gpu->setMesh(radianceMesh(*pf, diag), pf->background());
+            gpu->setMesh(radianceMesh(*pf, vertices, diag), pf->background());
             const preview::PlaneSampling plane(options.planeResolution);
             result.fill = preview::fillCache(*splatter, g, cache, planeMaker(*gpu, plane, cache, extras), fill);
         } else {

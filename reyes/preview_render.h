@@ -12,6 +12,13 @@
 
 namespace reyes {
 
+/// Where the G-buffer's visible points come from.
+enum class GBufferSource {
+    Automatic,  ///< rasterised on a hardware GPU, traced with Embree otherwise
+    Rays,       ///< one ray per pixel centre through the trace scene
+    OpenGL,     ///< the trace scene's triangles rasterised (a visibility buffer)
+};
+
 struct PreviewOptions {
     float accuracy = 0;  ///< --preview-accuracy (0: Option "icache" "accuracy")
     std::string cacheFile;  ///< --preview-cache: records to start from (none: the frame's own file)
@@ -19,6 +26,7 @@ struct PreviewOptions {
     bool fill = true;    ///< make records where none reaches (false: splat what there is)
     size_t maxNewRecords = 0;  ///< progressive filling (0: no limit)
     preview::SplatterChoice splatter = preview::SplatterChoice::Automatic;
+    GBufferSource gbuffer = GBufferSource::Automatic;
     /// Records by rasterising the scene on a plane above each (book §5.3) instead of rays.
     bool planeSampling = false;
     int planeResolution = 64;
@@ -29,6 +37,7 @@ struct PreviewResult {
     preview::Composite image;
     preview::FillReport fill;
     std::string splatter;
+    std::string gbufferSource;  ///< "rays" or the GL renderer that rasterised it
     size_t loadedRecords = 0, records = 0;
     double gbufferSeconds = 0, finalSplatSeconds = 0, totalSeconds = 0;
 };

@@ -138,3 +138,50 @@ TEST_CASE("the preview of the Cornell box matches the final IC render within 3% 
     CHECK(inside < 0.03);
     CHECK(all < 0.06);
 }
+
+TEST_CASE("the rasterised G-buffer sees what the traced one sees", "[preview][gl]") {
+    TempDir dir("preview_gbuffer");
+    const std::string rib = cornell(writeShader(dir), 96, 64, 0.3f);
+    PreviewOptions po;
+    po.samples = 64;
+    po.gbuffer = GBufferSource::Rays;
+    auto traced = previewScene(rib, po);
+    po.gbuffer = GBufferSource::OpenGL;
+    auto rasterised = previewScene(rib, po);
+    INFO(traced.diagnostics << rasterised.diagnostics);
+    REQUIRE(traced.frames.size() == 1);
+    REQUIRE(rasterised.frames.size() == 1);
+    const PreviewResult &a = traced.frames[0], &b = rasterised.frames[0];
+    CHECK(a.gbufferSource == "rays");
+    CHECK(b.gbufferSource.rfind("OpenGL: ", 0) == 0);
+    size_t validA = 0, differ = 0, far = 0, shadeDiffers = 0;
+    float worst = 0;
+    for (size_t i = 0; i < a.gbuffer.size(); ++i) {
+        validA += a.gbuffer.valid[i];
+        if (a.gbuffer.valid[i] != b.gbuffer.valid[i]) {
+            ++differ;
+            continue;
+        }
+        if (!a.gbuffer.valid[i]) continue;
+        // Pixels on a crease or silhouette may see the other surface: counted, not failed.
+        // Elsewhere the two agree to a small part of the pixel's footprint (the rasteriser's
+        // fixed-point positions and interpolated barycentrics against Embree's).
+        const float z = Vec3(a.gbuffer.view.worldToCamera * glm::vec4(a.gbuffer.P[i], 1.0f)).z;
+        worst = std::max(worst, glm::length(a.gbuffer.P[i] - b.gbuffer.P[i]) / a.gbuffer.view.pixelSize(z));
+        if (glm::length(a.gbuffer.P[i] - b.gbuffer.P[i]) > 0.05f * a.gbuffer.view.pixelSize(z)) {
+            ++far;
+            continue;
+        }
+        if (glm::dot(a.gbuffer.N[i], b.gbuffer.N[i]) < 0.999f ||
+            glm::length(a.gbuffer.albedo[i] - b.gbuffer.albedo[i]) > 1e-4f ||
+            glm::length(a.gbuffer.direct[i] - b.gbuffer.direct[i]) > 1e-3f * (1 + glm::length(a.gbuffer.direct[i])))
+            ++shadeDiffers;
+    }
+    INFO(validA << " valid pixels: " << differ << " differ in coverage, " << far << " see another point, "
+                << shadeDiffers << " are shaded differently; worst distance " << worst << " pixels");
+    CHECK(validA > a.gbuffer.size() * 9 / 10);
+    CHECK(differ < validA / 200);
+    CHECK(far < validA / 50);
+    CHECK(shadeDiffers < validA / 200);
+    CHECK(b.image.uncovered == 0);
+}
