@@ -185,3 +185,37 @@ TEST_CASE("the rasterised G-buffer sees what the traced one sees", "[preview][gl
     CHECK(shadeDiffers < validA / 200);
     CHECK(b.image.uncovered == 0);
 }
+
+TEST_CASE("records by rasterised hemispheres (§5.3) give the Cornell box's indirect light", "[preview][plane][gl]") {
+    TempDir dir("preview_plane");
+    const std::string rib = cornell(writeShader(dir), 64, 1024, 0.25f);
+    auto final = render(rib);
+    PreviewOptions po;
+    po.planeSampling = true;
+    auto quick = previewScene(rib, po);
+    INFO(final.diagnostics << quick.diagnostics);
+    REQUIRE(quick.frames.size() == 1);
+    const PreviewResult& p = quick.frames[0];
+    CHECK(p.image.uncovered == 0);
+    const FrameBuffer& f = final.image();
+    double sum2 = 0, level = 0, mine = 0;
+    size_t n = 0;
+    for (int y = 0; y < f.height(); ++y)
+        for (int x = 0; x < f.width(); ++x) {
+            const size_t i = size_t(y) * size_t(f.width()) + size_t(x);
+            if (!p.gbuffer.valid[i] || f.pixel(x, y)[3] < 1) continue;
+            for (int c = 0; c < 3; ++c) {
+                const double reference = f.pixel(x, y)[c], d = double(p.image.irradiance[i][c]) / M_PI - reference;
+                sum2 += d * d;
+                level += reference;
+                mine += double(p.image.irradiance[i][c]) / M_PI;
+                ++n;
+            }
+        }
+    REQUIRE(n > 0);
+    const double rmse = std::sqrt(sum2 / double(n)) / (level / double(n));
+    WARN("plane-sampled preview vs the final IC render: mean level ratio " << mine / level << ", relative RMSE "
+                                                                           << rmse << " (" << p.records << " records)");
+    CHECK(mine / level == Approx(1.0).epsilon(0.05));
+    CHECK(rmse < 0.12);
+}
