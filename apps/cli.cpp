@@ -73,8 +73,9 @@ const char* usageText() {
            "  --preview-records K   make at most K new records (progressive; 0: no limit)\n"
            "  --preview-sampler rays|plane  new records by ray tracing or by rasterising\n"
            "                     the scene on one plane above each (book 5.3)\n"
-           "  --preview-gbuffer auto|rays|gl  visible points by rays or rasterised (auto:\n"
-           "                     OpenGL on a GPU, rays where OpenGL is software)\n"
+           "  --preview-gbuffer auto|rays|gl|reyes  visible points by rays through the trace\n"
+           "                     scene, rasterised, or by a REYES pass of the frame (fine\n"
+           "                     surfaces, displacement); auto: OpenGL on a GPU, else rays\n"
            "  --preview-splatter auto|gl|cpu  where records are splatted (auto: OpenGL on\n"
            "                     a GPU, the CPU where OpenGL is software or missing)\n"
            "  --version          print the version\n"
@@ -184,8 +185,8 @@ bool parseCommandLine(const std::vector<std::string>& args, Options& o, std::str
         } else if (a == "--preview-gbuffer") {
             if (!need(i, 1, a)) return false;
             const std::string& v = args[++i];
-            if (v != "auto" && v != "gl" && v != "rays") {
-                error = "--preview-gbuffer needs auto, rays or gl, not '" + v + "'";
+            if (v != "auto" && v != "gl" && v != "rays" && v != "reyes") {
+                error = "--preview-gbuffer needs auto, rays, gl or reyes, not '" + v + "'";
                 return false;
             }
             o.previewGBuffer = v;

@@ -53,9 +53,10 @@ void previewFrame(FrameScene& frame, Diagnostics& diag, const RenderSettings& se
     po.cacheFile = opt.previewCache;
     po.samples = opt.previewSamples;
     po.maxNewRecords = size_t(opt.previewRecords);
-    po.gbuffer = opt.previewGBuffer == "gl"     ? GBufferSource::OpenGL
-                 : opt.previewGBuffer == "rays" ? GBufferSource::Rays
-                                                : GBufferSource::Automatic;
+    po.gbuffer = opt.previewGBuffer == "gl"      ? GBufferSource::OpenGL
+                 : opt.previewGBuffer == "rays"  ? GBufferSource::Rays
+                 : opt.previewGBuffer == "reyes" ? GBufferSource::Reyes
+                                                 : GBufferSource::Automatic;
     po.splatter = opt.previewSplatter == "gl"    ? preview::SplatterChoice::OpenGL
                   : opt.previewSplatter == "cpu" ? preview::SplatterChoice::Cpu
                                                  : preview::SplatterChoice::Automatic;

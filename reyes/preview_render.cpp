@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cfloat>
 #include <cmath>
 #include <cstdio>
 #include <limits>
@@ -13,6 +14,7 @@
 #include "preview/visibility.h"
 #include "reyes/image.h"
 #include "reyes/ray_services.h"
+#include "reyes/shader_library.h"
 #include "reyes/trace_scene.h"
 #include "shading/stratified.h"
 
@@ -299,6 +301,70 @@ preview::RecordMaker planeMaker(preview::GlPlaneRenderer& gpu, const preview::Pl
 
 }  // namespace
 
+// The G-buffer from the REYES pipeline itself: the frame rendered once with one unjittered
+// sample per pixel centre, a box filter of one pixel, every surface a previewmatte, and P, N,
+// Cs and Ci (= direct light x Cs) as AOVs. What the final frame sees: fine surfaces,
+// displacement, every primitive. False when the pass gave no image.
+bool reyesGBuffer(FrameScene& frame, Diagnostics& diag, const RenderSettings& settings, preview::GBuffer& g,
+                  PixelExtras& extras, float offset) {
+    const RenderOptions saved = frame.options;
+    RenderOptions& o = frame.options;
+    o.pixelSamples[0] = o.pixelSamples[1] = 1;
+    o.jitter = false;
+    o.filter = "box";
+    o.filterWidth[0] = o.filterWidth[1] = 1;
+    o.fstop = FLT_MAX;  // no depth of field: the pixel centre's point
+    o.shutterClose = o.shutterOpen;  // everything where the trace scene has it
+    o.imager.clear();
+    o.crop[0] = o.crop[2] = 0;
+    o.crop[1] = o.crop[3] = 1;
+    o.displays.clear();
+    for (const char* mode : {"rgba", "P", "N", "Cs"}) {
+        DisplaySpec d;
+        d.name = "gbuffer";
+        d.type = "openexr";
+        d.mode = mode;
+        o.displays.push_back(d);
+    }
+    RenderSettings s = settings;
+    s.writeDisplays = false;
+    s.progress = nullptr;
+    s.surfaceOverride = ShaderLibrary::shippedFolder() + "/previewmatte.sl";
+    bool got = false;
+    s.onImage = [&](const FrameBuffer& fb, const FrameScene&) {
+        const int cp = fb.channel("P.X"), cn = fb.channel("N.X"), cc = fb.channel("Cs.R");
+        if (cp < 0 || cn < 0 || cc < 0 || fb.width() != g.view.width || fb.height() != g.view.height) return;
+        got = true;
+        const Mat4 toWorld = glm::inverse(g.view.worldToCamera);
+        const glm::mat3 normalToWorld = glm::transpose(glm::mat3(g.view.worldToCamera));
+        extras.offset.assign(g.size(), offset);
+        extras.depth.assign(g.size(), 0.0f);
+        for (int y = 0; y < fb.height(); ++y)
+            for (int x = 0; x < fb.width(); ++x) {
+                const float* p = fb.pixel(x, y);
+                const size_t i = size_t(y) * size_t(fb.width()) + size_t(x);
+                const float alpha = p[3];
+                if (!(alpha > 0)) continue;
+                // Colours come premultiplied by coverage; one sample per pixel makes it 0 or 1
+                // but for partly transparent surfaces.
+                const Vec3 Pc(p[cp], p[cp + 1], p[cp + 2]);
+                Vec3 Nc(p[cn], p[cn + 1], p[cn + 2]);
+                if (!(glm::length(Nc) > 0)) continue;
+                Nc = glm::normalize(Nc);
+                if (glm::dot(Nc, Pc) > 0) Nc = -Nc;  // the side the camera sees
+                g.P[i] = transformPoint(toWorld, Pc);
+                g.N[i] = glm::normalize(normalToWorld * Nc);
+                g.albedo[i] = Vec3(p[cc], p[cc + 1], p[cc + 2]) / alpha;
+                g.direct[i] = Vec3(p[0], p[1], p[2]) / alpha;
+                g.valid[i] = 1;
+                extras.depth[i] = Pc.z;
+            }
+    };
+    renderFrame(frame, diag, s);
+    frame.options = saved;
+    return got;
+}
+
 PreviewResult renderPreview(FrameScene& frame, Diagnostics& diag, const RenderSettings& settings,
                             const PreviewOptions& options) {
     const auto start = Clock::now();
@@ -329,7 +395,13 @@ PreviewResult renderPreview(FrameScene& frame, Diagnostics& diag, const RenderSe
     // are only in the ray-traced scene.
     std::unique_ptr<preview::GlVisibility> raster;
     const bool instanced = pf->traceScene().counts().instances > 0;
-    if (options.gbuffer != GBufferSource::Rays && !instanced) {
+    bool fromReyes = false;
+    if (options.gbuffer == GBufferSource::Reyes) {
+        // Rays leaving the fine surface: the scene's largest offset (the pass does not say
+        // which primitive a pixel sees).
+        fromReyes = reyesGBuffer(frame, diag, settings, g, extras, pf->traceScene().offsetFor(nullptr));
+        if (fromReyes) result.gbufferSource = "reyes";
+    } else if (options.gbuffer != GBufferSource::Rays && !instanced) {
         std::string why;
         raster = preview::GlVisibility::create(&why);
         if (raster && options.gbuffer == GBufferSource::Automatic && preview::softwareRenderer(raster->name()))
@@ -344,7 +416,8 @@ PreviewResult renderPreview(FrameScene& frame, Diagnostics& diag, const RenderSe
     std::vector<preview::VisibleTriangle> seen;
     WorldVertices vertices;
     if (raster || options.planeSampling) vertices = worldVertices(pf->traceScene().rays());
-    if (raster) {
+    if (fromReyes) {
+    } else if (raster) {
         const preview::TriangleSoup soup = triangleSoup(pf->traceScene().rays(), vertices);
         raster->setTriangles(soup);
         Vec3 lo(1e30f), hi(-1e30f);

@@ -17,6 +17,8 @@ enum class GBufferSource {
     Automatic,  ///< rasterised on a hardware GPU, traced with Embree otherwise
     Rays,       ///< one ray per pixel centre through the trace scene
     OpenGL,     ///< the trace scene's triangles rasterised (a visibility buffer)
+    Reyes,      ///< a REYES pass of the frame itself (fine surfaces, displacement, one sample
+                ///< per pixel centre), every surface shaded as previewmatte
 };
 
 struct PreviewOptions {

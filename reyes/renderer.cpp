@@ -1444,8 +1444,12 @@ void FrameRenderer::bindPrimitive(PrimState& prim, const FramePrimitive& fp) {
     const ShaderBinding* sb = p->attrs->surface.get();
     auto it = surfaces_.find(sb);
     if (it == surfaces_.end()) {
-        auto shader = sb ? shaders_->shader(*sb, "surface", sb->shaderToCamera.at(open))
-                         : shaders_->defaultSurface();
+        ShaderBinding override;
+        override.name = settings_.surfaceOverride;
+        auto shader = !settings_.surfaceOverride.empty()
+                          ? shaders_->shader(override, "surface", Mat4(1.0f))
+                      : sb ? shaders_->shader(*sb, "surface", sb->shaderToCamera.at(open))
+                           : shaders_->defaultSurface();
         it = surfaces_.emplace(sb, shader).first;
     }
     p->surface = it->second;

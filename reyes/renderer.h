@@ -25,6 +25,9 @@ struct RenderSettings {
     std::function<void(const class FrameBuffer& fb, const FrameScene& frame)> onImage;
     /// Write the displays (tests that only look at onImage turn this off).
     bool writeDisplays = true;
+    /// Every surface shaded by this shader instead of its own (a file path or a name on the
+    /// search path); displacement shaders and lights stay. The preview's G-buffer pass.
+    std::string surfaceOverride;
 };
 
 /// Renders `frame` and writes its displays. Problems with the scene are reported to `diag`.

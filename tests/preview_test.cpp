@@ -139,6 +139,49 @@ TEST_CASE("the preview of the Cornell box matches the final IC render within 3% 
     CHECK(all < 0.06);
 }
 
+TEST_CASE("a preview over a REYES G-buffer from the final render's records matches it",
+          "[preview][irradiance]") {
+    // The same records both ways (the final render's cache file, splatted over the frame's
+    // own visible points): what is left is splatting against octree queries at REYES grid
+    // vertices.
+    TempDir dir("preview_reyes");
+    std::string rib = cornell(writeShader(dir), 96, 1024, 0.15f);
+    const std::string cacheFile = (dir.path / "box.icache").string();
+    rib.insert(0, "Option \"icache\" \"string file\" [\"" + cacheFile + "\"] \"string mode\" [\"w\"]\n");
+    auto final = render(rib);
+    PreviewOptions po;
+    po.gbuffer = GBufferSource::Reyes;
+    po.cacheFile = cacheFile;
+    auto quick = previewScene(rib, po);
+    INFO(final.diagnostics << quick.diagnostics);
+    REQUIRE(final.errors == 0);
+    REQUIRE(quick.errors == 0);
+    REQUIRE(quick.frames.size() == 1);
+    const PreviewResult& p = quick.frames[0];
+    CHECK(p.gbufferSource == "reyes");
+    CHECK(p.loadedRecords > 100);
+    INFO(p.fill.created << " records made beside " << p.loadedRecords << " loaded");
+    CHECK(p.fill.created < p.loadedRecords / 10);  // the prepass reads at a, the frame at 1.5 a
+    const FrameBuffer& f = final.image();
+    double sum2 = 0, level = 0;
+    size_t n = 0;
+    for (int y = 0; y < f.height(); ++y)
+        for (int x = 0; x < f.width(); ++x) {
+            const size_t i = size_t(y) * size_t(f.width()) + size_t(x);
+            if (!p.gbuffer.valid[i] || f.pixel(x, y)[3] < 1) continue;
+            for (int c = 0; c < 3; ++c) {
+                const double reference = f.pixel(x, y)[c], d = double(p.image.irradiance[i][c]) / M_PI - reference;
+                sum2 += d * d;
+                level += reference;
+                ++n;
+            }
+        }
+    REQUIRE(n > 0);
+    const double rmse = std::sqrt(sum2 / double(n)) / (level / double(n));
+    INFO("relative RMSE " << rmse << " over all " << n / 3 << " pixels");
+    CHECK(rmse < 0.03);
+}
+
 TEST_CASE("the rasterised G-buffer sees what the traced one sees", "[preview][gl]") {
     TempDir dir("preview_gbuffer");
     const std::string rib = cornell(writeShader(dir), 96, 64, 0.3f);
