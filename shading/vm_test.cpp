@@ -307,7 +307,7 @@ TEST_CASE("the whole standard library compiles", "[shading][vm][stdlib]") {
         CHECK(s);
         ++count;
     }
-    CHECK(count == 19);
+    CHECK(count == 20);  // the 14 of RISpec, arealight, background, indirectmatte, occlusionmatte, mirror, previewmatte
 }
 
 TEST_CASE("noise, pnoise and cellnoise", "[shading][vm][noise]") {
