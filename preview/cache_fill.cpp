@@ -1,4 +1,5 @@
 // Cache-miss detection by splatting (book §5.2, Algorithm 17 steps 2-4).
+#include <algorithm>
 #include <chrono>
 #include <cstdio>
 
@@ -14,10 +15,26 @@ double since(std::chrono::steady_clock::time_point t) {
 
 FillReport fillCache(Splatter& splatter, const GBuffer& g, icache::Cache& cache,
                      const RecordMaker& make, const FillSettings& settings) {
+    FillSettings one = settings;
+    one.batch = 1;
+    return fillCache(splatter, g, cache,
+                     BatchRecordMaker([&make](const GBuffer& gb, const std::vector<glm::ivec2>& pixels) {
+                         std::vector<icache::Record> out;
+                         for (const glm::ivec2& p : pixels) out.push_back(make(gb, p.x, p.y));
+                         return out;
+                     }),
+                     one);
+}
+
+FillReport fillCache(Splatter& splatter, const GBuffer& g, icache::Cache& cache,
+                     const BatchRecordMaker& make, const FillSettings& settings) {
     FillReport report;
     std::vector<Vec4> sums;
     const int w = g.view.width, h = g.view.height;
+    const size_t batch = size_t(std::max(1, settings.batch));
+    const float spacing2 = settings.batchSpacing * settings.batchSpacing;
     bool limited = false;
+    auto missing = [&](size_t i) { return g.valid[i] && !(sums[i].w > 0); };
     for (int round = 0; round < std::max(1, settings.maxRounds) && !limited; ++round) {
         // Step 2-3: every record so far splatted (GPU where there is one), weights read back.
         auto t = std::chrono::steady_clock::now();
@@ -31,22 +48,55 @@ FillReport fillCache(Splatter& splatter, const GBuffer& g, icache::Cache& cache,
         t = std::chrono::steady_clock::now();
         size_t made = 0;
         double making = 0;
-        for (int y = 0; y < h && !limited; ++y)
-            for (int x = 0; x < w; ++x) {
-                const size_t i = size_t(y) * size_t(w) + size_t(x);
-                if (!g.valid[i] || sums[i].w > 0) continue;
-                if (settings.maxNewRecords && report.created >= settings.maxNewRecords) {
-                    limited = true;
+        size_t next = 0;  // the scan position
+        const size_t n = size_t(w) * size_t(h);
+        std::vector<glm::ivec2> pixels;
+        while (!limited) {
+            // The batch: the next misses, each away from those already in it. The scan goes
+            // on from the first miss left out (it may still need a record of its own).
+            pixels.clear();
+            size_t resume = n;
+            size_t room = batch;
+            if (settings.maxNewRecords) {
+                if (report.created >= settings.maxNewRecords) {
+                    for (size_t i = next; i < n && !limited; ++i) limited = missing(i);
                     break;
                 }
-                auto tm = std::chrono::steady_clock::now();
-                const uint32_t id = cache.insert(make(g, x, y));
-                making += since(tm);
+                room = std::min(room, settings.maxNewRecords - report.created);
+            }
+            for (size_t i = next; i < n && pixels.size() < room; ++i) {
+                if (!missing(i)) continue;
+                const glm::ivec2 p(int(i % size_t(w)), int(i / size_t(w)));
+                bool near = false;
+                for (const glm::ivec2& q : pixels) {
+                    const glm::vec2 d = glm::vec2(p - q);
+                    if (glm::dot(d, d) < spacing2) near = true;
+                }
+                if (near) {
+                    resume = std::min(resume, i);
+                    continue;
+                }
+                pixels.push_back(p);
+            }
+            if (pixels.empty()) break;
+            if (resume == n) resume = size_t(pixels.back().y) * size_t(w) + size_t(pixels.back().x) + 1;
+            auto tm = std::chrono::steady_clock::now();
+            const std::vector<icache::Record> records = make(g, pixels);
+            making += since(tm);
+            for (size_t k = 0; k < pixels.size() && k < records.size(); ++k) {
+                const size_t i = size_t(pixels[k].y) * size_t(w) + size_t(pixels[k].x);
+                if (!missing(i)) {  // an earlier record of the batch reached it
+                    ++report.discarded;
+                    continue;
+                }
+                const uint32_t id = cache.insert(records[k]);
                 splatRecord(g, cache.record(id), settings.detect, sums);
                 if (!(sums[i].w > 0)) sums[i].w = 1e-30f;  // a record that cannot reach its own pixel
                 ++made;
                 ++report.created;
             }
+            next = resume;
+        }
         report.createSeconds += making;
         report.scanSeconds += since(t) - making;
         // Clamping (Algorithm 6) shrinks earlier records as later ones arrive: rescan.

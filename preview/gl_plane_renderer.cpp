@@ -99,7 +99,7 @@ class GlPlaneRendererImpl final : public GlPlaneRenderer {
         far_ = mesh.P.empty() ? 1.0f : 2.0f * glm::length(hi - lo) + 1.0f;
     }
 
-    void render(const std::vector<Vec3>& P, const std::vector<Vec3>& N, float nearDistance,
+    void render(const std::vector<Vec3>& P, const std::vector<Vec3>& N, const std::vector<float>& near,
                 std::vector<Vec4>& pixels) override {
         context_->makeCurrent();
         const size_t per = size_t(n_) * size_t(n_);
@@ -114,7 +114,7 @@ class GlPlaneRendererImpl final : public GlPlaneRenderer {
         glEnable(GL_SCISSOR_TEST);
         const GLint origin = glGetUniformLocation(program_, "origin"), t = glGetUniformLocation(program_, "axisT"),
                     b = glGetUniformLocation(program_, "axisB"), n = glGetUniformLocation(program_, "axisN");
-        glUniform1f(glGetUniformLocation(program_, "nearPlane"), std::max(nearDistance, 1e-6f));
+        const GLint nearPlane = glGetUniformLocation(program_, "nearPlane");
         glUniform1f(glGetUniformLocation(program_, "farPlane"), far_);
         std::vector<Vec4> target(size_t(size_) * size_t(size_));
         const size_t batch = size_t(kTiles) * size_t(kTiles);
@@ -133,6 +133,8 @@ class GlPlaneRendererImpl final : public GlPlaneRenderer {
                 glUniform3f(t, f.t.x, f.t.y, f.t.z);
                 glUniform3f(b, f.b.x, f.b.y, f.b.z);
                 glUniform3f(n, f.n.x, f.n.y, f.n.z);
+                const float d = near.empty() ? 1e-6f : near[std::min(first + r, near.size() - 1)];
+                glUniform1f(nearPlane, std::max(d, 1e-6f));
                 glDrawElements(GL_TRIANGLES, indices_, GL_UNSIGNED_INT, nullptr);
             }
             glReadBuffer(GL_COLOR_ATTACHMENT0);

@@ -50,9 +50,10 @@ class GlPlaneRenderer {
     static std::unique_ptr<GlPlaneRenderer> create(int resolution, std::string* why);
     virtual ~GlPlaneRenderer() = default;
     virtual void setMesh(const RadianceMesh& mesh, const Vec3& background) = 0;
-    /// One plane per (P[i], N[i]), `nearDistance` from its centre (the ray offset): pixels
-    /// as PlaneSampling::estimate() reads them, N * N per record, one after the other.
-    virtual void render(const std::vector<Vec3>& P, const std::vector<Vec3>& N, float nearDistance,
+    /// One plane per (P[i], N[i]), its near plane `near[i]` from the centre (the ray
+    /// offset; one value: the same for all): pixels as PlaneSampling::estimate() reads them,
+    /// N * N per record, one after the other.
+    virtual void render(const std::vector<Vec3>& P, const std::vector<Vec3>& N, const std::vector<float>& near,
                         std::vector<Vec4>& pixels) = 0;
 };
 

@@ -101,17 +101,26 @@ void splatRecord(const GBuffer& g, const icache::Record& r, const SplatSettings&
 /// Makes the record for G-buffer pixel (x, y): the hemisphere above g.P/g.N sampled by the
 /// renderer (ray tracing) or by preview::PlaneSampler (rasterising, §5.3).
 using RecordMaker = std::function<icache::Record(const GBuffer& g, int x, int y)>;
+/// Makes the records of several pixels at once (a GPU draws many hemispheres per read-back).
+using BatchRecordMaker =
+    std::function<std::vector<icache::Record>(const GBuffer& g, const std::vector<glm::ivec2>& pixels)>;
 
 struct FillSettings {
     SplatSettings detect;   ///< weighing for the cache-miss scan (the cache's own accuracy)
     size_t maxNewRecords = 0;  ///< progressive filling (§5.5.2): at most this many (0: no limit)
     int maxRounds = 16;     ///< rescans after neighbour clamping shrank records
+    /// Misses made together (BatchRecordMaker): the next ones in scan order at least
+    /// `batchSpacing` pixels from each other; those an earlier one of the batch then covers
+    /// are dropped. 1: one at a time (Algorithm 17 as written).
+    int batch = 1;
+    float batchSpacing = 8;
 };
 
 struct FillReport {
     size_t created = 0;
     int rounds = 0;
     size_t uncovered = 0;  ///< valid pixels no record reaches after the last round
+    size_t discarded = 0;  ///< records of a batch dropped: an earlier one reached their pixel
     double splatSeconds = 0, createSeconds = 0, scanSeconds = 0;
 };
 
@@ -121,6 +130,10 @@ struct FillReport {
 /// repeat while neighbour clamping leaves pixels uncovered.
 FillReport fillCache(Splatter& splatter, const GBuffer& g, icache::Cache& cache,
                      const RecordMaker& make, const FillSettings& settings);
+/// The same with records made in batches (settings.batch): deterministic for a scene, the
+/// batch composition depends only on the scan.
+FillReport fillCache(Splatter& splatter, const GBuffer& g, icache::Cache& cache,
+                     const BatchRecordMaker& make, const FillSettings& settings);
 
 /// The preview image (Algorithm 17 step 5): per pixel the normalised irradiance E = sum wE /
 /// sum w, and the radiance Cs (direct + E / pi). Pixels no record reaches get E = 0.

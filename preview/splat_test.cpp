@@ -260,3 +260,46 @@ TEST_CASE("progressive filling makes at most K records per call (book §5.5.2)",
     CHECK(frames > 2);
     CHECK(int(cache.size()) == calls);
 }
+
+TEST_CASE("batched cache-miss detection covers every pixel, deterministically", "[preview]") {
+    const GBuffer g = roomCorner(128, 96);
+    icache::Settings settings;
+    settings.accuracy = 0.3f;
+    size_t single = 0;
+    {
+        icache::Cache cache(settings);
+        int calls = 0;
+        auto splatter = makeCpuSplatter();
+        splatter->setGBuffer(g);
+        FillSettings fill;
+        fill.detect = splatSettingsFor(settings, 1.0f);
+        single = fillCache(*splatter, g, cache, fieldMaker(cache, &calls), fill).created;
+    }
+    std::vector<size_t> counts;
+    for (int run = 0; run < 2; ++run) {
+        icache::Cache cache(settings);
+        int calls = 0;
+        RecordMaker one = fieldMaker(cache, &calls);
+        size_t batches = 0;
+        BatchRecordMaker many = [&](const GBuffer& gb, const std::vector<glm::ivec2>& pixels) {
+            ++batches;
+            std::vector<icache::Record> out;
+            for (const glm::ivec2& p : pixels) out.push_back(one(gb, p.x, p.y));
+            return out;
+        };
+        auto splatter = makeCpuSplatter();
+        splatter->setGBuffer(g);
+        FillSettings fill;
+        fill.detect = splatSettingsFor(settings, 1.0f);
+        fill.batch = 16;
+        const FillReport r = fillCache(*splatter, g, cache, many, fill);
+        CHECK(r.uncovered == 0);
+        CHECK(r.created == cache.size());
+        CHECK(size_t(calls) == r.created + r.discarded);
+        CHECK(batches * 4 < size_t(calls));  // records really were made together
+        counts.push_back(r.created);
+    }
+    CHECK(counts[0] == counts[1]);
+    CHECK(double(counts[0]) < 1.3 * double(single));
+    CHECK(double(counts[0]) > 0.7 * double(single));
+}

@@ -286,16 +286,31 @@ preview::RadianceMesh radianceMesh(const PreparedFrame& pf, const WorldVertices&
     return out;
 }
 
-// Records by rasterising (book §5.3): the radiance mesh drawn on the plane above each.
-preview::RecordMaker planeMaker(preview::GlPlaneRenderer& gpu, const preview::PlaneSampling& plane,
-                                icache::Cache& cache, const PixelExtras& extras) {
-    return [&gpu, &plane, &cache, &extras](const preview::GBuffer& g, int x, int y) {
-        const size_t i = size_t(y) * size_t(g.view.width) + size_t(x);
+// Records by rasterising (book §5.3): the radiance mesh drawn on the plane above each, a
+// batch of records per read-back, their planes summed on all cores.
+preview::BatchRecordMaker planeMaker(preview::GlPlaneRenderer& gpu, const preview::PlaneSampling& plane,
+                                     icache::Cache& cache, const PixelExtras& extras) {
+    return [&gpu, &plane, &cache, &extras](const preview::GBuffer& g, const std::vector<glm::ivec2>& pixels) {
+        std::vector<Vec3> P, N;
+        std::vector<float> near;
+        std::vector<size_t> at;
+        for (const glm::ivec2& p : pixels) {
+            const size_t i = size_t(p.y) * size_t(g.view.width) + size_t(p.x);
+            P.push_back(g.P[i]);
+            N.push_back(g.N[i]);
+            near.push_back(std::max(extras.offset[i], 1e-5f * std::abs(extras.depth[i])));
+            at.push_back(i);
+        }
         std::vector<preview::Vec4> px;
-        gpu.render({g.P[i]}, {g.N[i]}, std::max(extras.offset[i], 1e-5f * std::abs(extras.depth[i])), px);
-        const icache::Frame frame = icache::Frame::around(g.N[i]);
-        const icache::HemisphereEstimate e = plane.estimate(frame, px.data(), cache.settings().tangentCosine);
-        return cache.fromEstimate(g.P[i], frame.n, e, g.view.pixelSize(extras.depth[i]));
+        gpu.render(P, N, near, px);
+        const size_t per = size_t(plane.resolution()) * size_t(plane.resolution());
+        std::vector<icache::Record> out(pixels.size());
+        tbb::parallel_for(size_t(0), pixels.size(), [&](size_t k) {
+            const icache::Frame frame = icache::Frame::around(N[k]);
+            const icache::HemisphereEstimate e = plane.estimate(frame, &px[k * per], cache.settings().tangentCosine);
+            out[k] = cache.fromEstimate(P[k], frame.n, e, g.view.pixelSize(extras.depth[at[k]]));
+        });
+        return out;
     };
 }
 
@@ -454,6 +469,7 @@ PreviewResult renderPreview(FrameScene& frame, Diagnostics& diag, const RenderSe
         if (gpu) {
             gpu->setMesh(radianceMesh(*pf, vertices, diag), pf->background());
             const preview::PlaneSampling plane(options.planeResolution);
+            fill.batch = 64;  // one read-back for many hemispheres
             result.fill = preview::fillCache(*splatter, g, cache, planeMaker(*gpu, plane, cache, extras), fill);
         } else {
             result.fill = preview::fillCache(*splatter, g, cache,

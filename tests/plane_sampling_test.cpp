@@ -114,7 +114,7 @@ TEST_CASE("GPU hemisphere sampling matches ray-traced sampling: RMS error over 1
     std::vector<Vec3> P, N;
     recordPoints(1000, P, N);
     std::vector<Vec4> pixels;
-    gpu->render(P, N, 1e-3f, pixels);
+    gpu->render(P, N, {1e-3f}, pixels);
     const preview::PlaneSampling plane(64);
 
     raytrace::Scene scene;
