@@ -259,6 +259,18 @@ TEST_CASE("option --preview writes a splatted preview beside the final render's 
     CHECK(fromEmpty > 10);
     CHECK(jsonNumber(json, "uncovered_pixels") == 0);
 
+    // Threads change nothing: one core and all give the same file.
+    ProgramResult one = runReyes({"--preview", "--preview-samples", "128", "--threads", "1", "-o", dir + "/one.png",
+                                  "--stats", dir + "/one.json", rib});
+    ProgramResult all = runReyes({"--preview", "--preview-samples", "128", "-o", dir + "/all.png", "--stats",
+                                  dir + "/all.json", rib});
+    CHECK(one.status == 0);
+    CHECK(all.status == 0);
+    CHECK(jsonNumber(readFile(dir + "/one.json"), "records_made") == fromEmpty);
+    CHECK(jsonNumber(readFile(dir + "/all.json"), "records_made") == fromEmpty);
+    CHECK(readFile(dir + "/one.png").size() > 1000);
+    CHECK(readFile(dir + "/one.png") == readFile(dir + "/all.png"));  // PNG: no render time in it
+
     // From the records of the final render: few or none are needed.
     ProgramResult final = runReyes({rib});
     CHECK(final.status == 0);
