@@ -32,7 +32,8 @@ if(REYES_FUZZ)
 endif()
 
 # The shipped shader library, where an installed reyes finds it: share/reyes/shaders beside bin.
-file(GLOB REYES_SHIPPED_SHADERS ${CMAKE_CURRENT_SOURCE_DIR}/shaders/*.sl)
+# CONFIGURE_DEPENDS: a shader added to shaders/ reaches existing build folders too.
+file(GLOB REYES_SHIPPED_SHADERS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/shaders/*.sl)
 foreach(shader ${REYES_SHIPPED_SHADERS})
     get_filename_component(name ${shader} NAME)
     configure_file(${shader} ${CMAKE_BINARY_DIR}/share/reyes/shaders/${name} COPYONLY)
