@@ -4,6 +4,7 @@
 
 #include <cmath>
 #include <cstdio>
+#include <functional>
 #include <sstream>
 
 #include "reyes/preview_render.h"
@@ -75,6 +76,36 @@ Previewed previewScene(const std::string& rib, const PreviewOptions& options) {
     return out;
 }
 
+// The preview's E / pi against the final render's Ci (its indirect light) at the pixels both
+// see and `include` accepts: relative RMSE, the ratio of mean levels, and the pixel count.
+struct Comparison {
+    double rmse = 0, levelRatio = 0;
+    size_t pixels = 0;
+};
+Comparison compare(const FrameBuffer& f, const PreviewResult& p,
+                   const std::function<bool(int, int)>& include = nullptr) {
+    double sum2 = 0, level = 0, mine = 0;
+    size_t n = 0;
+    for (int y = 0; y < f.height(); ++y)
+        for (int x = 0; x < f.width(); ++x) {
+            const size_t i = size_t(y) * size_t(f.width()) + size_t(x);
+            if (!p.gbuffer.valid[i] || f.pixel(x, y)[3] < 1 || (include && !include(x, y))) continue;
+            for (int c = 0; c < 3; ++c) {
+                const double reference = f.pixel(x, y)[c], estimate = double(p.image.irradiance[i][c]) / M_PI;
+                sum2 += (estimate - reference) * (estimate - reference);
+                level += reference;
+                mine += estimate;
+                ++n;
+            }
+        }
+    Comparison c;
+    c.pixels = n / 3;
+    if (n == 0 || !(level > 0)) return c;
+    c.rmse = std::sqrt(sum2 / double(n)) / (level / double(n));
+    c.levelRatio = mine / level;
+    return c;
+}
+
 }  // namespace
 
 TEST_CASE("the preview of the Cornell box matches the final IC render within 3% of the indirect level",
@@ -111,32 +142,13 @@ TEST_CASE("the preview of the Cornell box matches the final IC render within 3% 
             }
         return true;
     };
-    const FrameBuffer& f = final.image();
-    double sum2[2] = {0, 0}, level[2] = {0, 0};
-    size_t n[2] = {0, 0};
-    for (int y = 0; y < f.height(); ++y)
-        for (int x = 0; x < f.width(); ++x) {
-            const size_t i = size_t(y) * size_t(f.width()) + size_t(x);
-            if (!g.valid[i] || f.pixel(x, y)[3] < 1) continue;
-            for (int k = 0; k < 2; ++k) {
-                if (k == 1 && !interior(x, y)) continue;
-                for (int c = 0; c < 3; ++c) {
-                    const double reference = f.pixel(x, y)[c];
-                    const double d = double(p.image.irradiance[i][c]) / M_PI - reference;
-                    sum2[k] += d * d;
-                    level[k] += reference;
-                    ++n[k];
-                }
-            }
-        }
-    REQUIRE(n[1] > 0);
-    const double all = std::sqrt(sum2[0] / double(n[0])) / (level[0] / double(n[0]));
-    const double inside = std::sqrt(sum2[1] / double(n[1])) / (level[1] / double(n[1]));
-    INFO("relative RMSE " << inside << " over " << n[1] / 3 << " pixels off creases and silhouettes, "
-                          << all << " over all " << n[0] / 3);
-    CHECK(double(n[1]) > 0.6 * double(n[0]));
-    CHECK(inside < 0.03);
-    CHECK(all < 0.06);
+    const Comparison all = compare(final.image(), p), inside = compare(final.image(), p, interior);
+    INFO("relative RMSE " << inside.rmse << " over " << inside.pixels << " pixels off creases and silhouettes, "
+                          << all.rmse << " over all " << all.pixels);
+    REQUIRE(inside.pixels > 0);
+    CHECK(double(inside.pixels) > 0.6 * double(all.pixels));
+    CHECK(inside.rmse < 0.03);
+    CHECK(all.rmse < 0.06);
 }
 
 TEST_CASE("a preview over a REYES G-buffer from the final render's records matches it",
@@ -162,24 +174,10 @@ TEST_CASE("a preview over a REYES G-buffer from the final render's records match
     CHECK(p.loadedRecords > 100);
     INFO(p.fill.created << " records made beside " << p.loadedRecords << " loaded");
     CHECK(p.fill.created < p.loadedRecords / 10);  // the prepass reads at a, the frame at 1.5 a
-    const FrameBuffer& f = final.image();
-    double sum2 = 0, level = 0;
-    size_t n = 0;
-    for (int y = 0; y < f.height(); ++y)
-        for (int x = 0; x < f.width(); ++x) {
-            const size_t i = size_t(y) * size_t(f.width()) + size_t(x);
-            if (!p.gbuffer.valid[i] || f.pixel(x, y)[3] < 1) continue;
-            for (int c = 0; c < 3; ++c) {
-                const double reference = f.pixel(x, y)[c], d = double(p.image.irradiance[i][c]) / M_PI - reference;
-                sum2 += d * d;
-                level += reference;
-                ++n;
-            }
-        }
-    REQUIRE(n > 0);
-    const double rmse = std::sqrt(sum2 / double(n)) / (level / double(n));
-    INFO("relative RMSE " << rmse << " over all " << n / 3 << " pixels");
-    CHECK(rmse < 0.03);
+    const Comparison c = compare(final.image(), p);
+    INFO("relative RMSE " << c.rmse << " over all " << c.pixels << " pixels");
+    REQUIRE(c.pixels > 0);
+    CHECK(c.rmse < 0.03);
 }
 
 TEST_CASE("the rasterised G-buffer sees what the traced one sees", "[preview][gl]") {
@@ -240,25 +238,10 @@ TEST_CASE("records by rasterised hemispheres (§5.3) give the Cornell box's indi
     REQUIRE(quick.frames.size() == 1);
     const PreviewResult& p = quick.frames[0];
     CHECK(p.image.uncovered == 0);
-    const FrameBuffer& f = final.image();
-    double sum2 = 0, level = 0, mine = 0;
-    size_t n = 0;
-    for (int y = 0; y < f.height(); ++y)
-        for (int x = 0; x < f.width(); ++x) {
-            const size_t i = size_t(y) * size_t(f.width()) + size_t(x);
-            if (!p.gbuffer.valid[i] || f.pixel(x, y)[3] < 1) continue;
-            for (int c = 0; c < 3; ++c) {
-                const double reference = f.pixel(x, y)[c], d = double(p.image.irradiance[i][c]) / M_PI - reference;
-                sum2 += d * d;
-                level += reference;
-                mine += double(p.image.irradiance[i][c]) / M_PI;
-                ++n;
-            }
-        }
-    REQUIRE(n > 0);
-    const double rmse = std::sqrt(sum2 / double(n)) / (level / double(n));
-    WARN("plane-sampled preview vs the final IC render: mean level ratio " << mine / level << ", relative RMSE "
-                                                                           << rmse << " (" << p.records << " records)");
-    CHECK(mine / level == Approx(1.0).epsilon(0.05));
-    CHECK(rmse < 0.12);
+    const Comparison c = compare(final.image(), p);
+    REQUIRE(c.pixels > 0);
+    WARN("plane-sampled preview vs the final IC render: mean level ratio " << c.levelRatio << ", relative RMSE "
+                                                                           << c.rmse << " (" << p.records << " records)");
+    CHECK(c.levelRatio == Approx(1.0).epsilon(0.05));
+    CHECK(c.rmse < 0.12);
 }
