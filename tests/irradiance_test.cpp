@@ -25,17 +25,8 @@ std::string boxScene(const std::string& shaderFolder, int samples, float maxerro
                   "LightSource \"pointlight\" 1 \"from\" [0.3 0.8 -0.2] \"intensity\" [0.6] "
                   "\"shadowname\" [\"raytrace\"]\n"
                   "Surface \"indirectonly\" \"samples\" [%d] \"maxerror\" [%g]\n"
-                  "Color [0.8 0.8 0.8]\n"
-                  "Polygon \"P\" [-1 -1 1  1 -1 1  1 -1 -1  -1 -1 -1]\n"   // floor
-                  "Polygon \"P\" [-1 1 -1  1 1 -1  1 1 1  -1 1 1]\n"       // ceiling
-                  "Polygon \"P\" [-1 -1 1  -1 1 1  1 1 1  1 -1 1]\n"       // back
-                  "Color [0.8 0.2 0.1]\n"
-                  "Polygon \"P\" [-1 -1 -1  -1 1 -1  -1 1 1  -1 -1 1]\n"   // left
-                  "Color [0.1 0.6 0.2]\n"
-                  "Polygon \"P\" [1 -1 1  1 1 1  1 1 -1  1 -1 -1]\n"       // right
-                  "AttributeBegin\n  Color [0.9 0.9 0.9]\n  Translate -0.3 -0.6 0.2\n"
-                  "  Sphere 0.4 -0.4 0.4 360\nAttributeEnd\nWorldEnd\n",
-                  shaderFolder.c_str(), res, res, samples, maxerror);
+                  "%sWorldEnd\n",
+                  shaderFolder.c_str(), res, res, samples, maxerror, reyes::test::boxWalls().c_str());
     return buf;
 }
 
@@ -50,15 +41,7 @@ std::string boxSceneWith(const std::string& folder, const std::string& before,
     return s;
 }
 
-std::string writeShader(const TempDir& dir) {
-    dir.write("indirectonly.sl",
-              "surface indirectonly(float samples = 256; float maxerror = -1) {\n"
-              "    normal Nf = faceforward(normalize(N), I);\n"
-              "    Oi = 1;\n"
-              "    Ci = Cs * indirectdiffuse(P, Nf, samples, \"maxerror\", maxerror);\n"
-              "}\n");
-    return dir.path.string();
-}
+std::string writeShader(const TempDir& dir) { return reyes::test::writeIndirectOnlyShader(dir); }
 
 }  // namespace
 

@@ -28,30 +28,13 @@ std::string cornell(const std::string& folder, int res, int samples, float accur
                   "Translate 0 0 3\nWorldBegin\n"
                   "LightSource \"pointlight\" 1 \"from\" [0.3 0.1 -0.2] \"intensity\" [0.6] "
                   "\"shadowname\" [\"raytrace\"]\n"
-                  "Surface \"indirectonly\" \"samples\" [%d]\n"
-                  "Color [0.8 0.8 0.8]\n"
-                  "Polygon \"P\" [-1 -1 1  1 -1 1  1 -1 -1  -1 -1 -1]\n"
-                  "Polygon \"P\" [-1 1 -1  1 1 -1  1 1 1  -1 1 1]\n"
-                  "Polygon \"P\" [-1 -1 1  -1 1 1  1 1 1  1 -1 1]\n"
-                  "Color [0.8 0.2 0.1]\n"
-                  "Polygon \"P\" [-1 -1 -1  -1 1 -1  -1 1 1  -1 -1 1]\n"
-                  "Color [0.1 0.6 0.2]\n"
-                  "Polygon \"P\" [1 -1 1  1 1 1  1 1 -1  1 -1 -1]\n"
-                  "AttributeBegin\n  Color [0.9 0.9 0.9]\n  Translate -0.3 -0.6 0.2\n"
-                  "  Sphere 0.4 -0.4 0.4 360\nAttributeEnd\nWorldEnd\n",
-                  folder.c_str(), accuracy, res, res, samples);
+                  "Surface \"indirectonly\" \"samples\" [%d] \"tinted\" [0]\n"
+                  "%sWorldEnd\n",
+                  folder.c_str(), accuracy, res, res, samples, reyes::test::boxWalls().c_str());
     return buf;
 }
 
-std::string writeShader(const TempDir& dir) {
-    dir.write("indirectonly.sl",
-              "surface indirectonly(float samples = 256) {\n"
-              "    normal Nf = faceforward(normalize(N), I);\n"
-              "    Oi = 1;\n"
-              "    Ci = indirectdiffuse(P, Nf, samples);\n"
-              "}\n");
-    return dir.path.string();
-}
+std::string writeShader(const TempDir& dir) { return reyes::test::writeIndirectOnlyShader(dir); }
 
 struct Previewed {
     std::vector<PreviewResult> frames;
@@ -61,18 +44,10 @@ struct Previewed {
 
 Previewed previewScene(const std::string& rib, const PreviewOptions& options) {
     Previewed out;
-    std::ostringstream log;
-    Diagnostics diag(&log);
     RenderSettings settings;
-    SceneBuilder builder(diag, [&](FrameScene& frame) {
-        out.frames.push_back(renderPreview(frame, diag, settings, options));
-    });
-    RibParser parser(builder, diag);
-    builder.setParser(&parser);
-    parser.parseString(rib, "test.rib");
-    parser.finish();
-    out.diagnostics = log.str();
-    out.errors = diag.errorCount();
+    out.errors = reyes::test::parseFrames(
+        rib, [&](FrameScene& frame, Diagnostics& diag) { out.frames.push_back(renderPreview(frame, diag, settings, options)); },
+        out.diagnostics);
     return out;
 }
 

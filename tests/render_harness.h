@@ -6,6 +6,7 @@
 
 #include <cmath>
 #include <filesystem>
+#include <functional>
 #include <fstream>
 #include <memory>
 #include <sstream>
@@ -36,22 +37,30 @@ struct Rendered {
     }
 };
 
+/// Parses RIB text, calling `onFrame` at each WorldEnd; the diagnostics' text goes to `log`.
+/// Returns the number of errors reported.
+inline int parseFrames(const std::string& rib, const std::function<void(FrameScene&, Diagnostics&)>& onFrame,
+                       std::string& log) {
+    std::ostringstream text;
+    Diagnostics diag(&text);
+    SceneBuilder builder(diag, [&](FrameScene& frame) { onFrame(frame, diag); });
+    RibParser parser(builder, diag);
+    builder.setParser(&parser);
+    parser.parseString(rib, "test.rib");
+    parser.finish();
+    log = text.str();
+    return diag.errorCount();
+}
+
 inline Rendered render(const std::string& rib, int threads = 0, bool writeDisplays = false) {
     Rendered out;
-    std::ostringstream log;
-    Diagnostics diag(&log);
     RenderSettings settings;
     settings.threads = threads;
     settings.stats = out.stats.get();
     settings.writeDisplays = writeDisplays;
     settings.onImage = [&](const FrameBuffer& fb, const FrameScene&) { out.frames.push_back(fb); };
-    SceneBuilder builder(diag, [&](FrameScene& frame) { renderFrame(frame, diag, settings); });
-    RibParser parser(builder, diag);
-    builder.setParser(&parser);
-    parser.parseString(rib, "test.rib");
-    parser.finish();
-    out.diagnostics = log.str();
-    out.errors = diag.errorCount();
+    out.errors = parseFrames(rib, [&](FrameScene& frame, Diagnostics& diag) { renderFrame(frame, diag, settings); },
+                             out.diagnostics);
     return out;
 }
 
@@ -111,6 +120,34 @@ inline std::string orthoCamera(int res, int spp, const std::string& extra = "") 
       << "Projection \"orthographic\"\n"
       << extra << "Translate 0 0 5\n";
     return s.str();
+}
+
+/// The irradiance tests' open box (white floor, ceiling and back, red left and green right
+/// walls, open towards the camera at z = -1) and a white sphere on the floor: world requests.
+inline std::string boxWalls() {
+    return "Color [0.8 0.8 0.8]\n"
+           "Polygon \"P\" [-1 -1 1  1 -1 1  1 -1 -1  -1 -1 -1]\n"   // floor
+           "Polygon \"P\" [-1 1 -1  1 1 -1  1 1 1  -1 1 1]\n"       // ceiling
+           "Polygon \"P\" [-1 -1 1  -1 1 1  1 1 1  1 -1 1]\n"       // back
+           "Color [0.8 0.2 0.1]\n"
+           "Polygon \"P\" [-1 -1 -1  -1 1 -1  -1 1 1  -1 -1 1]\n"   // left
+           "Color [0.1 0.6 0.2]\n"
+           "Polygon \"P\" [1 -1 1  1 1 1  1 1 -1  1 -1 -1]\n"       // right
+           "AttributeBegin\n  Color [0.9 0.9 0.9]\n  Translate -0.3 -0.6 0.2\n"
+           "  Sphere 0.4 -0.4 0.4 360\nAttributeEnd\n";
+}
+
+/// Writes indirectonly.sl into `dir` and returns the folder: a surface whose Ci is its indirect
+/// light alone, Cs x E / pi ("tinted" 0: E / pi), "maxerror" 0 sampling every point.
+inline std::string writeIndirectOnlyShader(const TempDir& dir) {
+    dir.write("indirectonly.sl",
+              "surface indirectonly(float samples = 256; float maxerror = -1; float tinted = 1) {\n"
+              "    normal Nf = faceforward(normalize(N), I);\n"
+              "    Oi = 1;\n"
+              "    color tint = tinted != 0 ? Cs : color(1);\n"
+              "    Ci = tint * indirectdiffuse(P, Nf, samples, \"maxerror\", maxerror);\n"
+              "}\n");
+    return dir.path.string();
 }
 
 }  // namespace reyes::test
