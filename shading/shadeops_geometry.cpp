@@ -35,14 +35,16 @@ void opDistance(Vm& vm, const Instr& in) {
     });
 }
 void opNormalize(Vm& vm, const Instr& in) {
-    vm.forResult(in.dst, [&](size_t i) { setVec(vm, in.dst, i, normalized(vec(vm, in.args[0], i))); });
+    const TripleView a(vm, in.args[0]), d(vm, in.dst);
+    vm.forResult(in.dst, [&](size_t i) { d.set(i, normalized(a[i])); });
 }
 // faceforward(N, I [, Nref]): N flipped to face against I (sign(-I . Nref) N).
 void opFaceforward(Vm& vm, const Instr& in) {
     const int nref = in.args.size() > 2 ? in.args[2] : in.args[0];
+    const TripleView n(vm, in.args[0]), incident(vm, in.args[1]), r(vm, nref), d(vm, in.dst);
     vm.forResult(in.dst, [&](size_t i) {
-        ShadeVec N = vec(vm, in.args[0], i), I = vec(vm, in.args[1], i), Nr = vec(vm, nref, i);
-        setVec(vm, in.dst, i, glm::dot(I, Nr) > 0 ? -N : N);
+        ShadeVec N = n[i];
+        d.set(i, glm::dot(incident[i], r[i]) > 0 ? -N : N);
     });
 }
 // reflect(I, N) = I - 2 (I . N) N

@@ -29,8 +29,9 @@ template <class Prepare, class F>
 void sumLights(Vm& vm, const Instr& in, int normal, Prepare prepare, F f) {
     const auto& lights = vm.lightsAtP();
     const auto& dirs = vm.lightDirections();
+    const TripleView nv(vm, normal), d(vm, in.dst);
     vm.forResult(in.dst, [&](size_t i) {
-        ShadeVec Nn = normalized(vec(vm, normal, i)), c(0.0f);
+        ShadeVec Nn = unitLength(nv[i]), c(0.0f);
         prepare(i);
         for (size_t l = 0; l < lights.size(); ++l) {
             const LightSample& ls = lights[l];
@@ -40,7 +41,7 @@ void sumLights(Vm& vm, const Instr& in, int normal, Prepare prepare, F f) {
             if (cosine <= 0) continue;
             c += f(ls.Cl[i], Ln, Nn, cosine);
         }
-        setVec(vm, in.dst, i, c);
+        d.set(i, c);
     });
 }
 
@@ -59,13 +60,16 @@ float brdf(const ShadeVec& Ln, const ShadeVec& Nn, const ShadeVec& V, float roug
 
 void opSpecular(Vm& vm, const Instr& in) {
     const int Vr = in.args[1], rough = in.args[2];
-    ShadeVec V;
-    float exponent = 1;
+    // Uniform operands once, varying ones at each point.
+    const bool Vvaries = vm.varying(Vr), roughVaries = vm.varying(rough);
+    const TripleView Vv(vm, Vr);
+    ShadeVec V = unitLength(Vv[0]);
+    float exponent = 1.0f / std::max(at(vm, rough, 0), 1e-4f);
     sumLights(
         vm, in, in.args[0],
         [&](size_t i) {
-            V = normalized(vec(vm, Vr, vm.varying(Vr) ? i : 0));
-            exponent = 1.0f / std::max(at(vm, rough, vm.varying(rough) ? i : 0), 1e-4f);
+            if (Vvaries) V = unitLength(Vv[i]);
+            if (roughVaries) exponent = 1.0f / std::max(at(vm, rough, i), 1e-4f);
         },
         [&](const ShadeVec& Cl, const ShadeVec& Ln, const ShadeVec& Nn, float) {
             ShadeVec H = normalized(Ln + V);

@@ -296,8 +296,7 @@ const std::vector<LightSample>& Vm::lightsAtP() {
             const LightSample& ls = lights_[l];
             dirs[l].resize(ls.L.size());
             for (size_t i = 0; i < ls.L.size(); ++i) {
-                float len = glm::length(ls.L[i]);
-                dirs[l][i] = len > 0 ? ls.L[i] / len : ShadeVec(0.0f);
+                dirs[l][i] = normalized(ls.L[i]);
             }
         }
     }

@@ -3,6 +3,7 @@
 // conditions narrow the run mask. Private to shading.
 #pragma once
 
+#include <cmath>
 #include <string>
 #include <vector>
 
@@ -157,9 +158,35 @@ inline ShadeVec vec(Vm& vm, int r, size_t i) {
     return ShadeVec(d[0], d[1], d[2]);
 }
 inline ShadeVec normalized(const ShadeVec& v) {
+    // One division, not three (as glm::normalize does it).
     float l = glm::length(v);
-    return l > 0 ? v / l : ShadeVec(0.0f);
+    return l > 0 ? v * (1.0f / l) : ShadeVec(0.0f);
 }
+/// normalized(v), skipping the square root for vectors already of unit length (to within a
+/// few float roundings: what normalize() itself leaves). diffuse() and specular() get normals
+/// and view vectors the shader mostly normalised already.
+inline ShadeVec unitLength(const ShadeVec& v) {
+    float l2 = glm::dot(v, v);
+    if (std::fabs(l2 - 1.0f) < 1e-6f) return v;
+    return l2 > 0 ? v * (1.0f / std::sqrt(l2)) : ShadeVec(0.0f);
+}
+/// Point i of a triple register through pointers hoisted out of a loop (a register's storage
+/// does not move while an instruction runs).
+struct TripleView {
+    float* d;
+    size_t stride;
+    TripleView(Vm& vm, int r) : d(vm.data(r)), stride(vm.stride(r)) {}
+    ShadeVec operator[](size_t i) const {
+        const float* p = d + i * stride;
+        return ShadeVec(p[0], p[1], p[2]);
+    }
+    void set(size_t i, const ShadeVec& v) const {
+        float* p = d + i * stride;
+        p[0] = v.x;
+        p[1] = v.y;
+        p[2] = v.z;
+    }
+};
 inline void setVec(Vm& vm, int r, size_t i, const ShadeVec& v) {
     float* d = vm.data(r) + i * vm.stride(r);
     d[0] = v.x;
