@@ -3,6 +3,7 @@
 // derivatives of s and t, or of the direction, times du and dv), with the "blur", "width",
 // "swidth" and "twidth" options. A texture that cannot be read is black (reported once).
 #include <algorithm>
+#include <atomic>
 #include <cmath>
 #include <cstdio>
 
@@ -17,6 +18,7 @@ namespace {
 constexpr float kPi = 3.14159265358979323846f;
 
 struct Options {
+    TextureFilter filter = TextureFilter::Box;
     float blur = 0, swidth = 1, twidth = 1;
     int channel = 0;  // texture("map"[k]): the first channel read
     float fill = 0;   // what channels beyond the texture's own read as
@@ -26,6 +28,18 @@ Options readOptions(Vm& vm, const Instr& in, size_t first) {
     Options o;
     for (size_t k = first; k + 1 < in.args.size(); k += 2) {
         const std::string& name = vm.str(in.args[k]);
+        if (vm.program().regs[size_t(in.args[k + 1])].type == Type::String) {
+            const std::string& value = vm.str(in.args[k + 1]);
+            if (name == "filter" && !textureFilterNamed(value, o.filter)) {
+                static std::atomic<bool> warned{false};
+                if (!warned.exchange(true))
+                    std::fprintf(stderr,
+                                 "%s: warning: texture filter \"%s\" unknown (box, gaussian, "
+                                 "triangle, disk, radial-bspline); box\n",
+                                 in.loc.str().c_str(), value.c_str());
+            }
+            continue;
+        }
         float v = at(vm, in.args[k + 1], 0);
         if (name == "blur") o.blur = v;
         else if (name == "width") o.swidth = o.twidth = v;
@@ -35,6 +49,20 @@ Options readOptions(Vm& vm, const Instr& in, size_t first) {
         else if (name == "fill") o.fill = v;
     }
     return o;
+}
+
+// The differences of f to the next grid point along u and v (zero off a grid).
+void differences(ShadingGrid& g, const std::vector<float>& f, std::vector<float>& alongU,
+                 std::vector<float>& alongV) {
+    const size_t n = f.size();
+    alongU.assign(n, 0.0f);
+    alongV.assign(n, 0.0f);
+    if (g.count() != n || n < 2) return;
+    gridDerivatives(g, f, alongU, alongV);
+    for (size_t i = 0; i < n; ++i) {
+        alongU[i] *= g.du;
+        alongV[i] *= g.dv;
+    }
 }
 
 std::shared_ptr<const TextureImage> find(Vm& vm, const Instr& in) {
@@ -49,17 +77,15 @@ std::shared_ptr<const TextureImage> find(Vm& vm, const Instr& in) {
     return t;
 }
 
-// Values of a float register at every point, and their footprint along the grid.
-void footprint(Vm& vm, int reg, std::vector<float>& v, std::vector<float>& width) {
+// Values of a float register at every point, and their differences to the next point along u
+// and along v (the footprint's edges).
+void footprint(Vm& vm, int reg, std::vector<float>& v, std::vector<float>& alongU,
+               std::vector<float>& alongV) {
     ShadingGrid& g = vm.grid();
     const size_t n = vm.points();
     v.resize(n);
     for (size_t i = 0; i < n; ++i) v[i] = at(vm, reg, vm.varying(reg) ? i : 0);
-    width.assign(n, 0.0f);
-    if (g.count() != n || n < 2) return;
-    std::vector<float> du, dv;
-    gridDerivatives(g, v, du, dv);
-    for (size_t i = 0; i < n; ++i) width[i] = std::max(std::fabs(du[i] * g.du), std::fabs(dv[i] * g.dv));
+    differences(g, v, alongU, alongV);
 }
 
 void store(Vm& vm, const Instr& in, size_t i, const float rgba[4], const Options& o,
@@ -72,37 +98,75 @@ void store(Vm& vm, const Instr& in, size_t i, const float rgba[4], const Options
     }
 }
 
-void opTexture(Vm& vm, const Instr& in) {
-    auto tex = find(vm, in);
-    const bool explicitST = in.args.size() >= 3 &&
-                            vm.program().regs[size_t(in.args[1])].type == Type::Float;
-    Options o = readOptions(vm, in, explicitST ? 3 : 1);
-    std::vector<float> s, t, ws, wt;
-    if (explicitST) {
-        footprint(vm, in.args[1], s, ws);
-        footprint(vm, in.args[2], t, wt);
-    } else {
-        // texture("name"): the surface's own s and t.
-        ShadingGrid& g = vm.grid();
-        s = g.s;
-        t = g.t;
-        s.resize(vm.points(), 0.0f);
-        t.resize(vm.points(), 0.0f);
-        ws.assign(s.size(), 0.0f);
-        wt.assign(t.size(), 0.0f);
-        if (g.count() == vm.points() && vm.points() > 1) {
-            std::vector<float> du, dv;
-            gridDerivatives(g, s, du, dv);
-            for (size_t i = 0; i < s.size(); ++i) ws[i] = std::max(std::fabs(du[i] * g.du), std::fabs(dv[i] * g.dv));
-            gridDerivatives(g, t, du, dv);
-            for (size_t i = 0; i < t.size(); ++i) wt[i] = std::max(std::fabs(du[i] * g.du), std::fabs(dv[i] * g.dv));
-        }
-    }
+void lookupAll(Vm& vm, const Instr& in, const TextureImage* tex, const Options& o,
+               const std::vector<TextureFootprint>& f) {
     vm.forResult(in.dst, [&](size_t i) {
         float rgba[4] = {0, 0, 0, 1};
-        if (tex) tex->lookup(s[i], t[i], ws[i] * o.swidth, wt[i] * o.twidth, o.blur, rgba);
-        store(vm, in, i, rgba, o, tex.get());
+        if (tex) {
+            // swidth and twidth scale the footprint along s and t.
+            TextureFootprint g = f[i];
+            g.ds1 *= o.swidth;
+            g.ds2 *= o.swidth;
+            g.dt1 *= o.twidth;
+            g.dt2 *= o.twidth;
+            tex->filter(g, o.filter, o.blur, rgba);
+        }
+        store(vm, in, i, rgba, o, tex);
     });
+}
+
+// texture(name [, s, t] | [, s1, t1, s2, t2, s3, t3, s4, t4] [, options]).
+void opTexture(Vm& vm, const Instr& in) {
+    auto tex = find(vm, in);
+    const auto& regs = vm.program().regs;
+    auto isFloat = [&](size_t k) {
+        return k < in.args.size() && regs[size_t(in.args[k])].type == Type::Float;
+    };
+    int coords = 0;  // s, t given: 2; a quadrilateral: 8
+    if (isFloat(1) && isFloat(2)) {
+        coords = 2;
+        bool eight = true;
+        for (size_t k = 3; k <= 8; ++k) eight = eight && isFloat(k);
+        if (eight) coords = 8;
+    }
+    Options o = readOptions(vm, in, size_t(1 + coords));
+    const size_t n = vm.points();
+    std::vector<TextureFootprint> f(n);
+    if (coords == 8) {
+        // The four corners in a patch's order, (0,0) (1,0) (0,1) (1,1): the centre, and
+        // the mean edges along each direction.
+        std::vector<float> c[8];
+        for (int k = 0; k < 8; ++k) {
+            c[k].resize(n);
+            const int r = in.args[size_t(1 + k)];
+            for (size_t i = 0; i < n; ++i) c[k][i] = at(vm, r, vm.varying(r) ? i : 0);
+        }
+        for (size_t i = 0; i < n; ++i) {
+            f[i].s = (c[0][i] + c[2][i] + c[4][i] + c[6][i]) / 4;
+            f[i].t = (c[1][i] + c[3][i] + c[5][i] + c[7][i]) / 4;
+            f[i].ds1 = (c[2][i] - c[0][i] + c[6][i] - c[4][i]) / 2;
+            f[i].dt1 = (c[3][i] - c[1][i] + c[7][i] - c[5][i]) / 2;
+            f[i].ds2 = (c[4][i] - c[0][i] + c[6][i] - c[2][i]) / 2;
+            f[i].dt2 = (c[5][i] - c[1][i] + c[7][i] - c[3][i]) / 2;
+        }
+    } else {
+        std::vector<float> s, t, su, sv, tu, tv;
+        if (coords == 2) {
+            footprint(vm, in.args[1], s, su, sv);
+            footprint(vm, in.args[2], t, tu, tv);
+        } else {
+            // texture("name"): the surface's own s and t.
+            ShadingGrid& g = vm.grid();
+            s = g.s;
+            t = g.t;
+            s.resize(n, 0.0f);
+            t.resize(n, 0.0f);
+            differences(g, s, su, sv);
+            differences(g, t, tu, tv);
+        }
+        for (size_t i = 0; i < n; ++i) f[i] = {s[i], t[i], su[i], tu[i], sv[i], tv[i]};
+    }
+    lookupAll(vm, in, tex.get(), o, f);
 }
 
 // environment(name, D): a lat-long map, +y up, s around from -z, t from the top.
@@ -116,24 +180,15 @@ void opEnvironment(Vm& vm, const Instr& in) {
         s[i] = 0.5f + std::atan2(d.x, -d.z) / (2 * kPi);
         t[i] = std::acos(std::clamp(d.y, -1.0f, 1.0f)) / kPi;
     }
-    std::vector<float> ws(n, 0.0f), wt(n, 0.0f);
+    std::vector<float> su, sv, tu, tv;
     ShadingGrid& g = vm.grid();
-    if (g.count() == n && n > 1) {
-        std::vector<float> du, dv;
-        gridDerivatives(g, s, du, dv);
-        for (size_t i = 0; i < n; ++i) {
-            // Across the seam s jumps by 1: the short way round.
-            float a = std::fabs(du[i] * g.du), b = std::fabs(dv[i] * g.dv);
-            ws[i] = std::min(std::max(a, b), 1.0f - std::max(a, b));
-        }
-        gridDerivatives(g, t, du, dv);
-        for (size_t i = 0; i < n; ++i) wt[i] = std::max(std::fabs(du[i] * g.du), std::fabs(dv[i] * g.dv));
-    }
-    vm.forResult(in.dst, [&](size_t i) {
-        float rgba[4] = {0, 0, 0, 1};
-        if (tex) tex->lookup(s[i], t[i], ws[i] * o.swidth, wt[i] * o.twidth, o.blur, rgba);
-        store(vm, in, i, rgba, o, tex.get());
-    });
+    differences(g, s, su, sv);
+    differences(g, t, tu, tv);
+    std::vector<TextureFootprint> f(n);
+    // Across the seam s jumps by 1: the short way round.
+    auto shortWay = [](float d) { return d - std::round(d); };
+    for (size_t i = 0; i < n; ++i) f[i] = {s[i], t[i], shortWay(su[i]), tu[i], shortWay(sv[i]), tv[i]};
+    lookupAll(vm, in, tex.get(), o, f);
 }
 
 // shadow("raytrace", P): a shadow ray from P to the light: inside illuminate() to its
@@ -271,6 +326,10 @@ void addTextureBuiltins(std::vector<Builtin>& out) {
     for (Arg result : {A::Color, A::Float}) {
         out.push_back({"texture", result, {A::String}, opTexture, true, true});
         out.push_back({"texture", result, {A::String, A::Float, A::Float}, opTexture, true, true});
+        out.push_back({"texture", result,
+                       {A::String, A::Float, A::Float, A::Float, A::Float, A::Float, A::Float,
+                        A::Float, A::Float},
+                       opTexture, true, true});
         out.push_back({"environment", result, {A::String, A::Point}, opEnvironment, true, true});
     }
 }

@@ -175,54 +175,12 @@ TextureImage::Level halve(const TextureImage::Level& a) {
     return b;
 }
 
-bool wrap(int& i, int n, TextureWrap w) {
-    if (i >= 0 && i < n) return true;
-    switch (w) {
-        case TextureWrap::Periodic: i = ((i % n) + n) % n; return true;
-        case TextureWrap::Clamp: i = std::clamp(i, 0, n - 1); return true;
-        case TextureWrap::Black: return false;
-    }
-    return false;
-}
-
-void bilinear(const TextureImage::Level& l, TextureWrap sw, TextureWrap tw, float s, float t,
-              float out[4]) {
-    // Texel centres sit at (i + 0.5) / width.
-    float x = s * float(l.width) - 0.5f, y = t * float(l.height) - 0.5f;
-    int x0 = int(std::floor(x)), y0 = int(std::floor(y));
-    float fx = x - float(x0), fy = y - float(y0);
-    for (int c = 0; c < 4; ++c) out[c] = 0;
-    for (int dy = 0; dy < 2; ++dy)
-        for (int dx = 0; dx < 2; ++dx) {
-            int xi = x0 + dx, yi = y0 + dy;
-            if (!wrap(xi, l.width, sw) || !wrap(yi, l.height, tw)) continue;
-            float w = (dx ? fx : 1 - fx) * (dy ? fy : 1 - fy);
-            const float* p = &l.rgba[(size_t(yi) * size_t(l.width) + size_t(xi)) * 4];
-            for (int c = 0; c < 4; ++c) out[c] += w * p[c];
-        }
-}
-
 }  // namespace
 
-void TextureImage::lookup(float s, float t, float ds, float dt, float blur, float out[4]) const {
-    for (int c = 0; c < 4; ++c) out[c] = 0;
+void TextureImage::buildMipLevels() {
     if (levels.empty()) return;
-    const Level& base = levels[0];
-    // The footprint in texels of the finest level picks the level (log2 of its size).
-    float texels = std::max(std::fabs(ds) * float(base.width), std::fabs(dt) * float(base.height));
-    texels = std::max(texels, blur * float(std::max(base.width, base.height)));
-    float lod = texels > 1 ? std::log2(texels) : 0.0f;
-    lod = std::min(lod, float(levels.size() - 1));
-    int l0 = int(std::floor(lod));
-    float f = lod - float(l0);
-    float a[4], b[4];
-    bilinear(levels[size_t(l0)], swrap, twrap, s, t, a);
-    if (f > 0 && size_t(l0 + 1) < levels.size()) {
-        bilinear(levels[size_t(l0 + 1)], swrap, twrap, s, t, b);
-        for (int c = 0; c < 4; ++c) out[c] = a[c] * (1 - f) + b[c] * f;
-    } else {
-        for (int c = 0; c < 4; ++c) out[c] = a[c];
-    }
+    levels.resize(1);
+    while (levels.back().width > 1 || levels.back().height > 1) levels.push_back(halve(levels.back()));
 }
 
 namespace {
@@ -280,7 +238,7 @@ bool makeCubeEnvironment(const std::string faces[6], const std::string& output, 
             float sc = (d[0] * right[f].x + d[1] * right[f].y + d[2] * right[f].z) / best;
             float tc = (d[0] * up[f].x + d[1] * up[f].y + d[2] * up[f].z) / best;
             float out[4];
-            bilinear(face[f], TextureWrap::Clamp, TextureWrap::Clamp, (sc + 1) / 2, (1 - tc) / 2, out);
+            bilinearTexel(face[f], TextureWrap::Clamp, TextureWrap::Clamp, (sc + 1) / 2, (1 - tc) / 2, out);
             std::copy(out, out + 4, &ll.rgba[(size_t(j) * size_t(ll.width) + size_t(i)) * 4]);
         }
     return writeTexture(img, output, TextureWrap::Periodic, TextureWrap::Clamp, why);
@@ -290,8 +248,7 @@ namespace {
 
 bool writeTexture(TextureImage& img, const std::string& output, TextureWrap swrap,
                   TextureWrap twrap, std::string& why) {
-    while (img.levels.back().width > 1 || img.levels.back().height > 1)
-        img.levels.push_back(halve(img.levels.back()));
+    img.buildMipLevels();
     try {
         const TextureImage::Level& l0 = img.levels[0];
         Imf::Header h(l0.width, l0.height);

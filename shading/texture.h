@@ -14,6 +14,21 @@ namespace reyes {
 
 enum class TextureWrap { Periodic, Clamp, Black };
 
+/// The filter texture() and environment() weigh the footprint with (the "filter" option):
+/// "box" averages the footprint's parallelogram (anisotropic: up to kMaxAnisotropy trilinear
+/// probes along its long axis); the radial ones weigh an elliptical footprint (EWA, Heckbert
+/// 1989) by distance from its centre: "gaussian", "triangle", "disk", "radial-bspline".
+enum class TextureFilter { Box, Gaussian, Triangle, Disk, RadialBspline };
+/// False (and `out` unchanged) for a name that is none of them.
+bool textureFilterNamed(const std::string& name, TextureFilter& out);
+
+/// What one lookup covers, in (s, t) units: the centre and the two edges of the parallelogram
+/// (from the grid: the differences of s and t to the next point along u and along v).
+struct TextureFootprint {
+    float s = 0, t = 0;
+    float ds1 = 0, dt1 = 0, ds2 = 0, dt2 = 0;
+};
+
 /// One texture in memory: its mip levels, finest first, each RGBA float.
 struct TextureImage {
     struct Level {
@@ -24,10 +39,32 @@ struct TextureImage {
     int channels = 4;  // of the source: 1 (grey), 3 or 4
     TextureWrap swrap = TextureWrap::Periodic, twrap = TextureWrap::Periodic;
 
-    /// The filtered value at (s, t) over a footprint `ds` x `dt` wide (in s and t units), in
-    /// `out[0..3]`. `blur` widens the footprint by that fraction of the texture.
+    /// Every coarser level from the finest (2x2 box averages down to 1x1).
+    void buildMipLevels();
+
+    /// Footprints longer than this many times their width are widened (their long axis
+    /// still averaged, with that many probes).
+    static constexpr int kMaxAnisotropy = 16;
+
+    /// The filtered value over `footprint`, in `out[0..3]`. `blur` widens the footprint to at
+    /// least that fraction of the texture.
+    void filter(const TextureFootprint& footprint, TextureFilter filter, float blur,
+                float out[4]) const;
+    /// An axis-aligned footprint `ds` x `dt` wide, box filtered.
     void lookup(float s, float t, float ds, float dt, float blur, float out[4]) const;
+    /// Trilinear: bilinear in the two mip levels around `lod` (0: the finest), blended.
+    void trilinear(float lod, float s, float t, float out[4]) const;
+
+private:
+    void ewa(const TextureFootprint& f, TextureFilter filter, float blur, float out[4]) const;
+    void ewaLevel(int level, float s, float t, const float axis1[2], const float axis2[2],
+                  TextureFilter filter, float out[4]) const;
 };
+
+/// Bilinear interpolation of one level at (s, t) (texel centres at (i + 0.5) / width), the
+/// wrap modes deciding what lies beyond its edges.
+void bilinearTexel(const TextureImage::Level& level, TextureWrap swrap, TextureWrap twrap,
+                   float s, float t, float out[4]);
 
 /// A depth map for shadow(): camera-space depths seen from a light, with that view's
 /// matrices (column vectors, as glm stores them).

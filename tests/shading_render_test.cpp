@@ -274,8 +274,9 @@ TEST_CASE("an imager shader fills the uncovered pixels", "[render][shading][imag
 namespace {
 
 // An RGBA EXR of w x h pixels whose red runs with x and green with y (texel centres), or a
-// black and white checkerboard of 1-pixel squares.
-void writeImage(const std::string& path, int w, int h, bool checker) {
+// black and white checkerboard of 1-pixel squares, or (stripes > 0) black and white columns
+// `stripes` pixels wide.
+void writeImage(const std::string& path, int w, int h, bool checker, int stripes = 0) {
     Imf::Header header(w, h);
     header.channels().insert("R", Imf::Channel(Imf::FLOAT));
     header.channels().insert("G", Imf::Channel(Imf::FLOAT));
@@ -284,7 +285,9 @@ void writeImage(const std::string& path, int w, int h, bool checker) {
     for (int y = 0; y < h; ++y)
         for (int x = 0; x < w; ++x) {
             size_t k = size_t(y * w + x);
-            if (checker) {
+            if (stripes > 0) {
+                r[k] = g[k] = b[k] = float((x / stripes) % 2);
+            } else if (checker) {
                 r[k] = g[k] = b[k] = float((x + y) % 2);
             } else {
                 r[k] = (float(x) + 0.5f) / float(w);
@@ -371,6 +374,82 @@ TEST_CASE("MakeTexture and texture(): bilinear where magnified, mip-mapped where
     CHECK(info.image().pixel(4, 4)[kG] == Approx(0.3));   // R, G, B
     CHECK(info.image().pixel(4, 4)[kB] == Approx(1));
     CHECK(info.image().pixel(4, 4)[kA] == Approx((1 + 0.25 + 0.6) / 3).margin(0.01));  // Oi mean
+}
+
+TEST_CASE("texture(): anisotropic footprints keep detail across them; filter option; four corners",
+          "[render][shading][texture]") {
+    ShaderDir dir;
+    // Columns 8 texels wide, 2 pixels on screen; t repeats 12 times over the square, so each
+    // pixel's footprint is 4 texels across the columns and 48 along them.
+    writeImage((dir.path / "stripes.exr").string(), 256, 256, false, 8);
+    dir.write("striped.sl", R"(
+        surface striped(string map = ""; string filter = "box"; float blur = 0; float corners = 0) {
+            float tt = t * 12;
+            if (corners == 0) {
+                Ci = color texture(map, s, tt, "filter", filter, "blur", blur);
+            } else {
+                // The same footprint as its four corners, in a patch's order.
+                float su = Du(s) * du, tu = Du(tt) * du, sv = Dv(s) * dv, tv = Dv(tt) * dv;
+                float s0 = s - su / 2 - sv / 2, t0 = tt - tu / 2 - tv / 2;
+                Ci = color texture(map, s0, t0, s0 + su, t0 + tu, s0 + sv, t0 + tv,
+                                   s0 + su + sv, t0 + tu + tv, "filter", filter);
+            }
+            Oi = 1;
+        })");
+    const std::string tex = (dir.path / "stripes.tex").string();
+    auto scene = [&](const std::string& params) {
+        std::ostringstream s;
+        s << "MakeTexture \"" << (dir.path / "stripes.exr").string() << "\" \"" << tex
+          << "\" \"periodic\" \"periodic\" \"box\" 1 1\n"
+          << orthoCamera(64, 2, dir.option()) << "WorldBegin\nSurface \"striped\" \"map\" \"" << tex
+          << "\" " << params << "\nPolygon \"P\" [-1 -1 0  1 -1 0  1 1 0  -1 1 0] "
+          << "\"st\" [0 0  1 0  1 1  0 1]\nWorldEnd\n";
+        return render(s.str());
+    };
+    // Contrast along a row: the mean of the brightest and darkest quarter apart.
+    auto contrast = [](const Rendered& r, double& mean) {
+        std::vector<float> row;
+        for (int x = 4; x < 60; ++x) row.push_back(r.image().pixel(x, 32)[kR]);
+        std::sort(row.begin(), row.end());
+        double lo = 0, hi = 0, all = 0;
+        const size_t q = row.size() / 4;
+        for (size_t k = 0; k < q; ++k) {
+            lo += row[k];
+            hi += row[row.size() - 1 - k];
+        }
+        for (float v : row) all += v;
+        mean = all / double(row.size());
+        return (hi - lo) / double(q);
+    };
+    // An isotropic filter sized by the long axis would read the 2x2 level: flat grey. The
+    // anisotropic ones keep the columns (a box of 4 texels over 8-texel columns; shading at
+    // micropolygon corners, half of which sit on column edges, halves the contrast).
+    for (const char* filter : {"box", "gaussian", "triangle", "disk", "radial-bspline"}) {
+        Rendered r = scene(std::string("\"filter\" \"") + filter + "\"");
+        INFO(filter << ": " << r.diagnostics);
+        REQUIRE(r.errors == 0);
+        double mean = 0, c = contrast(r, mean);
+        CHECK(c > 0.4);
+        CHECK(mean == Approx(0.5).margin(0.06));
+    }
+    // blur = 1/8 of the texture spans four column pairs: grey.
+    Rendered blurred = scene("\"blur\" [0.125]");
+    double mean = 0;
+    CHECK(contrast(blurred, mean) < 0.1);
+    CHECK(mean == Approx(0.5).margin(0.05));
+    // Four corners give what s, t and their differences give.
+    Rendered two = scene(""), four = scene("\"corners\" [1]");
+    REQUIRE(four.errors == 0);
+    double worst = 0;
+    for (int y = 4; y < 60; ++y)
+        for (int x = 4; x < 60; ++x)
+            worst = std::max(worst, double(std::fabs(two.image().pixel(x, y)[kR] -
+                                                     four.image().pixel(x, y)[kR])));
+    CHECK(worst < 1e-3);
+    // A filter that does not exist: a warning (on stderr), and the box.
+    Rendered unknown = scene("\"filter\" \"lanczos\"");
+    CHECK(unknown.errors == 0);
+    CHECK(unknown.image().pixel(21, 30)[kR] == two.image().pixel(21, 30)[kR]);
 }
 
 TEST_CASE("MakeShadow and shadow(): a depth map from the light's view shadows what it hides",
