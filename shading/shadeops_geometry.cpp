@@ -150,6 +150,27 @@ void opTransformMatrix(Vm& vm, const Instr& in) {
     });
 }
 
+// matrix "space" m: m's transformation, then "space" to "current" (RISpec 3.2 §11.4; so
+// matrix "shader" 1 is the shader-to-current matrix).
+void opMatrixSpace(Vm& vm, const Instr& in) {
+    glm::mat4 toCurrent(1.0f);
+    const std::string& space = vm.str(in.args[0]);
+    if (!spaceMatrix(vm, space, "current", toCurrent)) {
+        static thread_local bool warned = false;
+        if (!warned) {
+            warned = true;
+            std::fprintf(stderr, "%s: warning: unknown space \"%s\"; matrix taken as current\n",
+                         in.loc.str().c_str(), space.c_str());
+        }
+    }
+    const int m = in.args[1];
+    vm.forResult(in.dst, [&](size_t i) {
+        glm::mat4 r = toCurrent * matrixAt(vm, m, vm.varying(m) ? i : 0);
+        float* d = vm.data(in.dst) + i * vm.stride(in.dst);
+        for (int k = 0; k < 16; ++k) d[k] = r[k / 4][k % 4];
+    });
+}
+
 // --- Colour spaces (RISpec 3.2 §15.3: rgb hsv hsl xyz XYZ yiq xyY) ---
 
 ShadeVec rgbToHsv(ShadeVec c) {
@@ -342,6 +363,7 @@ void addGeometryBuiltins(std::vector<Builtin>& out) {
     out.push_back({"vtransform", A::Point, {A::String, A::String, A::Point},
                    opTransformSpaces<Kind::Vector>});
     out.push_back({"vtransform", A::Point, {A::Matrix, A::Point}, opTransformMatrix<Kind::Vector>});
+    out.push_back({"__matrixspace", A::Matrix, {A::String, A::Matrix}, opMatrixSpace});
     out.push_back({"ntransform", A::Point, {A::String, A::Point}, opTransformSpaces<Kind::Normal>});
     out.push_back({"ntransform", A::Point, {A::String, A::String, A::Point},
                    opTransformSpaces<Kind::Normal>});

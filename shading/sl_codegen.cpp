@@ -1005,7 +1005,12 @@ private:
             c = convert(v, to, false, e.loc);
         }
         if (!c.ok() || e.text.empty()) return c;
-        // A space: the value is in that space and becomes "current" (colours: "rgb").
+        // A space: the value is in that space and becomes "current" (colours: "rgb"; a
+        // matrix: its transformation followed by that space's to "current").
+        if (to == Type::Matrix) {
+            std::vector<Val> args = {valOf(stringConstant(e.text)), c};
+            return callBuiltin("__matrixspace", args, e.loc);
+        }
         const char* fn = to == Type::Color    ? "ctransform"
                          : to == Type::Point  ? "transform"
                          : to == Type::Vector ? "vtransform"

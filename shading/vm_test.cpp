@@ -5,6 +5,8 @@
 #include <cmath>
 #include <filesystem>
 
+#include <glm/gtc/matrix_transform.hpp>
+
 #include "shading/compiler.h"
 #include "shading/shading.h"
 
@@ -503,4 +505,31 @@ TEST_CASE("gather's outputs are checked when it compiles", "[shading][vm][gather
     CHECK(g.Ci[0].x == 0.0f);
     CHECK(g.Ci[0].y == 8.0f);
     CHECK(g.Ci[0].z == Approx(1.0f));
+}
+
+TEST_CASE("matrix \"space\" casts: the matrix, then that space to current", "[shading][vm][spaces]") {
+    // The shader's space sits at (10, 20, 30) in current space.
+    const glm::mat4 shaderToCurrent = glm::translate(glm::mat4(1.0f), glm::vec3(10, 20, 30));
+    ShadingGrid g = planeGrid();
+    SlDiagnostics diag;
+    auto shader = bindShader(compile(R"(
+        surface t() {
+            matrix m = matrix "shader" 1;
+            matrix scaled = matrix "shader" (2, 0, 0, 0,  0, 2, 0, 0,  0, 0, 2, 0,  0, 0, 0, 1);
+            point a = transform(m, point (1, 2, 3));
+            point b = transform("shader", "current", point (1, 2, 3));
+            Ci = color a;
+            Oi = color transform(scaled, point (s, 2, 3));
+            if (distance(a, b) > 1e-5) Oi = -1;
+            if (comp(matrix "current" 1, 3, 0) != 0) Oi = -2;
+        })"), {}, &diag, &shaderToCurrent);
+    shader->run(g, Lights());
+    for (size_t k = 0; k < g.count(); ++k) {
+        CHECK(g.Ci[k].x == Approx(11));
+        CHECK(g.Ci[k].y == Approx(22));
+        CHECK(g.Ci[k].z == Approx(33));
+        CHECK(g.Oi[k].x == Approx(10 + 2 * g.s[k]));
+        CHECK(g.Oi[k].y == Approx(24));
+        CHECK(g.Oi[k].z == Approx(36));
+    }
 }
