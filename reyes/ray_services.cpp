@@ -122,10 +122,16 @@ void TraceServices::occlusion(const ShadeVec* P, const ShadeVec* N, size_t n,
 }
 
 void TraceServices::trace(const ShadeVec* P, const ShadeVec* R, size_t n, ShadeVec* colour,
-                          float* distance, bool shade) const {
+                          float* distance, bool shade, const ShadeVec* originNormals) const {
     scene_.traceRays.fetch_add(n, std::memory_order_relaxed);
     std::vector<raytrace::SurfacePoint> hits(n);
     std::vector<ShadeVec> I(n);
+    // The volume each ray crosses: the Interior against the surface's normal, the Exterior
+    // along it.
+    std::vector<const Shader*> crossed(n, exterior_);
+    if (originNormals)
+        for (size_t i = 0; i < n; ++i)
+            if (glm::dot(R[i], originNormals[i]) < 0) crossed[i] = interior_;
     for (size_t i = 0; i < n; ++i) {
         const raytrace::Ray r = surfaceRay(toWorldPoint(P[i]), Vec3(0.0f), toWorldVector(R[i]),
                                            std::numeric_limits<float>::infinity(),
@@ -140,8 +146,25 @@ void TraceServices::trace(const ShadeVec* P, const ShadeVec* R, size_t n, ShadeV
         hits[i] = cameraHit(r, h);
         I[i] = R[i];
     }
-    if (shade && hitShader_ && depth_ + 1 <= maxDepth_)
-        hitShader_->shadeHits(hits.data(), I.data(), n, depth_ + 1, colour);
+    if (!shade || !hitShader_ || depth_ + 1 > maxDepth_) return;
+    hitShader_->shadeHits(hits.data(), I.data(), n, depth_ + 1, colour, crossed.data());
+    // Then the volume between: each shader over the hits whose rays crossed it.
+    for (const Shader* volume : {interior_, exterior_}) {
+        if (!volume) continue;
+        std::vector<size_t> idx;
+        for (size_t i = 0; i < n; ++i)
+            if (crossed[i] == volume && hits[i].mesh) idx.push_back(i);
+        if (idx.empty()) continue;
+        std::vector<ShadeVec> from(idx.size()), to(idx.size()), Ci(idx.size());
+        for (size_t k = 0; k < idx.size(); ++k) {
+            from[k] = P[idx[k]];
+            to[k] = hits[idx[k]].P;
+            Ci[k] = colour[idx[k]];
+        }
+        hitShader_->shadeVolume(*volume, from.data(), to.data(), idx.size(), Ci.data());
+        for (size_t k = 0; k < idx.size(); ++k) colour[idx[k]] = Ci[k];
+        if (interior_ == exterior_) break;  // one shader on both sides: done
+    }
 }
 
 }  // namespace reyes

@@ -20,8 +20,15 @@ class HitShader {
     virtual ~HitShader() = default;
     /// Ci of each hit seen along camera-space direction I[i] (hits[i].mesh may be null: a
     /// miss, to be left black).
+    /// `incident` (optional): the volume shader each ray came through (what incident()
+    /// answers on the hit surface).
     virtual void shadeHits(const raytrace::SurfacePoint* hits, const ShadeVec* I, size_t n,
-                           int depth, ShadeVec* Ci) const = 0;
+                           int depth, ShadeVec* Ci,
+                           const Shader* const* incident = nullptr) const = 0;
+    /// Runs a volume shader (Interior or Exterior) over rays from[i] -> to[i] (camera space)
+    /// on the colour each brings, Ci[i] (RISpec 3.2 §9: it attenuates what comes along the ray).
+    virtual void shadeVolume(const Shader& volume, const ShadeVec* from, const ShadeVec* to,
+                             size_t n, ShadeVec* Ci) const {}
     /// The radiance leaving each hit towards -I for indirect diffuse light (book §4.3): its
     /// direct light times its diffuse reflectance (Cs), as a matte surface would shade it,
     /// plus, below the last bounce, its own indirect light from the next level's cache
@@ -72,7 +79,13 @@ class TraceServices : public RayServices {
     void occlusion(const ShadeVec* P, const ShadeVec* N, size_t n, const OcclusionRequest& request,
                    float* out) const override;
     void trace(const ShadeVec* P, const ShadeVec* R, size_t n, ShadeVec* colour,
-               float* distance, bool shade = true) const override;
+               float* distance, bool shade = true,
+               const ShadeVec* originNormals = nullptr) const override;
+    /// The Interior and Exterior shaders of the surface the rays leave (null: none).
+    void setVolumes(const Shader* interior, const Shader* exterior) {
+        interior_ = interior;
+        exterior_ = exterior;
+    }
     void indirectDiffuse(const ShadeVec* P, const ShadeVec* N, size_t n,
                          const IndirectRequest& request, ShadeVec* out) const override;
     void cachedOcclusion(const ShadeVec* P, const ShadeVec* N, size_t n,
@@ -95,6 +108,8 @@ class TraceServices : public RayServices {
     const HitShader* hitShader_;
     int maxDepth_;
     const IrradianceContext* irradiance_;
+    const Shader* interior_ = nullptr;
+    const Shader* exterior_ = nullptr;
 };
 
 

@@ -78,7 +78,7 @@ struct PrimState {
     MotionTransform objectToCamera;
     Mat4 open{1.0f}, openInverse{1.0f};
     bool flip = false;
-    std::shared_ptr<const Shader> surface, displacement, atmosphere;
+    std::shared_ptr<const Shader> surface, displacement, atmosphere, interior, exterior;
     std::shared_ptr<const TrimRegion> trim;
     std::vector<const LightShader*> lights;
     float displacementPad = 0;  // object space
@@ -160,6 +160,21 @@ class GridServices : public ShadingServices {
     }
     /// indirectdiffuse() goes through this view of the frame's irradiance cache.
     void setIrradiance(const IrradianceContext* ic) { irradiance_ = ic; }
+    /// The volume shaders around this grid: what atmosphere(), incident() and opposite()
+    /// read, and the Interior and Exterior that trace() rays leaving it cross.
+    void setVolumes(const Shader* atmosphere, const Shader* incident, const Shader* opposite,
+                    const Shader* interior, const Shader* exterior) {
+        atmosphere_ = atmosphere;
+        incident_ = incident;
+        opposite_ = opposite;
+        interior_ = interior;
+        exterior_ = exterior;
+    }
+    const Shader* volume(VolumeRole role) const override {
+        return role == VolumeRole::Atmosphere ? atmosphere_
+               : role == VolumeRole::Incident ? incident_
+                                              : opposite_;
+    }
     const RayServices* rays() const override {
         if (!provider_) return nullptr;
         if (!rays_) {
@@ -169,6 +184,7 @@ class GridServices : public ShadingServices {
                                                     ts->rayTime(open_), depth_,
                                                     provider_->hitShader(),
                                                     provider_->maxTraceDepth(), irradiance_);
+            rays_->setVolumes(interior_, exterior_);
         }
         return rays_.get();
     }
@@ -335,6 +351,8 @@ class GridServices : public ShadingServices {
     const PrimitiveContext* rayPrim_ = nullptr;
     int depth_ = 0;
     mutable std::unique_ptr<TraceServices> rays_;
+    const Shader *atmosphere_ = nullptr, *incident_ = nullptr, *opposite_ = nullptr;
+    const Shader *interior_ = nullptr, *exterior_ = nullptr;
     Mat4 objectToCamera_;
     float open_;
     const Attributes& attrs_;
@@ -380,7 +398,9 @@ class FrameRenderer : public RayProvider, public HitShader {
     const HitShader* hitShader() const override { return this; }
     int maxTraceDepth() const override { return maxTraceDepth_; }
     void shadeHits(const raytrace::SurfacePoint* hits, const ShadeVec* I, size_t n, int depth,
-                   ShadeVec* Ci) const override;
+                   ShadeVec* Ci, const Shader* const* incident = nullptr) const override;
+    void shadeVolume(const Shader& volume, const ShadeVec* from, const ShadeVec* to, size_t n,
+                     ShadeVec* Ci) const override;
     void hitRadiance(const raytrace::SurfacePoint* hits, const ShadeVec* I, size_t n,
                      ShadeVec* L, const IrradianceContext* context, int level, int samples,
                      float maxerror, ShadeVec* reflectance = nullptr) const override;
@@ -934,6 +954,12 @@ std::shared_ptr<ShadedGrid> FrameRenderer::shade(DicedGrid& d, const PrimState& 
     g.Oi.assign(n, Vec3(1.0f));
     GridServices services(prim.lights, frame_, M, open, *prim.attrs, textures_.get(), camera_);
     services.enableRays(this, prim.ctx.get(), 0);
+    // Camera rays come through the atmosphere; opposite lies the surface's inside when the
+    // camera sees its outside (by the grid's first point), its outside otherwise.
+    const bool seenFromOutside = g.Ng.empty() || glm::dot(g.I[0], g.Ng[0]) <= 0;
+    services.setVolumes(prim.atmosphere.get(), prim.atmosphere.get(),
+                        seenFromOutside ? prim.interior.get() : prim.exterior.get(),
+                        prim.interior.get(), prim.exterior.get());
     services.setAreaLights(&areaLights_);
     const IrradianceContext irradiance = irradianceFor(bucket);
     services.setIrradiance(&irradiance);
@@ -1465,6 +1491,10 @@ void FrameRenderer::bindPrimitive(PrimState& prim, const FramePrimitive& fp) {
         p->displacement = boundShader(displacements_, db, "displacement");
     if (const ShaderBinding* ab = p->attrs->atmosphere.get())
         p->atmosphere = boundShader(atmospheres_, ab, "volume");
+    if (const ShaderBinding* ib = p->attrs->interior.get())
+        p->interior = boundShader(atmospheres_, ib, "volume");
+    if (const ShaderBinding* eb = p->attrs->exterior.get())
+        p->exterior = boundShader(atmospheres_, eb, "volume");
     if (p->attrs->trims && !p->attrs->trims->empty()) {
         auto& region = trims_[p->attrs->trims.get()];
         if (!region)
@@ -1707,8 +1737,42 @@ const PrimState* FrameRenderer::rayPrimitive(
     return slot.get();
 }
 
+void FrameRenderer::shadeVolume(const Shader& volume, const ShadeVec* from, const ShadeVec* to,
+                                size_t n, ShadeVec* Ci) const {
+    if (n == 0) return;
+    // The rays as a one-row grid: P where each ends, I along it (its length the distance),
+    // Ci what it brings, Oi opaque. Volume shaders on rays see no lights.
+    ShadingGrid g;
+    g.nu = int(n) - 1;
+    g.nv = 0;
+    g.P.assign(to, to + n);
+    g.I.resize(n);
+    g.N.resize(n);
+    for (size_t i = 0; i < n; ++i) {
+        g.I[i] = to[i] - from[i];
+        float len = glm::length(g.I[i]);
+        g.N[i] = len > 0 ? -g.I[i] / len : Vec3(0, 0, -1);
+    }
+    g.Ng = g.N;
+    g.dPdu.assign(n, Vec3(0.0f));
+    g.dPdv.assign(n, Vec3(0.0f));
+    g.u.assign(n, 0.0f);
+    g.v.assign(n, 0.0f);
+    g.s.assign(n, 0.0f);
+    g.t.assign(n, 0.0f);
+    g.Cs.assign(n, Vec3(1.0f));
+    g.Os.assign(n, Vec3(1.0f));
+    g.Ci.assign(Ci, Ci + n);
+    g.Oi.assign(n, Vec3(1.0f));
+    static const Attributes plain;
+    GridServices services(lights_none_, frame_, Mat4(1.0f), camera_.shutterOpen(), plain,
+                          textures_.get(), camera_);
+    volume.run(g, services);
+    for (size_t i = 0; i < n; ++i) Ci[i] = g.Ci[i];
+}
+
 void FrameRenderer::shadeHits(const raytrace::SurfacePoint* hits, const ShadeVec* I, size_t n,
-                              int depth, ShadeVec* Ci) const {
+                              int depth, ShadeVec* Ci, const Shader* const* incident) const {
     const float open = camera_.shutterOpen();
     for (auto& [user, idx] : groupHits(hits, n)) {
         std::shared_ptr<const PrimitiveContext> ctx = trace_->primitive(user);
@@ -1720,6 +1784,12 @@ void FrameRenderer::shadeHits(const raytrace::SurfacePoint* hits, const ShadeVec
         GridServices services(prim.lights, frame_, prim.open, open, *prim.attrs, textures_.get(),
                               camera_);
         services.enableRays(this, ctx.get(), depth);
+        // The ray came through `incident`; seen from outside (against the normal) the
+        // surface's inside is opposite, from inside its outside.
+        const bool fromOutside = glm::dot(g.I[0], g.Ng[0]) < 0;
+        services.setVolumes(nullptr, incident ? incident[idx[0]] : nullptr,
+                            fromOutside ? prim.interior.get() : prim.exterior.get(),
+                            prim.interior.get(), prim.exterior.get());
         services.setAreaLights(&areaLights_);
         // Hits read the finished prepass's records only (and make none): what they get does
         // not depend on which bucket's rays found them first.

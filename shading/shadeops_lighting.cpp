@@ -226,7 +226,13 @@ void opTrace(Vm& vm, const Instr& in) {
         std::vector<float> dist(active.size());
         std::vector<ShadeVec> P = activeTriples(vm, in.args[0], active),
                               R = activeTriples(vm, in.args[1], active);
-        rays->trace(P.data(), R.data(), active.size(), out.data(), dist.data());
+        // The grid's geometric normals say which side each ray leaves into.
+        std::vector<ShadeVec> Ng;
+        const ShadingGrid& g = vm.grid();
+        if (g.Ng.size() >= vm.points())
+            for (size_t i : active) Ng.push_back(g.Ng[i]);
+        rays->trace(P.data(), R.data(), active.size(), out.data(), dist.data(), true,
+                    Ng.empty() ? nullptr : Ng.data());
     }
     for (size_t k = 0; k < active.size(); ++k) setVec(vm, in.dst, active[k], out[k]);
 }

@@ -100,6 +100,16 @@ void opSurface(Vm& vm, const Instr& in) {
     answer(vm, in, found, v);
 }
 
+// atmosphere("param", var), incident(...), opposite(...): a parameter of a volume shader
+// around the surface being shaded (RISpec 3.2 §15.7).
+template <VolumeRole kRole>
+void opVolume(Vm& vm, const Instr& in) {
+    ShaderValue v;
+    const Shader* volume = vm.services() ? vm.services()->volume(kRole) : nullptr;
+    bool found = volume && volume->parameter(vm.str(in.args[0]), v);
+    answer(vm, in, found, v);
+}
+
 }  // namespace
 
 void addMessageBuiltins(std::vector<Builtin>& out) {
@@ -111,6 +121,9 @@ void addMessageBuiltins(std::vector<Builtin>& out) {
     out.push_back({"surface", A::Float, {A::String, A::Output}, opSurface});
     // In a surface shader: the displacement shader's outputs (it ran first on the same grid).
     out.push_back({"displacement", A::Float, {A::String, A::Output}, opSurface});
+    out.push_back({"atmosphere", A::Float, {A::String, A::Output}, opVolume<VolumeRole::Atmosphere>});
+    out.push_back({"incident", A::Float, {A::String, A::Output}, opVolume<VolumeRole::Incident>});
+    out.push_back({"opposite", A::Float, {A::String, A::Output}, opVolume<VolumeRole::Opposite>});
 }
 
 }  // namespace reyes::sl

@@ -111,8 +111,12 @@ public:
     /// The colour seen along each ray from P[i] in direction R[i] (the hit surface's shader;
     /// black unless `shade`), and the distance to the hit (a very large value when nothing is
     /// hit).
+    /// `originNormals` (optional): the geometric normals where the rays leave, which decide the
+    /// volume each ray crosses (along the normal: the Exterior shader's, against it: the
+    /// Interior's), applied to the colour it brings back.
     virtual void trace(const ShadeVec* P, const ShadeVec* R, size_t n, ShadeVec* colour,
-                       float* distance, bool shade = true) const = 0;
+                       float* distance, bool shade = true,
+                       const ShadeVec* originNormals = nullptr) const = 0;
     /// Indirect diffuse light at each point (one bounce, from the irradiance cache or brute
     /// force), scaled like diffuse(): a white surface under a uniform environment of 1 gets 1.
     virtual void indirectDiffuse(const ShadeVec* P, const ShadeVec* N, size_t n,
@@ -127,8 +131,18 @@ public:
     }
 };
 
+/// The volume shaders a surface's messages ask about (RISpec 3.2 §15.7): the atmosphere, the
+/// volume the incident ray came through (the atmosphere for camera rays; a traced ray's
+/// Interior or Exterior), and the one on the other side of the surface (its Interior seen
+/// from outside, its Exterior from inside).
+enum class VolumeRole { Atmosphere, Incident, Opposite };
+
+class Shader;
+
 class ShadingServices {
 public:
+    /// The volume shader in `role` for the grid being shaded; null when there is none.
+    virtual const Shader* volume(VolumeRole role) const { return nullptr; }
     /// Ray-traced queries; null when the renderer has no trace scene (the shadeops then answer
     /// their neutral values).
     virtual const RayServices* rays() const { return nullptr; }
@@ -166,6 +180,9 @@ public:
     virtual void run(ShadingGrid& grid, const ShadingServices& services) const = 0;
     /// True when the shader calls the built-in `name` (the renderer plans passes by it).
     virtual bool calls(const std::string& name) const { return false; }
+    /// The value of its parameter `name` as bound (or its default), for message passing from
+    /// other shaders; false if it has none of that name.
+    virtual bool parameter(const std::string& name, ShaderValue& out) const { return false; }
 };
 
 /// A light source bound to its parameters and coordinate system.

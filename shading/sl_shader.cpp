@@ -266,6 +266,33 @@ public:
         return false;
     }
 
+    bool parameter(const std::string& name, ShaderValue& out) const override {
+        const sl::Program& p = *shader_->program;
+        const sl::ShaderParam* param = nullptr;
+        for (const sl::ShaderParam& sp : p.params)
+            if (sp.name == name) param = &sp;
+        if (!param) return false;
+        // Its default (which may read globals: those of a one-point grid) and the binding.
+        ShadingGrid one;
+        one.nu = one.nv = 0;
+        sl::Vm vm(p, one, nullptr);
+        vm.shaderToCurrent = binding_.shaderToCurrent;
+        vm.runDefaults(&binding_.bound);
+        binding_.apply(vm);
+        const sl::RegInfo& ri = p.regs[size_t(param->reg)];
+        out = ShaderValue{};
+        if (ri.type == sl::Type::String) {
+            out.strings = {vm.str(param->reg)};
+            return true;
+        }
+        const size_t comps = size_t(sl::components(ri.type));
+        for (int e = 0; e < ri.elements(); ++e) {
+            const float* d = vm.data(param->reg, e);
+            out.floats.insert(out.floats.end(), d, d + comps);
+        }
+        return true;
+    }
+
 private:
     // The program, or a variant with the uniform parameters that varying primitive variables
     // of this grid bind to made varying (RenderMan binds them point by point).

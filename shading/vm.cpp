@@ -173,8 +173,13 @@ void Vm::gatherRays(const Instr& begin, GatherState& st) {
         R[k] = sinT * std::cos(phi) * t + sinT * std::sin(phi) * b + cosT * axis;
     }
     const RayServices* rays = services_ ? services_->rays() : nullptr;
-    if (rays && !active.empty())
-        rays->trace(P.data(), R.data(), active.size(), colour.data(), dist.data(), wantColour);
+    if (rays && !active.empty()) {
+        std::vector<ShadeVec> Ng;
+        if (grid_.Ng.size() >= n_)
+            for (size_t i : active) Ng.push_back(grid_.Ng[i]);
+        rays->trace(P.data(), R.data(), active.size(), colour.data(), dist.data(), wantColour,
+                    Ng.empty() ? nullptr : Ng.data());
+    }
     st.hit.assign(n_, 0);
     for (size_t k = 0; k < active.size(); ++k) {
         const size_t i = active[k];

@@ -281,3 +281,103 @@ TEST_CASE("transmission \"Os\" dims shadows by the occluder's opacity", "[trace]
     CHECK(r.channel(0, 5, 2, 0) == Approx(0.5f).epsilon(1e-4));
     CHECK(r.channel(0, 35, 2, 0) == Approx(1.0f).epsilon(1e-4));
 }
+
+TEST_CASE("Interior and Exterior shaders attenuate traced rays by the side they leave into",
+          "[trace][volume]") {
+    // A mirror and a see-through surface at depth 10 facing the camera (wound so that their
+    // normal points at it), constant walls 15 units in front and behind: reflected rays run 15
+    // units along the surface's normal (the Exterior), straight-through rays 15 units against
+    // it (the Interior).
+    TempDir dir("volumes");
+    dir.write("straight.sl",
+              "surface straight() {\n"
+              "    if (Ng . I > 0) Ci = color(0, 0, 1);  // it must face the camera\n"
+              "    else Ci = trace(P, normalize(I));\n"
+              "}\n");
+    auto scene = [&](const std::string& surface, const std::string& volumes) {
+        return render("Option \"searchpath\" \"shader\" [\"" + dir.path.string() + ":@\"]\n" +
+                      orthoView(8, 8, 1, 1) + "WorldBegin\n"
+                      "AttributeBegin\n  Surface \"constant\"\n  Color [0.2 0.4 0.8]\n"
+                      "  Polygon \"P\" [-50 -50 -5  50 -50 -5  50 50 -5  -50 50 -5]\n"
+                      "  Polygon \"P\" [-50 -50 25  50 -50 25  50 50 25  -50 50 25]\n"
+                      "AttributeEnd\n" + volumes + surface +
+                      "Polygon \"P\" [-5 -5 10  -5 5 10  5 5 10  5 -5 10]\nWorldEnd\n");
+    };
+    const float wall[3] = {0.2f, 0.4f, 0.8f};
+    auto fogged = [&](int c, const float background[3], float distance) {
+        const float d = 1 - std::exp(-15.0f / distance);
+        return wall[c] + (background[c] - wall[c]) * d;
+    };
+    const float red[3] = {1, 0, 0}, green[3] = {0, 1, 0};
+    const std::string exterior = "Exterior \"fog\" \"distance\" [10] \"background\" [1 0 0]\n";
+    const std::string interior = "Interior \"fog\" \"distance\" [5] \"background\" [0 1 0]\n";
+    const std::string mirror = "Surface \"mirror\" \"Ks\" [0]\n",
+                      straight = "Surface \"straight\"\n";
+    auto reflected = scene(mirror, exterior + interior),
+         through = scene(straight, exterior + interior),
+         reflectedInside = scene(mirror, interior), throughOutside = scene(straight, exterior);
+    INFO(reflected.diagnostics << through.diagnostics);
+    REQUIRE(reflected.errors == 0);
+    REQUIRE(through.errors == 0);
+    for (int c = 0; c < 3; ++c) {
+        CHECK(reflected.channel(0, 4, 4, c) == Approx(fogged(c, red, 10)).epsilon(1e-3));
+        CHECK(through.channel(0, 4, 4, c) == Approx(fogged(c, green, 5)).epsilon(1e-3));
+        // Each ray crosses only its own side's volume.
+        CHECK(reflectedInside.channel(0, 4, 4, c) == Approx(wall[c]).epsilon(1e-4));
+        CHECK(throughOutside.channel(0, 4, 4, c) == Approx(wall[c]).epsilon(1e-4));
+    }
+}
+
+TEST_CASE("atmosphere(), incident() and opposite() read the volume shaders around a surface",
+          "[trace][volume][messages]") {
+    TempDir dir("volumemessages");
+    // The camera's grid: its atmosphere (which its incident ray crossed) and its Interior.
+    dir.write("asks.sl",
+              "surface asks() {\n"
+              "    float a = -1, i = -1, o = -1, none = -1;\n"
+              "    float fa = atmosphere(\"distance\", a), fi = incident(\"distance\", i);\n"
+              "    float fo = opposite(\"distance\", o), fn = opposite(\"nosuch\", none);\n"
+              "    Ci = color(fa * a, fi * i, fo * o) + (fn + 1 + none) * 1000;\n"
+              "}\n");
+    // A surface hit by a traced ray: the volume that ray crossed.
+    dir.write("hitasks.sl",
+              "surface hitasks() {\n"
+              "    float i = -1;\n"
+              "    float fi = incident(\"distance\", i);\n"
+              "    color bg = 0;\n"
+              "    incident(\"background\", bg);\n"
+              "    Ci = color(fi * i / 1000, comp(bg, 1), 0);\n"
+              "}\n");
+    auto asks = [&](const std::string& polygon) {
+        return render("Option \"searchpath\" \"shader\" [\"" + dir.path.string() + ":@\"]\n" +
+                      orthoView(8, 8, 1, 1) + "WorldBegin\n"
+                      "Atmosphere \"fog\" \"distance\" [1e9]\n"
+                      "Interior \"fog\" \"distance\" [7]\n"
+                      "Exterior \"fog\" \"distance\" [3]\n"
+                      "Surface \"asks\"\nPolygon \"P\" [" + polygon + "]\nWorldEnd\n");
+    };
+    // Seen from outside (its normal towards the camera) and from inside (wound the other way).
+    auto r = asks("-5 -5 10  -5 5 10  5 5 10  5 -5 10"), inside = asks("-5 -5 10  5 -5 10  5 5 10  -5 5 10");
+    INFO(r.diagnostics);
+    REQUIRE(r.errors == 0);
+    // The atmosphere fogs by 1 - exp(-10 / 1e9): nothing measurable.
+    CHECK(r.channel(0, 4, 4, 0) == Approx(1e9).epsilon(1e-4));
+    CHECK(r.channel(0, 4, 4, 1) == Approx(1e9).epsilon(1e-4));
+    CHECK(r.channel(0, 4, 4, 2) == Approx(7).epsilon(1e-4));
+    CHECK(inside.channel(0, 4, 4, 2) == Approx(3).epsilon(1e-4));
+
+    auto hit = render("Option \"searchpath\" \"shader\" [\"" + dir.path.string() + ":@\"]\n" +
+                      orthoView(8, 8, 1, 1) + "WorldBegin\n"
+                      "AttributeBegin\n  Surface \"hitasks\"\n"
+                      "  Polygon \"P\" [-50 -50 -5  50 -50 -5  50 50 -5  -50 50 -5]\nAttributeEnd\n"
+                      "Exterior \"fog\" \"distance\" [1000] \"background\" [0 0.5 0]\n"
+                      "Surface \"mirror\" \"Ks\" [0]\n"
+                      "Polygon \"P\" [-5 -5 10  -5 5 10  5 5 10  5 -5 10]\nWorldEnd\n");
+    INFO(hit.diagnostics);
+    REQUIRE(hit.errors == 0);
+    // Red: 1000 / 1000 fogged over 15 units; green: the background read by message, fogged
+    // toward the same background (0.5 either way).
+    const float d = 1 - std::exp(-15.0f / 1000);
+    CHECK(hit.channel(0, 4, 4, 0) == Approx(1 - d).epsilon(1e-3));
+    CHECK(hit.channel(0, 4, 4, 1) == Approx(0.5).epsilon(1e-3));
+}
