@@ -22,7 +22,7 @@ target_include_directories(shading PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(shading PUBLIC glm::glm PRIVATE OpenEXR::OpenEXR Imath::Imath PNG::PNG TIFF::TIFF)
 
 reyes_add_module_tests(NAME shading_tests
-    SOURCES grid_derivatives_test.cpp sl_parser_test.cpp vm_test.cpp texture_filter_test.cpp
+    SOURCES grid_derivatives_test.cpp sl_parser_test.cpp vm_test.cpp texture_filter_test.cpp builtins_test.cpp
     LIBS shading)
 
 if(REYES_FUZZ)
