@@ -4,6 +4,8 @@
 #include <cmath>
 #include <cstdio>
 
+#include <glm/gtc/matrix_transform.hpp>
+
 #include "shading/shadeops.h"
 #include "shading/vm.h"
 
@@ -430,6 +432,37 @@ void opSetcomp(Vm& vm, const Instr& in) {
     });
 }
 
+// setcomp(output matrix m, row, column, value).
+void opSetcompMatrix(Vm& vm, const Instr& in) {
+    const int m = in.args[0];
+    vm.forActive([&](size_t i) {
+        int r = std::clamp(int(at(vm, in.args[1], vm.varying(in.args[1]) ? i : 0)), 0, 3);
+        int c = std::clamp(int(at(vm, in.args[2], vm.varying(in.args[2]) ? i : 0)), 0, 3);
+        at(vm, m, vm.varying(m) ? i : 0, r * 4 + c) = at(vm, in.args[3], vm.varying(in.args[3]) ? i : 0);
+    });
+}
+
+// translate(m, t), rotate(m, angle, axis), scale(m, s): m with that transformation applied
+// before it, as the RI calls compose theirs with the current transformation (radians).
+enum class MatrixOp { Translate, Rotate, Scale };
+template <MatrixOp K>
+void opMatrixCompose(Vm& vm, const Instr& in) {
+    const int m = in.args[0];
+    vm.forResult(in.dst, [&](size_t i) {
+        glm::mat4 r = matrixAt(vm, m, vm.varying(m) ? i : 0);
+        const int v = in.args.back();
+        ShadeVec x = vec(vm, v, vm.varying(v) ? i : 0);
+        if (K == MatrixOp::Translate) r = glm::translate(r, x);
+        if (K == MatrixOp::Scale) r = glm::scale(r, x);
+        if (K == MatrixOp::Rotate) {
+            float angle = at(vm, in.args[1], vm.varying(in.args[1]) ? i : 0);
+            if (glm::length(x) > 0) r = glm::rotate(r, angle, glm::normalize(x));
+        }
+        float* d = vm.data(in.dst) + i * vm.stride(in.dst);
+        for (int k = 0; k < 16; ++k) d[k] = r[k / 4][k % 4];
+    });
+}
+
 // ptlined(P0, P1, Q): the distance from Q to the segment P0 P1.
 void opPtlined(Vm& vm, const Instr& in) {
     vm.forResult(in.dst, [&](size_t i) {
@@ -492,6 +525,10 @@ void addMoreGeometryBuiltins(std::vector<Builtin>& out) {
     out.push_back({"setycomp", A::Void, {A::Output, A::Float}, opSetcomp<1>});
     out.push_back({"setzcomp", A::Void, {A::Output, A::Float}, opSetcomp<2>});
     out.push_back({"setcomp", A::Void, {A::Output, A::Float, A::Float}, opSetcomp<-1>});
+    out.push_back({"setcomp", A::Void, {A::Output, A::Float, A::Float, A::Float}, opSetcompMatrix});
+    out.push_back({"translate", A::Matrix, {A::Matrix, A::Point}, opMatrixCompose<MatrixOp::Translate>});
+    out.push_back({"rotate", A::Matrix, {A::Matrix, A::Float, A::Point}, opMatrixCompose<MatrixOp::Rotate>});
+    out.push_back({"scale", A::Matrix, {A::Matrix, A::Point}, opMatrixCompose<MatrixOp::Scale>});
     out.push_back({"ptlined", A::Float, {A::Point, A::Point, A::Point}, opPtlined});
     out.push_back({"rotate", A::Point, {A::Point, A::Float, A::Point, A::Point}, opRotatePoint});
     out.push_back({"determinant", A::Float, {A::Matrix}, opDeterminant});
