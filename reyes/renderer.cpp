@@ -690,6 +690,10 @@ void FrameRenderer::setup() {
             ic.minimumDistance = true;
             ic.accuracy = 1.5f;
         }
+        // Option "icache" "string distance" ["harmonic" | "minimum"]: R_i by eq. 2.13 or 2.14.
+        auto distance = v.find("icache:distance");
+        if (distance != v.end() && !distance->second.strings.empty())
+            ic.minimumDistance = distance->second.strings[0] == "minimum";
         ic.accuracy = std::max(1e-3f, number("accuracy", ic.accuracy));
         ic.minPixels = std::max(0.0f, number("minpixels", ic.minPixels));
         ic.maxPixels = std::max(ic.minPixels, number("maxpixels", ic.maxPixels));

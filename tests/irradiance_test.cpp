@@ -276,3 +276,21 @@ TEST_CASE("displaced surfaces keep their records on the undisplaced one (§3.2.3
     const double diff = reyes::test::absoluteDifference(flat.image(), rippled.image());
     CHECK(diff > 0.2);  // the ripples show (rays leave the displaced surface, bumps extrapolated)
 }
+
+TEST_CASE("Option \"icache\" \"string distance\": the minimum ray length packs records closer",
+          "[irradiance][options]") {
+    // R_i by eq. 2.14 (the shortest ray, near-tangent ones left out) is never more than the
+    // harmonic mean (eq. 2.13): smaller validity radii, more records, the same light.
+    TempDir dir("irradiance_distance");
+    const std::string folder = writeShader(dir);
+    const std::string scene = boxSceneWith(folder, "");
+    auto harmonic = render("Option \"icache\" \"string distance\" [\"harmonic\"]\n" + scene);
+    auto minimum = render("Option \"icache\" \"string distance\" [\"minimum\"]\n" + scene);
+    auto plain = render(scene);
+    INFO(minimum.diagnostics);
+    REQUIRE(minimum.errors == 0);
+    const double h = harmonic.stats->get("irradiance.records"), m = minimum.stats->get("irradiance.records");
+    CHECK(plain.stats->get("irradiance.records") == h);  // the default
+    CHECK(m > 1.05 * h);
+    CHECK(minimum.sum(0) == Approx(harmonic.sum(0)).epsilon(0.05));
+}
