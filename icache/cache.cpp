@@ -51,6 +51,11 @@ bool Cache::query(const Vec3& p, const Vec3& n, Interpolated& out, float smoothi
     // Most records a lookup meets are too far to count: reject them by distance alone, before
     // the weight's square roots.
     const float reach = validityRadius(settings_.weighting, accuracy, 1.0f);
+    // The octree's spheres are the validity at the largest smoothing; this query's is
+    // smaller by a constant factor (validity is linear in R_i): spheres scaled by it reject
+    // records out of reach before their memory is touched. (Neighbour clamping only ever
+    // shrinks R_i, so an indexed sphere still holds the record's current one.)
+    const float scale = reach / std::max(1e-30f, indexRadius(1.0f));
     octree_.lookup(p, [&](uint32_t id) {
         const Record& r = record(id);
         const Vec3 d = p - r.P;
@@ -60,7 +65,7 @@ bool Cache::query(const Vec3& p, const Vec3& n, Interpolated& out, float smoothi
         const float w = weight(settings_.weighting, accuracy, r, p, n);
         if (!(w > 0) || inFront(r, p, n, settings_.inFrontTolerance)) return;
         found.push_back({&r, w});
-    });
+    }, scale);
     if (found.size() > 1) std::sort(found.begin(), found.end(), [](const Contribution& a, const Contribution& b) {
         const Vec3 &pa = a.r->P, &pb = b.r->P;
         if (pa.x != pb.x) return pa.x < pb.x;

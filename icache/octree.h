@@ -8,6 +8,7 @@
 // lives, and each node publishes its reference count after the references (release/acquire).
 #pragma once
 
+#include <algorithm>
 #include <atomic>
 #include <cstdint>
 #include <deque>
@@ -27,10 +28,11 @@ class Octree {
     void insert(uint32_t id, const glm::vec3& centre, float radius);
 
     /// Calls f(id) for each record referenced on the way from the root to the leaf holding p
-    /// (Algorithm 9) whose sphere holds p (the spheres are kept beside the ids in the nodes,
-    /// so records that do not reach p are never touched).
+    /// (Algorithm 9) whose sphere, scaled by `scale` (at most 1: a query at a smaller radius
+    /// than the one indexed), holds p. The spheres are kept beside the ids in the nodes, so
+    /// records that do not reach p are never touched.
     template <class F>
-    void lookup(const glm::vec3& p, F&& f) const;
+    void lookup(const glm::vec3& p, F&& f, float scale = 1.0f) const;
 
     /// Calls f(id) (maybe more than once per id) for the records of every node a sphere
     /// overlaps: a superset of the records whose spheres overlap it. Writer side only.
@@ -65,7 +67,7 @@ class Octree {
     template <class F>
     static void visit(const Node& n, F& f);
     template <class F>
-    static void visitHolding(const Node& n, const glm::vec3& p, F& f);
+    static void visitHolding(const Node& n, const glm::vec3& p, float scale2, F& f);
     template <class F>
     void overlapsInto(const Node& n, const glm::vec3& c, float r, F& f) const;
 
@@ -96,23 +98,24 @@ void Octree::visit(const Node& n, F& f) {
 }
 
 template <class F>
-void Octree::visitHolding(const Node& n, const glm::vec3& p, F& f) {
+void Octree::visitHolding(const Node& n, const glm::vec3& p, float scale2, F& f) {
     const uint32_t count = n.count.load(std::memory_order_acquire);
     const Block* b = n.head.load(std::memory_order_acquire);
     for (uint32_t i = 0; i < count && b; ++i) {
         const uint32_t slot = i % kBlock;
         const glm::vec4& s = b->spheres[slot];
         const glm::vec3 d = p - glm::vec3(s);
-        if (glm::dot(d, d) <= s.w) f(b->ids[slot]);
+        if (glm::dot(d, d) <= s.w * scale2) f(b->ids[slot]);
         if (slot == kBlock - 1) b = b->next.load(std::memory_order_acquire);
     }
 }
 
 template <class F>
-void Octree::lookup(const glm::vec3& p, F&& f) const {
+void Octree::lookup(const glm::vec3& p, F&& f, float scale) const {
+    const float scale2 = std::min(scale, 1.0f) * std::min(scale, 1.0f);
     const Node* n = root_.load(std::memory_order_acquire);
     while (n) {
-        visitHolding(*n, p, f);
+        visitHolding(*n, p, scale2, f);
         if (std::abs(p.x - n->centre.x) > n->half || std::abs(p.y - n->centre.y) > n->half ||
             std::abs(p.z - n->centre.z) > n->half)
             return;
