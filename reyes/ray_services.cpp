@@ -1,9 +1,14 @@
 #include "reyes/ray_services.h"
 
+#include <algorithm>
+#include <cstdio>
+
 #include <cmath>
 #include <cstring>
 #include <limits>
 #include <vector>
+
+#include "shading/texture.h"
 
 namespace reyes {
 
@@ -174,7 +179,35 @@ namespace reyes {
 void TraceServices::indirectDiffuse(const ShadeVec* P, const ShadeVec* N, size_t n,
                                     const IndirectRequest& req, ShadeVec* out) const {
     const IrradianceContext* ic = irradiance_;
-    const ShadeVec background = ic ? ic->background : ShadeVec(0.0f);
+    const ShadeVec background = req.hasBackground ? req.background : ic ? ic->background : ShadeVec(0.0f);
+    // "environmentmap": escaping rays look it up, each over about its hemisphere cell.
+    std::shared_ptr<const TextureImage> environment;
+    if (!req.environmentMap.empty() && ic && ic->textures) {
+        std::string why;
+        environment = ic->textures->get(req.environmentMap, &why);
+        if (!environment && !why.empty())
+            std::fprintf(stderr, "reyes: warning: environment map \"%s\" %s; rays that escape "
+                                 "bring the background\n", req.environmentMap.c_str(), why.c_str());
+    }
+    const float cell = std::sqrt(6.2831853f / float(std::max(1, req.samples)));
+    const glm::mat3 envFromWorld(req.environmentFromWorld);
+    auto escaped = [&](const Vec3& dir) -> ShadeVec {
+        if (!environment) return background;
+        const Vec3 d = glm::normalize(envFromWorld * dir);
+        // environment()'s lat-long layout: +y up, s around from -z, t from the top.
+        TextureFootprint f;
+        f.s = 0.5f + std::atan2(d.x, -d.z) / 6.2831853f;
+        f.t = std::acos(std::clamp(d.y, -1.0f, 1.0f)) / 3.14159265f;
+        f.ds1 = cell / 6.2831853f;
+        f.dt2 = cell / 3.14159265f;
+        float rgba[4];
+        environment->filter(f, TextureFilter::Box, 0, rgba);
+        return ShadeVec(rgba[0], rgba[1], rgba[2]);
+    };
+    // A call with settings of its own reads and fills a cache of its own.
+    icache::Cache* cache = ic ? ic->cache : nullptr;
+    if (cache && ic->cacheFor && req.maxerror != 0)
+        cache = ic->cacheFor(false, req.maxerror, req, background, req.environmentMap);
     const Mat4& toCamera = scene_.worldToCamera();
     // The hemisphere sampler the cache calls: rays from the fine surface (offset past its
     // coarse one), radiance at the hits = direct light x diffuse reflectance (§4.3).
@@ -195,7 +228,7 @@ void TraceServices::indirectDiffuse(const ShadeVec* P, const ShadeVec* N, size_t
             const raytrace::Ray r = surfaceRay(Pw, Nw, dirs[k], req.maxdist, raytrace::kTraceRays);
             raytrace::Hit h = scene_.rays().intersect(r);
             if (!h.valid()) {
-                samples[k] = icache::RadianceSample{background, std::numeric_limits<float>::infinity()};
+                samples[k] = icache::RadianceSample{escaped(dirs[k]), std::numeric_limits<float>::infinity()};
                 continue;
             }
             samples[k].r = std::max(h.t, 1e-6f);
@@ -209,7 +242,7 @@ void TraceServices::indirectDiffuse(const ShadeVec* P, const ShadeVec* N, size_t
                                     ic ? ic->level : 1, req.samples, req.maxerror);
         for (size_t h = 0; h < hits.size(); ++h) samples[which[h]].L = L[h];
     };
-    const bool cached = ic && ic->cache && req.maxerror != 0;
+    const bool cached = cache && req.maxerror != 0;
     // Points in bit-reversed order of their index, a hierarchical order over the grid (book
     // §3.1, Fig. 3.1 b): the first records spread out over it, the rest fill between them.
     std::vector<size_t> order;
@@ -248,7 +281,7 @@ void TraceServices::indirectDiffuse(const ShadeVec* P, const ShadeVec* N, size_t
         }
         const uint32_t seed = pointSeed(P[i], ic ? ic->owner : 0u);
         icache::Interpolated q;
-        const bool found = cached && ic->cache->query(Precord, Nw, q, ic->smoothing, ic->visible,
+        const bool found = cached && cache->query(Precord, Nw, q, ic->smoothing, ic->visible,
                                                       bumped ? &Nshade : nullptr);
         if (found) {
             out[i] = q.E * (1.0f / 3.14159265f);
@@ -278,19 +311,19 @@ void TraceServices::indirectDiffuse(const ShadeVec* P, const ShadeVec* N, size_t
         // seen.
         if (ic->maybeVisible && !ic->maybeVisible(P[i])) {
             icache::Interpolated loose;
-            out[i] = ic->finalPass && ic->cache->query(Precord, Nw, loose, 4 * ic->smoothing, ic->visible)
+            out[i] = ic->finalPass && cache->query(Precord, Nw, loose, 4 * ic->smoothing, ic->visible)
                          ? loose.E * (1.0f / 3.14159265f)
                          : ShadeVec(0.0f);
             continue;
         }
         // Algorithm 5: none reaches the point, a record is made here.
         const float pixel = ic->pixelSize ? ic->pixelSize(P[i]) : 0.0f;
-        icache::Record rec = ic->cache->make(Precord, Nw, pixel, sampler, seed, 0, req.samples);
+        icache::Record rec = cache->make(Precord, Nw, pixel, sampler, seed, 0, req.samples);
         rec.owner = ic->owner;
         // Neighbour clamping changes only this bucket's own records: others' are read by
         // buckets running meanwhile, and must stay as they were when those started.
         const uint32_t owner = ic->owner;
-        ic->cache->insert(rec, ic->visible,
+        cache->insert(rec, ic->visible,
                           [owner](const icache::Record& r) { return r.owner == owner; });
         if (ic->created) ic->created->fetch_add(1, std::memory_order_relaxed);
         out[i] = (bumped ? icache::extrapolate(rec, Precord, Nshade) : rec.E) * (1.0f / 3.14159265f);
@@ -304,6 +337,8 @@ namespace reyes {
 void TraceServices::cachedOcclusion(const ShadeVec* P, const ShadeVec* N, size_t n,
                                     const OcclusionRequest& req, float* out) const {
     const IrradianceContext* ic = irradiance_;
+    icache::Cache* cache = ic->occlusion;
+    if (ic->cacheFor) cache = ic->cacheFor(true, req.maxerror, req, ShadeVec(0.0f), std::string());
     // Visibility samples: 1 where a ray escapes (within maxdist), 0 where it hits (eq. 3.1).
     icache::HemisphereSampler sampler = [&](const Vec3& Pw, const Vec3& Nw,
                                             const std::vector<Vec3>& dirs,
@@ -326,13 +361,13 @@ void TraceServices::cachedOcclusion(const ShadeVec* P, const ShadeVec* N, size_t
         }
         Nw /= len;
         icache::Interpolated q;
-        if (ic->occlusion->query(Pw, Nw, q, ic->smoothing, ic->visible)) {
+        if (cache->query(Pw, Nw, q, ic->smoothing, ic->visible)) {
             out[i] = std::clamp(1.0f - q.E.x / 3.14159265f, 0.0f, 1.0f);
             continue;
         }
         if (ic->maybeVisible && !ic->maybeVisible(P[i])) {
             icache::Interpolated loose;
-            out[i] = ic->finalPass && ic->occlusion->query(Pw, Nw, loose, 4 * ic->smoothing, ic->visible)
+            out[i] = ic->finalPass && cache->query(Pw, Nw, loose, 4 * ic->smoothing, ic->visible)
                          ? std::clamp(1.0f - loose.E.x / 3.14159265f, 0.0f, 1.0f)
                          : 0.0f;
             continue;
@@ -349,11 +384,11 @@ void TraceServices::cachedOcclusion(const ShadeVec* P, const ShadeVec* N, size_t
             continue;
         }
         const float pixel = ic->pixelSize ? ic->pixelSize(P[i]) : 0.0f;
-        icache::Record rec = ic->occlusion->make(Pw, Nw, pixel, sampler, pointSeed(P[i], ic->owner ^ 0x0cc1u),
+        icache::Record rec = cache->make(Pw, Nw, pixel, sampler, pointSeed(P[i], ic->owner ^ 0x0cc1u),
                                                  0, req.samples);
         rec.owner = ic->owner;
         const uint32_t owner = ic->owner;
-        ic->occlusion->insert(rec, ic->visible,
+        cache->insert(rec, ic->visible,
                               [owner](const icache::Record& r) { return r.owner == owner; });
         out[i] = std::clamp(1.0f - rec.E.x / 3.14159265f, 0.0f, 1.0f);
     }

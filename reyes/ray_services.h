@@ -45,6 +45,12 @@ class HitShader {
 struct IrradianceContext {
     icache::Cache* cache = nullptr;  ///< null: every point samples its own hemisphere
     icache::Cache* occlusion = nullptr;  ///< the same for occlusion() (visibility records)
+    /// The cache of a call whose own settings differ from the frame's (its accuracy,
+    /// weighting, spacing limits, what escaping rays bring); null: such calls use `cache`.
+    std::function<icache::Cache*(bool occlusion, float accuracy, const CacheOverrides& o,
+                                 const ShadeVec& background, const std::string& environment)>
+        cacheFor;
+    class TextureCache* textures = nullptr;  ///< environment maps for rays that escape
     uint32_t owner = 0;
     std::function<bool(const icache::Record&)> visible;
     std::function<float(const ShadeVec& cameraP)> pixelSize;

@@ -13,6 +13,7 @@
 #include <cmath>
 #include <filesystem>
 #include <map>
+#include <tuple>
 #include <mutex>
 #include <set>
 
@@ -384,6 +385,7 @@ class FrameRenderer : public RayProvider, public HitShader {
         ic.cache = irradiance_.get();
         ic.occlusion = occlusion_.get();
         ic.background = irradianceBackground_;
+        ic.textures = textures_.get();
         return ic;
     }
     void saveCache() {
@@ -478,6 +480,26 @@ class FrameRenderer : public RayProvider, public HitShader {
     int bounces_ = 1;
     std::vector<std::unique_ptr<icache::Cache>> bounceCaches_;
     ShadeVec irradianceBackground_{0.0f};
+    // Caches of calls whose own settings differ from the frame's, by those settings (made at
+    // first use; not written to the cache file).
+    icache::Settings icacheSettings_;
+    struct CallCacheKey {
+        bool occlusion;
+        float accuracy;
+        int weighting;
+        float minPixels, maxPixels;
+        float background[3];
+        std::string environment;
+        auto tied() const {
+            return std::tie(occlusion, accuracy, weighting, minPixels, maxPixels, background[0],
+                            background[1], background[2], environment);
+        }
+        bool operator<(const CallCacheKey& o) const { return tied() < o.tied(); }
+    };
+    mutable std::mutex callCachesMutex_;
+    mutable std::map<CallCacheKey, std::unique_ptr<icache::Cache>> callCaches_;
+    icache::Cache* callCache(bool occlusion, float maxerror, const CacheOverrides& o,
+                             const ShadeVec& background, const std::string& environment) const;
     static constexpr int kPrepass = 0, kFinalPass = 1, kVisibilityPass = 2;
     // The visibility pass's farthest depth per pixel of the crop window (FLT_MAX: empty).
     std::vector<float> visibleDepth_;
@@ -708,6 +730,7 @@ void FrameRenderer::setup() {
             irradiance_ = std::make_unique<icache::Cache>(ic);
             occlusion_ = std::make_unique<icache::Cache>(ic);
         }
+        icacheSettings_ = ic;
         bounces_ = std::clamp(int(number("bounces", 1)), 1, 8);
         bounceCaches_.resize(size_t(bounces_));  // [0] unused: the first level is irradiance_
         for (int level = 1; level < bounces_ && irradiance_; ++level) {
@@ -1542,10 +1565,49 @@ void addEmission(const PrimState& prim, ShadingGrid& g) {
         if (glm::dot(g.N[i], g.I[i]) < 0) g.Ci[i] += g.Oi[i] * intensity * colour;
 }
 
+icache::Cache* FrameRenderer::callCache(bool occlusion, float maxerror, const CacheOverrides& o,
+                                        const ShadeVec& background,
+                                        const std::string& environment) const {
+    icache::Cache* frameCache = occlusion ? occlusion_.get() : irradiance_.get();
+    if (!frameCache) return nullptr;
+    // The call's settings over the frame's: "weight" picks the weighting (Tabellion's
+    // kappa 1.5 where Ward's a is 0.25, inversely proportional to it); "maxerror" the
+    // accuracy; "minpixeldist"/"maxpixeldist" the spacing limits.
+    icache::Settings s = icacheSettings_;
+    const icache::Weighting w = o.weighting == 0   ? icache::Weighting::Ward
+                                : o.weighting == 1 ? icache::Weighting::Tabellion
+                                                   : s.weighting;
+    if (w != s.weighting) {
+        s.accuracy = 1.5f * 0.25f / s.accuracy;  // a <-> kappa
+        s.minimumDistance = w == icache::Weighting::Tabellion;
+        s.weighting = w;
+    }
+    if (maxerror > 0)
+        s.accuracy = w == icache::Weighting::Ward ? maxerror : 1.5f * 0.25f / maxerror;
+    if (o.minPixels >= 0) s.minPixels = o.minPixels;
+    if (o.maxPixels >= 0) s.maxPixels = std::max(o.minPixels >= 0 ? o.minPixels : s.minPixels, o.maxPixels);
+    const ShadeVec frameBackground = occlusion ? ShadeVec(0.0f) : irradianceBackground_;
+    if (s.weighting == icacheSettings_.weighting && s.accuracy == icacheSettings_.accuracy &&
+        s.minPixels == icacheSettings_.minPixels && s.maxPixels == icacheSettings_.maxPixels &&
+        background == frameBackground && environment.empty())
+        return frameCache;
+    CallCacheKey key{occlusion, s.accuracy, int(s.weighting), s.minPixels, s.maxPixels,
+                     {background.x, background.y, background.z}, environment};
+    std::lock_guard lock(callCachesMutex_);
+    auto& slot = callCaches_[key];
+    if (!slot) slot = std::make_unique<icache::Cache>(s);
+    return slot.get();
+}
+
 IrradianceContext FrameRenderer::irradianceFor(const Bucket& b) const {
     IrradianceContext ic;
     ic.cache = irradiance_.get();
     ic.occlusion = occlusion_.get();
+    ic.cacheFor = [this](bool occlusion, float maxerror, const CacheOverrides& o,
+                         const ShadeVec& background, const std::string& environment) {
+        return callCache(occlusion, maxerror, o, background, environment);
+    };
+    ic.textures = textures_.get();
     // A bucket starts when the buckets above and to its left are done, so the records of
     // every bucket (i', j') with i' <= i and j' <= j are in the cache before it starts, and no
     // others are certain to be: it sees exactly those (and its own), whatever the threads.
@@ -1696,6 +1758,7 @@ void FrameRenderer::hitRadiance(const raytrace::SurfacePoint* hits, const ShadeV
             IrradianceContext next = context ? *context : IrradianceContext{};
             next.level = level + 1;
             next.cache = size_t(level) < bounceCaches_.size() ? bounceCaches_[size_t(level)].get() : nullptr;
+            next.cacheFor = nullptr;  // deeper levels: the frame's caches per level
             next.smoothing = 1;
             next.created = next.interpolated = nullptr;
             const TraceScene& ts = *trace_;
@@ -1800,6 +1863,11 @@ void FrameRenderer::shadeHits(const raytrace::SurfacePoint* hits, const ShadeVec
         IrradianceContext ic;
         ic.cache = irradiance_.get();
         ic.occlusion = occlusion_.get();
+        ic.cacheFor = [this](bool occlusion, float maxerror, const CacheOverrides& o,
+                             const ShadeVec& background, const std::string& environment) {
+            return callCache(occlusion, maxerror, o, background, environment);
+        };
+        ic.textures = textures_.get();
         // (During the prepass the cache is still filling: hits then sample for themselves.)
         const bool prepassDone = pass_ == kFinalPass;
         ic.visible = [prepassDone](const icache::Record& r) {
@@ -1916,6 +1984,13 @@ void FrameRenderer::render() {
         if (trace_) trace_->report(*st);
         if (irradiance_) {
             st->add("irradiance.records", int64_t(irradiance_->size()));
+            {
+                std::lock_guard lock(callCachesMutex_);
+                int64_t callRecords = 0;
+                for (const auto& [key, cache] : callCaches_) callRecords += int64_t(cache->size());
+                st->add("irradiance.call_caches", int64_t(callCaches_.size()));
+                st->add("irradiance.call_records", callRecords);
+            }
             st->add("irradiance.records_made", int64_t(recordsCreated_.load()));
             st->add("irradiance.interpolated", int64_t(recordsInterpolated_.load()));
             st->add("irradiance.prepass_records", int64_t(prepassRecords_));

@@ -3,6 +3,8 @@
 // give their documented neutral values (trace: black, transmission: fully visible,
 // occlusion: none).
 #include <algorithm>
+#include <atomic>
+#include <cstdio>
 #include <cmath>
 
 #include "shading/shadeops.h"
@@ -129,6 +131,25 @@ void opTransmission(Vm& vm, const Instr& in) {
     for (size_t k = 0; k < active.size(); ++k) setVec(vm, in.dst, active[k], out[k]);
 }
 
+// The cache options both calls take: "weight", "minpixeldist", "maxpixeldist". True when
+// `name` was one of them.
+bool cacheOption(Vm& vm, const std::string& name, int value, CacheOverrides& o) {
+    const bool isString = vm.program().regs[size_t(value)].type == Type::String;
+    if (name == "weight" && isString) {
+        const std::string& w = vm.str(value);
+        if (w == "ward") o.weighting = 0;
+        else if (w == "tabellion") o.weighting = 1;
+        return true;
+    }
+    if (isString) return false;
+    // (Negative values: unset, the frame's.)
+    const float v = at(vm, value, 0);
+    if (name == "minpixeldist") o.minPixels = v >= 0 ? v : o.minPixels;
+    else if (name == "maxpixeldist") o.maxPixels = v >= 0 ? v : o.maxPixels;
+    else return false;
+    return true;
+}
+
 // occlusion(P, N, samples [, "maxdist", d, "coneangle", a]): the blocked fraction of a
 // cosine-weighted cone of rays (brute force; the irradiance cache answers it later).
 void opOcclusion(Vm& vm, const Instr& in) {
@@ -140,6 +161,7 @@ void opOcclusion(Vm& vm, const Instr& in) {
         req.samples = std::max(1, int(at(vm, in.args[2], 0)));
         for (size_t k = 3; k + 1 < in.args.size(); k += 2) {
             const std::string& name = vm.str(in.args[k]);
+            if (cacheOption(vm, name, in.args[k + 1], req)) continue;
             if (name == "maxdist") req.maxdist = at(vm, in.args[k + 1], 0);
             else if (name == "coneangle") req.coneangle = at(vm, in.args[k + 1], 0);
             else if (name == "maxerror") req.maxerror = at(vm, in.args[k + 1], 0);
@@ -160,11 +182,34 @@ void opIndirectdiffuse(Vm& vm, const Instr& in) {
     if (rays && !active.empty()) {
         IndirectRequest req;
         req.samples = std::max(1, int(at(vm, in.args[2], 0)));
+        std::string environmentSpace = "world";
         for (size_t k = 3; k + 1 < in.args.size(); k += 2) {
             const std::string& name = vm.str(in.args[k]);
-            if (name == "maxdist") req.maxdist = at(vm, in.args[k + 1], 0);
-            else if (name == "maxerror") req.maxerror = at(vm, in.args[k + 1], 0);
-            else if (name == "samples") req.samples = std::max(1, int(at(vm, in.args[k + 1], 0)));
+            const int value = in.args[k + 1];
+            if (cacheOption(vm, name, value, req)) continue;
+            const Type type = vm.program().regs[size_t(value)].type;
+            if (type == Type::String) {
+                if (name == "environmentmap") req.environmentMap = vm.str(value);
+                else if (name == "environmentspace") environmentSpace = vm.str(value);
+                continue;
+            }
+            if ((name == "environmentcolor" || name == "background") && components(type) == 3) {
+                req.hasBackground = true;
+                req.background = vec(vm, value, 0);
+            } else if (name == "maxdist") {
+                req.maxdist = at(vm, value, 0);
+            } else if (name == "maxerror") {
+                req.maxerror = at(vm, value, 0);
+            } else if (name == "samples") {
+                req.samples = std::max(1, int(at(vm, value, 0)));
+            }
+        }
+        if (!req.environmentMap.empty() && environmentSpace != "world" &&
+            !vm.services()->transformMatrix("world", environmentSpace, req.environmentFromWorld)) {
+            static std::atomic<bool> warned{false};
+            if (!warned.exchange(true))
+                std::fprintf(stderr, "%s: warning: unknown environmentspace \"%s\"; world\n",
+                             in.loc.str().c_str(), environmentSpace.c_str());
         }
         std::vector<ShadeVec> P = activeTriples(vm, in.args[0], active),
                               N = activeTriples(vm, in.args[1], active);

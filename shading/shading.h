@@ -69,8 +69,16 @@ struct ShaderValue {
     std::vector<std::string> strings;
 };
 
+/// A call's own cache settings (PRMan's names), where they differ from the frame's Option
+/// "icache": such calls read and fill a cache of their own.
+struct CacheOverrides {
+    int weighting = -1;          ///< "weight": 0 "ward", 1 "tabellion"; -1: the frame's
+    float minPixels = -1;        ///< "minpixeldist": record spacing at least (pixels)
+    float maxPixels = -1;        ///< "maxpixeldist": at most
+};
+
 /// occlusion()'s options (RISpec-era PRMan names).
-struct OcclusionRequest {
+struct OcclusionRequest : CacheOverrides {
     int samples = 16;
     float maxdist = 1e30f;
     float coneangle = 1.5707963f;  ///< half-angle of the cone around N
@@ -79,9 +87,16 @@ struct OcclusionRequest {
 };
 
 /// indirectdiffuse()'s options (PRMan names).
-struct IndirectRequest {
+struct IndirectRequest : CacheOverrides {
     int samples = 64;
     float maxdist = 1e30f;
+    /// What rays that escape bring: "environmentmap" (a lat-long map, looked up with the
+    /// ray's direction in "environmentspace", world by default), else "environmentcolor"
+    /// (or "background"), else the frame's Option "icache" "color background".
+    std::string environmentMap;
+    glm::mat4 environmentFromWorld{1.0f};
+    bool hasBackground = false;
+    ShadeVec background{0.0f};
     /// The irradiance cache's accuracy (Ward's a); negative: the renderer's setting; 0: no
     /// cache (every point samples its own hemisphere).
     float maxerror = -1;

@@ -6,6 +6,11 @@
 #include <cstdio>
 #include <fstream>
 
+#include <ImfChannelList.h>
+#include <ImfFrameBuffer.h>
+#include <ImfHeader.h>
+#include <ImfOutputFile.h>
+
 #include "tests/render_harness.h"
 
 using namespace reyes;
@@ -293,4 +298,112 @@ TEST_CASE("Option \"icache\" \"string distance\": the minimum ray length packs r
     CHECK(plain.stats->get("irradiance.records") == h);  // the default
     CHECK(m > 1.05 * h);
     CHECK(minimum.sum(0) == Approx(harmonic.sum(0)).epsilon(0.05));
+}
+
+namespace {
+
+// A lat-long environment map (2:1) whose columns s in [0.25, 0.75] (the directions towards -z,
+// at the middle of environment()'s layout) are `front` and the rest `back`.
+void writeFrontBackMap(const std::string& path, const float front[3], const float back[3]) {
+    const int w = 64, h = 32;
+    Imf::Header header(w, h);
+    for (const char* c : {"R", "G", "B"}) header.channels().insert(c, Imf::Channel(Imf::FLOAT));
+    std::vector<float> px[3];
+    for (int c = 0; c < 3; ++c) px[c].resize(size_t(w * h));
+    for (int y = 0; y < h; ++y)
+        for (int x = 0; x < w; ++x) {
+            const float s = (float(x) + 0.5f) / float(w);
+            for (int c = 0; c < 3; ++c) px[c][size_t(y * w + x)] = s > 0.25f && s < 0.75f ? front[c] : back[c];
+        }
+    Imf::FrameBuffer fb;
+    const char* names[3] = {"R", "G", "B"};
+    for (int c = 0; c < 3; ++c)
+        fb.insert(names[c], Imf::Slice(Imf::FLOAT, reinterpret_cast<char*>(px[c].data()), sizeof(float),
+                                       sizeof(float) * size_t(w)));
+    Imf::OutputFile out(path.c_str(), header);
+    out.setFrameBuffer(fb);
+    out.writePixels(h);
+}
+
+}  // namespace
+
+TEST_CASE("indirectdiffuse's own \"environmentmap\", \"environmentspace\" and \"environmentcolor\"",
+          "[irradiance][options]") {
+    // A lone plane facing the camera (-z): every ray escapes towards -z, where the map is
+    // `front`; in a space turned half round about y it looks at `back`. E / pi is what the
+    // rays bring, through the cache and without it.
+    TempDir dir("irradiance_environment");
+    const float front[3] = {0.6f, 0.3f, 0.1f}, back[3] = {0.05f, 0.2f, 0.9f};
+    writeFrontBackMap((dir.path / "sky.exr").string(), front, back);
+    dir.write("sky.sl",
+              "surface sky(string map = \"\"; string space = \"world\"; color bg = 0;\n"
+              "            float maxerror = -1) {\n"
+              "    normal Nf = faceforward(normalize(N), I);\n"
+              "    Oi = 1;\n"
+              "    if (map != \"\")\n"
+              "        Ci = indirectdiffuse(P, Nf, 256, \"maxerror\", maxerror, \"environmentmap\", map,\n"
+              "                             \"environmentspace\", space);\n"
+              "    else\n"
+              "        Ci = indirectdiffuse(P, Nf, 64, \"maxerror\", maxerror, \"environmentcolor\", bg);\n"
+              "}\n");
+    const std::string map = (dir.path / "sky.tex").string();
+    auto scene = [&](const std::string& params) {
+        return render("Option \"searchpath\" \"shader\" [\"" + dir.path.string() + ":@\"]\n"
+                      "MakeLatLongEnvironment \"" + (dir.path / "sky.exr").string() + "\" \"" + map +
+                      "\" \"box\" 1 1\n"
+                      "Format 16 16 1\nProjection \"perspective\" \"fov\" [40]\nTranslate 0 0 3\n"
+                      "WorldBegin\nAttributeBegin\n  Rotate 180 0 1 0\n  CoordinateSystem \"turned\"\n"
+                      "AttributeEnd\nSurface \"sky\" " + params +
+                      "\nPolygon \"P\" [-5 -5 0  5 -5 0  5 5 0  -5 5 0]\nWorldEnd\n");
+    };
+    for (const char* maxerror : {"-1", "0"}) {
+        const std::string me = std::string(" \"maxerror\" [") + maxerror + "]";
+        auto world = scene("\"map\" [\"" + map + "\"]" + me),
+             turned = scene("\"map\" [\"" + map + "\"] \"space\" [\"turned\"]" + me),
+             colour = scene("\"bg\" [0.4 0.5 0.6]" + me);
+        INFO(world.diagnostics << turned.diagnostics);
+        REQUIRE(world.errors == 0);
+        REQUIRE(turned.errors == 0);
+        for (int c = 0; c < 3; ++c) {
+            // (The horizon's few rays blend the two halves a little.)
+            CHECK(world.channel(0, 8, 8, c) == Approx(front[c]).epsilon(0.03));
+            CHECK(turned.channel(0, 8, 8, c) == Approx(back[c]).epsilon(0.03));
+            CHECK(colour.channel(0, 8, 8, c) == Approx(0.4f + 0.1f * float(c)).epsilon(1e-4));
+        }
+    }
+}
+
+TEST_CASE("indirectdiffuse's own \"maxerror\", \"minpixeldist\" and \"weight\" fill caches of their own",
+          "[irradiance][options]") {
+    TempDir dir("irradiance_callcache");
+    const std::string folder = writeShader(dir);
+    dir.write("callopts.sl",
+              "surface callopts(float maxerror = -1; float minpixeldist = -1; string weight = \"\") {\n"
+              "    normal Nf = faceforward(normalize(N), I);\n"
+              "    Oi = 1;\n"
+              "    Ci = Cs * indirectdiffuse(P, Nf, 128, \"maxerror\", maxerror,\n"
+              "                              \"minpixeldist\", minpixeldist, \"weight\", weight);\n"
+              "}\n");
+    auto with = [&](const std::string& params) {
+        return render(boxSceneWith(folder, "", "Surface \"callopts\" " + params));
+    };
+    auto plain = with(""), fine = with("\"maxerror\" [0.1]"), coarse = with("\"maxerror\" [0.4]"),
+         spaced = with("\"minpixeldist\" [6]"), tabellion = with("\"weight\" [\"tabellion\"]"),
+         brute = with("\"maxerror\" [0]");
+    INFO(plain.diagnostics << tabellion.diagnostics);
+    REQUIRE(plain.errors == 0);
+    REQUIRE(tabellion.errors == 0);
+    auto records = [](const reyes::test::Rendered& r) {
+        return r.stats->get("irradiance.records") + r.stats->get("irradiance.call_records");
+    };
+    // No settings of its own: the frame's cache; each of the others: a cache of its own.
+    CHECK(plain.stats->get("irradiance.call_caches") == 0);
+    CHECK(fine.stats->get("irradiance.call_caches") == 1);
+    CHECK(fine.stats->get("irradiance.records") == 0);
+    CHECK(records(fine) > 2 * records(coarse));
+    CHECK(records(spaced) < 0.7 * records(plain));
+    CHECK(tabellion.stats->get("irradiance.call_records") > 0);
+    // The light stays what brute force says.
+    const double truth = brute.sum(0);
+    for (const auto* r : {&plain, &fine, &coarse, &spaced, &tabellion}) CHECK(r->sum(0) == Approx(truth).epsilon(0.05));
 }
