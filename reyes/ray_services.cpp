@@ -178,7 +178,15 @@ namespace reyes {
 
 void TraceServices::indirectDiffuse(const ShadeVec* P, const ShadeVec* N, size_t n,
                                     const IndirectRequest& req, ShadeVec* out) const {
-    const IrradianceContext* ic = irradiance_;
+    // A call's own "bounces" travels with the context its hits see.
+    IrradianceContext withBounces;
+    if (irradiance_ && req.bounces > 0 && irradiance_->level == 1) {
+        withBounces = *irradiance_;
+        withBounces.bounces = req.bounces;
+    }
+    const IrradianceContext* ic = req.bounces > 0 && irradiance_ && irradiance_->level == 1
+                                      ? &withBounces
+                                      : irradiance_;
     const ShadeVec background = req.hasBackground ? req.background : ic ? ic->background : ShadeVec(0.0f);
     // "environmentmap": escaping rays look it up, each over about its hemisphere cell.
     std::shared_ptr<const TextureImage> environment;

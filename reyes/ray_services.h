@@ -57,6 +57,7 @@ struct IrradianceContext {
     ShadeVec background{0.0f};  ///< what rays that hit nothing bring
     float smoothing = 1;
     int level = 1;  ///< the bounce this cache is for (§4.3.2: one cache per level)
+    int bounces = 0;  ///< a call's own "bounces" (0: the frame's Option "icache" "bounces")
     /// False where a camera-space point is certainly hidden (behind what a depth pass saw in
     /// its pixel): no record is made for it. Null: every point may be visible.
     std::function<bool(const ShadeVec& cameraP)> maybeVisible;

@@ -478,7 +478,24 @@ class FrameRenderer : public RayProvider, public HitShader {
     std::unique_ptr<icache::Cache> irradiance_, occlusion_;
     // Option "icache" "int bounces": one cache per level below the first (§4.3.2).
     int bounces_ = 1;
+    static constexpr int kMaxBounces = 8;
     std::vector<std::unique_ptr<icache::Cache>> bounceCaches_;
+    mutable std::mutex bounceMutex_;
+    /// The cache of bounce `level` (1: the second; §4.3.2: the accuracy eased by sqrt 2 per
+    /// level), made at first use.
+    icache::Cache* bounceCache(int level) const {
+        if (!irradiance_ || level < 1 || level >= kMaxBounces) return nullptr;
+        std::lock_guard lock(bounceMutex_);
+        auto& slot = const_cast<std::unique_ptr<icache::Cache>&>(bounceCaches_[size_t(level)]);
+        if (!slot) {
+            icache::Settings deeper = icacheSettings_;
+            const float ease = std::pow(std::sqrt(2.0f), float(level));
+            deeper.accuracy = deeper.weighting == icache::Weighting::Ward ? deeper.accuracy * ease
+                                                                          : deeper.accuracy / ease;
+            slot = std::make_unique<icache::Cache>(deeper);
+        }
+        return slot.get();
+    }
     ShadeVec irradianceBackground_{0.0f};
     // Caches of calls whose own settings differ from the frame's, by those settings (made at
     // first use; not written to the cache file).
@@ -731,14 +748,11 @@ void FrameRenderer::setup() {
             occlusion_ = std::make_unique<icache::Cache>(ic);
         }
         icacheSettings_ = ic;
-        bounces_ = std::clamp(int(number("bounces", 1)), 1, 8);
-        bounceCaches_.resize(size_t(bounces_));  // [0] unused: the first level is irradiance_
-        for (int level = 1; level < bounces_ && irradiance_; ++level) {
-            icache::Settings deeper = ic;
-            const float ease = std::pow(std::sqrt(2.0f), float(level));
-            deeper.accuracy = ic.weighting == icache::Weighting::Ward ? ic.accuracy * ease : ic.accuracy / ease;
-            bounceCaches_[size_t(level)] = std::make_unique<icache::Cache>(deeper);
-        }
+        bounces_ = std::clamp(int(number("bounces", 1)), 1, kMaxBounces);
+        // [0] unused: the first level is irradiance_. Levels past the Option's are made when a
+        // call's own "bounces" first reaches them.
+        bounceCaches_.resize(size_t(kMaxBounces));
+        for (int level = 1; level < bounces_ && irradiance_; ++level) bounceCache(level);
         // Option "icache" "string file" ["shot.#4f.icache"] "string mode" ["r"|"w"|"rw"]: read
         // the records at the start of the frame, write them at its end. A file that cannot be
         // read is reported and ignored: the render computes what it needs.
@@ -1754,10 +1768,12 @@ void FrameRenderer::hitRadiance(const raytrace::SurfacePoint* hits, const ShadeV
         services.setAreaLights(&areaLights_);
         // Below the last bounce, the hits' own indirect light from the next level's cache,
         // with half the rays and the accuracy eased by sqrt 2 (§4.3.2).
-        if (level < bounces_) {
+        // (A call's own "bounces" over the Option's.)
+        const int levels = context && context->bounces > 0 ? context->bounces : bounces_;
+        if (level < levels) {
             IrradianceContext next = context ? *context : IrradianceContext{};
             next.level = level + 1;
-            next.cache = size_t(level) < bounceCaches_.size() ? bounceCaches_[size_t(level)].get() : nullptr;
+            next.cache = bounceCache(level);
             next.cacheFor = nullptr;  // deeper levels: the frame's caches per level
             next.smoothing = 1;
             next.created = next.interpolated = nullptr;

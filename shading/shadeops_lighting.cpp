@@ -202,6 +202,8 @@ void opIndirectdiffuse(Vm& vm, const Instr& in) {
                 req.maxerror = at(vm, value, 0);
             } else if (name == "samples") {
                 req.samples = std::max(1, int(at(vm, value, 0)));
+            } else if (name == "bounces") {
+                req.bounces = std::clamp(int(at(vm, value, 0)), 0, 8);
             }
         }
         if (!req.environmentMap.empty() && environmentSpace != "world" &&

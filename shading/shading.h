@@ -97,6 +97,7 @@ struct IndirectRequest : CacheOverrides {
     glm::mat4 environmentFromWorld{1.0f};
     bool hasBackground = false;
     ShadeVec background{0.0f};
+    int bounces = 0;  ///< "bounces": levels of indirect light (0: the frame's)
     /// The irradiance cache's accuracy (Ward's a); negative: the renderer's setting; 0: no
     /// cache (every point samples its own hemisphere).
     float maxerror = -1;

@@ -407,3 +407,30 @@ TEST_CASE("indirectdiffuse's own \"maxerror\", \"minpixeldist\" and \"weight\" f
     const double truth = brute.sum(0);
     for (const auto* r : {&plain, &fine, &coarse, &spaced, &tabellion}) CHECK(r->sum(0) == Approx(truth).epsilon(0.05));
 }
+
+TEST_CASE("indirectdiffuse's own \"bounces\" is the Option's, call by call", "[irradiance][bounces][options]") {
+    TempDir dir("irradiance_callbounces");
+    const std::string folder = writeShader(dir);
+    dir.write("bounced.sl",
+              "surface bounced(float bounces = 0) {\n"
+              "    normal Nf = faceforward(normalize(N), I);\n"
+              "    Oi = 1;\n"
+              "    Ci = Cs * indirectdiffuse(P, Nf, 128, \"bounces\", bounces);\n"
+              "}\n");
+    const std::string scene = boxScene(folder, 128, -1, 32);
+    auto with = [&](const std::string& option, const std::string& params) {
+        std::string s = scene;
+        const size_t at = s.find("Surface \"indirectonly\"");
+        s.replace(at, s.find('\n', at) - at, "Surface \"bounced\" " + params);
+        return render(option + s);
+    };
+    auto option2 = with("Option \"icache\" \"int bounces\" [2]\n", ""),
+         call2 = with("", "\"bounces\" [2]"), one = with("", ""),
+         callOverOption = with("Option \"icache\" \"int bounces\" [3]\n", "\"bounces\" [2]");
+    INFO(call2.diagnostics);
+    REQUIRE(call2.errors == 0);
+    // The same caches and rays: the same image.
+    CHECK(reyes::test::differingValues(option2.image(), call2.image()) == 0);
+    CHECK(reyes::test::differingValues(option2.image(), callOverOption.image()) == 0);
+    CHECK(call2.sum(0) > 1.15 * one.sum(0));
+}
