@@ -60,7 +60,8 @@ struct FrameScene {
     int frameNumber = 0;
     std::vector<FramePrimitive> primitives;
     std::vector<FrameLight> lights;
-    /// CoordinateSystem names: their transformation to world space.
+    /// CoordinateSystem names: their transformation to camera space (the current transformation
+    /// then the camera's, where each was declared).
     std::map<std::string, MotionTransform> spaces;
 };
 

@@ -11,6 +11,7 @@
 #include <cfloat>
 #include <chrono>
 #include <cmath>
+#include <cstdio>
 #include <filesystem>
 #include <map>
 #include <tuple>
@@ -324,7 +325,7 @@ class GridServices : public ShadingServices {
         }
         auto it = frame_.spaces.find(name);
         if (it != frame_.spaces.end()) {
-            m = frame_.worldToCamera.at(open_) * it->second.at(open_);
+            m = it->second.at(open_);  // (kept as object to camera where it was declared)
             return true;
         }
         return false;
@@ -393,6 +394,11 @@ class FrameRenderer : public RayProvider, public HitShader {
             std::string why;
             if (!irradiance_->save(icacheFile_, &why))
                 diag_.report(ErrorCode::System, Severity::Error, SourceLoc{}, "icache: " + why);
+            // Calls with settings of their own: a file each beside it.
+            std::lock_guard lock(callCachesMutex_);
+            for (const auto& [key, cache] : callCaches_)
+                if (!cache->save(key.file(icacheFile_), &why))
+                    diag_.report(ErrorCode::System, Severity::Error, SourceLoc{}, "icache: " + why);
         }
     }
 
@@ -506,10 +512,23 @@ class FrameRenderer : public RayProvider, public HitShader {
         int weighting;
         float minPixels, maxPixels;
         float background[3];
-        std::string environment;
+        std::string environment, space;
         auto tied() const {
             return std::tie(occlusion, accuracy, weighting, minPixels, maxPixels, background[0],
-                            background[1], background[2], environment);
+                            background[1], background[2], environment, space);
+        }
+        /// Its cache file: the frame's name and a hash of the settings.
+        std::string file(const std::string& frameFile) const {
+            char text[512];
+            std::snprintf(text, sizeof text, "%d %.9g %d %.9g %.9g %.9g %.9g %.9g ", occlusion ? 1 : 0,
+                          double(accuracy), weighting, double(minPixels), double(maxPixels),
+                          double(background[0]), double(background[1]), double(background[2]));
+            uint64_t h = 1469598103934665603ull;  // FNV-1a
+            for (const std::string& part : {std::string(text), environment, std::string("|"), space})
+                for (unsigned char c : part) h = (h ^ c) * 1099511628211ull;
+            char suffix[32];
+            std::snprintf(suffix, sizeof suffix, ".%016llx", static_cast<unsigned long long>(h));
+            return frameFile + suffix;
         }
         bool operator<(const CallCacheKey& o) const { return tied() < o.tied(); }
     };
@@ -526,8 +545,9 @@ class FrameRenderer : public RayProvider, public HitShader {
     float smoothing_ = 1.5f;
     double prepassSeconds_ = 0;
     size_t prepassRecords_ = 0, loadedRecords_ = 0;
+    mutable size_t loadedCallRecords_ = 0;  // (callCachesMutex_)
     std::string icacheFile_;
-    bool icacheWrite_ = false;
+    bool icacheWrite_ = false, icacheRead_ = false;
     mutable std::atomic<uint64_t> recordsCreated_{0}, recordsInterpolated_{0};
 };
 
@@ -762,6 +782,7 @@ void FrameRenderer::setup() {
         if (file != v.end() && !file->second.strings.empty() && irradiance_) {
             icacheFile_ = substituteFrame(file->second.strings[0], frame_.frameNumber);
             icacheWrite_ = m.find('w') != std::string::npos;
+            icacheRead_ = m.find('r') != std::string::npos;
             if (m.find('r') != std::string::npos && std::filesystem::exists(icacheFile_)) {
                 std::string why;
                 if (!irradiance_->load(icacheFile_, &why)) {
@@ -1603,13 +1624,27 @@ icache::Cache* FrameRenderer::callCache(bool occlusion, float maxerror, const Ca
     const ShadeVec frameBackground = occlusion ? ShadeVec(0.0f) : irradianceBackground_;
     if (s.weighting == icacheSettings_.weighting && s.accuracy == icacheSettings_.accuracy &&
         s.minPixels == icacheSettings_.minPixels && s.maxPixels == icacheSettings_.maxPixels &&
-        background == frameBackground && environment.empty())
+        background == frameBackground && environment.empty() && o.coordsystem.empty())
         return frameCache;
     CallCacheKey key{occlusion, s.accuracy, int(s.weighting), s.minPixels, s.maxPixels,
-                     {background.x, background.y, background.z}, environment};
+                     {background.x, background.y, background.z}, environment, o.coordsystem};
     std::lock_guard lock(callCachesMutex_);
     auto& slot = callCaches_[key];
-    if (!slot) slot = std::make_unique<icache::Cache>(s);
+    if (!slot) {
+        slot = std::make_unique<icache::Cache>(s);
+        // With a cache file, its records come from a file of their own (before any bucket
+        // can add to it: what every bucket sees does not depend on which asked first).
+        if (icacheRead_ && !icacheFile_.empty()) {
+            const std::string file = key.file(icacheFile_);
+            std::string why;
+            if (std::filesystem::exists(file) && !slot->load(file, &why)) {
+                diag_.report(ErrorCode::System, Severity::Warning, SourceLoc{},
+                             "icache: " + why + "; computing the cache anew");
+                slot = std::make_unique<icache::Cache>(s);
+            }
+            loadedCallRecords_ += slot->size();
+        }
+    }
     return slot.get();
 }
 
@@ -2006,6 +2041,7 @@ void FrameRenderer::render() {
                 for (const auto& [key, cache] : callCaches_) callRecords += int64_t(cache->size());
                 st->add("irradiance.call_caches", int64_t(callCaches_.size()));
                 st->add("irradiance.call_records", callRecords);
+                st->add("irradiance.loaded_call_records", int64_t(loadedCallRecords_));
             }
             st->add("irradiance.records_made", int64_t(recordsCreated_.load()));
             st->add("irradiance.interpolated", int64_t(recordsInterpolated_.load()));

@@ -619,3 +619,24 @@ TEST_CASE("raster and NDC spaces; displacement() messages", "[render][shading][s
             CHECK(p[kB] == Approx(0.25));
         }
 }
+
+TEST_CASE("CoordinateSystem spaces under a camera transformation", "[render][shading][spaces]") {
+    // A named space declared at (1, 2, 3) in a world the camera looks at from elsewhere: its
+    // origin is (1, 2, 3) in world space whatever the camera's own transformation.
+    ShaderDir dir;
+    dir.write("origin.sl", R"(
+        surface origin() {
+            Ci = color transform("here", "world", point (0, 0, 0));
+            Oi = 1;
+        })");
+    Rendered r = render(orthoCamera(16, 1, dir.option()) + "Translate 0.5 -0.25 4\nRotate 20 0 1 0\n"
+                        "WorldBegin\nAttributeBegin\nTranslate 1 2 3\nCoordinateSystem \"here\"\n"
+                        "AttributeEnd\nSurface \"origin\"\n"
+                        "Polygon \"P\" [-9 -9 0  9 -9 0  9 9 0  -9 9 0]\nWorldEnd\n");
+    INFO(r.diagnostics);
+    REQUIRE(r.errors == 0);
+    const float* p = r.image().pixel(8, 8);
+    CHECK(p[kR] == Approx(1).margin(1e-4));
+    CHECK(p[kG] == Approx(2).margin(1e-4));
+    CHECK(p[kB] == Approx(3).margin(1e-4));
+}
