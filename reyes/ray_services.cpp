@@ -217,6 +217,12 @@ void TraceServices::indirectDiffuse(const ShadeVec* P, const ShadeVec* N, size_t
     if (cache && ic->cacheFor && req.maxerror != 0)
         cache = ic->cacheFor(false, req.maxerror, req, background, req.environmentMap);
     const Mat4& toCamera = scene_.worldToCamera();
+    // "coordsystem": the cache's records live in that space (rigid, or uniformly scaled):
+    // points and normals go there for the cache, its hemisphere directions come back to
+    // world for the rays, and ray lengths are scaled to its units.
+    const bool spaced = !req.coordsystem.empty();
+    const CacheSpace space(spaced ? req.cacheFromWorld : glm::mat4(1.0f));
+    bool inCacheSpace = false;  // set while the cache samples a record
     // The hemisphere sampler the cache calls: rays from the fine surface (offset past its
     // coarse one), radiance at the hits = direct light x diffuse reflectance (§4.3).
     // Where the rays of the point being sampled leave from: the surface itself, or on a
@@ -226,22 +232,25 @@ void TraceServices::indirectDiffuse(const ShadeVec* P, const ShadeVec* N, size_t
     icache::HemisphereSampler sampler = [&](const Vec3& recordP, const Vec3& recordN,
                                             const std::vector<Vec3>& dirs,
                                             std::vector<icache::RadianceSample>& samples) {
-        const Vec3 Pw = fromDisplaced ? rayOrigin : recordP;
-        const Vec3 Nw = fromDisplaced ? rayNormal : recordN;
+        const bool convert = inCacheSpace && spaced;
+        const Vec3 Pw = fromDisplaced ? rayOrigin : convert ? space.pointToWorld(recordP) : recordP;
+        const Vec3 Nw = fromDisplaced ? rayNormal : convert ? space.normalToWorld(recordN) : recordN;
+        const float lengthToCache = convert ? space.lengthScale : 1.0f;
         scene_.occlusionRays.fetch_add(dirs.size(), std::memory_order_relaxed);
         std::vector<raytrace::SurfacePoint> hits;
         std::vector<ShadeVec> I;
         std::vector<size_t> which;
         for (size_t k = 0; k < dirs.size(); ++k) {
-            const raytrace::Ray r = surfaceRay(Pw, Nw, dirs[k], req.maxdist, raytrace::kTraceRays);
+            const Vec3 dir = convert ? space.directionToWorld(dirs[k]) : dirs[k];
+            const raytrace::Ray r = surfaceRay(Pw, Nw, dir, req.maxdist, raytrace::kTraceRays);
             raytrace::Hit h = scene_.rays().intersect(r);
             if (!h.valid()) {
-                samples[k] = icache::RadianceSample{escaped(dirs[k]), std::numeric_limits<float>::infinity()};
+                samples[k] = icache::RadianceSample{escaped(dir), std::numeric_limits<float>::infinity()};
                 continue;
             }
-            samples[k].r = std::max(h.t, 1e-6f);
+            samples[k].r = std::max(h.t, 1e-6f) * lengthToCache;
             hits.push_back(cameraHit(r, h));
-            I.push_back(transformVector(toCamera, dirs[k]));
+            I.push_back(transformVector(toCamera, dir));
             which.push_back(k);
         }
         std::vector<ShadeVec> L(hits.size(), ShadeVec(0.0f));
@@ -288,9 +297,13 @@ void TraceServices::indirectDiffuse(const ShadeVec* P, const ShadeVec* N, size_t
             rayNormal = Nshade;
         }
         const uint32_t seed = pointSeed(P[i], ic ? ic->owner : 0u);
+        // Where the cache sees the point (its own space with "coordsystem").
+        const Vec3 Pc = spaced ? space.pointToCache(Precord) : Precord;
+        const Vec3 Nc = spaced ? space.normalToCache(Nw) : Nw;
+        const Vec3 Nsc = spaced ? space.normalToCache(Nshade) : Nshade;
         icache::Interpolated q;
-        const bool found = cached && cache->query(Precord, Nw, q, ic->smoothing, ic->visible,
-                                                      bumped ? &Nshade : nullptr);
+        const bool found = cached && cache->query(Pc, Nc, q, ic->smoothing, ic->visible,
+                                                  bumped ? &Nsc : nullptr);
         if (found) {
             out[i] = q.E * (1.0f / 3.14159265f);
             if (ic->interpolated) ic->interpolated->fetch_add(1, std::memory_order_relaxed);
@@ -319,14 +332,16 @@ void TraceServices::indirectDiffuse(const ShadeVec* P, const ShadeVec* N, size_t
         // seen.
         if (ic->maybeVisible && !ic->maybeVisible(P[i])) {
             icache::Interpolated loose;
-            out[i] = ic->finalPass && cache->query(Precord, Nw, loose, 4 * ic->smoothing, ic->visible)
+            out[i] = ic->finalPass && cache->query(Pc, Nc, loose, 4 * ic->smoothing, ic->visible)
                          ? loose.E * (1.0f / 3.14159265f)
                          : ShadeVec(0.0f);
             continue;
         }
         // Algorithm 5: none reaches the point, a record is made here.
         const float pixel = ic->pixelSize ? ic->pixelSize(P[i]) : 0.0f;
-        icache::Record rec = cache->make(Precord, Nw, pixel, sampler, seed, 0, req.samples);
+        inCacheSpace = true;
+        icache::Record rec = cache->make(Pc, Nc, pixel * space.lengthScale, sampler, seed, 0, req.samples);
+        inCacheSpace = false;
         rec.owner = ic->owner;
         // Neighbour clamping changes only this bucket's own records: others' are read by
         // buckets running meanwhile, and must stay as they were when those started.
@@ -334,7 +349,7 @@ void TraceServices::indirectDiffuse(const ShadeVec* P, const ShadeVec* N, size_t
         cache->insert(rec, ic->visible,
                           [owner](const icache::Record& r) { return r.owner == owner; });
         if (ic->created) ic->created->fetch_add(1, std::memory_order_relaxed);
-        out[i] = (bumped ? icache::extrapolate(rec, Precord, Nshade) : rec.E) * (1.0f / 3.14159265f);
+        out[i] = (bumped ? icache::extrapolate(rec, Pc, Nsc) : rec.E) * (1.0f / 3.14159265f);
     }
 }
 
@@ -347,15 +362,21 @@ void TraceServices::cachedOcclusion(const ShadeVec* P, const ShadeVec* N, size_t
     const IrradianceContext* ic = irradiance_;
     icache::Cache* cache = ic->occlusion;
     if (ic->cacheFor) cache = ic->cacheFor(true, req.maxerror, req, ShadeVec(0.0f), std::string());
+    // "coordsystem": records in that space, as for indirectdiffuse.
+    const bool spaced = !req.coordsystem.empty();
+    const CacheSpace space(spaced ? req.cacheFromWorld : glm::mat4(1.0f));
     // Visibility samples: 1 where a ray escapes (within maxdist), 0 where it hits (eq. 3.1).
-    icache::HemisphereSampler sampler = [&](const Vec3& Pw, const Vec3& Nw,
+    icache::HemisphereSampler sampler = [&](const Vec3& Pc, const Vec3& Nc,
                                             const std::vector<Vec3>& dirs,
                                             std::vector<icache::RadianceSample>& samples) {
         scene_.occlusionRays.fetch_add(dirs.size(), std::memory_order_relaxed);
+        const Vec3 Pw = spaced ? space.pointToWorld(Pc) : Pc;
+        const Vec3 Nw = spaced ? space.normalToWorld(Nc) : Nc;
         for (size_t k = 0; k < dirs.size(); ++k) {
-            const raytrace::Ray r = surfaceRay(Pw, Nw, dirs[k], req.maxdist, raytrace::kTraceRays);
+            const Vec3 dir = spaced ? space.directionToWorld(dirs[k]) : dirs[k];
+            const raytrace::Ray r = surfaceRay(Pw, Nw, dir, req.maxdist, raytrace::kTraceRays);
             raytrace::Hit h = scene_.rays().intersect(r);
-            samples[k] = h.valid() ? icache::RadianceSample{ShadeVec(0.0f), std::max(h.t, 1e-6f)}
+            samples[k] = h.valid() ? icache::RadianceSample{ShadeVec(0.0f), std::max(h.t, 1e-6f) * space.lengthScale}
                                    : icache::RadianceSample{ShadeVec(1.0f), std::numeric_limits<float>::infinity()};
         }
     };
@@ -368,14 +389,16 @@ void TraceServices::cachedOcclusion(const ShadeVec* P, const ShadeVec* N, size_t
             continue;
         }
         Nw /= len;
+        const Vec3 Pc = spaced ? space.pointToCache(Pw) : Pw;
+        const Vec3 Nc = spaced ? space.normalToCache(Nw) : Nw;
         icache::Interpolated q;
-        if (cache->query(Pw, Nw, q, ic->smoothing, ic->visible)) {
+        if (cache->query(Pc, Nc, q, ic->smoothing, ic->visible)) {
             out[i] = std::clamp(1.0f - q.E.x / 3.14159265f, 0.0f, 1.0f);
             continue;
         }
         if (ic->maybeVisible && !ic->maybeVisible(P[i])) {
             icache::Interpolated loose;
-            out[i] = ic->finalPass && cache->query(Pw, Nw, loose, 4 * ic->smoothing, ic->visible)
+            out[i] = ic->finalPass && cache->query(Pc, Nc, loose, 4 * ic->smoothing, ic->visible)
                          ? std::clamp(1.0f - loose.E.x / 3.14159265f, 0.0f, 1.0f)
                          : 0.0f;
             continue;
@@ -392,12 +415,11 @@ void TraceServices::cachedOcclusion(const ShadeVec* P, const ShadeVec* N, size_t
             continue;
         }
         const float pixel = ic->pixelSize ? ic->pixelSize(P[i]) : 0.0f;
-        icache::Record rec = cache->make(Pw, Nw, pixel, sampler, pointSeed(P[i], ic->owner ^ 0x0cc1u),
-                                                 0, req.samples);
+        icache::Record rec = cache->make(Pc, Nc, pixel * space.lengthScale, sampler,
+                                         pointSeed(P[i], ic->owner ^ 0x0cc1u), 0, req.samples);
         rec.owner = ic->owner;
         const uint32_t owner = ic->owner;
-        cache->insert(rec, ic->visible,
-                              [owner](const icache::Record& r) { return r.owner == owner; });
+        cache->insert(rec, ic->visible, [owner](const icache::Record& r) { return r.owner == owner; });
         out[i] = std::clamp(1.0f - rec.E.x / 3.14159265f, 0.0f, 1.0f);
     }
 }

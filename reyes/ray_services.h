@@ -4,6 +4,7 @@
 // shading time (shutter open: shading happens before visibility, book §3.3).
 #pragma once
 
+#include <cmath>
 #include <cstdint>
 #include <functional>
 
@@ -37,6 +38,27 @@ class HitShader {
     virtual void hitRadiance(const raytrace::SurfacePoint* hits, const ShadeVec* I, size_t n,
                              ShadeVec* L, const struct IrradianceContext* context, int level,
                              int samples, float maxerror, ShadeVec* reflectance = nullptr) const = 0;
+};
+
+/// A cache's own space ("coordsystem"): world points, normals and directions there and back,
+/// and how lengths scale (rigid or uniformly scaled spaces).
+struct CacheSpace {
+    glm::mat4 toCache, toWorld;
+    glm::mat3 normalsToCache, normalsToWorld;
+    float lengthScale;  ///< a world length in the cache's units
+    explicit CacheSpace(const glm::mat4& fromWorld)
+        : toCache(fromWorld),
+          toWorld(glm::inverse(fromWorld)),
+          normalsToCache(glm::transpose(glm::inverse(glm::mat3(fromWorld)))),
+          normalsToWorld(glm::transpose(glm::mat3(fromWorld))),
+          lengthScale(std::cbrt(std::fabs(glm::determinant(glm::mat3(fromWorld))))) {}
+    glm::vec3 pointToCache(const glm::vec3& p) const { return glm::vec3(toCache * glm::vec4(p, 1.0f)); }
+    glm::vec3 pointToWorld(const glm::vec3& p) const { return glm::vec3(toWorld * glm::vec4(p, 1.0f)); }
+    glm::vec3 normalToCache(const glm::vec3& n) const { return glm::normalize(normalsToCache * n); }
+    glm::vec3 normalToWorld(const glm::vec3& n) const { return glm::normalize(normalsToWorld * n); }
+    glm::vec3 directionToWorld(const glm::vec3& d) const {
+        return glm::normalize(glm::mat3(toWorld) * d);
+    }
 };
 
 /// What indirectDiffuse() needs of the renderer for one grid: the frame's irradiance cache,

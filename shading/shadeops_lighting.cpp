@@ -135,6 +135,21 @@ void opTransmission(Vm& vm, const Instr& in) {
 // `name` was one of them.
 bool cacheOption(Vm& vm, const std::string& name, int value, CacheOverrides& o) {
     const bool isString = vm.program().regs[size_t(value)].type == Type::String;
+    if (name == "coordsystem" && isString) {
+        const std::string& space = vm.str(value);
+        if (space.empty() || space == "world") return true;
+        glm::mat4 m(1.0f);
+        if (vm.services() && vm.services()->transformMatrix("world", space, m)) {
+            o.coordsystem = space;
+            o.cacheFromWorld = m;
+        } else {
+            static std::atomic<bool> warned{false};
+            if (!warned.exchange(true))
+                std::fprintf(stderr, "reyes: warning: unknown coordsystem \"%s\"; world\n",
+                             space.c_str());
+        }
+        return true;
+    }
     if (name == "weight" && isString) {
         const std::string& w = vm.str(value);
         if (w == "ward") o.weighting = 0;

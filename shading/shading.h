@@ -75,6 +75,11 @@ struct CacheOverrides {
     int weighting = -1;          ///< "weight": 0 "ward", 1 "tabellion"; -1: the frame's
     float minPixels = -1;        ///< "minpixeldist": record spacing at least (pixels)
     float maxPixels = -1;        ///< "maxpixeldist": at most
+    /// "coordsystem": the space the call's records are kept in (and written to cache files
+    /// in), "world" when empty; with the matrix taking world points there for this frame. A
+    /// rigid object's own space keeps its records valid from frame to frame as it moves.
+    std::string coordsystem;
+    glm::mat4 cacheFromWorld{1.0f};
 };
 
 /// occlusion()'s options (RISpec-era PRMan names).

@@ -434,3 +434,52 @@ TEST_CASE("indirectdiffuse's own \"bounces\" is the Option's, call by call", "[i
     CHECK(reyes::test::differingValues(option2.image(), callOverOption.image()) == 0);
     CHECK(call2.sum(0) > 1.15 * one.sum(0));
 }
+
+TEST_CASE("\"coordsystem\": records kept in a moving room's own space stay valid in the next frame",
+          "[irradiance][options][file]") {
+    // The same room, light and camera, moved 5 units along x in the second frame: world-space
+    // records no longer sit on the walls; records in the room's CoordinateSystem do.
+    TempDir dir("irradiance_coordsystem");
+    const std::string folder = writeShader(dir);
+    dir.write("roomlight.sl",
+              "surface roomlight(string cs = \"world\") {\n"
+              "    normal Nf = faceforward(normalize(N), I);\n"
+              "    Oi = 1;\n"
+              "    Ci = Cs * indirectdiffuse(P, Nf, 128, \"coordsystem\", cs);\n"
+              "}\n");
+    auto frame = [&](const std::string& cs, float dx) {
+        char buf[512];
+        std::snprintf(buf, sizeof buf,
+                      "Option \"searchpath\" \"shader\" [\"%s:@\"]\n"
+                      "Option \"icache\" \"string file\" [\"%s\"] \"string mode\" [\"rw\"]\n"
+                      "Format 48 48 1\nPixelSamples 2 2\nProjection \"perspective\" \"fov\" [45]\n"
+                      "Translate 0 0 3\nTranslate %g 0 0\nWorldBegin\nAttributeBegin\n"
+                      "Translate %g 0 0\nCoordinateSystem \"room\"\n"
+                      "LightSource \"pointlight\" 1 \"from\" [0.3 0.8 -0.2] \"intensity\" [0.6] "
+                      "\"shadowname\" [\"raytrace\"]\n",
+                      folder.c_str(), (dir.path / ("shot_" + cs + ".icache")).string().c_str(), -dx, dx);
+        return render(std::string(buf) + "Surface \"roomlight\" \"cs\" [\"" + cs + "\"]\n" +
+                      reyes::test::boxWalls() + "AttributeEnd\nWorldEnd\n");
+    };
+    auto made = [](const reyes::test::Rendered& r) { return r.stats->get("irradiance.records_made"); };
+    auto room1 = frame("room", 0), room2 = frame("room", 5);
+    auto world1 = frame("world", 0), world2 = frame("world", 5);
+    INFO(room1.diagnostics << room2.diagnostics);
+    REQUIRE(room1.errors == 0);
+    REQUIRE(room2.errors == 0);
+    CHECK(made(room1) > 100);
+    CHECK(room2.stats->get("irradiance.loaded_call_records") == made(room1));
+    CHECK(made(room2) < 0.05 * made(room1));
+    // World-space records are left behind: the second frame makes them all again.
+    CHECK(world2.stats->get("irradiance.loaded_records") == made(world1));
+    CHECK(made(world2) > 0.8 * made(world1));
+    // And the room looks the same in both frames.
+    double sum2 = 0, sum = 0;
+    for (int y = 0; y < 48; ++y)
+        for (int x = 0; x < 48; ++x) {
+            const double a = room1.channel(0, x, y, 0), b = room2.channel(0, x, y, 0);
+            sum2 += (a - b) * (a - b);
+            sum += a;
+        }
+    CHECK(std::sqrt(sum2 / (48 * 48)) < 0.03 * sum / (48 * 48));
+}
