@@ -34,6 +34,7 @@ add_library(reyes_core
     subdiv.cpp
     preview_render.cpp
     ray_services.cpp
+    vertex_radiance.cpp
     trace_scene.cpp
 )
 target_include_directories(reyes_core PUBLIC ${PROJECT_SOURCE_DIR}

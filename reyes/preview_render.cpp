@@ -16,6 +16,7 @@
 #include "reyes/ray_services.h"
 #include "reyes/shader_library.h"
 #include "reyes/trace_scene.h"
+#include "reyes/vertex_radiance.h"
 #include "shading/stratified.h"
 
 namespace reyes {
@@ -35,24 +36,6 @@ preview::View viewOf(const Camera& cam, const FrameScene& frame) {
     for (int i = 0; i < 4; ++i) v.screen[i] = cam.screenWindow(i);
     v.hither = cam.hither();
     return v;
-}
-
-// A world-space hit as shading sees it: in camera space.
-raytrace::SurfacePoint toCamera(const TraceScene& ts, raytrace::SurfacePoint sp) {
-    sp.P = transformPoint(ts.worldToCamera(), sp.P);
-    const glm::mat3 normalMatrix = glm::transpose(glm::mat3(ts.cameraToWorld()));
-    sp.N = normalMatrix * sp.N;
-    sp.Ng = normalMatrix * sp.Ng;
-    return sp;
-}
-
-// The trace scene's world meshes' positions at shutter open (Embree keeps them, the meshes
-// do not), by mesh index.
-using WorldVertices = std::vector<std::vector<Vec3>>;
-WorldVertices worldVertices(const raytrace::Scene& scene) {
-    WorldVertices out(scene.worldMeshCount());
-    tbb::parallel_for(size_t(0), out.size(), [&](size_t i) { out[i] = scene.worldVertices(i); });
-    return out;
 }
 
 // Per pixel beyond the G-buffer: the offset of rays leaving it and its camera depth.
@@ -93,7 +76,7 @@ void shadeGBuffer(const PreparedFrame& pf, const PixelFinder& find, preview::GBu
                 g.valid[i] = 1;
                 extras.depth[i] = transformPoint(ts.worldToCamera(), world.P).z;
                 extras.offset[i] = ts.offsetFor(ts.primitive(world.user).get());
-                hits.push_back(toCamera(ts, world));
+                hits.push_back(toCameraHit(ts, world));
                 I.push_back(d);
                 where.push_back(i);
             }
@@ -210,7 +193,7 @@ preview::RecordMaker rayTracedMaker(const PreparedFrame& pf, icache::Cache& cach
                         continue;
                     }
                     out[k].r = std::max(h.t, 1e-6f);
-                    hits.push_back(toCamera(ts, ts.rays().surface(r, h)));
+                    hits.push_back(toCameraHit(ts, ts.rays().surface(r, h)));
                     I.push_back(transformVector(ts.worldToCamera(), dirs[k]));
                     which.push_back(k);
                 }
@@ -232,57 +215,19 @@ preview::RecordMaker rayTracedMaker(const PreparedFrame& pf, icache::Cache& cach
 preview::RadianceMesh radianceMesh(const PreparedFrame& pf, const WorldVertices& vertices, Diagnostics& diag) {
     const TraceScene& ts = pf.traceScene();
     const raytrace::Scene& scene = ts.rays();
+    const VertexHits v = vertexHits(ts, vertices);
     preview::RadianceMesh out;
-    std::vector<raytrace::SurfacePoint> points;
-    std::vector<ShadeVec> I;
     for (size_t mi = 0; mi < scene.worldMeshCount(); ++mi) {
-        const raytrace::Mesh* mp = scene.worldMesh(mi);
-        if (!mp || !(mp->mask & raytrace::kTraceRays) || vertices[mi].empty()) continue;
-        const raytrace::Mesh& m = *mp;
-        const std::vector<Vec3>& P = vertices[mi];
+        if (v.meshStart[mi] == v.meshStart[mi + 1]) continue;
+        const raytrace::Mesh& m = *scene.worldMesh(mi);
         const uint32_t base = uint32_t(out.P.size());
-        // Each vertex as a corner of one of its triangles (barycentrics 0 or 1 there).
-        std::vector<uint32_t> triangleOf(P.size(), raytrace::kNone);
-        std::vector<uint8_t> cornerOf(P.size(), 0);
-        for (size_t t = 0; t < m.triangleCount(); ++t)
-            for (int c = 0; c < 3; ++c) {
-                const uint32_t v = m.triangles[3 * t + size_t(c)];
-                if (triangleOf[v] == raytrace::kNone) {
-                    triangleOf[v] = uint32_t(t);
-                    cornerOf[v] = uint8_t(c);
-                }
-            }
-        for (size_t v = 0; v < P.size(); ++v) {
-            out.P.push_back(P[v]);
-            raytrace::SurfacePoint sp;
-            sp.P = P[v];
-            sp.user = m.user;
-            sp.mesh = &m;
-            sp.triangle = triangleOf[v];
-            sp.b1 = cornerOf[v] == 1 ? 1.0f : 0.0f;
-            sp.b2 = cornerOf[v] == 2 ? 1.0f : 0.0f;
-            if (sp.triangle != raytrace::kNone) {
-                const uint32_t* tri = &m.triangles[3 * size_t(sp.triangle)];
-                sp.Ng = glm::cross(P[tri[1]] - P[tri[0]], P[tri[2]] - P[tri[0]]);
-            }
-            sp.N = m.N.size() > v ? m.N[v] : sp.Ng;
-            if (!m.uv.empty()) sp.uv = m.uv[v];
-            const Vec3 n = glm::length(sp.N) > 0 ? glm::normalize(sp.N) : Vec3(0, 0, 1);
-            points.push_back(sp.triangle != raytrace::kNone ? toCamera(ts, sp) : raytrace::SurfacePoint{});
-            I.push_back(transformVector(ts.worldToCamera(), -n));
-        }
+        out.P.insert(out.P.end(), vertices[mi].begin(), vertices[mi].end());
         for (uint32_t t : m.triangles) out.triangles.push_back(base + t);
     }
     if (ts.counts().instances > 0)
         diag.report(ErrorCode::Unimplement, Severity::Warning, SourceLoc{},
                     "--preview-sampler plane: instanced objects are not drawn on the sampling planes");
-    out.L.assign(points.size(), Vec3(0.0f));
-    tbb::parallel_for(tbb::blocked_range<size_t>(0, points.size(), 256), [&](const tbb::blocked_range<size_t>& r) {
-        std::vector<ShadeVec> L(r.size(), ShadeVec(0.0f));
-        pf.hitShader().hitRadiance(points.data() + r.begin(), I.data() + r.begin(), r.size(), L.data(),
-                                   &pf.irradianceContext(), 1, 64, 0.2f);
-        for (size_t k = 0; k < r.size(); ++k) out.L[r.begin() + k] = L[k];
-    });
+    out.L = vertexRadiance(pf.hitShader(), pf.irradianceContext(), v, false);
     return out;
 }
 

@@ -249,8 +249,11 @@ void TraceServices::indirectDiffuse(const ShadeVec* P, const ShadeVec* N, size_t
                 continue;
             }
             samples[k].r = std::max(h.t, 1e-6f) * lengthToCache;
-            hits.push_back(cameraHit(r, h));
-            I.push_back(transformVector(toCamera, dir));
+            const raytrace::SurfacePoint hit = cameraHit(r, h);
+            const ShadeVec hitI = transformVector(toCamera, dir);
+            if (hitShader_ && hitShader_->bakedRadiance(hit, hitI, ic, samples[k].L)) continue;
+            hits.push_back(hit);
+            I.push_back(hitI);
             which.push_back(k);
         }
         std::vector<ShadeVec> L(hits.size(), ShadeVec(0.0f));

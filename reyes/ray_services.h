@@ -30,6 +30,13 @@ class HitShader {
     /// on the colour each brings, Ci[i] (RISpec 3.2 §9: it attenuates what comes along the ray).
     virtual void shadeVolume(const Shader& volume, const ShadeVec* from, const ShadeVec* to,
                              size_t n, ShadeVec* Ci) const {}
+    /// The light leaving a hemisphere ray's hit (camera space) towards -I without shading it,
+    /// where the renderer has it baked (Option "icache" "string hitlight" ["vertex"]); false:
+    /// shade it with hitRadiance().
+    virtual bool bakedRadiance(const raytrace::SurfacePoint& hit, const ShadeVec& I,
+                               const struct IrradianceContext* context, ShadeVec& L) const {
+        return false;
+    }
     /// The radiance leaving each hit towards -I for indirect diffuse light (book §4.3): its
     /// direct light times its diffuse reflectance (Cs), as a matte surface would shade it,
     /// plus, below the last bounce, its own indirect light from the next level's cache

@@ -27,6 +27,7 @@
 #include "reyes/nurbs.h"
 #include "reyes/ray_services.h"
 #include "reyes/trace_scene.h"
+#include "reyes/vertex_radiance.h"
 
 namespace reyes {
 
@@ -409,6 +410,18 @@ class FrameRenderer : public RayProvider, public HitShader {
                    ShadeVec* Ci, const Shader* const* incident = nullptr) const override;
     void shadeVolume(const Shader& volume, const ShadeVec* from, const ShadeVec* to, size_t n,
                      ShadeVec* Ci) const override;
+    bool bakedRadiance(const raytrace::SurfacePoint& hit, const ShadeVec& I,
+                       const IrradianceContext* context, ShadeVec& L) const override {
+        // One bounce only: deeper levels need each hit's own indirect light.
+        if (!vertexHitLight_ || (context && (context->level > 1 || context->bounces > 1)) ||
+            (!(context && context->bounces > 0) && bounces_ > 1))
+            return false;
+        tbb::collaborative_call_once(vertexOnce_, [&] {
+            const IrradianceContext plain = rayContext();
+            vertexLight_ = std::make_unique<VertexLight>(*traceScene(), *this, plain);
+        });
+        return vertexLight_->at(hit, I, L);
+    }
     void hitRadiance(const raytrace::SurfacePoint* hits, const ShadeVec* I, size_t n,
                      ShadeVec* L, const IrradianceContext* context, int level, int samples,
                      float maxerror, ShadeVec* reflectance = nullptr) const override;
@@ -532,6 +545,11 @@ class FrameRenderer : public RayProvider, public HitShader {
         }
         bool operator<(const CallCacheKey& o) const { return tied() < o.tied(); }
     };
+    // Option "icache" "string hitlight" ["vertex"]: hemisphere rays' hits take the light
+    // baked at the trace scene's vertices, made at the first such hit.
+    bool vertexHitLight_ = false;
+    mutable tbb::collaborative_once_flag vertexOnce_;
+    mutable std::unique_ptr<VertexLight> vertexLight_;
     mutable std::mutex callCachesMutex_;
     mutable std::map<CallCacheKey, std::unique_ptr<icache::Cache>> callCaches_;
     icache::Cache* callCache(bool occlusion, float maxerror, const CacheOverrides& o,
@@ -749,6 +767,9 @@ void FrameRenderer::setup() {
             ic.minimumDistance = true;
             ic.accuracy = 1.5f;
         }
+        auto hitlight = v.find("icache:hitlight");
+        vertexHitLight_ = hitlight != v.end() && !hitlight->second.strings.empty() &&
+                          hitlight->second.strings[0] == "vertex";
         // Option "icache" "string distance" ["harmonic" | "minimum"]: R_i by eq. 2.13 or 2.14.
         auto distance = v.find("icache:distance");
         if (distance != v.end() && !distance->second.strings.empty())

@@ -483,3 +483,23 @@ TEST_CASE("\"coordsystem\": records kept in a moving room's own space stay valid
         }
     CHECK(std::sqrt(sum2 / (48 * 48)) < 0.03 * sum / (48 * 48));
 }
+
+TEST_CASE("Option \"icache\" \"string hitlight\" [\"vertex\"]: hits take the light baked at the "
+          "trace scene's vertices", "[irradiance][options]") {
+    TempDir dir("irradiance_hitlight");
+    const std::string folder = writeShader(dir);
+    const std::string scene = boxScene(folder, 256, -1, 48);
+    auto shaded = render(scene), vertex = render("Option \"icache\" \"string hitlight\" [\"vertex\"]\n" + scene),
+         vertexOne = render("Option \"icache\" \"string hitlight\" [\"vertex\"]\n" + scene, 1);
+    INFO(vertex.diagnostics);
+    REQUIRE(vertex.errors == 0);
+    // No shadow ray per hit (the vertices' own few remain)...
+    const double a = shaded.stats->get("trace.shadow_rays"), b = vertex.stats->get("trace.shadow_rays");
+    std::printf("hitlight vertex: %g shadow rays against %g\n", b, a);
+    CHECK(b < 0.2 * a);
+    // ...much the same light in this finely diced box...
+    CHECK(vertex.sum(0) == Approx(shaded.sum(0)).epsilon(0.03));
+    CHECK(vertex.sum(1) == Approx(shaded.sum(1)).epsilon(0.03));
+    // ...and still the same image on any number of threads.
+    CHECK(reyes::test::differingValues(vertex.image(), vertexOne.image()) == 0);
+}
