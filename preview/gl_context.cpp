@@ -174,3 +174,28 @@ GLuint linkProgram(const char* vertex, const char* fragment, std::string* error)
 }
 
 }  // namespace preview
+
+namespace preview {
+
+bool GlMeshPass::create(const char* vertex, const char* fragment, std::string* why) {
+    program = linkProgram(vertex, fragment, why);
+    if (!program) return false;
+    glGenVertexArrays(1, &vao);
+    glGenBuffers(3, buffers);
+    glGenTextures(1, &colour);
+    glGenRenderbuffers(1, &depth);
+    glGenFramebuffers(1, &fbo);
+    return true;
+}
+
+void GlMeshPass::destroy() {
+    glDeleteFramebuffers(1, &fbo);
+    glDeleteRenderbuffers(1, &depth);
+    glDeleteTextures(1, &colour);
+    glDeleteBuffers(3, buffers);
+    glDeleteVertexArrays(1, &vao);
+    if (program) glDeleteProgram(program);
+    *this = GlMeshPass{};
+}
+
+}  // namespace preview

@@ -36,4 +36,15 @@ class GlContext {
 /// the log in `error`.
 GLuint linkProgram(const char* vertex, const char* fragment, std::string* error);
 
+/// The GL objects of a pass that draws a mesh into a colour + depth target of its own (the
+/// visibility buffer, the hemisphere planes): named together, deleted together, each with
+/// its context current.
+struct GlMeshPass {
+    GLuint program = 0, vao = 0, colour = 0, depth = 0, fbo = 0;
+    GLuint buffers[3] = {0, 0, 0};
+    /// Links the program and names the other objects; false with the reason.
+    bool create(const char* vertex, const char* fragment, std::string* why);
+    void destroy();
+};
+
 }  // namespace preview

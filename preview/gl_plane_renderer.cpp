@@ -42,21 +42,15 @@ class GlPlaneRendererImpl final : public GlPlaneRenderer {
     bool init(std::string* why) {
         context_ = GlContext::create(why);
         if (!context_) return false;
-        program_ = linkProgram(kVertex, kFragment, why);
-        if (!program_) return false;
+        if (!gl_.create(kVertex, kFragment, why)) return false;
         size_ = n_ * kTiles;
-        glGenVertexArrays(1, &vao_);
-        glGenBuffers(3, buffers_);
-        glGenTextures(1, &colour_);
-        glBindTexture(GL_TEXTURE_2D, colour_);
+        glBindTexture(GL_TEXTURE_2D, gl_.colour);
         glTexImage2D(GL_TEXTURE_2D, 0, GL_RGBA32F, size_, size_, 0, GL_RGBA, GL_FLOAT, nullptr);
-        glGenRenderbuffers(1, &depth_);
-        glBindRenderbuffer(GL_RENDERBUFFER, depth_);
+        glBindRenderbuffer(GL_RENDERBUFFER, gl_.depth);
         glRenderbufferStorage(GL_RENDERBUFFER, GL_DEPTH_COMPONENT32F, size_, size_);
-        glGenFramebuffers(1, &fbo_);
-        glBindFramebuffer(GL_FRAMEBUFFER, fbo_);
-        glFramebufferTexture2D(GL_FRAMEBUFFER, GL_COLOR_ATTACHMENT0, GL_TEXTURE_2D, colour_, 0);
-        glFramebufferRenderbuffer(GL_FRAMEBUFFER, GL_DEPTH_ATTACHMENT, GL_RENDERBUFFER, depth_);
+        glBindFramebuffer(GL_FRAMEBUFFER, gl_.fbo);
+        glFramebufferTexture2D(GL_FRAMEBUFFER, GL_COLOR_ATTACHMENT0, GL_TEXTURE_2D, gl_.colour, 0);
+        glFramebufferRenderbuffer(GL_FRAMEBUFFER, GL_DEPTH_ATTACHMENT, GL_RENDERBUFFER, gl_.depth);
         if (glCheckFramebufferStatus(GL_FRAMEBUFFER) != GL_FRAMEBUFFER_COMPLETE) {
             if (why) *why = "the hemisphere target (RGBA32F + depth) is incomplete";
             return false;
@@ -66,28 +60,23 @@ class GlPlaneRendererImpl final : public GlPlaneRenderer {
     ~GlPlaneRendererImpl() override {
         if (!context_) return;
         context_->makeCurrent();
-        glDeleteFramebuffers(1, &fbo_);
-        glDeleteRenderbuffers(1, &depth_);
-        glDeleteTextures(1, &colour_);
-        glDeleteBuffers(3, buffers_);
-        glDeleteVertexArrays(1, &vao_);
-        if (program_) glDeleteProgram(program_);
+        gl_.destroy();
     }
 
     void setMesh(const RadianceMesh& mesh, const Vec3& background) override {
         context_->makeCurrent();
         background_ = background;
         indices_ = GLsizei(mesh.triangles.size());
-        glBindVertexArray(vao_);
-        glBindBuffer(GL_ARRAY_BUFFER, buffers_[0]);
+        glBindVertexArray(gl_.vao);
+        glBindBuffer(GL_ARRAY_BUFFER, gl_.buffers[0]);
         glBufferData(GL_ARRAY_BUFFER, GLsizeiptr(mesh.P.size() * sizeof(Vec3)), mesh.P.data(), GL_STATIC_DRAW);
         glVertexAttribPointer(0, 3, GL_FLOAT, GL_FALSE, 0, nullptr);
         glEnableVertexAttribArray(0);
-        glBindBuffer(GL_ARRAY_BUFFER, buffers_[1]);
+        glBindBuffer(GL_ARRAY_BUFFER, gl_.buffers[1]);
         glBufferData(GL_ARRAY_BUFFER, GLsizeiptr(mesh.L.size() * sizeof(Vec3)), mesh.L.data(), GL_STATIC_DRAW);
         glVertexAttribPointer(1, 3, GL_FLOAT, GL_FALSE, 0, nullptr);
         glEnableVertexAttribArray(1);
-        glBindBuffer(GL_ELEMENT_ARRAY_BUFFER, buffers_[2]);
+        glBindBuffer(GL_ELEMENT_ARRAY_BUFFER, gl_.buffers[2]);
         glBufferData(GL_ELEMENT_ARRAY_BUFFER, GLsizeiptr(mesh.triangles.size() * sizeof(uint32_t)),
                      mesh.triangles.data(), GL_STATIC_DRAW);
         // The far plane beyond everything seen from anywhere inside the mesh's bound.
@@ -104,18 +93,18 @@ class GlPlaneRendererImpl final : public GlPlaneRenderer {
         context_->makeCurrent();
         const size_t per = size_t(n_) * size_t(n_);
         pixels.assign(P.size() * per, Vec4(0.0f));
-        glBindFramebuffer(GL_FRAMEBUFFER, fbo_);
-        glUseProgram(program_);
-        glBindVertexArray(vao_);
+        glBindFramebuffer(GL_FRAMEBUFFER, gl_.fbo);
+        glUseProgram(gl_.program);
+        glBindVertexArray(gl_.vao);
         glEnable(GL_DEPTH_TEST);
         glDepthFunc(GL_LESS);
         glDisable(GL_CULL_FACE);
         glDisable(GL_BLEND);
         glEnable(GL_SCISSOR_TEST);
-        const GLint origin = glGetUniformLocation(program_, "origin"), t = glGetUniformLocation(program_, "axisT"),
-                    b = glGetUniformLocation(program_, "axisB"), n = glGetUniformLocation(program_, "axisN");
-        const GLint nearPlane = glGetUniformLocation(program_, "nearPlane");
-        glUniform1f(glGetUniformLocation(program_, "farPlane"), far_);
+        const GLint origin = glGetUniformLocation(gl_.program, "origin"), t = glGetUniformLocation(gl_.program, "axisT"),
+                    b = glGetUniformLocation(gl_.program, "axisB"), n = glGetUniformLocation(gl_.program, "axisN");
+        const GLint nearPlane = glGetUniformLocation(gl_.program, "nearPlane");
+        glUniform1f(glGetUniformLocation(gl_.program, "farPlane"), far_);
         std::vector<Vec4> target(size_t(size_) * size_t(size_));
         const size_t batch = size_t(kTiles) * size_t(kTiles);
         for (size_t first = 0; first < P.size(); first += batch) {
@@ -155,8 +144,7 @@ class GlPlaneRendererImpl final : public GlPlaneRenderer {
     static constexpr int kTiles = 16;
     int n_, size_ = 0;
     std::unique_ptr<GlContext> context_;
-    GLuint program_ = 0, vao_ = 0, colour_ = 0, depth_ = 0, fbo_ = 0;
-    GLuint buffers_[3] = {0, 0, 0};
+    GlMeshPass gl_;
     GLsizei indices_ = 0;
     Vec3 background_{0.0f};
     float far_ = 1;

@@ -40,24 +40,13 @@ class GlVisibilityImpl final : public GlVisibility {
     bool init(std::string* why) {
         context_ = GlContext::create(why);
         if (!context_) return false;
-        program_ = linkProgram(kVertex, kFragment, why);
-        if (!program_) return false;
-        glGenVertexArrays(1, &vao_);
-        glGenBuffers(3, buffers_);
-        glGenTextures(1, &colour_);
-        glGenRenderbuffers(1, &depth_);
-        glGenFramebuffers(1, &fbo_);
+        if (!gl_.create(kVertex, kFragment, why)) return false;
         return glGetError() == GL_NO_ERROR;
     }
     ~GlVisibilityImpl() override {
         if (!context_) return;
         context_->makeCurrent();
-        glDeleteFramebuffers(1, &fbo_);
-        glDeleteRenderbuffers(1, &depth_);
-        glDeleteTextures(1, &colour_);
-        glDeleteBuffers(3, buffers_);
-        glDeleteVertexArrays(1, &vao_);
-        if (program_) glDeleteProgram(program_);
+        gl_.destroy();
     }
     std::string name() const override { return "OpenGL: " + context_->renderer(); }
 
@@ -71,16 +60,16 @@ class GlVisibilityImpl final : public GlVisibility {
             corners[v] = v % 3 == 1 ? glm::vec2(1, 0) : v % 3 == 2 ? glm::vec2(0, 1) : glm::vec2(0, 0);
             ids[v] = glm::uvec2(soup.mesh[v / 3], soup.triangle[v / 3]);
         }
-        glBindVertexArray(vao_);
-        glBindBuffer(GL_ARRAY_BUFFER, buffers_[0]);
+        glBindVertexArray(gl_.vao);
+        glBindBuffer(GL_ARRAY_BUFFER, gl_.buffers[0]);
         glBufferData(GL_ARRAY_BUFFER, GLsizeiptr(size_t(vertices_) * sizeof(Vec3)), soup.P.data(), GL_STATIC_DRAW);
         glVertexAttribPointer(0, 3, GL_FLOAT, GL_FALSE, 0, nullptr);
         glEnableVertexAttribArray(0);
-        glBindBuffer(GL_ARRAY_BUFFER, buffers_[1]);
+        glBindBuffer(GL_ARRAY_BUFFER, gl_.buffers[1]);
         glBufferData(GL_ARRAY_BUFFER, GLsizeiptr(corners.size() * sizeof(glm::vec2)), corners.data(), GL_STATIC_DRAW);
         glVertexAttribPointer(1, 2, GL_FLOAT, GL_FALSE, 0, nullptr);
         glEnableVertexAttribArray(1);
-        glBindBuffer(GL_ARRAY_BUFFER, buffers_[2]);
+        glBindBuffer(GL_ARRAY_BUFFER, gl_.buffers[2]);
         glBufferData(GL_ARRAY_BUFFER, GLsizeiptr(ids.size() * sizeof(glm::uvec2)), ids.data(), GL_STATIC_DRAW);
         glVertexAttribIPointer(2, 2, GL_UNSIGNED_INT, 0, nullptr);
         glEnableVertexAttribArray(2);
@@ -91,16 +80,16 @@ class GlVisibilityImpl final : public GlVisibility {
         if (v.width != width_ || v.height != height_) {
             width_ = v.width;
             height_ = v.height;
-            glBindTexture(GL_TEXTURE_2D, colour_);
+            glBindTexture(GL_TEXTURE_2D, gl_.colour);
             glTexImage2D(GL_TEXTURE_2D, 0, GL_RGBA32F, width_, height_, 0, GL_RGBA, GL_FLOAT, nullptr);
-            glBindRenderbuffer(GL_RENDERBUFFER, depth_);
+            glBindRenderbuffer(GL_RENDERBUFFER, gl_.depth);
             glRenderbufferStorage(GL_RENDERBUFFER, GL_DEPTH_COMPONENT32F, width_, height_);
-            glBindFramebuffer(GL_FRAMEBUFFER, fbo_);
-            glFramebufferTexture2D(GL_FRAMEBUFFER, GL_COLOR_ATTACHMENT0, GL_TEXTURE_2D, colour_, 0);
-            glFramebufferRenderbuffer(GL_FRAMEBUFFER, GL_DEPTH_ATTACHMENT, GL_RENDERBUFFER, depth_);
+            glBindFramebuffer(GL_FRAMEBUFFER, gl_.fbo);
+            glFramebufferTexture2D(GL_FRAMEBUFFER, GL_COLOR_ATTACHMENT0, GL_TEXTURE_2D, gl_.colour, 0);
+            glFramebufferRenderbuffer(GL_FRAMEBUFFER, GL_DEPTH_ATTACHMENT, GL_RENDERBUFFER, gl_.depth);
         }
         out.assign(size_t(width_) * size_t(height_), VisibleTriangle{});
-        glBindFramebuffer(GL_FRAMEBUFFER, fbo_);
+        glBindFramebuffer(GL_FRAMEBUFFER, gl_.fbo);
         if (glCheckFramebufferStatus(GL_FRAMEBUFFER) != GL_FRAMEBUFFER_COMPLETE) return;
         glViewport(0, 0, width_, height_);
         const float zero[4] = {0, 0, 0, 0};
@@ -110,21 +99,21 @@ class GlVisibilityImpl final : public GlVisibility {
         glDepthFunc(GL_LESS);
         glDisable(GL_CULL_FACE);
         glDisable(GL_BLEND);
-        glUseProgram(program_);
+        glUseProgram(gl_.program);
         const float* s = v.screen;
         const float focal = v.perspective ? v.focal : 1.0f;
-        glUniformMatrix4fv(glGetUniformLocation(program_, "worldToCamera"), 1, GL_FALSE, &v.worldToCamera[0][0]);
-        glUniform1i(glGetUniformLocation(program_, "perspective"), v.perspective ? 1 : 0);
-        glUniform4f(glGetUniformLocation(program_, "scale"), 2 * focal / (s[1] - s[0]), -(s[1] + s[0]) / (s[1] - s[0]),
+        glUniformMatrix4fv(glGetUniformLocation(gl_.program, "worldToCamera"), 1, GL_FALSE, &v.worldToCamera[0][0]);
+        glUniform1i(glGetUniformLocation(gl_.program, "perspective"), v.perspective ? 1 : 0);
+        glUniform4f(glGetUniformLocation(gl_.program, "scale"), 2 * focal / (s[1] - s[0]), -(s[1] + s[0]) / (s[1] - s[0]),
                     -2 * focal / (s[3] - s[2]), (s[3] + s[2]) / (s[3] - s[2]));
         // Depth from the near plane to `far` onto [-1, 1]: projective for a perspective camera
         // (clip z / w), linear for an orthographic one (w = 1).
         const float f = far, n = v.perspective ? std::max(v.hither, 1e-5f * far) : std::min(v.hither, 0.0f);
         if (v.perspective)
-            glUniform2f(glGetUniformLocation(program_, "depth"), (f + n) / (f - n), -2 * f * n / (f - n));
+            glUniform2f(glGetUniformLocation(gl_.program, "depth"), (f + n) / (f - n), -2 * f * n / (f - n));
         else
-            glUniform2f(glGetUniformLocation(program_, "depth"), 2 / (f - n), -(f + n) / (f - n));
-        glBindVertexArray(vao_);
+            glUniform2f(glGetUniformLocation(gl_.program, "depth"), 2 / (f - n), -(f + n) / (f - n));
+        glBindVertexArray(gl_.vao);
         glDrawArrays(GL_TRIANGLES, 0, vertices_);
         glDisable(GL_DEPTH_TEST);
         std::vector<Vec4> px(out.size());
@@ -137,8 +126,7 @@ class GlVisibilityImpl final : public GlVisibility {
 
   private:
     std::unique_ptr<GlContext> context_;
-    GLuint program_ = 0, vao_ = 0, colour_ = 0, depth_ = 0, fbo_ = 0;
-    GLuint buffers_[3] = {0, 0, 0};
+    GlMeshPass gl_;
     GLsizei vertices_ = 0;
     int width_ = 0, height_ = 0;
 };

@@ -110,46 +110,49 @@ float pattern(float x, float y) {
            0.15f * std::sin(kTwoPi * y / 29);
 }
 
+// The mean (and worst) error of `filter` and of the isotropic filter against `reference` over
+// the footprints.
+struct Errors {
+    double filter = 0, isotropic = 0, worst = 0;
+};
+Errors errors(const TextureImage& img, const std::vector<TextureFootprint>& fs, TextureFilter filter,
+              float (*reference)(const TextureImage&, const TextureFootprint&)) {
+    Errors e;
+    for (const TextureFootprint& f : fs) {
+        float ref = reference(img, f), v[4];
+        img.filter(f, filter, 0, v);
+        e.filter += std::fabs(v[0] - ref);
+        e.isotropic += std::fabs(isotropic(img, f) - ref);
+        e.worst = std::max(e.worst, double(std::fabs(v[0] - ref)));
+    }
+    e.filter /= double(fs.size());
+    e.isotropic /= double(fs.size());
+    return e;
+}
+
 }  // namespace
 
 TEST_CASE("texture box filter: elongated footprints average their parallelogram",
           "[shading][texture]") {
     const int size = 256;
     TextureImage img = makeImage(size, size, pattern);
-    double errAniso = 0, errIso = 0, worst = 0;
-    auto fs = footprints(200, 1.5f, 4.0f, 12.0f, float(size), 7);
-    for (const TextureFootprint& f : fs) {
-        float ref = boxReference(img, f), v[4];
-        img.filter(f, TextureFilter::Box, 0, v);
-        errAniso += std::fabs(v[0] - ref);
-        errIso += std::fabs(isotropic(img, f) - ref);
-        worst = std::max(worst, double(std::fabs(v[0] - ref)));
-    }
-    errAniso /= double(fs.size());
-    errIso /= double(fs.size());
-    INFO("mean error: anisotropic " << errAniso << ", isotropic " << errIso << "; worst " << worst);
-    CHECK(errAniso < 0.008);
-    CHECK(errIso > 5 * errAniso);
-    CHECK(worst < 0.04);
+    const Errors e = errors(img, footprints(200, 1.5f, 4.0f, 12.0f, float(size), 7), TextureFilter::Box,
+                            boxReference);
+    INFO("mean error: anisotropic " << e.filter << ", isotropic " << e.isotropic << "; worst " << e.worst);
+    CHECK(e.filter < 0.008);
+    CHECK(e.isotropic > 5 * e.filter);
+    CHECK(e.worst < 0.04);
 }
 
 TEST_CASE("texture gaussian filter (EWA) matches the weighted mean over its ellipse",
           "[shading][texture]") {
     const int size = 256;
     TextureImage img = makeImage(size, size, pattern);
-    double err = 0, errIso = 0;
-    auto fs = footprints(120, 2.0f, 5.0f, 10.0f, float(size), 11);
-    for (const TextureFootprint& f : fs) {
-        float ref = gaussianReference(img, f), v[4];
-        img.filter(f, TextureFilter::Gaussian, 0, v);
-        err += std::fabs(v[0] - ref);
-        errIso += std::fabs(isotropic(img, f) - ref);
-    }
-    err /= double(fs.size());
-    errIso /= double(fs.size());
-    INFO("mean error: EWA " << err << ", isotropic " << errIso);
-    CHECK(err < 0.006);
-    CHECK(errIso > 5 * err);
+    const Errors e = errors(img, footprints(120, 2.0f, 5.0f, 10.0f, float(size), 11),
+                            TextureFilter::Gaussian, gaussianReference);
+    INFO("mean error: EWA " << e.filter << ", isotropic " << e.isotropic);
+    CHECK(e.filter < 0.006);
+    CHECK(e.isotropic > 5 * e.filter);
 }
 
 TEST_CASE("texture filters keep a constant, split a step evenly, widen with blur",
