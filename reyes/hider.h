@@ -68,6 +68,11 @@ class SampleBuffer {
     /// True when raster bound `box` lies within the sampled pixels and every pixel it touches
     /// already sees opaque surfaces nearer than `zmin` at all its samples.
     bool hidden(const Box2& box, float zmin) const;
+    /// The farthest nearest-opaque depth over pixel (px, py)'s samples: infinite while one of
+    /// them sees no opaque surface. The pixel must lie in the sampled region.
+    float pixelOpaqueDepth(int px, int py) const {
+        return pixelMaxZ_[size_t(py - sy0_) * size_t(sx1_ - sx0_) + size_t(px - sx0_)];
+    }
     /// Keep the second-nearest depth too (for the midpoint depth filter).
     void trackSecondDepth(bool on) { trackSecond_ = on; }
 

@@ -558,8 +558,17 @@ class FrameRenderer : public RayProvider, public HitShader {
     // The visibility pass's farthest depth per pixel of the crop window (FLT_MAX: empty).
     std::vector<float> visibleDepth_;
     bool haveDepth_ = false;
+    // Occlusion culling across passes: per pixel of the sampled image (the crop window and
+    // the filter margin around it), the farthest depth at which its samples all see opaque
+    // surfaces (infinite where one sees none). Made by one pass, read by the next: a surface
+    // wholly behind it is neither diced nor shaded.
+    std::vector<float> cullDepth_, nextCullDepth_;
+    bool haveCullDepth_ = false;
+    int cullX0_ = 0, cullY0_ = 0, cullW_ = 0, cullH_ = 0;
+    bool hiddenByEarlierPass(const Box2& box, float zmin) const;
+    void keepCullDepth(const Bucket& b, const SampleBuffer& samples);
     int pass_ = kFinalPass;
-    bool prepass_ = true, visibilityPass_ = true;
+    bool prepass_ = true, visibilityPass_ = true, passCulling_ = true;
     float smoothing_ = 1.5f;
     double prepassSeconds_ = 0;
     size_t prepassRecords_ = 0, loadedRecords_ = 0;
@@ -782,6 +791,7 @@ void FrameRenderer::setup() {
         ic.gradientSpacingLimit = number("gradientlimit", 1) != 0;
         prepass_ = number("prepass", 1) != 0;
         visibilityPass_ = number("visibilitypass", 1) != 0;
+        passCulling_ = number("passculling", 1) != 0;
         smoothing_ = std::max(1.0f, number("smoothing", 1.5f));
         ic.maxSmoothing = std::max(ic.maxSmoothing, smoothing_);
         if (number("cache", 1) != 0) {
@@ -1363,7 +1373,8 @@ void FrameRenderer::processBucket(Bucket& b) {
         // Wholly within this bucket's samples and behind what they already see: it cannot
         // show here, nor in the neighbours that share those pixels (they get the same
         // occluders), so it is never split, diced or shaded.
-        if (!item.straddles && samples.hidden(item.box, item.zmin)) {
+        if (!item.straddles &&
+            (samples.hidden(item.box, item.zmin) || hiddenByEarlierPass(item.box, item.zmin))) {
             ++occluded_;
             continue;
         }
@@ -1422,6 +1433,7 @@ void FrameRenderer::processBucket(Bucket& b) {
     shadeNs_ += shadeTime;
     sampleNs_ += sampleTime;
     auto t2 = Clock::now();
+    if (pass_ != kFinalPass) keepCullDepth(b, samples);
     if (pass_ == kFinalPass) {  // the prepass only fills the irradiance cache
         std::vector<float> pixels;
         samples.resolve(filter_, depthFilter_, pixels);
@@ -1444,6 +1456,40 @@ void FrameRenderer::processBucket(Bucket& b) {
     sampleTests_ += hs.sampleTests;
     sampleHits_ += hs.sampleHits;
     b.done = true;
+}
+
+// True when every sample that raster box `box` can reach saw, in the previous pass, an opaque
+// surface nearer than `zmin`: nothing there can show in this one. Samples lie inside their
+// pixels, so the pixels the box touches hold all it can reach; a pixel beyond the sampled
+// image has no samples at all.
+bool FrameRenderer::hiddenByEarlierPass(const Box2& box, float zmin) const {
+    if (!haveCullDepth_ || box.empty() || !(zmin > 0)) return false;
+    const double fx0 = std::floor(double(box.min.x)), fy0 = std::floor(double(box.min.y));
+    const double fx1 = std::floor(double(box.max.x)), fy1 = std::floor(double(box.max.y));
+    if (!(fx1 >= fx0) || !(fy1 >= fy0)) return false;  // NaN
+    const int x0 = int(std::max(double(cullX0_), fx0)), y0 = int(std::max(double(cullY0_), fy0));
+    const int x1 = int(std::min(double(cullX0_ + cullW_ - 1), fx1));
+    const int y1 = int(std::min(double(cullY0_ + cullH_ - 1), fy1));
+    // A little slack: depths interpolated inside a micropolygon may round past its corners'.
+    const float limit = zmin * (1.0f - 1e-5f) - 1e-6f;
+    for (int y = y0; y <= y1; ++y) {
+        const float* row = &cullDepth_[size_t(y - cullY0_) * size_t(cullW_)];
+        for (int x = x0; x <= x1; ++x)
+            if (!(row[x - cullX0_] < limit)) return false;
+    }
+    return true;
+}
+
+// The bucket's pixels (and, at the image's edges, the margin beyond them) for the next pass.
+void FrameRenderer::keepCullDepth(const Bucket& b, const SampleBuffer& samples) {
+    if (nextCullDepth_.empty()) return;
+    const int x0 = b.i == 0 ? cullX0_ : b.x0, y0 = b.j == 0 ? cullY0_ : b.y0;
+    const int x1 = b.i == nbx_ - 1 ? cullX0_ + cullW_ : b.x1;
+    const int y1 = b.j == nby_ - 1 ? cullY0_ + cullH_ : b.y1;
+    for (int y = y0; y < y1; ++y)
+        for (int x = x0; x < x1; ++x)
+            nextCullDepth_[size_t(y - cullY0_) * size_t(cullW_) + size_t(x - cullX0_)] =
+                samples.pixelOpaqueDepth(x, y);
 }
 
 void FrameRenderer::writeBucket(const Bucket& b, const std::vector<float>& pixels) {
@@ -2011,17 +2057,42 @@ void FrameRenderer::render() {
         };
         // First where the visible surfaces are (no shading): records only where they can be
         // seen. REYES shades hidden surfaces too, and records there would be wasted.
+        // Each pass culls what the one before found hidden. The visibility pass takes every
+        // surface as opaque (it runs no shaders), so the prepass may skip surfaces behind a
+        // transparent one; they then get their records in the frame. The prepass's shaders
+        // give true opacities, and its depths cull for the frame exactly. (Not for the
+        // midpoint depth filter, which wants the surfaces behind the nearest.)
+        const bool cull = passCulling_ && depthFilter_ != SampleBuffer::DepthFilter::Midpoint;
+        if (cull) {
+            cullX0_ = camera_.cropX0 - margin_;
+            cullY0_ = camera_.cropY0 - margin_;
+            cullW_ = std::max(0, camera_.cropX1 - camera_.cropX0) + 2 * margin_;
+            cullH_ = std::max(0, camera_.cropY1 - camera_.cropY0) + 2 * margin_;
+        }
+        auto startCullDepth = [&] {
+            if (cull) nextCullDepth_.assign(size_t(cullW_) * size_t(cullH_), kInfinity);
+        };
+        auto takeCullDepth = [&] {
+            if (!cull) return;
+            cullDepth_.swap(nextCullDepth_);
+            nextCullDepth_.clear();
+            haveCullDepth_ = true;
+        };
         if (visibilityPass_) {
             pass_ = kVisibilityPass;
             visibleDepth_.assign(size_t(std::max(0, camera_.cropX1 - camera_.cropX0)) *
                                      size_t(std::max(0, camera_.cropY1 - camera_.cropY0)),
                                  FLT_MAX);
+            startCullDepth();
             runBuckets();
             haveDepth_ = true;
+            takeCullDepth();
             again();
         }
         pass_ = kPrepass;
+        startCullDepth();
         runBuckets();
+        takeCullDepth();
         // Everything again for the frame itself.
         pass_ = kFinalPass;
         bucketsDone_ = 0;

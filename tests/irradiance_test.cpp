@@ -503,3 +503,44 @@ TEST_CASE("Option \"icache\" \"string hitlight\" [\"vertex\"]: hits take the lig
     // ...and still the same image on any number of threads.
     CHECK(reyes::test::differingValues(vertex.image(), vertexOne.image()) == 0);
 }
+
+TEST_CASE("the passes cull what the pass before found hidden, without changing a pixel",
+          "[irradiance][hidden]") {
+    // A wall across the whole view with spheres far behind it: the prepass and the frame skip
+    // the spheres (the visibility pass and the prepass saw them hidden), and the image is the
+    // one rendered with every pass shading them. Behind a half-transparent wall the frame must
+    // shade them: the visibility pass takes every surface as opaque, the prepass does not.
+    TempDir dir("irradiance_cull");
+    const std::string folder = writeShader(dir);
+    auto scene = [&](bool cull, const char* wallOpacity) {
+        std::string spheres;
+        for (int i = 0; i < 9; ++i)
+            spheres += "AttributeBegin\nTranslate " + std::to_string(0.6 * (i % 3) - 0.6) + " " +
+                       std::to_string(0.6 * (i / 3) - 0.6) + " 3\nSphere 0.25 -0.25 0.25 360\nAttributeEnd\n";
+        return "Option \"searchpath\" \"shader\" [\"" + folder + ":@\"]\n" +
+               "Option \"icache\" \"float passculling\" [" + (cull ? "1" : "0") + "]\n" +
+               "Format 48 48 1\nPixelSamples 2 2\nProjection \"perspective\" \"fov\" [45]\n"
+               "Translate 0 0 2\nWorldBegin\n"
+               "LightSource \"pointlight\" 1 \"from\" [0 0 -1] \"intensity\" [2] \"shadowname\" [\"raytrace\"]\n"
+               "Surface \"indirectonly\" \"samples\" [64]\n"
+               "AttributeBegin\nOpacity " + wallOpacity + "\n"
+               "Polygon \"P\" [-3 -3 0  3 -3 0  3 3 0  -3 3 0]\nAttributeEnd\n" +
+               spheres + "Polygon \"P\" [-3 -3 5  -3 3 5  3 3 5  3 -3 5]\nWorldEnd\n";
+    };
+    for (const char* opacity : {"[1 1 1]", "[0.5 0.5 0.5]"}) {
+        INFO("wall opacity " << opacity);
+        auto culled = render(scene(true, opacity)), shaded = render(scene(false, opacity));
+        INFO(culled.diagnostics << shaded.diagnostics);
+        REQUIRE(culled.errors == 0);
+        REQUIRE(shaded.errors == 0);
+        const bool opaque = opacity[1] == '1';
+        const double extra = culled.stats->get("reyes.hidden_surfaces") -
+                             shaded.stats->get("reyes.hidden_surfaces");
+        if (opaque) CHECK(extra > 10);  // the spheres and the far wall in two passes
+        CHECK(culled.stats->get("reyes.micropolygons") < shaded.stats->get("reyes.micropolygons"));
+        CHECK(reyes::test::differingValues(culled.image(), shaded.image()) == 0);
+        CHECK(culled.stats->get("irradiance.records") == shaded.stats->get("irradiance.records"));
+        // Half-transparent: the spheres show through, so the frame shaded them.
+        if (!opaque) CHECK(culled.image().pixel(24, 24)[3] > 0.99f);
+    }
+}

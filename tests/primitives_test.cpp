@@ -57,6 +57,25 @@ TEST_CASE("polygons: convex, concave, holes, meshes", "[primitives][polygons]") 
           Approx(2.56 - 0.5 * 0.4 * 0.5).epsilon(0.003));
 }
 
+TEST_CASE("long thin triangles dice to about their area, whichever corner comes first",
+          "[primitives][polygons]") {
+    // A right-angled sliver 1.6 units long and 0.04 high (160 x 4 px): collapsing a corner of
+    // its long side makes a grid of about 160 x 160 micropolygons, collapsing its sharp corner
+    // about 4 x 160. The covered area must not change, nor depend on the order the vertices
+    // come in. (A sliver whose apex lies mid-way along its long side has no good corner: it
+    // would have to be split.)
+    const char* orders[] = {"-0.8 0 0  0.8 0 0  0.8 0.04 0", "0.8 0.04 0  -0.8 0 0  0.8 0 0",
+                            "0.8 0 0  0.8 0.04 0  -0.8 0 0"};
+    for (const char* order : orders) {
+        INFO(order);
+        Rendered r;
+        const double area = coveredArea(std::string("Polygon \"P\" [") + order + "]", 4, &r);
+        CHECK(area == Approx(0.5 * 1.6 * 0.04).epsilon(0.02));
+        // 320 px^2 of triangle: a grid of a few times that, not of 160^2.
+        CHECK(r.stats->get("reyes.micropolygons") < 4 * 320);
+    }
+}
+
 TEST_CASE("bilinear and bicubic patches and patch meshes", "[primitives][patches]") {
     // A flat bicubic Bezier patch whose control points span [-0.6, 0.6]^2 evenly covers it.
     std::string bezier = "Patch \"bicubic\" \"P\" [";
