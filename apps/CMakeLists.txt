@@ -28,3 +28,6 @@ target_link_libraries(icache_tool PRIVATE icache)
 set_target_properties(icache_tool PROPERTIES OUTPUT_NAME icache)
 
 add_executable(obj2rib obj2rib.cpp)
+
+add_executable(exrdiff exrdiff.cpp)
+target_link_libraries(exrdiff PRIVATE OpenEXR::OpenEXR Imath::Imath)

@@ -252,3 +252,40 @@ TEST_CASE("shadow rays through translucent meshes carry what their opacities let
     Vec3 near = s.transmittance(up({0, 0, 1.02f}, 1.5f, 1.5f));
     CHECK(near.x == Approx(0.5f));
 }
+
+TEST_CASE("a ray leaving a floor beside a concave crease is blocked by the wall there",
+          "[raytrace][crease]") {
+    // A floor (z = 0, x in [0, 2]) and a wall (x = 0, z in [0, 2]) meeting along the y axis,
+    // one mesh sharing the crease edge; behind the wall a far plane catches rays that leak.
+    // Rays leave the floor a hair from the crease (an origin on the crease itself cannot be
+    // told from one on the wall: the renderer steps grid borders inward): toward the wall
+    // they meet it, within the offset band or beyond it; away from it they meet nothing.
+    Mesh m;
+    m.P.push_back({{0, -1, 0}, {2, -1, 0}, {0, 1, 0}, {2, 1, 0}, {0, -1, 2}, {0, 1, 2}});
+    m.triangles = {0, 1, 3, 0, 3, 2, 0, 2, 5, 0, 5, 4};
+    Mesh behind;
+    behind.P.push_back({{-5, -5, -5}, {-5, 5, -5}, {-5, -5, 5}, {-5, 5, 5}});
+    behind.triangles = {0, 1, 3, 0, 3, 2};
+    Scene s;
+    s.add(m);
+    s.add(behind);
+    s.commit();
+    for (float offset : {0.0f, 1e-3f})
+        for (float inside : {1e-4f, 1e-2f})
+            for (float y : {0.0f, 0.3f, -0.7f}) {
+                INFO("offset " << offset << " inside " << inside << " y " << y);
+                Ray into;
+                into.org = {inside, y, 0};
+                into.dir = glm::normalize(Vec3(-1, 0.1f, 1));
+                into.offset = offset;
+                into.normal = {0, 0, 1};
+                Hit h = s.intersect(into);
+                REQUIRE(h.valid());
+                CHECK(h.mesh == 0);
+                CHECK(h.t == Approx(inside * std::sqrt(2.01f)).epsilon(1e-3));
+                CHECK(s.occluded(into));
+                Ray away = into;
+                away.dir = glm::normalize(Vec3(1, 0.1f, 1));
+                CHECK_FALSE(s.intersect(away).valid());
+            }
+}

@@ -1045,6 +1045,7 @@ std::shared_ptr<ShadedGrid> FrameRenderer::shade(DicedGrid& d, const PrimState& 
     }
     g.Ci.assign(n, Vec3(0.0f));
     g.Oi.assign(n, Vec3(1.0f));
+    g.surface = d.disk.empty();  // RiPoints' grids are separate disks
     GridServices services(prim.lights, frame_, M, open, *prim.attrs, textures_.get(), camera_);
     services.enableRays(this, prim.ctx.get(), 0);
     // Camera rays come through the atmosphere; opposite lies the surface's inside when the

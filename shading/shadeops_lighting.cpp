@@ -167,6 +167,28 @@ bool cacheOption(Vm& vm, const std::string& name, int value, CacheOverrides& o) 
 
 // occlusion(P, N, samples [, "maxdist", d, "coneangle", a]): the blocked fraction of a
 // cosine-weighted cone of rays (brute force; the irradiance cache answers it later).
+// Hemisphere rays from a grid's border points: a REYES grid's borders lie on its mesh's
+// edges, so at a concave crease the face beside passes through the ray origin, and a ray
+// toward it would meet it at distance 0, which ray offsetting cannot tell from the origin's
+// own surface: it leaked through to whatever lay behind. From a quarter of a micropolygon
+// inside the grid such rays meet the neighbouring face ahead of them. `points` are the call's
+// points (active ones), stepped by `grid`'s own (its P, or its undisplaced Pbase).
+void stepOffBorders(const ShadingGrid& g, const std::vector<ShadeVec>& grid,
+                    const std::vector<size_t>& active, std::vector<ShadeVec>& points) {
+    if (!g.surface || g.nu < 1 || g.nv < 1 || grid.size() != g.count()) return;
+    const int rowLength = g.nu + 1;
+    for (size_t k = 0; k < active.size(); ++k) {
+        const size_t i = active[k];
+        const int u = int(i % size_t(rowLength)), v = int(i / size_t(rowLength));
+        ShadeVec step(0.0f);
+        if (u == 0) step += grid[g.index(1, v)] - grid[i];
+        if (u == g.nu) step += grid[g.index(g.nu - 1, v)] - grid[i];
+        if (v == 0) step += grid[g.index(u, 1)] - grid[i];
+        if (v == g.nv) step += grid[g.index(u, g.nv - 1)] - grid[i];
+        points[k] += 0.25f * step;
+    }
+}
+
 void opOcclusion(Vm& vm, const Instr& in) {
     const RayServices* rays = vm.services() ? vm.services()->rays() : nullptr;
     std::vector<size_t> active = activePoints(vm, in.dst);
@@ -184,6 +206,7 @@ void opOcclusion(Vm& vm, const Instr& in) {
         }
         std::vector<ShadeVec> P = activeTriples(vm, in.args[0], active),
                               N = activeTriples(vm, in.args[1], active);
+        stepOffBorders(vm.grid(), vm.grid().P, active, P);
         rays->occlusion(P.data(), N.data(), active.size(), req, out.data());
     }
     for (size_t k = 0; k < active.size(); ++k) at(vm, in.dst, active[k]) = out[k];
@@ -230,6 +253,7 @@ void opIndirectdiffuse(Vm& vm, const Instr& in) {
         }
         std::vector<ShadeVec> P = activeTriples(vm, in.args[0], active),
                               N = activeTriples(vm, in.args[1], active);
+        stepOffBorders(vm.grid(), vm.grid().P, active, P);
         // The grid's geometric normals, turned to the side N is on (§3.2.2); on displaced
         // grids the undisplaced surface's points and normals (§3.2.3).
         std::vector<ShadeVec> Ng, base;
@@ -246,6 +270,7 @@ void opIndirectdiffuse(Vm& vm, const Instr& in) {
             if (displaced) {
                 base.resize(active.size());
                 for (size_t k = 0; k < active.size(); ++k) base[k] = g.Pbase[active[k]];
+                stepOffBorders(g, g.Pbase, active, base);
                 req.basePositions = base.data();
             }
         }

@@ -43,6 +43,9 @@ struct ShadingGrid {
     /// irradiance records live (book §3.2.3); empty otherwise.
     std::vector<ShadeVec> Pbase, Nbase;
     std::vector<ShadingVar> inputs;  ///< primitive variables
+    /// A diced surface: points next to each other in u and v are neighbours on it. (The
+    /// hits of a ray batch and the points of RiPoints are unrelated points.)
+    bool surface = false;
     // Outputs
     std::vector<ShadeVec> Ci, Oi;
     std::vector<float> alpha;         ///< imager shaders: each pixel's coverage

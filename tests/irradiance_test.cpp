@@ -110,7 +110,10 @@ TEST_CASE("cache files carry the records to the next render", "[irradiance][file
     INFO(second.diagnostics);
     REQUIRE(second.errors == 0);
     CHECK(second.stats->get("irradiance.loaded_records") == made);
-    CHECK(second.stats->get("irradiance.records_made") < 0.02 * made);
+    // A few: where neighbour clamping shrank a record after the first render had read it
+    // (24 of 957 records), and the two grids sharing a border vertex query it a quarter of a
+    // micropolygon inside each.
+    CHECK(second.stats->get("irradiance.records_made") < 0.03 * made);
     const double diff = reyes::test::absoluteDifference(second.image(), first.image());
     const double sum = first.sum(0);
     CHECK(diff < 0.02 * sum);
@@ -543,4 +546,40 @@ TEST_CASE("the passes cull what the pass before found hidden, without changing a
         // Half-transparent: the spheres show through, so the frame shaded them.
         if (!opaque) CHECK(culled.image().pixel(24, 24)[3] > 0.99f);
     }
+}
+
+TEST_CASE("indirect light along a concave crease is as bright as beside it", "[irradiance][crease]") {
+    // A floor and a back wall, one mesh sharing the crease edge, lit by a point light in the
+    // room; every point samples its own hemisphere ("maxerror" 0). Grid borders lie on the
+    // crease: rays from there toward the other face used to slip through it (it passes
+    // through their origin) and find the black beyond, a dark line along the crease. Now the
+    // pixels on the crease match those a few pixels off it.
+    TempDir dir("irradiance_crease");
+    const std::string folder = writeShader(dir);
+    const std::string rib =
+        "Option \"searchpath\" \"shader\" [\"" + folder + ":@\"]\n"
+        "Format 64 64 1\nPixelSamples 2 2\nProjection \"perspective\" \"fov\" [60]\nWorldBegin\n"
+        "LightSource \"pointlight\" 1 \"from\" [0 1 2] \"intensity\" [4] \"shadowname\" [\"raytrace\"]\n"
+        "Surface \"indirectonly\" \"samples\" [256] \"maxerror\" [0] \"tinted\" [0]\n"
+        "PointsPolygons [4 4] [0 1 3 2  2 3 5 4] \"P\" [-3 -1 0  3 -1 0  -3 -1 4  3 -1 4"
+        "  -3 3 4  3 3 4]\nWorldEnd\n";
+    auto r = render(rib);
+    INFO(r.diagnostics);
+    REQUIRE(r.errors == 0);
+    const FrameBuffer& f = r.image();
+    // The crease (y = -1, z = 4) lies on raster row 32 + 32 (1/4) / tan 30 = 45.9.
+    auto rowMean = [&](int y) {
+        double s = 0;
+        for (int x = 12; x < 52; ++x) s += f.pixel(x, y)[0];
+        return s / 40;
+    };
+    // Indirect light falls off smoothly toward the crease on the wall (rows 40-45: 0.203 to
+    // 0.176, the floor's light there comes in at grazing angles); the leak was a dip of its
+    // own on the crease rows, to 0.113.
+    const double crease = std::min(rowMean(45), rowMean(46));
+    const double beside = std::min(std::min(rowMean(42), rowMean(43)), std::min(rowMean(48), rowMean(49)));
+    INFO("crease rows " << rowMean(45) << ", " << rowMean(46) << "; beside " << rowMean(42) << ", "
+                        << rowMean(43) << ", " << rowMean(48) << ", " << rowMean(49));
+    CHECK(beside > 0.1);
+    CHECK(crease > 0.85 * beside);
 }
