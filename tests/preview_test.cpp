@@ -85,8 +85,11 @@ Comparison compare(const FrameBuffer& f, const PreviewResult& p,
 
 TEST_CASE("the preview of the Cornell box matches the final IC render within 3% of the indirect level",
           "[preview][irradiance]") {
+    // At 512 x 512 (about 20 s): at 96 x 96 a third of the pixels straddle a crease or a
+    // silhouette, where the two differ by construction (below), and the whole image is 4.3%
+    // apart; 3.2% at 256, 2.6% at 512.
     TempDir dir("preview");
-    const std::string rib = cornell(writeShader(dir), 96, 1024, 0.15f);
+    const std::string rib = cornell(writeShader(dir), 512, 1024, 0.15f);
     auto final = render(rib);
     PreviewOptions po;
     po.samples = 1024;
@@ -103,7 +106,7 @@ TEST_CASE("the preview of the Cornell box matches the final IC render within 3% 
     CHECK(p.fill.created == p.records);
     // Crease and silhouette pixels (a neighbour on another surface: another normal, or a jump
     // in distance) differ by construction: the preview point-samples the pixel centre, REYES
-    // shades micropolygon vertices up to a pixel away. They are measured apart.
+    // shades micropolygon vertices up to a pixel away. They are also measured apart.
     const preview::GBuffer& g = p.gbuffer;
     auto interior = [&](int x, int y) {
         const size_t i = size_t(y) * size_t(g.view.width) + size_t(x);
@@ -121,9 +124,9 @@ TEST_CASE("the preview of the Cornell box matches the final IC render within 3% 
     INFO("relative RMSE " << inside.rmse << " over " << inside.pixels << " pixels off creases and silhouettes, "
                           << all.rmse << " over all " << all.pixels);
     REQUIRE(inside.pixels > 0);
-    CHECK(double(inside.pixels) > 0.6 * double(all.pixels));
-    CHECK(inside.rmse < 0.03);
-    CHECK(all.rmse < 0.06);
+    CHECK(double(inside.pixels) > 0.9 * double(all.pixels));
+    CHECK(inside.rmse < 0.02);
+    CHECK(all.rmse < 0.03);
 }
 
 TEST_CASE("a preview over a REYES G-buffer from the final render's records matches it",
