@@ -288,4 +288,27 @@ TEST_CASE("a ray leaving a floor beside a concave crease is blocked by the wall 
                 away.dir = glm::normalize(Vec3(1, 0.1f, 1));
                 CHECK_FALSE(s.intersect(away).valid());
             }
+    // From the crease itself (a lattice point, a vertex, a shadow ray from a grid's border)
+    // rays into the room are free, shadow rays included, at any distance from the origin
+    // (float rounding of the two crossings there grows with the coordinates).
+    for (float shift : {0.0f, 30.0f, 1000.0f}) {
+        Scene far;
+        Mesh moved = m, back = behind;
+        for (Vec3& p : moved.P[0]) p += Vec3(0, shift, 0);
+        for (Vec3& p : back.P[0]) p += Vec3(0, shift, 0);
+        far.add(moved);
+        far.add(back);
+        far.commit();
+        for (float y : {0.0f, 0.3f, -0.7f})
+            for (Vec3 dir : {Vec3(1, 0.1f, 1), Vec3(0.2f, -0.3f, 1), Vec3(1, 0.2f, 0.05f)}) {
+                INFO("shift " << shift << " y " << y << " dir " << dir.x << " " << dir.y << " " << dir.z);
+                Ray free;
+                free.org = {0, y + shift, 0};
+                free.dir = glm::normalize(dir);
+                free.offset = 1e-3f;
+                free.normal = {0, 0, 1};
+                CHECK_FALSE(far.occluded(free));
+                CHECK_FALSE(far.intersect(free).valid());
+            }
+    }
 }

@@ -418,7 +418,7 @@ class FrameRenderer : public RayProvider, public HitShader {
             return false;
         tbb::collaborative_call_once(vertexOnce_, [&] {
             const IrradianceContext plain = rayContext();
-            vertexLight_ = std::make_unique<VertexLight>(*traceScene(), *this, plain);
+            vertexLight_ = std::make_unique<VertexLight>(*traceScene(), *this, plain, hitLightSpacing_);
         });
         return vertexLight_->at(hit, I, L);
     }
@@ -548,6 +548,7 @@ class FrameRenderer : public RayProvider, public HitShader {
     // Option "icache" "string hitlight" ["vertex"]: hemisphere rays' hits take the light
     // baked at the trace scene's vertices, made at the first such hit.
     bool vertexHitLight_ = false;
+    float hitLightSpacing_ = 0;
     mutable tbb::collaborative_once_flag vertexOnce_;
     mutable std::unique_ptr<VertexLight> vertexLight_;
     mutable std::mutex callCachesMutex_;
@@ -777,8 +778,17 @@ void FrameRenderer::setup() {
             ic.accuracy = 1.5f;
         }
         auto hitlight = v.find("icache:hitlight");
-        vertexHitLight_ = hitlight != v.end() && !hitlight->second.strings.empty() &&
-                          hitlight->second.strings[0] == "vertex";
+        // "baked": on a lattice over each triangle, "float hitlightspacing" apart (world
+        // units; by default 1/256 of the scene's size); "vertex": at the vertices alone.
+        const std::string hitMode =
+            hitlight != v.end() && !hitlight->second.strings.empty() ? hitlight->second.strings[0] : "";
+        vertexHitLight_ = hitMode == "vertex" || hitMode == "baked";
+        hitLightSpacing_ = hitMode == "baked" ? number("hitlightspacing", -1.0f / 256.0f) : 0.0f;
+        if (!(hitLightSpacing_ != 0) && hitMode == "baked") hitLightSpacing_ = -1.0f / 256.0f;
+        if (!hitMode.empty() && !vertexHitLight_ && hitMode != "shaded")
+            diag_.report(ErrorCode::BadToken, Severity::Warning, SourceLoc{},
+                         "Option \"icache\" \"string hitlight\": unknown \"" + hitMode +
+                             "\" (shaded, baked or vertex); shading each hit");
         // Option "icache" "string distance" ["harmonic" | "minimum"]: R_i by eq. 2.13 or 2.14.
         auto distance = v.find("icache:distance");
         if (distance != v.end() && !distance->second.strings.empty())

@@ -1,5 +1,9 @@
 #include "reyes/vertex_radiance.h"
 
+#include <algorithm>
+#include <cmath>
+#include <thread>
+
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
 
@@ -76,26 +80,133 @@ std::vector<ShadeVec> vertexRadiance(const HitShader& shader, const IrradianceCo
     return out;
 }
 
-VertexLight::VertexLight(const TraceScene& ts, const HitShader& shader, const IrradianceContext& context)
-    : vertices_(vertexHits(ts, worldVertices(ts.rays()))),
-      front_(vertexRadiance(shader, context, vertices_, false)),
-      back_(vertexRadiance(shader, context, vertices_, true)) {
+namespace {
+
+// Lattice point (i, j) of a triangle with n divisions (i + j <= n), row by row in j.
+inline size_t latticeIndex(int n, int i, int j) {
+    return size_t(j) * size_t(n + 1) - size_t(j) * size_t(j - 1) / 2 + size_t(i);
+}
+
+}  // namespace
+
+VertexLight::VertexLight(const TraceScene& ts, const HitShader& shader, const IrradianceContext& context,
+                         float spacing)
+    : ts_(ts), shader_(shader), context_(context) {
     const raytrace::Scene& scene = ts.rays();
-    for (size_t mi = 0; mi < scene.worldMeshCount(); ++mi)
-        if (const raytrace::Mesh* m = scene.worldMesh(mi))
-            if (vertices_.meshStart[mi + 1] > vertices_.meshStart[mi]) meshIndex_[m] = mi;
+    WorldVertices vertices = worldVertices(scene);
+    meshes_.resize(scene.worldMeshCount());
+    if (spacing < 0) {  // a fraction of the scene's size
+        Bound3 b;
+        for (const auto& mesh : vertices)
+            for (const Vec3& p : mesh) b.extend(p);
+        spacing = b.empty() ? 0.0f : -spacing * b.diagonal();
+    }
+    for (size_t mi = 0; mi < scene.worldMeshCount(); ++mi) {
+        const raytrace::Mesh* mp = scene.worldMesh(mi);
+        if (!mp || !(mp->mask & raytrace::kTraceRays) || mi >= vertices.size() || vertices[mi].empty())
+            continue;
+        const raytrace::Mesh& m = *mp;
+        MeshLattice& ml = meshes_[mi];
+        ml.mesh = &m;
+        ml.P = std::move(vertices[mi]);
+        ml.start.resize(m.triangleCount());
+        ml.divisions.resize(m.triangleCount());
+        const size_t blocks = (m.triangleCount() + kBlock - 1) / kBlock;
+        ml.state.reset(new std::atomic<uint8_t>[2 * blocks]);
+        for (size_t k = 0; k < 2 * blocks; ++k) ml.state[k].store(0, std::memory_order_relaxed);
+        for (size_t t = 0; t < m.triangleCount(); ++t) {
+            const uint32_t* tri = &m.triangles[3 * t];
+            const Vec3 &p0 = ml.P[tri[0]], &p1 = ml.P[tri[1]], &p2 = ml.P[tri[2]];
+            const float edge = std::max({glm::length(p1 - p0), glm::length(p2 - p1), glm::length(p0 - p2)});
+            int n = 1;
+            if (spacing > 0 && std::isfinite(edge))
+                n = int(std::clamp(std::ceil(edge / spacing), 1.0f, float(kMaxLatticeDivisions)));
+            ml.start[t] = uint32_t(total_);
+            ml.divisions[t] = uint8_t(n);
+            total_ += size_t(n + 1) * size_t(n + 2) / 2;
+        }
+        meshIndex_.emplace_back(&m, mi);
+    }
+    std::sort(meshIndex_.begin(), meshIndex_.end());
+    front_.assign(total_, ShadeVec(0.0f));
+    back_.assign(total_, ShadeVec(0.0f));
+}
+
+// Shades one side of a block of triangles' lattice points, as hits seen along (or against)
+// the interpolated normal.
+void VertexLight::bake(const MeshLattice& ml, size_t block, bool back) const {
+    const raytrace::Mesh& m = *ml.mesh;
+    const glm::mat3 normalToCamera = glm::transpose(glm::mat3(ts_.cameraToWorld()));
+    const size_t first = block * kBlock, last = std::min(ml.start.size(), first + kBlock);
+    VertexHits points;
+    for (size_t t = first; t < last; ++t) {
+        const uint32_t* tri = &m.triangles[3 * t];
+        const Vec3 &p0 = ml.P[tri[0]], &p1 = ml.P[tri[1]], &p2 = ml.P[tri[2]];
+        const Vec3 ng = glm::cross(p1 - p0, p2 - p0);
+        const int n = ml.divisions[t];
+        for (int j = 0; j <= n; ++j)
+            for (int i = 0; i + j <= n; ++i) {
+                raytrace::SurfacePoint sp;
+                sp.b1 = float(i) / float(n);
+                sp.b2 = float(j) / float(n);
+                const float b0 = 1 - sp.b1 - sp.b2;
+                sp.P = b0 * p0 + sp.b1 * p1 + sp.b2 * p2;
+                sp.Ng = ng;
+                sp.N = m.N.size() == ml.P.size() ? b0 * m.N[tri[0]] + sp.b1 * m.N[tri[1]] + sp.b2 * m.N[tri[2]] : ng;
+                if (m.uv.size() == ml.P.size()) sp.uv = b0 * m.uv[tri[0]] + sp.b1 * m.uv[tri[1]] + sp.b2 * m.uv[tri[2]];
+                sp.user = m.user;
+                sp.mesh = &m;
+                sp.triangle = uint32_t(t);
+                const Vec3 nn = glm::length(sp.N) > 0 ? glm::normalize(sp.N) : Vec3(0, 0, 1);
+                points.points.push_back(toCameraHit(ts_, sp));
+                points.normals.push_back(glm::normalize(normalToCamera * nn));
+            }
+    }
+    std::vector<ShadeVec> I(points.points.size()), L(points.points.size(), ShadeVec(0.0f));
+    for (size_t k = 0; k < I.size(); ++k) I[k] = back ? points.normals[k] : -points.normals[k];
+    shader_.hitRadiance(points.points.data(), I.data(), I.size(), L.data(), &context_, 1, 64, 0.2f);
+    // The block's points are consecutive in the lattice.
+    std::copy(L.begin(), L.end(), (back ? back_ : front_).begin() + ml.start[first]);
+    baked_.fetch_add(L.size(), std::memory_order_relaxed);
 }
 
 bool VertexLight::at(const raytrace::SurfacePoint& hit, const ShadeVec& I, ShadeVec& L) const {
-    auto it = meshIndex_.find(hit.mesh);
-    if (it == meshIndex_.end() || hit.triangle == raytrace::kNone) return false;
-    const raytrace::Mesh& m = *hit.mesh;
-    const size_t base = vertices_.meshStart[it->second];
-    const uint32_t* tri = &m.triangles[3 * size_t(hit.triangle)];
+    auto it = std::lower_bound(meshIndex_.begin(), meshIndex_.end(),
+                               std::make_pair(hit.mesh, size_t(0)));
+    if (it == meshIndex_.end() || it->first != hit.mesh || hit.triangle == raytrace::kNone) return false;
+    const MeshLattice& ml = meshes_[it->second];
+    if (hit.triangle >= ml.start.size()) return false;
     // The side the ray arrives on: against the interpolated normal is the front.
-    const std::vector<ShadeVec>& side = glm::dot(hit.N, I) <= 0 ? front_ : back_;
-    const float b0 = 1 - hit.b1 - hit.b2;
-    L = b0 * side[base + tri[0]] + hit.b1 * side[base + tri[1]] + hit.b2 * side[base + tri[2]];
+    const bool back = glm::dot(hit.N, I) > 0;
+    const size_t block = hit.triangle / kBlock;
+    std::atomic<uint8_t>& state = ml.state[2 * block + (back ? 1 : 0)];
+    if (state.load(std::memory_order_acquire) != 2) {
+        uint8_t idle = 0;
+        if (state.compare_exchange_strong(idle, 1, std::memory_order_acq_rel)) {
+            bake(ml, block, back);
+            state.store(2, std::memory_order_release);
+        } else {
+            while (state.load(std::memory_order_acquire) != 2) std::this_thread::yield();
+        }
+    }
+    const ShadeVec* side = (back ? back_ : front_).data() + ml.start[hit.triangle];
+    const int n = ml.divisions[hit.triangle];
+    // The lattice cell holding (b1, b2), and the sub-triangle of it: linear in each.
+    const float x = std::clamp(hit.b1, 0.0f, 1.0f) * float(n), y = std::clamp(hit.b2, 0.0f, 1.0f) * float(n);
+    int i = std::min(int(x), n - 1), j = std::min(int(y), n - 1);
+    if (i + j > n - 1) {  // rounding past the long edge
+        if (i > 0) --i; else --j;
+    }
+    const float fx = x - float(i), fy = y - float(j);
+    if (fx + fy <= 1 || i + j >= n - 1) {
+        L = (1 - fx - fy) * side[latticeIndex(n, i, j)] + fx * side[latticeIndex(n, i + 1, j)] +
+            fy * side[latticeIndex(n, i, j + 1)];
+    } else {
+        // The cell's upper triangle (i+1, j), (i, j+1), (i+1, j+1).
+        const float gx = 1 - fx, gy = 1 - fy;
+        L = (1 - gx - gy) * side[latticeIndex(n, i + 1, j + 1)] + gy * side[latticeIndex(n, i + 1, j)] +
+            gx * side[latticeIndex(n, i, j + 1)];
+    }
     return true;
 }
 

@@ -5,6 +5,8 @@
 // geometry they see may carry coarse light).
 #pragma once
 
+#include <atomic>
+#include <memory>
 #include <unordered_map>
 #include <vector>
 
@@ -37,18 +39,43 @@ VertexHits vertexHits(const TraceScene& ts, const WorldVertices& vertices);
 std::vector<ShadeVec> vertexRadiance(const HitShader& shader, const IrradianceContext& context,
                                      const VertexHits& vertices, bool back);
 
-/// Both sides of every vertex, looked up at hits.
+/// The light leaving both sides of the trace scene's triangles, baked on a barycentric
+/// lattice over each (its points at most `spacing` apart along the edges, up to
+/// kMaxLatticeDivisions per edge; spacing 0: the vertices alone; negative: that fraction of
+/// the scene's bounding diagonal), looked up at hits. A side of a block of kBlock triangles
+/// is baked when a ray first hits one of them, by the thread that does (the others wait for
+/// it): the same values whoever bakes them.
 class VertexLight {
   public:
-    VertexLight(const TraceScene& ts, const HitShader& shader, const IrradianceContext& context);
+    static constexpr int kMaxLatticeDivisions = 32;
+    static constexpr size_t kBlock = 64;  ///< triangles baked together (one shading batch)
+    VertexLight(const TraceScene& ts, const HitShader& shader, const IrradianceContext& context,
+                float spacing = 0);
     /// The light leaving a camera-space hit towards -I, interpolated from its triangle's
-    /// vertices; false for meshes it does not hold (instances).
+    /// lattice; false for meshes it does not hold (instances).
     bool at(const raytrace::SurfacePoint& hit, const ShadeVec& I, ShadeVec& L) const;
+    /// Lattice points over all triangles, and those baked so far (either side).
+    size_t points() const { return total_; }
+    size_t bakedPoints() const { return baked_.load(std::memory_order_relaxed); }
 
   private:
-    VertexHits vertices_;
-    std::vector<ShadeVec> front_, back_;
-    std::unordered_map<const raytrace::Mesh*, size_t> meshIndex_;
+    struct MeshLattice {
+        const raytrace::Mesh* mesh = nullptr;
+        std::vector<Vec3> P;             // world positions at shutter open
+        std::vector<uint32_t> start;     // per triangle: its first lattice point
+        std::vector<uint8_t> divisions;  // per triangle: lattice divisions per edge
+        std::unique_ptr<std::atomic<uint8_t>[]> state;  // per block and side: 0, 1 baking, 2
+    };
+    void bake(const MeshLattice& ml, size_t block, bool back) const;
+    const TraceScene& ts_;
+    const HitShader& shader_;
+    IrradianceContext context_;
+    std::vector<MeshLattice> meshes_;
+    // (mesh, index into meshes_), sorted: a handful of meshes, searched per hit.
+    std::vector<std::pair<const raytrace::Mesh*, size_t>> meshIndex_;
+    size_t total_ = 0;
+    mutable std::vector<ShadeVec> front_, back_;
+    mutable std::atomic<size_t> baked_{0};
 };
 
 }  // namespace reyes

@@ -583,3 +583,35 @@ TEST_CASE("indirect light along a concave crease is as bright as beside it", "[i
     CHECK(beside > 0.1);
     CHECK(crease > 0.85 * beside);
 }
+
+TEST_CASE("Option \"icache\" \"string hitlight\" [\"baked\"]: hits take light baked on a lattice "
+          "over each triangle", "[irradiance][options]") {
+    // A floor of two triangles with a point light just above it: the light on it peaks in
+    // the middle, which its four corners cannot carry (hitlight "vertex"); a lattice a 64th
+    // of the scene apart can. The back wall shows only the light the floor sends it.
+    TempDir dir("irradiance_baked");
+    const std::string folder = writeShader(dir);
+    const std::string scene =
+        "Option \"searchpath\" \"shader\" [\"" + folder + ":@\"]\n"
+        "Format 40 40 1\nPixelSamples 2 2\nProjection \"perspective\" \"fov\" [50]\nTranslate 0 0 3\n"
+        "WorldBegin\nLightSource \"pointlight\" 1 \"from\" [0 -0.7 1] \"intensity\" [0.5] "
+        "\"shadowname\" [\"raytrace\"]\n"
+        "AttributeBegin\nSurface \"constant\"\nOpacity [0 0 0]\n"
+        "Attribute \"trace\" \"float tessellation\" [1]\n"  // two trace triangles, as in big OBJ scenes
+        "Polygon \"P\" [-2 -1 -1  2 -1 -1  2 -1 3  -2 -1 3]\nAttributeEnd\n"
+        "Surface \"indirectonly\" \"samples\" [256]\n"
+        "Polygon \"P\" [-2 -1 2  2 -1 2  2 2 2  -2 2 2]\nWorldEnd\n";
+    const std::string fine = "Option \"icache\" \"string hitlight\" [\"baked\"] \"float hitlightspacing\" [0.0625]\n";
+    auto shaded = render(scene), baked = render(fine + scene), bakedOne = render(fine + scene, 1),
+         vertex = render("Option \"icache\" \"string hitlight\" [\"vertex\"]\n" + scene);
+    INFO(baked.diagnostics);
+    REQUIRE(baked.errors == 0);
+    REQUIRE(shaded.sum(0) > 0);
+    const double s = shaded.sum(0), b = baked.sum(0), v = vertex.sum(0);
+    std::printf("hitlight on a two-triangle floor: shaded %g, baked %g (%+.1f%%), vertex %g (%+.1f%%)\n", s, b,
+                100 * (b / s - 1), v, 100 * (v / s - 1));
+    CHECK(b == Approx(s).epsilon(0.02));
+    CHECK(std::fabs(v / s - 1) > 0.2);
+    CHECK(baked.stats->get("trace.shadow_rays") < 0.2 * shaded.stats->get("trace.shadow_rays"));
+    CHECK(reyes::test::differingValues(baked.image(), bakedOne.image()) == 0);
+}
