@@ -249,9 +249,10 @@ void TraceServices::indirectDiffuse(const ShadeVec* P, const ShadeVec* N, size_t
                 continue;
             }
             samples[k].r = std::max(h.t, 1e-6f) * lengthToCache;
+            // Baked light needs only the triangle and where on it: no shading point.
+            if (hitShader_ && hitShader_->bakedRadiance(scene_.rays(), h, dir, ic, samples[k].L)) continue;
             const raytrace::SurfacePoint hit = cameraHit(r, h);
             const ShadeVec hitI = transformVector(toCamera, dir);
-            if (hitShader_ && hitShader_->bakedRadiance(hit, hitI, ic, samples[k].L)) continue;
             hits.push_back(hit);
             I.push_back(hitI);
             which.push_back(k);

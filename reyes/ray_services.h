@@ -30,10 +30,10 @@ class HitShader {
     /// on the colour each brings, Ci[i] (RISpec 3.2 §9: it attenuates what comes along the ray).
     virtual void shadeVolume(const Shader& volume, const ShadeVec* from, const ShadeVec* to,
                              size_t n, ShadeVec* Ci) const {}
-    /// The light leaving a hemisphere ray's hit (camera space) towards -I without shading it,
-    /// where the renderer has it baked (Option "icache" "string hitlight" ["vertex"]); false:
-    /// shade it with hitRadiance().
-    virtual bool bakedRadiance(const raytrace::SurfacePoint& hit, const ShadeVec& I,
+    /// The light leaving a hemisphere ray's hit `h` (in `scene`, arriving along the world
+    /// direction `dir`) without shading it, where the renderer has it baked (Option "icache"
+    /// "string hitlight" ["baked"|"vertex"]); false: shade it with hitRadiance().
+    virtual bool bakedRadiance(const raytrace::Scene& scene, const raytrace::Hit& h, const Vec3& dir,
                                const struct IrradianceContext* context, ShadeVec& L) const {
         return false;
     }

@@ -170,14 +170,18 @@ void VertexLight::bake(const MeshLattice& ml, size_t block, bool back) const {
     baked_.fetch_add(L.size(), std::memory_order_relaxed);
 }
 
-bool VertexLight::at(const raytrace::SurfacePoint& hit, const ShadeVec& I, ShadeVec& L) const {
+bool VertexLight::at(const raytrace::Mesh& mesh, const raytrace::Hit& hit, const Vec3& dir, ShadeVec& L) const {
     auto it = std::lower_bound(meshIndex_.begin(), meshIndex_.end(),
-                               std::make_pair(hit.mesh, size_t(0)));
-    if (it == meshIndex_.end() || it->first != hit.mesh || hit.triangle == raytrace::kNone) return false;
+                               std::make_pair(&mesh, size_t(0)));
+    if (it == meshIndex_.end() || it->first != &mesh || hit.triangle == raytrace::kNone) return false;
     const MeshLattice& ml = meshes_[it->second];
     if (hit.triangle >= ml.start.size()) return false;
     // The side the ray arrives on: against the interpolated normal is the front.
-    const bool back = glm::dot(hit.N, I) > 0;
+    const uint32_t* tri = &mesh.triangles[3 * size_t(hit.triangle)];
+    const Vec3 N = mesh.N.size() == ml.P.size()
+                       ? (1 - hit.b1 - hit.b2) * mesh.N[tri[0]] + hit.b1 * mesh.N[tri[1]] + hit.b2 * mesh.N[tri[2]]
+                       : hit.Ng;
+    const bool back = glm::dot(N, dir) > 0;
     const size_t block = hit.triangle / kBlock;
     std::atomic<uint8_t>& state = ml.state[2 * block + (back ? 1 : 0)];
     if (state.load(std::memory_order_acquire) != 2) {

@@ -51,9 +51,10 @@ class VertexLight {
     static constexpr size_t kBlock = 64;  ///< triangles baked together (one shading batch)
     VertexLight(const TraceScene& ts, const HitShader& shader, const IrradianceContext& context,
                 float spacing = 0);
-    /// The light leaving a camera-space hit towards -I, interpolated from its triangle's
-    /// lattice; false for meshes it does not hold (instances).
-    bool at(const raytrace::SurfacePoint& hit, const ShadeVec& I, ShadeVec& L) const;
+    /// The light leaving hit `h` on world mesh `mesh` towards a ray arriving along `dir`
+    /// (world space), interpolated from its triangle's lattice; false for meshes it does not
+    /// hold.
+    bool at(const raytrace::Mesh& mesh, const raytrace::Hit& h, const Vec3& dir, ShadeVec& L) const;
     /// Lattice points over all triangles, and those baked so far (either side).
     size_t points() const { return total_; }
     size_t bakedPoints() const { return baked_.load(std::memory_order_relaxed); }
