@@ -2138,6 +2138,11 @@ void FrameRenderer::render() {
         if (trace_) trace_->report(*st);
         if (irradiance_) {
             st->add("irradiance.records", int64_t(irradiance_->size()));
+            // "hitlight" "baked": lattice points shaded (both sides), of all there are.
+            if (vertexLight_) {
+                st->add("irradiance.hitlight_baked", int64_t(vertexLight_->bakedPoints()));
+                st->add("irradiance.hitlight_lattice", int64_t(vertexLight_->points()));
+            }
             {
                 std::lock_guard lock(callCachesMutex_);
                 int64_t callRecords = 0;

@@ -613,5 +613,8 @@ TEST_CASE("Option \"icache\" \"string hitlight\" [\"baked\"]: hits take light ba
     CHECK(b == Approx(s).epsilon(0.02));
     CHECK(std::fabs(v / s - 1) > 0.2);
     CHECK(baked.stats->get("trace.shadow_rays") < 0.2 * shaded.stats->get("trace.shadow_rays"));
+    // Baked as rays found them: the floor's side facing the wall; the wall is never hit.
+    CHECK(baked.stats->get("irradiance.hitlight_baked") > 0);
+    CHECK(baked.stats->get("irradiance.hitlight_baked") < baked.stats->get("irradiance.hitlight_lattice"));
     CHECK(reyes::test::differingValues(baked.image(), bakedOne.image()) == 0);
 }
