@@ -109,8 +109,7 @@ VertexLight::VertexLight(const TraceScene& ts, const HitShader& shader, const Ir
         MeshLattice& ml = meshes_[mi];
         ml.mesh = &m;
         ml.P = std::move(vertices[mi]);
-        ml.start.resize(m.triangleCount());
-        ml.divisions.resize(m.triangleCount());
+        ml.triangles.resize(m.triangleCount());
         const size_t blocks = (m.triangleCount() + kBlock - 1) / kBlock;
         ml.state.reset(new std::atomic<uint8_t>[2 * blocks]);
         for (size_t k = 0; k < 2 * blocks; ++k) ml.state[k].store(0, std::memory_order_relaxed);
@@ -121,8 +120,13 @@ VertexLight::VertexLight(const TraceScene& ts, const HitShader& shader, const Ir
             int n = 1;
             if (spacing > 0 && std::isfinite(edge))
                 n = int(std::clamp(std::ceil(edge / spacing), 1.0f, float(kMaxLatticeDivisions)));
-            ml.start[t] = uint32_t(total_);
-            ml.divisions[t] = uint8_t(n);
+            // Hits tell front from back by their geometric normal (the winding's); the lattice
+            // by the interpolated normal. Where the two disagree the side flips.
+            int8_t facing = 1;
+            if (m.N.size() == ml.P.size() &&
+                glm::dot(glm::cross(p1 - p0, p2 - p0), m.N[tri[0]] + m.N[tri[1]] + m.N[tri[2]]) < 0)
+                facing = -1;
+            ml.triangles[t] = MeshLattice::Triangle{uint32_t(total_), uint8_t(n), facing};
             total_ += size_t(n + 1) * size_t(n + 2) / 2;
         }
         meshIndex_.emplace_back(&m, mi);
@@ -137,13 +141,13 @@ VertexLight::VertexLight(const TraceScene& ts, const HitShader& shader, const Ir
 void VertexLight::bake(const MeshLattice& ml, size_t block, bool back) const {
     const raytrace::Mesh& m = *ml.mesh;
     const glm::mat3 normalToCamera = glm::transpose(glm::mat3(ts_.cameraToWorld()));
-    const size_t first = block * kBlock, last = std::min(ml.start.size(), first + kBlock);
+    const size_t first = block * kBlock, last = std::min(ml.triangles.size(), first + kBlock);
     VertexHits points;
     for (size_t t = first; t < last; ++t) {
         const uint32_t* tri = &m.triangles[3 * t];
         const Vec3 &p0 = ml.P[tri[0]], &p1 = ml.P[tri[1]], &p2 = ml.P[tri[2]];
         const Vec3 ng = glm::cross(p1 - p0, p2 - p0);
-        const int n = ml.divisions[t];
+        const int n = ml.triangles[t].divisions;
         for (int j = 0; j <= n; ++j)
             for (int i = 0; i + j <= n; ++i) {
                 raytrace::SurfacePoint sp;
@@ -166,7 +170,7 @@ void VertexLight::bake(const MeshLattice& ml, size_t block, bool back) const {
     for (size_t k = 0; k < I.size(); ++k) I[k] = back ? points.normals[k] : -points.normals[k];
     shader_.hitRadiance(points.points.data(), I.data(), I.size(), L.data(), &context_, 1, 64, 0.2f);
     // The block's points are consecutive in the lattice.
-    std::copy(L.begin(), L.end(), (back ? back_ : front_).begin() + ml.start[first]);
+    std::copy(L.begin(), L.end(), (back ? back_ : front_).begin() + ml.triangles[first].start);
     baked_.fetch_add(L.size(), std::memory_order_relaxed);
 }
 
@@ -175,13 +179,10 @@ bool VertexLight::at(const raytrace::Mesh& mesh, const raytrace::Hit& hit, const
                                std::make_pair(&mesh, size_t(0)));
     if (it == meshIndex_.end() || it->first != &mesh || hit.triangle == raytrace::kNone) return false;
     const MeshLattice& ml = meshes_[it->second];
-    if (hit.triangle >= ml.start.size()) return false;
+    if (hit.triangle >= ml.triangles.size()) return false;
+    const MeshLattice::Triangle& tl = ml.triangles[hit.triangle];
     // The side the ray arrives on: against the interpolated normal is the front.
-    const uint32_t* tri = &mesh.triangles[3 * size_t(hit.triangle)];
-    const Vec3 N = mesh.N.size() == ml.P.size()
-                       ? (1 - hit.b1 - hit.b2) * mesh.N[tri[0]] + hit.b1 * mesh.N[tri[1]] + hit.b2 * mesh.N[tri[2]]
-                       : hit.Ng;
-    const bool back = glm::dot(N, dir) > 0;
+    const bool back = float(tl.facing) * glm::dot(hit.Ng, dir) > 0;
     const size_t block = hit.triangle / kBlock;
     std::atomic<uint8_t>& state = ml.state[2 * block + (back ? 1 : 0)];
     if (state.load(std::memory_order_acquire) != 2) {
@@ -193,8 +194,8 @@ bool VertexLight::at(const raytrace::Mesh& mesh, const raytrace::Hit& hit, const
             while (state.load(std::memory_order_acquire) != 2) std::this_thread::yield();
         }
     }
-    const ShadeVec* side = (back ? back_ : front_).data() + ml.start[hit.triangle];
-    const int n = ml.divisions[hit.triangle];
+    const ShadeVec* side = (back ? back_ : front_).data() + tl.start;
+    const int n = tl.divisions;
     // The lattice cell holding (b1, b2), and the sub-triangle of it: linear in each.
     const float x = std::clamp(hit.b1, 0.0f, 1.0f) * float(n), y = std::clamp(hit.b2, 0.0f, 1.0f) * float(n);
     int i = std::min(int(x), n - 1), j = std::min(int(y), n - 1);

@@ -63,8 +63,12 @@ class VertexLight {
     struct MeshLattice {
         const raytrace::Mesh* mesh = nullptr;
         std::vector<Vec3> P;             // world positions at shutter open
-        std::vector<uint32_t> start;     // per triangle: its first lattice point
-        std::vector<uint8_t> divisions;  // per triangle: lattice divisions per edge
+        struct Triangle {
+            uint32_t start;     // its first lattice point
+            uint8_t divisions;  // lattice divisions per edge
+            int8_t facing;      // +1: its interpolated normals lie on its winding's side
+        };
+        std::vector<Triangle> triangles;  // what a hit reads: one load
         std::unique_ptr<std::atomic<uint8_t>[]> state;  // per block and side: 0, 1 baking, 2
     };
     void bake(const MeshLattice& ml, size_t block, bool back) const;
