@@ -783,8 +783,9 @@ void FrameRenderer::setup() {
         const std::string hitMode =
             hitlight != v.end() && !hitlight->second.strings.empty() ? hitlight->second.strings[0] : "";
         vertexHitLight_ = hitMode == "vertex" || hitMode == "baked";
-        hitLightSpacing_ = hitMode == "baked" ? number("hitlightspacing", -1.0f / 256.0f) : 0.0f;
-        if (!(hitLightSpacing_ != 0) && hitMode == "baked") hitLightSpacing_ = -1.0f / 256.0f;
+        // (VertexLight reads a negative spacing as that fraction of the scene's diagonal.)
+        const float spacing = number("hitlightspacing", 0);
+        hitLightSpacing_ = hitMode != "baked" ? 0.0f : spacing > 0 ? spacing : -1.0f / 256.0f;
         if (!hitMode.empty() && !vertexHitLight_ && hitMode != "shaded")
             diag_.report(ErrorCode::BadToken, Severity::Warning, SourceLoc{},
                          "Option \"icache\" \"string hitlight\": unknown \"" + hitMode +

@@ -7,7 +7,6 @@
 
 #include <atomic>
 #include <memory>
-#include <unordered_map>
 #include <vector>
 
 #include "reyes/ray_services.h"
