@@ -2,7 +2,8 @@
 # The error of the irradiance cache on the book's Sibenik scene: indirect light alone
 # (bench/shaders/indirectonly.sl), cached, against every shading point sampling its own
 # hemisphere with the same rays ("maxerror" 0), as relative RMSE after 4x4 block averaging.
-# Usage: bench/sibenik_quality.sh [RESOLUTION [RIB-OPTIONS]]   (default 200; after a build)
+# Usage: [SAMPLES=n] bench/sibenik_quality.sh [RESOLUTION [RIB-OPTIONS]]   (default 200, 512 rays
+# per record; after a build; the reference always samples 512 rays per point)
 # The reference is rendered once per resolution and kept in build/sibenik/.
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -24,7 +25,7 @@ if [ ! -f "$out/quality_ref_$res.exr" ]; then
     scene quality_ref_geometry.rib "quality_ref_$res.exr" "" > "$out/quality_ref.rib"
     (cd "$out" && /usr/bin/time -f "reference: wall %e s" ../bin/reyes quality_ref.rib)
 fi
-build/bin/obj2rib --surface indirectonly --param samples 512 "$obj" > "$out/quality_geometry.rib"
+build/bin/obj2rib --surface indirectonly --param samples "${SAMPLES:-512}" "$obj" > "$out/quality_geometry.rib"
 scene quality_geometry.rib quality.exr "$extra" > "$out/quality.rib"
 (cd "$out" && /usr/bin/time -f "cached: wall %e s" ../bin/reyes --stats quality_stats.json quality.rib)
 python3 -c "import json; d=json.load(open('$out/quality_stats.json')); print('records', d['irradiance']['records'])"

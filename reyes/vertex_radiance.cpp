@@ -82,6 +82,11 @@ std::vector<ShadeVec> vertexRadiance(const HitShader& shader, const IrradianceCo
 
 namespace {
 
+// How far toward a triangle's centre its border lattice points are shaded, in lattice cells
+// (of the distance to the centre): measured on Sibenik, 0.25 left a third of the darkening, 0.5
+// none.
+constexpr float kBorderPull = 0.5f;
+
 // Lattice point (i, j) of a triangle with n divisions (i + j <= n), row by row in j.
 inline size_t latticeIndex(int n, int i, int j) {
     return size_t(j) * size_t(n + 1) - size_t(j) * size_t(j - 1) / 2 + size_t(i);
@@ -153,6 +158,16 @@ void VertexLight::bake(const MeshLattice& ml, size_t block, bool back) const {
                 raytrace::SurfacePoint sp;
                 sp.b1 = float(i) / float(n);
                 sp.b2 = float(j) / float(n);
+                // Points on the triangle's border lie on the mesh's edges, where another
+                // surface may meet it: shaded there, their shadow rays meet that surface at
+                // distance 0, within float error of the origin, and about half come out
+                // blocked (Sibenik: baked hit light 1.7% darker than shaded hits). They are
+                // shaded a little inside, kBorderPull of a lattice cell of the way to the
+                // centre (as indirect rays step off grid borders).
+                if (i == 0 || j == 0 || i + j == n) {
+                    sp.b1 += (1.0f / 3.0f - sp.b1) * kBorderPull / float(n);
+                    sp.b2 += (1.0f / 3.0f - sp.b2) * kBorderPull / float(n);
+                }
                 const float b0 = 1 - sp.b1 - sp.b2;
                 sp.P = b0 * p0 + sp.b1 * p1 + sp.b2 * p2;
                 sp.Ng = ng;

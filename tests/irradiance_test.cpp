@@ -618,3 +618,44 @@ TEST_CASE("Option \"icache\" \"string hitlight\" [\"baked\"]: hits take light ba
     CHECK(baked.stats->get("irradiance.hitlight_baked") < baked.stats->get("irradiance.hitlight_lattice"));
     CHECK(reyes::test::differingValues(baked.image(), bakedOne.image()) == 0);
 }
+
+TEST_CASE("baked hit light along a crease is as bright as shaded hits", "[irradiance][options][crease]") {
+    // A fin standing on a floor split along its foot, far from the origin (coordinates of
+    // 100, as in large sets): the floor's and the fin's border lattice points lie on the
+    // crease, where shadow rays meet the other surface at distance 0, within float error of
+    // their origin, and about half of them came out blocked (the indirect light the back
+    // wall gets from the crease was 2% darker, 6.4% RMSE from shaded hits; 0.7%, 1.7% now).
+    TempDir dir("irradiance_baked_crease");
+    const std::string folder = writeShader(dir);
+    const std::string scene =
+        "Option \"searchpath\" \"shader\" [\"" + folder + ":@\"]\n"
+        "Format 40 40 1\nPixelSamples 2 2\nProjection \"perspective\" \"fov\" [50]\n"
+        "Translate -117 -13 3\nWorldBegin\n"
+        "LightSource \"pointlight\" 1 \"from\" [116 13.5 0.5] \"intensity\" [0.5] \"shadowname\" [\"raytrace\"]\n"
+        "AttributeBegin\nSurface \"constant\"\nOpacity [0 0 0]\nAttribute \"trace\" \"float tessellation\" [1]\n"
+        "Polygon \"P\" [115 12 -1  117 12 -1  117 12 1.5  115 12 1.5]\n"
+        "Polygon \"P\" [117 12 -1  119 12 -1  119 12 1.5  117 12 1.5]\n"
+        "Polygon \"P\" [117 12 -1  117 13 -1  117 13 1.5  117 12 1.5]\nAttributeEnd\n"
+        "Surface \"indirectonly\" \"samples\" [256]\n"
+        "Polygon \"P\" [115 12 2  119 12 2  119 15 2  115 15 2]\nWorldEnd\n";
+    auto shaded = render("Option \"icache\" \"string hitlight\" [\"shaded\"]\n" + scene),
+         baked = render("Option \"icache\" \"string hitlight\" [\"baked\"] \"float hitlightspacing\" [0.5]\n" +
+                        scene);
+    INFO(baked.diagnostics);
+    REQUIRE(baked.errors == 0);
+    const FrameBuffer &a = baked.image(), &b = shaded.image();
+    double sum2 = 0, level = 0;
+    for (int y = 0; y < b.height(); ++y)
+        for (int x = 0; x < b.width(); ++x) {
+            const double d = double(a.pixel(x, y)[0]) - double(b.pixel(x, y)[0]);
+            sum2 += d * d;
+            level += b.pixel(x, y)[0];
+        }
+    const double n = double(b.width()) * double(b.height());
+    REQUIRE(level > 0);
+    const double rmse = std::sqrt(sum2 / n) / (level / n);
+    std::printf("baked hit light at a crease: %+.2f%% mean, %.2f%% RMSE from shaded hits\n",
+                100 * (baked.sum(0) / shaded.sum(0) - 1), 100 * rmse);
+    CHECK(baked.sum(0) == Approx(shaded.sum(0)).epsilon(0.015));
+    CHECK(rmse < 0.03);
+}
