@@ -1,9 +1,9 @@
 #include "icache/cache.h"
+#include "icache/scratch.h"
 
 #include <algorithm>
 #include <cmath>
 #include <limits>
-#include <unordered_set>
 
 namespace icache {
 
@@ -102,11 +102,12 @@ Record Cache::make(const Vec3& p, const Vec3& n, float pixelSize, const Hemisphe
                    uint32_t seed, float time, int samples) const {
     const Frame frame = Frame::around(n);
     const Stratification strata = Stratification::forSamples(samples > 0 ? samples : settings_.samples);
-    std::vector<Vec3> directions;
-    hemisphereDirections(frame, strata, seed, directions);
-    std::vector<RadianceSample> radiance(directions.size());
-    sampler(p, frame.n, directions, radiance);
-    return fromEstimate(p, frame.n, estimate(frame, strata, directions, radiance, settings_.tangentCosine),
+    Scratch<Vec3> directions;
+    hemisphereDirections(frame, strata, seed, *directions);
+    Scratch<RadianceSample> radiance;
+    radiance->resize(directions->size());
+    sampler(p, frame.n, *directions, *radiance);
+    return fromEstimate(p, frame.n, estimate(frame, strata, *directions, *radiance, settings_.tangentCosine),
                         pixelSize, time);
 }
 
@@ -157,12 +158,10 @@ void Cache::clampNeighbours(Record& fresh, const std::function<bool(const Record
     // Every record whose validity sphere overlaps this one's is referenced by a node that
     // overlaps this one's: a sphere query finds them all.
     const float reach = validityRadius(settings_.weighting, settings_.accuracy, Ri);
-    std::unordered_set<uint32_t> seen;
-    std::vector<uint32_t> near;
+    Scratch<uint32_t> nearScratch;
+    std::vector<uint32_t>& near = *nearScratch;
     octree_.overlapping(fresh.P, reach, [&](uint32_t id) {
-        if (!seen.insert(id).second) return;
         const Record& r = record(id);
-        if (visible && !visible(r)) return;
         const float d = glm::length(r.P - fresh.P);
         // Their validity areas overlap, and the neighbour passes the "in front" test.
         if (d > validityRadius(settings_.weighting, settings_.accuracy, Ri) +
@@ -170,8 +169,13 @@ void Cache::clampNeighbours(Record& fresh, const std::function<bool(const Record
                                    r.R.load(std::memory_order_relaxed)))
             return;
         if (inFront(r, fresh.P, fresh.N, settings_.inFrontTolerance)) return;
+        if (visible && !visible(r)) return;
         near.push_back(id);
     });
+    // The octree holds a record in every node its sphere overlaps: the same one may have
+    // come more than once.
+    std::sort(near.begin(), near.end());
+    near.erase(std::unique(near.begin(), near.end()), near.end());
     float own = fresh.Roriginal.load(std::memory_order_relaxed);
     for (uint32_t id : near) {
         const Record& r = record(id);

@@ -2,12 +2,12 @@
 
 #include <algorithm>
 #include <cstdio>
-
 #include <cmath>
 #include <cstring>
 #include <limits>
 #include <vector>
 
+#include "icache/scratch.h"
 #include "shading/texture.h"
 
 namespace reyes {
@@ -236,32 +236,44 @@ void TraceServices::indirectDiffuse(const ShadeVec* P, const ShadeVec* N, size_t
         const Vec3 Pw = fromDisplaced ? rayOrigin : convert ? space.pointToWorld(recordP) : recordP;
         const Vec3 Nw = fromDisplaced ? rayNormal : convert ? space.normalToWorld(recordN) : recordN;
         const float lengthToCache = convert ? space.lengthScale : 1.0f;
-        scene_.occlusionRays.fetch_add(dirs.size(), std::memory_order_relaxed);
-        std::vector<raytrace::SurfacePoint> hits;
-        std::vector<ShadeVec> I;
-        std::vector<size_t> which;
-        for (size_t k = 0; k < dirs.size(); ++k) {
+        const size_t count = dirs.size();
+        scene_.occlusionRays.fetch_add(count, std::memory_order_relaxed);
+        icache::Scratch<Vec3> worldDirs;
+        icache::Scratch<raytrace::Hit> raw;
+        icache::Scratch<ShadeVec> bakedL;
+        icache::Scratch<uint8_t> baked;
+        worldDirs->resize(count);
+        raw->resize(count);
+        for (size_t k = 0; k < count; ++k) {
             const Vec3 dir = convert ? space.directionToWorld(dirs[k]) : dirs[k];
-            const raytrace::Ray r = surfaceRay(Pw, Nw, dir, req.maxdist, raytrace::kTraceRays);
-            raytrace::Hit h = scene_.rays().intersect(r);
-            if (!h.valid()) {
-                samples[k] = icache::RadianceSample{escaped(dir), std::numeric_limits<float>::infinity()};
-                continue;
-            }
-            samples[k].r = std::max(h.t, 1e-6f) * lengthToCache;
-            // Baked light needs only the triangle and where on it: no shading point.
-            if (hitShader_ && hitShader_->bakedRadiance(scene_.rays(), h, dir, ic, samples[k].L)) continue;
-            const raytrace::SurfacePoint hit = cameraHit(r, h);
-            const ShadeVec hitI = transformVector(toCamera, dir);
-            hits.push_back(hit);
-            I.push_back(hitI);
-            which.push_back(k);
+            (*worldDirs)[k] = dir;
+            (*raw)[k] = scene_.rays().intersect(surfaceRay(Pw, Nw, dir, req.maxdist, raytrace::kTraceRays));
+            const raytrace::Hit& h = (*raw)[k];
+            samples[k] = h.valid() ? icache::RadianceSample{ShadeVec(0.0f), std::max(h.t, 1e-6f) * lengthToCache}
+                                   : icache::RadianceSample{escaped(dir), std::numeric_limits<float>::infinity()};
         }
-        std::vector<ShadeVec> L(hits.size(), ShadeVec(0.0f));
-        if (hitShader_ && !hits.empty())
-            hitShader_->hitRadiance(hits.data(), I.data(), hits.size(), L.data(), ic,
+        // Baked light needs only the triangle and where on it: no shading point.
+        baked->assign(count, 0);
+        bakedL->resize(count);
+        if (hitShader_ && hitShader_->bakedRadiance(scene_.rays(), raw->data(), worldDirs->data(), count, ic,
+                                                    bakedL->data(), baked->data()))
+            for (size_t k = 0; k < count; ++k)
+                if ((*baked)[k]) samples[k].L = (*bakedL)[k];
+        icache::Scratch<raytrace::SurfacePoint> hits;
+        icache::Scratch<ShadeVec> I, L;
+        icache::Scratch<size_t> which;
+        for (size_t k = 0; k < count; ++k) {
+            if (!(*raw)[k].valid() || (*baked)[k]) continue;
+            const Vec3& dir = (*worldDirs)[k];
+            hits->push_back(cameraHit(surfaceRay(Pw, Nw, dir, req.maxdist, raytrace::kTraceRays), (*raw)[k]));
+            I->push_back(transformVector(toCamera, dir));
+            which->push_back(k);
+        }
+        L->assign(hits->size(), ShadeVec(0.0f));
+        if (hitShader_ && !hits->empty())
+            hitShader_->hitRadiance(hits->data(), I->data(), hits->size(), L->data(), ic,
                                     ic ? ic->level : 1, req.samples, req.maxerror);
-        for (size_t h = 0; h < hits.size(); ++h) samples[which[h]].L = L[h];
+        for (size_t h = 0; h < hits->size(); ++h) samples[(*which)[h]].L = (*L)[h];
     };
     const bool cached = cache && req.maxerror != 0;
     // Points in bit-reversed order of their index, a hierarchical order over the grid (book

@@ -30,11 +30,14 @@ class HitShader {
     /// on the colour each brings, Ci[i] (RISpec 3.2 §9: it attenuates what comes along the ray).
     virtual void shadeVolume(const Shader& volume, const ShadeVec* from, const ShadeVec* to,
                              size_t n, ShadeVec* Ci) const {}
-    /// The light leaving a hemisphere ray's hit `h` (in `scene`, arriving along the world
-    /// direction `dir`) without shading it, where the renderer has it baked (Option "icache"
-    /// "string hitlight" ["baked"|"vertex"]); false: shade it with hitRadiance().
-    virtual bool bakedRadiance(const raytrace::Scene& scene, const raytrace::Hit& h, const Vec3& dir,
-                               const struct IrradianceContext* context, ShadeVec& L) const {
+    /// The light leaving hemisphere rays' hits (in `scene`, hits[k] arriving along the world
+    /// direction dirs[k]) without shading them, where the renderer has it baked (Option
+    /// "icache" "string hitlight" ["baked"|"vertex"]): L[k] and baked[k] = 1 for each hit it
+    /// holds, baked[k] = 0 for the others (and for misses), which hitRadiance() shades.
+    /// False: it bakes nothing for this context (baked[] untouched).
+    virtual bool bakedRadiance(const raytrace::Scene& scene, const raytrace::Hit* hits, const Vec3* dirs,
+                               size_t n, const struct IrradianceContext* context, ShadeVec* L,
+                               uint8_t* baked) const {
         return false;
     }
     /// The radiance leaving each hit towards -I for indirect diffuse light (book §4.3): its

@@ -410,8 +410,8 @@ class FrameRenderer : public RayProvider, public HitShader {
                    ShadeVec* Ci, const Shader* const* incident = nullptr) const override;
     void shadeVolume(const Shader& volume, const ShadeVec* from, const ShadeVec* to, size_t n,
                      ShadeVec* Ci) const override;
-    bool bakedRadiance(const raytrace::Scene& scene, const raytrace::Hit& hit, const Vec3& dir,
-                       const IrradianceContext* context, ShadeVec& L) const override {
+    bool bakedRadiance(const raytrace::Scene& scene, const raytrace::Hit* hits, const Vec3* dirs, size_t n,
+                       const IrradianceContext* context, ShadeVec* L, uint8_t* baked) const override {
         // One bounce only: deeper levels need each hit's own indirect light.
         if (!vertexHitLight_ || (context && (context->level > 1 || context->bounces > 1)) ||
             (!(context && context->bounces > 0) && bounces_ > 1))
@@ -420,7 +420,8 @@ class FrameRenderer : public RayProvider, public HitShader {
             const IrradianceContext plain = rayContext();
             vertexLight_ = std::make_unique<VertexLight>(*traceScene(), *this, plain, hitLightSpacing_);
         });
-        return hit.instance == raytrace::kNone && vertexLight_->at(scene.mesh(hit), hit, dir, L);
+        vertexLight_->at(scene, hits, dirs, n, L, baked);
+        return true;
     }
     void hitRadiance(const raytrace::SurfacePoint* hits, const ShadeVec* I, size_t n,
                      ShadeVec* L, const IrradianceContext* context, int level, int samples,

@@ -189,45 +189,87 @@ void VertexLight::bake(const MeshLattice& ml, size_t block, bool back) const {
     baked_.fetch_add(L.size(), std::memory_order_relaxed);
 }
 
-bool VertexLight::at(const raytrace::Mesh& mesh, const raytrace::Hit& hit, const Vec3& dir, ShadeVec& L) const {
-    auto it = std::lower_bound(meshIndex_.begin(), meshIndex_.end(),
-                               std::make_pair(&mesh, size_t(0)));
-    if (it == meshIndex_.end() || it->first != &mesh || hit.triangle == raytrace::kNone) return false;
-    const MeshLattice& ml = meshes_[it->second];
-    if (hit.triangle >= ml.triangles.size()) return false;
-    const MeshLattice::Triangle& tl = ml.triangles[hit.triangle];
-    // The side the ray arrives on: against the interpolated normal is the front.
-    const bool back = float(tl.facing) * glm::dot(hit.Ng, dir) > 0;
-    const size_t block = hit.triangle / kBlock;
+const VertexLight::MeshLattice* VertexLight::latticeOf(const raytrace::Mesh& mesh) const {
+    auto it = std::lower_bound(meshIndex_.begin(), meshIndex_.end(), std::make_pair(&mesh, size_t(0)));
+    if (it == meshIndex_.end() || it->first != &mesh) return nullptr;
+    return &meshes_[it->second];
+}
+
+void VertexLight::ensureBaked(const MeshLattice& ml, size_t triangle, bool back) const {
+    const size_t block = triangle / kBlock;
     std::atomic<uint8_t>& state = ml.state[2 * block + (back ? 1 : 0)];
-    if (state.load(std::memory_order_acquire) != 2) {
-        uint8_t idle = 0;
-        if (state.compare_exchange_strong(idle, 1, std::memory_order_acq_rel)) {
-            bake(ml, block, back);
-            state.store(2, std::memory_order_release);
-        } else {
-            while (state.load(std::memory_order_acquire) != 2) std::this_thread::yield();
-        }
+    if (state.load(std::memory_order_acquire) == 2) return;
+    uint8_t idle = 0;
+    if (state.compare_exchange_strong(idle, 1, std::memory_order_acq_rel)) {
+        bake(ml, block, back);
+        state.store(2, std::memory_order_release);
+    } else {
+        while (state.load(std::memory_order_acquire) != 2) std::this_thread::yield();
     }
-    const ShadeVec* side = (back ? back_ : front_).data() + tl.start;
-    const int n = tl.divisions;
+}
+
+void VertexLight::cellOf(int n, float b1, float b2, size_t index[3], float weight[3]) {
     // The lattice cell holding (b1, b2), and the sub-triangle of it: linear in each.
-    const float x = std::clamp(hit.b1, 0.0f, 1.0f) * float(n), y = std::clamp(hit.b2, 0.0f, 1.0f) * float(n);
+    const float x = std::clamp(b1, 0.0f, 1.0f) * float(n), y = std::clamp(b2, 0.0f, 1.0f) * float(n);
     int i = std::min(int(x), n - 1), j = std::min(int(y), n - 1);
     if (i + j > n - 1) {  // rounding past the long edge
         if (i > 0) --i; else --j;
     }
     const float fx = x - float(i), fy = y - float(j);
     if (fx + fy <= 1 || i + j >= n - 1) {
-        L = (1 - fx - fy) * side[latticeIndex(n, i, j)] + fx * side[latticeIndex(n, i + 1, j)] +
-            fy * side[latticeIndex(n, i, j + 1)];
+        index[0] = latticeIndex(n, i, j);
+        index[1] = latticeIndex(n, i + 1, j);
+        index[2] = latticeIndex(n, i, j + 1);
+        weight[0] = 1 - fx - fy;
+        weight[1] = fx;
+        weight[2] = fy;
     } else {
         // The cell's upper triangle (i+1, j), (i, j+1), (i+1, j+1).
         const float gx = 1 - fx, gy = 1 - fy;
-        L = (1 - gx - gy) * side[latticeIndex(n, i + 1, j + 1)] + gy * side[latticeIndex(n, i + 1, j)] +
-            gx * side[latticeIndex(n, i, j + 1)];
+        index[0] = latticeIndex(n, i + 1, j + 1);
+        index[1] = latticeIndex(n, i + 1, j);
+        index[2] = latticeIndex(n, i, j + 1);
+        weight[0] = 1 - gx - gy;
+        weight[1] = gy;
+        weight[2] = gx;
     }
-    return true;
+}
+
+void VertexLight::at(const raytrace::Scene& scene, const raytrace::Hit* hits, const Vec3* dirs, size_t n,
+                     ShadeVec* L, uint8_t* found) const {
+    // First every hit's lattice points, with their cache lines asked for; then the sums, by
+    // when the first of those lines have come.
+    struct Lookup {
+        const ShadeVec* side;
+        size_t index[3];
+        float weight[3];
+    };
+    constexpr size_t kBatch = 64;
+    Lookup lookups[kBatch];
+    for (size_t first = 0; first < n; first += kBatch) {
+        const size_t last = std::min(n, first + kBatch);
+        for (size_t k = first; k < last; ++k) {
+            const raytrace::Hit& hit = hits[k];
+            found[k] = 0;
+            if (!hit.valid() || hit.instance != raytrace::kNone) continue;
+            const MeshLattice* ml = latticeOf(scene.mesh(hit));
+            if (!ml || hit.triangle == raytrace::kNone || hit.triangle >= ml->triangles.size()) continue;
+            const MeshLattice::Triangle& tl = ml->triangles[hit.triangle];
+            const bool back = float(tl.facing) * glm::dot(hit.Ng, dirs[k]) > 0;
+            ensureBaked(*ml, hit.triangle, back);
+            Lookup& l = lookups[k - first];
+            l.side = (back ? back_ : front_).data() + tl.start;
+            cellOf(tl.divisions, hit.b1, hit.b2, l.index, l.weight);
+            for (int c = 0; c < 3; ++c) __builtin_prefetch(l.side + l.index[c]);
+            found[k] = 1;
+        }
+        for (size_t k = first; k < last; ++k) {
+            if (!found[k]) continue;
+            const Lookup& l = lookups[k - first];
+            L[k] = l.weight[0] * l.side[l.index[0]] + l.weight[1] * l.side[l.index[1]] +
+                   l.weight[2] * l.side[l.index[2]];
+        }
+    }
 }
 
 }  // namespace reyes

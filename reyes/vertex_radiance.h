@@ -50,10 +50,12 @@ class VertexLight {
     static constexpr size_t kBlock = 64;  ///< triangles baked together (one shading batch)
     VertexLight(const TraceScene& ts, const HitShader& shader, const IrradianceContext& context,
                 float spacing = 0);
-    /// The light leaving hit `h` on world mesh `mesh` towards a ray arriving along `dir`
-    /// (world space), interpolated from its triangle's lattice; false for meshes it does not
-    /// hold.
-    bool at(const raytrace::Mesh& mesh, const raytrace::Hit& h, const Vec3& dir, ShadeVec& L) const;
+    /// The light leaving each of n hits in `scene` towards a ray arriving along dirs[k]
+    /// (world space), interpolated from its triangle's lattice: found[k] = 1 where L[k] was
+    /// set, 0 for misses, instanced hits and meshes it does not hold. A record's rays go in
+    /// together: their lattice reads, each a likely cache miss, overlap.
+    void at(const raytrace::Scene& scene, const raytrace::Hit* hits, const Vec3* dirs, size_t n, ShadeVec* L,
+            uint8_t* found) const;
     /// Lattice points over all triangles, and those baked so far (either side).
     size_t points() const { return total_; }
     size_t bakedPoints() const { return baked_.load(std::memory_order_relaxed); }
@@ -71,6 +73,13 @@ class VertexLight {
         std::unique_ptr<std::atomic<uint8_t>[]> state;  // per block and side: 0, 1 baking, 2
     };
     void bake(const MeshLattice& ml, size_t block, bool back) const;
+    /// The mesh's lattice, or null.
+    const MeshLattice* latticeOf(const raytrace::Mesh& mesh) const;
+    /// Bakes the block of triangle t's side if no thread has (waits for one that is).
+    void ensureBaked(const MeshLattice& ml, size_t triangle, bool back) const;
+    /// The lattice cell holding barycentrics (b1, b2) on a triangle of n divisions: three
+    /// lattice indices and their weights.
+    static void cellOf(int n, float b1, float b2, size_t index[3], float weight[3]);
     const TraceScene& ts_;
     const HitShader& shader_;
     IrradianceContext context_;
