@@ -3,7 +3,8 @@
 // `--block` x `--block` pixel blocks (a converged reference's noise averages out first).
 //   exrdiff [--block N] [--map OUT.pgm] IMAGE.exr REFERENCE.exr
 // --map writes where they differ: grey 128 where they agree, brighter where IMAGE is brighter,
-// darker where it is darker, full scale at 50% of the reference's mean.
+// darker where it is darker, full scale at 50% of the reference's mean. A reference rendered
+// with a CropWindow is compared with the part of IMAGE its data window covers.
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -16,10 +17,11 @@
 
 namespace {
 
-bool readRgb(const char* path, int& w, int& h, std::vector<double>& rgb) {
+bool readRgb(const char* path, int& w, int& h, std::vector<double>& rgb, Imath::Box2i& window) {
     try {
         Imf::RgbaInputFile in(path);
         const Imath::Box2i dw = in.dataWindow();
+        window = dw;
         w = dw.max.x - dw.min.x + 1;
         h = dw.max.y - dw.min.y + 1;
         Imf::Array2D<Imf::Rgba> px(h, w);
@@ -65,10 +67,27 @@ int main(int argc, char** argv) {
     }
     int w, h, rw, rh;
     std::vector<double> a, r;
-    if (!readRgb(files[0], w, h, a) || !readRgb(files[1], rw, rh, r)) return 1;
+    Imath::Box2i aw, rwin;
+    if (!readRgb(files[0], w, h, a, aw) || !readRgb(files[1], rw, rh, r, rwin)) return 1;
     if (w != rw || h != rh) {
-        std::fprintf(stderr, "exrdiff: %s is %dx%d, %s is %dx%d\n", files[0], w, h, files[1], rw, rh);
-        return 1;
+        // A cropped reference: the image's pixels over the reference's window.
+        const bool inside = rwin.min.x >= aw.min.x && rwin.min.y >= aw.min.y && rwin.max.x <= aw.max.x &&
+                            rwin.max.y <= aw.max.y;
+        if (!inside) {
+            std::fprintf(stderr, "exrdiff: %s is %dx%d, %s is %dx%d and not a window of it\n", files[0], w, h,
+                         files[1], rw, rh);
+            return 1;
+        }
+        std::vector<double> cut(size_t(rw) * size_t(rh) * 3);
+        for (int y = 0; y < rh; ++y)
+            for (int x = 0; x < rw; ++x)
+                for (int c = 0; c < 3; ++c)
+                    cut[(size_t(y) * size_t(rw) + size_t(x)) * 3 + size_t(c)] =
+                        a[(size_t(y + rwin.min.y - aw.min.y) * size_t(w) + size_t(x + rwin.min.x - aw.min.x)) * 3 +
+                          size_t(c)];
+        a.swap(cut);
+        w = rw;
+        h = rh;
     }
     double sum2 = 0, level = 0, mine = 0;
     size_t n = 0;

@@ -19,14 +19,24 @@ scene() {  # geometry file, image, extra options
       sed -e "s/^Format 1000 1000 1/Format $res $res 1/" -e "s/sibenik_geometry.rib/$1/" \
           -e "s/\"sibenik.exr\"/\"$2\"/" -e '/+sibenik.png/d' bench/sibenik_view.rib; }
 }
-if [ ! -f "$out/quality_ref_$res.exr" ]; then
+# CROP="x0 x1 y0 y1" (CropWindow fractions): the reference covers that window alone (at
+# high resolutions a whole one takes hours); the cached image is rendered whole and compared
+# there.
+crop="${CROP:-}"
+ref="quality_ref_$res.exr"
+cropline=""
+if [ -n "$crop" ]; then
+    ref="quality_ref_${res}_crop_$(echo "$crop" | tr ' ' '_').exr"
+    cropline="CropWindow $crop"
+fi
+if [ ! -f "$out/$ref" ]; then
     build/bin/obj2rib --surface indirectonly --param samples 512 --param maxerror 0 "$obj" \
         > "$out/quality_ref_geometry.rib"
-    scene quality_ref_geometry.rib "quality_ref_$res.exr" "" > "$out/quality_ref.rib"
+    scene quality_ref_geometry.rib "$ref" "$cropline" > "$out/quality_ref.rib"
     (cd "$out" && /usr/bin/time -f "reference: wall %e s" ../bin/reyes quality_ref.rib)
 fi
 build/bin/obj2rib --surface indirectonly --param samples "${SAMPLES:-512}" "$obj" > "$out/quality_geometry.rib"
 scene quality_geometry.rib quality.exr "$extra" > "$out/quality.rib"
 (cd "$out" && /usr/bin/time -f "cached: wall %e s" ../bin/reyes --stats quality_stats.json quality.rib)
 python3 -c "import json; d=json.load(open('$out/quality_stats.json')); print('records', d['irradiance']['records'])"
-build/bin/exrdiff --block 4 "$out/quality.exr" "$out/quality_ref_$res.exr"
+build/bin/exrdiff --block 4 "$out/quality.exr" "$out/$ref"
