@@ -24,6 +24,8 @@
 #include <fstream>
 #include <mutex>
 
+#include <tbb/parallel_for.h>
+
 #include "reyes/ocio_config.h"  // kShippedOcioConfig, generated from ocio_config.ocio
 
 namespace reyes {
@@ -299,6 +301,9 @@ bool writePng(const OutputPlan& plan, const FrameBuffer& fb, const RenderOptions
     png_set_IHDR(png, info, png_uint_32(fb.width()), png_uint_32(fb.height()), 8,
                  alpha ? PNG_COLOR_TYPE_RGBA : PNG_COLOR_TYPE_RGB, PNG_INTERLACE_NONE,
                  PNG_COMPRESSION_TYPE_DEFAULT, PNG_FILTER_TYPE_DEFAULT);
+    // zlib level 3: the default 6 took twice as long for a file 5% smaller (Sibenik
+    // 1000x1000: 0.29 s more).
+    png_set_compression_level(png, 3);
     png_write_info(png, info);
     size_t out = alpha ? 4 : 3;
     std::vector<unsigned char> row(size_t(fb.width()) * out);
@@ -398,8 +403,13 @@ DisplayTransform::~DisplayTransform() { delete impl_; }
 
 void DisplayTransform::apply(float* rgb, size_t pixels) const {
     if (impl_->cpu) {
-        OCIO::PackedImageDesc desc(rgb, long(pixels), 1, 3);
-        impl_->cpu->apply(desc);
+        // In strips on all cores (a CPU processor applies from any thread).
+        constexpr size_t kStrip = 16384;
+        tbb::parallel_for(size_t(0), (pixels + kStrip - 1) / kStrip, [&](size_t k) {
+            const size_t first = k * kStrip, count = std::min(kStrip, pixels - first);
+            OCIO::PackedImageDesc desc(rgb + 3 * first, long(count), 1, 3);
+            impl_->cpu->apply(desc);
+        });
         return;
     }
     for (size_t i = 0; i < pixels * 3; ++i) {

@@ -30,11 +30,20 @@ inline Mat4 fromRib(const std::array<float, 16>& m) {
     return r;
 }
 
+// Written out, with the sums paired as glm pairs them (the same bits): GCC leaves glm's
+// mat4 x vec4 a call, and these run for every grid point of every pass.
 inline Vec3 transformPoint(const Mat4& m, const Vec3& p) {
-    Vec4 q = m * Vec4(p, 1.0f);
-    return Vec3(q) / q.w;
+    const float x = (m[0][0] * p.x + m[1][0] * p.y) + (m[2][0] * p.z + m[3][0]);
+    const float y = (m[0][1] * p.x + m[1][1] * p.y) + (m[2][1] * p.z + m[3][1]);
+    const float z = (m[0][2] * p.x + m[1][2] * p.y) + (m[2][2] * p.z + m[3][2]);
+    const float w = (m[0][3] * p.x + m[1][3] * p.y) + (m[2][3] * p.z + m[3][3]);
+    return Vec3(x / w, y / w, z / w);
 }
-inline Vec3 transformVector(const Mat4& m, const Vec3& v) { return Vec3(m * Vec4(v, 0.0f)); }
+inline Vec3 transformVector(const Mat4& m, const Vec3& v) {
+    return Vec3((m[0][0] * v.x + m[1][0] * v.y) + (m[2][0] * v.z + m[3][0] * 0.0f),
+                (m[0][1] * v.x + m[1][1] * v.y) + (m[2][1] * v.z + m[3][1] * 0.0f),
+                (m[0][2] * v.x + m[1][2] * v.y) + (m[2][2] * v.z + m[3][2] * 0.0f));
+}
 /// Normals transform by the inverse transpose.
 inline Vec3 transformNormal(const Mat4& inverse, const Vec3& n) {
     return Vec3(glm::transpose(inverse) * Vec4(n, 0.0f));

@@ -572,7 +572,7 @@ class FrameRenderer : public RayProvider, public HitShader {
     int pass_ = kFinalPass;
     bool prepass_ = true, visibilityPass_ = true, passCulling_ = true;
     float smoothing_ = 1.5f;
-    double prepassSeconds_ = 0;
+    double prepassSeconds_ = 0, visibilitySeconds_ = 0;
     size_t prepassRecords_ = 0, loadedRecords_ = 0;
     mutable size_t loadedCallRecords_ = 0;  // (callCachesMutex_)
     std::string icacheFile_;
@@ -1010,7 +1010,7 @@ std::shared_ptr<ShadedGrid> FrameRenderer::shade(DicedGrid& d, const PrimState& 
         g.P[i] = transformPoint(M, Pobj[i]);
         g.dPdu[i] = transformVector(M, d.dPdu[i]);
         g.dPdv[i] = transformVector(M, d.dPdv[i]);
-        Vec3 ng = flip * Vec3(normalMatrix * Vec4(d.Ng[i], 0.0f));
+        Vec3 ng = flip * transformVector(normalMatrix, d.Ng[i]);
         float len = glm::length(ng);
         g.Ng[i] = len > 0 ? ng / len : Vec3(0.0f);
         g.I[i] = perspective ? g.P[i] : Vec3(0, 0, g.P[i].z);
@@ -1031,7 +1031,7 @@ std::shared_ptr<ShadedGrid> FrameRenderer::shade(DicedGrid& d, const PrimState& 
         }
     if (d.hasN) {
         for (size_t i = 0; i < n; ++i) {
-            Vec3 nn = flip * Vec3(normalMatrix * Vec4(d.N[i], 0.0f));
+            Vec3 nn = flip * transformVector(normalMatrix, d.N[i]);
             float len = glm::length(nn);
             g.N[i] = len > 0 ? nn / len : g.Ng[i];
         }
@@ -1058,7 +1058,10 @@ std::shared_ptr<ShadedGrid> FrameRenderer::shade(DicedGrid& d, const PrimState& 
     g.Ci.assign(n, Vec3(0.0f));
     g.Oi.assign(n, Vec3(1.0f));
     g.surface = d.disk.empty();  // RiPoints' grids are separate disks
-    GridServices services(prim.lights, frame_, M, open, *prim.attrs, textures_.get(), camera_);
+    // The prepass keeps only the records its shaders make: their direct light (a shadow ray
+    // per light and point) would be thrown away, so they see no lights.
+    GridServices services(pass_ == kPrepass ? lights_none_ : prim.lights, frame_, M, open, *prim.attrs,
+                          textures_.get(), camera_);
     services.enableRays(this, prim.ctx.get(), 0);
     // Camera rays come through the atmosphere; opposite lies the surface's inside when the
     // camera sees its outside (by the grid's first point), its outside otherwise.
@@ -1568,12 +1571,16 @@ void FrameRenderer::writeOutputs(double renderSeconds) {
     meta.cropX1 = camera_.cropX1;
     meta.cropY0 = camera_.cropY0;
     meta.cropY1 = camera_.cropY1;
-    for (const OutputPlan& plan : outputs_) {
-        std::string why;
-        if (!writeOutput(plan, fb_, frame_.options, meta, why))
-            diag_.report(ErrorCode::System, Severity::Error, plan.display.loc,
-                         "Display \"" + plan.display.name + "\": " + why);
-    }
+    // The displays at once (each file its own), their errors said in their order.
+    std::vector<std::string> why(outputs_.size());
+    std::vector<uint8_t> ok(outputs_.size(), 0);
+    tbb::parallel_for(size_t(0), outputs_.size(), [&](size_t k) {
+        ok[k] = writeOutput(outputs_[k], fb_, frame_.options, meta, why[k]) ? 1 : 0;
+    });
+    for (size_t k = 0; k < outputs_.size(); ++k)
+        if (!ok[k])
+            diag_.report(ErrorCode::System, Severity::Error, outputs_[k].display.loc,
+                         "Display \"" + outputs_[k].display.name + "\": " + why[k]);
 }
 
 void FrameRenderer::addPrimitive(const FramePrimitive& fp, uint64_t key, const Bucket* current) {
@@ -2101,6 +2108,7 @@ void FrameRenderer::render() {
             haveDepth_ = true;
             takeCullDepth();
             again();
+            visibilitySeconds_ = seconds(Clock::now() - p0);
         }
         pass_ = kPrepass;
         startCullDepth();
@@ -2159,6 +2167,7 @@ void FrameRenderer::render() {
             st->add("irradiance.loaded_records", int64_t(loadedRecords_));
             st->add("occlusion.records", int64_t(occlusion_ ? occlusion_->size() : 0));
             st->add("time.irradiance_prepass_s", prepassSeconds_);
+            st->add("time.irradiance_visibility_pass_s", visibilitySeconds_);
         }
         st->add("reyes.eye_culled", int64_t(eyeCulled_.load()));
         st->add("reyes.buckets", int64_t(buckets_.size()));
