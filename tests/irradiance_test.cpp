@@ -165,6 +165,29 @@ TEST_CASE("cached occlusion matches every point's own", "[irradiance][occlusion]
     CHECK(records < 2000);
 }
 
+TEST_CASE("the prepass's shaders see no lights: its direct light would be thrown away", "[irradiance][occlusion]") {
+    // Occlusion records cast no shadow rays, so every shadow ray is a shaded point's
+    // diffuse(): the two-pass render casts no more of them than the frame alone (which
+    // shades at least the grids the two-pass frame does), where lit prepass shaders doubled
+    // them. The image is the same but for the records.
+    const std::string scene =
+        "Format 48 48 1\nPixelSamples 2 2\nProjection \"perspective\" \"fov\" [45]\n"
+        "Translate 0 0 3\nRotate -30 1 0 0\nWorldBegin\n"
+        "LightSource \"pointlight\" 1 \"from\" [0.5 2 -0.5] \"intensity\" [3] \"shadowname\" [\"raytrace\"]\n"
+        "Surface \"occlusionmatte\" \"Ka\" [0] \"samples\" [64]\n"
+        "Polygon \"P\" [-2 -0.5 2  2 -0.5 2  2 -0.5 -2  -2 -0.5 -2]\n"
+        "Sphere 0.5 -0.5 0.5 360\nWorldEnd\n";
+    auto twoPass = render(scene), onePass = render("Option \"icache\" \"float prepass\" [0]\n" + scene);
+    REQUIRE(twoPass.errors == 0);
+    REQUIRE(onePass.errors == 0);
+    const double withPrepass = twoPass.stats->get("trace.shadow_rays"),
+                 frameOnly = onePass.stats->get("trace.shadow_rays");
+    std::printf("shadow rays: two-pass %g, frame alone %g\n", withPrepass, frameOnly);
+    CHECK(frameOnly > 1000);
+    CHECK(withPrepass <= frameOnly);
+    CHECK(twoPass.sum(0) == Approx(onePass.sum(0)).epsilon(0.01));
+}
+
 TEST_CASE("a uniform background gives its own value (furnace)", "[irradiance]") {
     // A lone plane under a sky of radiance 0.3: every ray escapes, E = pi 0.3, and
     // indirectdiffuse returns E / pi, through the cache and without it.
