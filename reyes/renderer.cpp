@@ -16,6 +16,7 @@
 #include <map>
 #include <tuple>
 #include <mutex>
+#include <optional>
 #include <set>
 
 #include "reyes/shader_library.h"
@@ -1007,10 +1008,15 @@ std::shared_ptr<ShadedGrid> FrameRenderer::shade(DicedGrid& d, const PrimState& 
     bool perspective = camera_.perspective();
     Mat4 normalMatrix = glm::transpose(prim.openInverse);
     float flip = prim.flip ? -1.0f : 1.0f;
+    // The visibility pass without displacement needs where the surface is and which way
+    // it faces (Sides 1), not its derivatives or shading normals.
+    const bool geometryOnly = pass_ == kVisibilityPass && !prim.displacement;
     for (size_t i = 0; i < n; ++i) {
         g.P[i] = transformPoint(M, Pobj[i]);
-        g.dPdu[i] = transformVector(M, d.dPdu[i]);
-        g.dPdv[i] = transformVector(M, d.dPdv[i]);
+        if (!geometryOnly) {
+            g.dPdu[i] = transformVector(M, d.dPdu[i]);
+            g.dPdv[i] = transformVector(M, d.dPdv[i]);
+        }
         Vec3 ng = flip * transformVector(normalMatrix, d.Ng[i]);
         float len = glm::length(ng);
         g.Ng[i] = len > 0 ? ng / len : Vec3(0.0f);
@@ -1030,7 +1036,7 @@ std::shared_ptr<ShadedGrid> FrameRenderer::shade(DicedGrid& d, const PrimState& 
                         if (glm::dot(g.Ng[k], g.Ng[k]) == 0 && glm::dot(c, c) > 0) g.Ng[k] = c;
                     }
         }
-    if (d.hasN) {
+    if (d.hasN && !geometryOnly) {
         for (size_t i = 0; i < n; ++i) {
             Vec3 nn = flip * transformVector(normalMatrix, d.N[i]);
             float len = glm::length(nn);
@@ -1043,41 +1049,47 @@ std::shared_ptr<ShadedGrid> FrameRenderer::shade(DicedGrid& d, const PrimState& 
     g.v = d.v;
     g.du = d.du;
     g.dv = d.dv;
-    g.s = d.s.size() == n ? d.s : std::vector<float>(n, 0.0f);
-    g.t = d.t.size() == n ? d.t : std::vector<float>(n, 0.0f);
-    g.Cs = d.Cs.size() == n ? d.Cs : std::vector<Vec3>(n, prim.attrs->color);
-    g.Os = d.Os.size() == n ? d.Os : std::vector<Vec3>(n, prim.attrs->opacity);
-    for (const GridVar& v : d.vars) {
+    // The diced grid is done with once shaded: its values move over rather than copy.
+    if (d.s.size() == n) g.s = std::move(d.s); else g.s.assign(n, 0.0f);
+    if (d.t.size() == n) g.t = std::move(d.t); else g.t.assign(n, 0.0f);
+    if (d.Cs.size() == n) g.Cs = std::move(d.Cs); else g.Cs.assign(n, prim.attrs->color);
+    if (d.Os.size() == n) g.Os = std::move(d.Os); else g.Os.assign(n, prim.attrs->opacity);
+    for (GridVar& v : d.vars) {
         if (!v.strings.empty()) continue;
         ShadingVar sv;
         sv.name = v.name;
         sv.components = v.components;
         sv.uniform = v.uniform;
-        sv.values = v.values;
+        sv.values = std::move(v.values);
         g.inputs.push_back(std::move(sv));
     }
     g.Ci.assign(n, Vec3(0.0f));
     g.Oi.assign(n, Vec3(1.0f));
     g.surface = d.disk.empty();  // RiPoints' grids are separate disks
-    // The prepass keeps only the records its shaders make: their direct light (a shadow ray
-    // per light and point) would be thrown away, so they see no lights.
-    GridServices services(pass_ == kPrepass ? lights_none_ : prim.lights, frame_, M, open, *prim.attrs,
-                          textures_.get(), camera_);
-    services.enableRays(this, prim.ctx.get(), 0);
-    // Camera rays come through the atmosphere; opposite lies the surface's inside when the
-    // camera sees its outside (by the grid's first point), its outside otherwise.
-    const bool seenFromOutside = g.Ng.empty() || glm::dot(g.I[0], g.Ng[0]) <= 0;
-    services.setVolumes(prim.atmosphere.get(), prim.atmosphere.get(),
-                        seenFromOutside ? prim.interior.get() : prim.exterior.get(),
-                        prim.interior.get(), prim.exterior.get());
-    services.setAreaLights(&areaLights_);
-    const IrradianceContext irradiance = irradianceFor(bucket);
-    services.setIrradiance(&irradiance);
+    // The visibility pass runs no surface shaders: without displacement, nothing to serve.
+    std::optional<GridServices> services;
+    IrradianceContext irradiance;
+    if (pass_ != kVisibilityPass || prim.displacement) {
+        // The prepass keeps only the records its shaders make: their direct light (a shadow
+        // ray per light and point) would be thrown away, so they see no lights.
+        services.emplace(pass_ == kPrepass ? lights_none_ : prim.lights, frame_, M, open, *prim.attrs,
+                         textures_.get(), camera_);
+        services->enableRays(this, prim.ctx.get(), 0);
+        // Camera rays come through the atmosphere; opposite lies the surface's inside when
+        // the camera sees its outside (by the grid's first point), its outside otherwise.
+        const bool seenFromOutside = g.Ng.empty() || glm::dot(g.I[0], g.Ng[0]) <= 0;
+        services->setVolumes(prim.atmosphere.get(), prim.atmosphere.get(),
+                             seenFromOutside ? prim.interior.get() : prim.exterior.get(),
+                             prim.interior.get(), prim.exterior.get());
+        services->setAreaLights(&areaLights_);
+        irradiance = irradianceFor(bucket);
+        services->setIrradiance(&irradiance);
+    }
     if (prim.displacement) {
         // Displacement at shutter open moves P (and sets N); the same object-space offset
         // moves every motion key, so the displaced surface blurs as the undisplaced one would.
         std::vector<Vec3> before = g.P, ngBefore = g.Ng;
-        prim.displacement->run(g, services);
+        prim.displacement->run(g, *services);
         bool moved = false;
         for (size_t i = 0; i < n; ++i) {
             Vec3 delta = transformVector(prim.openInverse, g.P[i] - before[i]);
@@ -1109,10 +1121,10 @@ std::shared_ptr<ShadedGrid> FrameRenderer::shade(DicedGrid& d, const PrimState& 
         std::fill(g.Ci.begin(), g.Ci.end(), Vec3(0.0f));
         std::fill(g.Oi.begin(), g.Oi.end(), Vec3(1.0f));
     } else {
-        prim.surface->run(g, services);
+        prim.surface->run(g, *services);
         addEmission(prim, g);
         // The atmosphere between the eye and the surface changes what the surface sends.
-        if (prim.atmosphere) prim.atmosphere->run(g, services);
+        if (prim.atmosphere) prim.atmosphere->run(g, *services);
     }
 
     auto out = std::make_shared<ShadedGrid>();
