@@ -98,6 +98,27 @@ bool Cache::query(const Vec3& p, const Vec3& n, Interpolated& out, float smoothi
     return true;
 }
 
+bool Cache::covers(const Vec3& p, const Vec3& n, float smoothing,
+                   const std::function<bool(const Record&)>& visible, Color* some) const {
+    const float s = std::max(smoothing, 1e-3f);
+    const float accuracy = settings_.weighting == Weighting::Ward ? settings_.accuracy * s
+                                                                  : settings_.accuracy / s;
+    const float reach = validityRadius(settings_.weighting, accuracy, 1.0f);
+    const float scale = reach / std::max(1e-30f, indexRadius(1.0f));
+    // The same tests as query()'s, in the same order of rejection.
+    return octree_.lookupAny(p, [&](uint32_t id) {
+        const Record& r = record(id);
+        const Vec3 d = p - r.P;
+        const float radius = reach * r.R.load(std::memory_order_relaxed);
+        if (glm::dot(d, d) >= radius * radius) return false;
+        if (visible && !visible(r)) return false;
+        if (!(weight(settings_.weighting, accuracy, r, p, n) > 0) || inFront(r, p, n, settings_.inFrontTolerance))
+            return false;
+        if (some) *some = r.E;
+        return true;
+    }, scale);
+}
+
 Record Cache::make(const Vec3& p, const Vec3& n, float pixelSize, const HemisphereSampler& sampler,
                    uint32_t seed, float time, int samples) const {
     const Frame frame = Frame::around(n);

@@ -102,6 +102,11 @@ class Cache {
                const std::function<bool(const Record&)>& visible,
                const Vec3* shadingNormal = nullptr) const;
 
+    /// Whether query() would find a record for (p, n) (the test of Algorithm 5, without the
+    /// interpolation): stops at the first that reaches. `some`, when given, gets its E.
+    bool covers(const Vec3& p, const Vec3& n, float smoothing,
+                const std::function<bool(const Record&)>& visible, Color* some = nullptr) const;
+
     /// Makes and stores a record at (p, n) (Algorithm 7): samples the hemisphere through
     /// `sampler` (directions from `seed`), then E, the gradients, R_i and its limits (eq.
     /// 2.13-2.17, `pixelSize`: the projected pixel size at p, 0 for none) and neighbour

@@ -34,6 +34,10 @@ class Octree {
     template <class F>
     void lookup(const glm::vec3& p, F&& f, float scale = 1.0f) const;
 
+    /// lookup() until f(id) returns true; true when one did.
+    template <class F>
+    bool lookupAny(const glm::vec3& p, F&& f, float scale = 1.0f) const;
+
     /// Calls f(id) (maybe more than once per id) for the records of every node a sphere
     /// overlaps: a superset of the records whose spheres overlap it. Writer side only.
     template <class F>
@@ -121,6 +125,27 @@ void Octree::lookup(const glm::vec3& p, F&& f, float scale) const {
             return;
         n = n->child[octant(*n, p)].load(std::memory_order_acquire);
     }
+}
+
+template <class F>
+bool Octree::lookupAny(const glm::vec3& p, F&& f, float scale) const {
+    const float scale2 = std::min(scale, 1.0f) * std::min(scale, 1.0f);
+    for (const Node* n = root_.load(std::memory_order_acquire); n;) {
+        const uint32_t count = n->count.load(std::memory_order_acquire);
+        const Block* b = n->head.load(std::memory_order_acquire);
+        for (uint32_t i = 0; i < count && b; ++i) {
+            const uint32_t slot = i % kBlock;
+            const glm::vec4& s = b->spheres[slot];
+            const glm::vec3 d = p - glm::vec3(s);
+            if (glm::dot(d, d) <= s.w * scale2 && f(b->ids[slot])) return true;
+            if (slot == kBlock - 1) b = b->next.load(std::memory_order_acquire);
+        }
+        if (std::abs(p.x - n->centre.x) > n->half || std::abs(p.y - n->centre.y) > n->half ||
+            std::abs(p.z - n->centre.z) > n->half)
+            return false;
+        n = n->child[octant(*n, p)].load(std::memory_order_acquire);
+    }
+    return false;
 }
 
 template <class F>

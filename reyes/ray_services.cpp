@@ -317,9 +317,18 @@ void TraceServices::indirectDiffuse(const ShadeVec* P, const ShadeVec* N, size_t
         const Vec3 Pc = spaced ? space.pointToCache(Precord) : Precord;
         const Vec3 Nc = spaced ? space.normalToCache(Nw) : Nw;
         const Vec3 Nsc = spaced ? space.normalToCache(Nshade) : Nshade;
+        // The prepass's grids keep only the records they make: where one reaches, no sum.
+        if (cached && !ic->finalPass) {
+            icache::Color some(0.0f);
+            if (cache->covers(Pc, Nc, ic->smoothing, ic->visible, &some)) {
+                out[i] = some * (1.0f / 3.14159265f);
+                if (ic->interpolated) ic->interpolated->fetch_add(1, std::memory_order_relaxed);
+                continue;
+            }
+        }
         icache::Interpolated q;
-        const bool found = cached && cache->query(Pc, Nc, q, ic->smoothing, ic->visible,
-                                                  bumped ? &Nsc : nullptr);
+        const bool found = cached && ic->finalPass &&
+                           cache->query(Pc, Nc, q, ic->smoothing, ic->visible, bumped ? &Nsc : nullptr);
         if (found) {
             out[i] = q.E * (1.0f / 3.14159265f);
             if (ic->interpolated) ic->interpolated->fetch_add(1, std::memory_order_relaxed);
