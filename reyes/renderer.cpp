@@ -1912,6 +1912,10 @@ void FrameRenderer::hitRadiance(const raytrace::SurfacePoint* hits, const ShadeV
             next.cacheFor = nullptr;  // deeper levels: the frame's caches per level
             next.smoothing = 1;
             next.created = next.interpolated = nullptr;
+            // What the camera sees says nothing of where rays land, and these results count
+            // (they are the light of this level's records) in either pass.
+            next.maybeVisible = nullptr;
+            next.finalPass = true;
             const TraceScene& ts = *trace_;
             TraceServices rays(ts, ts.offsetFor(ctx.get()), ts.rayTime(open), maxTraceDepth_, this,
                                maxTraceDepth_, &next);

@@ -285,6 +285,40 @@ TEST_CASE("more bounces add light, through a cache per level (§4.3.2)", "[irrad
     CHECK(differ == 0);
 }
 
+TEST_CASE("a second bounce sees surfaces the camera does not, in the prepass too", "[irradiance][bounces]") {
+    // The camera looks at the floor of a closed box from close by: most of what the floor's
+    // rays hit (the walls around, the ceiling) is out of view. The two-pass render's records
+    // come from its prepass, whose camera-visibility test once reached the second bounce's
+    // points too and left them dark there: the second bounce added nothing (x 1.000, against
+    // x 1.95). It must match the single pass (every record made in the frame, no visibility
+    // test).
+    TempDir dir("irradiance_bounces_hidden");
+    const std::string folder = writeShader(dir);
+    auto scene = [&](int bounces, bool prepass) {
+        return "Option \"icache\" \"int bounces\" [" + std::to_string(bounces) + "] \"float prepass\" [" +
+               (prepass ? "1" : "0") + "]\n"
+               "Option \"searchpath\" \"shader\" [\"" + folder + ":@\"]\n"
+               "Format 32 32 1\nPixelSamples 2 2\nProjection \"perspective\" \"fov\" [30]\n"
+               "Rotate 90 1 0 0\nTranslate 0 0.5 0\nWorldBegin\n"
+               "LightSource \"pointlight\" 1 \"from\" [0 0.6 0] \"intensity\" [0.5] \"shadowname\" [\"raytrace\"]\n"
+               "Surface \"indirectonly\" \"samples\" [128]\nColor [0.8 0.8 0.8]\n"
+               "Polygon \"P\" [-1 -1 1  1 -1 1  1 -1 -1  -1 -1 -1]\n"   // floor, in view
+               "Polygon \"P\" [-1 1 -1  1 1 -1  1 1 1  -1 1 1]\n"       // ceiling, behind the camera
+               "Polygon \"P\" [-1 -1 1  -1 1 1  1 1 1  1 -1 1]\n"
+               "Polygon \"P\" [-1 -1 -1  1 -1 -1  1 1 -1  -1 1 -1]\n"
+               "Polygon \"P\" [-1 -1 -1  -1 1 -1  -1 1 1  -1 -1 1]\n"
+               "Polygon \"P\" [1 -1 1  1 1 1  1 1 -1  1 -1 -1]\nWorldEnd\n";
+    };
+    auto one = render(scene(1, true)), twoPass = render(scene(2, true)), onePass = render(scene(2, false));
+    INFO(twoPass.diagnostics);
+    REQUIRE(twoPass.errors == 0);
+    const double a = one.sum(0), b = twoPass.sum(0), c = onePass.sum(0);
+    REQUIRE(a > 0);
+    std::printf("second bounce out of view: x %.3f two-pass, x %.3f single pass\n", b / a, c / a);
+    CHECK(c > 1.3 * a);
+    CHECK((b - a) == Approx(c - a).epsilon(0.1));
+}
+
 TEST_CASE("displaced surfaces keep their records on the undisplaced one (§3.2.3)", "[irradiance]") {
     TempDir dir("irradiance_displace");
     dir.write("ripples.sl",
