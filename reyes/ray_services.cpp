@@ -239,15 +239,18 @@ void TraceServices::indirectDiffuse(const ShadeVec* P, const ShadeVec* N, size_t
         const size_t count = dirs.size();
         scene_.occlusionRays.fetch_add(count, std::memory_order_relaxed);
         icache::Scratch<Vec3> worldDirs;
+        icache::Scratch<raytrace::Ray> rays;
         icache::Scratch<raytrace::Hit> raw;
         icache::Scratch<ShadeVec> bakedL;
         icache::Scratch<uint8_t> baked;
         worldDirs->resize(count);
+        rays->resize(count);
         raw->resize(count);
         for (size_t k = 0; k < count; ++k) {
             const Vec3 dir = convert ? space.directionToWorld(dirs[k]) : dirs[k];
             (*worldDirs)[k] = dir;
-            (*raw)[k] = scene_.rays().intersect(surfaceRay(Pw, Nw, dir, req.maxdist, raytrace::kTraceRays));
+            (*rays)[k] = surfaceRay(Pw, Nw, dir, req.maxdist, raytrace::kTraceRays);
+            (*raw)[k] = scene_.rays().intersect((*rays)[k]);
             const raytrace::Hit& h = (*raw)[k];
             samples[k] = h.valid() ? icache::RadianceSample{ShadeVec(0.0f), std::max(h.t, 1e-6f) * lengthToCache}
                                    : icache::RadianceSample{escaped(dir), std::numeric_limits<float>::infinity()};
@@ -265,7 +268,7 @@ void TraceServices::indirectDiffuse(const ShadeVec* P, const ShadeVec* N, size_t
         for (size_t k = 0; k < count; ++k) {
             if (!(*raw)[k].valid() || (*baked)[k]) continue;
             const Vec3& dir = (*worldDirs)[k];
-            hits->push_back(cameraHit(surfaceRay(Pw, Nw, dir, req.maxdist, raytrace::kTraceRays), (*raw)[k]));
+            hits->push_back(cameraHit((*rays)[k], (*raw)[k]));
             I->push_back(transformVector(toCamera, dir));
             which->push_back(k);
         }
