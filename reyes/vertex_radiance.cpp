@@ -82,9 +82,9 @@ std::vector<ShadeVec> vertexRadiance(const HitShader& shader, const IrradianceCo
 
 namespace {
 
-// How far toward a triangle's centre its border lattice points are shaded, in lattice cells
-// (of the distance to the centre): measured on Sibenik, 0.25 left a third of the darkening, 0.5
-// none.
+// How far toward a triangle's centre its border lattice points are shaded: this over the
+// divisions of their distance to it (a sixth to a third of a lattice cell). Measured on
+// Sibenik: 0.25 left a third of the darkening, 0.5 none.
 constexpr float kBorderPull = 0.5f;
 
 // Lattice point (i, j) of a triangle with n divisions (i + j <= n), row by row in j.
@@ -162,8 +162,8 @@ void VertexLight::bake(const MeshLattice& ml, size_t block, bool back) const {
                 // surface may meet it: shaded there, their shadow rays meet that surface at
                 // distance 0, within float error of the origin, and about half come out
                 // blocked (Sibenik: baked hit light 1.7% darker than shaded hits). They are
-                // shaded a little inside, kBorderPull of a lattice cell of the way to the
-                // centre (as indirect rays step off grid borders).
+                // shaded a little inside, toward the centre (as indirect rays step off grid
+                // borders).
                 if (i == 0 || j == 0 || i + j == n) {
                     sp.b1 += (1.0f / 3.0f - sp.b1) * kBorderPull / float(n);
                     sp.b2 += (1.0f / 3.0f - sp.b2) * kBorderPull / float(n);
