@@ -28,6 +28,32 @@ float Cache::indexRadius(float R) const {
     return validityRadius(settings_.weighting, accuracy, R);
 }
 
+Cache::Reach Cache::reachAt(float smoothing) const {
+    Reach at;
+    const float s = std::max(smoothing, 1e-3f);
+    at.accuracy = settings_.weighting == Weighting::Ward ? settings_.accuracy * s : settings_.accuracy / s;
+    at.radius = validityRadius(settings_.weighting, at.accuracy, 1.0f);
+    // The octree's spheres are the validity at the largest smoothing; this query's is
+    // smaller by a constant factor (validity is linear in R_i): spheres scaled by it reject
+    // records out of reach before their memory is touched. (Neighbour clamping only ever
+    // shrinks R_i, so an indexed sphere still holds the record's current one.)
+    at.scale = at.radius / std::max(1e-30f, indexRadius(1.0f));
+    return at;
+}
+
+float Cache::contribution(const Record& r, const Vec3& p, const Vec3& n, const Reach& at,
+                          const std::function<bool(const Record&)>& visible) const {
+    // Most records a lookup meets are too far to count: reject them by distance alone, before
+    // the weight's square roots.
+    const Vec3 d = p - r.P;
+    const float radius = at.radius * r.R.load(std::memory_order_relaxed);
+    if (glm::dot(d, d) >= radius * radius) return 0;
+    if (visible && !visible(r)) return 0;
+    const float w = weight(settings_.weighting, at.accuracy, r, p, n);
+    if (!(w > 0) || inFront(r, p, n, settings_.inFrontTolerance)) return 0;
+    return w;
+}
+
 bool Cache::query(const Vec3& p, const Vec3& n, Interpolated& out, float smoothing) const {
     return query(p, n, out, smoothing, nullptr);
 }
@@ -36,9 +62,7 @@ bool Cache::query(const Vec3& p, const Vec3& n, Interpolated& out, float smoothi
                   const std::function<bool(const Record&)>& visible,
                   const Vec3* shadingNormal) const {
     const Vec3& towards = shadingNormal ? *shadingNormal : n;
-    const float s = std::max(smoothing, 1e-3f);
-    const float accuracy = settings_.weighting == Weighting::Ward ? settings_.accuracy * s
-                                                                  : settings_.accuracy / s;
+    const Reach at = reachAt(smoothing);
     // The records that contribute, summed in an order of their own (by position), not in the
     // order they were inserted: the same set gives the same sum to the bit, whatever order
     // threads made them in.
@@ -48,24 +72,11 @@ bool Cache::query(const Vec3& p, const Vec3& n, Interpolated& out, float smoothi
     };
     thread_local std::vector<Contribution> found;
     found.clear();
-    // Most records a lookup meets are too far to count: reject them by distance alone, before
-    // the weight's square roots.
-    const float reach = validityRadius(settings_.weighting, accuracy, 1.0f);
-    // The octree's spheres are the validity at the largest smoothing; this query's is
-    // smaller by a constant factor (validity is linear in R_i): spheres scaled by it reject
-    // records out of reach before their memory is touched. (Neighbour clamping only ever
-    // shrinks R_i, so an indexed sphere still holds the record's current one.)
-    const float scale = reach / std::max(1e-30f, indexRadius(1.0f));
     octree_.lookup(p, [&](uint32_t id) {
         const Record& r = record(id);
-        const Vec3 d = p - r.P;
-        const float radius = reach * r.R.load(std::memory_order_relaxed);
-        if (glm::dot(d, d) >= radius * radius) return;
-        if (visible && !visible(r)) return;
-        const float w = weight(settings_.weighting, accuracy, r, p, n);
-        if (!(w > 0) || inFront(r, p, n, settings_.inFrontTolerance)) return;
-        found.push_back({&r, w});
-    }, scale);
+        const float w = contribution(r, p, n, at, visible);
+        if (w > 0) found.push_back({&r, w});
+    }, at.scale);
     if (found.size() > 1) std::sort(found.begin(), found.end(), [](const Contribution& a, const Contribution& b) {
         const Vec3 &pa = a.r->P, &pb = b.r->P;
         if (pa.x != pb.x) return pa.x < pb.x;
@@ -100,23 +111,13 @@ bool Cache::query(const Vec3& p, const Vec3& n, Interpolated& out, float smoothi
 
 bool Cache::covers(const Vec3& p, const Vec3& n, float smoothing,
                    const std::function<bool(const Record&)>& visible, Color* some) const {
-    const float s = std::max(smoothing, 1e-3f);
-    const float accuracy = settings_.weighting == Weighting::Ward ? settings_.accuracy * s
-                                                                  : settings_.accuracy / s;
-    const float reach = validityRadius(settings_.weighting, accuracy, 1.0f);
-    const float scale = reach / std::max(1e-30f, indexRadius(1.0f));
-    // The same tests as query()'s, in the same order of rejection.
+    const Reach at = reachAt(smoothing);
     return octree_.lookupAny(p, [&](uint32_t id) {
         const Record& r = record(id);
-        const Vec3 d = p - r.P;
-        const float radius = reach * r.R.load(std::memory_order_relaxed);
-        if (glm::dot(d, d) >= radius * radius) return false;
-        if (visible && !visible(r)) return false;
-        if (!(weight(settings_.weighting, accuracy, r, p, n) > 0) || inFront(r, p, n, settings_.inFrontTolerance))
-            return false;
+        if (!(contribution(r, p, n, at, visible) > 0)) return false;
         if (some) *some = r.E;
         return true;
-    }, scale);
+    }, at.scale);
 }
 
 Record Cache::make(const Vec3& p, const Vec3& n, float pixelSize, const HemisphereSampler& sampler,

@@ -140,6 +140,16 @@ class Cache {
 
   private:
     float indexRadius(float R) const;
+    /// What a lookup at `smoothing` accepts: its accuracy, the validity radius per unit R_i,
+    /// and that over the indexed radius (the octree's sphere scale).
+    struct Reach {
+        float accuracy, radius, scale;
+    };
+    Reach reachAt(float smoothing) const;
+    /// The weight record r has at (p, n) for a lookup `at` (0: out of reach, not `visible`,
+    /// or in front of p, eq. 2.10): query() sums these, covers() looks for one.
+    float contribution(const Record& r, const Vec3& p, const Vec3& n, const Reach& at,
+                       const std::function<bool(const Record&)>& visible) const;
     void clampNeighbours(Record& fresh, const std::function<bool(const Record&)>& visible,
                          const std::function<bool(const Record&)>& mayChange);
     uint32_t store(const Record& r);
