@@ -1069,7 +1069,7 @@ std::shared_ptr<ShadedGrid> FrameRenderer::shade(DicedGrid& d, const PrimState& 
     // The visibility pass runs no surface shaders: without displacement, nothing to serve.
     std::optional<GridServices> services;
     IrradianceContext irradiance;
-    if (pass_ != kVisibilityPass || prim.displacement) {
+    if (!geometryOnly) {
         // The prepass keeps only the records its shaders make: their direct light (a shadow
         // ray per light and point) would be thrown away, so they see no lights.
         services.emplace(pass_ == kPrepass ? lights_none_ : prim.lights, frame_, M, open, *prim.attrs,
