@@ -92,6 +92,11 @@ void TraceServices::occlusion(const ShadeVec* P, const ShadeVec* N, size_t n,
         cachedOcclusion(P, N, n, req, out);
         return;
     }
+    // Uncached occlusion in the prepass: no records, and its results are thrown away.
+    if (ic && !ic->finalPass) {
+        std::fill(out, out + n, 0.0f);
+        return;
+    }
     const int samples = std::max(1, req.samples);
     scene_.occlusionRays.fetch_add(n * size_t(samples), std::memory_order_relaxed);
     const float sin2Cone = std::pow(std::sin(std::clamp(req.coneangle, 0.0f, 1.5707963f)), 2.0f);
@@ -279,6 +284,12 @@ void TraceServices::indirectDiffuse(const ShadeVec* P, const ShadeVec* N, size_t
         for (size_t h = 0; h < hits->size(); ++h) samples[(*which)[h]].L = (*L)[h];
     };
     const bool cached = cache && req.maxerror != 0;
+    // The prepass keeps nothing but the records it makes: a call that makes none (brute
+    // force, "maxerror" 0) would trace its hemispheres for an image that is thrown away.
+    if (!cached && ic && !ic->finalPass) {
+        std::fill(out, out + n, ShadeVec(0.0f));
+        return;
+    }
     // Points in bit-reversed order of their index, a hierarchical order over the grid (book
     // §3.1, Fig. 3.1 b): the first records spread out over it, the rest fill between them.
     std::vector<size_t> order;

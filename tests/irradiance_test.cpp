@@ -188,6 +188,37 @@ TEST_CASE("the prepass's shaders see no lights: its direct light would be thrown
     CHECK(twoPass.sum(0) == Approx(onePass.sum(0)).epsilon(0.01));
 }
 
+TEST_CASE("brute force traces each point's hemisphere once: not again in the prepass",
+          "[irradiance][occlusion]") {
+    // "maxerror" 0 makes no records, so the prepass has nothing to fill; it traced every
+    // point's hemisphere anyway (twice the rays of the frame alone) for an image it throws
+    // away. Now the two-pass render casts as many rays as the frame alone, and gives the
+    // same image to the bit (hemisphere seeds come from the point).
+    TempDir dir("irradiance_brute_once");
+    const std::string folder = writeShader(dir);
+    const std::string indirect = "Surface \"indirectonly\" \"samples\" [32] \"maxerror\" [0]\n";
+    const std::string occlusion = "Surface \"occlusionmatte\" \"samples\" [32] \"maxerror\" [0]\n";
+    for (const std::string& surface : {indirect, occlusion}) {
+        const std::string scene =
+            "Option \"searchpath\" \"shader\" [\"" + folder + ":@\"]\n"
+            "Format 32 32 1\nPixelSamples 2 2\nProjection \"perspective\" \"fov\" [45]\n"
+            "Translate 0 0 3\nRotate -30 1 0 0\nWorldBegin\n"
+            "LightSource \"ambientlight\" 1 \"intensity\" [1]\n" + surface +
+            "Polygon \"P\" [-2 -0.5 2  2 -0.5 2  2 -0.5 -2  -2 -0.5 -2]\n"
+            "Sphere 0.5 -0.5 0.5 360\nWorldEnd\n";
+        auto twoPass = render(scene), onePass = render("Option \"icache\" \"int prepass\" [0]\n" + scene);
+        INFO(surface << twoPass.diagnostics << onePass.diagnostics);
+        REQUIRE(twoPass.errors == 0);
+        REQUIRE(onePass.errors == 0);
+        const double withPrepass = twoPass.stats->get("trace.occlusion_rays"),
+                     frameOnly = onePass.stats->get("trace.occlusion_rays");
+        std::printf("hemisphere rays, brute force: two-pass %g, frame alone %g\n", withPrepass, frameOnly);
+        CHECK(frameOnly > 10000);
+        CHECK(withPrepass == frameOnly);
+        CHECK(reyes::test::differingValues(twoPass.image(), onePass.image()) == 0);
+    }
+}
+
 TEST_CASE("a uniform background gives its own value (furnace)", "[irradiance]") {
     // A lone plane under a sky of radiance 0.3: every ray escapes, E = pi 0.3, and
     // indirectdiffuse returns E / pi, through the cache and without it.
