@@ -3,8 +3,11 @@
 // converged brute-force reference (4x the samples), side by side in one run.
 //
 //   irradiance_bench [--res N] [--samples S] [--option RIB] [--octree] [--cache-only]
-//                    [--light-height Y]
+//                    [--no-reference] [--light-height Y]
 //   (the figure: --res 512 --samples 1024)
+// The cache keeps records at least 5 pixels apart (Option "icache" "float minpixels" [5]; the
+// renderer's default, 1.5, makes 2.7 times the records here for an error of 1.22% instead of
+// 1.28%); --option adds RIB after that, so it can set other values.
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -123,14 +126,16 @@ int main(int argc, char** argv) {
     // near-singular secondary source that no hemisphere of 1024 rays converges on: error
     // 19.7% for the cache, 7.2% for brute force at 128x128, 256 rays, against 2.4% and 0.8%.)
     float lightHeight = 0.5f;
-    std::string options;  // --option 'Option "icache" ...' (RIB before the scene)
-    bool octreeOnly = false, cacheOnly = false;
+    // --option 'Option "icache" ...': RIB before the scene, after these.
+    std::string options = "Option \"icache\" \"float minpixels\" [5]\n";
+    bool octreeOnly = false, cacheOnly = false, reference = true;
     for (int i = 1; i < argc; ++i) {
         if (!std::strcmp(argv[i], "--res") && i + 1 < argc) res = std::atoi(argv[++i]);
         else if (!std::strcmp(argv[i], "--samples") && i + 1 < argc) samples = std::atoi(argv[++i]);
         else if (!std::strcmp(argv[i], "--option") && i + 1 < argc) options += std::string(argv[++i]) + "\n";
         else if (!std::strcmp(argv[i], "--octree")) octreeOnly = true;
         else if (!std::strcmp(argv[i], "--cache-only")) cacheOnly = true;
+        else if (!std::strcmp(argv[i], "--no-reference")) reference = false;
         else if (!std::strcmp(argv[i], "--light-height") && i + 1 < argc) lightHeight = float(std::atof(argv[++i]));
     }
     // Octree lookups with 10 000 records on a floor.
@@ -189,14 +194,25 @@ int main(int argc, char** argv) {
         return 0;
     }
     Result brute = render(box(folder, res, samples, 0, lightHeight));
+    std::printf("Cornell box %dx%d, %d rays per hemisphere (indirect light only), cache options:\n%s",
+                res, res, samples, options.c_str());
+    if (!reference) {
+        std::printf("  cache:       %.2f s wall (%.2f cpu), %.0f records\n", cached.wallS, cached.cpuS,
+                    cached.records);
+        std::printf("  brute force: %.2f s wall (%.2f cpu)\n", brute.wallS, brute.cpuS);
+        std::printf("  cache / brute force: %.1fx faster (%.1fx in cpu time)\n", brute.wallS / cached.wallS,
+                    brute.cpuS / cached.cpuS);
+        fs::remove_all(dir);
+        return 0;
+    }
     Result ref = render(box(folder, res, 4 * samples, 0, lightHeight));
-    std::printf("Cornell box %dx%d, %d rays per hemisphere (indirect light only):\n", res, res, samples);
     std::printf("  cache:       %.2f s wall (%.2f cpu), %.0f records, error vs reference %.2f%%\n",
                 cached.wallS, cached.cpuS, cached.records, 100 * blockError(cached, ref));
     std::printf("  brute force: %.2f s wall (%.2f cpu), error vs reference %.2f%%\n", brute.wallS,
                 brute.cpuS, 100 * blockError(brute, ref));
     std::printf("  reference:   %.2f s wall (%d rays per point)\n", ref.wallS, 4 * samples);
-    std::printf("  cache / brute force: %.1fx faster\n", brute.wallS / cached.wallS);
+    std::printf("  cache / brute force: %.1fx faster (%.1fx in cpu time)\n", brute.wallS / cached.wallS,
+                brute.cpuS / cached.cpuS);
     auto mean = [](const Result& r) {
         double s = 0;
         for (float v : r.rgb) s += v;
