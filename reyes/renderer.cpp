@@ -567,6 +567,13 @@ class FrameRenderer : public RayProvider, public HitShader {
     // wholly behind it is neither diced nor shaded.
     std::vector<float> cullDepth_, nextCullDepth_;
     bool haveCullDepth_ = false;
+    // The prepass hides (samples) its grids only to give the frame its depths; after a
+    // visibility pass it need not: those depths are the frame's but where a surface is not
+    // opaque, and the raster bounds of its non-opaque grids (collected here) mark where.
+    bool prepassHides_ = true;
+    std::mutex translucentMutex_;
+    std::vector<Box2> translucentBounds_;
+    void seeThroughTranslucent();
     int cullX0_ = 0, cullY0_ = 0, cullW_ = 0, cullH_ = 0;
     bool hiddenByEarlierPass(const Box2& box, float zmin) const;
     void keepCullDepth(const Bucket& b, const SampleBuffer& samples);
@@ -1365,7 +1372,8 @@ void FrameRenderer::processBucket(Bucket& b) {
         buffer->trackSecondDepth(depthFilter_ == SampleBuffer::DepthFilter::Midpoint);
     }
     SampleBuffer& samples = *buffer;
-    samples.start(b.x0, b.y0, b.x1, b.y1);
+    const bool hides = pass_ != kPrepass || prepassHides_;
+    if (hides) samples.start(b.x0, b.y0, b.x1, b.y1);
     HiderStats hs;
     int64_t tessTime = 0, shadeTime = 0, sampleTime = 0;
     // Front to back, so that what is hidden is found out before it costs anything; ties by key
@@ -1402,8 +1410,8 @@ void FrameRenderer::processBucket(Bucket& b) {
         // Wholly within this bucket's samples and behind what they already see: it cannot
         // show here, nor in the neighbours that share those pixels (they get the same
         // occluders), so it is never split, diced or shaded.
-        if (!item.straddles &&
-            (samples.hidden(item.box, item.zmin) || hiddenByEarlierPass(item.box, item.zmin))) {
+        if (!item.straddles && ((hides && samples.hidden(item.box, item.zmin)) ||
+                                hiddenByEarlierPass(item.box, item.zmin))) {
             ++occluded_;
             continue;
         }
@@ -1430,6 +1438,11 @@ void FrameRenderer::processBucket(Bucket& b) {
                 shade(*d, *item.prim, mixKey(item.key, ++child), b);
             auto tsample = Clock::now();
             shadeTime += (tsample - ts).count();
+            if (pass_ == kPrepass && haveDepth_ && !grid->opaque && !grid->bound.empty()) {
+                std::lock_guard lock(translucentMutex_);
+                translucentBounds_.push_back(grid->bound);
+            }
+            if (!hides) continue;
             int i0, j0, i1, j1;
             if (grid->bound.empty() || !bucketRange(grid->bound, i0, j0, i1, j1)) continue;
             for (int j = j0; j <= j1; ++j)
@@ -1457,7 +1470,7 @@ void FrameRenderer::processBucket(Bucket& b) {
         }
     }
     // Only earlier buckets hand grids over, and they are done; this is a safety net.
-    sampleHanded();
+    if (hides) sampleHanded();
     tessNs_ += tessTime;
     shadeNs_ += shadeTime;
     sampleNs_ += sampleTime;
@@ -1507,6 +1520,28 @@ bool FrameRenderer::hiddenByEarlierPass(const Box2& box, float zmin) const {
             if (!(row[x - cullX0_] < limit)) return false;
     }
     return true;
+}
+
+// The visibility pass took every surface as opaque. Under the prepass's grids that are not,
+// its depths say nothing: there the frame culls nothing (when it culls by them) and every
+// point may be seen (the frame makes records there; the prepass culled or skipped them). The
+// pixels a grid's bound touches hold every sample it covers.
+void FrameRenderer::seeThroughTranslucent() {
+    const int cw = camera_.cropX1 - camera_.cropX0;
+    for (const Box2& box : translucentBounds_) {
+        const double fx0 = std::floor(double(box.min.x)), fy0 = std::floor(double(box.min.y));
+        const double fx1 = std::floor(double(box.max.x)), fy1 = std::floor(double(box.max.y));
+        if (!(fx1 >= fx0) || !(fy1 >= fy0)) continue;  // NaN
+        auto clear = [&](std::vector<float>& depth, int x0, int y0, int w, int h, float value) {
+            const int xa = int(std::max(double(x0), fx0)), ya = int(std::max(double(y0), fy0));
+            const int xb = int(std::min(double(x0 + w - 1), fx1)), yb = int(std::min(double(y0 + h - 1), fy1));
+            for (int y = ya; y <= yb; ++y)
+                for (int x = xa; x <= xb; ++x) depth[size_t(y - y0) * size_t(w) + size_t(x - x0)] = value;
+        };
+        if (!prepassHides_) clear(cullDepth_, cullX0_, cullY0_, cullW_, cullH_, kInfinity);
+        clear(visibleDepth_, camera_.cropX0, camera_.cropY0, cw, camera_.cropY1 - camera_.cropY0, FLT_MAX);
+    }
+    translucentBounds_.clear();
 }
 
 // The bucket's pixels (and, at the image's edges, the margin beyond them) for the next pass.
@@ -2128,9 +2163,11 @@ void FrameRenderer::render() {
             visibilitySeconds_ = seconds(Clock::now() - p0);
         }
         pass_ = kPrepass;
-        startCullDepth();
+        prepassHides_ = !(cull && visibilityPass_);
+        if (prepassHides_) startCullDepth();
         runBuckets();
-        takeCullDepth();
+        if (prepassHides_) takeCullDepth();
+        seeThroughTranslucent();
         // Everything again for the frame itself.
         pass_ = kFinalPass;
         bucketsDone_ = 0;

@@ -597,12 +597,20 @@ TEST_CASE("Option \"icache\" \"string hitlight\" [\"vertex\"]: hits take the lig
 
 TEST_CASE("the passes cull what the pass before found hidden, without changing a pixel",
           "[irradiance][hidden]") {
-    // A wall across the whole view with spheres far behind it: the prepass and the frame skip
-    // the spheres (the visibility pass and the prepass saw them hidden), and the image is the
-    // one rendered with every pass shading them. Behind a half-transparent wall the frame must
-    // shade them: the visibility pass takes every surface as opaque, the prepass does not.
+    // A wall across the whole view with spheres far behind it, lit between them: the prepass
+    // and the frame skip the spheres (the visibility pass and the prepass saw them hidden),
+    // and the image is the one rendered with every pass shading them. Behind a half-
+    // transparent wall (a shader that keeps Os) the frame must shade them: the visibility
+    // pass takes every surface as opaque, and the frame culls by its depths only where the
+    // prepass found every surface opaque.
     TempDir dir("irradiance_cull");
     const std::string folder = writeShader(dir);
+    dir.write("seethrough.sl",
+              "surface seethrough(float samples = 64) {\n"
+              "    normal Nf = faceforward(normalize(N), I);\n"
+              "    Oi = Os;\n"
+              "    Ci = Os * Cs * indirectdiffuse(P, Nf, samples);\n"
+              "}\n");
     auto scene = [&](bool cull, const char* wallOpacity) {
         std::string spheres;
         for (int i = 0; i < 9; ++i)
@@ -612,10 +620,10 @@ TEST_CASE("the passes cull what the pass before found hidden, without changing a
                "Option \"icache\" \"float passculling\" [" + (cull ? "1" : "0") + "]\n" +
                "Format 48 48 1\nPixelSamples 2 2\nProjection \"perspective\" \"fov\" [45]\n"
                "Translate 0 0 2\nWorldBegin\n"
-               "LightSource \"pointlight\" 1 \"from\" [0 0 -1] \"intensity\" [2] \"shadowname\" [\"raytrace\"]\n"
-               "Surface \"indirectonly\" \"samples\" [64]\n"
-               "AttributeBegin\nOpacity " + wallOpacity + "\n"
-               "Polygon \"P\" [-3 -3 0  3 -3 0  3 3 0  -3 3 0]\nAttributeEnd\n" +
+               "LightSource \"pointlight\" 1 \"from\" [0 0 1.5] \"intensity\" [20] \"shadowname\" [\"raytrace\"]\n"
+               "AttributeBegin\nSurface \"seethrough\"\nOpacity " + wallOpacity + "\n"
+               "Polygon \"P\" [-3 -3 0  3 -3 0  3 3 0  -3 3 0]\nAttributeEnd\n"
+               "Surface \"indirectonly\" \"samples\" [64]\n" +
                spheres + "Polygon \"P\" [-3 -3 5  -3 3 5  3 3 5  3 -3 5]\nWorldEnd\n";
     };
     for (const char* opacity : {"[1 1 1]", "[0.5 0.5 0.5]"}) {
@@ -631,8 +639,9 @@ TEST_CASE("the passes cull what the pass before found hidden, without changing a
         CHECK(culled.stats->get("reyes.micropolygons") < shaded.stats->get("reyes.micropolygons"));
         CHECK(reyes::test::differingValues(culled.image(), shaded.image()) == 0);
         CHECK(culled.stats->get("irradiance.records") == shaded.stats->get("irradiance.records"));
-        // Half-transparent: the spheres show through, so the frame shaded them.
-        if (!opaque) CHECK(culled.image().pixel(24, 24)[3] > 0.99f);
+        // Half-transparent: the spheres and the wall behind them show through, lit.
+        std::printf("half-transparent wall: red sum %g\n", culled.sum(0));
+        if (!opaque) CHECK(culled.sum(0) > 0.5);
     }
 }
 
