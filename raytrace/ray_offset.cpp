@@ -56,8 +56,10 @@ inline bool sameCrossing(float a, float b) {
     return std::fabs(a - b) <= 1e-5f * std::max(1.0f, std::max(std::fabs(a), std::fabs(b)));
 }
 
-// Records a hit inside the band; false when it lies beyond.
-inline bool recordBandHit(OffsetContext& c, const RTCFilterFunctionNArguments* args, unsigned i) {
+// Records a hit inside the band; false when it lies beyond. (C: OffsetContext or PacketLane,
+// which hold the same band state.)
+template <class C>
+inline bool recordBandHit(C& c, const RTCFilterFunctionNArguments* args, unsigned i) {
     const unsigned N = args->N;
     const float s = RTCRayN_tfar(args->ray, N, i) - c.band;
     if (s > c.band) return false;
@@ -139,7 +141,8 @@ void transmittanceFilter(const RTCFilterFunctionNArguments* args) {
 }
 
 // Step 3: the band hit nearest the origin, as a distance along the ray (0: none).
-inline float effectiveOrigin(const OffsetContext& c, int& which) {
+template <class C>
+inline float effectiveOrigin(const C& c, int& which) {
     which = -1;
     float best = std::numeric_limits<float>::infinity();
     for (int k = 0; k < c.count; ++k) {
@@ -153,7 +156,8 @@ inline float effectiveOrigin(const OffsetContext& c, int& which) {
 
 // The next band hit past the effective origin (and before tmax), or -1. Hits within a hair of
 // the effective origin are the same crossing (a shared edge reports both triangles).
-inline int nextBandHit(const OffsetContext& c, int origin, float sOrigin) {
+template <class C>
+inline int nextBandHit(const C& c, int origin, float sOrigin) {
     const float hair = 1e-4f * c.band;
     int next = -1;
     for (int k = 0; k < c.count; ++k) {
@@ -201,6 +205,28 @@ float OffsetContext::start(const Ray& ray, RTCFilterFunctionN f, bool always) {
     tmax = ray.tmax;
     ctx.filter = band > 0 || always ? f : nullptr;
     return band;
+}
+
+// A packet of shadow rays, each with its own band state. The filter finds a ray's lane by its
+// id: Embree may hand it fewer lanes at a time than the packet has.
+constexpr int kPacket = 16;
+struct PacketLane {
+    float band = 0, tmax = 0;
+    int count = 0;
+    BandHit hits[kBandHits];
+};
+struct PacketContext {
+    RTCIntersectContext ctx;
+    PacketLane lane[kPacket];
+};
+
+void packetOccludedFilter(const RTCFilterFunctionNArguments* args) {
+    auto& p = *reinterpret_cast<PacketContext*>(args->context);
+    for (unsigned i = 0; i < args->N; ++i) {
+        if (args->valid[i] != -1) continue;
+        const unsigned lane = RTCRayN_id(args->ray, args->N, i);
+        if (lane < unsigned(kPacket) && recordBandHit(p.lane[lane], args, i)) args->valid[i] = 0;
+    }
 }
 
 inline bool validRay(const Ray& r) {
@@ -304,8 +330,68 @@ void Scene::intersect(const Ray* rays, Hit* hits, size_t n) const {
     for (size_t i = 0; i < n; ++i) hits[i] = intersect(rays[i]);
 }
 
+// Sixteen rays at a time: shadow rays from a grid toward a light are coherent enough for
+// Embree's packet traversal. Each ray gets what occluded(ray) gives it.
 void Scene::occluded(const Ray* rays, uint8_t* blocked, size_t n) const {
-    for (size_t i = 0; i < n; ++i) blocked[i] = occluded(rays[i]) ? 1 : 0;
+    for (size_t start = 0; start < n; start += kPacket) {
+        const int m = int(std::min<size_t>(kPacket, n - start));
+        alignas(64) int valid[kPacket];
+        alignas(64) RTCRay16 r;
+        PacketContext c;
+        rtcInitIntersectContext(&c.ctx);
+        c.ctx.flags = RTC_INTERSECT_CONTEXT_FLAG_COHERENT;
+        bool anyBand = false, anyValid = false;
+        for (int k = 0; k < kPacket; ++k) {
+            valid[k] = 0;  // idle lanes hold a harmless ray all the same
+            r.org_x[k] = r.org_y[k] = r.org_z[k] = 0;
+            r.dir_x[k] = r.dir_y[k] = 0;
+            r.dir_z[k] = 1;
+            r.tnear[k] = r.tfar[k] = r.time[k] = 0;
+            r.mask[k] = 0;
+            r.id[k] = unsigned(k);
+            r.flags[k] = 0;
+            if (k >= m || !validRay(rays[start + size_t(k)])) continue;
+            const Ray& ray = rays[start + size_t(k)];
+            PacketLane& lane = c.lane[k];
+            lane.band = bandOf(ray);
+            lane.tmax = ray.tmax;
+            anyBand = anyBand || lane.band > 0;
+            anyValid = true;
+            RTCRay one;
+            setupRay(one, ray, lane.band);
+            r.org_x[k] = one.org_x;
+            r.org_y[k] = one.org_y;
+            r.org_z[k] = one.org_z;
+            r.tnear[k] = one.tnear;
+            r.dir_x[k] = one.dir_x;
+            r.dir_y[k] = one.dir_y;
+            r.dir_z[k] = one.dir_z;
+            r.time[k] = one.time;
+            r.tfar[k] = one.tfar;
+            r.mask[k] = one.mask;
+            r.id[k] = unsigned(k);
+            r.flags[k] = 0;
+            valid[k] = -1;
+        }
+        if (anyValid) {
+            c.ctx.filter = anyBand ? packetOccludedFilter : nullptr;
+            rtcOccluded16(valid, impl_->scene, &c.ctx, &r);
+        }
+        for (int k = 0; k < m; ++k) {
+            bool b = false;
+            if (valid[k] == -1) {
+                const PacketLane& lane = c.lane[k];
+                if (r.tfar[k] == -std::numeric_limits<float>::infinity()) {
+                    b = true;  // a hit past the band
+                } else if (lane.band > 0) {
+                    int origin = -1;
+                    const float sOrigin = effectiveOrigin(lane, origin);
+                    b = nextBandHit(lane, origin, sOrigin) >= 0;
+                }
+            }
+            blocked[start + size_t(k)] = b ? 1 : 0;
+        }
+    }
 }
 
 void Scene::intersectRaw(const Ray* rays, Hit* hits, size_t n) const {

@@ -3,6 +3,8 @@
 #include <catch2/catch.hpp>
 
 #include <cmath>
+#include <random>
+#include <vector>
 
 #include <glm/gtc/matrix_transform.hpp>
 
@@ -310,5 +312,61 @@ TEST_CASE("a ray leaving a floor beside a concave crease is blocked by the wall 
                 CHECK_FALSE(far.occluded(free));
                 CHECK_FALSE(far.intersect(free).valid());
             }
+    }
+}
+
+TEST_CASE("shadow rays in packets get what each gets alone", "[raytrace][packets]") {
+    // A floor (a grid of quads, the surface rays leave) under a slab with holes, rays from
+    // points on the floor and a hair off it toward lights above, with and without offsets,
+    // in batches that are not multiples of the packet width, some rays invalid: the packet
+    // path must block exactly the rays the single-ray path blocks.
+    Mesh floor;
+    floor.P.emplace_back();
+    const int n = 8;
+    for (int j = 0; j <= n; ++j)
+        for (int i = 0; i <= n; ++i) floor.P[0].push_back({-2 + 4.0f * i / n, -2 + 4.0f * j / n, 0});
+    for (int j = 0; j < n; ++j)
+        for (int i = 0; i < n; ++i) {
+            uint32_t a = uint32_t(j * (n + 1) + i), b = a + 1, c = a + uint32_t(n + 1), d = c + 1;
+            floor.triangles.insert(floor.triangles.end(), {a, b, d, a, d, c});
+        }
+    Mesh slab;  // squares at z = 1 in a checker pattern
+    slab.P.emplace_back();
+    for (int j = 0; j < 6; ++j)
+        for (int i = 0; i < 6; ++i) {
+            if ((i + j) % 2) continue;
+            const float x = -1.5f + 0.5f * i, y = -1.5f + 0.5f * j;
+            const uint32_t base = uint32_t(slab.P[0].size());
+            slab.P[0].insert(slab.P[0].end(), {{x, y, 1}, {x + 0.5f, y, 1}, {x, y + 0.5f, 1}, {x + 0.5f, y + 0.5f, 1}});
+            slab.triangles.insert(slab.triangles.end(), {base, base + 1, base + 3, base, base + 3, base + 2});
+        }
+    Scene s;
+    s.add(floor);
+    s.add(slab);
+    s.commit();
+    std::mt19937 rng(3);
+    std::uniform_real_distribution<float> u(-1.8f, 1.8f);
+    for (int trial = 0; trial < 40; ++trial) {
+        const Vec3 light(u(rng), u(rng), 2.5f);
+        std::vector<Ray> rays(size_t(1 + trial * 3));
+        for (size_t k = 0; k < rays.size(); ++k) {
+            Ray& r = rays[k];
+            r.org = {u(rng), u(rng), k % 3 == 0 ? 0.0f : 1e-4f};
+            r.dir = light - r.org;
+            r.tmax = 0.999f;
+            r.offset = k % 2 ? 1e-3f : 0.0f;
+            r.normal = k % 4 ? Vec3(0, 0, 1) : Vec3(0.0f);
+            if (k % 17 == 5) r.dir = Vec3(0.0f);  // invalid: never blocked
+        }
+        std::vector<uint8_t> blocked(rays.size(), 2);
+        s.occluded(rays.data(), blocked.data(), rays.size());
+        int some = 0;
+        for (size_t k = 0; k < rays.size(); ++k) {
+            INFO("trial " << trial << " ray " << k);
+            CHECK(blocked[k] == (s.occluded(rays[k]) ? 1 : 0));
+            some += blocked[k];
+        }
+        if (rays.size() > 40) CHECK(some > 0);
+        if (rays.size() > 40) CHECK(some < int(rays.size()));
     }
 }

@@ -57,6 +57,11 @@ Vec3 TraceServices::toWorldVector(const ShadeVec& v) const {
 void TraceServices::transmission(const ShadeVec* from, const ShadeVec* to, size_t n,
                                  ShadeVec* out) const {
     scene_.shadowRays.fetch_add(n, std::memory_order_relaxed);
+    // Opaque scenes: all of a grid's rays at once, in packets (they head for one light).
+    const bool opaque = !scene_.rays().hasTranslucency();
+    icache::Scratch<raytrace::Ray> rays;
+    icache::Scratch<size_t> which;
+    icache::Scratch<uint8_t> blocked;
     for (size_t i = 0; i < n; ++i) {
         const Vec3 org = toWorldPoint(from[i]);
         raytrace::Ray r = surfaceRay(org, Vec3(0.0f), toWorldPoint(to[i]) - org, 0,
@@ -69,8 +74,17 @@ void TraceServices::transmission(const ShadeVec* from, const ShadeVec* to, size_
         // Stop short of the far end by the same margin: it often lies on a surface (a light's
         // geometry, another object) that must not shadow itself.
         r.tmax = 1.0f - std::max(offset_ / len, 1e-5f);
-        out[i] = scene_.rays().transmittance(r);
+        if (!opaque) {
+            out[i] = scene_.rays().transmittance(r);
+            continue;
+        }
+        rays->push_back(r);
+        which->push_back(i);
     }
+    if (rays->empty()) return;
+    blocked->resize(rays->size());
+    scene_.rays().occluded(rays->data(), blocked->data(), rays->size());
+    for (size_t k = 0; k < rays->size(); ++k) out[(*which)[k]] = ShadeVec((*blocked)[k] ? 0.0f : 1.0f);
 }
 
 void TraceServices::transmissionToward(const ShadeVec* from, const ShadeVec* dir, size_t n,
