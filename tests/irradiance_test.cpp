@@ -48,6 +48,18 @@ std::string boxSceneWith(const std::string& folder, const std::string& before,
 
 std::string writeShader(const TempDir& dir) { return reyes::test::writeIndirectOnlyShader(dir); }
 
+// A scene rendered in two passes and as the frame alone (no prepass).
+struct TwoWays {
+    reyes::test::Rendered twoPass, frameOnly;
+};
+TwoWays withAndWithoutPrepass(const std::string& scene) {
+    TwoWays r{render(scene), render("Option \"icache\" \"int prepass\" [0]\n" + scene)};
+    INFO(r.twoPass.diagnostics << r.frameOnly.diagnostics);
+    REQUIRE(r.twoPass.errors == 0);
+    REQUIRE(r.frameOnly.errors == 0);
+    return r;
+}
+
 }  // namespace
 
 TEST_CASE("cached indirect light matches brute force", "[irradiance]") {
@@ -177,15 +189,13 @@ TEST_CASE("the prepass's shaders see no lights: its direct light would be thrown
         "Surface \"occlusionmatte\" \"Ka\" [0] \"samples\" [64]\n"
         "Polygon \"P\" [-2 -0.5 2  2 -0.5 2  2 -0.5 -2  -2 -0.5 -2]\n"
         "Sphere 0.5 -0.5 0.5 360\nWorldEnd\n";
-    auto twoPass = render(scene), onePass = render("Option \"icache\" \"float prepass\" [0]\n" + scene);
-    REQUIRE(twoPass.errors == 0);
-    REQUIRE(onePass.errors == 0);
-    const double withPrepass = twoPass.stats->get("trace.shadow_rays"),
-                 frameOnly = onePass.stats->get("trace.shadow_rays");
+    const TwoWays r = withAndWithoutPrepass(scene);
+    const double withPrepass = r.twoPass.stats->get("trace.shadow_rays"),
+                 frameOnly = r.frameOnly.stats->get("trace.shadow_rays");
     std::printf("shadow rays: two-pass %g, frame alone %g\n", withPrepass, frameOnly);
     CHECK(frameOnly > 1000);
     CHECK(withPrepass <= frameOnly);
-    CHECK(twoPass.sum(0) == Approx(onePass.sum(0)).epsilon(0.01));
+    CHECK(r.twoPass.sum(0) == Approx(r.frameOnly.sum(0)).epsilon(0.01));
 }
 
 TEST_CASE("brute force traces each point's hemisphere once: not again in the prepass",
@@ -206,16 +216,14 @@ TEST_CASE("brute force traces each point's hemisphere once: not again in the pre
             "LightSource \"ambientlight\" 1 \"intensity\" [1]\n" + surface +
             "Polygon \"P\" [-2 -0.5 2  2 -0.5 2  2 -0.5 -2  -2 -0.5 -2]\n"
             "Sphere 0.5 -0.5 0.5 360\nWorldEnd\n";
-        auto twoPass = render(scene), onePass = render("Option \"icache\" \"int prepass\" [0]\n" + scene);
-        INFO(surface << twoPass.diagnostics << onePass.diagnostics);
-        REQUIRE(twoPass.errors == 0);
-        REQUIRE(onePass.errors == 0);
-        const double withPrepass = twoPass.stats->get("trace.occlusion_rays"),
-                     frameOnly = onePass.stats->get("trace.occlusion_rays");
+        INFO(surface);
+        const TwoWays r = withAndWithoutPrepass(scene);
+        const double withPrepass = r.twoPass.stats->get("trace.occlusion_rays"),
+                     frameOnly = r.frameOnly.stats->get("trace.occlusion_rays");
         std::printf("hemisphere rays, brute force: two-pass %g, frame alone %g\n", withPrepass, frameOnly);
         CHECK(frameOnly > 10000);
         CHECK(withPrepass == frameOnly);
-        CHECK(reyes::test::differingValues(twoPass.image(), onePass.image()) == 0);
+        CHECK(reyes::test::differingValues(r.twoPass.image(), r.frameOnly.image()) == 0);
     }
 }
 
