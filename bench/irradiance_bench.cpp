@@ -8,6 +8,7 @@
 // The cache keeps records at least 5 pixels apart (Option "icache" "float minpixels" [5]; the
 // renderer's default, 1.5, makes 2.7 times the records here for an error of 1.22% instead of
 // 1.28%); --option adds RIB after that, so it can set other values.
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -158,24 +159,34 @@ int main(int argc, char** argv) {
         const int queries = 2000000;
         std::vector<icache::Vec3> points(queries);
         for (auto& p : points) p = icache::Vec3(pos(rng), pos(rng), 0);
-        double c0 = cpu();
-        size_t found = 0;
+        // Each figure is the median of five timings (and the best of them): one run of a
+        // third of a second is at the mercy of whatever else the machine does meanwhile.
         icache::Interpolated q;
-        for (const auto& p : points) found += cache.query(p, icache::Vec3(0, 0, 1), q);
-        double c = cpu() - c0;
-        std::printf("octree: %d lookups (with interpolation) over 10000 records in %.3f cpu-s: "
-                    "%.2f M lookups/s per core, %.0f%% answered (random points)\n",
-                    queries, c, queries / c * 1e-6, 100.0 * double(found) / queries);
+        size_t found = 0;
+        auto timed = [&](double& median, double& best) {
+            std::vector<double> rates;
+            for (int rep = 0; rep < 5; ++rep) {
+                found = 0;
+                const double c0 = cpu();
+                for (const auto& p : points) found += cache.query(p, icache::Vec3(0, 0, 1), q);
+                rates.push_back(queries / (cpu() - c0) * 1e-6);
+            }
+            std::sort(rates.begin(), rates.end());
+            median = rates[2];
+            best = rates[4];
+        };
+        double median = 0, best = 0;
+        timed(median, best);
+        std::printf("octree: %d lookups (with interpolation) over 10000 records: %.2f M lookups/s "
+                    "per core (median of 5; best %.2f), %.0f%% answered (random points)\n",
+                    queries, median, best, 100.0 * double(found) / queries);
         // As shading asks: point after point along grid rows (0.01 apart).
         for (int k = 0; k < queries; ++k)
             points[size_t(k)] = icache::Vec3(-10 + 0.01f * float(k % 2000), -10 + 0.01f * float(k / 2000), 0);
-        c0 = cpu();
-        found = 0;
-        for (const auto& p : points) found += cache.query(p, icache::Vec3(0, 0, 1), q);
-        c = cpu() - c0;
-        std::printf("octree: %.2f M lookups/s per core along rows (coherent, as grids query), "
-                    "%.0f%% answered\n",
-                    queries / c * 1e-6, 100.0 * double(found) / queries);
+        timed(median, best);
+        std::printf("octree: %.2f M lookups/s per core along rows (coherent, as grids query; median "
+                    "of 5, best %.2f), %.0f%% answered\n",
+                    median, best, 100.0 * double(found) / queries);
     }
     if (octreeOnly) return 0;
     namespace fs = std::filesystem;

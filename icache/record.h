@@ -3,11 +3,16 @@
 // (eq. 2.10) and extrapolation with both gradients (eq. 2.7).
 #pragma once
 
+#include <algorithm>
 #include <atomic>
+#include <cmath>
 
 #include "icache/hemisphere.h"
 
 namespace icache {
+
+/// 1 / sqrt(1 - cos 10 degrees): the normal term of eq. 2.12 reaches 1 at 10 degrees.
+inline const float kNormalScale = 1.0f / std::sqrt(1.0f - std::cos(10.0f * 3.14159265f / 180.0f));
 
 struct Record {
     Vec3 P{0.0f}, N{0.0f, 0.0f, 1.0f};
@@ -38,16 +43,43 @@ enum class Weighting {
 
 /// How far from its position a record can have weight, for the accuracy `a` (Ward) or
 /// `kappa` (Tabellion): a R (Ward, for an equal normal), R / (2 kappa) (Tabellion).
-float validityRadius(Weighting w, float accuracy, float R);
+inline float validityRadius(Weighting w, float accuracy, float R) {
+    return w == Weighting::Ward ? accuracy * R : R / (2.0f * accuracy);
+}
 
 /// The weight of record `r` at (p, n), 0 outside its validity area.
-float weight(Weighting w, float accuracy, const Record& r, const Vec3& p, const Vec3& n);
+inline float weight(Weighting w, float accuracy, const Record& r, const Vec3& p, const Vec3& n) {
+    const float R = r.R.load(std::memory_order_relaxed);
+    if (!(R > 0)) return 0;
+    const float distance = glm::length(p - r.P);
+    const float normalTerm = std::sqrt(std::max(0.0f, 1.0f - glm::dot(n, r.N)));
+    if (w == Weighting::Ward) {
+        // eq. 2.8, with the 1/a subtraction: zero at the border of the validity area.
+        const float error = distance / R + normalTerm;
+        if (!(error > 0)) return 1e10f;
+        return std::max(0.0f, 1.0f / error - 1.0f / accuracy);
+    }
+    // eq. 2.11-2.12
+    const float ep = distance / (0.5f * R), en = normalTerm * kNormalScale;
+    return std::max(0.0f, 1.0f - accuracy * std::max(ep, en));
+}
 
 /// eq. 2.10: true when the record lies in front of p (it must not be used there).
 /// `tolerance` is the "small negative value", as a fraction of the record's R.
-bool inFront(const Record& r, const Vec3& p, const Vec3& n, float tolerance = 0.01f);
+inline bool inFront(const Record& r, const Vec3& p, const Vec3& n, float tolerance = 0.01f) {
+    // eq. 2.10: d_i(p) = (p - p_i) . (n + n_i) / 2
+    const float d = glm::dot(p - r.P, 0.5f * (n + r.N));
+    return d < -tolerance * r.R.load(std::memory_order_relaxed);
+}
 
 /// eq. 2.7: the record's irradiance carried to (p, n) with both gradients.
-Color extrapolate(const Record& r, const Vec3& p, const Vec3& n);
+inline Color extrapolate(const Record& r, const Vec3& p, const Vec3& n) {
+    // eq. 2.7: E_i + (n_i x n) . grad_r E_i + (p - p_i) . grad_t E_i, per channel
+    const Vec3 axis = glm::cross(r.N, n), offset = p - r.P;
+    Color e = r.E;
+    for (int c = 0; c < 3; ++c)
+        e[c] += glm::dot(axis, r.rotationGradient[c]) + glm::dot(offset, r.translationGradient[c]);
+    return glm::max(e, Color(0.0f));
+}
 
 }  // namespace icache
