@@ -57,8 +57,10 @@ Vec3 TraceServices::toWorldVector(const ShadeVec& v) const {
 void TraceServices::transmission(const ShadeVec* from, const ShadeVec* to, size_t n,
                                  ShadeVec* out) const {
     scene_.shadowRays.fetch_add(n, std::memory_order_relaxed);
-    // Opaque scenes: all of a grid's rays at once, in packets (they head for one light).
-    const bool opaque = !scene_.rays().hasTranslucency();
+    // A camera grid's rays in an opaque scene go at once, in packets: neighbouring points,
+    // one light. Hits' points lie scattered over their primitive, and packets of their rays
+    // were slower than single rays (Sibenik 500x500 with shaded hits: 20-25%).
+    const bool opaque = depth_ == 0 && !scene_.rays().hasTranslucency();
     icache::Scratch<raytrace::Ray> rays;
     icache::Scratch<size_t> which;
     icache::Scratch<uint8_t> blocked;
