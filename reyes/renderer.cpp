@@ -1504,19 +1504,31 @@ void FrameRenderer::processBucket(Bucket& b) {
 // surface nearer than `zmin`: nothing there can show in this one. Samples lie inside their
 // pixels, so the pixels the box touches hold all it can reach; a pixel beyond the sampled
 // image has no samples at all.
-bool FrameRenderer::hiddenByEarlierPass(const Box2& box, float zmin) const {
-    if (!haveCullDepth_ || box.empty() || !(zmin > 0)) return false;
+// The pixels [x0, x1] x [y0, y1] that raster box `box` touches within the w x h region at
+// (rx, ry) (an empty range where it misses the region); false for a NaN box.
+struct PixelSpan {
+    int x0 = 0, y0 = 0, x1 = -1, y1 = -1;
+};
+static bool touchedPixels(const Box2& box, int rx, int ry, int w, int h, PixelSpan& s) {
     const double fx0 = std::floor(double(box.min.x)), fy0 = std::floor(double(box.min.y));
     const double fx1 = std::floor(double(box.max.x)), fy1 = std::floor(double(box.max.y));
     if (!(fx1 >= fx0) || !(fy1 >= fy0)) return false;  // NaN
-    const int x0 = int(std::max(double(cullX0_), fx0)), y0 = int(std::max(double(cullY0_), fy0));
-    const int x1 = int(std::min(double(cullX0_ + cullW_ - 1), fx1));
-    const int y1 = int(std::min(double(cullY0_ + cullH_ - 1), fy1));
+    s.x0 = int(std::max(double(rx), fx0));
+    s.y0 = int(std::max(double(ry), fy0));
+    s.x1 = int(std::min(double(rx + w - 1), fx1));
+    s.y1 = int(std::min(double(ry + h - 1), fy1));
+    return true;
+}
+
+bool FrameRenderer::hiddenByEarlierPass(const Box2& box, float zmin) const {
+    if (!haveCullDepth_ || box.empty() || !(zmin > 0)) return false;
+    PixelSpan px;
+    if (!touchedPixels(box, cullX0_, cullY0_, cullW_, cullH_, px)) return false;
     // A little slack: depths interpolated inside a micropolygon may round past its corners'.
     const float limit = zmin * (1.0f - 1e-5f) - 1e-6f;
-    for (int y = y0; y <= y1; ++y) {
+    for (int y = px.y0; y <= px.y1; ++y) {
         const float* row = &cullDepth_[size_t(y - cullY0_) * size_t(cullW_)];
-        for (int x = x0; x <= x1; ++x)
+        for (int x = px.x0; x <= px.x1; ++x)
             if (!(row[x - cullX0_] < limit)) return false;
     }
     return true;
@@ -1527,19 +1539,16 @@ bool FrameRenderer::hiddenByEarlierPass(const Box2& box, float zmin) const {
 // point may be seen (the frame makes records there; the prepass culled or skipped them). The
 // pixels a grid's bound touches hold every sample it covers.
 void FrameRenderer::seeThroughTranslucent() {
-    const int cw = camera_.cropX1 - camera_.cropX0;
+    auto clear = [](const Box2& box, std::vector<float>& depth, int rx, int ry, int w, int h, float value) {
+        PixelSpan px;
+        if (!touchedPixels(box, rx, ry, w, h, px)) return;
+        for (int y = px.y0; y <= px.y1; ++y)
+            for (int x = px.x0; x <= px.x1; ++x) depth[size_t(y - ry) * size_t(w) + size_t(x - rx)] = value;
+    };
     for (const Box2& box : translucentBounds_) {
-        const double fx0 = std::floor(double(box.min.x)), fy0 = std::floor(double(box.min.y));
-        const double fx1 = std::floor(double(box.max.x)), fy1 = std::floor(double(box.max.y));
-        if (!(fx1 >= fx0) || !(fy1 >= fy0)) continue;  // NaN
-        auto clear = [&](std::vector<float>& depth, int x0, int y0, int w, int h, float value) {
-            const int xa = int(std::max(double(x0), fx0)), ya = int(std::max(double(y0), fy0));
-            const int xb = int(std::min(double(x0 + w - 1), fx1)), yb = int(std::min(double(y0 + h - 1), fy1));
-            for (int y = ya; y <= yb; ++y)
-                for (int x = xa; x <= xb; ++x) depth[size_t(y - y0) * size_t(w) + size_t(x - x0)] = value;
-        };
-        if (!prepassHides_) clear(cullDepth_, cullX0_, cullY0_, cullW_, cullH_, kInfinity);
-        clear(visibleDepth_, camera_.cropX0, camera_.cropY0, cw, camera_.cropY1 - camera_.cropY0, FLT_MAX);
+        if (!prepassHides_) clear(box, cullDepth_, cullX0_, cullY0_, cullW_, cullH_, kInfinity);
+        clear(box, visibleDepth_, camera_.cropX0, camera_.cropY0, camera_.cropX1 - camera_.cropX0,
+              camera_.cropY1 - camera_.cropY0, FLT_MAX);
     }
     translucentBounds_.clear();
 }
