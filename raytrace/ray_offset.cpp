@@ -169,6 +169,17 @@ inline int nextBandHit(const C& c, int origin, float sOrigin) {
     return next;
 }
 
+// What an occlusion query found: a hit past the band (Embree set tfar to -inf), or a band
+// hit past the effective origin.
+template <class C>
+inline bool blockedAfter(float tfar, const C& c) {
+    if (tfar == -std::numeric_limits<float>::infinity()) return true;
+    if (c.band <= 0) return false;
+    int origin = -1;
+    const float sOrigin = effectiveOrigin(c, origin);
+    return nextBandHit(c, origin, sOrigin) >= 0;
+}
+
 inline void setupRay(RTCRay& r, const Ray& ray, float back) {
     r.org_x = ray.org.x - back * ray.dir.x;
     r.org_y = ray.org.y - back * ray.dir.y;
@@ -290,11 +301,7 @@ bool Scene::occluded(const Ray& ray) const {
     RTCRay r;
     setupRay(r, ray, band);
     rtcOccluded1(impl_->scene, &c.ctx, &r);
-    if (r.tfar == -std::numeric_limits<float>::infinity()) return true;  // a hit past the band
-    if (band <= 0) return false;
-    int origin = -1;
-    const float sOrigin = effectiveOrigin(c, origin);
-    return nextBandHit(c, origin, sOrigin) >= 0;
+    return blockedAfter(r.tfar, c);
 }
 
 Vec3 Scene::transmittance(const Ray& ray) const {
@@ -378,18 +385,7 @@ void Scene::occluded(const Ray* rays, uint8_t* blocked, size_t n) const {
             rtcOccluded16(valid, impl_->scene, &c.ctx, &r);
         }
         for (int k = 0; k < m; ++k) {
-            bool b = false;
-            if (valid[k] == -1) {
-                const PacketLane& lane = c.lane[k];
-                if (r.tfar[k] == -std::numeric_limits<float>::infinity()) {
-                    b = true;  // a hit past the band
-                } else if (lane.band > 0) {
-                    int origin = -1;
-                    const float sOrigin = effectiveOrigin(lane, origin);
-                    b = nextBandHit(lane, origin, sOrigin) >= 0;
-                }
-            }
-            blocked[start + size_t(k)] = b ? 1 : 0;
+            blocked[start + size_t(k)] = valid[k] == -1 && blockedAfter(r.tfar[k], c.lane[k]) ? 1 : 0;
         }
     }
 }
