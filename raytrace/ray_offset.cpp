@@ -240,6 +240,22 @@ void packetOccludedFilter(const RTCFilterFunctionNArguments* args) {
     }
 }
 
+// Lane k of a packet is ray `one`; its id names the lane (for the filter).
+inline void putLane(RTCRay16& r, int k, const RTCRay& one) {
+    r.org_x[k] = one.org_x;
+    r.org_y[k] = one.org_y;
+    r.org_z[k] = one.org_z;
+    r.tnear[k] = one.tnear;
+    r.dir_x[k] = one.dir_x;
+    r.dir_y[k] = one.dir_y;
+    r.dir_z[k] = one.dir_z;
+    r.time[k] = one.time;
+    r.tfar[k] = one.tfar;
+    r.mask[k] = one.mask;
+    r.id[k] = unsigned(k);
+    r.flags[k] = 0;
+}
+
 inline bool validRay(const Ray& r) {
     return std::isfinite(r.org.x) && std::isfinite(r.org.y) && std::isfinite(r.org.z) &&
            std::isfinite(r.dir.x) && std::isfinite(r.dir.y) && std::isfinite(r.dir.z) &&
@@ -348,37 +364,23 @@ void Scene::occluded(const Ray* rays, uint8_t* blocked, size_t n) const {
         rtcInitIntersectContext(&c.ctx);
         c.ctx.flags = RTC_INTERSECT_CONTEXT_FLAG_COHERENT;
         bool anyBand = false, anyValid = false;
+        // Idle lanes hold a harmless ray all the same.
+        RTCRay idle{};
+        idle.dir_z = 1;
         for (int k = 0; k < kPacket; ++k) {
-            valid[k] = 0;  // idle lanes hold a harmless ray all the same
-            r.org_x[k] = r.org_y[k] = r.org_z[k] = 0;
-            r.dir_x[k] = r.dir_y[k] = 0;
-            r.dir_z[k] = 1;
-            r.tnear[k] = r.tfar[k] = r.time[k] = 0;
-            r.mask[k] = 0;
-            r.id[k] = unsigned(k);
-            r.flags[k] = 0;
-            if (k >= m || !validRay(rays[start + size_t(k)])) continue;
-            const Ray& ray = rays[start + size_t(k)];
-            PacketLane& lane = c.lane[k];
-            lane.band = bandOf(ray);
-            lane.tmax = ray.tmax;
-            anyBand = anyBand || lane.band > 0;
-            anyValid = true;
-            RTCRay one;
-            setupRay(one, ray, lane.band);
-            r.org_x[k] = one.org_x;
-            r.org_y[k] = one.org_y;
-            r.org_z[k] = one.org_z;
-            r.tnear[k] = one.tnear;
-            r.dir_x[k] = one.dir_x;
-            r.dir_y[k] = one.dir_y;
-            r.dir_z[k] = one.dir_z;
-            r.time[k] = one.time;
-            r.tfar[k] = one.tfar;
-            r.mask[k] = one.mask;
-            r.id[k] = unsigned(k);
-            r.flags[k] = 0;
-            valid[k] = -1;
+            valid[k] = 0;
+            RTCRay one = idle;
+            if (k < m && validRay(rays[start + size_t(k)])) {
+                const Ray& ray = rays[start + size_t(k)];
+                PacketLane& lane = c.lane[k];
+                lane.band = bandOf(ray);
+                lane.tmax = ray.tmax;
+                anyBand = anyBand || lane.band > 0;
+                anyValid = true;
+                setupRay(one, ray, lane.band);
+                valid[k] = -1;
+            }
+            putLane(r, k, one);
         }
         if (anyValid) {
             c.ctx.filter = anyBand ? packetOccludedFilter : nullptr;

@@ -60,7 +60,7 @@ void TraceServices::transmission(const ShadeVec* from, const ShadeVec* to, size_
     // A camera grid's rays in an opaque scene go at once, in packets: neighbouring points,
     // one light. Hits' points lie scattered over their primitive, and packets of their rays
     // were slower than single rays (Sibenik 500x500 with shaded hits: 20-25%).
-    const bool opaque = depth_ == 0 && !scene_.rays().hasTranslucency();
+    const bool inPackets = depth_ == 0 && !scene_.rays().hasTranslucency();
     icache::Scratch<raytrace::Ray> rays;
     icache::Scratch<size_t> which;
     icache::Scratch<uint8_t> blocked;
@@ -76,7 +76,7 @@ void TraceServices::transmission(const ShadeVec* from, const ShadeVec* to, size_
         // Stop short of the far end by the same margin: it often lies on a surface (a light's
         // geometry, another object) that must not shadow itself.
         r.tmax = 1.0f - std::max(offset_ / len, 1e-5f);
-        if (!opaque) {
+        if (!inPackets) {
             out[i] = scene_.rays().transmittance(r);
             continue;
         }
