@@ -2,7 +2,8 @@
 //   1. find all intersections within the offset distance on both sides of the origin;
 //   2. stop traversal once an intersection beyond the offset is reported;
 //   3. the nearest intersection within the offset becomes the effective origin (the origin is
-//      unchanged when there is none);
+//      unchanged when there is none); of a ray that names the surface it leaves, the nearest
+//      intersection with that surface;
 //   4. the next hit along the ray is the result.
 // The ray starts `offset` behind its origin and a context filter sorts the hits Embree reports
 // (in no particular order) as it traverses once: hits inside the band are recorded and
@@ -29,6 +30,7 @@ struct BandHit {
     unsigned geom, prim, inst;
     float u, v;
     float ngx, ngy, ngz;
+    bool own;  // on the surface the ray leaves (Ray::from)
 };
 
 // RTCIntersectContext first: Embree hands the filter a pointer to it.
@@ -38,14 +40,16 @@ struct OffsetContext {
     float tmax = 0;  // from the original origin
     int count = 0;
     BandHit hits[kBandHits];
+    const Scene::Impl* scene = nullptr;
+    uint32_t from = kNone;  // Ray::from
     // transmittance(): the light left after what the ray passed beyond the band, and the
     // translucent triangles already counted (a triangle may be reported more than once).
-    const Scene::Impl* scene = nullptr;
     Vec3 through{1.0f};
     int counted = 0;
-    /// Ready for `ray`; returns its band (in units of the ray parameter). The filter runs only
-    /// with a band, unless `always`.
-    float start(const Ray& ray, RTCFilterFunctionN filter, bool always = false);
+    /// Ready for `ray` in `scene`; returns its band (in units of the ray parameter). The
+    /// filter runs only with a band, unless `always`.
+    float start(const Scene::Impl* scene, const Ray& ray, RTCFilterFunctionN filter,
+                bool always = false);
     unsigned countedMesh[2 * kBandHits];
     float countedT[kBandHits];
 };
@@ -69,13 +73,18 @@ inline bool recordBandHit(C& c, const RTCFilterFunctionNArguments* args, unsigne
     // High-quality builds may report a triangle twice (spatial splits).
     for (int k = 0; k < c.count; ++k)
         if (c.hits[k].prim == prim && c.hits[k].geom == geom && c.hits[k].inst == inst) return true;
+    const bool own = c.from != kNone && c.scene->userOf(geom, inst) == c.from;
     int slot = c.count;
     if (slot == kBandHits) {
-        // Full: keep the hits nearest the origin, which decide the effective origin.
+        // Full: keep the hits that decide the effective origin, those on the ray's own
+        // surface first, then those nearest the origin.
+        auto later = [](bool ownA, float sA, bool ownB, float sB) {
+            return ownA != ownB ? ownB : std::fabs(sA) > std::fabs(sB);
+        };
         slot = 0;
         for (int k = 1; k < kBandHits; ++k)
-            if (std::fabs(c.hits[k].s) > std::fabs(c.hits[slot].s)) slot = k;
-        if (std::fabs(s) >= std::fabs(c.hits[slot].s)) return true;
+            if (later(c.hits[k].own, c.hits[k].s, c.hits[slot].own, c.hits[slot].s)) slot = k;
+        if (!later(c.hits[slot].own, c.hits[slot].s, own, s)) return true;
     } else {
         ++c.count;
     }
@@ -87,7 +96,8 @@ inline bool recordBandHit(C& c, const RTCFilterFunctionNArguments* args, unsigne
                            RTCHitN_v(args->hit, N, i),
                            RTCHitN_Ng_x(args->hit, N, i),
                            RTCHitN_Ng_y(args->hit, N, i),
-                           RTCHitN_Ng_z(args->hit, N, i)};
+                           RTCHitN_Ng_z(args->hit, N, i),
+                           own};
     return true;
 }
 
@@ -140,14 +150,19 @@ void transmittanceFilter(const RTCFilterFunctionNArguments* args) {
     }
 }
 
-// Step 3: the band hit nearest the origin, as a distance along the ray (0: none).
+// Step 3: the band hit nearest the origin, as a distance along the ray (0: none). A ray that
+// names the surface it leaves moves only to a hit on that surface: another surface in the
+// band is real geometry close by (a grazing ray's stretched band can reach a neighbour while
+// its own coarse surface lies beyond it), hit when it is ahead.
 template <class C>
 inline float effectiveOrigin(const C& c, int& which) {
     which = -1;
     float best = std::numeric_limits<float>::infinity();
     for (int k = 0; k < c.count; ++k) {
-        if (std::fabs(c.hits[k].s) < best) {
-            best = std::fabs(c.hits[k].s);
+        const BandHit& h = c.hits[k];
+        if (c.from != kNone && !h.own) continue;
+        if (std::fabs(h.s) < best) {
+            best = std::fabs(h.s);
             which = k;
         }
     }
@@ -210,8 +225,10 @@ inline float bandOf(const Ray& ray) {
     return ray.offset * stretch / len;
 }
 
-float OffsetContext::start(const Ray& ray, RTCFilterFunctionN f, bool always) {
+float OffsetContext::start(const Scene::Impl* s, const Ray& ray, RTCFilterFunctionN f, bool always) {
     rtcInitIntersectContext(&ctx);
+    scene = s;
+    from = ray.from;
     band = bandOf(ray);
     tmax = ray.tmax;
     ctx.filter = band > 0 || always ? f : nullptr;
@@ -225,6 +242,8 @@ struct PacketLane {
     float band = 0, tmax = 0;
     int count = 0;
     BandHit hits[kBandHits];
+    const Scene::Impl* scene = nullptr;
+    uint32_t from = kNone;
 };
 struct PacketContext {
     RTCIntersectContext ctx;
@@ -277,7 +296,7 @@ Hit Scene::intersect(const Ray& ray) const {
     Hit h;
     if (!validRay(ray)) return h;
     OffsetContext c;
-    const float band = c.start(ray, intersectFilter);
+    const float band = c.start(impl_.get(), ray, intersectFilter);
     RTCRayHit rh;
     setupRay(rh.ray, ray, band);
     rh.hit.geomID = RTC_INVALID_GEOMETRY_ID;
@@ -313,7 +332,7 @@ Hit Scene::intersect(const Ray& ray) const {
 bool Scene::occluded(const Ray& ray) const {
     if (!validRay(ray)) return false;
     OffsetContext c;
-    const float band = c.start(ray, occludedFilter);
+    const float band = c.start(impl_.get(), ray, occludedFilter);
     RTCRay r;
     setupRay(r, ray, band);
     rtcOccluded1(impl_->scene, &c.ctx, &r);
@@ -324,8 +343,7 @@ Vec3 Scene::transmittance(const Ray& ray) const {
     if (!translucent_) return Vec3(occluded(ray) ? 0.0f : 1.0f);
     if (!validRay(ray)) return Vec3(1.0f);
     OffsetContext c;
-    const float band = c.start(ray, transmittanceFilter, true);
-    c.scene = impl_.get();
+    const float band = c.start(impl_.get(), ray, transmittanceFilter, true);
     RTCRay r;
     setupRay(r, ray, band);
     rtcOccluded1(impl_->scene, &c.ctx, &r);
@@ -375,6 +393,8 @@ void Scene::occluded(const Ray* rays, uint8_t* blocked, size_t n) const {
                 PacketLane& lane = c.lane[k];
                 lane.band = bandOf(ray);
                 lane.tmax = ray.tmax;
+                lane.scene = impl_.get();
+                lane.from = ray.from;
                 anyBand = anyBand || lane.band > 0;
                 anyValid = true;
                 setupRay(one, ray, lane.band);

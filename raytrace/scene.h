@@ -71,6 +71,10 @@ struct Ray {
     /// to kMaxOffsetStretch times).
     Vec3 normal{0.0f};
     uint32_t mask = kTraceRays;
+    /// The Mesh::user of the surface the ray leaves (kNone: unknown). Its own coarse surface
+    /// is the effective origin when the band holds it, even where another surface lies
+    /// nearer the origin (a grazing ray's stretched band can reach a neighbour first).
+    uint32_t from = kNone;
 };
 
 struct Hit {

@@ -35,6 +35,14 @@ struct Scene::Impl {
         }
         return geom < meshes.size() ? meshes[geom].get() : nullptr;
     }
+    /// The user id hits on it report (an instance's own, where it has one).
+    uint32_t userOf(unsigned geom, unsigned inst) const {
+        if (inst != RTC_INVALID_GEOMETRY_ID && inst != kNone && inst < instances.size() &&
+            instances[inst] && instances[inst]->user != kNone)
+            return instances[inst]->user;
+        const Mesh* m = meshOf(geom, inst);
+        return m ? m->user : kNone;
+    }
 
     RTCDevice device = nullptr;
     RTCScene scene = nullptr;

@@ -226,6 +226,42 @@ TEST_CASE("an empty scene answers every ray with a miss", "[raytrace]") {
     CHECK_FALSE(s.occluded(up({0, 0, 0}, 0.1f)));
 }
 
+TEST_CASE("a ray that names its surface takes the origin only from that surface",
+          "[raytrace]") {
+    // The ray leaves z = 1 upward with an offset of 0.1. Its own coarse surface (user 7) lies
+    // behind at z = 0.96, or beyond the band at z = 0.85; another surface (user 8) crosses the
+    // band ahead at z = 1.03. The nearest band hit is that neighbour: taken as the origin it
+    // would hide itself, and the ray would escape.
+    for (float ownZ : {0.96f, 0.85f}) {
+        INFO("own coarse surface at z = " << ownZ);
+        Scene s;
+        Mesh own = square(ownZ), other = square(1.03f);
+        own.user = 7;
+        other.user = 8;
+        s.add(own);
+        s.add(other);
+        s.commit();
+        Ray r = up({0, 0, 1.0f}, 0.1f);
+        CHECK_FALSE(s.intersect(r).valid());  // not named: the book's rule
+        CHECK_FALSE(s.occluded(r));
+        r.from = 7;
+        Hit h = s.intersect(r);
+        REQUIRE(h.valid());
+        CHECK(h.mesh == 1);
+        CHECK(h.t == Approx(0.03f));
+        CHECK(h.originShift == Approx(ownZ == 0.96f ? -0.04f : 0.0f));
+        CHECK(s.occluded(r));
+        std::vector<uint8_t> blocked(3, 0);
+        std::vector<Ray> three(3, r);
+        s.occluded(three.data(), blocked.data(), three.size());
+        CHECK(blocked == std::vector<uint8_t>(3, 1));
+        CHECK(s.transmittance(r) == Vec3(0.0f));
+        // Named as the neighbour, the ray leaves that one: it moves there and escapes.
+        r.from = 8;
+        CHECK_FALSE(s.intersect(r).valid());
+    }
+}
+
 TEST_CASE("shadow rays through translucent meshes carry what their opacities let through",
           "[raytrace]") {
     Scene s;

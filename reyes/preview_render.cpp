@@ -38,9 +38,11 @@ preview::View viewOf(const Camera& cam, const FrameScene& frame) {
     return v;
 }
 
-// Per pixel beyond the G-buffer: the offset of rays leaving it and its camera depth.
+// Per pixel beyond the G-buffer: the offset of rays leaving it, the trace scene's id of its
+// surface (kNone: not known) and its camera depth.
 struct PixelExtras {
     std::vector<float> offset, depth;
+    std::vector<uint32_t> from;
 };
 
 // What a pixel centre sees: the world-space hit and the camera-space direction it was seen
@@ -53,6 +55,7 @@ void shadeGBuffer(const PreparedFrame& pf, const PixelFinder& find, preview::GBu
     const TraceScene& ts = pf.traceScene();
     const preview::View& v = g.view;
     extras.offset.assign(g.size(), 0.0f);
+    extras.from.assign(g.size(), raytrace::kNone);
     extras.depth.assign(g.size(), 0.0f);
     tbb::parallel_for(tbb::blocked_range<int>(0, v.height), [&](const tbb::blocked_range<int>& rows) {
         std::vector<raytrace::SurfacePoint> hits;
@@ -76,6 +79,7 @@ void shadeGBuffer(const PreparedFrame& pf, const PixelFinder& find, preview::GBu
                 g.valid[i] = 1;
                 extras.depth[i] = transformPoint(ts.worldToCamera(), world.P).z;
                 extras.offset[i] = ts.offsetFor(ts.primitive(world.user).get());
+                extras.from[i] = world.user;
                 hits.push_back(toCameraHit(ts, world));
                 I.push_back(d);
                 where.push_back(i);
@@ -170,6 +174,7 @@ preview::RecordMaker rayTracedMaker(const PreparedFrame& pf, icache::Cache& cach
         const size_t i = size_t(y) * size_t(g.view.width) + size_t(x);
         const TraceScene& ts = pf.traceScene();
         const float offset = extras.offset[i];
+        const uint32_t from = extras.from.empty() ? raytrace::kNone : extras.from[i];
         const float time = ts.rayTime(pf.camera().shutterOpen());
         const Vec3 background = pf.background();
         icache::HemisphereSampler sampler = [&](const Vec3& P, const Vec3& N, const std::vector<Vec3>& dirs,
@@ -184,6 +189,7 @@ preview::RecordMaker rayTracedMaker(const PreparedFrame& pf, icache::Cache& cach
                     r.org = P;
                     r.dir = dirs[k];
                     r.offset = offset;
+                    r.from = from;
                     r.normal = N;
                     r.time = time;
                     r.mask = raytrace::kTraceRays;
@@ -298,6 +304,7 @@ bool reyesGBuffer(FrameScene& frame, Diagnostics& diag, const RenderSettings& se
         const Mat4 toWorld = glm::inverse(g.view.worldToCamera);
         const glm::mat3 normalToWorld = glm::transpose(glm::mat3(g.view.worldToCamera));
         extras.offset.assign(g.size(), offset);
+        extras.from.assign(g.size(), raytrace::kNone);
         extras.depth.assign(g.size(), 0.0f);
         for (int y = 0; y < fb.height(); ++y)
             for (int x = 0; x < fb.width(); ++x) {

@@ -30,6 +30,7 @@ raytrace::Ray TraceServices::surfaceRay(const Vec3& org, const Vec3& normal, con
     r.dir = dir;
     r.tmax = tmax;
     r.offset = offset_;
+    r.from = from_;
     r.normal = normal;
     r.time = time_;
     r.mask = mask;
@@ -464,7 +465,7 @@ void TraceServices::cachedOcclusion(const ShadeVec* P, const ShadeVec* N, size_t
             OcclusionRequest small = req;
             small.maxerror = 0;
             small.samples = std::max(16, req.samples / 8);
-            TraceServices plain(scene_, offset_, time_, depth_, hitShader_, maxDepth_, nullptr);
+            TraceServices plain(scene_, RaySource{offset_, from_}, time_, depth_, hitShader_, maxDepth_, nullptr);
             plain.occlusion(&P[i], &N[i], 1, small, &blocked);
             out[i] = blocked;
             continue;

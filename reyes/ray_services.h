@@ -103,13 +103,14 @@ struct IrradianceContext {
 
 class TraceServices : public RayServices {
   public:
-    /// `offset`: world-space offset of rays leaving the surface being shaded. `depth`: how
-    /// many trace() calls deep this grid is (0: camera grids).
-    TraceServices(const TraceScene& scene, float offset, float rayTime, int depth,
+    /// `source`: the world-space offset of rays leaving the surface being shaded and its id
+    /// in the trace scene. `depth`: how many trace() calls deep this grid is (0: camera
+    /// grids).
+    TraceServices(const TraceScene& scene, RaySource source, float rayTime, int depth,
                   const HitShader* hitShader, int maxDepth,
                   const IrradianceContext* irradiance = nullptr)
-        : scene_(scene), offset_(offset), time_(rayTime), depth_(depth), hitShader_(hitShader),
-          maxDepth_(maxDepth), irradiance_(irradiance) {}
+        : scene_(scene), offset_(source.offset), from_(source.user), time_(rayTime), depth_(depth),
+          hitShader_(hitShader), maxDepth_(maxDepth), irradiance_(irradiance) {}
 
     void transmission(const ShadeVec* from, const ShadeVec* to, size_t n,
                       ShadeVec* out) const override;
@@ -142,7 +143,9 @@ class TraceServices : public RayServices {
     Vec3 toWorldVector(const ShadeVec& v) const;
 
     const TraceScene& scene_;
-    float offset_, time_;
+    float offset_;
+    uint32_t from_;
+    float time_;
     int depth_;
     const HitShader* hitShader_;
     int maxDepth_;

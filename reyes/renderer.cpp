@@ -184,7 +184,7 @@ class GridServices : public ShadingServices {
         if (!rays_) {
             const TraceScene* ts = provider_->traceScene();
             if (!ts || ts->rays().empty()) return nullptr;
-            rays_ = std::make_unique<TraceServices>(*ts, ts->offsetFor(rayPrim_),
+            rays_ = std::make_unique<TraceServices>(*ts, ts->sourceFor(rayPrim_),
                                                     ts->rayTime(open_), depth_,
                                                     provider_->hitShader(),
                                                     provider_->maxTraceDepth(), irradiance_);
@@ -1961,7 +1961,7 @@ void FrameRenderer::hitRadiance(const raytrace::SurfacePoint* hits, const ShadeV
             next.maybeVisible = nullptr;
             next.finalPass = true;
             const TraceScene& ts = *trace_;
-            TraceServices rays(ts, ts.offsetFor(ctx.get()), ts.rayTime(open), maxTraceDepth_, this,
+            TraceServices rays(ts, ts.sourceFor(ctx.get()), ts.rayTime(open), maxTraceDepth_, this,
                                maxTraceDepth_, &next);
             IndirectRequest req;
             req.samples = std::max(16, samples / 2);

@@ -184,8 +184,14 @@ void CoarseTessellation::add(const DicedGrid& g) {
             edge(a, c, *na, *nc);
             edge(b, d, *nb, *nd);
             edge(a, d, *na, *nd);
-            // A non-planar quad: the diagonal split leaves its centre by a quarter of the twist.
-            err += 0.25f * glm::length(P[b] + P[c] - P[a] - P[d]);
+            // A non-planar quad: the diagonal split leaves its centre by a quarter of the twist,
+            // measured across the quad (along the cross product of its diagonals). Within its
+            // plane the split moves nothing off the surface: a planar quad that is not a
+            // parallelogram (a triangle diced as a quad with two corners at one point) has
+            // error 0.
+            const Vec3 across = glm::cross(P[d] - P[a], P[c] - P[b]);
+            const float al = glm::length(across);
+            if (al > 0) err += 0.25f * std::fabs(glm::dot(P[b] + P[c] - P[a] - P[d], across / al));
             m.error = std::max(m.error, err);
             auto tri = [&](size_t x, size_t y, size_t z) {
                 if (m.P.size() == 1 && glm::dot(glm::cross(P[y] - P[x], P[z] - P[x]),
@@ -480,7 +486,7 @@ TraceScene::TraceScene(const FrameScene& frame, const Camera& camera) {
         prims_.push_back(d.ctx);
         ++counts_.primitives;
         float off = offsetOf(d, *d.ctx);
-        offsets_[d.ctx.get()] = off;
+        sources_[d.ctx.get()] = RaySource{off, user};
         fallbackOffset_ = std::max(fallbackOffset_, off);
         if (!d.mesh.triangles.empty()) {
             raytrace::Mesh m = toMesh(d.mesh, &d.ctx->objectToWorld, open_, close_, user,
@@ -505,7 +511,7 @@ TraceScene::TraceScene(const FrameScene& frame, const Camera& camera) {
             prims_.push_back(fp.context);
             ++counts_.primitives;
             float off = offsetOf(d, *fp.context);
-            offsets_[fp.context.get()] = off;
+            sources_[fp.context.get()] = RaySource{off, users.back()};
             fallbackOffset_ = std::max(fallbackOffset_, off);
         }
         if (d.mesh.triangles.empty()) continue;
@@ -529,9 +535,11 @@ TraceScene::TraceScene(const FrameScene& frame, const Camera& camera) {
     counts_.buildSeconds = scene_.stats().buildSeconds;
 }
 
-float TraceScene::offsetFor(const PrimitiveContext* ctx) const {
-    auto it = offsets_.find(ctx);
-    return it != offsets_.end() ? it->second : fallbackOffset_;
+float TraceScene::offsetFor(const PrimitiveContext* ctx) const { return sourceFor(ctx).offset; }
+
+RaySource TraceScene::sourceFor(const PrimitiveContext* ctx) const {
+    auto it = sources_.find(ctx);
+    return it != sources_.end() ? it->second : RaySource{fallbackOffset_, raytrace::kNone};
 }
 
 float TraceScene::rayTime(float t) const {

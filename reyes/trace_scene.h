@@ -51,6 +51,13 @@ struct TraceDicing {
 TraceDicing diceForTrace(const FramePrimitive& fp, const Camera& camera,
                          const MotionTransform& worldToCamera, float fraction);
 
+/// What rays leaving a primitive need to know of it: their offset and the user id its
+/// meshes carry (raytrace::Ray::offset and ::from).
+struct RaySource {
+    float offset = 0;
+    uint32_t user = raytrace::kNone;
+};
+
 class TraceScene {
   public:
     /// Dices and builds on the cores of the calling task arena.
@@ -62,6 +69,9 @@ class TraceScene {
     /// Primitives the scene does not know (those procedurals make while buckets render)
     /// get the largest offset of the scene.
     float offsetFor(const PrimitiveContext* ctx) const;
+    /// The offset and the user id of rays leaving primitive `ctx` (user kNone where the
+    /// scene does not know it).
+    RaySource sourceFor(const PrimitiveContext* ctx) const;
     /// The primitive a hit's SurfacePoint::user names.
     std::shared_ptr<const PrimitiveContext> primitive(uint32_t user) const {
         return user < prims_.size() ? prims_[user] : nullptr;
@@ -83,7 +93,7 @@ class TraceScene {
   private:
     raytrace::Scene scene_;
     std::vector<std::shared_ptr<const PrimitiveContext>> prims_;
-    std::map<const PrimitiveContext*, float> offsets_;
+    std::map<const PrimitiveContext*, RaySource> sources_;
     std::map<const ShaderBinding*, LightShape> lightShapes_;
     float fallbackOffset_ = 0;
     Mat4 cameraToWorld_{1.0f}, worldToCamera_{1.0f};

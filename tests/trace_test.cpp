@@ -76,6 +76,7 @@ SelfHits shoot(const std::string& world, size_t rays, Outward outward) {
 
     SelfHits out;
     out.offset = coarse.offsetFor(frame.primitives[0].context.get());
+    const uint32_t own = coarse.sourceFor(frame.primitives[0].context.get()).user;
     std::mt19937 rng(12345);
     std::uniform_int_distribution<size_t> pick(0, fine.P.size() - 1);
     std::uniform_real_distribution<float> unit(0.0f, 1.0f);
@@ -87,6 +88,7 @@ SelfHits shoot(const std::string& world, size_t rays, Outward outward) {
         r.dir = cosineAround(n, unit(rng), unit(rng));
         r.offset = out.offset;
         r.normal = n;
+        r.from = own;
         raytrace::Hit with = coarse.rays().intersect(r);
         // What the fine surface itself answers (its vertices are the ray origins: a hair of
         // offset is enough there).
@@ -165,7 +167,8 @@ TEST_CASE("offsetting keeps rays from fine surfaces off their coarse versions", 
 
 TEST_CASE("real geometry just beyond the offset is still hit", "[trace]") {
     // A shell around a unit sphere, twice the sphere's offset out: every ray leaving the
-    // sphere must meet it (no lost contact shadows).
+    // sphere must meet it (no lost contact shadows), grazing ones too, whose stretched band
+    // reaches the shell before their own coarse surface.
     std::vector<FrameScene> one = framesOf(sceneWith("Sphere 1 -1 1 360"));
     Camera camera1(one[0].options, one[0].worldToCamera);
     const float offset = TraceScene(one[0], camera1).offsetFor(one[0].primitives[0].context.get());
@@ -177,6 +180,9 @@ TEST_CASE("real geometry just beyond the offset is still hit", "[trace]") {
     Camera camera(frame.options, frame.worldToCamera);
     TraceScene coarse(frame, camera);
     REQUIRE(coarse.offsetFor(frame.primitives[0].context.get()) == Approx(offset));
+    const uint32_t sphere = coarse.sourceFor(frame.primitives[0].context.get()).user;
+    REQUIRE(sphere != raytrace::kNone);
+    const float shellOffset = coarse.offsetFor(frame.primitives[1].context.get());
     TraceDicing fine = diceForTrace(frame.primitives[0], camera, frame.worldToCamera, 0.002f);
     std::mt19937 rng(777);
     std::uniform_int_distribution<size_t> pick(0, fine.P.size() - 1);
@@ -190,22 +196,53 @@ TEST_CASE("real geometry just beyond the offset is still hit", "[trace]") {
         r.dir = cosineAround(n, unit(rng), unit(rng));
         r.offset = offset;
         r.normal = n;
+        r.from = sphere;
         raytrace::Hit h = coarse.rays().intersect(r);
         if (!h.valid() || h.mesh != 1) {
             ++lost;
             continue;
         }
-        // Where the true shell is along the ray, give or take the coarse error (which grazing
-        // rays see stretched: they are left out of this check).
-        if (glm::dot(r.dir, n) < 0.3f) continue;
+        // Where the true shell is along the ray, give or take the shell's coarse error, which
+        // a ray at angle theta to the normal sees stretched by 1 / cos(theta) (the shell's
+        // offset bounds it; grazing rays are left out of this check).
+        const float cosine = glm::dot(r.dir, n);
+        if (cosine < 0.3f) continue;
         float b = glm::dot(p, r.dir), c = glm::dot(p, p) - (1 + gap) * (1 + gap);
         float t = -b + std::sqrt(b * b - c);
-        if (std::fabs(h.t - t) > 2 * offset) ++wrongDistance;
+        if (std::fabs(h.t - t) > shellOffset / cosine) ++wrongDistance;
     }
     std::printf("contact: shell %.5f beyond a sphere whose offset is %.5f: %zu of %zu rays lost\n",
                 gap, offset, lost, kRays);
     CHECK(lost == 0);
     CHECK(wrongDistance == 0);
+}
+
+TEST_CASE("flat polygons lie on their coarse version: their offset is the rounding floor",
+          "[trace]") {
+    // Triangles and a planar quad that is no parallelogram (a trapezoid) in the plane z = 0,
+    // as a polygon mesh, and beside them one quadrilateral whose fourth corner stands 0.4 out
+    // of the plane of the other three. Flat pieces are their own coarse version (error 0), so
+    // their rays need only the floor against rounding, 2e-5 of the primitive's size. The
+    // twisted one is a bilinear surface: the diagonal splits of its diced pieces leave it
+    // (by a quarter of each piece's twist), far more than the floor and less than a quarter
+    // of the whole quad's twist (0.4).
+    std::vector<FrameScene> frames = framesOf(sceneWith(
+        "PointsPolygons [3 3 4] [0 1 2  1 3 2  4 5 6 7] \"P\" [-2 -1 0  -1 -1 0  -2 0 0  -1 0 0"
+        "  0 -1 0  2 -1 0  1.5 0 0  0.5 0 0]\n"
+        "PointsPolygons [4] [0 1 2 3] \"P\" [-1 0.5 0  1 0.5 0  1 1.5 0.4  -1 1.5 0]\n"));
+    FrameScene& frame = frames[0];
+    REQUIRE(frame.primitives.size() == 2);
+    Camera camera(frame.options, frame.worldToCamera);
+    TraceScene ts(frame, camera);
+    const float flatDiagonal = std::sqrt(4.0f * 4.0f + 1.0f);  // its bound: [-2, 2] x [-1, 0]
+    const float flat = ts.offsetFor(frame.primitives[0].context.get());
+    const float twisted = ts.offsetFor(frame.primitives[1].context.get());
+    std::printf("offsets: flat polygons %.3g (floor %.3g), twisted quad %.3g\n", flat,
+                2e-5f * flatDiagonal, twisted);
+    CHECK(flat == Approx(2e-5f * flatDiagonal).epsilon(0.01));
+    const float twistedDiagonal = std::sqrt(2.0f * 2.0f + 1.0f + 0.4f * 0.4f);
+    CHECK(twisted > 10 * 2e-5f * twistedDiagonal);
+    CHECK(twisted < 1.25f * 0.25f * 0.4f);
 }
 
 TEST_CASE("instances become Embree instances, hit with their own transforms", "[trace]") {
