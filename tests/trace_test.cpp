@@ -33,6 +33,18 @@ std::string sceneWith(const std::string& world) {
            "WorldBegin\n" + world + "\nWorldEnd\n";
 }
 
+// A one-frame scene of `world` and its trace scene.
+struct Traced {
+    explicit Traced(const std::string& world)
+        : frames(framesOf(sceneWith(world))),
+          camera(frames.at(0).options, frames.at(0).worldToCamera),
+          ts(frames.at(0), camera) {}
+    std::vector<FrameScene> frames;
+    Camera camera;
+    TraceScene ts;
+    const PrimitiveContext* context(size_t i) const { return frames[0].primitives.at(i).context.get(); }
+};
+
 Vec3 cosineAround(const Vec3& n, float u1, float u2) {
     Vec3 a = std::fabs(n.x) < 0.9f ? Vec3(1, 0, 0) : Vec3(0, 1, 0);
     Vec3 t = glm::normalize(glm::cross(a, n)), b = glm::cross(n, t);
@@ -226,17 +238,14 @@ TEST_CASE("flat polygons lie on their coarse version: their offset is the roundi
     // twisted one is a bilinear surface: the diagonal splits of its diced pieces leave it
     // (by a quarter of each piece's twist), far more than the floor and less than a quarter
     // of the whole quad's twist (0.4).
-    std::vector<FrameScene> frames = framesOf(sceneWith(
+    Traced t(
         "PointsPolygons [3 3 4] [0 1 2  1 3 2  4 5 6 7] \"P\" [-2 -1 0  -1 -1 0  -2 0 0  -1 0 0"
         "  0 -1 0  2 -1 0  1.5 0 0  0.5 0 0]\n"
-        "PointsPolygons [4] [0 1 2 3] \"P\" [-1 0.5 0  1 0.5 0  1 1.5 0.4  -1 1.5 0]\n"));
-    FrameScene& frame = frames[0];
-    REQUIRE(frame.primitives.size() == 2);
-    Camera camera(frame.options, frame.worldToCamera);
-    TraceScene ts(frame, camera);
+        "PointsPolygons [4] [0 1 2 3] \"P\" [-1 0.5 0  1 0.5 0  1 1.5 0.4  -1 1.5 0]\n");
+    REQUIRE(t.frames[0].primitives.size() == 2);
     const float flatDiagonal = std::sqrt(4.0f * 4.0f + 1.0f);  // its bound: [-2, 2] x [-1, 0]
-    const float flat = ts.offsetFor(frame.primitives[0].context.get());
-    const float twisted = ts.offsetFor(frame.primitives[1].context.get());
+    const float flat = t.ts.offsetFor(t.context(0));
+    const float twisted = t.ts.offsetFor(t.context(1));
     std::printf("offsets: flat polygons %.3g (floor %.3g), twisted quad %.3g\n", flat,
                 2e-5f * flatDiagonal, twisted);
     CHECK(flat == Approx(2e-5f * flatDiagonal).epsilon(0.01));
@@ -246,14 +255,13 @@ TEST_CASE("flat polygons lie on their coarse version: their offset is the roundi
 }
 
 TEST_CASE("instances become Embree instances, hit with their own transforms", "[trace]") {
-    std::vector<FrameScene> frames = framesOf(sceneWith(
+    Traced t(
         "ObjectBegin 1\n  Sphere 1 -1 1 360\nObjectEnd\n"
         "AttributeBegin\n  Translate -3 0 0\n  ObjectInstance 1\nAttributeEnd\n"
-        "AttributeBegin\n  Translate 3 0 0\n  Scale 2 2 2\n  ObjectInstance 1\nAttributeEnd\n"));
-    FrameScene& frame = frames[0];
+        "AttributeBegin\n  Translate 3 0 0\n  Scale 2 2 2\n  ObjectInstance 1\nAttributeEnd\n");
+    FrameScene& frame = t.frames[0];
     REQUIRE(frame.primitives.size() == 2);
-    Camera camera(frame.options, frame.worldToCamera);
-    TraceScene ts(frame, camera);
+    const TraceScene& ts = t.ts;
     CHECK(ts.counts().instances == 2);
     CHECK(ts.counts().triangles == 0);  // nothing but the instanced prototype
     CHECK(ts.counts().instancedTriangles > 1000);
