@@ -71,9 +71,9 @@ struct Ray {
     /// to kMaxOffsetStretch times).
     Vec3 normal{0.0f};
     uint32_t mask = kTraceRays;
-    /// The Mesh::user of the surface the ray leaves (kNone: unknown). Its own coarse surface
-    /// is the effective origin when the band holds it, even where another surface lies
-    /// nearer the origin (a grazing ray's stretched band can reach a neighbour first).
+    /// The Mesh::user of the surface the ray leaves (kNone: unknown, the book's rule). Only a
+    /// band hit on that surface moves the origin; other surfaces in the band are hits when
+    /// ahead (a grazing ray's stretched band can reach a neighbour before its own surface).
     uint32_t from = kNone;
 };
 

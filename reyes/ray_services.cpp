@@ -465,7 +465,8 @@ void TraceServices::cachedOcclusion(const ShadeVec* P, const ShadeVec* N, size_t
             OcclusionRequest small = req;
             small.maxerror = 0;
             small.samples = std::max(16, req.samples / 8);
-            TraceServices plain(scene_, RaySource{offset_, from_}, time_, depth_, hitShader_, maxDepth_, nullptr);
+            TraceServices plain(scene_, RaySource{offset_, from_}, time_, depth_, hitShader_,
+                                maxDepth_, nullptr);
             plain.occlusion(&P[i], &N[i], 1, small, &blocked);
             out[i] = blocked;
             continue;
