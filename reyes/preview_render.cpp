@@ -174,7 +174,7 @@ preview::RecordMaker rayTracedMaker(const PreparedFrame& pf, icache::Cache& cach
         const size_t i = size_t(y) * size_t(g.view.width) + size_t(x);
         const TraceScene& ts = pf.traceScene();
         const float offset = extras.offset[i];
-        const uint32_t from = extras.from.empty() ? raytrace::kNone : extras.from[i];
+        const uint32_t from = extras.from[i];
         const float time = ts.rayTime(pf.camera().shutterOpen());
         const Vec3 background = pf.background();
         icache::HemisphereSampler sampler = [&](const Vec3& P, const Vec3& N, const std::vector<Vec3>& dirs,
