@@ -91,7 +91,7 @@ TEST_CASE("extrapolation adds both gradients (eq. 2.7)", "[icache]") {
 }
 
 TEST_CASE("the octree finds every record whose sphere holds a point", "[icache][octree]") {
-    Octree tree(Vec3(0.0f), 0.5f);  // small on purpose: it must grow
+    Octree tree(0.5f);  // small on purpose: it must grow
     std::mt19937 rng(3);
     std::uniform_real_distribution<float> pos(-20, 20), rad(0.01f, 3.0f);
     std::vector<std::pair<Vec3, float>> spheres;
@@ -119,6 +119,41 @@ TEST_CASE("the octree finds every record whose sphere holds a point", "[icache][
     CHECK(double(visited) < 8.0 * double(found));
     std::printf("octree: %zu nodes, %zu references for 3000 records; %zu visits for %zu hits\n",
                 tree.nodeCount(), tree.referenceCount(), visited, found);
+}
+
+TEST_CASE("the octree walk finds small records far from the origin after the root grew", "[icache][octree]") {
+    // A lookup works out each node's centre on the way down instead of reading it: deep nodes
+    // (half sides of 2^-10 under a root of 2^11) created before and after the root grew must
+    // still be found, and a lookup must test only spheres that hold the point.
+    Octree tree;
+    std::mt19937 rng(4);
+    std::uniform_real_distribution<float> unit(-1, 1), rad(0.001f, 0.05f);
+    const Vec3 far(1000.3f, -517.7f, 42.1f);
+    std::vector<std::pair<Vec3, float>> spheres;
+    for (uint32_t i = 0; i < 4000; ++i) {
+        // The first half near the origin, then a cluster far away: the root grows under them.
+        const Vec3 at = (i < 2000 ? Vec3(0.0f) : far) + Vec3(unit(rng), unit(rng), unit(rng)) * 0.3f;
+        spheres.push_back({at, rad(rng)});
+        tree.insert(i, at, spheres.back().second);
+    }
+    size_t missing = 0, wrong = 0, found = 0;
+    for (int q = 0; q < 4000; ++q) {
+        // Points at the records' own centres and beside them, in both clusters.
+        const auto& s = spheres[size_t(q)];
+        const Vec3 p = s.first + Vec3(unit(rng), unit(rng), unit(rng)) * (0.5f * s.second);
+        std::vector<uint8_t> seen(spheres.size(), 0);
+        tree.lookup(p, [&](uint32_t id) { seen[id] = 1; });
+        for (size_t i = 0; i < spheres.size(); ++i) {
+            const Vec3 d = p - spheres[i].first;
+            const bool holds = glm::dot(d, d) <= spheres[i].second * spheres[i].second;
+            found += holds;
+            if (holds && !seen[i]) ++missing;
+            if (!holds && seen[i]) ++wrong;
+        }
+    }
+    CHECK(found >= 4000);
+    CHECK(missing == 0);
+    CHECK(wrong == 0);
 }
 
 TEST_CASE("lookups run while records are inserted", "[icache][octree]") {

@@ -9,8 +9,9 @@ namespace {
 constexpr int kMaxDepth = 24;
 }  // namespace
 
-Octree::Octree(const glm::vec3& centre, float halfSize) {
-    root_.store(makeNode(centre, halfSize > 0 ? halfSize : 1.0f), std::memory_order_release);
+Octree::Octree(float halfSize) {
+    const float half = std::isfinite(halfSize) && halfSize > 0 ? std::exp2(std::ceil(std::log2(halfSize))) : 1.0f;
+    root_.store(makeNode(glm::vec3(0.0f), half), std::memory_order_release);
 }
 
 Octree::Node* Octree::makeNode(const glm::vec3& centre, float half) {
@@ -29,8 +30,12 @@ void Octree::add(Node& n, uint32_t id, const glm::vec3& c, float r) {
         else n.head.store(b, std::memory_order_release);
         n.tail = b;
     }
-    n.tail->ids[slot] = id;
-    n.tail->spheres[slot] = glm::vec4(c, r * r);
+    Block& b = *n.tail;
+    b.ids[slot] = id;
+    b.x[slot] = c.x;
+    b.y[slot] = c.y;
+    b.z[slot] = c.z;
+    b.radius2[slot] = r * r;
     n.count.store(count + 1, std::memory_order_release);  // publishes the id
     ++references_;
 }
@@ -43,7 +48,7 @@ void Octree::insertInto(Node& n, uint32_t id, const glm::vec3& c, float r, int d
     }
     const float h = 0.5f * n.half;
     for (int o = 0; o < 8; ++o) {
-        const glm::vec3 cc = n.centre + glm::vec3(o & 1 ? h : -h, o & 2 ? h : -h, o & 4 ? h : -h);
+        const glm::vec3 cc = childCentre(n.centre, h, o);
         if (!sphereBoxOverlap(cc - glm::vec3(h), cc + glm::vec3(h), c, r)) continue;
         Node* child = n.child[o].load(std::memory_order_relaxed);
         if (!child) {
@@ -70,7 +75,7 @@ void Octree::insert(uint32_t id, const glm::vec3& centre, float radius) {
         glm::vec3 dir(centre.x >= root->centre.x ? 1.0f : -1.0f, centre.y >= root->centre.y ? 1.0f : -1.0f,
                       centre.z >= root->centre.z ? 1.0f : -1.0f);
         Node* bigger = makeNode(root->centre + dir * root->half, 2 * root->half);
-        bigger->child[octant(*bigger, root->centre)].store(root, std::memory_order_relaxed);
+        bigger->child[octant(bigger->centre, root->centre)].store(root, std::memory_order_relaxed);
         root = bigger;
         root_.store(root, std::memory_order_release);
     }

@@ -6,21 +6,35 @@
 // One writer at a time (the cache serialises insertions); any number of readers at the same
 // time without a lock: nodes and reference blocks are never moved or freed while the tree
 // lives, and each node publishes its reference count after the references (release/acquire).
+//
+// Speed: a lookup's cost is the walk and the sphere tests of the references on it (about 9
+// nodes, 33 references for 2.4 records holding the point on the benchmark's floor). The
+// walk carries each node's centre down in registers instead of loading it (one dependent
+// load per level, not two), and a node's references are tested four at a time.
 #pragma once
 
 #include <algorithm>
 #include <atomic>
+#include <bit>
 #include <cstdint>
 #include <deque>
 #include <vector>
 
 #include <glm/glm.hpp>
 
+#if defined(__SSE2__)
+#include <immintrin.h>
+#endif
+
 namespace icache {
 
 class Octree {
   public:
-    explicit Octree(const glm::vec3& centre = glm::vec3(0.0f), float halfSize = 1.0f);
+    /// A root cube centred on the origin, its half side `halfSize` rounded up to a power of
+    /// two: every node's centre and size are then sums of powers of two, so a lookup that
+    /// works out a child's centre from its parent's gets the very number stored in the child
+    /// (also for a root that grew), and need not read it.
+    explicit Octree(float halfSize = 1.0f);
     Octree(const Octree&) = delete;
     Octree& operator=(const Octree&) = delete;
 
@@ -47,26 +61,43 @@ class Octree {
     size_t referenceCount() const { return references_; }
 
   private:
-    static constexpr int kBlock = 14;
-    struct Block {
-        uint32_t ids[kBlock];
-        glm::vec4 spheres[kBlock];  // centre, radius squared
+    // References in blocks of 16, coordinates apart (structure of arrays) so that a lookup
+    // tests four spheres with one instruction.
+    static constexpr uint32_t kBlock = 16;
+    struct alignas(64) Block {
+        float x[kBlock] = {}, y[kBlock] = {}, z[kBlock] = {}, radius2[kBlock] = {};
+        uint32_t ids[kBlock] = {};
         std::atomic<Block*> next{nullptr};
     };
-    struct Node {
-        glm::vec3 centre{0.0f};
-        float half = 1;
+    /// Bit i set when the sphere in slot i (< count) holds p, its radius squared times scale2.
+    static uint32_t holding(const Block& b, uint32_t count, const glm::vec3& p, float scale2);
+    // A lookup reads child, count and head; it carries the centre and size down itself.
+    struct alignas(64) Node {
         std::atomic<Node*> child[8] = {};
         std::atomic<uint32_t> count{0};
         std::atomic<Block*> head{nullptr};
+        glm::vec3 centre{0.0f};
+        float half = 1;
         Block* tail = nullptr;  // writer only
     };
 
     Node* makeNode(const glm::vec3& centre, float half);
     void add(Node& n, uint32_t id, const glm::vec3& c, float r);
     void insertInto(Node& n, uint32_t id, const glm::vec3& c, float r, int depth);
-    static int octant(const Node& n, const glm::vec3& p) {
-        return (p.x >= n.centre.x ? 1 : 0) | (p.y >= n.centre.y ? 2 : 0) | (p.z >= n.centre.z ? 4 : 0);
+    static int octant(const glm::vec3& centre, const glm::vec3& p) {
+        return (p.x >= centre.x ? 1 : 0) | (p.y >= centre.y ? 2 : 0) | (p.z >= centre.z ? 4 : 0);
+    }
+    /// The octant of p, with (centre, half) moved to that child: the same arithmetic that
+    /// made the child's centre (childCentre), so the walk need not read it from the node.
+    static int descend(glm::vec3& centre, float& half, const glm::vec3& p) {
+        const int o = octant(centre, p);
+        half *= 0.5f;
+        centre = childCentre(centre, half, o);
+        return o;
+    }
+    static glm::vec3 childCentre(const glm::vec3& centre, float childHalf, int o) {
+        return centre + glm::vec3(o & 1 ? childHalf : -childHalf, o & 2 ? childHalf : -childHalf,
+                                  o & 4 ? childHalf : -childHalf);
     }
     template <class F>
     static void visit(const Node& n, F& f);
@@ -91,26 +122,44 @@ inline bool sphereBoxOverlap(const glm::vec3& lo, const glm::vec3& hi, const glm
     return d <= r * r;
 }
 
+inline uint32_t Octree::holding(const Block& b, uint32_t count, const glm::vec3& p, float scale2) {
+    uint32_t mask = 0, i = 0;
+#if defined(__SSE2__)
+    // Only whole groups of four below count: the slots beyond it may be being written.
+    const __m128 px = _mm_set1_ps(p.x), py = _mm_set1_ps(p.y), pz = _mm_set1_ps(p.z), s2 = _mm_set1_ps(scale2);
+    for (; i + 4 <= count; i += 4) {
+        const __m128 dx = _mm_sub_ps(px, _mm_load_ps(b.x + i)), dy = _mm_sub_ps(py, _mm_load_ps(b.y + i)),
+                     dz = _mm_sub_ps(pz, _mm_load_ps(b.z + i));
+        const __m128 d2 = _mm_add_ps(_mm_add_ps(_mm_mul_ps(dx, dx), _mm_mul_ps(dy, dy)), _mm_mul_ps(dz, dz));
+        mask |= uint32_t(_mm_movemask_ps(_mm_cmple_ps(d2, _mm_mul_ps(_mm_load_ps(b.radius2 + i), s2)))) << i;
+    }
+#endif
+    for (; i < count; ++i) {
+        const float dx = p.x - b.x[i], dy = p.y - b.y[i], dz = p.z - b.z[i];
+        if (dx * dx + dy * dy + dz * dz <= b.radius2[i] * scale2) mask |= 1u << i;
+    }
+    return mask;
+}
+
 template <class F>
 void Octree::visit(const Node& n, F& f) {
-    const uint32_t count = n.count.load(std::memory_order_acquire);
-    const Block* b = n.head.load(std::memory_order_acquire);
-    for (uint32_t i = 0; i < count && b; ++i) {
-        f(b->ids[i % kBlock]);
-        if (i % kBlock == kBlock - 1) b = b->next.load(std::memory_order_acquire);
+    uint32_t left = n.count.load(std::memory_order_acquire);
+    for (const Block* b = n.head.load(std::memory_order_acquire); b && left;
+         b = b->next.load(std::memory_order_acquire)) {
+        const uint32_t here = std::min(left, kBlock);
+        for (uint32_t i = 0; i < here; ++i) f(b->ids[i]);
+        left -= here;
     }
 }
 
 template <class F>
 void Octree::visitHolding(const Node& n, const glm::vec3& p, float scale2, F& f) {
-    const uint32_t count = n.count.load(std::memory_order_acquire);
-    const Block* b = n.head.load(std::memory_order_acquire);
-    for (uint32_t i = 0; i < count && b; ++i) {
-        const uint32_t slot = i % kBlock;
-        const glm::vec4& s = b->spheres[slot];
-        const glm::vec3 d = p - glm::vec3(s);
-        if (glm::dot(d, d) <= s.w * scale2) f(b->ids[slot]);
-        if (slot == kBlock - 1) b = b->next.load(std::memory_order_acquire);
+    uint32_t left = n.count.load(std::memory_order_acquire);
+    for (const Block* b = n.head.load(std::memory_order_acquire); b && left;
+         b = b->next.load(std::memory_order_acquire)) {
+        const uint32_t here = std::min(left, kBlock);
+        for (uint32_t m = holding(*b, here, p, scale2); m; m &= m - 1) f(b->ids[std::countr_zero(m)]);
+        left -= here;
     }
 }
 
@@ -118,32 +167,35 @@ template <class F>
 void Octree::lookup(const glm::vec3& p, F&& f, float scale) const {
     const float scale2 = std::min(scale, 1.0f) * std::min(scale, 1.0f);
     const Node* n = root_.load(std::memory_order_acquire);
+    // Every sphere lies inside the root: outside it nothing holds p.
+    glm::vec3 centre = n->centre;
+    float half = n->half;
+    if (std::abs(p.x - centre.x) > half || std::abs(p.y - centre.y) > half || std::abs(p.z - centre.z) > half)
+        return;
     while (n) {
         visitHolding(*n, p, scale2, f);
-        if (std::abs(p.x - n->centre.x) > n->half || std::abs(p.y - n->centre.y) > n->half ||
-            std::abs(p.z - n->centre.z) > n->half)
-            return;
-        n = n->child[octant(*n, p)].load(std::memory_order_acquire);
+        n = n->child[descend(centre, half, p)].load(std::memory_order_acquire);
     }
 }
 
 template <class F>
 bool Octree::lookupAny(const glm::vec3& p, F&& f, float scale) const {
     const float scale2 = std::min(scale, 1.0f) * std::min(scale, 1.0f);
-    for (const Node* n = root_.load(std::memory_order_acquire); n;) {
-        const uint32_t count = n->count.load(std::memory_order_acquire);
-        const Block* b = n->head.load(std::memory_order_acquire);
-        for (uint32_t i = 0; i < count && b; ++i) {
-            const uint32_t slot = i % kBlock;
-            const glm::vec4& s = b->spheres[slot];
-            const glm::vec3 d = p - glm::vec3(s);
-            if (glm::dot(d, d) <= s.w * scale2 && f(b->ids[slot])) return true;
-            if (slot == kBlock - 1) b = b->next.load(std::memory_order_acquire);
+    const Node* n = root_.load(std::memory_order_acquire);
+    glm::vec3 centre = n->centre;
+    float half = n->half;
+    if (std::abs(p.x - centre.x) > half || std::abs(p.y - centre.y) > half || std::abs(p.z - centre.z) > half)
+        return false;
+    while (n) {
+        uint32_t left = n->count.load(std::memory_order_acquire);
+        for (const Block* b = n->head.load(std::memory_order_acquire); b && left;
+             b = b->next.load(std::memory_order_acquire)) {
+            const uint32_t here = std::min(left, kBlock);
+            for (uint32_t m = holding(*b, here, p, scale2); m; m &= m - 1)
+                if (f(b->ids[std::countr_zero(m)])) return true;
+            left -= here;
         }
-        if (std::abs(p.x - n->centre.x) > n->half || std::abs(p.y - n->centre.y) > n->half ||
-            std::abs(p.z - n->centre.z) > n->half)
-            return false;
-        n = n->child[octant(*n, p)].load(std::memory_order_acquire);
+        n = n->child[descend(centre, half, p)].load(std::memory_order_acquire);
     }
     return false;
 }
