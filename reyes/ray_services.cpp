@@ -1,10 +1,13 @@
 #include "reyes/ray_services.h"
 
 #include <algorithm>
+#include <atomic>
+#include <chrono>
 #include <cstdio>
 #include <cmath>
 #include <cstring>
 #include <limits>
+#include <optional>
 #include <vector>
 
 #include "icache/scratch.h"
@@ -13,6 +16,26 @@
 namespace reyes {
 
 namespace {
+
+/// Adds the time from its making to its end to a RecordTimes counter (none: nothing).
+class RecordTimer {
+  public:
+    explicit RecordTimer(std::atomic<uint64_t>* counter)
+        : counter_(counter), start_(counter ? Clock::now() : Clock::time_point()) {}
+    ~RecordTimer() {
+        if (counter_)
+            counter_->fetch_add(uint64_t(std::chrono::duration_cast<std::chrono::nanoseconds>(
+                                             Clock::now() - start_).count()),
+                                std::memory_order_relaxed);
+    }
+    RecordTimer(const RecordTimer&) = delete;
+    RecordTimer& operator=(const RecordTimer&) = delete;
+
+  private:
+    using Clock = std::chrono::steady_clock;
+    std::atomic<uint64_t>* counter_;
+    Clock::time_point start_;
+};
 
 // An orthonormal frame around unit n.
 void frame(const Vec3& n, Vec3& t, Vec3& b) {
@@ -268,6 +291,9 @@ void TraceServices::indirectDiffuse(const ShadeVec* P, const ShadeVec* N, size_t
         worldDirs->resize(count);
         rays->resize(count);
         raw->resize(count);
+        // Timed only while a record is made (not for a brute-force point's hemisphere).
+        RecordTimes* times = inCacheSpace && ic ? ic->times : nullptr;
+        std::optional<RecordTimer> rayTimer(std::in_place, times ? &times->raysNs : nullptr);
         for (size_t k = 0; k < count; ++k) {
             const Vec3 dir = convert ? space.directionToWorld(dirs[k]) : dirs[k];
             (*worldDirs)[k] = dir;
@@ -277,6 +303,8 @@ void TraceServices::indirectDiffuse(const ShadeVec* P, const ShadeVec* N, size_t
             samples[k] = h.valid() ? icache::RadianceSample{ShadeVec(0.0f), std::max(h.t, 1e-6f) * lengthToCache}
                                    : icache::RadianceSample{escaped(dir), std::numeric_limits<float>::infinity()};
         }
+        rayTimer.reset();
+        RecordTimer hitTimer(times ? &times->hitLightNs : nullptr);
         // Baked light needs only the triangle and where on it: no shading point.
         baked->assign(count, 0);
         bakedL->resize(count);
@@ -395,15 +423,19 @@ void TraceServices::indirectDiffuse(const ShadeVec* P, const ShadeVec* N, size_t
         }
         // Algorithm 5: none reaches the point, a record is made here.
         const float pixel = ic->pixelSize ? ic->pixelSize(P[i]) : 0.0f;
-        inCacheSpace = true;
-        icache::Record rec = cache->make(Pc, Nc, pixel * space.lengthScale, sampler, seed, 0, req.samples);
-        inCacheSpace = false;
-        rec.owner = ic->owner;
-        // Neighbour clamping changes only this bucket's own records: others' are read by
-        // buckets running meanwhile, and must stay as they were when those started.
-        const uint32_t owner = ic->owner;
-        cache->insert(rec, ic->visible,
+        icache::Record rec;
+        {
+            RecordTimer timer(ic->times ? &ic->times->totalNs : nullptr);
+            inCacheSpace = true;
+            rec = cache->make(Pc, Nc, pixel * space.lengthScale, sampler, seed, 0, req.samples);
+            inCacheSpace = false;
+            rec.owner = ic->owner;
+            // Neighbour clamping changes only this bucket's own records: others' are read by
+            // buckets running meanwhile, and must stay as they were when those started.
+            const uint32_t owner = ic->owner;
+            cache->insert(rec, ic->visible,
                           [owner](const icache::Record& r) { return r.owner == owner; });
+        }
         if (ic->created) ic->created->fetch_add(1, std::memory_order_relaxed);
         out[i] = (bumped ? icache::extrapolate(rec, Pc, Nsc) : rec.E) * (1.0f / 3.14159265f);
     }
@@ -426,6 +458,7 @@ void TraceServices::cachedOcclusion(const ShadeVec* P, const ShadeVec* N, size_t
                                             const std::vector<Vec3>& dirs,
                                             std::vector<icache::RadianceSample>& samples) {
         scene_.occlusionRays.fetch_add(dirs.size(), std::memory_order_relaxed);
+        RecordTimer rayTimer(ic->times ? &ic->times->raysNs : nullptr);
         const Vec3 Pw = spaced ? space.pointToWorld(Pc) : Pc;
         const Vec3 Nw = spaced ? space.normalToWorld(Nc) : Nc;
         for (size_t k = 0; k < dirs.size(); ++k) {
@@ -472,6 +505,7 @@ void TraceServices::cachedOcclusion(const ShadeVec* P, const ShadeVec* N, size_t
             continue;
         }
         const float pixel = ic->pixelSize ? ic->pixelSize(P[i]) : 0.0f;
+        RecordTimer timer(ic->times ? &ic->times->totalNs : nullptr);
         icache::Record rec = cache->make(Pc, Nc, pixel * space.lengthScale, sampler,
                                          pointSeed(P[i], ic->owner ^ 0x0cc1u), 0, req.samples);
         rec.owner = ic->owner;

@@ -71,6 +71,13 @@ struct CacheSpace {
     }
 };
 
+/// Where making records goes (--stats; thread-seconds, summed over threads): all of it (the
+/// hemisphere's directions, its rays, the light at their hits, the cache's estimate and
+/// insertion), and of that the rays themselves and the light at the hits.
+struct RecordTimes {
+    std::atomic<uint64_t> totalNs{0}, raysNs{0}, hitLightNs{0};
+};
+
 /// What indirectDiffuse() needs of the renderer for one grid: the frame's irradiance cache,
 /// which of its records the grid may use (so that what it gets does not depend on thread
 /// timing), the tag its own records get, and the pixel size projected to a point.
@@ -99,6 +106,7 @@ struct IrradianceContext {
     bool mayCreate = true;
     std::atomic<uint64_t>* created = nullptr;      ///< counters for --stats
     std::atomic<uint64_t>* interpolated = nullptr;
+    RecordTimes* times = nullptr;
 };
 
 class TraceServices : public RayServices {

@@ -586,6 +586,7 @@ class FrameRenderer : public RayProvider, public HitShader {
     std::string icacheFile_;
     bool icacheWrite_ = false, icacheRead_ = false;
     mutable std::atomic<uint64_t> recordsCreated_{0}, recordsInterpolated_{0};
+    mutable RecordTimes recordTimes_;  // first-level records, both passes
 };
 
 void FrameRenderer::warnOnce(const std::string& what, const SourceLoc& loc) {
@@ -1851,6 +1852,7 @@ IrradianceContext FrameRenderer::irradianceFor(const Bucket& b) const {
     ic.background = irradianceBackground_;
     ic.created = &recordsCreated_;
     ic.interpolated = &recordsInterpolated_;
+    ic.times = &recordTimes_;
     return ic;
 }
 
@@ -1956,6 +1958,7 @@ void FrameRenderer::hitRadiance(const raytrace::SurfacePoint* hits, const ShadeV
             next.cacheFor = nullptr;  // deeper levels: the frame's caches per level
             next.smoothing = 1;
             next.created = next.interpolated = nullptr;
+            next.times = nullptr;  // inside the hit light of the level above
             // What the camera sees says nothing of where rays land, and these results count
             // (they are the light of this level's records) in either pass.
             next.maybeVisible = nullptr;
@@ -2231,6 +2234,11 @@ void FrameRenderer::render() {
             st->add("occlusion.records", int64_t(occlusion_ ? occlusion_->size() : 0));
             st->add("time.irradiance_prepass_s", prepassSeconds_);
             st->add("time.irradiance_visibility_pass_s", visibilitySeconds_);
+            // Making records, summed over threads: all of it, and of that the hemisphere
+            // rays and the light at their hits (the rest is the cache's own work).
+            st->add("time.irradiance_records_thread_s", double(recordTimes_.totalNs.load()) * 1e-9);
+            st->add("time.irradiance_record_rays_thread_s", double(recordTimes_.raysNs.load()) * 1e-9);
+            st->add("time.irradiance_record_hitlight_thread_s", double(recordTimes_.hitLightNs.load()) * 1e-9);
         }
         st->add("reyes.eye_culled", int64_t(eyeCulled_.load()));
         st->add("reyes.buckets", int64_t(buckets_.size()));

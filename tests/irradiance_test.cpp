@@ -92,6 +92,16 @@ TEST_CASE("cached indirect light matches brute force", "[irradiance]") {
     CHECK(records < 0.25 * points);
     // Two passes: the prepass made nearly all of them, the frame read them smoothed.
     CHECK(cached.stats->get("irradiance.prepass_records") > 0.95 * records);
+    // Where making records went: the rays and their hits' light are parts of the whole, and
+    // brute force made none.
+    const double total = cached.stats->get("time.irradiance_records_thread_s"),
+                 rays = cached.stats->get("time.irradiance_record_rays_thread_s"),
+                 hits = cached.stats->get("time.irradiance_record_hitlight_thread_s");
+    std::printf("making records: %.3f thread-s, rays %.3f, light at hits %.3f\n", total, rays, hits);
+    CHECK(rays > 0);
+    CHECK(hits > 0);
+    CHECK(rays + hits <= total);
+    CHECK(brute.stats->get("time.irradiance_records_thread_s") == 0);
 }
 
 TEST_CASE("cached indirect light does not depend on the number of threads", "[irradiance][threads]") {
