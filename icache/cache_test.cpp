@@ -156,6 +156,39 @@ TEST_CASE("the octree walk finds small records far from the origin after the roo
     CHECK(wrong == 0);
 }
 
+TEST_CASE("the octree finds the spheres that overlap a sphere", "[icache][octree]") {
+    // What neighbour clamping asks (Algorithm 6): every record whose sphere overlaps the new
+    // one's, and (the spheres being tested, not only the nodes) no other.
+    Octree tree;
+    std::mt19937 rng(8);
+    std::uniform_real_distribution<float> pos(-5, 5), rad(0.01f, 1.0f);
+    std::vector<std::pair<Vec3, float>> spheres;
+    for (uint32_t i = 0; i < 3000; ++i) {
+        spheres.push_back({Vec3(pos(rng), pos(rng), 0.1f * pos(rng)), rad(rng) * rad(rng)});
+        tree.insert(i, spheres.back().first, spheres.back().second);
+    }
+    size_t missing = 0, extra = 0, found = 0;
+    for (int q = 0; q < 500; ++q) {
+        const Vec3 c(pos(rng), pos(rng), 0.1f * pos(rng));
+        const float r = rad(rng);
+        std::vector<uint8_t> seen(spheres.size(), 0);
+        tree.overlapping(c, r, [&](uint32_t id) { seen[id] = 1; });
+        for (size_t i = 0; i < spheres.size(); ++i) {
+            const float d = glm::length(c - spheres[i].first), reach = r + spheres[i].second;
+            // (Within a rounding error of touching either answer is right.)
+            if (d < reach * 0.9999f) {
+                ++found;
+                missing += !seen[i];
+            } else if (d > reach * 1.0001f) {
+                extra += seen[i];
+            }
+        }
+    }
+    CHECK(found > 3000);
+    CHECK(missing == 0);
+    CHECK(extra == 0);
+}
+
 TEST_CASE("lookups run while records are inserted", "[icache][octree]") {
     Cache cache;
     std::atomic<bool> done{false};

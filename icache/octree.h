@@ -52,8 +52,8 @@ class Octree {
     template <class F>
     bool lookupAny(const glm::vec3& p, F&& f, float scale = 1.0f) const;
 
-    /// Calls f(id) (maybe more than once per id) for the records of every node a sphere
-    /// overlaps: a superset of the records whose spheres overlap it. Writer side only.
+    /// Calls f(id) (maybe more than once per id) for every record whose sphere overlaps the
+    /// sphere (centre, radius). Writer side only.
     template <class F>
     void overlapping(const glm::vec3& centre, float radius, F&& f) const;
 
@@ -71,6 +71,8 @@ class Octree {
     };
     /// Bit i set when the sphere in slot i (< count) holds p, its radius squared times scale2.
     static uint32_t holding(const Block& b, uint32_t count, const glm::vec3& p, float scale2);
+    /// Bit i set when the sphere in slot i (< count) overlaps the sphere (c, r).
+    static uint32_t overlappingIn(const Block& b, uint32_t count, const glm::vec3& c, float r);
     // A lookup reads child, count and head; it carries the centre and size down itself.
     struct alignas(64) Node {
         std::atomic<Node*> child[8] = {};
@@ -99,8 +101,6 @@ class Octree {
         return centre + glm::vec3(o & 1 ? childHalf : -childHalf, o & 2 ? childHalf : -childHalf,
                                   o & 4 ? childHalf : -childHalf);
     }
-    template <class F>
-    static void visit(const Node& n, F& f);
     template <class F>
     static void visitHolding(const Node& n, const glm::vec3& p, float scale2, F& f);
     template <class F>
@@ -141,15 +141,29 @@ inline uint32_t Octree::holding(const Block& b, uint32_t count, const glm::vec3&
     return mask;
 }
 
-template <class F>
-void Octree::visit(const Node& n, F& f) {
-    uint32_t left = n.count.load(std::memory_order_acquire);
-    for (const Block* b = n.head.load(std::memory_order_acquire); b && left;
-         b = b->next.load(std::memory_order_acquire)) {
-        const uint32_t here = std::min(left, kBlock);
-        for (uint32_t i = 0; i < here; ++i) f(b->ids[i]);
-        left -= here;
+inline uint32_t Octree::overlappingIn(const Block& b, uint32_t count, const glm::vec3& c, float r) {
+    // Two spheres overlap when their centres are within the sum of their radii: with the
+    // slots' radii squared, d^2 <= r^2 + 2 r r_i + r_i^2, compared as d^2 - r^2 - r_i^2 <= 2 r r_i.
+    uint32_t mask = 0, i = 0;
+#if defined(__SSE2__)
+    const __m128 cx = _mm_set1_ps(c.x), cy = _mm_set1_ps(c.y), cz = _mm_set1_ps(c.z), rr = _mm_set1_ps(r),
+                 r2 = _mm_set1_ps(r * r);
+    for (; i + 4 <= count; i += 4) {
+        const __m128 dx = _mm_sub_ps(cx, _mm_load_ps(b.x + i)), dy = _mm_sub_ps(cy, _mm_load_ps(b.y + i)),
+                     dz = _mm_sub_ps(cz, _mm_load_ps(b.z + i));
+        const __m128 d2 = _mm_add_ps(_mm_add_ps(_mm_mul_ps(dx, dx), _mm_mul_ps(dy, dy)), _mm_mul_ps(dz, dz));
+        const __m128 ri2 = _mm_load_ps(b.radius2 + i);
+        const __m128 lhs = _mm_sub_ps(_mm_sub_ps(d2, r2), ri2);
+        const __m128 rhs = _mm_mul_ps(_mm_mul_ps(_mm_set1_ps(2.0f), rr), _mm_sqrt_ps(ri2));
+        mask |= uint32_t(_mm_movemask_ps(_mm_cmple_ps(lhs, rhs))) << i;
     }
+#endif
+    for (; i < count; ++i) {
+        const float dx = c.x - b.x[i], dy = c.y - b.y[i], dz = c.z - b.z[i];
+        const float d2 = dx * dx + dy * dy + dz * dz;
+        if (d2 - r * r - b.radius2[i] <= 2.0f * r * std::sqrt(b.radius2[i])) mask |= 1u << i;
+    }
+    return mask;
 }
 
 template <class F>
@@ -202,8 +216,16 @@ bool Octree::lookupAny(const glm::vec3& p, F&& f, float scale) const {
 
 template <class F>
 void Octree::overlapsInto(const Node& n, const glm::vec3& c, float r, F& f) const {
+    // A record referenced here overlaps the node, but the node may be much larger than the
+    // sphere: its references' spheres are tested before f sees them.
     if (!sphereBoxOverlap(n.centre - glm::vec3(n.half), n.centre + glm::vec3(n.half), c, r)) return;
-    visit(n, f);
+    uint32_t left = n.count.load(std::memory_order_acquire);
+    for (const Block* b = n.head.load(std::memory_order_acquire); b && left;
+         b = b->next.load(std::memory_order_acquire)) {
+        const uint32_t here = std::min(left, kBlock);
+        for (uint32_t m = overlappingIn(*b, here, c, r); m; m &= m - 1) f(b->ids[std::countr_zero(m)]);
+        left -= here;
+    }
     for (const auto& child : n.child)
         if (const Node* k = child.load(std::memory_order_acquire)) overlapsInto(*k, c, r, f);
 }
