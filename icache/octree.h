@@ -18,6 +18,7 @@
 #include <bit>
 #include <cstdint>
 #include <deque>
+#include <type_traits>
 #include <vector>
 
 #include <glm/glm.hpp>
@@ -101,8 +102,10 @@ class Octree {
         return centre + glm::vec3(o & 1 ? childHalf : -childHalf, o & 2 ? childHalf : -childHalf,
                                   o & 4 ? childHalf : -childHalf);
     }
-    template <class F>
-    static void visitHolding(const Node& n, const glm::vec3& p, float scale2, F& f);
+    /// Calls f(id) for the references of n whose bits test(block, slots) sets; when f returns
+    /// bool, stops at the first true and returns true.
+    template <class Test, class F>
+    static bool forReferences(const Node& n, const Test& test, F& f);
     template <class F>
     void overlapsInto(const Node& n, const glm::vec3& c, float r, F& f) const;
 
@@ -166,15 +169,22 @@ inline uint32_t Octree::overlappingIn(const Block& b, uint32_t count, const glm:
     return mask;
 }
 
-template <class F>
-void Octree::visitHolding(const Node& n, const glm::vec3& p, float scale2, F& f) {
+template <class Test, class F>
+bool Octree::forReferences(const Node& n, const Test& test, F& f) {
     uint32_t left = n.count.load(std::memory_order_acquire);
     for (const Block* b = n.head.load(std::memory_order_acquire); b && left;
          b = b->next.load(std::memory_order_acquire)) {
         const uint32_t here = std::min(left, kBlock);
-        for (uint32_t m = holding(*b, here, p, scale2); m; m &= m - 1) f(b->ids[std::countr_zero(m)]);
+        for (uint32_t m = test(*b, here); m; m &= m - 1) {
+            if constexpr (std::is_same_v<decltype(f(0u)), bool>) {
+                if (f(b->ids[std::countr_zero(m)])) return true;
+            } else {
+                f(b->ids[std::countr_zero(m)]);
+            }
+        }
         left -= here;
     }
+    return false;
 }
 
 template <class F>
@@ -186,8 +196,9 @@ void Octree::lookup(const glm::vec3& p, F&& f, float scale) const {
     float half = n->half;
     if (std::abs(p.x - centre.x) > half || std::abs(p.y - centre.y) > half || std::abs(p.z - centre.z) > half)
         return;
+    const auto holds = [&](const Block& b, uint32_t count) { return holding(b, count, p, scale2); };
     while (n) {
-        visitHolding(*n, p, scale2, f);
+        forReferences(*n, holds, f);
         n = n->child[descend(centre, half, p)].load(std::memory_order_acquire);
     }
 }
@@ -200,15 +211,9 @@ bool Octree::lookupAny(const glm::vec3& p, F&& f, float scale) const {
     float half = n->half;
     if (std::abs(p.x - centre.x) > half || std::abs(p.y - centre.y) > half || std::abs(p.z - centre.z) > half)
         return false;
+    const auto holds = [&](const Block& b, uint32_t count) { return holding(b, count, p, scale2); };
     while (n) {
-        uint32_t left = n->count.load(std::memory_order_acquire);
-        for (const Block* b = n->head.load(std::memory_order_acquire); b && left;
-             b = b->next.load(std::memory_order_acquire)) {
-            const uint32_t here = std::min(left, kBlock);
-            for (uint32_t m = holding(*b, here, p, scale2); m; m &= m - 1)
-                if (f(b->ids[std::countr_zero(m)])) return true;
-            left -= here;
-        }
+        if (forReferences(*n, holds, f)) return true;
         n = n->child[descend(centre, half, p)].load(std::memory_order_acquire);
     }
     return false;
@@ -219,13 +224,7 @@ void Octree::overlapsInto(const Node& n, const glm::vec3& c, float r, F& f) cons
     // A record referenced here overlaps the node, but the node may be much larger than the
     // sphere: its references' spheres are tested before f sees them.
     if (!sphereBoxOverlap(n.centre - glm::vec3(n.half), n.centre + glm::vec3(n.half), c, r)) return;
-    uint32_t left = n.count.load(std::memory_order_acquire);
-    for (const Block* b = n.head.load(std::memory_order_acquire); b && left;
-         b = b->next.load(std::memory_order_acquire)) {
-        const uint32_t here = std::min(left, kBlock);
-        for (uint32_t m = overlappingIn(*b, here, c, r); m; m &= m - 1) f(b->ids[std::countr_zero(m)]);
-        left -= here;
-    }
+    forReferences(n, [&](const Block& b, uint32_t count) { return overlappingIn(b, count, c, r); }, f);
     for (const auto& child : n.child)
         if (const Node* k = child.load(std::memory_order_acquire)) overlapsInto(*k, c, r, f);
 }
