@@ -7,6 +7,17 @@ target_link_libraries(reyes PRIVATE reyes_cli reyes_core ribparse)
 target_compile_definitions(reyes PRIVATE REYES_VERSION="${PROJECT_VERSION}")
 # DynamicLoad plug-ins call the C binding (ribparse/c/ri.h): the executable exports it.
 target_link_options(reyes PRIVATE "-Wl,--dynamic-list=${PROJECT_SOURCE_DIR}/ribparse/c/ri.dynlist")
+# oneTBB's scalable allocator in place of glibc's malloc, for the whole process: a frame
+# allocates dozens of vectors per grid over millions of grids from both threads, and the
+# Sibenik benchmark runs about 10% faster with it (docs/irradiance.md). Not under sanitizers,
+# which bring their own malloc.
+option(REYES_TBBMALLOC "Link reyes with oneTBB's malloc replacement (tbbmalloc_proxy)" ON)
+if(REYES_TBBMALLOC AND TARGET TBB::tbbmalloc_proxy AND NOT REYES_FUZZ
+   AND NOT CMAKE_CXX_FLAGS MATCHES "sanitize")
+    # (--no-as-needed: nothing calls into the proxy by name; it must be loaded all the same.)
+    target_link_libraries(reyes PRIVATE "-Wl,--push-state,--no-as-needed" TBB::tbbmalloc_proxy
+                          "-Wl,--pop-state")
+endif()
 
 # Procedural plug-ins shipped with reyes, found by name from any scene.
 add_library(sphereflake MODULE procedurals/sphereflake.c)
