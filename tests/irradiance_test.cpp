@@ -16,24 +16,9 @@
 using namespace reyes;
 using reyes::test::render;
 using reyes::test::TempDir;
+using reyes::test::boxScene;
 
 namespace {
-
-// Indirect light only, on the inside of an open box lit by a point light with ray-traced
-// shadows: maxerror 0 samples every point's own hemisphere.
-std::string boxScene(const std::string& shaderFolder, int samples, float maxerror, int res) {
-    char buf[2048];
-    std::snprintf(buf, sizeof buf,
-                  "Option \"searchpath\" \"shader\" [\"%s:@\"]\n"
-                  "Format %d %d 1\nPixelSamples 2 2\nProjection \"perspective\" \"fov\" [45]\n"
-                  "Translate 0 0 3\nWorldBegin\n"
-                  "LightSource \"pointlight\" 1 \"from\" [0.3 0.8 -0.2] \"intensity\" [0.6] "
-                  "\"shadowname\" [\"raytrace\"]\n"
-                  "Surface \"indirectonly\" \"samples\" [%d] \"maxerror\" [%g]\n"
-                  "%sWorldEnd\n",
-                  shaderFolder.c_str(), res, res, samples, maxerror, reyes::test::boxWalls().c_str());
-    return buf;
-}
 
 // The box scene with `before` inserted ahead of its Surface line, and that line replaced by
 // `surface` when given.

@@ -5,6 +5,7 @@
 #include <unistd.h>
 
 #include <cmath>
+#include <cstdio>
 #include <filesystem>
 #include <functional>
 #include <fstream>
@@ -135,6 +136,23 @@ inline std::string boxWalls() {
            "Polygon \"P\" [1 -1 1  1 1 1  1 1 -1  1 -1 -1]\n"       // right
            "AttributeBegin\n  Color [0.9 0.9 0.9]\n  Translate -0.3 -0.6 0.2\n"
            "  Sphere 0.4 -0.4 0.4 360\nAttributeEnd\n";
+}
+
+/// Indirect light only, on the inside of an open box lit by a point light with ray-traced
+/// shadows, through indirectonly.sl in `shaderFolder`: maxerror 0 samples every point's own
+/// hemisphere.
+inline std::string boxScene(const std::string& shaderFolder, int samples, float maxerror, int res) {
+    char buf[2048];
+    std::snprintf(buf, sizeof buf,
+                  "Option \"searchpath\" \"shader\" [\"%s:@\"]\n"
+                  "Format %d %d 1\nPixelSamples 2 2\nProjection \"perspective\" \"fov\" [45]\n"
+                  "Translate 0 0 3\nWorldBegin\n"
+                  "LightSource \"pointlight\" 1 \"from\" [0.3 0.8 -0.2] \"intensity\" [0.6] "
+                  "\"shadowname\" [\"raytrace\"]\n"
+                  "Surface \"indirectonly\" \"samples\" [%d] \"maxerror\" [%g]\n"
+                  "%sWorldEnd\n",
+                  shaderFolder.c_str(), res, res, samples, maxerror, boxWalls().c_str());
+    return buf;
 }
 
 /// Writes indirectonly.sl into `dir` and returns the folder: a surface whose Ci is its indirect
