@@ -236,6 +236,55 @@ TEST_CASE("neighbour clamping enforces the triangle inequality both ways", "[ica
     CHECK(other.record(c).R.load() == Approx(10.0f));
 }
 
+TEST_CASE("furnace: inside a closed sphere whose walls emit L, E = pi L", "[icache][furnace]") {
+    // Walls of radius 2 about the origin emit L = (0.7, 0.4, 0.2) and reflect nothing: every
+    // ray ends on them at its own distance, all bring L, so E = pi L wherever the point and
+    // whichever way it faces, and neither gradient has anything to follow.
+    const Color L(0.7f, 0.4f, 0.2f);
+    const float radius = 2.0f;
+    auto walls = [&](const Vec3& P, const Vec3&, const std::vector<Vec3>& dirs, std::vector<RadianceSample>& out) {
+        for (size_t i = 0; i < dirs.size(); ++i) {
+            // |P + t d| = radius, the root ahead (P is inside: one positive root).
+            const float b = glm::dot(P, dirs[i]), c = glm::dot(P, P) - radius * radius;
+            out[i] = RadianceSample{L, -b + std::sqrt(b * b - c)};
+        }
+    };
+    Settings s;
+    s.samples = 256;
+    Cache cache(s);
+    std::mt19937 rng(9);
+    std::uniform_real_distribution<float> u(-1, 1);
+    auto randomUnit = [&] {
+        Vec3 v;
+        do v = Vec3(u(rng), u(rng), u(rng));
+        while (glm::dot(v, v) > 1 || glm::dot(v, v) < 1e-4f);
+        return glm::normalize(v);
+    };
+    double worst = 0;
+    for (int k = 0; k < 50; ++k) {
+        const Vec3 P = randomUnit() * (1.6f * std::fabs(u(rng))), N = randomUnit();
+        const Record& r = cache.record(cache.create(P, N, 0.0f, walls, uint32_t(k + 1)));
+        for (int c = 0; c < 3; ++c) {
+            worst = std::max(worst, std::fabs(r.E[c] / (kPi * L[c]) - 1.0));
+            CHECK(glm::length(r.translationGradient[c]) < 1e-4f * kPi * L[c]);
+            CHECK(glm::length(r.rotationGradient[c]) < 1e-4f * kPi * L[c]);
+        }
+        CHECK(std::isfinite(r.R.load()));
+    }
+    CHECK(worst < 0.01);
+    // Interpolated from those records, too.
+    size_t answered = 0;
+    for (int k = 0; k < 200; ++k) {
+        const Vec3 P = randomUnit() * (1.6f * std::fabs(u(rng))), N = randomUnit();
+        Interpolated q;
+        if (!cache.query(P, N, q, 2.0f)) continue;
+        ++answered;
+        for (int c = 0; c < 3; ++c) CHECK(q.E[c] == Approx(kPi * L[c]).epsilon(0.01));
+    }
+    CHECK(answered > 0);
+    std::printf("furnace: worst record off by %.2g; %zu of 200 queries answered\n", worst, answered);
+}
+
 TEST_CASE("record spacing: limits in pixels and by the gradient", "[icache]") {
     Settings s;
     s.samples = 1024;
