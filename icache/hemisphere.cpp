@@ -112,7 +112,6 @@ HemisphereEstimate estimate(const Frame& frame, const Stratification& s,
             // eq. 2.4: tan(theta_j) L_jk along v_k. The book writes -tan with its Fig. 2.5
             // orientation of v_k; with v_k at phi_k + pi/2 in a right-handed frame the sign is
             // +, so that (n_i x n) . grad of eq. 2.7 is the first-order change (tested).
-            const float cosCentre = std::sqrt(std::max(0.0f, 1.0f - (float(j) + 0.5f) / float(M)));
             rotSum += tangents[size_t(j)] * c.L;
             // eq. 2.5, first term: the wall between rows j-1 and j
             if (j > 0) {
@@ -120,12 +119,20 @@ HemisphereEstimate estimate(const Frame& frame, const Stratification& s,
                 const float rMin = std::min(r, at(j - 1, k).r > 0 ? at(j - 1, k).r : 1e-30f);
                 uSum += (cosB * cosB * sinB / rMin) * (c.L - at(j - 1, k).L);
             }
-            // eq. 2.5, second term: the wall between columns k-1 and k
-            const float cosMinus = cosBoundary(j, M), cosPlus = cosBoundary(j + 1, M);
-            const float sinSample = std::sqrt(std::max(1e-12f, 1.0f - cosSample * cosSample));
+            // eq. 2.5, second term: the wall between columns k-1 and k. The book weighs it by
+            // cos theta_j (cos theta_j- - cos theta_j+) / sin theta_jk, the wall's cosine-
+            // weighted sweep evaluated at the sample's elevation; here it is integrated over
+            // the cell's elevations instead: the wall at theta moves by 1 / (r sin theta)
+            // (Appendix B.2), sweeping sin theta dtheta / (r sin theta), so the cosine-weighted
+            // change is the integral of cos theta dtheta / r = (sin theta_j+ - sin theta_j-) / r.
+            // The same for small cells, and the expectation of the book's term over the jitter
+            // in the row at the pole, but without its 1 / sin theta_jk: a jittered sample near
+            // the pole made single estimates off by several times the gradient (a split
+            // sphere's boundary passing the zenith, 4096 cells: 394% against 1%; test).
+            const float sinLow = std::sqrt(float(j) / float(M)), sinHigh = std::sqrt(float(j + 1) / float(M));
             const float rPrev = at(j, k - 1).r > 0 ? at(j, k - 1).r : 1e-30f;
             const float rMin = std::min(r, rPrev);
-            vSum += (cosCentre * (cosMinus - cosPlus) / (sinSample * rMin)) * (c.L - at(j, k - 1).L);
+            vSum += ((sinHigh - sinLow) / rMin) * (c.L - at(j, k - 1).L);
         }
         for (int ch = 0; ch < 3; ++ch) {
             rotation[ch] += vk * rotSum[ch];

@@ -1,6 +1,7 @@
 // Hemisphere estimates against environments whose irradiance is known in closed form.
 #include <catch2/catch.hpp>
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 
@@ -142,4 +143,103 @@ TEST_CASE("the rotation gradient predicts the change of irradiance with the norm
         CHECK(got == Approx(want).margin(0.03f * 2 * kPi / 3));
     }
     CHECK(glm::length(e.rotationGradient[1]) < 0.02f);  // uniform channels: none
+}
+
+namespace {
+
+// Irradiance at (P, n) from a uniformly emitting polygon wholly above P's tangent plane, in
+// closed form (Lambert): E = L/2 sum over edges of the edge's angle seen from P times n . the
+// unit normal of the plane through P and the edge.
+double polygonIrradiance(const std::vector<glm::dvec3>& corners, const glm::dvec3& P, const glm::dvec3& n) {
+    double sum = 0;
+    for (size_t i = 0; i < corners.size(); ++i) {
+        const glm::dvec3 a = glm::normalize(corners[i] - P), b = glm::normalize(corners[(i + 1) % corners.size()] - P);
+        const glm::dvec3 c = glm::cross(a, b);
+        sum += std::acos(std::clamp(glm::dot(a, b), -1.0, 1.0)) * glm::dot(n, glm::normalize(c));
+    }
+    return 0.5 * std::fabs(sum);
+}
+
+// The first positive hit of a ray with a convex planar quad (corners in order), else inf.
+float quadHit(const Vec3& o, const Vec3& d, const Vec3 q[4]) {
+    const Vec3 normal = glm::normalize(glm::cross(q[1] - q[0], q[2] - q[0]));
+    const float denom = glm::dot(normal, d);
+    if (std::fabs(denom) < 1e-12f) return kInf;
+    const float t = glm::dot(normal, q[0] - o) / denom;
+    if (!(t > 0)) return kInf;
+    const Vec3 p = o + t * d;
+    for (int i = 0; i < 4; ++i)
+        if (glm::dot(glm::cross(q[(i + 1) % 4] - q[i], p - q[i]), normal) < 0) return kInf;
+    return t;
+}
+
+glm::dvec3 rotated(const glm::dvec3& v, const glm::dvec3& axis, double angle) {
+    const glm::dvec3 a = glm::normalize(axis);
+    return v * std::cos(angle) + glm::cross(a, v) * std::sin(angle) + a * glm::dot(a, v) * (1 - std::cos(angle));
+}
+
+}  // namespace
+
+TEST_CASE("gradients match central differences: a bright quad beside a floor", "[icache][hemisphere][gradients]") {
+    // A wall quad at x = 1 (y in [-1, 1], z in [0.2, 1.5]) emits L = 1 towards the floor
+    // points; elsewhere is dark. The closed-form irradiance differenced over 2e-3 is the truth
+    // the estimates (eq. 2.4, 2.5; 4096 cells) must follow within 10% of the gradient's size.
+    const Vec3 quad[4] = {Vec3(1, -1, 0.2f), Vec3(1, -1, 1.5f), Vec3(1, 1, 1.5f), Vec3(1, 1, 0.2f)};
+    const std::vector<glm::dvec3> corners(quad, quad + 4);
+    auto scene = [&](const Vec3& o, const Vec3& d) {
+        const float t = quadHit(o, d, quad);
+        return std::isinf(t) ? RadianceSample{Color(0.0f), kInf} : RadianceSample{Color(1.0f), t};
+    };
+    const double h = 1e-3;
+    for (Vec3 P : {Vec3(0.0f), Vec3(-0.5f, 0.3f, 0), Vec3(0.4f, -0.6f, 0)}) {
+        const glm::dvec3 Pd(P), n(0, 0, 1);
+        const HemisphereEstimate e = sampleWith(P, Vec3(0, 0, 1), 4096, scene);
+        INFO("P = " << P.x << " " << P.y);
+        // The closed form is the irradiance: a fine hemisphere agrees, the record's is near.
+        CHECK(sampleWith(P, Vec3(0, 0, 1), 1 << 20, scene).E.x == Approx(polygonIrradiance(corners, Pd, n)).epsilon(0.001));
+        CHECK(e.E.x == Approx(polygonIrradiance(corners, Pd, n)).epsilon(0.02));
+        // Translation: dE/dx, dE/dy.
+        const glm::dvec2 want((polygonIrradiance(corners, Pd + glm::dvec3(h, 0, 0), n) -
+                               polygonIrradiance(corners, Pd - glm::dvec3(h, 0, 0), n)) / (2 * h),
+                              (polygonIrradiance(corners, Pd + glm::dvec3(0, h, 0), n) -
+                               polygonIrradiance(corners, Pd - glm::dvec3(0, h, 0), n)) / (2 * h));
+        const glm::dvec2 got(e.translationGradient[0].x, e.translationGradient[0].y);
+        CHECK(glm::length(got - want) < 0.1 * glm::length(want));
+        // Rotation: the change of E as the normal tilts about x and about y.
+        const glm::dvec2 wantR((polygonIrradiance(corners, Pd, rotated(n, {1, 0, 0}, h)) -
+                                polygonIrradiance(corners, Pd, rotated(n, {1, 0, 0}, -h))) / (2 * h),
+                               (polygonIrradiance(corners, Pd, rotated(n, {0, 1, 0}, h)) -
+                                polygonIrradiance(corners, Pd, rotated(n, {0, 1, 0}, -h))) / (2 * h));
+        const glm::dvec2 gotR(e.rotationGradient[0].x, e.rotationGradient[0].y);
+        CHECK(glm::length(gotR - wantR) < 0.1 * glm::length(wantR));
+    }
+}
+
+TEST_CASE("gradients match central differences: inside a split sphere", "[icache][hemisphere][gradients]") {
+    // Inside a sphere of radius 2 whose walls emit L = 1 where x > 0 and nothing elsewhere.
+    // The truth: brute-force irradiance from 2^20 cells at points 0.05 apart (the same
+    // directions at both, so their noise mostly cancels), for translation and rotation.
+    auto scene = [](const Vec3& o, const Vec3& d) {
+        const float b = glm::dot(o, d), c = glm::dot(o, o) - 4.0f;
+        const float t = -b + std::sqrt(b * b - c);
+        return RadianceSample{Color((o + t * d).x > 0 ? 1.0f : 0.0f), t};
+    };
+    auto brute = [&](const Vec3& P, const Vec3& n) { return double(sampleWith(P, n, 1 << 20, scene, 7).E.x); };
+    const float h = 0.05f;
+    const Vec3 P(0.2f, 0.3f, -0.4f);
+    for (Vec3 n : {Vec3(0, 0, 1), glm::normalize(Vec3(0.3f, -0.2f, 1.0f)), Vec3(0, 1, 0)}) {
+        const Frame f = Frame::around(n);
+        const HemisphereEstimate e = sampleWith(P, n, 4096, scene);
+        INFO("n = " << n.x << " " << n.y << " " << n.z);
+        // Along the tangent plane's two axes.
+        const glm::dvec2 want((brute(P + h * f.t, n) - brute(P - h * f.t, n)) / (2 * h),
+                              (brute(P + h * f.b, n) - brute(P - h * f.b, n)) / (2 * h));
+        const glm::dvec2 got(glm::dot(e.translationGradient[0], f.t), glm::dot(e.translationGradient[0], f.b));
+        CHECK(glm::length(got - want) < 0.1 * glm::length(want));
+        const float a = 0.05f;
+        const glm::dvec2 wantR((brute(P, rotate(n, f.t, a)) - brute(P, rotate(n, f.t, -a))) / (2 * a),
+                               (brute(P, rotate(n, f.b, a)) - brute(P, rotate(n, f.b, -a))) / (2 * a));
+        const glm::dvec2 gotR(glm::dot(e.rotationGradient[0], f.t), glm::dot(e.rotationGradient[0], f.b));
+        CHECK(glm::length(gotR - wantR) < 0.1 * glm::length(wantR));
+    }
 }
