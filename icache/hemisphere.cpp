@@ -91,6 +91,9 @@ HemisphereEstimate estimate(const Frame& frame, const Stratification& s,
     std::vector<float> tangents;
     tangents.resize(static_cast<size_t>(M));
     for (int j = 0; j < M; ++j) tangents[size_t(j)] = meanTangent(j, M);
+    // sin theta at the boundary between rows j-1 and j (eq. 2.3: sin^2 = j / M), j = 0..M
+    std::vector<float> sinBoundaries(static_cast<size_t>(M) + 1);
+    for (int j = 0; j <= M; ++j) sinBoundaries[size_t(j)] = std::sqrt(float(j) / float(M));
     for (int k = 0; k < N; ++k) {
         const float phiK = 2.0f * kPi * (float(k) + 0.5f) / float(N);
         const float phiKMinus = 2.0f * kPi * float(k) / float(N);
@@ -115,7 +118,7 @@ HemisphereEstimate estimate(const Frame& frame, const Stratification& s,
             rotSum += tangents[size_t(j)] * c.L;
             // eq. 2.5, first term: the wall between rows j-1 and j
             if (j > 0) {
-                const float cosB = cosBoundary(j, M), sinB = std::sqrt(float(j) / float(M));
+                const float cosB = cosBoundary(j, M), sinB = sinBoundaries[size_t(j)];
                 const float rMin = std::min(r, at(j - 1, k).r > 0 ? at(j - 1, k).r : 1e-30f);
                 uSum += (cosB * cosB * sinB / rMin) * (c.L - at(j - 1, k).L);
             }
@@ -129,10 +132,9 @@ HemisphereEstimate estimate(const Frame& frame, const Stratification& s,
             // in the row at the pole, but without its 1 / sin theta_jk: a jittered sample near
             // the pole made single estimates off by several times the gradient (a split
             // sphere's boundary passing the zenith, 4096 cells: 394% against 1%; test).
-            const float sinLow = std::sqrt(float(j) / float(M)), sinHigh = std::sqrt(float(j + 1) / float(M));
             const float rPrev = at(j, k - 1).r > 0 ? at(j, k - 1).r : 1e-30f;
             const float rMin = std::min(r, rPrev);
-            vSum += ((sinHigh - sinLow) / rMin) * (c.L - at(j, k - 1).L);
+            vSum += ((sinBoundaries[size_t(j) + 1] - sinBoundaries[size_t(j)]) / rMin) * (c.L - at(j, k - 1).L);
         }
         for (int ch = 0; ch < 3; ++ch) {
             rotation[ch] += vk * rotSum[ch];
