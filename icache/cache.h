@@ -133,10 +133,12 @@ class Cache {
     const Record& record(uint32_t i) const;
     const Octree& octree() const { return octree_; }
 
-    /// Writes every record to `path` (binary, atomically: a temporary file, then a rename).
-    bool save(const std::string& path, std::string* error = nullptr) const;
-    /// Adds the records of a file written by save().
-    bool load(const std::string& path, std::string* error = nullptr);
+    /// Writes every record to `path` (binary, atomically: a temporary file, then a rename),
+    /// with `sceneKey`: an opaque value the renderer derives from its scene (0: none).
+    bool save(const std::string& path, std::string* error = nullptr, uint64_t sceneKey = 0) const;
+    /// Adds the records of a file written by save(); refuses one whose scene key differs
+    /// from `sceneKey` (either 0: not checked).
+    bool load(const std::string& path, std::string* error = nullptr, uint64_t sceneKey = 0);
 
   private:
     float indexRadius(float R) const;

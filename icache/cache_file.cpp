@@ -1,6 +1,7 @@
 // Cache files: every record, so that later renders (other frames, the preview) start from a
-// full cache. Little-endian binary: magic, version, record count, CRC-32 of the records, then
-// 41 floats per record. Damage anywhere is found before a record is used.
+// full cache. Little-endian binary: magic, version, record count, CRC-32 of the records, the
+// writer's scene key (version 3 on; 0: none), then 41 floats per record. Damage anywhere is
+// found before a record is used; a file written for another scene is refused.
 #include <cstdio>
 #include <cstring>
 #include <filesystem>
@@ -16,7 +17,7 @@ namespace icache {
 namespace {
 
 constexpr char kMagic[8] = {'R', 'Y', 'I', 'C', 'A', 'C', 'H', 'E'};
-constexpr uint32_t kVersion = 2;
+constexpr uint32_t kVersion = 3;  // 2: the same without the scene key
 constexpr size_t kFloats = 41;
 
 void pack(const Record& r, float* f) {
@@ -66,7 +67,7 @@ bool unpack(const float* f, Record& r) {
 
 }  // namespace
 
-bool Cache::save(const std::string& path, std::string* error) const {
+bool Cache::save(const std::string& path, std::string* error, uint64_t sceneKey) const {
     const std::string temp = path + ".tmp";
     {
         std::ofstream out(temp, std::ios::binary | std::ios::trunc);
@@ -83,6 +84,7 @@ bool Cache::save(const std::string& path, std::string* error) const {
         out.write(reinterpret_cast<const char*>(&kVersion), sizeof kVersion);
         out.write(reinterpret_cast<const char*>(&count), sizeof count);
         out.write(reinterpret_cast<const char*>(&crc), sizeof crc);
+        out.write(reinterpret_cast<const char*>(&sceneKey), sizeof sceneKey);
         out.write(reinterpret_cast<const char*>(all.data()), std::streamsize(all.size() * sizeof(float)));
         if (!out.flush()) {
             if (error) *error = "writing " + temp + " failed";
@@ -99,7 +101,7 @@ bool Cache::save(const std::string& path, std::string* error) const {
     return true;
 }
 
-bool Cache::load(const std::string& path, std::string* error) {
+bool Cache::load(const std::string& path, std::string* error, uint64_t sceneKey) {
     std::ifstream in(path, std::ios::binary);
     auto fail = [&](const std::string& why) {
         if (error) *error = path + ": " + why;
@@ -111,12 +113,18 @@ bool Cache::load(const std::string& path, std::string* error) {
     uint64_t count = 0;
     if (!in.read(magic, sizeof magic) || std::memcmp(magic, kMagic, sizeof magic) != 0)
         return fail("not an irradiance cache file (bad magic)");
-    if (!in.read(reinterpret_cast<char*>(&version), sizeof version) || version != kVersion)
+    if (!in.read(reinterpret_cast<char*>(&version), sizeof version) || (version != kVersion && version != 2))
         return fail("unsupported cache file version " + std::to_string(version));
     uint32_t crc = 0;
+    uint64_t fileKey = 0;
     if (!in.read(reinterpret_cast<char*>(&count), sizeof count) ||
-        !in.read(reinterpret_cast<char*>(&crc), sizeof crc))
+        !in.read(reinterpret_cast<char*>(&crc), sizeof crc) ||
+        (version >= 3 && !in.read(reinterpret_cast<char*>(&fileKey), sizeof fileKey)))
         return fail("truncated header");
+    // Records of another scene would sit on surfaces that are not there, or give their light
+    // to surfaces that happen to lie where theirs did.
+    if (sceneKey != 0 && fileKey != 0 && fileKey != sceneKey)
+        return fail("written for a different scene (its world holds other geometry, lights or shaders)");
     // The file must hold what its header says, before anything is allocated for it.
     const auto start = in.tellg();
     in.seekg(0, std::ios::end);

@@ -409,6 +409,16 @@ TEST_CASE("cache files round-trip and bad ones are refused", "[icache][file]") {
     CHECK(error.find("checksum") != std::string::npos);
     CHECK(damaged.size() == 0);
     CHECK_FALSE(broken.load(path + ".missing", &error));
+    // The renderer's scene key: a file written for another scene is refused, untouched.
+    REQUIRE(cache.save(path, &error, 0x5eedull));
+    Cache same, other, unchecked;
+    CHECK(same.load(path, &error, 0x5eedull));
+    CHECK(same.size() == 100);
+    CHECK_FALSE(other.load(path, &error, 0xbeefull));
+    CHECK(error.find("different scene") != std::string::npos);
+    CHECK(other.size() == 0);
+    CHECK(unchecked.load(path, &error));
+    CHECK(unchecked.size() == 100);
     std::filesystem::remove(path);
 }
 

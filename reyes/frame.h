@@ -63,6 +63,12 @@ struct FrameScene {
     /// CoordinateSystem names: their transformation to camera space (the current transformation
     /// then the camera's, where each was declared).
     std::map<std::string, MotionTransform> spaces;
+    /// Hashes of the world block's requests, for cache files: a file written for another
+    /// world is refused. `worldKey` covers every request (a world-space cache is valid only
+    /// for the same world; the camera lies outside it, so other views of it read it);
+    /// `shapeKey` leaves out the transformations, for caches kept in a coordinate system of
+    /// their own ("coordsystem": a room moved rigidly keeps its records).
+    uint64_t worldKey = 0, shapeKey = 0;
 };
 
 }  // namespace reyes

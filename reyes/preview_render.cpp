@@ -346,7 +346,7 @@ PreviewResult renderPreview(FrameScene& frame, Diagnostics& diag, const RenderSe
     icache::Cache cache(cs);
     if (!options.cacheFile.empty()) {
         std::string why;
-        if (!cache.load(options.cacheFile, &why))
+        if (!cache.load(options.cacheFile, &why, frame.worldKey))
             diag.report(ErrorCode::System, Severity::Warning, SourceLoc{},
                         "--preview-cache: " + why + "; starting from an empty cache");
     } else if (const icache::Cache* own = pf->irradianceCache()) {

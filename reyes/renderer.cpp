@@ -394,12 +394,12 @@ class FrameRenderer : public RayProvider, public HitShader {
     void saveCache() {
         if (irradiance_ && icacheWrite_ && !icacheFile_.empty()) {
             std::string why;
-            if (!irradiance_->save(icacheFile_, &why))
+            if (!irradiance_->save(icacheFile_, &why, frame_.worldKey))
                 diag_.report(ErrorCode::System, Severity::Error, SourceLoc{}, "icache: " + why);
             // Calls with settings of their own: a file each beside it.
             std::lock_guard lock(callCachesMutex_);
             for (const auto& [key, cache] : callCaches_)
-                if (!cache->save(key.file(icacheFile_), &why))
+                if (!cache->save(key.file(icacheFile_), &why, key.sceneKey(frame_)))
                     diag_.report(ErrorCode::System, Severity::Error, SourceLoc{}, "icache: " + why);
         }
     }
@@ -532,6 +532,9 @@ class FrameRenderer : public RayProvider, public HitShader {
             return std::tie(occlusion, accuracy, weighting, minPixels, maxPixels, background[0],
                             background[1], background[2], environment, space);
         }
+        /// What its file must have been written for: the same world, or for records in a
+        /// space of their own, the same world placed anywhere.
+        uint64_t sceneKey(const FrameScene& frame) const { return space.empty() ? frame.worldKey : frame.shapeKey; }
         /// Its cache file: the frame's name and a hash of the settings.
         std::string file(const std::string& frameFile) const {
             char text[512];
@@ -838,7 +841,7 @@ void FrameRenderer::setup() {
             icacheRead_ = m.find('r') != std::string::npos;
             if (m.find('r') != std::string::npos && std::filesystem::exists(icacheFile_)) {
                 std::string why;
-                if (!irradiance_->load(icacheFile_, &why)) {
+                if (!irradiance_->load(icacheFile_, &why, frame_.worldKey)) {
                     diag_.report(ErrorCode::System, Severity::Warning, SourceLoc{},
                                  "icache: " + why + "; computing the cache anew");
                     irradiance_ = std::make_unique<icache::Cache>(ic);
@@ -1782,7 +1785,7 @@ icache::Cache* FrameRenderer::callCache(bool occlusion, float maxerror, const Ca
         if (icacheRead_ && !icacheFile_.empty()) {
             const std::string file = key.file(icacheFile_);
             std::string why;
-            if (std::filesystem::exists(file) && !slot->load(file, &why)) {
+            if (std::filesystem::exists(file) && !slot->load(file, &why, key.sceneKey(frame_))) {
                 diag_.report(ErrorCode::System, Severity::Warning, SourceLoc{},
                              "icache: " + why + "; computing the cache anew");
                 slot = std::make_unique<icache::Cache>(s);

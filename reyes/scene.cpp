@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <filesystem>
+#include <set>
 #include <cmath>
 
 #define GLM_ENABLE_EXPERIMENTAL
@@ -151,7 +152,72 @@ void SceneBuilder::unhandled(Request& r) {
     warnOnce(r.name + ": not supported by this renderer yet; ignored");
 }
 
+namespace {
+
+// FNV-1a, 64 bits, over the bytes of a world-block request.
+struct WorldHash {
+    uint64_t h = 1469598103934665603ull;
+    void bytes(const void* p, size_t n) {
+        const auto* b = static_cast<const unsigned char*>(p);
+        for (size_t i = 0; i < n; ++i) h = (h ^ b[i]) * 1099511628211ull;
+    }
+    void text(const std::string& s) {
+        const uint64_t n = s.size();
+        bytes(&n, sizeof n);
+        bytes(s.data(), s.size());
+    }
+    template <class T>
+    void values(const std::vector<T>& v) {
+        const uint64_t n = v.size();
+        bytes(&n, sizeof n);
+        if (!v.empty()) bytes(v.data(), v.size() * sizeof(T));
+    }
+    void texts(const std::vector<std::string>& v) {
+        const uint64_t n = v.size();
+        bytes(&n, sizeof n);
+        for (const auto& s : v) text(s);
+    }
+    void request(const Request& r) {
+        text(r.name);
+        for (const Arg& a : r.args) {
+            bytes(&a.kind, sizeof a.kind);
+            bytes(&a.f, sizeof a.f);
+            bytes(&a.i, sizeof a.i);
+            text(a.s);
+            values(a.floats);
+            values(a.ints);
+            texts(a.strings);
+        }
+        for (const Param& p : r.params) {
+            text(p.name);
+            values(p.floats);
+            values(p.ints);
+            texts(p.strings);
+        }
+    }
+};
+
+// Where things are placed, not what they are: left out of the shape key.
+bool placesOnly(const std::string& name) {
+    static const std::set<std::string> transforms = {"Identity", "Transform", "ConcatTransform", "Translate",
+                                                     "Rotate", "Scale", "Skew", "Perspective",
+                                                     "TransformBegin", "TransformEnd"};
+    return transforms.count(name) > 0;
+}
+
+}  // namespace
+
 bool SceneBuilder::dispatch(Request& r) {
+    if (s_->inWorld && s_->scene && !s_->outer) {
+        WorldHash world{s_->scene->worldKey};
+        world.request(r);
+        s_->scene->worldKey = world.h;
+        if (!placesOnly(r.name)) {
+            WorldHash shape{s_->scene->shapeKey};
+            shape.request(r);
+            s_->scene->shapeKey = shape.h;
+        }
+    }
     if (s_->inMotion) {
         if (r.name == "MotionEnd") {
             setLocation(r.loc);
@@ -217,6 +283,7 @@ void SceneBuilder::WorldBegin() {
     s_->scene->worldToCamera = s_->worldToCamera;
     s_->scene->frameNumber = s_->frame;
     s_->scene->lights = s_->lights;
+    s_->scene->worldKey = s_->scene->shapeKey = 1469598103934665603ull;  // FNV-1a's offset basis
     s_->spaceStack.emplace_back(s_->spaceStack.back());
     s_->spaceStack.back()["world"] = s_->worldToCamera;
 }

@@ -136,6 +136,44 @@ TEST_CASE("cache files carry the records to the next render", "[irradiance][file
     CHECK(third.stats->get("irradiance.records_made") == made);
 }
 
+TEST_CASE("a cache file written for another scene is refused; the same scene seen anew reads it",
+          "[irradiance][file]") {
+    TempDir dir("irradiance_other_scene");
+    const std::string folder = writeShader(dir);
+    const std::string file = (dir.path / "shot.icache").string();
+    auto withFile = [&](const char* mode, const std::string& scene) {
+        return "Option \"icache\" \"string file\" [\"" + file + "\"] \"string mode\" [\"" + mode + "\"]\n" +
+               scene;
+    };
+    const std::string box = boxScene(folder, 256, -1, 40);
+    auto first = render(withFile("w", box));
+    REQUIRE(first.errors == 0);
+    const double made = first.stats->get("irradiance.records_made");
+    REQUIRE(made > 50);
+    // Another scene: the box with its sphere moved off the floor (other geometry, the same
+    // walls). Its records would give the sphere's old shadow to the floor: refused, made anew.
+    std::string other = box;
+    const size_t at = other.find("Translate -0.3 -0.6 0.2");
+    REQUIRE(at != std::string::npos);
+    other.replace(at, 23, "Translate 0.3 0.2 0.2");
+    auto second = render(withFile("r", other));
+    INFO(second.diagnostics);
+    CHECK(second.errors == 0);
+    CHECK(second.diagnostics.find("different scene") != std::string::npos);
+    CHECK(second.stats->get("irradiance.loaded_records") == 0);
+    CHECK(second.stats->get("irradiance.records_made") > 0.8 * made);
+    // The same world seen from elsewhere (the camera moved, outside the world block): read.
+    std::string moved = box;
+    const size_t cam = moved.find("Translate 0 0 3");
+    REQUIRE(cam != std::string::npos);
+    moved.replace(cam, 15, "Translate 0.1 0 3");
+    auto third = render(withFile("r", moved));
+    INFO(third.diagnostics);
+    CHECK(third.errors == 0);
+    CHECK(third.diagnostics.find("different scene") == std::string::npos);
+    CHECK(third.stats->get("irradiance.loaded_records") == made);
+}
+
 TEST_CASE("cached occlusion matches every point's own", "[irradiance][occlusion]") {
     // The floor of the box scene's kind under a sphere, ambient occlusion only.
     auto scene = [](float maxerror) {
@@ -564,8 +602,10 @@ TEST_CASE("\"coordsystem\": records kept in a moving room's own space stay valid
     CHECK(made(room1) > 100);
     CHECK(room2.stats->get("irradiance.loaded_call_records") == made(room1));
     CHECK(made(room2) < 0.05 * made(room1));
-    // World-space records are left behind: the second frame makes them all again.
-    CHECK(world2.stats->get("irradiance.loaded_records") == made(world1));
+    // World-space records are not read for the moved room (its world changed): the second
+    // frame makes them all again.
+    CHECK(world2.stats->get("irradiance.loaded_records") == 0);
+    CHECK(world2.diagnostics.find("different scene") != std::string::npos);
     CHECK(made(world2) > 0.8 * made(world1));
     // And the room looks the same in both frames.
     double sum2 = 0, sum = 0;
