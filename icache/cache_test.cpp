@@ -7,6 +7,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <iterator>
 #include <limits>
 #include <random>
 #include <thread>
@@ -420,6 +421,44 @@ TEST_CASE("cache files round-trip and bad ones are refused", "[icache][file]") {
     CHECK(unchecked.load(path, &error));
     CHECK(unchecked.size() == 100);
     std::filesystem::remove(path);
+}
+
+TEST_CASE("damaged cache files are refused whole, never half read", "[icache][file]") {
+    // A mutation fuzz of the loader: flipped bytes, bytes set anywhere (header included),
+    // truncations and appended bytes. Each load either adds every record or none.
+    Cache cache;
+    for (int i = 0; i < 40; ++i) cache.create(Vec3(float(i) * 0.1f, 0, 0), Vec3(0, 0, 1), 0.0f, halfLitSampler, uint32_t(i));
+    const std::string path = (std::filesystem::temp_directory_path() /
+                              ("icache_fuzz_" + std::to_string(::getpid()) + ".icache")).string();
+    std::string error;
+    REQUIRE(cache.save(path, &error, 42));
+    std::string good;
+    {
+        std::ifstream in(path, std::ios::binary);
+        good.assign(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
+    }
+    std::mt19937 rng(11);
+    size_t refused = 0, whole = 0, partial = 0;
+    for (int round = 0; round < 400; ++round) {
+        std::string bad = good;
+        switch (round % 4) {
+            case 0: bad[rng() % bad.size()] ^= char(1u << (rng() % 8)); break;
+            case 1: bad[rng() % std::min<size_t>(bad.size(), 40)] = char(rng()); break;  // the header
+            case 2: bad.resize(rng() % bad.size()); break;
+            case 3: bad += std::string(1 + rng() % 200, char(rng())); break;
+        }
+        std::ofstream(path, std::ios::binary | std::ios::trunc) << bad;
+        Cache back;
+        const bool ok = back.load(path, &error, 42);
+        if (!ok) ++refused;
+        if (ok && back.size() == cache.size()) ++whole;
+        if (back.size() != 0 && back.size() != cache.size()) ++partial;
+        if (!ok) CHECK(back.size() == 0);
+    }
+    std::filesystem::remove(path);
+    CHECK(partial == 0);
+    CHECK(refused > 350);  // all but a header byte set to the value it had
+    std::printf("cache file mutations: %zu refused, %zu read whole of 400\n", refused, whole);
 }
 
 TEST_CASE("ambient occlusion is cached like irradiance (§3.4)", "[icache][occlusion]") {
