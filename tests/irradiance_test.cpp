@@ -150,24 +150,23 @@ TEST_CASE("a cache file written for another scene is refused; the same scene see
     REQUIRE(first.errors == 0);
     const double made = first.stats->get("irradiance.records_made");
     REQUIRE(made > 50);
-    // Another scene: the box with its sphere moved off the floor (other geometry, the same
-    // walls). Its records would give the sphere's old shadow to the floor: refused, made anew.
-    std::string other = box;
-    const size_t at = other.find("Translate -0.3 -0.6 0.2");
-    REQUIRE(at != std::string::npos);
-    other.replace(at, 23, "Translate 0.3 0.2 0.2");
-    auto second = render(withFile("r", other));
+    // The box with one piece of its RIB text replaced.
+    auto edited = [&](const std::string& from, const std::string& to) {
+        std::string s = box;
+        const size_t at = s.find(from);
+        REQUIRE(at != std::string::npos);
+        return s.replace(at, from.size(), to);
+    };
+    // Another world: the sphere moved inside the world block. Its records would give the
+    // sphere's old shadow to the floor: refused, made anew.
+    auto second = render(withFile("r", edited("Translate -0.3 -0.6 0.2", "Translate 0.3 0.2 0.2")));
     INFO(second.diagnostics);
     CHECK(second.errors == 0);
     CHECK(second.diagnostics.find("different scene") != std::string::npos);
     CHECK(second.stats->get("irradiance.loaded_records") == 0);
     CHECK(second.stats->get("irradiance.records_made") > 0.8 * made);
     // The same world seen from elsewhere (the camera moved, outside the world block): read.
-    std::string moved = box;
-    const size_t cam = moved.find("Translate 0 0 3");
-    REQUIRE(cam != std::string::npos);
-    moved.replace(cam, 15, "Translate 0.1 0 3");
-    auto third = render(withFile("r", moved));
+    auto third = render(withFile("r", edited("Translate 0 0 3", "Translate 0.1 0 3")));
     INFO(third.diagnostics);
     CHECK(third.errors == 0);
     CHECK(third.diagnostics.find("different scene") == std::string::npos);
