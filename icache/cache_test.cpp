@@ -52,6 +52,15 @@ void halfLitSampler(const Vec3& P, const Vec3&, const std::vector<Vec3>& dirs,
 }
 float halfLitE(float x) { return 0.5f * kPi * (1 + x / std::sqrt(x * x + 1)); }
 
+// Records along the floor's x axis, 0.1 apart, under the half-lit plane: what the file tests save.
+void addRowOfRecords(Cache& cache, int n) {
+    for (int i = 0; i < n; ++i) cache.create(Vec3(float(i) * 0.1f, 0, 0), Vec3(0, 0, 1), 0.0f, halfLitSampler, uint32_t(i));
+}
+
+std::string tempCachePath(const std::string& stem) {
+    return (std::filesystem::temp_directory_path() / (stem + std::to_string(::getpid()) + ".icache")).string();
+}
+
 }  // namespace
 
 TEST_CASE("Ward and Tabellion weights vanish at the border of the validity area", "[icache]") {
@@ -372,9 +381,8 @@ TEST_CASE("interpolated irradiance follows the closed form, better with gradient
 
 TEST_CASE("cache files round-trip and bad ones are refused", "[icache][file]") {
     Cache cache;
-    for (int i = 0; i < 100; ++i) cache.create(Vec3(float(i) * 0.1f, 0, 0), Vec3(0, 0, 1), 0.0f, halfLitSampler, uint32_t(i));
-    const std::string path = (std::filesystem::temp_directory_path() /
-                              ("icache_test_" + std::to_string(::getpid()) + ".icache")).string();
+    addRowOfRecords(cache, 100);
+    const std::string path = tempCachePath("icache_test_");
     std::string error;
     REQUIRE(cache.save(path, &error));
     Cache back;
@@ -427,9 +435,8 @@ TEST_CASE("damaged cache files are refused whole, never half read", "[icache][fi
     // A mutation fuzz of the loader: flipped bytes, bytes set anywhere (header included),
     // truncations and appended bytes. Each load either adds every record or none.
     Cache cache;
-    for (int i = 0; i < 40; ++i) cache.create(Vec3(float(i) * 0.1f, 0, 0), Vec3(0, 0, 1), 0.0f, halfLitSampler, uint32_t(i));
-    const std::string path = (std::filesystem::temp_directory_path() /
-                              ("icache_fuzz_" + std::to_string(::getpid()) + ".icache")).string();
+    addRowOfRecords(cache, 40);
+    const std::string path = tempCachePath("icache_fuzz_");
     std::string error;
     REQUIRE(cache.save(path, &error, 42));
     std::string good;
