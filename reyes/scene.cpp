@@ -209,14 +209,16 @@ bool placesOnly(const std::string& name) {
 
 bool SceneBuilder::dispatch(Request& r) {
     if (s_->inWorld && s_->scene && !s_->outer) {
-        WorldHash world{s_->scene->worldKey};
-        world.request(r);
-        s_->scene->worldKey = world.h;
-        if (!placesOnly(r.name)) {
-            WorldHash shape{s_->scene->shapeKey};
-            shape.request(r);
-            s_->scene->shapeKey = shape.h;
-        }
+        // The request's bytes are hashed once, then folded into each key.
+        WorldHash request;
+        request.request(r);
+        auto fold = [&](uint64_t& key) {
+            WorldHash k{key};
+            k.bytes(&request.h, sizeof request.h);
+            key = k.h;
+        };
+        fold(s_->scene->worldKey);
+        if (!placesOnly(r.name)) fold(s_->scene->shapeKey);
     }
     if (s_->inMotion) {
         if (r.name == "MotionEnd") {
