@@ -42,7 +42,7 @@ set -u
 here=$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)
 repo=$(cd "$here/.." && pwd)
 aqsis=${AQSIS_CONFORMANCE:-/work/shared/conformance/aqsis}
-reyes=$repo/build/bin/reyes
+reyes=${REYES:-$repo/build/bin/reyes}   # env REYES: another build's binary (bench/compare_builds.sh)
 imgcompare=$repo/build/bin/imgcompare
 
 out=/tmp/conformance

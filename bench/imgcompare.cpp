@@ -13,6 +13,9 @@
 // stored (premultiplied where there is alpha); alpha itself is not compared. Grey pictures count
 // as R = G = B.
 // --side-by-side writes an 8-bit RGB PNG: OURS | REFERENCE | |difference| x 4.
+// --exact asks whether the two are the same pixels, bit for bit (every channel of an OpenEXR
+// file, AOVs included, at its stored precision; the samples of other formats): it prints
+// "identical" or how many values differ and by how much at most, and exits 0 or 4.
 // Exit status: 0 compared, 1 a picture could not be read or written, 2 bad command line,
 // 3 the pictures differ in size.
 #include <algorithm>
@@ -28,6 +31,9 @@
 #include <tiffio.h>
 
 #include <ImfArray.h>
+#include <ImfChannelList.h>
+#include <ImfFrameBuffer.h>
+#include <ImfInputFile.h>
 #include <ImfRgbaFile.h>
 
 namespace {
@@ -247,12 +253,98 @@ bool writeSideBySide(const char* path, int w, int h, const std::vector<float>& o
 
 }  // namespace
 
+// Every channel of an OpenEXR file as floats (exact for half and float), by name.
+bool readExrChannels(const char* path, int& w, int& h,
+                     std::vector<std::pair<std::string, std::vector<float>>>& channels) {
+    try {
+        Imf::InputFile in(path);
+        const Imath::Box2i dw = in.header().dataWindow();
+        w = dw.max.x - dw.min.x + 1;
+        h = dw.max.y - dw.min.y + 1;
+        Imf::FrameBuffer fb;
+        for (auto it = in.header().channels().begin(); it != in.header().channels().end(); ++it)
+            channels.push_back({it.name(), std::vector<float>(size_t(w) * size_t(h))});
+        for (auto& [name, values] : channels)
+            fb.insert(name, Imf::Slice(Imf::FLOAT,
+                                       reinterpret_cast<char*>(values.data() - dw.min.x - dw.min.y * w),
+                                       sizeof(float), sizeof(float) * size_t(w)));
+        in.setFrameBuffer(fb);
+        in.readPixels(dw.min.y, dw.max.y);
+        return true;
+    } catch (const std::exception& e) {
+        std::fprintf(stderr, "imgcompare: %s: %s\n", path, e.what());
+        return false;
+    }
+}
+
+bool isExr(const char* path) {
+    std::FILE* f = std::fopen(path, "rb");
+    if (!f) return false;
+    unsigned char magic[4] = {};
+    const size_t n = std::fread(magic, 1, 4, f);
+    std::fclose(f);
+    return n == 4 && magic[0] == 0x76 && magic[1] == 0x2f && magic[2] == 0x31 && magic[3] == 0x01;
+}
+
+// --exact: 0 when the pixels are the same bits, 4 when not, 1 unreadable, 3 sizes differ.
+int compareExact(const char* a, const char* b) {
+    std::vector<std::pair<std::string, std::vector<float>>> ca, cb;
+    int wa = 0, ha = 0, wb = 0, hb = 0;
+    if (isExr(a) && isExr(b)) {
+        if (!readExrChannels(a, wa, ha, ca) || !readExrChannels(b, wb, hb, cb)) return 1;
+    } else {
+        Picture pa, pb;
+        if (!readPicture(a, pa) || !readPicture(b, pb)) return 1;
+        wa = pa.w, ha = pa.h, wb = pb.w, hb = pb.h;
+        ca.push_back({"samples", pa.px});
+        cb.push_back({"samples", pb.px});
+    }
+    if (wa != wb || ha != hb) {
+        std::printf("size differs: %dx%d vs %dx%d\n", wa, ha, wb, hb);
+        return 3;
+    }
+    std::vector<std::string> names;
+    size_t differing = 0;
+    double largest = 0;
+    for (const auto& [name, va] : ca) {
+        const std::vector<float>* vb = nullptr;
+        for (const auto& [nb, values] : cb)
+            if (nb == name) vb = &values;
+        if (!vb || vb->size() != va.size()) {
+            names.push_back(name + " (missing)");
+            ++differing;
+            continue;
+        }
+        size_t here = 0;
+        for (size_t i = 0; i < va.size(); ++i)
+            if (std::memcmp(&va[i], &(*vb)[i], sizeof(float)) != 0) {
+                ++here;
+                if (std::isfinite(va[i]) && std::isfinite((*vb)[i]))
+                    largest = std::max(largest, std::fabs(double(va[i]) - double((*vb)[i])));
+            }
+        if (here) names.push_back(name);
+        differing += here;
+    }
+    if (ca.size() != cb.size()) names.push_back("channel count");
+    if (names.empty()) {
+        std::printf("identical\n");
+        return 0;
+    }
+    std::string list;
+    for (const std::string& n : names) list += (list.empty() ? "" : ",") + n;
+    std::printf("%zu values differ (largest %.3g) in %s\n", differing, largest, list.c_str());
+    return 4;
+}
+
 int main(int argc, char** argv) {
     const char* sideBySide = nullptr;
+    bool exact = false;
     std::vector<const char*> files;
     for (int i = 1; i < argc; ++i) {
         if (!std::strcmp(argv[i], "--side-by-side") && i + 1 < argc) {
             sideBySide = argv[++i];
+        } else if (!std::strcmp(argv[i], "--exact")) {
+            exact = true;
         } else if (!std::strcmp(argv[i], "--help") || !std::strcmp(argv[i], "-h")) {
             files.clear();
             break;
@@ -264,10 +356,11 @@ int main(int argc, char** argv) {
         }
     }
     if (files.size() != 2) {
-        std::fprintf(stderr, "usage: imgcompare [--side-by-side OUT.png] OURS REFERENCE\n"
+        std::fprintf(stderr, "usage: imgcompare [--side-by-side OUT.png | --exact] OURS REFERENCE\n"
                              "  prints: rmse8 E  relrmse R  size WxH (exit 3 when the sizes differ)\n");
         return 2;
     }
+    if (exact) return compareExact(files[0], files[1]);
     Picture ours, ref;
     if (!readPicture(files[0], ours) || !readPicture(files[1], ref)) return 1;
     if (ours.w != ref.w || ours.h != ref.h) {

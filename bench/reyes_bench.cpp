@@ -4,6 +4,7 @@
 // moving) — at 1 and 2 threads; the same frame static and all moving; peak memory from
 // 960x540 to 3840x2160; and stand-ins for the three production files Aqsis is timed on.
 //   build/bin/reyes_bench [--quick] [--dir DIR] [--only field|scaling|motion|memory|aqsis]
+//   build/bin/reyes_bench --write-scenes [--quick] [--dir DIR]   (the RIBs only)
 #include <spawn.h>
 #include <sys/resource.h>
 #include <sys/wait.h>
@@ -93,7 +94,7 @@ double loadAverage() {
 }  // namespace
 
 int main(int argc, char** argv) {
-    bool quick = false;
+    bool quick = false, writeOnly = false;
     std::string only;
     fs::path dir = fs::temp_directory_path() / "reyes_bench";
     for (int i = 1; i < argc; ++i) {
@@ -103,21 +104,39 @@ int main(int argc, char** argv) {
             dir = argv[++i];
         else if (!std::strcmp(argv[i], "--only") && i + 1 < argc)
             only = argv[++i];
+        else if (!std::strcmp(argv[i], "--write-scenes"))
+            writeOnly = true;
         else {
             std::fprintf(
                 stderr,
-                "usage: reyes_bench [--quick] [--dir DIR] [--only field|motion|memory|aqsis]\n");
+                "usage: reyes_bench [--quick] [--dir DIR] [--only field|motion|memory|aqsis] "
+                "[--write-scenes]\n");
             return 2;
         }
     }
     fs::create_directories(dir);
+    FieldScene field;
+    if (quick) field.objects = 600;
+    if (writeOnly) {
+        // The scenes alone, for renders outside the benchmark (bench/compare_builds.sh).
+        FieldScene still = field, moving = field;
+        still.movingFraction = 0;
+        moving.movingFraction = 1;
+        for (auto& [name, rib] : std::vector<std::pair<const char*, std::string>>{
+                 {"field.rib", fieldScene(field)},
+                 {"still.rib", fieldScene(still)},
+                 {"moving.rib", fieldScene(moving)},
+                 {"bike.rib", bikeScene()},
+                 {"zoo.rib", zooScene()},
+                 {"shot.rib", shotScene()}})
+            std::printf("%s\n", write(dir, name, rib).c_str());
+        return 0;
+    }
     std::string reyes = (fs::canonical("/proc/self/exe").parent_path() / "reyes").string();
     auto want = [&](const char* part) { return only.empty() || only == part; };
     std::printf("reyes_bench: %s, scenes in %s, load average %.2f at start\n", reyes.c_str(),
                 dir.c_str(), loadAverage());
 
-    FieldScene field;
-    if (quick) field.objects = 600;
     if (want("field")) {
         std::string rib = write(dir, "field.rib", fieldScene(field));
         std::printf(
