@@ -12,6 +12,7 @@
 
 #include "apps/cli.h"
 #include "apps/progress.h"
+#include "reyes/irradiance_driver.h"
 #include "reyes/overrides.h"
 #include "reyes/preview_render.h"
 #include "reyes/renderer.h"
@@ -91,6 +92,10 @@ int run(const Options& opt) {
     RenderSettings settings;
     settings.threads = opt.threads;
     settings.stats = &stats;
+    // The session's irradiance driver: one for every frame of the run (each frame still
+    // begins it from its own Option "icache"; records cross frames through cache files).
+    IrradianceDriver irradiance;
+    settings.irradiance = &irradiance;
     int currentFrame = 0;
     if (bar)
         settings.progress = [&](int done, int total) {

@@ -28,6 +28,16 @@ add_library(reyes_core
     procedural_program.cpp
     quadrics.cpp
     renderer.cpp
+    buckets.cpp
+    grid_services.cpp
+    grid_shading.cpp
+    hit_shading.cpp
+    irradiance_driver.cpp
+    outputs.cpp
+    pass_depths.cpp
+    passes.cpp
+    primitive_binding.cpp
+    render_stats.cpp
     scene.cpp
     teapot.cpp
     search_path.cpp
@@ -49,5 +59,5 @@ target_compile_definitions(reyes_core PRIVATE REYES_VERSION_STRING="${PROJECT_VE
     REYES_SHADER_SOURCE_DIR="${PROJECT_SOURCE_DIR}/shading/shaders")
 
 reyes_add_module_tests(NAME reyes_tests
-    SOURCES stats_test.cpp overrides_test.cpp
+    SOURCES stats_test.cpp overrides_test.cpp passes_test.cpp
     LIBS reyes_core)

@@ -450,7 +450,8 @@ void TraceServices::indirectDiffuse(const ShadeVec* P, const ShadeVec* N, size_t
         {
             RecordTimer timer(ic->times ? &ic->times->totalNs : nullptr);
             inCacheSpace = true;
-            rec = cache->make(Pc, Nc, pixel * space.lengthScale, sampler, seed, 0, req.samples);
+            rec = cache->make(Pc, Nc, pixel * space.lengthScale, sampler, seed, ic->frameTime,
+                              req.samples);
             inCacheSpace = false;
             rec.owner = ic->owner;
             // Neighbour clamping changes only this bucket's own records: others' are read by
@@ -530,7 +531,8 @@ void TraceServices::cachedOcclusion(const ShadeVec* P, const ShadeVec* N, size_t
         const float pixel = ic->pixelSize ? ic->pixelSize(P[i]) : 0.0f;
         RecordTimer timer(ic->times ? &ic->times->totalNs : nullptr);
         icache::Record rec = cache->make(Pc, Nc, pixel * space.lengthScale, sampler,
-                                         pointSeed(P[i], ic->owner ^ 0x0cc1u), 0, req.samples);
+                                         pointSeed(P[i], ic->owner ^ 0x0cc1u), ic->frameTime,
+                                         req.samples);
         rec.owner = ic->owner;
         const uint32_t owner = ic->owner;
         cache->insert(rec, ic->visible, [owner](const icache::Record& r) { return r.owner == owner; });

@@ -107,6 +107,7 @@ struct IrradianceContext {
     std::atomic<uint64_t>* created = nullptr;      ///< counters for --stats
     std::atomic<uint64_t>* interpolated = nullptr;
     RecordTimes* times = nullptr;
+    float frameTime = 0;  ///< what new records' time says: the frame they are made in
 };
 
 class TraceServices : public RayServices {

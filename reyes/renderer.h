@@ -28,6 +28,9 @@ struct RenderSettings {
     /// Every surface shaded by this shader instead of its own (a file path or a name on the
     /// search path); displacement shaders and lights stay. The preview's G-buffer pass.
     std::string surfaceOverride;
+    /// The render session's irradiance driver, which outlives the frame (null: the frame
+    /// makes its own). Each frame begins it anew from its Option "icache".
+    class IrradianceDriver* irradiance = nullptr;
 };
 
 /// Renders `frame` and writes its displays. Problems with the scene are reported to `diag`.

@@ -1,0 +1,134 @@
+// The irradiance driver: everything about a render's irradiance caches that is not the cache
+// itself. It reads Option "icache", owns the first-level caches, the caches of the deeper
+// bounces and of calls with settings of their own, their files, and the owner tags that keep
+// what a bucket sees independent of the threads; it is the one place an IrradianceContext
+// (what a grid's indirectdiffuse() and occlusion() reach) is made.
+//
+// A render session holds one driver for all the frames of a RIB file (RenderSettings::
+// irradiance); each frame begins it anew (Option "icache" may change between frames), so frames
+// stay independent: records cross frames only through cache files. Records carry the frame
+// they were made in (icache::Record::time), what temporal caching (book chapter 6) builds on.
+#pragma once
+
+#include <atomic>
+#include <functional>
+#include <map>
+#include <memory>
+#include <mutex>
+#include <string>
+#include <tuple>
+#include <vector>
+
+#include "icache/cache.h"
+#include "reyes/frame.h"
+#include "reyes/ray_services.h"
+#include "reyes/stats.h"
+#include "ribparse/diagnostics.h"
+
+namespace reyes {
+
+class TextureCache;
+
+/// Option "icache"'s choices about the passes and the hit light (what the renderer asks).
+struct IrradiancePassOptions {
+    bool prepass = true;         ///< "int prepass": fill the cache before the frame (§3.1)
+    bool visibilityPass = true;  ///< "int visibilitypass": records only where seen
+    bool passCulling = true;     ///< "int passculling": each pass culls what the last hid
+    float smoothing = 1.5f;      ///< "float smoothing": the final pass's accuracy eased (§3.1.3)
+    /// "string hitlight" ["baked"|"vertex"]: hemisphere rays' hits read light baked on the
+    /// trace scene; the lattice spacing (negative: that fraction of the scene's diagonal).
+    bool bakedHitLight = false;
+    float hitLightSpacing = 0;
+};
+
+/// Which records a bucket's grid may read, and what it is for.
+struct BucketCacheView {
+    int i = 0, j = 0;        ///< the bucket's column and row
+    bool finalPass = false;  ///< the frame itself (else a pass that only fills the cache)
+    /// The raster footprint of a camera-space step (what minpixels/maxpixels measure).
+    std::function<float(const ShadeVec& cameraP)> pixelSize;
+    /// Null: every point may be seen (no depth pass ran).
+    std::function<bool(const ShadeVec& cameraP)> maybeVisible;
+};
+
+class IrradianceDriver {
+  public:
+    static constexpr int kMaxBounces = 8;
+
+    /// Reads `frame`'s Option "icache", makes its caches empty (or from their file) and
+    /// forgets the previous frame's. Problems with the file are reported to `diag`.
+    void beginFrame(const FrameScene& frame, Diagnostics& diag);
+    /// Writes the caches to Option "icache" "file" when its mode says "w".
+    void save(Diagnostics& diag) const;
+    /// The records the frame's prepass left: from here on the final pass reads them smoothed.
+    void prepassDone();
+
+    const IrradiancePassOptions& passOptions() const { return passes_; }
+    icache::Cache* cache() const { return irradiance_.get(); }  ///< null with "cache" 0
+    icache::Cache* occlusionCache() const { return occlusion_.get(); }
+    int bounces() const { return bounces_; }
+    ShadeVec background() const { return background_; }
+    /// The cache of bounce `level` (1: the second; §4.3.2), made at first use.
+    icache::Cache* bounceCache(int level) const;
+    /// The cache of a call whose own settings (`maxerror`, overrides, what escaping rays
+    /// bring) differ from the frame's; the frame's own cache when they do not.
+    icache::Cache* callCache(bool occlusion, float maxerror, const CacheOverrides& o,
+                             const ShadeVec& background, const std::string& environment) const;
+
+    /// For rays that are not a bucket's: the whole cache visible.
+    IrradianceContext rayContext(TextureCache* textures) const;
+    /// For the grids of one bucket in one pass.
+    IrradianceContext bucketContext(const BucketCacheView& view, TextureCache* textures) const;
+    /// For trace() hits: the finished prepass's records only, never a new one.
+    IrradianceContext hitContext(bool prepassFinished, TextureCache* textures) const;
+
+    /// Counters and times under "irradiance." and "occlusion." (nothing with "cache" 0).
+    void report(Stats& st) const;
+
+  private:
+    // A call cache's settings: what tells two apart, and names its file.
+    struct CallCacheKey {
+        bool occlusion;
+        float accuracy;
+        int weighting;
+        float minPixels, maxPixels;
+        float background[3];
+        std::string environment, space;
+        auto tied() const {
+            return std::tie(occlusion, accuracy, weighting, minPixels, maxPixels, background[0],
+                            background[1], background[2], environment, space);
+        }
+        bool operator<(const CallCacheKey& o) const { return tied() < o.tied(); }
+        /// What its file must have been written for: the same world, or for records in a
+        /// space of their own, the same world placed anywhere.
+        uint64_t sceneKey(const FrameScene& frame) const {
+            return space.empty() ? frame.worldKey : frame.shapeKey;
+        }
+        /// Its cache file: the frame's name and a hash of the settings.
+        std::string file(const std::string& frameFile) const;
+    };
+    std::function<icache::Cache*(bool, float, const CacheOverrides&, const ShadeVec&,
+                                 const std::string&)>
+    callCacheFunction() const;
+
+    const FrameScene* frame_ = nullptr;
+    IrradiancePassOptions passes_;
+    icache::Settings settings_;
+    std::unique_ptr<icache::Cache> irradiance_, occlusion_;
+    int bounces_ = 1;
+    // [0] unused: the first level is irradiance_.
+    mutable std::vector<std::unique_ptr<icache::Cache>> bounceCaches_;
+    mutable std::mutex bounceMutex_;
+    ShadeVec background_{0.0f};
+    std::string file_;
+    bool write_ = false, read_ = false;
+    size_t prepassRecords_ = 0, loadedRecords_ = 0;
+    mutable std::mutex callCachesMutex_;
+    mutable std::map<CallCacheKey, std::unique_ptr<icache::Cache>> callCaches_;
+    mutable size_t loadedCallRecords_ = 0;  // (callCachesMutex_)
+    mutable Diagnostics* diag_ = nullptr;
+    mutable std::atomic<uint64_t> recordsCreated_{0}, recordsInterpolated_{0};
+    mutable RecordTimes recordTimes_;  // first-level records, every pass
+};
+
+}  // namespace reyes
