@@ -156,6 +156,9 @@ class FrameRenderer : public RayProvider, public HitShader {
     // grid_shading.cpp
     std::shared_ptr<ShadedGrid> shade(DicedGrid& diced, const PrimState& prim, uint64_t key,
                                       const Bucket& bucket);
+    void runShaders(DicedGrid& d, const PrimState& prim, std::vector<Vec3>& Pobj,
+                    const Bucket& bucket, bool geometryOnly, ShadingGrid& g);
+    void collectAovs(ShadingGrid& g, ShadedGrid& s);
     /// The irradiance cache's view for a grid of bucket `b` in this pass.
     IrradianceContext irradianceFor(const Bucket& b) const;
 

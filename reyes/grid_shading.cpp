@@ -1,3 +1,7 @@
+// A diced grid becomes a shaded grid in named steps: its geometry in camera space, its
+// primitive variables, the shaders (displacement, surface, atmosphere) with what they move,
+// the AOVs, the times it moves through and its raster positions then, and the micropolygons
+// the hider may skip.
 #include "reyes/frame_renderer.h"
 
 #include <algorithm>
@@ -6,44 +10,44 @@
 
 namespace reyes {
 
-std::shared_ptr<ShadedGrid> FrameRenderer::shade(DicedGrid& d, const PrimState& prim,
-                                                 uint64_t key, const Bucket& bucket) {
+namespace {
+
+// Object-space positions at time t, between deformation keys.
+void positionsAt(const DicedGrid& d, float t, std::vector<Vec3>& out) {
     const size_t n = d.count();
-    const float open = camera_.shutterOpen(), close = camera_.shutterClose();
-    // Object-space positions at time t, between deformation keys.
-    auto positionsAt = [&](float t, std::vector<Vec3>& out) {
-        const auto& kt = d.keyTimes;
-        if (kt.size() <= 1 || t <= kt.front()) {
-            out = d.P.front();
-            return;
-        }
-        if (t >= kt.back()) {
-            out = d.P.back();
-            return;
-        }
-        size_t k = size_t(std::upper_bound(kt.begin(), kt.end(), t) - kt.begin()) - 1;
-        float f = (t - kt[k]) / (kt[k + 1] - kt[k]);
-        out.resize(n);
-        for (size_t i = 0; i < n; ++i) out[i] = d.P[k][i] + (d.P[k + 1][i] - d.P[k][i]) * f;
-    };
-    ShadingGrid g;
+    const auto& kt = d.keyTimes;
+    if (kt.size() <= 1 || t <= kt.front()) {
+        out = d.P.front();
+        return;
+    }
+    if (t >= kt.back()) {
+        out = d.P.back();
+        return;
+    }
+    size_t k = size_t(std::upper_bound(kt.begin(), kt.end(), t) - kt.begin()) - 1;
+    float f = (t - kt[k]) / (kt[k + 1] - kt[k]);
+    out.resize(n);
+    for (size_t i = 0; i < n; ++i) out[i] = d.P[k][i] + (d.P[k + 1][i] - d.P[k][i]) * f;
+}
+
+// The grid at shutter open in camera space: positions, derivatives, true and shading normals
+// (turned round where the primitive's handedness says so), I, and the surface parameters.
+// `geometryOnly`: where the surface is and which way it faces (Sides 1), not its derivatives
+// or shading normals (the visibility pass without displacement).
+void cameraSpaceGeometry(const DicedGrid& d, const PrimState& prim, const std::vector<Vec3>& Pobj,
+                         bool perspective, bool geometryOnly, ShadingGrid& g) {
+    const size_t n = d.count();
+    const Mat4& M = prim.open;
     g.nu = d.nu;
     g.nv = d.nv;
-    std::vector<Vec3> Pobj;
-    positionsAt(open, Pobj);
-    const Mat4& M = prim.open;
     g.P.resize(n);
     g.Ng.resize(n);
     g.N.resize(n);
     g.dPdu.resize(n);
     g.dPdv.resize(n);
     g.I.resize(n);
-    bool perspective = camera_.perspective();
     Mat4 normalMatrix = glm::transpose(prim.openInverse);
     float flip = prim.flip ? -1.0f : 1.0f;
-    // The visibility pass without displacement needs where the surface is and which way
-    // it faces (Sides 1), not its derivatives or shading normals.
-    const bool geometryOnly = !pass_.shadesSurfaces && !prim.displacement;
     for (size_t i = 0; i < n; ++i) {
         g.P[i] = transformPoint(M, Pobj[i]);
         if (!geometryOnly) {
@@ -82,7 +86,14 @@ std::shared_ptr<ShadedGrid> FrameRenderer::shade(DicedGrid& d, const PrimState& 
     g.v = d.v;
     g.du = d.du;
     g.dv = d.dv;
-    // The diced grid is done with once shaded: its values move over rather than copy.
+}
+
+// The primitive variables, moved over from the diced grid (done with once shaded), in camera
+// space where they are geometric; Ci and Oi to start from.
+void takePrimitiveVariables(DicedGrid& d, const PrimState& prim, bool geometryOnly, ShadingGrid& g) {
+    const size_t n = d.count();
+    const Mat4& M = prim.open;
+    const Mat4 normalMatrix = glm::transpose(prim.openInverse);
     if (d.s.size() == n) g.s = std::move(d.s); else g.s.assign(n, 0.0f);
     if (d.t.size() == n) g.t = std::move(d.t); else g.t.assign(n, 0.0f);
     if (d.Cs.size() == n) g.Cs = std::move(d.Cs); else g.Cs.assign(n, prim.attrs->color);
@@ -115,6 +126,182 @@ std::shared_ptr<ShadedGrid> FrameRenderer::shade(DicedGrid& d, const PrimState& 
     g.Oi.assign(n, Vec3(1.0f));
     g.surface = d.disk.empty();  // RiPoints' grids are separate disks
     g.flipCalculatedNormals = prim.flipCalculatedNormals;
+}
+
+// The times a grid's raster positions are taken at: shutter open, the transformation's and
+// deformation's keys inside the shutter, and close when it moves.
+std::vector<float> motionTimes(const DicedGrid& d, const PrimState& prim, const std::vector<Vec3>& Pobj,
+                               const Camera& camera) {
+    const float open = camera.shutterOpen(), close = camera.shutterClose();
+    std::vector<float> times{open};
+    if (close > open) {
+        for (float t : prim.objectToCamera.times())
+            if (t > open && t < close) times.push_back(t);
+        for (float t : d.keyTimes)
+            if (t > open && t < close) times.push_back(t);
+        bool moves = prim.objectToCamera.moving() || d.keyTimes.size() > 1;
+        if (moves) times.push_back(close);
+        std::sort(times.begin(), times.end());
+        times.erase(std::unique(times.begin(), times.end()), times.end());
+        if (prim.objectToCamera.moving()) {
+            // Rotations are not linear, nor is perspective when depth changes: subdivide such
+            // segments so that micropolygons follow the arc. A translation at about constant
+            // depth moves raster positions linearly and needs no more than its ends.
+            const Vec3 probe = Pobj.empty() ? Vec3(0.0f) : Pobj[Pobj.size() / 2];
+            std::vector<float> fine;
+            for (size_t k = 0; k + 1 < times.size(); ++k) {
+                Mat4 a = prim.objectToCamera.at(times[k]), b = prim.objectToCamera.at(times[k + 1]);
+                float change = 0, scale = 0;
+                for (int c = 0; c < 3; ++c)
+                    for (int r = 0; r < 3; ++r) {
+                        change = std::max(change, std::fabs(a[c][r] - b[c][r]));
+                        scale = std::max(scale, std::fabs(a[c][r]));
+                    }
+                float za = transformPoint(a, probe).z, zb = transformPoint(b, probe).z;
+                bool linear =
+                    change <= 1e-5f * scale && camera.perspective()
+                        ? std::fabs(za - zb) <=
+                              0.01f * std::max(1e-6f, std::min(std::fabs(za), std::fabs(zb)))
+                        : change <= 1e-5f * scale;
+                int parts = linear ? 1 : 4;
+                for (int q = 0; q < parts; ++q)
+                    fine.push_back(times[k] + (times[k + 1] - times[k]) * float(q) / float(parts));
+            }
+            fine.push_back(times.back());
+            times = fine;
+        }
+    }
+    return times;
+}
+
+// Raster positions at every motion time (transform samples and deformation keys), the grid's
+// raster bound and depth range; `behind`: the vertices before the eye plane at some time.
+void rasterPositions(const DicedGrid& d, const PrimState& prim, const std::vector<Vec3>& Pobj,
+                     const std::vector<float>& times, const Camera& camera, ShadedGrid& s,
+                     std::vector<uint8_t>& behind) {
+    const size_t n = d.count();
+    const Mat4& M = prim.open;
+    s.times = times;
+    s.pos.resize(times.size() * n);
+    s.zmin = kInfinity;
+    s.zmax = -kInfinity;
+    std::vector<Vec3> Pt;
+    for (size_t k = 0; k < times.size(); ++k) {
+        Mat4 Mt = k == 0 ? M : prim.objectToCamera.at(times[k]);
+        if (k == 0)
+            Pt = Pobj;
+        else
+            positionsAt(d, times[k], Pt);
+        for (size_t i = 0; i < n; ++i) {
+            Vec3 pc = transformPoint(Mt, Pt[i]);
+            // Between the eye plane and the near clipping plane: projected; the samples clip.
+            if (pc.z < camera.eyePlane()) {
+                behind[i] = 1;
+                s.pos[k * n + i] = Vec3(0, 0, pc.z);
+                continue;
+            }
+            Vec3 r = camera.toRaster(pc);
+            s.pos[k * n + i] = r;
+            s.bound.extend(Vec2(r));
+            s.zmin = std::min(s.zmin, r.z);
+            s.zmax = std::max(s.zmax, r.z);
+        }
+    }
+}
+
+// Micropolygons to skip: left out by the surface, behind the eye, or facing away under
+// Sides 1; of a CSG solid's, which face away (where a ray leaves the solid).
+void cullMicropolygons(const DicedGrid& d, const PrimState& prim, const ShadingGrid& g,
+                       const std::vector<uint8_t>& behind, ShadedGrid& s) {
+    s.skip = d.skip.size() == size_t(d.nu) * size_t(d.nv)
+                 ? d.skip
+                 : std::vector<uint8_t>(size_t(d.nu) * size_t(d.nv), 0);
+    s.disk = d.disk;
+    bool oneSided = prim.attrs->sides == 1;
+    // A CSG solid's surfaces are all kept: which face is seen depends on the other solids;
+    // facing away, a micropolygon is where a ray leaves the solid.
+    s.csg = prim.attrs->csgSolid;
+    if (s.csg >= 0) {
+        s.back.assign(s.skip.size(), 0);
+        for (int j = 0; j < d.nv; ++j)
+            for (int i = 0; i < d.nu; ++i) {
+                size_t v00 = d.index(i, j), v10 = d.index(i + 1, j), v01 = d.index(i, j + 1),
+                       v11 = d.index(i + 1, j + 1);
+                Vec3 nrm = g.Ng[v00] + g.Ng[v10] + g.Ng[v01] + g.Ng[v11];
+                Vec3 eye = g.I[v00] + g.I[v10] + g.I[v01] + g.I[v11];
+                s.back[size_t(j) * size_t(d.nu) + size_t(i)] = glm::dot(nrm, eye) > 0;
+            }
+        oneSided = false;
+    }
+    for (int j = 0; j < d.nv; ++j)
+        for (int i = 0; i < d.nu; ++i) {
+            size_t v00 = d.index(i, j), v10 = d.index(i + 1, j), v01 = d.index(i, j + 1),
+                   v11 = d.index(i + 1, j + 1);
+            uint8_t& skip = s.skip[size_t(j) * size_t(d.nu) + size_t(i)];
+            if (skip) continue;
+            if (behind[v00] || behind[v10] || behind[v01] || behind[v11]) {
+                skip = 1;
+                continue;
+            }
+            if (oneSided) {
+                Vec3 nrm = g.Ng[v00] + g.Ng[v10] + g.Ng[v01] + g.Ng[v11];
+                Vec3 eye = g.I[v00] + g.I[v10] + g.I[v01] + g.I[v11];
+                if (glm::dot(nrm, eye) > 0) skip = 1;
+            }
+        }
+}
+
+}  // namespace
+
+std::shared_ptr<ShadedGrid> FrameRenderer::shade(DicedGrid& d, const PrimState& prim,
+                                                 uint64_t key, const Bucket& bucket) {
+    const size_t n = d.count();
+    std::vector<Vec3> Pobj;
+    positionsAt(d, camera_.shutterOpen(), Pobj);
+    // The visibility pass without displacement needs only where the surface is.
+    const bool geometryOnly = !pass_.shadesSurfaces && !prim.displacement;
+    ShadingGrid g;
+    cameraSpaceGeometry(d, prim, Pobj, camera_.perspective(), geometryOnly, g);
+    takePrimitiveVariables(d, prim, geometryOnly, g);
+    runShaders(d, prim, Pobj, bucket, geometryOnly, g);
+
+    auto out = std::make_shared<ShadedGrid>();
+    ShadedGrid& s = *out;
+    s.nu = d.nu;
+    s.nv = d.nv;
+    s.key = key;
+    s.smooth = prim.attrs->smoothShading;
+    s.matte = prim.attrs->matte;
+    s.C = std::move(g.Ci);
+    s.O = std::move(g.Oi);
+    s.opaque = std::all_of(s.O.begin(), s.O.end(),
+                           [](const Vec3& o) { return o.x >= 1 && o.y >= 1 && o.z >= 1; });
+    if (d.trimmable && prim.trim) {
+        s.trim = prim.trim;
+        s.uv.resize(n);
+        for (size_t i = 0; i < n; ++i) s.uv[i] = Vec2(d.u[i], d.v[i]);
+    }
+    collectAovs(g, s);
+    std::vector<uint8_t> behind(n, 0);
+    rasterPositions(d, prim, Pobj, motionTimes(d, prim, Pobj, camera_), camera_, s, behind);
+    cullMicropolygons(d, prim, g, behind, s);
+    if (camera_.depthOfField()) {
+        float r = camera_.maxCoc(s.zmin, s.zmax);
+        s.bound.min -= Vec2(r, r * camera_.cocAspect());
+        s.bound.max += Vec2(r, r * camera_.cocAspect());
+    }
+    prepareForSampling(s, camera_);
+    return out;
+}
+
+// The shaders of the pass: displacement (which moves P and every motion key with it), the
+// surface shader (which may move P too), emission of area lights, the atmosphere.
+void FrameRenderer::runShaders(DicedGrid& d, const PrimState& prim, std::vector<Vec3>& Pobj,
+                               const Bucket& bucket, bool geometryOnly, ShadingGrid& g) {
+    const size_t n = d.count();
+    const Mat4& M = prim.open;
+    const float open = camera_.shutterOpen();
+    const bool perspective = camera_.perspective();
     // The visibility pass runs no surface shaders: without displacement, nothing to serve.
     std::optional<GridServices> services;
     IrradianceContext irradiance;
@@ -185,24 +372,11 @@ std::shared_ptr<ShadedGrid> FrameRenderer::shade(DicedGrid& d, const PrimState& 
         // The atmosphere between the eye and the surface changes what the surface sends.
         if (prim.atmosphere) prim.atmosphere->run(g, *services);
     }
+}
 
-    auto out = std::make_shared<ShadedGrid>();
-    ShadedGrid& s = *out;
-    s.nu = d.nu;
-    s.nv = d.nv;
-    s.key = key;
-    s.smooth = prim.attrs->smoothShading;
-    s.matte = prim.attrs->matte;
-    s.C = std::move(g.Ci);
-    s.O = std::move(g.Oi);
-    s.opaque = std::all_of(s.O.begin(), s.O.end(),
-                           [](const Vec3& o) { return o.x >= 1 && o.y >= 1 && o.z >= 1; });
-    if (d.trimmable && prim.trim) {
-        s.trim = prim.trim;
-        s.uv.resize(n);
-        for (size_t i = 0; i < n; ++i) s.uv[i] = Vec2(d.u[i], d.v[i]);
-    }
-    // AOV values per vertex, from shader outputs, primitive variables or standard variables.
+// AOV values per vertex, from shader outputs, primitive variables or standard variables.
+void FrameRenderer::collectAovs(ShadingGrid& g, ShadedGrid& s) {
+    const size_t n = g.count();
     s.aovSize = aovSize_;
     if (aovSize_) {
         s.aov.assign(n * size_t(aovSize_), 0.0f);
@@ -262,117 +436,6 @@ std::shared_ptr<ShadedGrid> FrameRenderer::shade(DicedGrid& d, const PrimState& 
                          SourceLoc{});
         }
     }
-    // Raster positions at every motion time: transform samples and deformation keys.
-    std::vector<float> times{open};
-    if (close > open) {
-        for (float t : prim.objectToCamera.times())
-            if (t > open && t < close) times.push_back(t);
-        for (float t : d.keyTimes)
-            if (t > open && t < close) times.push_back(t);
-        bool moves = prim.objectToCamera.moving() || d.keyTimes.size() > 1;
-        if (moves) times.push_back(close);
-        std::sort(times.begin(), times.end());
-        times.erase(std::unique(times.begin(), times.end()), times.end());
-        if (prim.objectToCamera.moving()) {
-            // Rotations are not linear, nor is perspective when depth changes: subdivide such
-            // segments so that micropolygons follow the arc. A translation at about constant
-            // depth moves raster positions linearly and needs no more than its ends.
-            const Vec3 probe = Pobj.empty() ? Vec3(0.0f) : Pobj[Pobj.size() / 2];
-            std::vector<float> fine;
-            for (size_t k = 0; k + 1 < times.size(); ++k) {
-                Mat4 a = prim.objectToCamera.at(times[k]), b = prim.objectToCamera.at(times[k + 1]);
-                float change = 0, scale = 0;
-                for (int c = 0; c < 3; ++c)
-                    for (int r = 0; r < 3; ++r) {
-                        change = std::max(change, std::fabs(a[c][r] - b[c][r]));
-                        scale = std::max(scale, std::fabs(a[c][r]));
-                    }
-                float za = transformPoint(a, probe).z, zb = transformPoint(b, probe).z;
-                bool linear =
-                    change <= 1e-5f * scale && camera_.perspective()
-                        ? std::fabs(za - zb) <=
-                              0.01f * std::max(1e-6f, std::min(std::fabs(za), std::fabs(zb)))
-                        : change <= 1e-5f * scale;
-                int parts = linear ? 1 : 4;
-                for (int q = 0; q < parts; ++q)
-                    fine.push_back(times[k] + (times[k + 1] - times[k]) * float(q) / float(parts));
-            }
-            fine.push_back(times.back());
-            times = fine;
-        }
-    }
-    s.times = times;
-    s.pos.resize(times.size() * n);
-    s.zmin = kInfinity;
-    s.zmax = -kInfinity;
-    std::vector<uint8_t> behind(n, 0);
-    std::vector<Vec3> Pt;
-    for (size_t k = 0; k < times.size(); ++k) {
-        Mat4 Mt = k == 0 ? M : prim.objectToCamera.at(times[k]);
-        if (k == 0)
-            Pt = Pobj;
-        else
-            positionsAt(times[k], Pt);
-        for (size_t i = 0; i < n; ++i) {
-            Vec3 pc = transformPoint(Mt, Pt[i]);
-            // Between the eye plane and the near clipping plane: projected; the samples clip.
-            if (pc.z < camera_.eyePlane()) {
-                behind[i] = 1;
-                s.pos[k * n + i] = Vec3(0, 0, pc.z);
-                continue;
-            }
-            Vec3 r = camera_.toRaster(pc);
-            s.pos[k * n + i] = r;
-            s.bound.extend(Vec2(r));
-            s.zmin = std::min(s.zmin, r.z);
-            s.zmax = std::max(s.zmax, r.z);
-        }
-    }
-    // Micropolygons to skip: left out by the surface, behind the eye, or facing away under
-    // Sides 1.
-    s.skip = d.skip.size() == size_t(d.nu) * size_t(d.nv)
-                 ? d.skip
-                 : std::vector<uint8_t>(size_t(d.nu) * size_t(d.nv), 0);
-    s.disk = d.disk;
-    bool oneSided = prim.attrs->sides == 1;
-    // A CSG solid's surfaces are all kept: which face is seen depends on the other solids;
-    // facing away, a micropolygon is where a ray leaves the solid.
-    s.csg = prim.attrs->csgSolid;
-    if (s.csg >= 0) {
-        s.back.assign(s.skip.size(), 0);
-        for (int j = 0; j < d.nv; ++j)
-            for (int i = 0; i < d.nu; ++i) {
-                size_t v00 = d.index(i, j), v10 = d.index(i + 1, j), v01 = d.index(i, j + 1),
-                       v11 = d.index(i + 1, j + 1);
-                Vec3 nrm = g.Ng[v00] + g.Ng[v10] + g.Ng[v01] + g.Ng[v11];
-                Vec3 eye = g.I[v00] + g.I[v10] + g.I[v01] + g.I[v11];
-                s.back[size_t(j) * size_t(d.nu) + size_t(i)] = glm::dot(nrm, eye) > 0;
-            }
-        oneSided = false;
-    }
-    for (int j = 0; j < d.nv; ++j)
-        for (int i = 0; i < d.nu; ++i) {
-            size_t v00 = d.index(i, j), v10 = d.index(i + 1, j), v01 = d.index(i, j + 1),
-                   v11 = d.index(i + 1, j + 1);
-            uint8_t& skip = s.skip[size_t(j) * size_t(d.nu) + size_t(i)];
-            if (skip) continue;
-            if (behind[v00] || behind[v10] || behind[v01] || behind[v11]) {
-                skip = 1;
-                continue;
-            }
-            if (oneSided) {
-                Vec3 nrm = g.Ng[v00] + g.Ng[v10] + g.Ng[v01] + g.Ng[v11];
-                Vec3 eye = g.I[v00] + g.I[v10] + g.I[v01] + g.I[v11];
-                if (glm::dot(nrm, eye) > 0) skip = 1;
-            }
-        }
-    if (camera_.depthOfField()) {
-        float r = camera_.maxCoc(s.zmin, s.zmax);
-        s.bound.min -= Vec2(r, r * camera_.cocAspect());
-        s.bound.max += Vec2(r, r * camera_.cocAspect());
-    }
-    prepareForSampling(s, camera_);
-    return out;
 }
 
 IrradianceContext FrameRenderer::irradianceFor(const Bucket& b) const {
