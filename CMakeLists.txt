@@ -33,6 +33,7 @@ endif()
 include(cmake/ReyesDependencies.cmake)
 include(cmake/ReyesTesting.cmake)
 
+add_subdirectory(util)
 add_subdirectory(ribparse)
 add_subdirectory(shading)
 add_subdirectory(raytrace)

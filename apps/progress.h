@@ -4,7 +4,7 @@
 #include <cstdio>
 #include <string>
 
-#include "reyes/stats.h"
+#include "util/stats.h"
 
 namespace reyes {
 

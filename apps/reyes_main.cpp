@@ -17,7 +17,7 @@
 #include "reyes/preview_render.h"
 #include "reyes/renderer.h"
 #include "reyes/scene.h"
-#include "reyes/stats.h"
+#include "util/stats.h"
 
 #include <tbb/global_control.h>
 #include "ribparse/ribparse.h"

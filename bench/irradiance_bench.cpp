@@ -25,7 +25,7 @@
 #include "reyes/image.h"
 #include "reyes/renderer.h"
 #include "reyes/scene.h"
-#include "reyes/stats.h"
+#include "util/stats.h"
 #include "ribparse/ribparse.h"
 
 namespace {

@@ -11,7 +11,7 @@
 #include <random>
 #include <string>
 
-#include "reyes/stats.h"
+#include "util/stats.h"
 #include "ribparse/ribparse.h"
 
 using namespace reyes;

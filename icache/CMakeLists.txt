@@ -7,7 +7,7 @@ add_library(icache
     record.cpp
 )
 target_include_directories(icache PUBLIC ${PROJECT_SOURCE_DIR})
-target_link_libraries(icache PUBLIC glm::glm PRIVATE ZLIB::ZLIB)
+target_link_libraries(icache PUBLIC util glm::glm PRIVATE ZLIB::ZLIB)
 
 reyes_add_module_tests(NAME icache_tests
     SOURCES cache_test.cpp hemisphere_test.cpp

@@ -15,12 +15,13 @@
 
 #include "icache/cache.h"
 #include "icache/occlusion.h"
+#include "util/constants.h"
 
 using namespace icache;
+using reyes::kPi;
 
 namespace {
 
-constexpr float kPi = 3.14159265358979f;
 const float kInf = std::numeric_limits<float>::infinity();
 
 Record recordAt(Vec3 p, float R, Vec3 n = Vec3(0, 0, 1)) {

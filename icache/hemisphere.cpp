@@ -4,22 +4,18 @@
 #include <cmath>
 #include <limits>
 
+#include "util/constants.h"
+#include "util/hash.h"
+
 namespace icache {
+
+using reyes::kPi;
 
 namespace {
 
-constexpr float kPi = 3.14159265358979f;
-
 // A small counter-based generator: the jitter of cell c of a record depends only on the seed.
-inline uint32_t hash(uint32_t h) {
-    h ^= h >> 16;
-    h *= 0x7feb352du;
-    h ^= h >> 15;
-    h *= 0x846ca68bu;
-    h ^= h >> 16;
-    return h;
-}
-inline float unit(uint32_t bits) { return float(bits >> 8) * (1.0f / 16777216.0f); }
+inline uint32_t hash(uint32_t h) { return reyes::hash32(h); }
+inline float unit(uint32_t bits) { return reyes::unitFloat(bits); }
 
 // The mean of tan(theta) over row j, whose sin^2(theta) is uniform in [j/M, (j+1)/M] under
 // cosine-weighted sampling: the integral of sqrt(x / (1 - x)) is asin(sqrt x) - sqrt(x (1-x)).

@@ -6,12 +6,13 @@
 #include <limits>
 
 #include "icache/hemisphere.h"
+#include "util/constants.h"
 
 using namespace icache;
+using reyes::kPi;
 
 namespace {
 
-constexpr float kPi = 3.14159265358979f;
 const float kInf = std::numeric_limits<float>::infinity();
 
 // Samples an environment f(origin, direction) -> (L, r) over one stratified hemisphere.

@@ -9,7 +9,7 @@ add_library(preview
     view.cpp
 )
 target_include_directories(preview PUBLIC ${PROJECT_SOURCE_DIR})
-target_link_libraries(preview PUBLIC icache glm::glm PRIVATE TBB::tbb OpenGL::OpenGL OpenGL::EGL)
+target_link_libraries(preview PUBLIC util icache glm::glm PRIVATE TBB::tbb OpenGL::OpenGL OpenGL::EGL)
 
 reyes_add_module_tests(NAME preview_tests
     SOURCES splat_test.cpp

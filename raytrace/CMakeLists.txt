@@ -3,7 +3,7 @@ add_library(raytrace
     scene.cpp
 )
 target_include_directories(raytrace PUBLIC ${PROJECT_SOURCE_DIR})
-target_link_libraries(raytrace PUBLIC glm::glm PRIVATE embree TBB::tbb)
+target_link_libraries(raytrace PUBLIC util glm::glm PRIVATE embree TBB::tbb)
 
 reyes_add_module_tests(NAME raytrace_tests
     SOURCES scene_test.cpp

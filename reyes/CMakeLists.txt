@@ -43,7 +43,6 @@ add_library(reyes_core
     search_path.cpp
     shader_library.cpp
     shader_layers.cpp
-    stats.cpp
     subdiv.cpp
     preview_render.cpp
     ray_services.cpp
@@ -59,5 +58,5 @@ target_compile_definitions(reyes_core PRIVATE REYES_VERSION_STRING="${PROJECT_VE
     REYES_SHADER_SOURCE_DIR="${PROJECT_SOURCE_DIR}/shading/shaders")
 
 reyes_add_module_tests(NAME reyes_tests
-    SOURCES stats_test.cpp overrides_test.cpp passes_test.cpp
+    SOURCES overrides_test.cpp passes_test.cpp
     LIBS reyes_core)

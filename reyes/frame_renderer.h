@@ -38,6 +38,7 @@
 #include "reyes/trace_scene.h"
 #include "reyes/vertex_radiance.h"
 #include "shading/texture.h"
+#include "util/hash.h"
 
 namespace reyes {
 
@@ -93,16 +94,6 @@ struct Bucket {
     std::atomic<int> waiting{0};  // unfinished neighbours above and to the left
     std::atomic<bool> done{false};
 };
-
-// The keys that order and seed everything: a child's from its parent's (deterministic
-// whatever the threads).
-inline uint64_t mixKey(uint64_t parent, uint64_t child) {
-    uint64_t h = parent ^ (child + 0x9e3779b97f4a7c15ull + (parent << 6) + (parent >> 2));
-    h ^= h >> 33;
-    h *= 0xff51afd7ed558ccdull;
-    h ^= h >> 33;
-    return h;
-}
 
 class FrameRenderer : public RayProvider, public HitShader {
   public:

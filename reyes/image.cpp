@@ -27,6 +27,7 @@
 #include <tbb/parallel_for.h>
 
 #include "reyes/ocio_config.h"  // kShippedOcioConfig, generated from ocio_config.ocio
+#include "util/hash.h"
 
 namespace reyes {
 
@@ -54,12 +55,7 @@ namespace {
 // Per-pixel noise in [-1, 1), the same for a pixel whatever the thread or bucket.
 float ditherNoise(int x, int y, int c) {
     uint32_t h = uint32_t(x) * 0x8da6b343u ^ uint32_t(y) * 0xd8163841u ^ uint32_t(c) * 0xcb1ab31fu;
-    h ^= h >> 16;
-    h *= 0x7feb352du;
-    h ^= h >> 15;
-    h *= 0x846ca68bu;
-    h ^= h >> 16;
-    return float(h >> 8) * (2.0f / 16777216.0f) - 1.0f;
+    return float(hash32(h) >> 8) * (2.0f / 16777216.0f) - 1.0f;
 }
 
 float expose(float v, const RenderOptions& o) {

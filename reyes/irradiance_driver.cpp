@@ -7,6 +7,7 @@
 
 #include "reyes/image.h"
 #include "reyes/renderer.h"
+#include "util/hash.h"
 
 namespace reyes {
 
@@ -42,9 +43,9 @@ std::string IrradianceDriver::CallCacheKey::file(const std::string& frameFile) c
     std::snprintf(text, sizeof text, "%d %.9g %d %.9g %.9g %.9g %.9g %.9g ", occlusion ? 1 : 0,
                   double(accuracy), weighting, double(minPixels), double(maxPixels),
                   double(background[0]), double(background[1]), double(background[2]));
-    uint64_t h = 1469598103934665603ull;  // FNV-1a
+    uint64_t h = kKeyBasis;
     for (const std::string& part : {std::string(text), environment, std::string("|"), space})
-        for (unsigned char c : part) h = (h ^ c) * 1099511628211ull;
+        h = fnv1a(part, h);
     char suffix[32];
     std::snprintf(suffix, sizeof suffix, ".%016llx", static_cast<unsigned long long>(h));
     return frameFile + suffix;

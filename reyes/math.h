@@ -10,6 +10,8 @@
 
 #include <glm/glm.hpp>
 
+#include "util/constants.h"
+
 namespace reyes {
 
 using Vec2 = glm::vec2;
@@ -17,8 +19,6 @@ using Vec3 = glm::vec3;
 using Vec4 = glm::vec4;
 using Mat4 = glm::mat4;  // column vectors: p' = M * p (RIB's row-major rows are GLM's columns)
 
-constexpr float kInfinity = std::numeric_limits<float>::infinity();
-constexpr float kPi = 3.14159265358979323846f;
 
 inline float radians(float degrees) { return degrees * (kPi / 180.0f); }
 

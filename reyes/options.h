@@ -8,7 +8,7 @@
 
 #include "reyes/math.h"
 #include "ribparse/params.h"
-#include "ribparse/diagnostics.h"
+#include "util/diagnostics.h"
 
 namespace reyes {
 

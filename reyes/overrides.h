@@ -6,7 +6,7 @@
 #include <set>
 #include <string>
 
-#include "ribparse/diagnostics.h"
+#include "util/diagnostics.h"
 #include "ribparse/ri.h"
 
 namespace reyes {

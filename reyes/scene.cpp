@@ -19,6 +19,7 @@
 #include "shading/texture.h"
 #include "reyes/subdiv.h"
 #include "reyes/teapot.h"
+#include "util/hash.h"
 
 namespace reyes {
 
@@ -172,11 +173,8 @@ namespace {
 
 // FNV-1a, 64 bits, over the bytes of a world-block request.
 struct WorldHash {
-    uint64_t h = 1469598103934665603ull;
-    void bytes(const void* p, size_t n) {
-        const auto* b = static_cast<const unsigned char*>(p);
-        for (size_t i = 0; i < n; ++i) h = (h ^ b[i]) * 1099511628211ull;
-    }
+    uint64_t h = kKeyBasis;
+    void bytes(const void* p, size_t n) { h = fnv1a(std::string_view(static_cast<const char*>(p), n), h); }
     void text(const std::string& s) {
         const uint64_t n = s.size();
         bytes(&n, sizeof n);
@@ -342,7 +340,7 @@ void SceneBuilder::WorldBegin() {
     s_->scene->worldToCamera = s_->worldToCamera;
     s_->scene->frameNumber = s_->frame;
     s_->scene->lights = s_->lights;
-    s_->scene->worldKey = s_->scene->shapeKey = 1469598103934665603ull;  // FNV-1a's offset basis
+    s_->scene->worldKey = s_->scene->shapeKey = kKeyBasis;
     s_->spaceStack.emplace_back(s_->spaceStack.back());
     s_->spaceStack.back()["world"] = s_->worldToCamera;
 }

@@ -5,7 +5,7 @@
 #include <string>
 #include <vector>
 
-#include "ribparse/diagnostics.h"
+#include "util/diagnostics.h"
 
 namespace reyes {
 

@@ -11,7 +11,7 @@
 #include <string>
 
 #include "reyes/attributes.h"
-#include "ribparse/diagnostics.h"
+#include "util/diagnostics.h"
 #include "shading/compiler.h"
 #include "shading/shading.h"
 

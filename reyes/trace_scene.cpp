@@ -9,7 +9,7 @@
 #include <tuple>
 
 #include "reyes/nurbs.h"
-#include "reyes/stats.h"
+#include "util/stats.h"
 
 namespace reyes {
 

@@ -2,7 +2,6 @@ add_library(ribparse
     c_binding.cpp
     conditional.cpp
     declarations.cpp
-    diagnostics.cpp
     lexer.cpp
     params.cpp
     parser.cpp
@@ -14,7 +13,7 @@ add_library(ribparse
     writer.cpp
 )
 target_include_directories(ribparse PUBLIC ${PROJECT_SOURCE_DIR})
-target_link_libraries(ribparse PUBLIC ZLIB::ZLIB)
+target_link_libraries(ribparse PUBLIC util ZLIB::ZLIB)
 
 reyes_add_module_tests(NAME ribparse_tests
     SOURCES lexer_test.cpp parser_test.cpp errors_test.cpp archive_test.cpp writer_test.cpp hostile_test.cpp

@@ -4,7 +4,7 @@
 #include <charconv>
 #include <cmath>
 
-#include "diagnostics.h"
+#include "util/diagnostics.h"
 
 namespace reyes {
 

@@ -10,7 +10,7 @@
 #include <utility>
 #include <vector>
 
-#include "diagnostics.h"
+#include "util/diagnostics.h"
 #include "source.h"
 
 namespace reyes {

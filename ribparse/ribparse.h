@@ -8,7 +8,7 @@
 #include <ostream>
 #include <string>
 
-#include "diagnostics.h"
+#include "util/diagnostics.h"
 #include "params.h"
 #include "ri.h"
 #include "source.h"

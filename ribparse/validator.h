@@ -10,7 +10,7 @@
 #include <string>
 #include <vector>
 
-#include "diagnostics.h"
+#include "util/diagnostics.h"
 #include "request.h"
 
 namespace reyes {

@@ -19,7 +19,7 @@ add_library(shading
     vm.cpp
 )
 target_include_directories(shading PUBLIC ${PROJECT_SOURCE_DIR})
-target_link_libraries(shading PUBLIC glm::glm PRIVATE OpenEXR::OpenEXR Imath::Imath PNG::PNG TIFF::TIFF JPEG::JPEG)
+target_link_libraries(shading PUBLIC util glm::glm PRIVATE OpenEXR::OpenEXR Imath::Imath PNG::PNG TIFF::TIFF JPEG::JPEG)
 
 reyes_add_module_tests(NAME shading_tests
     SOURCES grid_derivatives_test.cpp sl_parser_test.cpp vm_test.cpp texture_filter_test.cpp builtins_test.cpp

@@ -8,12 +8,13 @@
 #include "shading/shadeops.h"
 #include "shading/vm.h"
 #include "shading/shading.h"
+#include "util/constants.h"
+#include "util/hash.h"
 
 namespace reyes::sl {
 
 namespace {
 
-constexpr float kPi = 3.14159265358979323846f;
 
 // Component-wise functions of one, two or three arguments: the result register decides how
 // many components; float arguments (t of mix, edges of step) are read as one component.
@@ -145,13 +146,8 @@ void opRandom(Vm& vm, const Instr& in) {
         }
         h ^= uint32_t(i) * 0x165667b1u;
         for (int c = 0; c < in.comps; ++c) {
-            uint32_t k = h + uint32_t(c) * 0x9e3779b9u;
-            k ^= k >> 16;
-            k *= 0x7feb352du;
-            k ^= k >> 15;
-            k *= 0x846ca68bu;
-            k ^= k >> 16;
-            at(vm, in.dst, i, c) = float(k >> 8) * (1.0f / 16777216.0f);
+            const uint32_t k = hash32(h + uint32_t(c) * 0x9e3779b9u);
+            at(vm, in.dst, i, c) = unitFloat(k);
         }
     });
 }

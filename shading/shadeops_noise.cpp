@@ -8,6 +8,7 @@
 
 #include "shading/shadeops.h"
 #include "shading/vm.h"
+#include "util/hash.h"
 
 namespace reyes::sl {
 
@@ -20,12 +21,7 @@ uint32_t hash(const int* c, int dims, uint32_t seed) {
         h = (h << 13) | (h >> 19);
         h = h * 5 + 0xe6546b64u;
     }
-    h ^= h >> 16;
-    h *= 0x7feb352du;
-    h ^= h >> 15;
-    h *= 0x846ca68bu;
-    h ^= h >> 16;
-    return h;
+    return hash32(h);
 }
 
 float fade(float t) { return t * t * t * (t * (t * 6 - 15) + 10); }

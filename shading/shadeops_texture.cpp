@@ -10,12 +10,12 @@
 #include "shading/shadeops.h"
 #include "shading/texture.h"
 #include "shading/vm.h"
+#include "util/constants.h"
 
 namespace reyes::sl {
 
 namespace {
 
-constexpr float kPi = 3.14159265358979323846f;
 
 struct Options {
     TextureFilter filter = TextureFilter::Box;

@@ -10,19 +10,10 @@
 
 #include <glm/glm.hpp>
 
+#include "util/hash.h"
+
 namespace reyes {
 
-inline uint32_t hash32(uint32_t h) {
-    h ^= h >> 16;
-    h *= 0x7feb352du;
-    h ^= h >> 15;
-    h *= 0x846ca68bu;
-    h ^= h >> 16;
-    return h;
-}
-
-/// 24 bits of `bits` as a float in [0, 1).
-inline float unitFloat(uint32_t bits) { return float(bits >> 8) * (1.0f / 16777216.0f); }
 
 inline float radicalInverse2(uint32_t i) {
     i = (i << 16) | (i >> 16);

@@ -7,12 +7,12 @@
 
 #include "shading/compiler.h"
 #include "shading/shading.h"
+#include "util/constants.h"
 
 namespace reyes::test {
 
 namespace fs = std::filesystem;
 
-constexpr float kPi = 3.14159265358979f;
 
 // An nu x nv grid on the plane z = 5 facing the camera: u, v, s, t over [0, 1], P = (u, v, 5),
 // N = (0, 0, -1), I = P, Cs = 1, Os = 1.

@@ -1,5 +1,6 @@
 // Diagnostics: RISpec's error-handler model (RIE_ codes, severities, print/ignore/abort) with
-// compiler-style "FILE:LINE:COL: error: message" lines.
+// compiler-style "FILE:LINE:COL: error: message" lines; the one sink every module reports to
+// (the leaves' runtime warnings through runtimeWarning(), below).
 #pragma once
 
 #include <cstdarg>
@@ -10,20 +11,12 @@
 #include <mutex>
 #include <ostream>
 #include <string>
+#include <set>
 #include <string_view>
 
+#include "util/source_loc.h"
+
 namespace reyes {
-
-/// Where something came from in the input: the file that holds it and its 1-based line and column.
-struct SourceLoc {
-    std::shared_ptr<const std::string> file;
-    int line = 0;
-    int col = 0;
-
-    /// "file:line:col", or "" when there is no file.
-    std::string str() const;
-    const std::string& fileName() const;
-};
 
 /// RISpec severities (RIE_INFO .. RIE_SEVERE).
 enum class Severity : uint8_t { Info = 0, Warning = 1, Error = 2, Severe = 3 };
@@ -108,6 +101,12 @@ public:
     void severe(ErrorCode code, const SourceLoc& loc, const char* fmt, ...)
         __attribute__((format(printf, 4, 5)));
 
+    /// A warning reported the first time `key` is given, never again (thread-safe).
+    void warnOnce(const std::string& key, ErrorCode code, const SourceLoc& loc, std::string message);
+    void warnOnce(ErrorCode code, const SourceLoc& loc, const std::string& message) {
+        warnOnce(message, code, loc, message);
+    }
+
     /// Also hands every diagnostic to `sink` (tests use this to check exact messages).
     void setSink(std::function<void(const Diagnostic&)> sink);
     /// Stops printing after `n` errors (they are still counted); a note says so once.
@@ -130,6 +129,21 @@ private:
     int printedErrors_ = 0;
     int maxPrinted_ = 1000;
     bool aborted_ = false;
+    std::mutex onceMutex_;
+    std::set<std::string> warnedKeys_;
 };
+
+/// Where warnings found while rendering go from modules that hold no Diagnostics (shadeops,
+/// textures, the ray tracer, the preview): the renderer installs its own for the run; with none
+/// installed they are printed to stderr in the same "where: warning: message" form.
+/// Returns the one installed before.
+Diagnostics* setRuntimeDiagnostics(Diagnostics* diag);
+/// A warning at `loc` (an empty location prints as "reyes").
+void runtimeWarning(const SourceLoc& loc, const std::string& message);
+/// The same, once per `key` in the process (per installed Diagnostics when one is).
+void runtimeWarningOnce(const std::string& key, const SourceLoc& loc, const std::string& message);
+inline void runtimeWarningOnce(const SourceLoc& loc, const std::string& message) {
+    runtimeWarningOnce(message, loc, message);
+}
 
 }  // namespace reyes

@@ -1,5 +1,6 @@
-#include "diagnostics.h"
+#include "util/diagnostics.h"
 
+#include <atomic>
 #include <cstdio>
 #include <iostream>
 
@@ -145,5 +146,46 @@ void Diagnostics::severe(ErrorCode code, const SourceLoc& loc, const char* fmt, 
     REYES_REPORT(Severity::Severe)
 }
 #undef REYES_REPORT
+
+void Diagnostics::warnOnce(const std::string& key, ErrorCode code, const SourceLoc& loc,
+                           std::string message) {
+    {
+        std::lock_guard lock(onceMutex_);
+        if (!warnedKeys_.insert(key).second) return;
+    }
+    report(code, Severity::Warning, loc, std::move(message));
+}
+
+namespace {
+std::atomic<Diagnostics*> runtimeSink{nullptr};
+std::mutex runtimeOnceMutex;
+std::set<std::string> runtimeOnceKeys;  // (with no sink installed)
+}  // namespace
+
+Diagnostics* setRuntimeDiagnostics(Diagnostics* diag) {
+    return runtimeSink.exchange(diag);
+}
+
+void runtimeWarning(const SourceLoc& loc, const std::string& message) {
+    if (Diagnostics* d = runtimeSink.load()) {
+        d->report(ErrorCode::NoError, Severity::Warning, loc, message);
+        return;
+    }
+    const std::string line =
+        Diagnostics::format(Diagnostic{ErrorCode::NoError, Severity::Warning, loc, message});
+    std::fprintf(stderr, "%s\n", line.c_str());
+}
+
+void runtimeWarningOnce(const std::string& key, const SourceLoc& loc, const std::string& message) {
+    if (Diagnostics* d = runtimeSink.load()) {
+        d->warnOnce(key, ErrorCode::NoError, loc, message);
+        return;
+    }
+    {
+        std::lock_guard lock(runtimeOnceMutex);
+        if (!runtimeOnceKeys.insert(key).second) return;
+    }
+    runtimeWarning(loc, message);
+}
 
 }  // namespace reyes

@@ -1,6 +1,6 @@
 #include <catch2/catch.hpp>
 
-#include "reyes/stats.h"
+#include "util/stats.h"
 
 using namespace reyes;
 
