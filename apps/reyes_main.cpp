@@ -84,6 +84,7 @@ std::string megabytes(uint64_t bytes) { return strprintf("%.1f MB", double(bytes
 int run(const Options& opt) {
     Stopwatch total;
     Diagnostics diag(&std::cerr);
+    RuntimeDiagnosticsScope runtime(diag);  // the leaves' warnings (shaders, textures, previews)
     Stats stats;
     const bool render = !opt.parseOnly && !opt.catrib;
     std::unique_ptr<ProgressBar> bar;

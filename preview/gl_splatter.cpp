@@ -7,6 +7,7 @@
 
 #include "preview/gl_context.h"
 #include "preview/preview.h"
+#include "util/diagnostics.h"
 
 namespace preview {
 
@@ -170,7 +171,7 @@ class GlSplatter final : public Splatter {
         glBindFramebuffer(GL_FRAMEBUFFER, fbo_);
         glFramebufferTexture2D(GL_FRAMEBUFFER, GL_COLOR_ATTACHMENT0, GL_TEXTURE_2D, textures_[2], 0);
         complete_ = glCheckFramebufferStatus(GL_FRAMEBUFFER) == GL_FRAMEBUFFER_COMPLETE;
-        if (!complete_) std::fprintf(stderr, "preview: warning: the RGBA32F splat buffer is incomplete\n");
+        if (!complete_) reyes::runtimeWarning(reyes::SourceLoc{}, "preview: the RGBA32F splat buffer is incomplete");
         clear();
     }
 

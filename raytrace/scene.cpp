@@ -12,6 +12,7 @@
 #include <stdexcept>
 
 #include "raytrace/scene_impl.h"
+#include "util/diagnostics.h"
 
 namespace raytrace {
 
@@ -19,7 +20,8 @@ namespace {
 
 void reportError(void*, RTCError code, const char* what) {
     // Embree errors are programming errors here (bad buffers, bad calls): say so loudly.
-    std::fprintf(stderr, "raytrace: Embree error %d: %s\n", int(code), what ? what : "");
+    reyes::runtimeWarning(reyes::SourceLoc{}, "raytrace: Embree error " + std::to_string(int(code)) +
+                                                  ": " + (what ? what : ""));
 }
 
 // One device for the process: creating an Embree device is costly (ISA detection, thread

@@ -12,6 +12,7 @@
 
 #include "icache/scratch.h"
 #include "shading/texture.h"
+#include "util/diagnostics.h"
 
 namespace reyes {
 
@@ -237,8 +238,8 @@ void TraceServices::indirectDiffuse(const ShadeVec* P, const ShadeVec* N, size_t
         std::string why;
         environment = ic->textures->get(req.environmentMap, &why);
         if (!environment && !why.empty())
-            std::fprintf(stderr, "reyes: warning: environment map \"%s\" %s; rays that escape "
-                                 "bring the background\n", req.environmentMap.c_str(), why.c_str());
+            runtimeWarning(SourceLoc{}, "environment map \"" + req.environmentMap + "\" " + why +
+                                            "; rays that escape bring the background");
     }
     const float cell = std::sqrt(6.2831853f / float(std::max(1, req.samples)));
     const glm::mat3 envFromWorld(req.environmentFromWorld);

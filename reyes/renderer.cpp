@@ -197,6 +197,8 @@ std::unique_ptr<PreparedFrame> prepareFrame(FrameScene& frame, Diagnostics& diag
 }
 
 void renderFrame(FrameScene& frame, Diagnostics& diag, const RenderSettings& settings) {
+    // What shaders, textures and rays find wrong while the frame renders is the frame's to say.
+    RuntimeDiagnosticsScope runtime(diag);
     FrameRenderer r(frame, diag, settings);
     r.render();
 }

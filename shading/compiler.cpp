@@ -9,17 +9,20 @@
 
 namespace reyes {
 
-std::string SlLoc::str() const {
-    return (file ? *file : std::string("<shader>")) + ":" + std::to_string(line) + ":" +
-           std::to_string(col);
+namespace {
+// "file:line:col", with "<shader>" for source that came from no file.
+std::string where(const SourceLoc& loc) {
+    return (loc.file ? *loc.file : std::string("<shader>")) + ":" + std::to_string(loc.line) + ":" +
+           std::to_string(loc.col);
+}
+}  // namespace
+
+void SlDiagnostics::error(const SourceLoc& loc, const std::string& message) {
+    if (++errors_ <= kMaxLines) lines_.push_back(where(loc) + ": error: " + message);
 }
 
-void SlDiagnostics::error(const SlLoc& loc, const std::string& message) {
-    if (++errors_ <= kMaxLines) lines_.push_back(loc.str() + ": error: " + message);
-}
-
-void SlDiagnostics::warning(const SlLoc& loc, const std::string& message) {
-    if (lines_.size() < size_t(kMaxLines)) lines_.push_back(loc.str() + ": warning: " + message);
+void SlDiagnostics::warning(const SourceLoc& loc, const std::string& message) {
+    if (lines_.size() < size_t(kMaxLines)) lines_.push_back(where(loc) + ": warning: " + message);
 }
 
 std::string SlDiagnostics::text() const {
@@ -43,7 +46,7 @@ bool checkShaderFile(const std::string& path, const SlCompileOptions& options,
                      SlDiagnostics& diag, std::string* dump) {
     std::ifstream in(path, std::ios::binary);
     if (!in) {
-        diag.error(SlLoc{std::make_shared<const std::string>(path), 0, 0}, "cannot open the file");
+        diag.error(SourceLoc{std::make_shared<const std::string>(path), 0, 0}, "cannot open the file");
         return false;
     }
     std::stringstream ss;

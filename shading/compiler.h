@@ -12,21 +12,15 @@
 
 #include <glm/mat4x4.hpp>
 
-namespace reyes {
+#include "util/source_loc.h"
 
-/// Where something is in shader source: the file holding it and its 1-based line and column.
-struct SlLoc {
-    std::shared_ptr<const std::string> file;
-    int line = 0;
-    int col = 0;
-    std::string str() const;  ///< "file:line:col"
-};
+namespace reyes {
 
 /// Compile errors and warnings, each a "file:line:col: error|warning: message" line.
 class SlDiagnostics {
 public:
-    void error(const SlLoc& loc, const std::string& message);
-    void warning(const SlLoc& loc, const std::string& message);
+    void error(const SourceLoc& loc, const std::string& message);
+    void warning(const SourceLoc& loc, const std::string& message);
     int errorCount() const { return errors_; }
     const std::vector<std::string>& lines() const { return lines_; }
     /// All lines, each ended by a newline.

@@ -11,6 +11,7 @@
 
 #include "shading/shading.h"
 #include "shading/sl_program.h"
+#include "util/diagnostics.h"
 
 namespace reyes::sl {
 
@@ -48,11 +49,10 @@ struct Builtin {
 void stepOffBorders(const reyes::ShadingGrid& g, const std::vector<reyes::ShadeVec>& grid,
                     const std::vector<size_t>& active, std::vector<reyes::ShadeVec>& points);
 
-/// A run-time warning on stderr at the call's place, once per `warned` flag (a static of the
-/// shadeop): "file:line:col: warning: message".
-inline void warnOnce(std::atomic<bool>& warned, const SlLoc& loc, const std::string& message) {
-    if (!warned.exchange(true))
-        std::fprintf(stderr, "%s: warning: %s\n", loc.str().c_str(), message.c_str());
+/// A run-time warning at the call's place, once per shadeop `site` in the run (to the
+/// renderer's diagnostics: "file:line:col: warning: message").
+inline void warnOnce(const char* site, const SourceLoc& loc, const std::string& message) {
+    runtimeWarningOnce(std::string("shadeop ") + site, loc, message);
 }
 
 /// Every built-in, overloads next to each other.

@@ -8,6 +8,7 @@
 
 #include "shading/shadeops.h"
 #include "shading/vm.h"
+#include "util/diagnostics.h"
 
 namespace reyes::sl {
 
@@ -127,12 +128,7 @@ void opTransformSpaces(Vm& vm, const Instr& in) {
     glm::mat4 m(1.0f);
     if (!spaceMatrix(vm, from, to, m)) {
         // An unknown space leaves the value as it is (RISpec: an error; reported once here).
-        static thread_local bool warned = false;
-        if (!warned) {
-            warned = true;
-            std::fprintf(stderr, "%s: warning: unknown space \"%s\" or \"%s\"; not transformed\n",
-                         in.loc.str().c_str(), from.c_str(), to.c_str());
-        }
+        runtimeWarningOnce(in.loc, "unknown space \"" + from + "\" or \"" + to + "\"; not transformed");
     }
     vm.forResult(in.dst, [&](size_t i) { setVec(vm, in.dst, i, apply(m, vec(vm, p, i), K)); });
 }
@@ -158,12 +154,7 @@ void opMatrixSpace(Vm& vm, const Instr& in) {
     glm::mat4 toCurrent(1.0f);
     const std::string& space = vm.str(in.args[0]);
     if (!spaceMatrix(vm, space, "current", toCurrent)) {
-        static thread_local bool warned = false;
-        if (!warned) {
-            warned = true;
-            std::fprintf(stderr, "%s: warning: unknown space \"%s\"; matrix taken as current\n",
-                         in.loc.str().c_str(), space.c_str());
-        }
+        runtimeWarningOnce(in.loc, "unknown space \"" + space + "\"; matrix taken as current");
     }
     const int m = in.args[1];
     vm.forResult(in.dst, [&](size_t i) {

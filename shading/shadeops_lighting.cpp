@@ -9,6 +9,7 @@
 
 #include "shading/shadeops.h"
 #include "shading/vm.h"
+#include "util/diagnostics.h"
 
 namespace reyes::sl {
 
@@ -148,10 +149,7 @@ bool cacheOption(Vm& vm, const std::string& name, int value, CacheOverrides& o) 
             o.coordsystem = space;
             o.cacheFromWorld = m;
         } else {
-            static std::atomic<bool> warned{false};
-            if (!warned.exchange(true))
-                std::fprintf(stderr, "reyes: warning: unknown coordsystem \"%s\"; world\n",
-                             space.c_str());
+            runtimeWarningOnce(SourceLoc{}, "unknown coordsystem \"" + space + "\"; world");
         }
         return true;
     }
@@ -228,8 +226,7 @@ void opOcclusion(Vm& vm, const Instr& in) { occlusionFrom(vm, in, 0); }
 // maps made by MakeOcclusion. There are no such maps here: the rays answer the same question
 // over the whole hemisphere (the map's "blur" and "bias" have nothing to act on).
 void opOcclusionMap(Vm& vm, const Instr& in) {
-    static std::atomic<bool> warned{false};
-    warnOnce(warned, in.loc,
+    warnOnce("occlusion map", in.loc,
              "occlusion maps are not supported; occlusion(\"" + vm.str(in.args[0]) +
                  "\", ...) is ray traced");
     occlusionFrom(vm, in, 1);
@@ -284,8 +281,7 @@ void opIndirectdiffuse(Vm& vm, const Instr& in) {
         }
         if (!req.environmentMap.empty() && environmentSpace != "world" &&
             !vm.services()->transformMatrix("world", environmentSpace, req.environmentFromWorld)) {
-            static std::atomic<bool> warned{false};
-            warnOnce(warned, in.loc, "unknown environmentspace \"" + environmentSpace + "\"; world");
+            warnOnce("environmentspace", in.loc, "unknown environmentspace \"" + environmentSpace + "\"; world");
         }
         std::vector<ShadeVec> P = activeTriples(vm, in.args[0], active),
                               N = activeTriples(vm, in.args[1], active);

@@ -8,6 +8,7 @@
 
 #include "shading/shadeops.h"
 #include "shading/vm.h"
+#include "util/diagnostics.h"
 
 namespace reyes::sl {
 
@@ -145,8 +146,7 @@ void opIsshadowray(Vm& vm, const Instr& in) {
 // photonmap() and caustic() (PRMan): there are no photon maps yet, so no photon light; a
 // warning once, and the rest of the shader runs as written.
 void opNoPhotons(Vm& vm, const Instr& in) {
-    static std::atomic<bool> warned{false};
-    warnOnce(warned, in.loc, "photon maps are not supported yet; photonmap() and caustic() give black");
+    warnOnce("photonmap", in.loc, "photon maps are not supported yet; photonmap() and caustic() give black");
     vm.forResult(in.dst, [&](size_t i) {
         for (int c = 0; c < 3; ++c) at(vm, in.dst, i, c) = 0;
     });
@@ -156,8 +156,7 @@ void opNoPhotons(Vm& vm, const Instr& in) {
 // bake files yet. A warning once; bake3d and texture3d return 0 (texture3d leaves its output
 // variables as they are), so shaders that fall back when nothing was found still run.
 void opNoPointClouds(Vm& vm, const Instr& in) {
-    static std::atomic<bool> warned{false};
-    warnOnce(warned, in.loc,
+    warnOnce("point clouds", in.loc,
              "point clouds and bake files are not supported yet; bake3d(), texture3d() and "
              "bake() do nothing");
     if (in.dst >= 0) vm.forResult(in.dst, [&](size_t i) { at(vm, in.dst, i) = 0; });

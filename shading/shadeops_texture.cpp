@@ -11,6 +11,7 @@
 #include "shading/texture.h"
 #include "shading/vm.h"
 #include "util/constants.h"
+#include "util/diagnostics.h"
 
 namespace reyes::sl {
 
@@ -31,8 +32,7 @@ Options readOptions(Vm& vm, const Instr& in, size_t first) {
         if (vm.program().regs[size_t(in.args[k + 1])].type == Type::String) {
             const std::string& value = vm.str(in.args[k + 1]);
             if (name == "filter" && !textureFilterNamed(value, o.filter)) {
-                static std::atomic<bool> warned{false};
-                warnOnce(warned, in.loc,
+                warnOnce("texture filter", in.loc,
                          "texture filter \"" + value +
                              "\" unknown (box, gaussian, triangle, disk, radial-bspline); box");
             }
@@ -70,8 +70,7 @@ std::shared_ptr<const TextureImage> find(Vm& vm, const Instr& in) {
     std::string why;
     auto t = cache->get(vm.str(in.args[0]), &why);
     if (!t && !why.empty())
-        std::fprintf(stderr, "%s: warning: texture \"%s\" %s; black\n", in.loc.str().c_str(),
-                     vm.str(in.args[0]).c_str(), why.c_str());
+        runtimeWarning(in.loc, "texture \"" + vm.str(in.args[0]) + "\" " + why + "; black");
     return t;
 }
 
@@ -239,8 +238,7 @@ void opShadow(Vm& vm, const Instr& in) {
     std::string why;
     auto map = cache ? cache->shadow(vm.str(in.args[0]), &why) : nullptr;
     if (!map && cache && !why.empty())
-        std::fprintf(stderr, "%s: warning: shadow map \"%s\" %s; unshadowed\n",
-                     in.loc.str().c_str(), vm.str(in.args[0]).c_str(), why.c_str());
+        runtimeWarning(in.loc, "shadow map \"" + vm.str(in.args[0]) + "\" " + why + "; unshadowed");
     int samples = 16;
     float bias = 0.01f, width = 1, blur = 0;
     for (size_t k = 2; k + 1 < in.args.size(); k += 2) {

@@ -60,7 +60,7 @@ const char* nodeKindName(NodeKind k);
 
 struct Node {
     NodeKind kind;
-    SlLoc loc;
+    SourceLoc loc;
     std::string name;  ///< identifiers, called functions, declared names
     std::string op;    ///< operators
     std::string text;  ///< string literals, shader type, cast space
@@ -68,7 +68,7 @@ struct Node {
     TypeSpec type;
     std::vector<std::unique_ptr<Node>> kids;
 
-    Node(NodeKind k, SlLoc l) : kind(k), loc(std::move(l)) {}
+    Node(NodeKind k, SourceLoc l) : kind(k), loc(std::move(l)) {}
     Node* add(std::unique_ptr<Node> n) {
         kids.push_back(std::move(n));
         return kids.back().get();

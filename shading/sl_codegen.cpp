@@ -163,7 +163,7 @@ private:
         Type type;
     };
 
-    void error(const SlLoc& loc, const std::string& m) { diag_.error(loc, m); }
+    void error(const SourceLoc& loc, const std::string& m) { diag_.error(loc, m); }
 
     int newReg(Type t, bool varying, int array = 0, const std::string& name = {}) {
         p_.regs.push_back(RegInfo{t, varying, array, name});
@@ -191,7 +191,7 @@ private:
         stmtTemps_.clear();
     }
 
-    Instr& emit(Op op, const SlLoc& loc, int dst = -1, int a = -1, int b = -1, int c = -1) {
+    Instr& emit(Op op, const SourceLoc& loc, int dst = -1, int a = -1, int b = -1, int c = -1) {
         Instr ins;
         ins.op = op;
         ins.dst = dst;
@@ -236,7 +236,7 @@ private:
     }
 
     // `v` as type `to` (and varying if asked).
-    Val convert(const Val& v, Type to, bool varying, const SlLoc& loc) {
+    Val convert(const Val& v, Type to, bool varying, const SourceLoc& loc) {
         if (!v.ok()) return v;
         if (v.array) {
             error(loc, "an array cannot be used as a single value here");
@@ -372,7 +372,7 @@ private:
         if (!d.kids.empty()) initialise(reg, *d.kids[0], d.kids[0]->loc);
     }
 
-    void initialise(int reg, const Node& init, const SlLoc& loc) {
+    void initialise(int reg, const Node& init, const SourceLoc& loc) {
         const RegInfo ri = p_.regs[size_t(reg)];
         if (init.kind == NodeKind::Tuple && init.text == "{}") {
             if (!ri.array) {
@@ -403,14 +403,14 @@ private:
     // Only a varying value cannot go into a uniform. A uniform value may, under a varying
     // condition too: every active point agrees on it (PRMan's, BMRT's and Aqsis's compilers
     // accept `uniform float i; if (s > .5) for (i = 0; i < n; i += 1) ...`).
-    void checkUniformStore(const RegInfo& target, const Val& v, const SlLoc& loc) {
+    void checkUniformStore(const RegInfo& target, const Val& v, const SourceLoc& loc) {
         if (!target.varying && v.varying)
             error(loc, "cannot assign a varying value to uniform '" +
                            (target.name.empty() ? std::string("(a uniform result)") : target.name) +
                            "'");
     }
 
-    void store(int reg, Val v, const SlLoc& loc) {
+    void store(int reg, Val v, const SourceLoc& loc) {
         if (!v.ok()) return;
         const RegInfo ri = p_.regs[size_t(reg)];
         if (ri.array) {
@@ -953,7 +953,7 @@ private:
         return false;
     }
 
-    Val arithmetic(const std::string& op, Val a, Val b, const SlLoc& loc) {
+    Val arithmetic(const std::string& op, Val a, Val b, const SourceLoc& loc) {
         if (!a.ok() || !b.ok()) return {};
         Type t = common(a, b);
         if (t == Type::Void || t == Type::String || a.array || b.array) {
@@ -1259,7 +1259,7 @@ private:
         }
     }
 
-    Val callBuiltin(const std::string& name, std::vector<Val>& args, const SlLoc& loc,
+    Val callBuiltin(const std::string& name, std::vector<Val>& args, const SourceLoc& loc,
                     Arg prefer = Arg::Void) {
         const std::vector<Builtin>& table = builtins();
         int best = -1, bestScore = -1;

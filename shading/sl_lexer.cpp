@@ -22,7 +22,7 @@ std::vector<Token> lex(const std::string& text, std::shared_ptr<const std::strin
     size_t i = 0, n = text.size();
     int line = 1, col = 1;
     bool lineStart = true;  // no token yet on this logical line
-    auto loc = [&] { return SlLoc{file, line, col}; };
+    auto loc = [&] { return SourceLoc{file, line, col}; };
     auto advance = [&](size_t k) {
         for (size_t e = i + k; i < e && i < n; ++i) {
             if (text[i] == '\n') {
@@ -54,7 +54,7 @@ std::vector<Token> lex(const std::string& text, std::shared_ptr<const std::strin
             continue;
         }
         if (c == '/' && i + 1 < n && text[i + 1] == '*') {
-            SlLoc start = loc();
+            SourceLoc start = loc();
             advance(2);
             while (i < n && !(text[i] == '*' && i + 1 < n && text[i + 1] == '/')) advance(1);
             if (i >= n) {

@@ -24,7 +24,7 @@ struct Token {
     Tok kind = Tok::End;
     std::string text;  ///< identifier, punctuation, the decoded string, or the number as written
     double number = 0;
-    SlLoc loc;
+    SourceLoc loc;
     bool lineStart = false;  ///< first token of its (logical) line
     /// Macros this token came out of (no macro expands inside its own expansion).
     std::shared_ptr<const std::vector<std::string>> hidden;

@@ -148,7 +148,7 @@ private:
     }
 
     NodePtr definition() {
-        SlLoc loc = peek().loc;
+        SourceLoc loc = peek().loc;
         if (peek().kind == Tok::Identifier && isShaderType(peek().text) &&
             peek(1).kind == Tok::Identifier && peek(2).is("(")) {
             auto shader = std::make_unique<Node>(NodeKind::Shader, loc);
@@ -173,7 +173,7 @@ private:
         fail("a shader or function definition");
     }
 
-    NodePtr function(const TypeSpec& ret, const SlLoc& loc) {
+    NodePtr function(const TypeSpec& ret, const SourceLoc& loc) {
         auto fn = std::make_unique<Node>(NodeKind::Function, loc);
         fn->type = ret;
         fn->name = identifier("a function name");
@@ -263,7 +263,7 @@ private:
 
     NodePtr statement() {
         const Token& t = peek();
-        SlLoc loc = t.loc;
+        SourceLoc loc = t.loc;
         if (t.is("{")) return block();
         if (t.is(";")) {
             take();
@@ -379,7 +379,7 @@ private:
         return n;
     }
 
-    NodePtr declaration(const TypeSpec& ts, const SlLoc& loc) {
+    NodePtr declaration(const TypeSpec& ts, const SourceLoc& loc) {
         auto d = std::make_unique<Node>(NodeKind::DeclStmt, loc);
         if (ts.output) diag_.error(loc, "'output' is only for shader and function parameters");
         do {
@@ -396,7 +396,7 @@ private:
         NodePtr lhs = ternary();
         const Token& t = peek();
         if (t.is("=") || t.is("+=") || t.is("-=") || t.is("*=") || t.is("/=")) {
-            SlLoc loc = t.loc;
+            SourceLoc loc = t.loc;
             std::string op = take().text;
             if (lhs->kind != NodeKind::Ident && lhs->kind != NodeKind::Index) {
                 diag_.error(loc, "the left of '" + op + "' must be a variable or an array element");
@@ -413,7 +413,7 @@ private:
     NodePtr ternary() {
         NodePtr c = binary(0);
         if (peek().is("?")) {
-            SlLoc loc = take().loc;
+            SourceLoc loc = take().loc;
             auto n = std::make_unique<Node>(NodeKind::Ternary, loc);
             n->add(std::move(c));
             n->add(assignment());
@@ -443,7 +443,7 @@ private:
         for (;;) {
             int pr = precedence(peek());
             if (pr < 0 || pr < minPrec) return lhs;
-            SlLoc loc = peek().loc;
+            SourceLoc loc = peek().loc;
             std::string op = take().text;
             NodePtr rhs = binary(pr + 1);
             auto n = std::make_unique<Node>(NodeKind::Binary, loc);
@@ -457,7 +457,7 @@ private:
     NodePtr unary() {
         const Token& t = peek();
         if (t.is("-") || t.is("!") || t.is("+")) {
-            SlLoc loc = t.loc;
+            SourceLoc loc = t.loc;
             std::string op = take().text;
             auto n = std::make_unique<Node>(NodeKind::Unary, loc);
             n->op = op;
@@ -467,7 +467,7 @@ private:
         // Type casts: float x, color "hsv" (h, s, v), point "world" (0, 0, 0).
         if (t.kind == Tok::Identifier && isTypeName(t.text) && t.text != "void" &&
             t.text != "string") {
-            SlLoc loc = t.loc;
+            SourceLoc loc = t.loc;
             auto n = std::make_unique<Node>(NodeKind::Cast, loc);
             n->type.base = take().text;
             if (peek().kind == Tok::String) n->text = take().text;
@@ -480,7 +480,7 @@ private:
     NodePtr postfix() {
         NodePtr e = primary();
         while (peek().is("[")) {
-            SlLoc loc = take().loc;
+            SourceLoc loc = take().loc;
             auto n = std::make_unique<Node>(NodeKind::Index, loc);
             n->add(std::move(e));
             n->add(expression());
@@ -492,7 +492,7 @@ private:
 
     NodePtr primary() {
         const Token& t = peek();
-        SlLoc loc = t.loc;
+        SourceLoc loc = t.loc;
         if (t.kind == Tok::Number) {
             auto n = std::make_unique<Node>(NodeKind::Number, loc);
             n->number = take().number;

@@ -20,14 +20,14 @@ struct Macro {
     bool function = false;
     std::vector<std::string> params;
     std::vector<Token> body;
-    SlLoc loc;
+    SourceLoc loc;
 };
 
 struct Conditional {
     bool active;    // this branch is being read
     bool taken;     // some branch of this #if has been taken (or the whole #if is skipped)
     bool elseSeen;
-    SlLoc loc;
+    SourceLoc loc;
 };
 
 class Preprocessor {
@@ -210,7 +210,7 @@ private:
     }
 
     void directive(const std::vector<Token>& toks, size_t& pos, int depth) {
-        SlLoc at = toks[pos - 1].loc;
+        SourceLoc at = toks[pos - 1].loc;
         std::vector<Token> line = lineOf(toks, pos);
         if (line.empty()) return;  // a lone '#'
         const std::string& name = line[0].text;
@@ -284,7 +284,7 @@ private:
         }
     }
 
-    void define(const std::vector<Token>& rest, const SlLoc& loc) {
+    void define(const std::vector<Token>& rest, const SourceLoc& loc) {
         if (rest.empty() || rest[0].kind != Tok::Identifier) {
             diag_.error(loc, "#define needs a macro name");
             return;
@@ -318,7 +318,7 @@ private:
         macros_[rest[0].text] = std::move(m);
     }
 
-    void include(const std::vector<Token>& rest, const SlLoc& loc, int depth) {
+    void include(const std::vector<Token>& rest, const SourceLoc& loc, int depth) {
         std::string target;
         bool quoted = false;
         if (!rest.empty() && rest[0].kind == Tok::String) {
@@ -357,7 +357,7 @@ private:
     }
 
     // #if expressions: C integer arithmetic (in doubles) over numbers, defined(), macros.
-    double evaluate(const std::vector<Token>& raw, const SlLoc& loc) {
+    double evaluate(const std::vector<Token>& raw, const SourceLoc& loc) {
         std::vector<Token> toks;
         for (size_t k = 0; k < raw.size(); ++k) {
             if (raw[k].isIdent("defined")) {
@@ -488,7 +488,7 @@ private:
     std::vector<std::string> dirs_;
     std::vector<Token> out_;
     size_t expansions_ = 0;
-    SlLoc endLoc_;
+    SourceLoc endLoc_;
 };
 
 }  // namespace

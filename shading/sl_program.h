@@ -100,7 +100,7 @@ struct Instr {
     /// Arithmetic: a float operand used in every component (no splat first).
     bool scalarA = false, scalarB = false;
     std::vector<int> args;
-    SlLoc loc;
+    SourceLoc loc;
 };
 
 struct ShaderParam {

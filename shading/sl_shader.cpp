@@ -16,6 +16,7 @@
 #include "shading/sl_preprocessor.h"
 #include "shading/sl_program.h"
 #include "shading/vm.h"
+#include "util/diagnostics.h"
 
 namespace reyes {
 
@@ -70,7 +71,7 @@ std::shared_ptr<const CompiledShader> compileShaderSource(const std::string& sou
         }
     }
     if (!shader) {
-        diag.error(SlLoc{std::make_shared<const std::string>(name), 1, 1},
+        diag.error(SourceLoc{std::make_shared<const std::string>(name), 1, 1},
                    "no shader definition in the file");
         return nullptr;
     }
@@ -89,7 +90,7 @@ std::shared_ptr<const CompiledShader> compileShaderFile(const std::string& path,
                                                         SlDiagnostics& diag) {
     std::ifstream in(path, std::ios::binary);
     if (!in) {
-        diag.error(SlLoc{std::make_shared<const std::string>(path), 0, 0}, "cannot open the file");
+        diag.error(SourceLoc{std::make_shared<const std::string>(path), 0, 0}, "cannot open the file");
         return nullptr;
     }
     std::stringstream ss;
@@ -124,7 +125,7 @@ struct Binding {
                 if (sp.name == a.name) param = &sp;
             if (!param) {
                 if (diag)
-                    diag->warning(SlLoc{}, "shader '" + p.name + "' has no parameter '" + a.name +
+                    diag->warning(SourceLoc{}, "shader '" + p.name + "' has no parameter '" + a.name +
                                                "'; ignored");
                 continue;
             }
@@ -134,7 +135,7 @@ struct Binding {
             size_t given = isString ? a.strings.size() : a.floats.size();
             if (given != want && !(isString && given >= 1)) {
                 if (diag)
-                    diag->warning(SlLoc{}, "shader '" + p.name + "' parameter '" + a.name +
+                    diag->warning(SourceLoc{}, "shader '" + p.name + "' parameter '" + a.name +
                                                "' wants " + std::to_string(want) + " values, given " +
                                                std::to_string(given) + "; left at its default");
                 continue;
@@ -196,12 +197,10 @@ void bindPrimvars(sl::Vm& vm, const ShadingGrid& grid) {
         const size_t n = vm.points();
         if (!in->uniform && !ri.varying) {
             // Only when no varying variant compiled (the shader uses it as a uniform).
-            static std::atomic<bool> warned{false};
-            if (!warned.exchange(true))
-                std::fprintf(stderr,
-                             "reyes: warning: primitive variable \"%s\" varies but shader \"%s\" "
-                             "needs parameter \"%s\" uniform; its first value is used\n",
-                             in->name.c_str(), p.name.c_str(), param.name.c_str());
+            runtimeWarningOnce(SourceLoc{}, "primitive variable \"" + in->name +
+                                                "\" varies but shader \"" + p.name +
+                                                "\" needs parameter \"" + param.name +
+                                                "\" uniform; its first value is used");
         }
         for (int e = 0; e < ri.elements(); ++e) {
             float* d = vm.data(param.reg, e);

@@ -1,4 +1,5 @@
 #include "shading/texture.h"
+#include "util/diagnostics.h"
 
 #include <ImfArray.h>
 #include <ImfChannelList.h>
@@ -409,9 +410,9 @@ std::shared_ptr<TextureImage> loadPicture(const std::string& path, std::string& 
         }
     }
     if (!mipmapped)
-        std::fprintf(stderr, "reyes: warning: texture \"%s\" is a plain picture, not a texture "
-                             "file; mip-mapped as it loads (MakeTexture does it once)\n",
-                     path.c_str());
+        runtimeWarning(SourceLoc{}, "texture \"" + path +
+                                        "\" is a plain picture, not a texture file; mip-mapped as "
+                                        "it loads (MakeTexture does it once)");
     img->buildMipLevels();
     return img;
 }

@@ -138,6 +138,18 @@ private:
 /// installed they are printed to stderr in the same "where: warning: message" form.
 /// Returns the one installed before.
 Diagnostics* setRuntimeDiagnostics(Diagnostics* diag);
+/// Installs `diag` as the runtime diagnostics while it lives (the one before comes back after).
+class RuntimeDiagnosticsScope {
+public:
+    explicit RuntimeDiagnosticsScope(Diagnostics& diag) : before_(setRuntimeDiagnostics(&diag)) {}
+    ~RuntimeDiagnosticsScope() { setRuntimeDiagnostics(before_); }
+    RuntimeDiagnosticsScope(const RuntimeDiagnosticsScope&) = delete;
+    RuntimeDiagnosticsScope& operator=(const RuntimeDiagnosticsScope&) = delete;
+
+private:
+    Diagnostics* before_;
+};
+
 /// A warning at `loc` (an empty location prints as "reyes").
 void runtimeWarning(const SourceLoc& loc, const std::string& message);
 /// The same, once per `key` in the process (per installed Diagnostics when one is).
