@@ -1,7 +1,5 @@
 #include "reyes/frame_renderer.h"
-
-#include <tbb/parallel_for_each.h>
-#include <tbb/task_arena.h>
+#include "util/parallel.h"
 
 #include <algorithm>
 #include <cmath>
@@ -312,33 +310,25 @@ void FrameRenderer::runBuckets() {
     // Buckets in a wavefront from the top left: a bucket starts when the ones above and to its
     // left are done, since only they can hand it geometry.
     int total = int(buckets_.size());
-    auto run = [&] {
-        if (buckets_.empty()) return;
-        std::vector<Bucket*> first{buckets_[0].get()};
-        tbb::parallel_for_each(
-            first.begin(), first.end(), [&](Bucket* b, tbb::feeder<Bucket*>& feeder) {
-                processBucket(*b);
-                int done = ++bucketsDone_;
-                if (settings_.progress && pass_.kind == PassKind::Final) {
-                    std::lock_guard lock(progressMutex_);
-                    settings_.progress(done, total);
-                }
-                if (b->i + 1 < nbx_) {
-                    Bucket* r = buckets_[size_t(b->j) * size_t(nbx_) + size_t(b->i + 1)].get();
-                    if (--r->waiting == 0) feeder.add(r);
-                }
-                if (b->j + 1 < nby_) {
-                    Bucket* d = buckets_[size_t(b->j + 1) * size_t(nbx_) + size_t(b->i)].get();
-                    if (--d->waiting == 0) feeder.add(d);
-                }
-            });
-    };
-    if (settings_.threads > 0) {
-        tbb::task_arena arena(settings_.threads);
-        arena.execute(run);
-    } else {
-        run();
-    }
+    if (buckets_.empty()) return;
+    parallel::withThreads(settings_.threads, [&] {
+        parallel::feed(std::vector<Bucket*>{buckets_[0].get()}, [&](Bucket* b, auto next) {
+            processBucket(*b);
+            int done = ++bucketsDone_;
+            if (settings_.progress && pass_.kind == PassKind::Final) {
+                std::lock_guard lock(progressMutex_);
+                settings_.progress(done, total);
+            }
+            if (b->i + 1 < nbx_) {
+                Bucket* r = buckets_[size_t(b->j) * size_t(nbx_) + size_t(b->i + 1)].get();
+                if (--r->waiting == 0) next(r);
+            }
+            if (b->j + 1 < nby_) {
+                Bucket* d = buckets_[size_t(b->j + 1) * size_t(nbx_) + size_t(b->i)].get();
+                if (--d->waiting == 0) next(d);
+            }
+        });
+    });
 }
 
 }  // namespace reyes

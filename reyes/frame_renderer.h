@@ -12,9 +12,6 @@
 // The irradiance caches belong to the IrradianceDriver (irradiance_driver.h), not the frame.
 #pragma once
 
-#include <tbb/collaborative_call_once.h>
-#include <tbb/enumerable_thread_specific.h>
-
 #include <atomic>
 #include <chrono>
 #include <map>
@@ -39,6 +36,7 @@
 #include "reyes/vertex_radiance.h"
 #include "shading/texture.h"
 #include "util/hash.h"
+#include "util/parallel.h"
 
 namespace reyes {
 
@@ -209,7 +207,7 @@ class FrameRenderer : public RayProvider, public HitShader {
     std::vector<AovSpec> aovs_;
     int aovSize_ = 0;
     std::vector<OutputPlan> outputs_;
-    tbb::enumerable_thread_specific<std::unique_ptr<SampleBuffer>>
+    parallel::PerThread<std::unique_ptr<SampleBuffer>>
         sampleBuffers_;  // reused per thread
     FrameBuffer fb_;
     std::mutex warnMutex_, progressMutex_;
@@ -221,7 +219,7 @@ class FrameRenderer : public RayProvider, public HitShader {
     std::atomic<int64_t> tessNs_{0}, shadeNs_{0}, sampleNs_{0}, filterNs_{0};
     // The trace scene, made by the first grid that asks for rays (the threads that ask while
     // it is built help build it).
-    mutable tbb::collaborative_once_flag traceOnce_;
+    mutable parallel::OnceFlag traceOnce_;
     mutable std::unique_ptr<TraceScene> trace_;
     mutable std::mutex rayPrimsMutex_;
     mutable std::map<const PrimitiveContext*, std::unique_ptr<PrimState>> rayPrims_;
@@ -229,7 +227,7 @@ class FrameRenderer : public RayProvider, public HitShader {
     AreaLightTable areaLights_;
     // Option "icache" "string hitlight" ["vertex"]: hemisphere rays' hits take the light
     // baked at the trace scene's vertices, made at the first such hit.
-    mutable tbb::collaborative_once_flag vertexOnce_;
+    mutable parallel::OnceFlag vertexOnce_;
     mutable std::unique_ptr<VertexLight> vertexLight_;
 
     // What passes leave each other (pass_depths.cpp).

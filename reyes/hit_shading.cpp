@@ -1,4 +1,5 @@
 #include "reyes/frame_renderer.h"
+#include "util/parallel.h"
 
 #include <algorithm>
 #include <map>
@@ -162,7 +163,7 @@ void FrameRenderer::hitRadiance(const raytrace::SurfacePoint* hits, const ShadeV
 }
 
 const TraceScene* FrameRenderer::traceScene() const {
-    tbb::collaborative_call_once(traceOnce_, [&] { trace_ = std::make_unique<TraceScene>(frame_, camera_); });
+    parallel::callOnce(traceOnce_, [&] { trace_ = std::make_unique<TraceScene>(frame_, camera_); });
     return trace_.get();
 }
 
@@ -251,7 +252,7 @@ bool FrameRenderer::bakedRadiance(const raytrace::Scene& scene, const raytrace::
     if (!o.bakedHitLight || (context && (context->level > 1 || context->bounces > 1)) ||
         (!(context && context->bounces > 0) && ic_->bounces() > 1))
         return false;
-    tbb::collaborative_call_once(vertexOnce_, [&] {
+    parallel::callOnce(vertexOnce_, [&] {
         const IrradianceContext plain = rayContext();
         vertexLight_ = std::make_unique<VertexLight>(*traceScene(), *this, plain, o.hitLightSpacing);
     });

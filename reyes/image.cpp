@@ -24,10 +24,9 @@
 #include <fstream>
 #include <mutex>
 
-#include <tbb/parallel_for.h>
-
 #include "reyes/ocio_config.h"  // kShippedOcioConfig, generated from ocio_config.ocio
 #include "util/hash.h"
+#include "util/parallel.h"
 
 namespace reyes {
 
@@ -425,7 +424,7 @@ void DisplayTransform::apply(float* rgb, size_t pixels) const {
     if (impl_->cpu) {
         // In strips on all cores (a CPU processor applies from any thread).
         constexpr size_t kStrip = 16384;
-        tbb::parallel_for(size_t(0), (pixels + kStrip - 1) / kStrip, [&](size_t k) {
+        parallel::forEach(0, (pixels + kStrip - 1) / kStrip, [&](size_t k) {
             const size_t first = k * kStrip, count = std::min(kStrip, pixels - first);
             OCIO::PackedImageDesc desc(rgb + 3 * first, long(count), 1, 3);
             impl_->cpu->apply(desc);

@@ -1,6 +1,5 @@
 #include "reyes/frame_renderer.h"
-
-#include <tbb/parallel_for.h>
+#include "util/parallel.h"
 
 #include <cfloat>
 #include <cstdio>
@@ -230,7 +229,7 @@ void FrameRenderer::writeOutputs(double renderSeconds) {
     // The displays at once (each file its own), their errors said in their order.
     std::vector<std::string> why(outputs_.size());
     std::vector<uint8_t> ok(outputs_.size(), 0);
-    tbb::parallel_for(size_t(0), outputs_.size(), [&](size_t k) {
+    parallel::forEach(0, outputs_.size(), [&](size_t k) {
         ok[k] = writeOutput(outputs_[k], fb_, frame_.options, meta, why[k]) ? 1 : 0;
     });
     for (size_t k = 0; k < outputs_.size(); ++k)

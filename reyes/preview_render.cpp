@@ -18,6 +18,7 @@
 #include "reyes/trace_scene.h"
 #include "reyes/vertex_radiance.h"
 #include "shading/stratified.h"
+#include "util/parallel.h"
 
 namespace reyes {
 
@@ -256,7 +257,7 @@ preview::BatchRecordMaker planeMaker(preview::GlPlaneRenderer& gpu, const previe
         gpu.render(P, N, near, px);
         const size_t per = size_t(plane.resolution()) * size_t(plane.resolution());
         std::vector<icache::Record> out(pixels.size());
-        tbb::parallel_for(size_t(0), pixels.size(), [&](size_t k) {
+        parallel::forEach(0, pixels.size(), [&](size_t k) {
             const icache::Frame frame = icache::Frame::around(N[k]);
             const icache::HemisphereEstimate e = plane.estimate(frame, &px[k * per], cache.settings().tangentCosine);
             out[k] = cache.fromEstimate(P[k], frame.n, e, g.view.pixelSize(extras.depth[at[k]]));

@@ -1,7 +1,5 @@
 #include "reyes/trace_scene.h"
 
-#include <tbb/parallel_for.h>
-
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -10,6 +8,7 @@
 
 #include "reyes/nurbs.h"
 #include "util/stats.h"
+#include "util/parallel.h"
 
 namespace reyes {
 
@@ -20,7 +19,6 @@ using Clock = std::chrono::steady_clock;
 // Rays from a surface that lies exactly on its coarse version (flat pieces) still need a hair
 // of offset against float rounding: this fraction of the primitive's size.
 constexpr float kRelativeFloor = 2e-5f;
-
 
 // The deviation of the true surface from the chord between two grid vertices, from the angle
 // between their normals: for an arc of angle theta over chord h the sagitta is
@@ -460,7 +458,7 @@ TraceScene::TraceScene(const FrameScene& frame, const Camera& camera) {
         work.push_back(Work{{i}, false});
     }
     std::vector<Diced> diced(work.size());
-    tbb::parallel_for(size_t(0), work.size(), [&](size_t w) {
+    parallel::forEach(0, work.size(), [&](size_t w) {
         dice(frame.primitives[work[w].prims[0]], camera, frame.worldToCamera,
              frame.primitives[work[w].prims[0]].context->attrs->traceTessellation > 0, diced[w],
              0);

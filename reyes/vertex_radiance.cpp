@@ -1,11 +1,9 @@
 #include "reyes/vertex_radiance.h"
+#include "util/parallel.h"
 
 #include <algorithm>
 #include <cmath>
 #include <thread>
-
-#include <tbb/blocked_range.h>
-#include <tbb/parallel_for.h>
 
 namespace reyes {
 
@@ -19,7 +17,7 @@ raytrace::SurfacePoint toCameraHit(const TraceScene& ts, raytrace::SurfacePoint 
 
 WorldVertices worldVertices(const raytrace::Scene& scene) {
     WorldVertices out(scene.worldMeshCount());
-    tbb::parallel_for(size_t(0), out.size(), [&](size_t i) { out[i] = scene.worldVertices(i); });
+    parallel::forEach(0, out.size(), [&](size_t i) { out[i] = scene.worldVertices(i); });
     return out;
 }
 
@@ -71,11 +69,12 @@ VertexHits vertexHits(const TraceScene& ts, const WorldVertices& vertices) {
 std::vector<ShadeVec> vertexRadiance(const HitShader& shader, const IrradianceContext& context,
                                      const VertexHits& v, bool back) {
     std::vector<ShadeVec> out(v.points.size(), ShadeVec(0.0f));
-    tbb::parallel_for(tbb::blocked_range<size_t>(0, v.points.size(), 256), [&](const tbb::blocked_range<size_t>& r) {
-        std::vector<ShadeVec> I(r.size()), L(r.size(), ShadeVec(0.0f));
-        for (size_t k = 0; k < r.size(); ++k) I[k] = back ? v.normals[r.begin() + k] : -v.normals[r.begin() + k];
-        shader.hitRadiance(v.points.data() + r.begin(), I.data(), r.size(), L.data(), &context, 1, 64, 0.2f);
-        for (size_t k = 0; k < r.size(); ++k) out[r.begin() + k] = L[k];
+    parallel::forChunks(0, v.points.size(), 256, [&](size_t first, size_t last) {
+        const size_t count = last - first;
+        std::vector<ShadeVec> I(count), L(count, ShadeVec(0.0f));
+        for (size_t k = 0; k < count; ++k) I[k] = back ? v.normals[first + k] : -v.normals[first + k];
+        shader.hitRadiance(v.points.data() + first, I.data(), count, L.data(), &context, 1, 64, 0.2f);
+        for (size_t k = 0; k < count; ++k) out[first + k] = L[k];
     });
     return out;
 }
