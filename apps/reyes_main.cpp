@@ -1,5 +1,6 @@
 // reyes: the command-line renderer.
 #include <signal.h>
+#include <tbb/global_control.h>
 #include <unistd.h>
 
 #include <cerrno>
@@ -17,10 +18,8 @@
 #include "reyes/preview_render.h"
 #include "reyes/renderer.h"
 #include "reyes/scene.h"
-#include "util/stats.h"
-
-#include <tbb/global_control.h>
 #include "ribparse/ribparse.h"
+#include "util/stats.h"
 
 #ifndef REYES_VERSION
 #define REYES_VERSION "0.0.0"

@@ -18,6 +18,14 @@
 // "identical" or how many values differ and by how much at most, and exits 0 or 4.
 // Exit status: 0 compared, 1 a picture could not be read or written, 2 bad command line,
 // 3 the pictures differ in size.
+#include <ImfArray.h>
+#include <ImfChannelList.h>
+#include <ImfFrameBuffer.h>
+#include <ImfInputFile.h>
+#include <ImfRgbaFile.h>
+#include <png.h>
+#include <tiffio.h>
+
 #include <algorithm>
 #include <cerrno>
 #include <cmath>
@@ -26,15 +34,6 @@
 #include <cstring>
 #include <string>
 #include <vector>
-
-#include <png.h>
-#include <tiffio.h>
-
-#include <ImfArray.h>
-#include <ImfChannelList.h>
-#include <ImfFrameBuffer.h>
-#include <ImfInputFile.h>
-#include <ImfRgbaFile.h>
 
 namespace {
 
@@ -265,9 +264,10 @@ bool readExrChannels(const char* path, int& w, int& h,
         for (auto it = in.header().channels().begin(); it != in.header().channels().end(); ++it)
             channels.push_back({it.name(), std::vector<float>(size_t(w) * size_t(h))});
         for (auto& [name, values] : channels)
-            fb.insert(name, Imf::Slice(Imf::FLOAT,
-                                       reinterpret_cast<char*>(values.data() - dw.min.x - dw.min.y * w),
-                                       sizeof(float), sizeof(float) * size_t(w)));
+            fb.insert(name,
+                      Imf::Slice(Imf::FLOAT,
+                                 reinterpret_cast<char*>(values.data() - dw.min.x - dw.min.y * w),
+                                 sizeof(float), sizeof(float) * size_t(w)));
         in.setFrameBuffer(fb);
         in.readPixels(dw.min.y, dw.max.y);
         return true;
@@ -356,8 +356,9 @@ int main(int argc, char** argv) {
         }
     }
     if (files.size() != 2) {
-        std::fprintf(stderr, "usage: imgcompare [--side-by-side OUT.png | --exact] OURS REFERENCE\n"
-                             "  prints: rmse8 E  relrmse R  size WxH (exit 3 when the sizes differ)\n");
+        std::fprintf(stderr,
+                     "usage: imgcompare [--side-by-side OUT.png | --exact] OURS REFERENCE\n"
+                     "  prints: rmse8 E  relrmse R  size WxH (exit 3 when the sizes differ)\n");
         return 2;
     }
     if (exact) return compareExact(files[0], files[1]);

@@ -8,6 +8,8 @@
 // The cache keeps records at least 5 pixels apart (Option "icache" "float minpixels" [5]; the
 // renderer's default, 1.5, makes 2.7 times the records here for an error of 1.22% instead of
 // 1.28%); --option adds RIB after that, so it can set other values.
+#include <unistd.h>
+
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -19,14 +21,13 @@
 #include <random>
 #include <sstream>
 #include <string>
-#include <unistd.h>
 
 #include "icache/cache.h"
 #include "reyes/image.h"
 #include "reyes/renderer.h"
 #include "reyes/scene.h"
-#include "util/stats.h"
 #include "ribparse/ribparse.h"
+#include "util/stats.h"
 
 namespace {
 

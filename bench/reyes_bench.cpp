@@ -122,13 +122,13 @@ int main(int argc, char** argv) {
         FieldScene still = field, moving = field;
         still.movingFraction = 0;
         moving.movingFraction = 1;
-        for (auto& [name, rib] : std::vector<std::pair<const char*, std::string>>{
-                 {"field.rib", fieldScene(field)},
-                 {"still.rib", fieldScene(still)},
-                 {"moving.rib", fieldScene(moving)},
-                 {"bike.rib", bikeScene()},
-                 {"zoo.rib", zooScene()},
-                 {"shot.rib", shotScene()}})
+        for (auto& [name, rib] :
+             std::vector<std::pair<const char*, std::string>>{{"field.rib", fieldScene(field)},
+                                                              {"still.rib", fieldScene(still)},
+                                                              {"moving.rib", fieldScene(moving)},
+                                                              {"bike.rib", bikeScene()},
+                                                              {"zoo.rib", zooScene()},
+                                                              {"shot.rib", shotScene()}})
             std::printf("%s\n", write(dir, name, rib).c_str());
         return 0;
     }

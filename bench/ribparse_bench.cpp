@@ -11,8 +11,8 @@
 #include <random>
 #include <string>
 
-#include "util/stats.h"
 #include "ribparse/ribparse.h"
+#include "util/stats.h"
 
 using namespace reyes;
 namespace fs = std::filesystem;

@@ -1,8 +1,11 @@
 // The cache's weights, octree, heuristics and files, and interpolation against a scene whose
 // irradiance is known in closed form.
-#include <catch2/catch.hpp>
+#include "icache/cache.h"
+
+#include <unistd.h>
 
 #include <atomic>
+#include <catch2/catch.hpp>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -11,9 +14,7 @@
 #include <limits>
 #include <random>
 #include <thread>
-#include <unistd.h>
 
-#include "icache/cache.h"
 #include "icache/occlusion.h"
 #include "util/constants.h"
 

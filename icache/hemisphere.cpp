@@ -14,8 +14,12 @@ using reyes::kPi;
 namespace {
 
 // A small counter-based generator: the jitter of cell c of a record depends only on the seed.
-inline uint32_t hash(uint32_t h) { return reyes::hash32(h); }
-inline float unit(uint32_t bits) { return reyes::unitFloat(bits); }
+inline uint32_t hash(uint32_t h) {
+    return reyes::hash32(h);
+}
+inline float unit(uint32_t bits) {
+    return reyes::unitFloat(bits);
+}
 
 // The mean of tan(theta) over row j, whose sin^2(theta) is uniform in [j/M, (j+1)/M] under
 // cosine-weighted sampling: the integral of sqrt(x / (1 - x)) is asin(sqrt x) - sqrt(x (1-x)).

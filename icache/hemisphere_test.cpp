@@ -1,11 +1,11 @@
 // Hemisphere estimates against environments whose irradiance is known in closed form.
-#include <catch2/catch.hpp>
+#include "icache/hemisphere.h"
 
 #include <algorithm>
+#include <catch2/catch.hpp>
 #include <cmath>
 #include <limits>
 
-#include "icache/hemisphere.h"
 #include "util/constants.h"
 
 using namespace icache;

@@ -171,7 +171,9 @@ class GlSplatter final : public Splatter {
         glBindFramebuffer(GL_FRAMEBUFFER, fbo_);
         glFramebufferTexture2D(GL_FRAMEBUFFER, GL_COLOR_ATTACHMENT0, GL_TEXTURE_2D, textures_[2], 0);
         complete_ = glCheckFramebufferStatus(GL_FRAMEBUFFER) == GL_FRAMEBUFFER_COMPLETE;
-        if (!complete_) reyes::runtimeWarning(reyes::SourceLoc{}, "preview: the RGBA32F splat buffer is incomplete");
+        if (!complete_)
+            reyes::runtimeWarning(reyes::SourceLoc{},
+                                  "preview: the RGBA32F splat buffer is incomplete");
         clear();
     }
 

@@ -20,8 +20,9 @@ namespace {
 
 void reportError(void*, RTCError code, const char* what) {
     // Embree errors are programming errors here (bad buffers, bad calls): say so loudly.
-    reyes::runtimeWarning(reyes::SourceLoc{}, "raytrace: Embree error " + std::to_string(int(code)) +
-                                                  ": " + (what ? what : ""));
+    reyes::runtimeWarning(
+        reyes::SourceLoc{},
+        "raytrace: Embree error " + std::to_string(int(code)) + ": " + (what ? what : ""));
 }
 
 // One device for the process: creating an Embree device is costly (ISA detection, thread

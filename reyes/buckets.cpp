@@ -1,8 +1,8 @@
-#include "reyes/frame_renderer.h"
-#include "util/parallel.h"
-
 #include <algorithm>
 #include <cmath>
+
+#include "reyes/frame_renderer.h"
+#include "util/parallel.h"
 
 namespace reyes {
 

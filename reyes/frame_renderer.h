@@ -120,9 +120,9 @@ class FrameRenderer : public RayProvider, public HitShader {
     bool bakedRadiance(const raytrace::Scene& scene, const raytrace::Hit* hits, const Vec3* dirs,
                        size_t n, const IrradianceContext* context, ShadeVec* L,
                        uint8_t* baked) const override;
-    void hitRadiance(const raytrace::SurfacePoint* hits, const ShadeVec* I, size_t n,
-                     ShadeVec* L, const IrradianceContext* context, int level, int samples,
-                     float maxerror, ShadeVec* reflectance = nullptr) const override;
+    void hitRadiance(const raytrace::SurfacePoint* hits, const ShadeVec* I, size_t n, ShadeVec* L,
+                     const IrradianceContext* context, int level, int samples, float maxerror,
+                     ShadeVec* reflectance = nullptr) const override;
 
   private:
     // renderer.cpp
@@ -207,8 +207,7 @@ class FrameRenderer : public RayProvider, public HitShader {
     std::vector<AovSpec> aovs_;
     int aovSize_ = 0;
     std::vector<OutputPlan> outputs_;
-    parallel::PerThread<std::unique_ptr<SampleBuffer>>
-        sampleBuffers_;  // reused per thread
+    parallel::PerThread<std::unique_ptr<SampleBuffer>> sampleBuffers_;  // reused per thread
     FrameBuffer fb_;
     std::mutex warnMutex_, progressMutex_;
     std::set<std::string> warned_;

@@ -9,9 +9,8 @@ const RayServices* GridServices::rays() const {
     if (!rays_) {
         const TraceScene* ts = provider_->traceScene();
         if (!ts || ts->rays().empty()) return nullptr;
-        rays_ = std::make_unique<TraceServices>(*ts, ts->sourceFor(rayPrim_),
-                                                ts->rayTime(open_), depth_,
-                                                provider_->hitShader(),
+        rays_ = std::make_unique<TraceServices>(*ts, ts->sourceFor(rayPrim_), ts->rayTime(open_),
+                                                depth_, provider_->hitShader(),
                                                 provider_->maxTraceDepth(), irradiance_);
         rays_->setVolumes(interior_, exterior_);
     }
@@ -19,29 +18,41 @@ const RayServices* GridServices::rays() const {
 }
 
 bool GridServices::attribute(const std::string& name, ShaderValue& out) const {
-    if (name == "ShadingRate") out.floats = {attrs_.shadingRate};
-    else if (name == "Sides") out.floats = {float(attrs_.sides)};
-    else if (name == "Matte") out.floats = {attrs_.matte ? 1.0f : 0.0f};
-    else if (name == "identifier:name") out.strings = {attrs_.name};
-    else if (name == "displacementbound:sphere") out.floats = {attrs_.displacementBound};
+    if (name == "ShadingRate")
+        out.floats = {attrs_.shadingRate};
+    else if (name == "Sides")
+        out.floats = {float(attrs_.sides)};
+    else if (name == "Matte")
+        out.floats = {attrs_.matte ? 1.0f : 0.0f};
+    else if (name == "identifier:name")
+        out.strings = {attrs_.name};
+    else if (name == "displacementbound:sphere")
+        out.floats = {attrs_.displacementBound};
     // What the renderer does with the visibility attributes, set or not (PRMan's names).
-    else if (name == "visibility:camera") out.floats = {attrs_.visibleToCamera ? 1.0f : 0.0f};
+    else if (name == "visibility:camera")
+        out.floats = {attrs_.visibleToCamera ? 1.0f : 0.0f};
     else if (name == "visibility:trace" || name == "visibility:diffuse" ||
              name == "visibility:specular")
         out.floats = {attrs_.visibleToTrace ? 1.0f : 0.0f};
     else if (name == "visibility:transmission" && !attrs_.values.count(name))
         out.floats = {attrs_.visibleToTransmission ? 1.0f : 0.0f};
-    else if (name == "visibility:photon") out.floats = {0.0f};
-    else return fromParams(attrs_.values, name, out);
+    else if (name == "visibility:photon")
+        out.floats = {0.0f};
+    else
+        return fromParams(attrs_.values, name, out);
     return true;
 }
 
 bool GridServices::option(const std::string& name, ShaderValue& out) const {
     const RenderOptions& o = frame_.options;
-    if (name == "Format") out.floats = {float(o.xres), float(o.yres), o.pixelAspect};
-    else if (name == "Shutter") out.floats = {o.shutterOpen, o.shutterClose};
-    else if (name == "Clipping") out.floats = {o.hither, o.yon};
-    else return fromParams(o.values, name, out);
+    if (name == "Format")
+        out.floats = {float(o.xres), float(o.yres), o.pixelAspect};
+    else if (name == "Shutter")
+        out.floats = {o.shutterOpen, o.shutterClose};
+    else if (name == "Clipping")
+        out.floats = {o.hither, o.yon};
+    else
+        return fromParams(o.values, name, out);
     return true;
 }
 
@@ -62,7 +73,8 @@ void GridServices::planLights() const {
     }
 }
 
-void GridServices::illuminateArea(const LightPlan& p, const ShadingGrid& g, LightSample& out) const {
+void GridServices::illuminateArea(const LightPlan& p, const ShadingGrid& g,
+                                  LightSample& out) const {
     const size_t n = g.count();
     const TraceScene& ts = *provider_->traceScene();
     ShadingGrid& lg = lightGrid_;
@@ -79,8 +91,8 @@ void GridServices::illuminateArea(const LightPlan& p, const ShadingGrid& g, Ligh
     const Mat4 normalMatrix = glm::transpose(ts.cameraToWorld());
     for (size_t i = 0; i < n; ++i) {
         float u1, u2;
-        stratified2D(pointSeed(g.P[i], uint32_t(p.light) * 7919u + 1u), p.sample, p.samples,
-                     u1, u2);
+        stratified2D(pointSeed(g.P[i], uint32_t(p.light) * 7919u + 1u), p.sample, p.samples, u1,
+                     u2);
         Vec3 wp, wn;
         p.shape->sample(u1, u2, wp, wn);
         lg.areaP[i] = transformPoint(toCamera, wp);
@@ -137,7 +149,7 @@ bool GridServices::toCamera(const std::string& name, Mat4& m) const {
 }
 
 bool GridServices::fromParams(const std::map<std::string, Param>& values, const std::string& name,
-                           ShaderValue& out) {
+                              ShaderValue& out) {
     auto it = values.find(name);
     if (it == values.end()) return false;
     out.floats = it->second.floats;

@@ -2,11 +2,11 @@
 // primitive variables, the shaders (displacement, surface, atmosphere) with what they move,
 // the AOVs, the times it moves through and its raster positions then, and the micropolygons
 // the hider may skip.
-#include "reyes/frame_renderer.h"
-
 #include <algorithm>
 #include <cmath>
 #include <optional>
+
+#include "reyes/frame_renderer.h"
 
 namespace reyes {
 
@@ -90,14 +90,27 @@ void cameraSpaceGeometry(const DicedGrid& d, const PrimState& prim, const std::v
 
 // The primitive variables, moved over from the diced grid (done with once shaded), in camera
 // space where they are geometric; Ci and Oi to start from.
-void takePrimitiveVariables(DicedGrid& d, const PrimState& prim, bool geometryOnly, ShadingGrid& g) {
+void takePrimitiveVariables(DicedGrid& d, const PrimState& prim, bool geometryOnly,
+                            ShadingGrid& g) {
     const size_t n = d.count();
     const Mat4& M = prim.open;
     const Mat4 normalMatrix = glm::transpose(prim.openInverse);
-    if (d.s.size() == n) g.s = std::move(d.s); else g.s.assign(n, 0.0f);
-    if (d.t.size() == n) g.t = std::move(d.t); else g.t.assign(n, 0.0f);
-    if (d.Cs.size() == n) g.Cs = std::move(d.Cs); else g.Cs.assign(n, prim.attrs->color);
-    if (d.Os.size() == n) g.Os = std::move(d.Os); else g.Os.assign(n, prim.attrs->opacity);
+    if (d.s.size() == n)
+        g.s = std::move(d.s);
+    else
+        g.s.assign(n, 0.0f);
+    if (d.t.size() == n)
+        g.t = std::move(d.t);
+    else
+        g.t.assign(n, 0.0f);
+    if (d.Cs.size() == n)
+        g.Cs = std::move(d.Cs);
+    else
+        g.Cs.assign(n, prim.attrs->color);
+    if (d.Os.size() == n)
+        g.Os = std::move(d.Os);
+    else
+        g.Os.assign(n, prim.attrs->opacity);
     for (GridVar& v : d.vars) {
         if (!v.strings.empty()) continue;
         ShadingVar sv;
@@ -130,8 +143,8 @@ void takePrimitiveVariables(DicedGrid& d, const PrimState& prim, bool geometryOn
 
 // The times a grid's raster positions are taken at: shutter open, the transformation's and
 // deformation's keys inside the shutter, and close when it moves.
-std::vector<float> motionTimes(const DicedGrid& d, const PrimState& prim, const std::vector<Vec3>& Pobj,
-                               const Camera& camera) {
+std::vector<float> motionTimes(const DicedGrid& d, const PrimState& prim,
+                               const std::vector<Vec3>& Pobj, const Camera& camera) {
     const float open = camera.shutterOpen(), close = camera.shutterClose();
     std::vector<float> times{open};
     if (close > open) {
@@ -253,8 +266,8 @@ void cullMicropolygons(const DicedGrid& d, const PrimState& prim, const ShadingG
 
 }  // namespace
 
-std::shared_ptr<ShadedGrid> FrameRenderer::shade(DicedGrid& d, const PrimState& prim,
-                                                 uint64_t key, const Bucket& bucket) {
+std::shared_ptr<ShadedGrid> FrameRenderer::shade(DicedGrid& d, const PrimState& prim, uint64_t key,
+                                                 const Bucket& bucket) {
     const size_t n = d.count();
     std::vector<Vec3> Pobj;
     positionsAt(d, camera_.shutterOpen(), Pobj);
@@ -344,8 +357,10 @@ void FrameRenderer::runShaders(DicedGrid& d, const PrimState& prim, std::vector<
                 g.Ng[i] = glm::dot(u, g.Ng[i]) < 0 ? -u : u;
             }
             for (size_t i = 0; i < n; ++i)
-                if (perspective) g.I[i] = g.P[i];
-                else g.I[i] = Vec3(0, 0, g.P[i].z);
+                if (perspective)
+                    g.I[i] = g.P[i];
+                else
+                    g.I[i] = Vec3(0, 0, g.P[i].z);
             // Irradiance records stay on the undisplaced surface (§3.2.3).
             if (g.Pbase.empty()) {
                 g.Pbase = std::move(before);

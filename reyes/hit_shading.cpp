@@ -1,8 +1,8 @@
-#include "reyes/frame_renderer.h"
-#include "util/parallel.h"
-
 #include <algorithm>
 #include <map>
+
+#include "reyes/frame_renderer.h"
+#include "util/parallel.h"
 
 namespace reyes {
 
@@ -89,13 +89,19 @@ ShadingGrid hitGrid(const PrimState& prim, const raytrace::SurfacePoint* hits,
         for (size_t k = 0; k < m; ++k)
             raytrace::Scene::interpolate(hits[idx[k]], var, &vals[k * size_t(mv.components)]);
         auto triples = [&](std::vector<Vec3>& dst) {
-            for (size_t k = 0; k < m; ++k) dst[k] = Vec3(vals[3 * k], vals[3 * k + 1], vals[3 * k + 2]);
+            for (size_t k = 0; k < m; ++k)
+                dst[k] = Vec3(vals[3 * k], vals[3 * k + 1], vals[3 * k + 2]);
         };
-        if (mv.name == "s") std::copy(vals.begin(), vals.end(), g.s.begin());
-        else if (mv.name == "t") std::copy(vals.begin(), vals.end(), g.t.begin());
-        else if (mv.name == "Cs") triples(g.Cs);
-        else if (mv.name == "Os") triples(g.Os);
-        else g.inputs.push_back(ShadingVar{mv.name, mv.components, false, std::move(vals)});
+        if (mv.name == "s")
+            std::copy(vals.begin(), vals.end(), g.s.begin());
+        else if (mv.name == "t")
+            std::copy(vals.begin(), vals.end(), g.t.begin());
+        else if (mv.name == "Cs")
+            triples(g.Cs);
+        else if (mv.name == "Os")
+            triples(g.Os);
+        else
+            g.inputs.push_back(ShadingVar{mv.name, mv.components, false, std::move(vals)});
     }
     g.Ci.assign(m, Vec3(0.0f));
     g.Oi.assign(m, Vec3(1.0f));
@@ -254,7 +260,8 @@ bool FrameRenderer::bakedRadiance(const raytrace::Scene& scene, const raytrace::
         return false;
     parallel::callOnce(vertexOnce_, [&] {
         const IrradianceContext plain = rayContext();
-        vertexLight_ = std::make_unique<VertexLight>(*traceScene(), *this, plain, o.hitLightSpacing);
+        vertexLight_ =
+            std::make_unique<VertexLight>(*traceScene(), *this, plain, o.hitLightSpacing);
     });
     vertexLight_->at(scene, hits, dirs, n, L, baked);
     return true;

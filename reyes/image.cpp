@@ -1,20 +1,19 @@
 #include "image.h"
 
-#include <png.h>
-#include <tiffio.h>
-#include <unistd.h>
-
+#include <Imath/half.h>
 #include <ImfChannelList.h>
 #include <ImfFloatAttribute.h>
 #include <ImfFrameBuffer.h>
-#include <ImfIntAttribute.h>
 #include <ImfHeader.h>
+#include <ImfIntAttribute.h>
 #include <ImfMatrixAttribute.h>
 #include <ImfOutputFile.h>
 #include <ImfStandardAttributes.h>
 #include <ImfStringAttribute.h>
-#include <Imath/half.h>
 #include <OpenColorIO/OpenColorIO.h>
+#include <png.h>
+#include <tiffio.h>
+#include <unistd.h>
 
 #include <cmath>
 #include <cstdio>

@@ -195,8 +195,9 @@ icache::Cache* IrradianceDriver::callCache(bool occlusion, float maxerror, const
         s.minPixels == settings_.minPixels && s.maxPixels == settings_.maxPixels &&
         background == frameBackground && environment.empty() && o.coordsystem.empty())
         return frameCache;
-    CallCacheKey key{occlusion, s.accuracy, int(s.weighting), s.minPixels, s.maxPixels,
-                     {background.x, background.y, background.z}, environment, o.coordsystem};
+    CallCacheKey key{occlusion,   s.accuracy,   int(s.weighting),
+                     s.minPixels, s.maxPixels,  {background.x, background.y, background.z},
+                     environment, o.coordsystem};
     std::lock_guard lock(callCachesMutex_);
     auto& slot = callCaches_[key];
     if (!slot) {
@@ -217,7 +218,8 @@ icache::Cache* IrradianceDriver::callCache(bool occlusion, float maxerror, const
     return slot.get();
 }
 
-std::function<icache::Cache*(bool, float, const CacheOverrides&, const ShadeVec&, const std::string&)>
+std::function<icache::Cache*(bool, float, const CacheOverrides&, const ShadeVec&,
+                             const std::string&)>
 IrradianceDriver::callCacheFunction() const {
     return [this](bool occlusion, float maxerror, const CacheOverrides& o,
                   const ShadeVec& background, const std::string& environment) {

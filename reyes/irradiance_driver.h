@@ -22,8 +22,8 @@
 #include "icache/cache.h"
 #include "reyes/frame.h"
 #include "reyes/ray_services.h"
-#include "util/stats.h"
 #include "util/diagnostics.h"
+#include "util/stats.h"
 
 namespace reyes {
 

@@ -5,10 +5,9 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <glm/glm.hpp>
 #include <limits>
 #include <vector>
-
-#include <glm/glm.hpp>
 
 #include "util/constants.h"
 
@@ -18,7 +17,6 @@ using Vec2 = glm::vec2;
 using Vec3 = glm::vec3;
 using Vec4 = glm::vec4;
 using Mat4 = glm::mat4;  // column vectors: p' = M * p (RIB's row-major rows are GLM's columns)
-
 
 inline float radians(float degrees) { return degrees * (kPi / 180.0f); }
 

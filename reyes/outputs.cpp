@@ -1,9 +1,9 @@
-#include "reyes/frame_renderer.h"
-#include "util/parallel.h"
-
 #include <cfloat>
 #include <cstdio>
 #include <set>
+
+#include "reyes/frame_renderer.h"
+#include "util/parallel.h"
 
 namespace reyes {
 

@@ -6,8 +6,8 @@
 #include <set>
 #include <string>
 
-#include "util/diagnostics.h"
 #include "ribparse/ri.h"
+#include "util/diagnostics.h"
 
 namespace reyes {
 

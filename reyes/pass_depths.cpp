@@ -1,8 +1,8 @@
-#include "reyes/frame_renderer.h"
-
 #include <algorithm>
 #include <cfloat>
 #include <cmath>
+
+#include "reyes/frame_renderer.h"
 
 namespace reyes {
 
@@ -45,11 +45,13 @@ bool FrameRenderer::hiddenByEarlierPass(const Box2& box, float zmin) const {
 // point may be seen (the frame makes records there; the prepass culled or skipped them). The
 // pixels a grid's bound touches hold every sample it covers.
 void FrameRenderer::seeThroughTranslucent() {
-    auto clear = [](const Box2& box, std::vector<float>& depth, int rx, int ry, int w, int h, float value) {
+    auto clear = [](const Box2& box, std::vector<float>& depth, int rx, int ry, int w, int h,
+                    float value) {
         PixelSpan px;
         if (!touchedPixels(box, rx, ry, w, h, px)) return;
         for (int y = px.y0; y <= px.y1; ++y)
-            for (int x = px.x0; x <= px.x1; ++x) depth[size_t(y - ry) * size_t(w) + size_t(x - rx)] = value;
+            for (int x = px.x0; x <= px.x1; ++x)
+                depth[size_t(y - ry) * size_t(w) + size_t(x - rx)] = value;
     };
     for (const Box2& box : translucentBounds_) {
         if (!pass_.hides) clear(box, cullDepth_, cullX0_, cullY0_, cullW_, cullH_, kInfinity);
@@ -76,7 +78,8 @@ void FrameRenderer::keepVisibleDepth(const Bucket& b, const std::vector<float>& 
     const int stride = 5 + aovSize_, cw = camera_.cropX1 - camera_.cropX0;
     for (int y = b.y0; y < b.y1; ++y)
         for (int x = b.x0; x < b.x1; ++x) {
-            size_t src = (size_t(y - b.y0) * size_t(b.x1 - b.x0) + size_t(x - b.x0)) * size_t(stride);
+            size_t src =
+                (size_t(y - b.y0) * size_t(b.x1 - b.x0) + size_t(x - b.x0)) * size_t(stride);
             visibleDepth_[size_t(y - camera_.cropY0) * size_t(cw) + size_t(x - camera_.cropX0)] =
                 pixels[src + 4];
         }

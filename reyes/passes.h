@@ -45,12 +45,12 @@ struct RenderPass {
 
 /// What decides the schedule.
 struct PassSchedule {
-    bool usesCache = false;       ///< a bound surface shader calls indirectdiffuse/occlusion
-    bool cacheEnabled = true;     ///< Option "icache" "int cache"
-    bool prepass = true;          ///< Option "icache" "int prepass"
-    bool visibilityPass = true;   ///< Option "icache" "int visibilitypass"
-    bool passCulling = true;      ///< Option "icache" "int passculling"
-    bool midpointDepth = false;   ///< the midpoint depth filter wants surfaces behind the nearest
+    bool usesCache = false;      ///< a bound surface shader calls indirectdiffuse/occlusion
+    bool cacheEnabled = true;    ///< Option "icache" "int cache"
+    bool prepass = true;         ///< Option "icache" "int prepass"
+    bool visibilityPass = true;  ///< Option "icache" "int visibilitypass"
+    bool passCulling = true;     ///< Option "icache" "int passculling"
+    bool midpointDepth = false;  ///< the midpoint depth filter wants surfaces behind the nearest
 };
 
 /// The passes of a frame, in order; the last is the final pass.

@@ -1,6 +1,6 @@
-#include <catch2/catch.hpp>
-
 #include "reyes/passes.h"
+
+#include <catch2/catch.hpp>
 
 using namespace reyes;
 
@@ -30,8 +30,8 @@ TEST_CASE("cached indirect light schedules a visibility pass and a prepass", "[p
     PassSchedule s;
     s.usesCache = true;
     auto passes = schedulePasses(s);
-    REQUIRE(kinds(passes) ==
-            std::vector<PassKind>{PassKind::Visibility, PassKind::IrradiancePrepass, PassKind::Final});
+    REQUIRE(kinds(passes) == std::vector<PassKind>{PassKind::Visibility,
+                                                   PassKind::IrradiancePrepass, PassKind::Final});
     const RenderPass &v = passes[0], &p = passes[1];
     // The visibility pass only finds where surfaces are, and leaves depths for both uses.
     CHECK_FALSE(v.shadesSurfaces);
@@ -55,7 +55,8 @@ TEST_CASE("Option icache chooses the passes", "[passes]") {
     SECTION("no visibility pass: the prepass samples and leaves the frame its cull depths") {
         s.visibilityPass = false;
         auto passes = schedulePasses(s);
-        REQUIRE(kinds(passes) == std::vector<PassKind>{PassKind::IrradiancePrepass, PassKind::Final});
+        REQUIRE(kinds(passes) ==
+                std::vector<PassKind>{PassKind::IrradiancePrepass, PassKind::Final});
         CHECK(passes[0].hides);
         CHECK(passes[0].leavesCullDepth);
         CHECK_FALSE(passes[0].collectsTranslucent);

@@ -1,6 +1,6 @@
-#include "reyes/frame_renderer.h"
-
 #include <cmath>
+
+#include "reyes/frame_renderer.h"
 
 namespace reyes {
 

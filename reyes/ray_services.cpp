@@ -3,8 +3,8 @@
 #include <algorithm>
 #include <atomic>
 #include <chrono>
-#include <cstdio>
 #include <cmath>
+#include <cstdio>
 #include <cstring>
 #include <limits>
 #include <optional>
@@ -531,9 +531,9 @@ void TraceServices::cachedOcclusion(const ShadeVec* P, const ShadeVec* N, size_t
         }
         const float pixel = ic->pixelSize ? ic->pixelSize(P[i]) : 0.0f;
         RecordTimer timer(ic->times ? &ic->times->totalNs : nullptr);
-        icache::Record rec = cache->make(Pc, Nc, pixel * space.lengthScale, sampler,
-                                         pointSeed(P[i], ic->owner ^ 0x0cc1u), ic->frameTime,
-                                         req.samples);
+        icache::Record rec =
+            cache->make(Pc, Nc, pixel * space.lengthScale, sampler,
+                        pointSeed(P[i], ic->owner ^ 0x0cc1u), ic->frameTime, req.samples);
         rec.owner = ic->owner;
         const uint32_t owner = ic->owner;
         cache->insert(rec, ic->visible, [owner](const icache::Record& r) { return r.owner == owner; });

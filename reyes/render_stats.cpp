@@ -2,7 +2,8 @@
 
 namespace reyes {
 
-void FrameRenderer::reportStats(Stats& st, double renderSeconds, Clock::time_point outputStart) const {
+void FrameRenderer::reportStats(Stats& st, double renderSeconds,
+                                Clock::time_point outputStart) const {
     if (trace_) trace_->report(st);
     if (ic_->cache()) {
         ic_->report(st);

@@ -119,7 +119,8 @@ void FrameRenderer::runPass(const RenderPass& pass) {
         haveCullDepth_ = true;
     }
     if (pass.kind == PassKind::IrradiancePrepass) seeThroughTranslucent();
-    if (pass.kind == PassKind::Visibility) visibilitySeconds_ = seconds(Clock::now() - passesStart_);
+    if (pass.kind == PassKind::Visibility)
+        visibilitySeconds_ = seconds(Clock::now() - passesStart_);
 }
 
 void FrameRenderer::render() {

@@ -10,8 +10,8 @@
 #include "icache/cache.h"
 #include "reyes/camera.h"
 #include "reyes/frame.h"
-#include "util/stats.h"
 #include "util/diagnostics.h"
+#include "util/stats.h"
 
 namespace reyes {
 

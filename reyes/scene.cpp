@@ -8,17 +8,17 @@
 #define GLM_ENABLE_EXPERIMENTAL
 #include <glm/gtc/matrix_transform.hpp>
 
+#include "reyes/blobby.h"
 #include "reyes/curves.h"
 #include "reyes/nurbs.h"
 #include "reyes/patches.h"
-#include "reyes/blobby.h"
 #include "reyes/polygons.h"
 #include "reyes/procedural.h"
 #include "reyes/quadrics.h"
 #include "reyes/search_path.h"
-#include "shading/texture.h"
 #include "reyes/subdiv.h"
 #include "reyes/teapot.h"
+#include "shading/texture.h"
 #include "util/hash.h"
 
 namespace reyes {
@@ -174,7 +174,9 @@ namespace {
 // FNV-1a, 64 bits, over the bytes of a world-block request.
 struct WorldHash {
     uint64_t h = kKeyBasis;
-    void bytes(const void* p, size_t n) { h = fnv1a(std::string_view(static_cast<const char*>(p), n), h); }
+    void bytes(const void* p, size_t n) {
+        h = fnv1a(std::string_view(static_cast<const char*>(p), n), h);
+    }
     void text(const std::string& s) {
         const uint64_t n = s.size();
         bytes(&n, sizeof n);

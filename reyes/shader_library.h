@@ -11,9 +11,9 @@
 #include <string>
 
 #include "reyes/attributes.h"
-#include "util/diagnostics.h"
 #include "shading/compiler.h"
 #include "shading/shading.h"
+#include "util/diagnostics.h"
 
 namespace reyes {
 

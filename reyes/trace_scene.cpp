@@ -7,8 +7,8 @@
 #include <tuple>
 
 #include "reyes/nurbs.h"
-#include "util/stats.h"
 #include "util/parallel.h"
+#include "util/stats.h"
 
 namespace reyes {
 

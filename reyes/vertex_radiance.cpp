@@ -1,9 +1,10 @@
 #include "reyes/vertex_radiance.h"
-#include "util/parallel.h"
 
 #include <algorithm>
 #include <cmath>
 #include <thread>
+
+#include "util/parallel.h"
 
 namespace reyes {
 
@@ -72,8 +73,10 @@ std::vector<ShadeVec> vertexRadiance(const HitShader& shader, const IrradianceCo
     parallel::forChunks(0, v.points.size(), 256, [&](size_t first, size_t last) {
         const size_t count = last - first;
         std::vector<ShadeVec> I(count), L(count, ShadeVec(0.0f));
-        for (size_t k = 0; k < count; ++k) I[k] = back ? v.normals[first + k] : -v.normals[first + k];
-        shader.hitRadiance(v.points.data() + first, I.data(), count, L.data(), &context, 1, 64, 0.2f);
+        for (size_t k = 0; k < count; ++k)
+            I[k] = back ? v.normals[first + k] : -v.normals[first + k];
+        shader.hitRadiance(v.points.data() + first, I.data(), count, L.data(), &context, 1, 64,
+                           0.2f);
         for (size_t k = 0; k < count; ++k) out[first + k] = L[k];
     });
     return out;

@@ -10,8 +10,8 @@
 #include <utility>
 #include <vector>
 
-#include "util/diagnostics.h"
 #include "source.h"
+#include "util/diagnostics.h"
 
 namespace reyes {
 

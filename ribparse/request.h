@@ -8,8 +8,8 @@
 #include <string>
 #include <vector>
 
-#include "util/diagnostics.h"
 #include "params.h"
+#include "util/diagnostics.h"
 
 namespace reyes {
 

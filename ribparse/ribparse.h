@@ -8,10 +8,10 @@
 #include <ostream>
 #include <string>
 
-#include "util/diagnostics.h"
 #include "params.h"
 #include "ri.h"
 #include "source.h"
+#include "util/diagnostics.h"
 
 namespace reyes {
 

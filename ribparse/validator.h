@@ -10,8 +10,8 @@
 #include <string>
 #include <vector>
 
-#include "util/diagnostics.h"
 #include "request.h"
+#include "util/diagnostics.h"
 
 namespace reyes {
 

@@ -46,7 +46,8 @@ bool checkShaderFile(const std::string& path, const SlCompileOptions& options,
                      SlDiagnostics& diag, std::string* dump) {
     std::ifstream in(path, std::ios::binary);
     if (!in) {
-        diag.error(SourceLoc{std::make_shared<const std::string>(path), 0, 0}, "cannot open the file");
+        diag.error(SourceLoc{std::make_shared<const std::string>(path), 0, 0},
+                   "cannot open the file");
         return false;
     }
     std::stringstream ss;

@@ -5,12 +5,11 @@
 // their parameter values they implement shading.h's Shader and LightShader.
 #pragma once
 
+#include <glm/mat4x4.hpp>
 #include <memory>
 #include <string>
 #include <utility>
 #include <vector>
-
-#include <glm/mat4x4.hpp>
 
 #include "util/source_loc.h"
 
@@ -19,14 +18,14 @@ namespace reyes {
 /// Compile errors and warnings, each a "file:line:col: error|warning: message" line.
 class SlDiagnostics {
 public:
-    void error(const SourceLoc& loc, const std::string& message);
-    void warning(const SourceLoc& loc, const std::string& message);
-    int errorCount() const { return errors_; }
-    const std::vector<std::string>& lines() const { return lines_; }
-    /// All lines, each ended by a newline.
-    std::string text() const;
-    /// After this many errors the rest are counted but not kept.
-    static constexpr int kMaxLines = 200;
+  void error(const SourceLoc& loc, const std::string& message);
+  void warning(const SourceLoc& loc, const std::string& message);
+  int errorCount() const { return errors_; }
+  const std::vector<std::string>& lines() const { return lines_; }
+  /// All lines, each ended by a newline.
+  std::string text() const;
+  /// After this many errors the rest are counted but not kept.
+  static constexpr int kMaxLines = 200;
 
 private:
     std::vector<std::string> lines_;

@@ -3,7 +3,6 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
-
 #include <glm/gtc/matrix_transform.hpp>
 
 #include "shading/shadeops.h"
@@ -128,7 +127,8 @@ void opTransformSpaces(Vm& vm, const Instr& in) {
     glm::mat4 m(1.0f);
     if (!spaceMatrix(vm, from, to, m)) {
         // An unknown space leaves the value as it is (RISpec: an error; reported once here).
-        runtimeWarningOnce(in.loc, "unknown space \"" + from + "\" or \"" + to + "\"; not transformed");
+        runtimeWarningOnce(in.loc,
+                           "unknown space \"" + from + "\" or \"" + to + "\"; not transformed");
     }
     vm.forResult(in.dst, [&](size_t i) { setVec(vm, in.dst, i, apply(m, vec(vm, p, i), K)); });
 }

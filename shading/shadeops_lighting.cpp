@@ -4,8 +4,8 @@
 // occlusion: none).
 #include <algorithm>
 #include <atomic>
-#include <cstdio>
 #include <cmath>
+#include <cstdio>
 
 #include "shading/shadeops.h"
 #include "shading/vm.h"
@@ -281,7 +281,8 @@ void opIndirectdiffuse(Vm& vm, const Instr& in) {
         }
         if (!req.environmentMap.empty() && environmentSpace != "world" &&
             !vm.services()->transformMatrix("world", environmentSpace, req.environmentFromWorld)) {
-            warnOnce("environmentspace", in.loc, "unknown environmentspace \"" + environmentSpace + "\"; world");
+            warnOnce("environmentspace", in.loc,
+                     "unknown environmentspace \"" + environmentSpace + "\"; world");
         }
         std::vector<ShadeVec> P = activeTriples(vm, in.args[0], active),
                               N = activeTriples(vm, in.args[1], active);

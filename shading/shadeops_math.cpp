@@ -6,15 +6,14 @@
 #include <vector>
 
 #include "shading/shadeops.h"
-#include "shading/vm.h"
 #include "shading/shading.h"
+#include "shading/vm.h"
 #include "util/constants.h"
 #include "util/hash.h"
 
 namespace reyes::sl {
 
 namespace {
-
 
 // Component-wise functions of one, two or three arguments: the result register decides how
 // many components; float arguments (t of mix, edges of step) are read as one component.

@@ -146,7 +146,8 @@ void opIsshadowray(Vm& vm, const Instr& in) {
 // photonmap() and caustic() (PRMan): there are no photon maps yet, so no photon light; a
 // warning once, and the rest of the shader runs as written.
 void opNoPhotons(Vm& vm, const Instr& in) {
-    warnOnce("photonmap", in.loc, "photon maps are not supported yet; photonmap() and caustic() give black");
+    warnOnce("photonmap", in.loc,
+             "photon maps are not supported yet; photonmap() and caustic() give black");
     vm.forResult(in.dst, [&](size_t i) {
         for (int c = 0; c < 3; ++c) at(vm, in.dst, i, c) = 0;
     });

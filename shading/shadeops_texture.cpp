@@ -17,7 +17,6 @@ namespace reyes::sl {
 
 namespace {
 
-
 struct Options {
     TextureFilter filter = TextureFilter::Box;
     float blur = 0, swidth = 1, twidth = 1;

@@ -2,15 +2,14 @@
 #include <atomic>
 #include <cstdio>
 #include <fstream>
+#include <glm/gtc/matrix_inverse.hpp>
 #include <map>
 #include <mutex>
-
-#include <glm/gtc/matrix_inverse.hpp>
 #include <sstream>
 
 #include "shading/compiler.h"
-#include "shading/shading.h"
 #include "shading/shadeops.h"
+#include "shading/shading.h"
 #include "shading/sl_ast.h"
 #include "shading/sl_parser.h"
 #include "shading/sl_preprocessor.h"
@@ -90,7 +89,8 @@ std::shared_ptr<const CompiledShader> compileShaderFile(const std::string& path,
                                                         SlDiagnostics& diag) {
     std::ifstream in(path, std::ios::binary);
     if (!in) {
-        diag.error(SourceLoc{std::make_shared<const std::string>(path), 0, 0}, "cannot open the file");
+        diag.error(SourceLoc{std::make_shared<const std::string>(path), 0, 0},
+                   "cannot open the file");
         return nullptr;
     }
     std::stringstream ss;
@@ -125,8 +125,8 @@ struct Binding {
                 if (sp.name == a.name) param = &sp;
             if (!param) {
                 if (diag)
-                    diag->warning(SourceLoc{}, "shader '" + p.name + "' has no parameter '" + a.name +
-                                               "'; ignored");
+                    diag->warning(SourceLoc{}, "shader '" + p.name + "' has no parameter '" +
+                                                   a.name + "'; ignored");
                 continue;
             }
             const sl::RegInfo& ri = p.regs[size_t(param->reg)];
@@ -136,8 +136,9 @@ struct Binding {
             if (given != want && !(isString && given >= 1)) {
                 if (diag)
                     diag->warning(SourceLoc{}, "shader '" + p.name + "' parameter '" + a.name +
-                                               "' wants " + std::to_string(want) + " values, given " +
-                                               std::to_string(given) + "; left at its default");
+                                                   "' wants " + std::to_string(want) +
+                                                   " values, given " + std::to_string(given) +
+                                                   "; left at its default");
                 continue;
             }
             Value v{size_t(param - p.params.data()), a.floats, a.strings};

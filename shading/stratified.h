@@ -7,13 +7,11 @@
 #include <cmath>
 #include <cstdint>
 #include <cstring>
-
 #include <glm/glm.hpp>
 
 #include "util/hash.h"
 
 namespace reyes {
-
 
 inline float radicalInverse2(uint32_t i) {
     i = (i << 16) | (i >> 16);

@@ -1,5 +1,4 @@
 #include "shading/texture.h"
-#include "util/diagnostics.h"
 
 #include <ImfArray.h>
 #include <ImfChannelList.h>
@@ -7,22 +6,22 @@
 #include <ImfHeader.h>
 #include <ImfInputFile.h>
 #include <ImfStringAttribute.h>
-#include <ImfTiledOutputFile.h>
 #include <ImfTiledInputFile.h>
-
-#include <png.h>
-#include <tiffio.h>
-
-#include <cstdio>
+#include <ImfTiledOutputFile.h>
 #include <jpeglib.h>
+#include <png.h>
 #include <setjmp.h>
+#include <tiffio.h>
 
 #include <algorithm>
 #include <cctype>
 #include <cmath>
+#include <cstdio>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+
+#include "util/diagnostics.h"
 
 namespace reyes {
 

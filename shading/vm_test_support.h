@@ -13,7 +13,6 @@ namespace reyes::test {
 
 namespace fs = std::filesystem;
 
-
 // An nu x nv grid on the plane z = 5 facing the camera: u, v, s, t over [0, 1], P = (u, v, 5),
 // N = (0, 0, -1), I = P, Cs = 1, Os = 1.
 inline ShadingGrid planeGrid(int nu = 7, int nv = 5) {

@@ -19,3 +19,11 @@ add_dependencies(render_tests test_plugin sphereflake)
 target_compile_definitions(render_tests PRIVATE
     REYES_TEST_PLUGINS="${CMAKE_BINARY_DIR}/tests/plugins"
     REYES_SHIPPED_PLUGINS="${CMAKE_BINARY_DIR}/lib/reyes/procedurals")
+
+# The sources themselves: the module layering (leaves include only util), and clang-format on
+# every line changed since .ci/format-base (CI installs clang-format; a tarball has no history).
+add_test(NAME source_layers COMMAND ${PROJECT_SOURCE_DIR}/scripts/check_layers.sh)
+find_program(REYES_CLANG_FORMAT clang-format)
+if(REYES_CLANG_FORMAT AND EXISTS ${PROJECT_SOURCE_DIR}/.git)
+    add_test(NAME format_of_changed_lines COMMAND ${PROJECT_SOURCE_DIR}/scripts/check_format.sh)
+endif()

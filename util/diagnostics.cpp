@@ -18,33 +18,60 @@ const std::string& SourceLoc::fileName() const {
 
 const char* errorCodeName(ErrorCode code) {
     switch (code) {
-        case ErrorCode::NoError: return "RIE_NOERROR";
-        case ErrorCode::NoMem: return "RIE_NOMEM";
-        case ErrorCode::System: return "RIE_SYSTEM";
-        case ErrorCode::NoFile: return "RIE_NOFILE";
-        case ErrorCode::BadFile: return "RIE_BADFILE";
-        case ErrorCode::Version: return "RIE_VERSION";
-        case ErrorCode::DiskFull: return "RIE_DISKFULL";
-        case ErrorCode::Incapable: return "RIE_INCAPABLE";
-        case ErrorCode::Unimplement: return "RIE_UNIMPLEMENT";
-        case ErrorCode::Limit: return "RIE_LIMIT";
-        case ErrorCode::Bug: return "RIE_BUG";
-        case ErrorCode::NotStarted: return "RIE_NOTSTARTED";
-        case ErrorCode::Nesting: return "RIE_NESTING";
-        case ErrorCode::NotOptions: return "RIE_NOTOPTIONS";
-        case ErrorCode::NotAttribs: return "RIE_NOTATTRIBS";
-        case ErrorCode::NotPrims: return "RIE_NOTPRIMS";
-        case ErrorCode::IllState: return "RIE_ILLSTATE";
-        case ErrorCode::BadMotion: return "RIE_BADMOTION";
-        case ErrorCode::BadSolid: return "RIE_BADSOLID";
-        case ErrorCode::BadToken: return "RIE_BADTOKEN";
-        case ErrorCode::Range: return "RIE_RANGE";
-        case ErrorCode::Consistency: return "RIE_CONSISTENCY";
-        case ErrorCode::BadHandle: return "RIE_BADHANDLE";
-        case ErrorCode::NoShader: return "RIE_NOSHADER";
-        case ErrorCode::MissingData: return "RIE_MISSINGDATA";
-        case ErrorCode::Syntax: return "RIE_SYNTAX";
-        case ErrorCode::Math: return "RIE_MATH";
+        case ErrorCode::NoError:
+            return "RIE_NOERROR";
+        case ErrorCode::NoMem:
+            return "RIE_NOMEM";
+        case ErrorCode::System:
+            return "RIE_SYSTEM";
+        case ErrorCode::NoFile:
+            return "RIE_NOFILE";
+        case ErrorCode::BadFile:
+            return "RIE_BADFILE";
+        case ErrorCode::Version:
+            return "RIE_VERSION";
+        case ErrorCode::DiskFull:
+            return "RIE_DISKFULL";
+        case ErrorCode::Incapable:
+            return "RIE_INCAPABLE";
+        case ErrorCode::Unimplement:
+            return "RIE_UNIMPLEMENT";
+        case ErrorCode::Limit:
+            return "RIE_LIMIT";
+        case ErrorCode::Bug:
+            return "RIE_BUG";
+        case ErrorCode::NotStarted:
+            return "RIE_NOTSTARTED";
+        case ErrorCode::Nesting:
+            return "RIE_NESTING";
+        case ErrorCode::NotOptions:
+            return "RIE_NOTOPTIONS";
+        case ErrorCode::NotAttribs:
+            return "RIE_NOTATTRIBS";
+        case ErrorCode::NotPrims:
+            return "RIE_NOTPRIMS";
+        case ErrorCode::IllState:
+            return "RIE_ILLSTATE";
+        case ErrorCode::BadMotion:
+            return "RIE_BADMOTION";
+        case ErrorCode::BadSolid:
+            return "RIE_BADSOLID";
+        case ErrorCode::BadToken:
+            return "RIE_BADTOKEN";
+        case ErrorCode::Range:
+            return "RIE_RANGE";
+        case ErrorCode::Consistency:
+            return "RIE_CONSISTENCY";
+        case ErrorCode::BadHandle:
+            return "RIE_BADHANDLE";
+        case ErrorCode::NoShader:
+            return "RIE_NOSHADER";
+        case ErrorCode::MissingData:
+            return "RIE_MISSINGDATA";
+        case ErrorCode::Syntax:
+            return "RIE_SYNTAX";
+        case ErrorCode::Math:
+            return "RIE_MATH";
     }
     return "RIE_UNKNOWN";
 }
@@ -80,10 +107,14 @@ void Diagnostics::setMode(HandlerMode mode) {
 
 bool Diagnostics::setModeByName(std::string_view name) {
     // PRMan's "printonce" prints each message once; repeated messages are already folded here.
-    if (name == "print" || name == "printonce") setMode(HandlerMode::Print);
-    else if (name == "ignore") setMode(HandlerMode::Ignore);
-    else if (name == "abort") setMode(HandlerMode::Abort);
-    else return false;
+    if (name == "print" || name == "printonce")
+        setMode(HandlerMode::Print);
+    else if (name == "ignore")
+        setMode(HandlerMode::Ignore);
+    else if (name == "abort")
+        setMode(HandlerMode::Abort);
+    else
+        return false;
     return true;
 }
 
@@ -107,8 +138,10 @@ void Diagnostics::report(ErrorCode code, Severity severity, const SourceLoc& loc
     bool abort = false;
     {
         std::lock_guard lock(mutex_);
-        if (severity >= Severity::Error) ++errors_;
-        else if (severity == Severity::Warning) ++warnings_;
+        if (severity >= Severity::Error)
+            ++errors_;
+        else if (severity == Severity::Warning)
+            ++warnings_;
         abort = severity == Severity::Severe ||
                 (severity >= Severity::Error && mode_ == HandlerMode::Abort);
         // "ignore" silences errors and warnings but never the reason for an abort.
@@ -129,11 +162,11 @@ void Diagnostics::report(ErrorCode code, Severity severity, const SourceLoc& loc
     }
 }
 
-#define REYES_REPORT(sev)                                 \
-    va_list args;                                         \
-    va_start(args, fmt);                                  \
-    std::string message = vstrprintf(fmt, args);          \
-    va_end(args);                                         \
+#define REYES_REPORT(sev)                        \
+    va_list args;                                \
+    va_start(args, fmt);                         \
+    std::string message = vstrprintf(fmt, args); \
+    va_end(args);                                \
     report(code, sev, loc, std::move(message));
 
 void Diagnostics::error(ErrorCode code, const SourceLoc& loc, const char* fmt, ...) {

@@ -10,8 +10,8 @@
 #include <memory>
 #include <mutex>
 #include <ostream>
-#include <string>
 #include <set>
+#include <string>
 #include <string_view>
 
 #include "util/source_loc.h"
@@ -68,11 +68,11 @@ struct Diagnostic {
 /// Thrown by Diagnostics::report when the render must stop: a severe error, or any error under
 /// ErrorHandler "abort". The command line maps it to exit status 3.
 class RenderAborted : public std::exception {
-public:
+  public:
     explicit RenderAborted(std::string why) : why_(std::move(why)) {}
     const char* what() const noexcept override { return why_.c_str(); }
 
-private:
+  private:
     std::string why_;
 };
 
@@ -82,7 +82,7 @@ std::string vstrprintf(const char* fmt, va_list args);
 
 /// Collects, counts and prints diagnostics. Thread-safe: render threads report here too.
 class Diagnostics {
-public:
+  public:
     /// Prints to `out` (stderr by default); a null stream prints nothing.
     explicit Diagnostics(std::ostream* out = nullptr);
 
@@ -102,7 +102,8 @@ public:
         __attribute__((format(printf, 4, 5)));
 
     /// A warning reported the first time `key` is given, never again (thread-safe).
-    void warnOnce(const std::string& key, ErrorCode code, const SourceLoc& loc, std::string message);
+    void warnOnce(const std::string& key, ErrorCode code, const SourceLoc& loc,
+                  std::string message);
     void warnOnce(ErrorCode code, const SourceLoc& loc, const std::string& message) {
         warnOnce(message, code, loc, message);
     }
@@ -119,7 +120,7 @@ public:
     /// "file:line:col: error: message" as printed.
     static std::string format(const Diagnostic& d);
 
-private:
+  private:
     std::ostream* out_;
     HandlerMode mode_ = HandlerMode::Print;
     std::function<void(const Diagnostic&)> sink_;
@@ -140,13 +141,13 @@ private:
 Diagnostics* setRuntimeDiagnostics(Diagnostics* diag);
 /// Installs `diag` as the runtime diagnostics while it lives (the one before comes back after).
 class RuntimeDiagnosticsScope {
-public:
+  public:
     explicit RuntimeDiagnosticsScope(Diagnostics& diag) : before_(setRuntimeDiagnostics(&diag)) {}
     ~RuntimeDiagnosticsScope() { setRuntimeDiagnostics(before_); }
     RuntimeDiagnosticsScope(const RuntimeDiagnosticsScope&) = delete;
     RuntimeDiagnosticsScope& operator=(const RuntimeDiagnosticsScope&) = delete;
 
-private:
+  private:
     Diagnostics* before_;
 };
 

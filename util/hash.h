@@ -18,7 +18,9 @@ inline uint32_t hash32(uint32_t h) {
 }
 
 /// 24 bits of `bits` as a float in [0, 1).
-inline float unitFloat(uint32_t bits) { return float(bits >> 8) * (1.0f / 16777216.0f); }
+inline float unitFloat(uint32_t bits) {
+    return float(bits >> 8) * (1.0f / 16777216.0f);
+}
 
 /// A child's 64-bit key from its parent's (boost's hash_combine step, then MurmurHash3's
 /// finaliser): the keys that order and seed split and diced pieces.

@@ -24,16 +24,17 @@ void Stats::set(const std::string& name, double value) {
 void Stats::add(const std::string& name, int64_t delta) {
     std::lock_guard lock(mutex_);
     auto& v = values_[name];
-    if (auto* i = std::get_if<int64_t>(&v)) *i += delta;
-    else v = std::get<double>(v) + double(delta);
+    if (auto* i = std::get_if<int64_t>(&v))
+        *i += delta;
+    else
+        v = std::get<double>(v) + double(delta);
 }
 
 void Stats::add(const std::string& name, double delta) {
     std::lock_guard lock(mutex_);
     auto it = values_.find(name);
     double old = 0;
-    if (it != values_.end())
-        old = std::visit([](auto x) { return double(x); }, it->second);
+    if (it != values_.end()) old = std::visit([](auto x) { return double(x); }, it->second);
     values_[name] = old + delta;
 }
 

@@ -12,7 +12,7 @@ namespace reyes {
 
 /// Named values; dotted names nest in the JSON ("time.parse_s" -> {"time": {"parse_s": ..}}).
 class Stats {
-public:
+  public:
     void set(const std::string& name, int64_t value);
     void set(const std::string& name, double value);
     void add(const std::string& name, int64_t delta);
@@ -25,7 +25,7 @@ public:
     /// Writes json() to `path` (atomically: a temporary file, then a rename).
     bool writeJson(const std::string& path, std::string* error) const;
 
-private:
+  private:
     mutable std::mutex mutex_;
     std::map<std::string, std::variant<int64_t, double>> values_;
 };
@@ -35,13 +35,13 @@ int64_t peakRssBytes();
 
 /// Wall-clock seconds since construction.
 class Stopwatch {
-public:
+  public:
     Stopwatch() : start_(std::chrono::steady_clock::now()) {}
     double seconds() const {
         return std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count();
     }
 
-private:
+  private:
     std::chrono::steady_clock::time_point start_;
 };
 

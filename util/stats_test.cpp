@@ -1,6 +1,6 @@
-#include <catch2/catch.hpp>
-
 #include "util/stats.h"
+
+#include <catch2/catch.hpp>
 
 using namespace reyes;
 

@@ -1,6 +1,5 @@
-#include <catch2/catch.hpp>
-
 #include <atomic>
+#include <catch2/catch.hpp>
 #include <sstream>
 
 #include "util/constants.h"
@@ -62,7 +61,8 @@ TEST_CASE("warnings once per key, from any thread, to the installed diagnostics"
     diag.setSink([&](const Diagnostic&) { ++sunk; });
     parallel::forEach(0, 64, [&](size_t i) {
         diag.warnOnce(ErrorCode::Unimplement, SourceLoc{}, "the same thing");
-        diag.warnOnce("key " + std::to_string(i % 2), ErrorCode::Unimplement, SourceLoc{}, "two keys");
+        diag.warnOnce("key " + std::to_string(i % 2), ErrorCode::Unimplement, SourceLoc{},
+                      "two keys");
     });
     CHECK(sunk == 3);
     CHECK(diag.warningCount() == 3);
