@@ -38,6 +38,15 @@ add_library(reyes_core
     passes.cpp
     primitive_binding.cpp
     render_stats.cpp
+    geometry/blobby.cpp
+    geometry/curves.cpp
+    geometry/nupatch.cpp
+    geometry/patches.cpp
+    geometry/points.cpp
+    geometry/polygons.cpp
+    geometry/quadrics.cpp
+    geometry/subdivision.cpp
+    geometry/table.cpp
     scene.cpp
     teapot.cpp
     search_path.cpp

@@ -8,15 +8,10 @@
 #define GLM_ENABLE_EXPERIMENTAL
 #include <glm/gtc/matrix_transform.hpp>
 
-#include "reyes/blobby.h"
-#include "reyes/curves.h"
+#include "reyes/geometry/geometry.h"
 #include "reyes/nurbs.h"
-#include "reyes/patches.h"
-#include "reyes/polygons.h"
 #include "reyes/procedural.h"
-#include "reyes/quadrics.h"
 #include "reyes/search_path.h"
-#include "reyes/subdiv.h"
 #include "reyes/teapot.h"
 #include "shading/texture.h"
 #include "util/hash.h"
@@ -25,45 +20,10 @@ namespace reyes {
 
 namespace {
 
-// A quadric: its (u, v) square cut into patches of at most 90 degrees of sweep (and two in v
-// for spheres and tori), so that no patch edge is a closed curve or runs pole to pole; then
-// even the coarsest dicing is a proper polyhedron. The cuts fall on exact fractions, so
-// neighbouring patches share their edges bit for bit.
-class QuadricFactory : public PrimitiveFactory {
-public:
-    QuadricFactory(std::shared_ptr<const PatchSource> s, int nu, int nv)
-        : source_(std::move(s)), nu_(nu), nv_(nv) {}
-    void emit(std::vector<std::unique_ptr<reyes::Surface>>& out, const EmitContext&) const override {
-        for (int j = 0; j < nv_; ++j)
-            for (int i = 0; i < nu_; ++i)
-                out.push_back(std::make_unique<Patch>(
-                    source_, PatchDomain::rectangle(float(i) / float(nu_), float(i + 1) / float(nu_),
-                                                    float(j) / float(nv_), float(j + 1) / float(nv_))));
-    }
-
-private:
-    std::shared_ptr<const PatchSource> source_;
-    int nu_, nv_;
-};
-
 Vec3 vec3(const Floats& c) {
     Vec3 r(0.0f);
     for (size_t i = 0; i < 3 && i < c.size(); ++i) r[int(i)] = c[i];
     return r;
-}
-
-std::vector<Vec3> positionsOf(const ParamList& params) {
-    std::vector<Vec3> P;
-    if (const Param* p = params.find("P")) {
-        for (size_t i = 0; i + 2 < p->floats.size(); i += 3)
-            P.emplace_back(p->floats[i], p->floats[i + 1], p->floats[i + 2]);
-    } else if (const Param* pw = params.find("Pw")) {
-        for (size_t i = 0; i + 3 < pw->floats.size(); i += 4) {
-            float w = pw->floats[i + 3] != 0 ? pw->floats[i + 3] : 1.0f;
-            P.emplace_back(pw->floats[i] / w, pw->floats[i + 1] / w, pw->floats[i + 2] / w);
-        }
-    }
-    return P;
 }
 
 }  // namespace
@@ -166,6 +126,11 @@ void SceneBuilder::warnOnce(const std::string& what) {
 }
 
 void SceneBuilder::unhandled(Request& r) {
+    // Typed geometric calls (Ri's default methods pack them): through the geometry table.
+    if (const GeometryType* g = findGeometry(r.name)) {
+        buildGeometry(*g, {r}, {0.0f});
+        return;
+    }
     warnOnce(r.name + ": not supported by this renderer yet; ignored");
 }
 
@@ -269,6 +234,11 @@ bool SceneBuilder::dispatch(Request& r) {
         s_->inMotion = true;
         s_->motionTimes = r.args[0].floats;
         s_->motionRequests.clear();
+        return true;
+    }
+    // A primitive outside a motion block: a motion block of one sample at time 0.
+    if (const GeometryType* g = findGeometry(r.name)) {
+        buildGeometry(*g, {r}, {0.0f});
         return true;
     }
     return Ri::dispatch(r);
@@ -959,250 +929,46 @@ void SceneBuilder::endMotion() {
         else s_->ctm.concatenate(motion);
         return;
     }
-    if (motionPrimitive(name, samples)) return;
+    if (const GeometryType* g = findGeometry(name)) {
+        buildGeometry(*g, samples, times);
+        return;
+    }
     // Anything else that may appear in a motion block (Color, shaders, Skew...): the first
     // sample, without motion.
     if (name != "Skew") warnOnce(name + ": motion blur of this request is not supported; using the first sample");
     Ri::dispatch(samples[0]);
 }
 
-bool SceneBuilder::motionPrimitive(const std::string& name, std::vector<Request>& samples) {
-    static const std::map<std::string, int> quadrics = {
-        {"Sphere", int(QuadricType::Sphere)},           {"Cone", int(QuadricType::Cone)},
-        {"Cylinder", int(QuadricType::Cylinder)},       {"Hyperboloid", int(QuadricType::Hyperboloid)},
-        {"Paraboloid", int(QuadricType::Paraboloid)},   {"Disk", int(QuadricType::Disk)},
-        {"Torus", int(QuadricType::Torus)}};
-    auto q = quadrics.find(name);
-    if (q != quadrics.end()) {
-        std::vector<std::vector<float>> keys;
-        for (const Request& r : samples) {
-            std::vector<float> args;
-            for (const Arg& a : r.args) args.push_back(a.f);
-            keys.push_back(args);
+// A geometric request (every sample of its motion block) through the geometry table.
+class SceneBuilder::GeometryDoor final : public GeometrySink {
+  public:
+    explicit GeometryDoor(SceneBuilder& b) : b_(b) {}
+    const Attributes& attributes() const override { return *b_.attrs_; }
+    void add(std::shared_ptr<const PrimitiveFactory> factory,
+             std::shared_ptr<const Attributes> own) override {
+        if (!own) {
+            b_.addPrimitive(std::move(factory));
+            return;
         }
-        setLocation(samples[0].loc);
-        quadric(q->second, keys, s_->motionTimes, samples[0].params);
-        return true;
+        const AttributesPtr saved = b_.attrs_;
+        b_.attrs_ = std::move(own);
+        b_.addPrimitive(std::move(factory));
+        b_.attrs_ = saved;
     }
-    if (name == "SubdivisionMesh" || name == "HierarchicalSubdivisionMesh") {
-        const Request& first = samples[0];
-        const auto& a = first.args;
-        SubdivInput in;
-        in.scheme = a[0].s;
-        in.nverts = a[1].ints;
-        in.verts = a[2].ints;
-        in.tags = a[3].strings;
-        in.nargs = a[4].ints;
-        in.intargs = a[5].ints;
-        in.floatargs = a[6].floats;
-        in.hierarchical = name == "HierarchicalSubdivisionMesh";
-        if (in.hierarchical) in.stringargs = a[7].strings;
-        for (const Request& r : samples) in.P.push_back(positionsOf(r.params));
-        in.keyTimes = s_->motionTimes;
-        in.primvars = std::make_shared<Primvars>(first.params, colorSamples());
-        setLocation(first.loc);
-        std::vector<std::string> warnings;
-        auto factory = makeSubdivisionMesh(std::move(in), &diag_, location(), warnings);
-        for (const std::string& w : warnings) warnOnce(w);
-        addPrimitive(std::move(factory));
-        return true;
-    }
-    if (name == "Curves" || name == "Points") {
-        const Request& first = samples[0];
-        const ParamList& params = first.params;
-        auto floats = [&](const char* n) {
-            const Param* p = params.find(n);
-            return p && p->isFloat() ? p->floats : std::vector<float>();
-        };
-        float constantWidth = params.getFloat("constantwidth", 1.0f);
-        std::vector<float> width = floats("width");
-        auto primvars = std::make_shared<Primvars>(params, colorSamples());
-        setLocation(first.loc);
-        if (name == "Points") {
-            PointsInput in;
-            for (const Request& r : samples) in.P.push_back(positionsOf(r.params));
-            in.keyTimes = s_->motionTimes;
-            in.width = width;
-            in.constantWidth = constantWidth;
-            in.primvars = primvars;
-            addPrimitive(makePoints(std::move(in)));
-            return true;
-        }
-        CurvesInput in;
-        in.cubic = first.args[0].s == "cubic";
-        in.nvertices = first.args[1].ints;
-        in.periodic = first.args[2].s == "periodic";
-        in.vbasis = attrs_->vbasis;
-        in.vstep = attrs_->vstep;
-        for (const Request& r : samples) in.P.push_back(positionsOf(r.params));
-        in.keyTimes = s_->motionTimes;
-        in.width = width;
-        in.constantWidth = constantWidth;
-        std::vector<float> n = floats("N");
-        for (size_t i = 0; i + 2 < n.size(); i += 3) in.N.emplace_back(n[i], n[i + 1], n[i + 2]);
-        // Each hair's root and base normal for indirectdiffuse()'s "hairroot" (book §3.2.4):
-        // given as "uniform point Proot" and "uniform normal Nroot", or the first vertex and
-        // the curve's N there (else its first segment's direction).
-        if (!primvars->has("Proot") || !primvars->has("Nroot")) {
-            Primvars::Var proot, nroot;
-            proot.name = "Proot";
-            proot.decl.storage = StorageClass::Uniform;
-            proot.decl.type = ParamType::Point;
-            proot.size = 3;
-            nroot = proot;
-            nroot.name = "Nroot";
-            nroot.decl.type = ParamType::Normal;
-            const std::vector<Vec3>& P0 = in.P[0];
-            size_t first = 0;
-            for (int count : in.nvertices) {
-                if (count <= 0 || first + size_t(count) > P0.size()) break;
-                const Vec3 root = P0[first];
-                Vec3 dir = first < in.N.size() ? in.N[first] : Vec3(0.0f);
-                if (!(glm::dot(dir, dir) > 0) && count > 1) dir = P0[first + 1] - root;
-                dir = glm::dot(dir, dir) > 0 ? glm::normalize(dir) : Vec3(0, 0, 1);
-                proot.values.insert(proot.values.end(), {root.x, root.y, root.z});
-                nroot.values.insert(nroot.values.end(), {dir.x, dir.y, dir.z});
-                first += size_t(count);
-            }
-            auto withRoots = std::make_shared<Primvars>(*primvars);
-            if (!primvars->has("Proot")) withRoots->vars.push_back(proot);
-            if (!primvars->has("Nroot")) withRoots->vars.push_back(nroot);
-            primvars = withRoots;
-        }
-        in.primvars = primvars;
-        // Curves are hair unless the indirect visibility says otherwise.
-        const AttributesPtr saved = attrs_;
-        if (!attrs_->indirectSet) editAttributes().visibleToIndirect = false;
-        if (!attrs_->visibleToIndirect) editAttributes().hair = true;
-        addPrimitive(makeCurves(std::move(in)));
-        attrs_ = saved;
-        return true;
-    }
-    if (name == "NuPatch") {
-        const Request& first = samples[0];
-        const auto& a = first.args;
-        NuPatchInput in;
-        in.nu = a[0].i;
-        in.uorder = a[1].i;
-        in.uknot = a[2].floats;
-        in.umin = a[3].f;
-        in.umax = a[4].f;
-        in.nv = a[5].i;
-        in.vorder = a[6].i;
-        in.vknot = a[7].floats;
-        in.vmin = a[8].f;
-        in.vmax = a[9].f;
-        if (in.uorder > 16 || in.vorder > 16) {
-            diag_.report(ErrorCode::Limit, Severity::Error, first.loc,
-                         "NuPatch: orders above 16 are not supported");
-            return true;
-        }
-        for (const Request& r : samples) in.points.push_back(patchPoints(r.params, in.nu, in.nv));
-        in.keyTimes = s_->motionTimes;
-        in.primvars = std::make_shared<Primvars>(first.params, colorSamples());
-        setLocation(first.loc);
-        addPrimitive(makeNuPatch(std::move(in)));
-        return true;
-    }
-    if (name == "Patch" || name == "PatchMesh") {
-        const Request& first = samples[0];
-        PatchMeshInput in;
-        const auto& a = first.args;
-        in.bicubic = a[0].s == "bicubic";
-        if (name == "Patch") {
-            in.nu = in.nv = in.bicubic ? 4 : 2;
-        } else {
-            in.nu = a[1].i;
-            in.uperiodic = a[2].s == "periodic";
-            in.nv = a[3].i;
-            in.vperiodic = a[4].s == "periodic";
-        }
-        const Attributes& at = *attrs_;
-        in.ubasis = at.ubasis;
-        in.vbasis = at.vbasis;
-        in.ustep = at.ustep;
-        in.vstep = at.vstep;
-        for (const Request& r : samples) in.points.push_back(patchPoints(r.params, in.nu, in.nv));
-        in.keyTimes = s_->motionTimes;
-        in.primvars = std::make_shared<Primvars>(first.params, colorSamples());
-        setLocation(first.loc);
-        addPrimitive(makePatchMesh(std::move(in)));
-        return true;
-    }
-    if (name == "Blobby") {
-        // Every sample has the same code; its floats move the blobs.
-        const Request& first = samples[0];
-        BlobbyInput in;
-        in.nleaf = first.args[0].i;
-        in.code = first.args[1].ints;
-        in.strings = first.args[3].strings;
-        for (const Request& r : samples) {
-            if (r.args[1].ints != in.code || r.args[2].floats.size() != first.args[2].floats.size()) {
-                warnOnce("Blobby: the samples of a motion block differ in their code; using the first");
-                in.floats = {first.args[2].floats};
-                break;
-            }
-            in.floats.push_back(r.args[2].floats);
-        }
-        in.keyTimes = in.floats.size() == samples.size() ? s_->motionTimes : std::vector<float>{0.0f};
-        in.primvars = std::make_shared<Primvars>(first.params, colorSamples());
-        setLocation(first.loc);
-        std::vector<std::string> warnings;
-        auto factory = makeBlobby(std::move(in), warnings);
-        for (const std::string& w : warnings) warnOnce(w);
-        addPrimitive(std::move(factory));
-        return true;
-    }
-    if (name == "Polygon" || name == "GeneralPolygon" || name == "PointsPolygons" ||
-        name == "PointsGeneralPolygons") {
-        // Build the first sample, then give it the positions of every sample as keys.
-        PolygonMeshInput mesh;
-        Request& first = samples[0];
-        const auto& a = first.args;
-        std::vector<std::vector<std::vector<int>>> faces;
-        std::vector<Vec3> P0 = positionsOf(first.params);
-        if (name == "Polygon") {
-            std::vector<int> loop(P0.size());
-            for (size_t i = 0; i < loop.size(); ++i) loop[i] = int(i);
-            faces.push_back({loop});
-        } else if (name == "GeneralPolygon") {
-            std::vector<std::vector<int>> loops;
-            int next = 0;
-            for (int nv : a[0].ints) {
-                std::vector<int> loop;
-                for (int k = 0; k < nv; ++k) loop.push_back(next++);
-                loops.push_back(loop);
-            }
-            faces.push_back(loops);
-        } else if (name == "PointsPolygons") {
-            size_t at = 0;
-            for (int nv : a[0].ints) {
-                faces.push_back({std::vector<int>(a[1].ints.begin() + long(at),
-                                                  a[1].ints.begin() + long(at) + nv)});
-                at += size_t(nv);
-            }
-        } else {
-            size_t loopAt = 0, vertAt = 0;
-            for (int nl : a[0].ints) {
-                std::vector<std::vector<int>> loops;
-                for (int l = 0; l < nl; ++l) {
-                    int nv = a[1].ints[loopAt++];
-                    loops.emplace_back(a[2].ints.begin() + long(vertAt),
-                                       a[2].ints.begin() + long(vertAt) + nv);
-                    vertAt += size_t(nv);
-                }
-                faces.push_back(loops);
-            }
-        }
-        mesh.faces = std::move(faces);
-        for (const Request& r : samples) mesh.P.push_back(positionsOf(r.params));
-        mesh.keyTimes = s_->motionTimes;
-        mesh.primvars = std::make_shared<Primvars>(first.params, colorSamples());
-        setLocation(first.loc);
-        addPrimitive(makePolygonMesh(std::move(mesh)));
-        return true;
-    }
-    return false;
+    void warnOnce(const std::string& what) override { b_.warnOnce(what); }
+    Diagnostics& diagnostics() override { return b_.diag_; }
+    void setLocation(const SourceLoc& loc) override { b_.setLocation(loc); }
+    const SourceLoc& location() const override { return b_.location(); }
+    int colorSamples() const override { return b_.colorSamples(); }
+
+  private:
+    SceneBuilder& b_;
+};
+
+void SceneBuilder::buildGeometry(const GeometryType& type, const std::vector<Request>& samples,
+                                 const std::vector<float>& times) {
+    GeometryDoor door(*this);
+    type.build(door, GeometrySamples(type, samples, times));
 }
 
 // Objects and solids ------------------------------------------------------------------------
@@ -1397,222 +1163,6 @@ void SceneBuilder::addProcedural(ProceduralCall call) {
 
 // Geometry ----------------------------------------------------------------------------------
 
-void SceneBuilder::quadric(int type, std::vector<std::vector<float>> keyArgs,
-                           std::vector<float> times, ParamList& params) {
-    std::vector<QuadricParams> keys;
-    for (const auto& args : keyArgs) {
-        QuadricParams q;
-        for (size_t i = 0; i < args.size() && i < 7; ++i) q.a[i] = args[i];
-        keys.push_back(q);
-    }
-    float sweep = 360;
-    int nv = 1;
-    const auto& k0 = keys[0].a;
-    switch (QuadricType(type)) {
-        case QuadricType::Sphere: sweep = k0[3]; nv = 2; break;
-        case QuadricType::Cone: sweep = k0[2]; break;
-        case QuadricType::Cylinder: sweep = k0[3]; break;
-        case QuadricType::Hyperboloid: sweep = k0[6]; break;
-        case QuadricType::Paraboloid: sweep = k0[3]; break;
-        case QuadricType::Disk: sweep = k0[2]; break;
-        case QuadricType::Torus:
-            sweep = k0[4];
-            nv = std::fabs(k0[3] - k0[2]) > 180 ? 4 : 2;
-            break;
-    }
-    int nu = std::clamp(int(std::ceil(std::fabs(sweep) / 90.0f - 1e-4f)), 1, 4);
-    auto source = makeQuadric(QuadricType(type), std::move(keys), std::move(times));
-    source->primvars = std::make_shared<Primvars>(params, colorSamples());
-    addPrimitive(std::make_shared<QuadricFactory>(std::move(source), nu, nv));
-}
-
-void SceneBuilder::Sphere(float r, float zmin, float zmax, float tm, ParamList& params) {
-    quadric(int(QuadricType::Sphere), {{r, zmin, zmax, tm}}, {0.0f}, params);
-}
-void SceneBuilder::Cone(float h, float r, float tm, ParamList& params) {
-    quadric(int(QuadricType::Cone), {{h, r, tm}}, {0.0f}, params);
-}
-void SceneBuilder::Cylinder(float r, float zmin, float zmax, float tm, ParamList& params) {
-    quadric(int(QuadricType::Cylinder), {{r, zmin, zmax, tm}}, {0.0f}, params);
-}
-void SceneBuilder::Hyperboloid(float x1, float y1, float z1, float x2, float y2, float z2,
-                               float tm, ParamList& params) {
-    quadric(int(QuadricType::Hyperboloid), {{x1, y1, z1, x2, y2, z2, tm}}, {0.0f}, params);
-}
-void SceneBuilder::Paraboloid(float r, float zmin, float zmax, float tm, ParamList& params) {
-    quadric(int(QuadricType::Paraboloid), {{r, zmin, zmax, tm}}, {0.0f}, params);
-}
-void SceneBuilder::Disk(float h, float r, float tm, ParamList& params) {
-    quadric(int(QuadricType::Disk), {{h, r, tm}}, {0.0f}, params);
-}
-void SceneBuilder::Torus(float a, float b, float p0, float p1, float tm, ParamList& params) {
-    quadric(int(QuadricType::Torus), {{a, b, p0, p1, tm}}, {0.0f}, params);
-}
-
-void SceneBuilder::Polygon(ParamList& params) {
-    Request r;
-    r.name = "Polygon";
-    r.params = std::move(params);
-    r.loc = location();
-    single(r);
-}
-
-void SceneBuilder::GeneralPolygon(const Ints& nverts, ParamList& params) {
-    Request r;
-    r.name = "GeneralPolygon";
-    r.args.resize(1);
-    r.args[0].kind = ArgKind::IntArray;
-    r.args[0].ints = nverts;
-    r.params = std::move(params);
-    r.loc = location();
-    single(r);
-}
-
-void SceneBuilder::PointsPolygons(const Ints& nverts, const Ints& verts, ParamList& params) {
-    Request r;
-    r.name = "PointsPolygons";
-    r.args.resize(2);
-    r.args[0].kind = r.args[1].kind = ArgKind::IntArray;
-    r.args[0].ints = nverts;
-    r.args[1].ints = verts;
-    r.params = std::move(params);
-    r.loc = location();
-    single(r);
-}
-
-void SceneBuilder::PointsGeneralPolygons(const Ints& nloops, const Ints& nverts,
-                                         const Ints& verts, ParamList& params) {
-    Request r;
-    r.name = "PointsGeneralPolygons";
-    r.args.resize(3);
-    for (auto& a : r.args) a.kind = ArgKind::IntArray;
-    r.args[0].ints = nloops;
-    r.args[1].ints = nverts;
-    r.args[2].ints = verts;
-    r.params = std::move(params);
-    r.loc = location();
-    single(r);
-}
-
-void SceneBuilder::Patch(const std::string& type, ParamList& params) {
-    Request r;
-    r.name = "Patch";
-    r.args.resize(1);
-    r.args[0].kind = ArgKind::String;
-    r.args[0].s = type;
-    r.params = std::move(params);
-    r.loc = location();
-    single(r);
-}
-
-void SceneBuilder::PatchMesh(const std::string& type, int nu, const std::string& uwrap, int nv,
-                             const std::string& vwrap, ParamList& params) {
-    Request r;
-    r.name = "PatchMesh";
-    r.args.resize(5);
-    r.args[0].kind = r.args[2].kind = r.args[4].kind = ArgKind::String;
-    r.args[1].kind = r.args[3].kind = ArgKind::Int;
-    r.args[0].s = type;
-    r.args[1].i = nu;
-    r.args[2].s = uwrap;
-    r.args[3].i = nv;
-    r.args[4].s = vwrap;
-    r.params = std::move(params);
-    r.loc = location();
-    single(r);
-}
-
-void SceneBuilder::SubdivisionMesh(const std::string& scheme, const Ints& nverts,
-                                   const Ints& verts, const Strings& tags, const Ints& nargs,
-                                   const Ints& intargs, const Floats& floatargs,
-                                   ParamList& params) {
-    Request r;
-    r.name = "SubdivisionMesh";
-    r.args.resize(7);
-    r.args[0].s = scheme;
-    r.args[1].ints = nverts;
-    r.args[2].ints = verts;
-    r.args[3].strings = tags;
-    r.args[4].ints = nargs;
-    r.args[5].ints = intargs;
-    r.args[6].floats = floatargs;
-    r.params = std::move(params);
-    r.loc = location();
-    single(r);
-}
-
-void SceneBuilder::HierarchicalSubdivisionMesh(const std::string& scheme, const Ints& nverts,
-                                               const Ints& verts, const Strings& tags,
-                                               const Ints& nargs, const Ints& intargs,
-                                               const Floats& floatargs, const Strings& stringargs,
-                                               ParamList& params) {
-    Request r;
-    r.name = "HierarchicalSubdivisionMesh";
-    r.args.resize(8);
-    r.args[0].s = scheme;
-    r.args[1].ints = nverts;
-    r.args[2].ints = verts;
-    r.args[3].strings = tags;
-    r.args[4].ints = nargs;
-    r.args[5].ints = intargs;
-    r.args[6].floats = floatargs;
-    r.args[7].strings = stringargs;
-    r.params = std::move(params);
-    r.loc = location();
-    single(r);
-}
-
-void SceneBuilder::NuPatch(int nu, int uorder, const Floats& uknot, float umin, float umax,
-                           int nv, int vorder, const Floats& vknot, float vmin, float vmax,
-                           ParamList& params) {
-    Request r;
-    r.name = "NuPatch";
-    r.args.resize(10);
-    r.args[0].i = nu;
-    r.args[1].i = uorder;
-    r.args[2].floats = uknot;
-    r.args[3].f = umin;
-    r.args[4].f = umax;
-    r.args[5].i = nv;
-    r.args[6].i = vorder;
-    r.args[7].floats = vknot;
-    r.args[8].f = vmin;
-    r.args[9].f = vmax;
-    r.params = std::move(params);
-    r.loc = location();
-    single(r);
-}
-
-void SceneBuilder::Curves(const std::string& type, const Ints& nvertices, const std::string& wrap,
-                          ParamList& params) {
-    Request r;
-    r.name = "Curves";
-    r.args.resize(3);
-    r.args[0].s = type;
-    r.args[1].ints = nvertices;
-    r.args[2].s = wrap;
-    r.params = std::move(params);
-    r.loc = location();
-    single(r);
-}
-
-void SceneBuilder::Points(ParamList& params) {
-    Request r;
-    r.name = "Points";
-    r.params = std::move(params);
-    r.loc = location();
-    single(r);
-}
-
-void SceneBuilder::single(Request& r) {
-    // A primitive outside a motion block: a motion block of one sample at time 0.
-    std::vector<Request> one{std::move(r)};
-    auto times = s_->motionTimes;
-    s_->motionTimes = {0.0f};
-    motionPrimitive(one[0].name, one);
-    s_->motionTimes = times;
-}
-
 void SceneBuilder::Geometry(const std::string& type, ParamList& params) {
     // RISpec 3.2 Geometry: primitives an implementation knows by name. PRMan's one is
     // "teapot", Newell's teapot as the bicubic Bezier patches it is (z up, the spout towards
@@ -1644,24 +1194,6 @@ void SceneBuilder::Geometry(const std::string& type, ParamList& params) {
         Patch("bicubic", list);
     }
     attrs_ = saved;
-}
-
-void SceneBuilder::Blobby(int nleaf, const Ints& code, const Floats& floats,
-                          const Strings& strings, ParamList& params) {
-    Request r;
-    r.name = "Blobby";
-    r.args.resize(4);
-    r.args[0].kind = ArgKind::Int;
-    r.args[0].i = nleaf;
-    r.args[1].kind = ArgKind::IntArray;
-    r.args[1].ints = code;
-    r.args[2].kind = ArgKind::FloatArray;
-    r.args[2].floats = floats;
-    r.args[3].kind = ArgKind::StringArray;
-    r.args[3].strings = strings;
-    r.params = std::move(params);
-    r.loc = location();
-    single(r);
 }
 
 }  // namespace reyes

@@ -123,35 +123,6 @@ public:
     void ObjectEnd() override;
     void ObjectInstance(const Handle& handle) override;
 
-    void Sphere(float radius, float zmin, float zmax, float thetaMax, ParamList& params) override;
-    void Cone(float height, float radius, float thetaMax, ParamList& params) override;
-    void Cylinder(float radius, float zmin, float zmax, float thetaMax, ParamList& params) override;
-    void Hyperboloid(float x1, float y1, float z1, float x2, float y2, float z2, float thetaMax,
-                     ParamList& params) override;
-    void Paraboloid(float rmax, float zmin, float zmax, float thetaMax, ParamList& params) override;
-    void Disk(float height, float radius, float thetaMax, ParamList& params) override;
-    void Torus(float majorRadius, float minorRadius, float phiMin, float phiMax, float thetaMax,
-               ParamList& params) override;
-    void Polygon(ParamList& params) override;
-    void GeneralPolygon(const Ints& nverts, ParamList& params) override;
-    void PointsPolygons(const Ints& nverts, const Ints& verts, ParamList& params) override;
-    void PointsGeneralPolygons(const Ints& nloops, const Ints& nverts, const Ints& verts,
-                               ParamList& params) override;
-    void Patch(const std::string& type, ParamList& params) override;
-    void PatchMesh(const std::string& type, int nu, const std::string& uwrap, int nv,
-                   const std::string& vwrap, ParamList& params) override;
-    void SubdivisionMesh(const std::string& scheme, const Ints& nverts, const Ints& verts,
-                         const Strings& tags, const Ints& nargs, const Ints& intargs,
-                         const Floats& floatargs, ParamList& params) override;
-    void HierarchicalSubdivisionMesh(const std::string& scheme, const Ints& nverts,
-                                     const Ints& verts, const Strings& tags, const Ints& nargs,
-                                     const Ints& intargs, const Floats& floatargs,
-                                     const Strings& stringargs, ParamList& params) override;
-    void NuPatch(int nu, int uorder, const Floats& uknot, float umin, float umax, int nv,
-                 int vorder, const Floats& vknot, float vmin, float vmax, ParamList& params) override;
-    void Curves(const std::string& type, const Ints& nvertices, const std::string& wrap,
-                ParamList& params) override;
-    void Points(ParamList& params) override;
     void MakeTexture(const std::string& picture, const std::string& texture,
                      const std::string& swrap, const std::string& twrap, const std::string& filter,
                      float swidth, float twidth, ParamList& params) override;
@@ -168,8 +139,6 @@ public:
     void Procedural(const std::string& name, const Strings& args, const BoundBox& bound) override;
     void ProceduralCallback(std::shared_ptr<ProceduralFunction> procedural,
                             const BoundBox& bound) override;
-    void Blobby(int nleaf, const Ints& code, const Floats& floats, const Strings& strings,
-                ParamList& params) override;
     void Geometry(const std::string& type, ParamList& params) override;
 
     int framesRendered() const { return framesRendered_; }
@@ -184,14 +153,15 @@ public:
 private:
     struct State;
     struct MotionBlock;
+    /// Geometric requests go through the geometry table (reyes/geometry/): every motion sample.
+    class GeometryDoor;
+    void buildGeometry(const struct GeometryType& type, const std::vector<Request>& samples,
+                       const std::vector<float>& times);
+
     Attributes& editAttributes();
     void concat(const Mat4& m);
     void endMotion();
-    bool motionPrimitive(const std::string& name, std::vector<Request>& samples);
-    void single(Request& r);
     std::shared_ptr<ShaderBinding> bindShader(const std::string& name, ParamList& params);
-    void quadric(int type, std::vector<std::vector<float>> keyArgs, std::vector<float> times,
-                 ParamList& params);
     void warnOnce(const std::string& what);
     MotionTransform objectToCamera() const;
 

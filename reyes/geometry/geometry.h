@@ -1,0 +1,87 @@
+// The front door for geometry: one table (table.cpp) names every RIB primitive, the names of
+// its request's arguments, and the builder that turns the request into a primitive. Builders
+// take the motion samples as the parser gave them (one sample outside a motion block) and read
+// the arguments by name; each lives in a file of this folder named for what it builds, beside
+// the primitive's implementation in reyes/. Adding a primitive is one builder and one row.
+#pragma once
+
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "reyes/attributes.h"
+#include "reyes/frame.h"
+#include "reyes/math.h"
+#include "ribparse/request.h"
+
+namespace reyes {
+
+/// What a builder may do to the scene: read the attributes, add its primitive, warn.
+class GeometrySink {
+  public:
+    virtual ~GeometrySink() = default;
+    virtual const Attributes& attributes() const = 0;
+    /// Adds the primitive with the current attributes, or with `own` (the current ones
+    /// changed for this primitive alone).
+    virtual void add(std::shared_ptr<const PrimitiveFactory> factory,
+                     std::shared_ptr<const Attributes> own = nullptr) = 0;
+    virtual void warnOnce(const std::string& what) = 0;
+    virtual Diagnostics& diagnostics() = 0;
+    /// Where the request came from (builders set it to their request's place).
+    virtual void setLocation(const SourceLoc& loc) = 0;
+    virtual const SourceLoc& location() const = 0;
+    virtual int colorSamples() const = 0;
+};
+
+struct GeometryType;
+
+/// One geometric request's motion samples, with its arguments by name.
+class GeometrySamples {
+  public:
+    GeometrySamples(const GeometryType& type, const std::vector<Request>& samples,
+                    const std::vector<float>& times)
+        : type_(type), samples_(samples), times_(times) {}
+    size_t count() const { return samples_.size(); }
+    const Request& first() const { return samples_.front(); }
+    const Request& sample(size_t k) const { return samples_[k]; }
+    const std::vector<Request>& all() const { return samples_; }
+    /// The shutter times of the samples ({0} outside a motion block).
+    const std::vector<float>& times() const { return times_; }
+    const std::string& name() const { return first().name; }
+    /// Argument `name` of sample `k` (an empty argument for a name the table does not give).
+    const Arg& arg(const char* name, size_t k = 0) const;
+    /// Every sample's positions: "P", else "Pw" divided by w.
+    std::vector<std::vector<Vec3>> positions() const;
+
+  private:
+    const GeometryType& type_;
+    const std::vector<Request>& samples_;
+    const std::vector<float>& times_;
+};
+
+using GeometryBuilder = void (*)(GeometrySink& sink, const GeometrySamples& samples);
+
+struct GeometryType {
+    const char* name;
+    std::vector<const char*> args;  ///< the request's positional arguments, named as RISpec does
+    GeometryBuilder build;
+};
+
+/// The table's row for a request name, or null when it is not a primitive.
+const GeometryType* findGeometry(const std::string& name);
+const std::vector<GeometryType>& geometryTypes();
+
+/// A point list's positions: "P", else "Pw" divided by w.
+std::vector<Vec3> positionsOf(const ParamList& params);
+
+// The builders, one file each.
+void buildQuadric(GeometrySink& sink, const GeometrySamples& samples);       // quadrics.cpp
+void buildPolygons(GeometrySink& sink, const GeometrySamples& samples);      // polygons.cpp
+void buildPatchMesh(GeometrySink& sink, const GeometrySamples& samples);     // patches.cpp
+void buildNuPatch(GeometrySink& sink, const GeometrySamples& samples);       // nupatch.cpp
+void buildSubdivisionMesh(GeometrySink& sink, const GeometrySamples& samples);  // subdivision.cpp
+void buildCurves(GeometrySink& sink, const GeometrySamples& samples);        // curves.cpp
+void buildPoints(GeometrySink& sink, const GeometrySamples& samples);        // points.cpp
+void buildBlobby(GeometrySink& sink, const GeometrySamples& samples);        // blobby.cpp
+
+}  // namespace reyes
