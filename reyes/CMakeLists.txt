@@ -14,6 +14,7 @@ add_library(reyes_core
     curves.cpp
     filters.cpp
     hider.cpp
+    hider_resolve.cpp
     image.cpp
     meshpatch.cpp
     nurbs.cpp
@@ -48,6 +49,7 @@ add_library(reyes_core
     geometry/subdivision.cpp
     geometry/table.cpp
     scene.cpp
+    scene_options.cpp
     teapot.cpp
     search_path.cpp
     shader_library.cpp

@@ -10,6 +10,9 @@ add_library(shading
     shadeops_texture.cpp
     sl_ast.cpp
     sl_codegen.cpp
+    sl_codegen_expressions.cpp
+    sl_codegen_statements.cpp
+    sl_disassemble.cpp
     sl_lexer.cpp
     sl_parser.cpp
     sl_preprocessor.cpp

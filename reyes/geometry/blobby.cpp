@@ -1,6 +1,7 @@
 // Blobby (RISpec 3.2 §5.7): implicit surfaces of blended blobs. Every sample has the same code;
 // its floats move the blobs.
 #include "reyes/blobby.h"
+
 #include "reyes/geometry/geometry.h"
 #include "reyes/primvars.h"
 
@@ -14,8 +15,10 @@ void buildBlobby(GeometrySink& sink, const GeometrySamples& samples) {
     in.strings = samples.arg("strings").strings;
     const std::vector<float>& floats = samples.arg("floats").floats;
     for (size_t k = 0; k < samples.count(); ++k) {
-        if (samples.arg("code", k).ints != in.code || samples.arg("floats", k).floats.size() != floats.size()) {
-            sink.warnOnce("Blobby: the samples of a motion block differ in their code; using the first");
+        if (samples.arg("code", k).ints != in.code ||
+            samples.arg("floats", k).floats.size() != floats.size()) {
+            sink.warnOnce(
+                "Blobby: the samples of a motion block differ in their code; using the first");
             in.floats = {floats};
             break;
         }

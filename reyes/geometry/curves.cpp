@@ -2,6 +2,7 @@
 // hair unless their indirect visibility is set (book §3.2.4): unseen by indirectdiffuse()'s
 // rays, reading the cache at their roots.
 #include "reyes/curves.h"
+
 #include "reyes/geometry/geometry.h"
 #include "reyes/primvars.h"
 

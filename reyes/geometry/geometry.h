@@ -75,13 +75,13 @@ const std::vector<GeometryType>& geometryTypes();
 std::vector<Vec3> positionsOf(const ParamList& params);
 
 // The builders, one file each.
-void buildQuadric(GeometrySink& sink, const GeometrySamples& samples);       // quadrics.cpp
-void buildPolygons(GeometrySink& sink, const GeometrySamples& samples);      // polygons.cpp
-void buildPatchMesh(GeometrySink& sink, const GeometrySamples& samples);     // patches.cpp
-void buildNuPatch(GeometrySink& sink, const GeometrySamples& samples);       // nupatch.cpp
+void buildQuadric(GeometrySink& sink, const GeometrySamples& samples);          // quadrics.cpp
+void buildPolygons(GeometrySink& sink, const GeometrySamples& samples);         // polygons.cpp
+void buildPatchMesh(GeometrySink& sink, const GeometrySamples& samples);        // patches.cpp
+void buildNuPatch(GeometrySink& sink, const GeometrySamples& samples);          // nupatch.cpp
 void buildSubdivisionMesh(GeometrySink& sink, const GeometrySamples& samples);  // subdivision.cpp
-void buildCurves(GeometrySink& sink, const GeometrySamples& samples);        // curves.cpp
-void buildPoints(GeometrySink& sink, const GeometrySamples& samples);        // points.cpp
-void buildBlobby(GeometrySink& sink, const GeometrySamples& samples);        // blobby.cpp
+void buildCurves(GeometrySink& sink, const GeometrySamples& samples);           // curves.cpp
+void buildPoints(GeometrySink& sink, const GeometrySamples& samples);           // points.cpp
+void buildBlobby(GeometrySink& sink, const GeometrySamples& samples);           // blobby.cpp
 
 }  // namespace reyes

@@ -1,7 +1,8 @@
 // Patch and PatchMesh (RISpec 3.2 §5.2): bilinear and bicubic patch meshes in the current
 // Basis, every sample's control points a key.
-#include "reyes/geometry/geometry.h"
 #include "reyes/patches.h"
+
+#include "reyes/geometry/geometry.h"
 #include "reyes/primvars.h"
 
 namespace reyes {

@@ -1,7 +1,8 @@
 // Polygon, GeneralPolygon, PointsPolygons, PointsGeneralPolygons (RISpec 3.2 §5.1): one
 // polygon mesh each, the first sample's faces with every sample's positions as keys.
-#include "reyes/geometry/geometry.h"
 #include "reyes/polygons.h"
+
+#include "reyes/geometry/geometry.h"
 #include "reyes/primvars.h"
 
 namespace reyes {
@@ -27,8 +28,8 @@ void buildPolygons(GeometrySink& sink, const GeometrySamples& samples) {
         const std::vector<int>& vertices = samples.arg("vertices").ints;
         size_t at = 0;
         for (int nv : samples.arg("nvertices").ints) {
-            faces.push_back({std::vector<int>(vertices.begin() + long(at),
-                                              vertices.begin() + long(at) + nv)});
+            faces.push_back(
+                {std::vector<int>(vertices.begin() + long(at), vertices.begin() + long(at) + nv)});
             at += size_t(nv);
         }
     } else {

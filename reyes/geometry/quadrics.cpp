@@ -1,4 +1,6 @@
 // Sphere, Cone, Cylinder, Hyperboloid, Paraboloid, Disk, Torus (RISpec 3.2 §5.3).
+#include "reyes/quadrics.h"
+
 #include <algorithm>
 #include <cmath>
 #include <map>
@@ -6,7 +8,6 @@
 #include "reyes/geometry/geometry.h"
 #include "reyes/patch.h"
 #include "reyes/primvars.h"
-#include "reyes/quadrics.h"
 
 namespace reyes {
 
@@ -20,12 +21,14 @@ class QuadricFactory : public PrimitiveFactory {
   public:
     QuadricFactory(std::shared_ptr<const PatchSource> s, int nu, int nv)
         : source_(std::move(s)), nu_(nu), nv_(nv) {}
-    void emit(std::vector<std::unique_ptr<reyes::Surface>>& out, const EmitContext&) const override {
+    void emit(std::vector<std::unique_ptr<reyes::Surface>>& out,
+              const EmitContext&) const override {
         for (int j = 0; j < nv_; ++j)
             for (int i = 0; i < nu_; ++i)
                 out.push_back(std::make_unique<Patch>(
-                    source_, PatchDomain::rectangle(float(i) / float(nu_), float(i + 1) / float(nu_),
-                                                    float(j) / float(nv_), float(j + 1) / float(nv_))));
+                    source_,
+                    PatchDomain::rectangle(float(i) / float(nu_), float(i + 1) / float(nu_),
+                                           float(j) / float(nv_), float(j + 1) / float(nv_))));
     }
 
   private:
@@ -37,9 +40,12 @@ class QuadricFactory : public PrimitiveFactory {
 
 void buildQuadric(GeometrySink& sink, const GeometrySamples& samples) {
     static const std::map<std::string, QuadricType> types = {
-        {"Sphere", QuadricType::Sphere},           {"Cone", QuadricType::Cone},
-        {"Cylinder", QuadricType::Cylinder},       {"Hyperboloid", QuadricType::Hyperboloid},
-        {"Paraboloid", QuadricType::Paraboloid},   {"Disk", QuadricType::Disk},
+        {"Sphere", QuadricType::Sphere},
+        {"Cone", QuadricType::Cone},
+        {"Cylinder", QuadricType::Cylinder},
+        {"Hyperboloid", QuadricType::Hyperboloid},
+        {"Paraboloid", QuadricType::Paraboloid},
+        {"Disk", QuadricType::Disk},
         {"Torus", QuadricType::Torus}};
     const QuadricType type = types.at(samples.name());
     sink.setLocation(samples.first().loc);
@@ -54,12 +60,25 @@ void buildQuadric(GeometrySink& sink, const GeometrySamples& samples) {
     int nv = 1;
     const auto& k0 = keys[0].a;
     switch (type) {
-        case QuadricType::Sphere: sweep = k0[3]; nv = 2; break;
-        case QuadricType::Cone: sweep = k0[2]; break;
-        case QuadricType::Cylinder: sweep = k0[3]; break;
-        case QuadricType::Hyperboloid: sweep = k0[6]; break;
-        case QuadricType::Paraboloid: sweep = k0[3]; break;
-        case QuadricType::Disk: sweep = k0[2]; break;
+        case QuadricType::Sphere:
+            sweep = k0[3];
+            nv = 2;
+            break;
+        case QuadricType::Cone:
+            sweep = k0[2];
+            break;
+        case QuadricType::Cylinder:
+            sweep = k0[3];
+            break;
+        case QuadricType::Hyperboloid:
+            sweep = k0[6];
+            break;
+        case QuadricType::Paraboloid:
+            sweep = k0[3];
+            break;
+        case QuadricType::Disk:
+            sweep = k0[2];
+            break;
         case QuadricType::Torus:
             sweep = k0[4];
             nv = std::fabs(k0[3] - k0[2]) > 180 ? 4 : 2;

@@ -23,7 +23,8 @@ void buildSubdivisionMesh(GeometrySink& sink, const GeometrySamples& samples) {
     in.primvars = std::make_shared<Primvars>(first.params, sink.colorSamples());
     sink.setLocation(first.loc);
     std::vector<std::string> warnings;
-    auto factory = makeSubdivisionMesh(std::move(in), &sink.diagnostics(), sink.location(), warnings);
+    auto factory =
+        makeSubdivisionMesh(std::move(in), &sink.diagnostics(), sink.location(), warnings);
     for (const std::string& w : warnings) sink.warnOnce(w);
     sink.add(std::move(factory));
 }
