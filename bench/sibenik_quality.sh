@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # The error of the irradiance cache on the book's Sibenik scene: indirect light alone
-# (bench/shaders/indirectonly.sl), cached, against every shading point sampling its own
+# (tests/support/shaders/indirectonly.sl), cached, against every shading point sampling its own
 # hemisphere with the same rays ("maxerror" 0), as relative RMSE after 4x4 block averaging.
 # Usage: [SAMPLES=n] bench/sibenik_quality.sh [RESOLUTION [RIB-OPTIONS]]   (default 200, 512 rays
 # per record; after a build; the reference always samples 512 rays per point)
@@ -13,7 +13,7 @@ obj="../shared/scenes/sibenik/sibenik.obj"
 [ -f "$obj" ] || { echo "sibenik_quality.sh: $obj not found" >&2; exit 1; }
 out=build/sibenik
 mkdir -p "$out"
-shaders="$(pwd)/bench/shaders"
+shaders="$(pwd)/tests/support/shaders"
 scene() {  # geometry file, image, extra options
     { printf 'Option "searchpath" "shader" ["%s:@"]\n%s\n' "$shaders" "$3"
       sed -e "s/^Format 1000 1000 1/Format $res $res 1/" -e "s/sibenik_geometry.rib/$1/" \

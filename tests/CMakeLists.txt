@@ -7,7 +7,7 @@ add_dependencies(integration_tests reyes obj2rib)
 
 # Image tests: scenes rendered in memory and compared with analytic answers.
 reyes_add_module_tests(NAME render_tests
-    SOURCES blobby_test.cpp coverage_test.cpp csg_test.cpp hair_test.cpp output_test.cpp primitives_test.cpp procedural_test.cpp irradiance_test.cpp irradiance_reference_test.cpp plane_sampling_test.cpp preview_test.cpp realworld_test.cpp shading_render_test.cpp trace_render_test.cpp trace_test.cpp visibility_test.cpp defects_test.cpp
+    SOURCES blobby_test.cpp coverage_test.cpp csg_test.cpp hair_test.cpp output_test.cpp primitives_test.cpp procedural_test.cpp irradiance_test.cpp plane_sampling_test.cpp preview_test.cpp realworld_test.cpp shading_render_test.cpp trace_render_test.cpp trace_test.cpp visibility_test.cpp defects_test.cpp
     LIBS reyes_core OpenEXR::OpenEXR TIFF::TIFF JPEG::JPEG)
 target_include_directories(render_tests PRIVATE ${PROJECT_SOURCE_DIR})
 # The DynamicLoad tests load plug-ins into the test executable: it exports the C binding too.
@@ -26,4 +26,19 @@ add_test(NAME source_layers COMMAND ${PROJECT_SOURCE_DIR}/scripts/check_layers.s
 find_program(REYES_CLANG_FORMAT clang-format)
 if(REYES_CLANG_FORMAT AND EXISTS ${PROJECT_SOURCE_DIR}/.git)
     add_test(NAME format_of_changed_lines COMMAND ${PROJECT_SOURCE_DIR}/scripts/check_format.sh)
+endif()
+
+# Data-driven image tests: a folder of tests/render/ each (scene, test.cfg, reference), run by
+# render_case, one CTest test per folder.
+if(REYES_TESTS)
+    add_executable(render_case render_case.cpp)
+    target_include_directories(render_case PRIVATE ${PROJECT_SOURCE_DIR})
+    target_link_libraries(render_case PRIVATE reyes_core OpenEXR::OpenEXR)
+    file(GLOB REYES_RENDER_CASES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/render/*/test.cfg)
+    foreach(cfg ${REYES_RENDER_CASES})
+        get_filename_component(dir ${cfg} DIRECTORY)
+        get_filename_component(name ${dir} NAME)
+        add_test(NAME "render case ${name}" COMMAND render_case ${dir})
+        set_tests_properties("render case ${name}" PROPERTIES TIMEOUT 600)
+    endforeach()
 endif()

@@ -1,13 +1,13 @@
 // Blobby implicit surfaces: the field of every opcode against a direct evaluation, silhouettes
 // against the analytic ellipsoid and a ray-marched field, blended vertex values, motion blur,
 // displacement, ray-traced shadows, and hostile input.
-#include <catch2/catch.hpp>
+#include "reyes/blobby.h"
 
+#include <catch2/catch.hpp>
 #include <cmath>
 #include <sstream>
 
-#include "render_harness.h"
-#include "reyes/blobby.h"
+#include "tests/support/render.h"
 
 using namespace reyes;
 using namespace reyes::test;

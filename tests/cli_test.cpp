@@ -4,7 +4,8 @@
 #include <fstream>
 #include <regex>
 
-#include "tests/run_program.h"
+#include "tests/support/run_program.h"
+#include "tests/support/temp_dir.h"
 
 using reyes::test::ProgramResult;
 using reyes::test::runProgram;
@@ -25,10 +26,7 @@ std::string tempPath(const std::string& name) {
         .string();
 }
 
-std::string readFile(const std::string& path) {
-    std::ifstream f(path, std::ios::binary);
-    return std::string(std::istreambuf_iterator<char>(f), {});
-}
+using reyes::test::readFile;
 
 // The number after "key": in a JSON text (enough for our flat checks).
 double jsonNumber(const std::string& json, const std::string& key) {

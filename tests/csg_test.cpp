@@ -1,10 +1,9 @@
 // Solid modelling (RISpec 3.2 §5.8): a sphere A and a smaller sphere B in front of it combined
 // by union, intersection and difference, seen along the axis through both centres.
 #include <catch2/catch.hpp>
-
 #include <cmath>
 
-#include "render_harness.h"
+#include "tests/support/render.h"
 
 using namespace reyes;
 using namespace reyes::test;

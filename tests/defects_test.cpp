@@ -1,12 +1,11 @@
 // Defects of our own renders that a comparison with Aqsis showed (issue 20), each measured
 // against what the scene must give.
-#include <catch2/catch.hpp>
-
 #include <algorithm>
+#include <catch2/catch.hpp>
 #include <cmath>
 #include <vector>
 
-#include "tests/render_harness.h"
+#include "tests/support/render.h"
 
 using namespace reyes;
 using namespace reyes::test;

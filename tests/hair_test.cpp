@@ -2,11 +2,10 @@
 // part in making it; its lookups are made at the roots, on the surface it grows from, and
 // darkened towards the roots by the self-shadowing term.
 #include <catch2/catch.hpp>
-
 #include <cmath>
 #include <sstream>
 
-#include "render_harness.h"
+#include "tests/support/render.h"
 
 using namespace reyes;
 using namespace reyes::test;
@@ -42,7 +41,7 @@ std::string lawn(int nx, int nz, float height, float x0 = -0.8f, float x1 = 0.8f
 // floor, whose rays would otherwise start on it).
 Rendered scene(const TempDir& dir, const std::string& strands, const std::string& hairSurface,
                const std::string& walls = "") {
-    std::string folder = writeIndirectOnlyShader(dir);
+    std::string folder = shaderPath(dir);
     dir.write("rootlight.sl",
               "surface rootlight(float selfshadow = 0; float reference = 0;\n"
               "                  uniform point Proot = 0; uniform normal Nroot = 0) {\n"

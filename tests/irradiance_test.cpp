@@ -1,17 +1,16 @@
 // The irradiance cache inside REYES renders: against brute-force hemisphere sampling at every
 // point, and independent of the number of threads.
-#include <catch2/catch.hpp>
-
-#include <cmath>
-#include <cstdio>
-#include <fstream>
-
 #include <ImfChannelList.h>
 #include <ImfFrameBuffer.h>
 #include <ImfHeader.h>
 #include <ImfOutputFile.h>
 
-#include "tests/render_harness.h"
+#include <catch2/catch.hpp>
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+
+#include "tests/support/render.h"
 
 using namespace reyes;
 using reyes::test::render;
@@ -31,7 +30,9 @@ std::string boxSceneWith(const std::string& folder, const std::string& before,
     return s;
 }
 
-std::string writeShader(const TempDir& dir) { return reyes::test::writeIndirectOnlyShader(dir); }
+std::string writeShader(const TempDir& dir) {
+    return reyes::test::shaderPath(dir);
+}
 
 // A scene rendered in two passes and as the frame alone (no prepass).
 struct TwoWays {
@@ -293,7 +294,6 @@ TEST_CASE("bump-mapped normals extrapolate from the surface's records (§3.2.2)"
               "    Oi = 1;\n"
               "    Ci = Cs * indirectdiffuse(P, Nb, 128);\n"
               "}\n");
-    writeShader(dir);
     auto scene = [&](float amount) {
         return boxSceneWith(dir.path.string(), "",
                             "Surface \"bumpyindirect\" \"amount\" [" + std::to_string(amount) + "]");
@@ -397,11 +397,11 @@ TEST_CASE("displaced surfaces keep their records on the undisplaced one (§3.2.3
               "    P += amp * sin(50 * s) * sin(43 * t) * normalize(N);\n"
               "    N = calculatenormal(P);\n"
               "}\n");
-    writeShader(dir);
     auto scene = [&](float amp) {
-        return boxSceneWith(dir.path.string(),
+        return boxSceneWith(writeShader(dir),
                             "Attribute \"displacementbound\" \"sphere\" [0.05]\n"
-                            "Displacement \"ripples\" \"amp\" [" + std::to_string(amp) + "]\n");
+                            "Displacement \"ripples\" \"amp\" [" +
+                                std::to_string(amp) + "]\n");
     };
     auto flat = render(scene(0)), rippled = render(scene(0.03f));
     INFO(rippled.diagnostics);
@@ -804,7 +804,7 @@ TEST_CASE("an area-lit box seen through a mirroring camera is the mirror image",
     // transformation toggles with the mirror, the light under the ceiling still shines down
     // and the walls keep their insides in. Brute-force indirect light, 48 x 48.
     TempDir dir("irradiance_mirror");
-    const std::string folder = reyes::test::writeIndirectOnlyShader(dir);
+    const std::string folder = reyes::test::shaderPath(dir);
     auto scene = [&](const std::string& mirror) {
         return "Option \"searchpath\" \"shader\" [\"" + folder + ":@\"]\n"
                "Format 48 48 1\nPixelSamples 2 2\nProjection \"perspective\" \"fov\" [45]\n" +

@@ -14,7 +14,7 @@
 #include <filesystem>
 
 #include "reyes/filters.h"
-#include "tests/render_harness.h"
+#include "tests/support/render.h"
 
 using namespace reyes;
 using namespace reyes::test;

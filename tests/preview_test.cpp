@@ -1,14 +1,13 @@
 // Previews (book chapter 5) against the final render: the splatted irradiance over the trace
 // scene's G-buffer must match what the two-pass REYES render computes at the same pixels.
 #include <catch2/catch.hpp>
-
 #include <cmath>
 #include <cstdio>
 #include <functional>
 #include <sstream>
 
 #include "reyes/preview_render.h"
-#include "tests/render_harness.h"
+#include "tests/support/render.h"
 
 using namespace reyes;
 using reyes::test::render;
@@ -34,7 +33,9 @@ std::string cornell(const std::string& folder, int res, int samples, float accur
     return buf;
 }
 
-std::string writeShader(const TempDir& dir) { return reyes::test::writeIndirectOnlyShader(dir); }
+std::string writeShader(const TempDir& dir) {
+    return reyes::test::shaderPath(dir);
+}
 
 struct Previewed {
     std::vector<PreviewResult> frames;

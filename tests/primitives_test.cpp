@@ -4,7 +4,7 @@
 #include <random>
 
 #include "reyes/teapot.h"
-#include "tests/render_harness.h"
+#include "tests/support/render.h"
 
 using namespace reyes;
 using namespace reyes::test;

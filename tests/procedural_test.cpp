@@ -3,12 +3,12 @@
 #include <dlfcn.h>
 #include <sys/stat.h>
 
-#include <catch2/catch.hpp>
 #include <algorithm>
+#include <catch2/catch.hpp>
 #include <filesystem>
 #include <fstream>
 
-#include "tests/render_harness.h"
+#include "tests/support/render.h"
 
 using namespace reyes;
 using namespace reyes::test;

@@ -6,7 +6,8 @@
 #include <filesystem>
 #include <fstream>
 
-#include "tests/run_program.h"
+#include "tests/support/run_program.h"
+#include "tests/support/temp_dir.h"
 
 using reyes::test::ProgramResult;
 using reyes::test::runProgram;
@@ -21,26 +22,7 @@ ProgramResult runReyes(std::vector<std::string> args, const std::string& input =
     return runProgram(args, input);
 }
 
-// A folder of its own for one test's files, removed afterwards.
-struct Folder {
-    fs::path path;
-    explicit Folder(const std::string& what) {
-        path = fs::temp_directory_path() / ("reyes_rw_" + std::to_string(getpid()) + "_" + what);
-        fs::remove_all(path);
-        fs::create_directories(path);
-    }
-    ~Folder() {
-        std::error_code ec;
-        fs::remove_all(path, ec);
-    }
-    std::string write(const std::string& name, const std::string& text) const {
-        fs::path p = path / name;
-        fs::create_directories(p.parent_path());
-        std::ofstream(p, std::ios::binary) << text;
-        return p.string();
-    }
-    std::string operator/(const std::string& name) const { return (path / name).string(); }
-};
+using Folder = reyes::test::TempDir;
 
 size_t count(const std::string& text, const std::string& what) {
     size_t n = 0;

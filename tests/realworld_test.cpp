@@ -4,7 +4,7 @@
 #include <catch2/catch.hpp>
 #include <cstdlib>
 
-#include "tests/render_harness.h"
+#include "tests/support/render.h"
 
 using namespace reyes;
 using namespace reyes::test;
@@ -255,7 +255,7 @@ TEST_CASE("a frame's image does not depend on the frames rendered before it", "[
     // Issue 20: the box with a cube moving through it, indirect light from a call with its own
     // "maxerror" (a cache of its own); each frame alone must be the frame of the whole shot.
     TempDir dir("rib_frames");
-    const std::string shaders = writeIndirectOnlyShader(dir);
+    const std::string shaders = shaderPath(dir);
     std::string rib = "Option \"searchpath\" \"shader\" [\"" + shaders + ":@\"]\n"
                       "Format 24 24 1\nPixelSamples 2 2\nProjection \"perspective\" \"fov\" [45]\n"
                       "Translate 0 0 3\n";

@@ -1,21 +1,20 @@
 // Shaders from the shading language in whole renders: found on the search path, their outputs
 // as AOVs, primitive variables bound to parameters, displacement, lights in their own space,
 // and broken or missing shaders that fall back without stopping the render.
-#include <catch2/catch.hpp>
-#include <cmath>
-#include <filesystem>
-#include <fstream>
-
 #include <ImfChannelList.h>
 #include <ImfFrameBuffer.h>
 #include <ImfHeader.h>
 #include <ImfOutputFile.h>
-
-#include <cstdio>
 #include <jpeglib.h>
 #include <tiffio.h>
 
-#include "tests/render_harness.h"
+#include <catch2/catch.hpp>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+
+#include "tests/support/render.h"
 
 using namespace reyes;
 using namespace reyes::test;

@@ -2,11 +2,10 @@
 // shadows, occlusion next to a wall, a mirror, and the penumbra of a square area light behind
 // a square occluder (the form factor of the part of the light each point sees).
 #include <catch2/catch.hpp>
-
 #include <cmath>
 #include <cstdio>
 
-#include "tests/render_harness.h"
+#include "tests/support/render.h"
 
 using namespace reyes;
 using reyes::test::render;

@@ -2,12 +2,11 @@
 // points of a finely diced surface and are traced against the coarse one, with and without
 // Tabellion-Lamorlette offsetting.
 #include <catch2/catch.hpp>
-
 #include <cstdio>
 #include <random>
 
 #include "reyes/trace_scene.h"
-#include "tests/render_harness.h"
+#include "tests/support/render.h"
 
 using namespace reyes;
 

@@ -3,7 +3,7 @@
 // independence.
 #include <catch2/catch.hpp>
 
-#include "tests/render_harness.h"
+#include "tests/support/render.h"
 
 using namespace reyes;
 using namespace reyes::test;

@@ -14,8 +14,8 @@
 namespace reyes::test {
 
 struct ProgramResult {
-    int status = -1;      ///< exit status, or -1 when killed by a signal
-    int signal = 0;       ///< the signal that killed it, if any
+    int status = -1;  ///< exit status, or -1 when killed by a signal
+    int signal = 0;   ///< the signal that killed it, if any
     std::string out;
     std::string err;
 };
@@ -68,7 +68,8 @@ inline ProgramResult runProgram(const std::vector<std::string>& argv, const std:
         }
         if (errIndex >= 0 && fds[errIndex].revents) {
             ssize_t k = read(err[0], buf, sizeof buf);
-            if (k > 0) r.err.append(buf, size_t(k));
+            if (k > 0)
+                r.err.append(buf, size_t(k));
             else {
                 close(err[0]);
                 errOpen = false;

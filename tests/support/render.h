@@ -1,4 +1,5 @@
-// Renders RIB text in memory for image tests: every frame's frame buffer comes back.
+// Renders RIB text in memory for image tests: every frame's frame buffer comes back. With
+// the scenes the image tests share (an orthographic camera, the irradiance tests' box).
 #pragma once
 
 #include <sys/stat.h>
@@ -7,8 +8,8 @@
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
-#include <functional>
 #include <fstream>
+#include <functional>
 #include <memory>
 #include <sstream>
 #include <string>
@@ -18,6 +19,7 @@
 #include "reyes/renderer.h"
 #include "reyes/scene.h"
 #include "ribparse/ribparse.h"
+#include "tests/support/temp_dir.h"
 
 namespace reyes::test {
 
@@ -28,7 +30,9 @@ struct Rendered {
     std::shared_ptr<Stats> stats = std::make_shared<Stats>();
 
     const FrameBuffer& image() const { return frames.at(0); }
-    float channel(int frame, int x, int y, int c) const { return frames.at(size_t(frame)).pixel(x, y)[c]; }
+    float channel(int frame, int x, int y, int c) const {
+        return frames.at(size_t(frame)).pixel(x, y)[c];
+    }
     double sum(int c, int frame = 0) const {
         const FrameBuffer& f = frames.at(size_t(frame));
         double s = 0;
@@ -40,7 +44,8 @@ struct Rendered {
 
 /// Parses RIB text, calling `onFrame` at each WorldEnd; the diagnostics' text goes to `log`.
 /// Returns the number of errors reported.
-inline int parseFrames(const std::string& rib, const std::function<void(FrameScene&, Diagnostics&)>& onFrame,
+inline int parseFrames(const std::string& rib,
+                       const std::function<void(FrameScene&, Diagnostics&)>& onFrame,
                        std::string& log) {
     std::ostringstream text;
     Diagnostics diag(&text);
@@ -60,8 +65,9 @@ inline Rendered render(const std::string& rib, int threads = 0, bool writeDispla
     settings.stats = out.stats.get();
     settings.writeDisplays = writeDisplays;
     settings.onImage = [&](const FrameBuffer& fb, const FrameScene&) { out.frames.push_back(fb); };
-    out.errors = parseFrames(rib, [&](FrameScene& frame, Diagnostics& diag) { renderFrame(frame, diag, settings); },
-                             out.diagnostics);
+    out.errors = parseFrames(
+        rib, [&](FrameScene& frame, Diagnostics& diag) { renderFrame(frame, diag, settings); },
+        out.diagnostics);
     return out;
 }
 
@@ -81,31 +87,6 @@ inline double absoluteDifference(const FrameBuffer& a, const FrameBuffer& b, int
         for (int x = 0; x < a.width(); ++x) d += std::fabs(a.pixel(x, y)[c] - b.pixel(x, y)[c]);
     return d;
 }
-
-/// A folder of its own for a test's files (named after `what`), removed afterwards.
-struct TempDir {
-    std::filesystem::path path;
-    explicit TempDir(const std::string& what = "test") {
-        static int count = 0;
-        path = std::filesystem::temp_directory_path() /
-               ("reyes_" + what + "_" + std::to_string(::getpid()) + "_" + std::to_string(++count));
-        std::filesystem::create_directories(path);
-    }
-    ~TempDir() {
-        std::error_code ec;
-        std::filesystem::remove_all(path, ec);
-    }
-    TempDir(const TempDir&) = delete;
-    TempDir& operator=(const TempDir&) = delete;
-    /// Writes `text` to `name` in the folder; returns its path.
-    std::string write(const std::string& name, const std::string& text,
-                      bool executable = false) const {
-        std::filesystem::path p = path / name;
-        std::ofstream(p) << text;
-        if (executable) ::chmod(p.c_str(), 0755);
-        return p.string();
-    }
-};
 
 /// Channel indices of the frame buffer.
 enum Channel { kR = 0, kG = 1, kB = 2, kA = 3, kZ = 4 };
@@ -127,13 +108,13 @@ inline std::string orthoCamera(int res, int spp, const std::string& extra = "") 
 /// walls, open towards the camera at z = -1) and a white sphere on the floor: world requests.
 inline std::string boxWalls() {
     return "Color [0.8 0.8 0.8]\n"
-           "Polygon \"P\" [-1 -1 1  1 -1 1  1 -1 -1  -1 -1 -1]\n"   // floor
-           "Polygon \"P\" [-1 1 -1  1 1 -1  1 1 1  -1 1 1]\n"       // ceiling
-           "Polygon \"P\" [-1 -1 1  -1 1 1  1 1 1  1 -1 1]\n"       // back
+           "Polygon \"P\" [-1 -1 1  1 -1 1  1 -1 -1  -1 -1 -1]\n"  // floor
+           "Polygon \"P\" [-1 1 -1  1 1 -1  1 1 1  -1 1 1]\n"      // ceiling
+           "Polygon \"P\" [-1 -1 1  -1 1 1  1 1 1  1 -1 1]\n"      // back
            "Color [0.8 0.2 0.1]\n"
-           "Polygon \"P\" [-1 -1 -1  -1 1 -1  -1 1 1  -1 -1 1]\n"   // left
+           "Polygon \"P\" [-1 -1 -1  -1 1 -1  -1 1 1  -1 -1 1]\n"  // left
            "Color [0.1 0.6 0.2]\n"
-           "Polygon \"P\" [1 -1 1  1 1 1  1 1 -1  1 -1 -1]\n"       // right
+           "Polygon \"P\" [1 -1 1  1 1 1  1 1 -1  1 -1 -1]\n"  // right
            "AttributeBegin\n  Color [0.9 0.9 0.9]\n  Translate -0.3 -0.6 0.2\n"
            "  Sphere 0.4 -0.4 0.4 360\nAttributeEnd\n";
 }
@@ -155,17 +136,15 @@ inline std::string boxScene(const std::string& shaderFolder, int samples, float 
     return buf;
 }
 
-/// Writes indirectonly.sl into `dir` and returns the folder: a surface whose Ci is its indirect
-/// light alone, Cs x E / pi ("tinted" 0: E / pi), "maxerror" 0 sampling every point.
-inline std::string writeIndirectOnlyShader(const TempDir& dir) {
-    dir.write("indirectonly.sl",
-              "surface indirectonly(float samples = 256; float maxerror = -1; float tinted = 1) {\n"
-              "    normal Nf = faceforward(normalize(N), I);\n"
-              "    Oi = 1;\n"
-              "    color tint = tinted != 0 ? Cs : color(1);\n"
-              "    Ci = tint * indirectdiffuse(P, Nf, samples, \"maxerror\", maxerror);\n"
-              "}\n");
-    return dir.path.string();
+/// The folder of the tests' shaders (tests/support/shaders): indirectonly.sl, a surface whose
+/// Ci is its indirect light alone, Cs x E / pi ("tinted" 0: E / pi), "maxerror" 0 sampling
+/// every point.
+inline std::string supportShaders() {
+    return std::string(REYES_SOURCE_DIR) + "/tests/support/shaders";
+}
+/// A shader search path of `dir` (for the test's own shaders) and the tests' shared ones.
+inline std::string shaderPath(const TempDir& dir) {
+    return dir.path.string() + ":" + supportShaders();
 }
 
 }  // namespace reyes::test
