@@ -124,29 +124,21 @@ void FrameRenderer::planOutputs() {
                 int offset = -1;
                 for (const AovSpec& a : aovs_)
                     if (a.name == name) offset = a.offset;
+                // Channel c of the AOV: name.R/G/B for colours, .X/Y/Z for triples, .0.. else.
+                auto channel = [&](int c) {
+                    if (size == 3)
+                        return name + (type == ParamType::Color ? std::string(".") + "RGB"[c]
+                                                                : std::string(".") + "XYZ"[c]);
+                    return size > 1 ? name + "." + std::to_string(c) : name;
+                };
                 if (offset < 0) {
                     offset = aovSize_;
                     aovs_.push_back({name, size, type, aovSize_});
                     aovSize_ += size;
-                    for (int c = 0; c < size; ++c) {
-                        std::string suffix;
-                        if (size == 3)
-                            suffix = type == ParamType::Color ? std::string(".") + "RGB"[c]
-                                                              : std::string(".") + "XYZ"[c];
-                        else if (size > 1)
-                            suffix = "." + std::to_string(c);
-                        names.push_back(name + suffix);
-                    }
+                    for (int c = 0; c < size; ++c) names.push_back(channel(c));
                 }
-                for (int c = 0; c < size; ++c) {
-                    std::string suffix;
-                    if (size == 3)
-                        suffix = type == ParamType::Color ? std::string(".") + "RGB"[c]
-                                                          : std::string(".") + "XYZ"[c];
-                    else if (size > 1)
-                        suffix = "." + std::to_string(c);
-                    add(5 + offset + c, name + suffix, type == ParamType::Color);
-                }
+                for (int c = 0; c < size; ++c)
+                    add(5 + offset + c, channel(c), type == ParamType::Color);
             }
         }
         outputs_.push_back(std::move(plan));
