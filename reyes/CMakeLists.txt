@@ -69,5 +69,5 @@ target_compile_definitions(reyes_core PRIVATE REYES_VERSION_STRING="${PROJECT_VE
     REYES_SHADER_SOURCE_DIR="${PROJECT_SOURCE_DIR}/shading/shaders")
 
 reyes_add_module_tests(NAME reyes_tests
-    SOURCES overrides_test.cpp passes_test.cpp patch_test.cpp hider_test.cpp
+    SOURCES overrides_test.cpp passes_test.cpp patch_test.cpp hider_test.cpp bucket_grid_test.cpp
     LIBS reyes_core)

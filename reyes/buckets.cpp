@@ -1,6 +1,7 @@
 #include <algorithm>
 #include <cmath>
 
+#include "reyes/bucket_grid.h"
 #include "reyes/frame_renderer.h"
 #include "util/parallel.h"
 
@@ -81,17 +82,8 @@ bool FrameRenderer::bound(const Surface& s, const PrimState& p, Box2& box, bool*
 }
 
 bool FrameRenderer::bucketRange(const Box2& box, int& i0, int& j0, int& i1, int& j1) const {
-    // Bucket i samples pixels [x0 - margin, x1 + margin): raster [x0 - margin, x1 + margin).
-    auto range = [&](float lo, float hi, int origin, int size, int count, int& a, int& b) {
-        double first = std::floor((double(lo) - margin_ - origin) / size);
-        double last = std::floor((double(hi) + margin_ - origin) / size);
-        if (!(last >= 0) || !(first <= count - 1)) return false;
-        a = int(std::max(0.0, first));
-        b = int(std::min(double(count - 1), last));
-        return a <= b;
-    };
-    return range(box.min.x, box.max.x, camera_.cropX0, bw_, nbx_, i0, i1) &&
-           range(box.min.y, box.max.y, camera_.cropY0, bh_, nby_, j0, j1);
+    const BucketGrid grid{camera_.cropX0, camera_.cropY0, bw_, bh_, nbx_, nby_, margin_};
+    return grid.range(box, i0, j0, i1, j1);
 }
 
 void FrameRenderer::place(Item item, const Bucket* current) {

@@ -132,17 +132,7 @@ void FrameRenderer::hitRadiance(const raytrace::SurfacePoint* hits, const ShadeV
         // (A call's own "bounces" over the Option's.)
         const int levels = context && context->bounces > 0 ? context->bounces : ic_->bounces();
         if (level < levels) {
-            IrradianceContext next = context ? *context : IrradianceContext{};
-            next.level = level + 1;
-            next.cache = ic_->bounceCache(level);
-            next.cacheFor = nullptr;  // deeper levels: the frame's caches per level
-            next.smoothing = 1;
-            next.created = next.interpolated = nullptr;
-            next.times = nullptr;  // inside the hit light of the level above
-            // What the camera sees says nothing of where rays land, and these results count
-            // (they are the light of this level's records) in either pass.
-            next.maybeVisible = nullptr;
-            next.finalPass = true;
+            const IrradianceContext next = ic_->nextBounce(context, level);
             const TraceScene& ts = *trace_;
             TraceServices rays(ts, ts.sourceFor(ctx.get()), ts.rayTime(open), maxTraceDepth_, this,
                                maxTraceDepth_, &next);

@@ -269,6 +269,21 @@ IrradianceContext IrradianceDriver::bucketContext(const BucketCacheView& view,
     return ic;
 }
 
+IrradianceContext IrradianceDriver::nextBounce(const IrradianceContext* context, int level) const {
+    IrradianceContext next = context ? *context : IrradianceContext{};
+    next.level = level + 1;
+    next.cache = bounceCache(level);
+    next.cacheFor = nullptr;  // deeper levels: the frame's caches per level
+    next.smoothing = 1;
+    next.created = next.interpolated = nullptr;
+    next.times = nullptr;  // inside the hit light of the level above
+    // What the camera sees says nothing of where rays land, and these results count (they are
+    // the light of this level's records) in either pass.
+    next.maybeVisible = nullptr;
+    next.finalPass = true;
+    return next;
+}
+
 IrradianceContext IrradianceDriver::hitContext(bool prepassFinished, TextureCache* textures) const {
     IrradianceContext ic;
     ic.cache = irradiance_.get();

@@ -79,6 +79,9 @@ class IrradianceDriver {
     IrradianceContext rayContext(TextureCache* textures) const;
     /// For the grids of one bucket in one pass.
     IrradianceContext bucketContext(const BucketCacheView& view, TextureCache* textures) const;
+    /// For the hits of bounce `level`'s hemisphere rays, below the last bounce: the next
+    /// level's cache (§4.3.2), with what `context` (the level above's, or null) says otherwise.
+    IrradianceContext nextBounce(const IrradianceContext* context, int level) const;
     /// For trace() hits: the finished prepass's records only, never a new one.
     IrradianceContext hitContext(bool prepassFinished, TextureCache* textures) const;
 
