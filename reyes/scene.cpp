@@ -191,11 +191,9 @@ void SceneBuilder::FrameBegin(int frame) {
     s_->inFrame = true;
 }
 
-void SceneBuilder::FrameEnd() {
-    if (!s_->optionStack.empty()) {
-        s_->options = std::move(s_->optionStack.back());
-        s_->optionStack.pop_back();
-    }
+// The attributes and transformation saved at the matching begin (the validator reports
+// unbalanced blocks; an extra end leaves the state as it is).
+void SceneBuilder::popAttributesAndTransform() {
     if (!s_->attrStack.empty()) {
         attrs_ = s_->attrStack.back();
         s_->attrStack.pop_back();
@@ -204,6 +202,14 @@ void SceneBuilder::FrameEnd() {
         s_->ctm = s_->ctmStack.back();
         s_->ctmStack.pop_back();
     }
+}
+
+void SceneBuilder::FrameEnd() {
+    if (!s_->optionStack.empty()) {
+        s_->options = std::move(s_->optionStack.back());
+        s_->optionStack.pop_back();
+    }
+    popAttributesAndTransform();
     if (!s_->objectStack.empty()) {
         s_->objects = std::move(s_->objectStack.back());
         s_->objectStack.pop_back();
@@ -252,14 +258,7 @@ void SceneBuilder::WorldEnd() {
         s_->scene.reset();
     }
     if (s_->spaceStack.size() > 1) s_->spaceStack.pop_back();
-    if (!s_->attrStack.empty()) {
-        attrs_ = s_->attrStack.back();
-        s_->attrStack.pop_back();
-    }
-    if (!s_->ctmStack.empty()) {
-        s_->ctm = s_->ctmStack.back();
-        s_->ctmStack.pop_back();
-    }
+    popAttributesAndTransform();
     // Lights and objects of the world end with it; those from before it stay.
     s_->lightHandles.clear();
     if (!s_->objectStack.empty()) {

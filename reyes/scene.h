@@ -159,6 +159,7 @@ private:
                        const std::vector<float>& times);
 
     Attributes& editAttributes();
+    void popAttributesAndTransform();
     void concat(const Mat4& m);
     void endMotion();
     std::shared_ptr<ShaderBinding> bindShader(const std::string& name, ParamList& params);

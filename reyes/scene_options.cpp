@@ -254,14 +254,7 @@ void SceneBuilder::AttributeBegin() {
 }
 
 void SceneBuilder::AttributeEnd() {
-    if (!s_->attrStack.empty()) {
-        attrs_ = s_->attrStack.back();
-        s_->attrStack.pop_back();
-    }
-    if (!s_->ctmStack.empty()) {
-        s_->ctm = s_->ctmStack.back();
-        s_->ctmStack.pop_back();
-    }
+    popAttributesAndTransform();
     if (s_->spaceStack.size() > 1) s_->spaceStack.pop_back();
 }
 
