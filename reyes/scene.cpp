@@ -435,7 +435,7 @@ class SceneBuilder::GeometryDoor final : public GeometrySink {
 void SceneBuilder::buildGeometry(const GeometryType& type, const std::vector<Request>& samples,
                                  const std::vector<float>& times) {
     GeometryDoor door(*this);
-    type.build(door, GeometrySamples(type, samples, times));
+    type.build(door, GeometrySamples(samples, times));
 }
 
 // Objects and solids ------------------------------------------------------------------------

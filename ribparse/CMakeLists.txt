@@ -7,6 +7,7 @@ add_library(ribparse
     parser.cpp
     parser_read.cpp
     primvars.cpp
+    request_args.cpp
     requests.cpp
     source.cpp
     validator.cpp

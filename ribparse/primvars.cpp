@@ -4,6 +4,8 @@
 #include <set>
 #include <string_view>
 
+#include "ribparse/request_args.h"
+
 namespace reyes {
 
 int64_t PrimvarCounts::forClass(StorageClass c) const {
@@ -151,10 +153,10 @@ bool checkKnots(const std::vector<float>& knots, int n, int order, float tmin, f
 // renderer warns that it ignores them).
 bool checkSubdivTags(const Request& r, bool hierarchical, int64_t vertexCount,
                      std::string& error) {
-    const auto& tags = r.args[3].strings;
-    const auto& nargs = r.args[4].ints;
-    const auto& intargs = r.args[5].ints;
-    const auto& floatargs = r.args[6].floats;
+    const auto& tags = argument(r, "tags").strings;
+    const auto& nargs = argument(r, "nargs").ints;
+    const auto& intargs = argument(r, "intargs").ints;
+    const auto& floatargs = argument(r, "floatargs").floats;
     size_t per = hierarchical ? 3 : 2;
     if (nargs.size() != per * tags.size()) {
         error = strprintf("nargs has %zu values; %zu tags need %zu", nargs.size(), tags.size(),
@@ -226,10 +228,10 @@ bool checkSubdivTags(const Request& r, bool hierarchical, int64_t vertexCount,
 // the floats and strings arrays; operators 0-7 combine earlier results, which are numbered
 // in order of appearance.
 bool checkBlobbyCode(const Request& r, std::string& error) {
-    const auto& code = r.args[1].ints;
-    int64_t nfloats = int64_t(r.args[2].floats.size());
-    int64_t nstrings = int64_t(r.args[3].strings.size());
-    int nleaf = r.args[0].i;
+    const auto& code = argument(r, "code").ints;
+    int64_t nfloats = int64_t(argument(r, "floats").floats.size());
+    int64_t nstrings = int64_t(argument(r, "strings").strings.size());
+    int nleaf = argument(r, "nleaf").i;
     int64_t results = 0, fields = 0, leaves = 0;
     size_t i = 0;
     auto operand = [&](size_t k, int64_t& v) {
@@ -352,7 +354,7 @@ bool checkBlobbyCode(const Request& r, std::string& error) {
 bool primitiveCounts(const Request& r, int ustep, int vstep, PrimvarCounts& c,
                      std::string& error) {
     const std::string& n = r.name;
-    const auto& a = r.args;
+    auto a = [&r](std::string_view name) -> const Arg& { return argument(r, name); };
     c = PrimvarCounts{};
     if (n == "Polygon" || n == "Points") {
         int64_t np = positionCount(r, error);
@@ -365,12 +367,13 @@ bool primitiveCounts(const Request& r, int ustep, int vstep, PrimvarCounts& c,
         return true;
     }
     if (n == "GeneralPolygon") {
-        if (a[0].ints.empty()) {
+        const auto& nvertices = a("nvertices").ints;
+        if (nvertices.empty()) {
             error = "has no loops";
             return false;
         }
-        if (!checkFaceSizes(a[0].ints, 3, "loop", error)) return false;
-        int64_t total = sum(a[0].ints);
+        if (!checkFaceSizes(nvertices, 3, "loop", error)) return false;
+        int64_t total = sum(nvertices);
         int64_t np = positionCount(r, error);
         if (np < 0) return false;
         if (np != total) {
@@ -385,31 +388,30 @@ bool primitiveCounts(const Request& r, int ustep, int vstep, PrimvarCounts& c,
         n == "HierarchicalSubdivisionMesh") {
         bool general = n == "PointsGeneralPolygons";
         bool subdiv = !general && n != "PointsPolygons";
-        // PointsPolygons (nverts, verts), PointsGeneralPolygons (nloops, nverts, verts),
-        // SubdivisionMesh (scheme, nverts, verts, tags...).
-        size_t first = general || subdiv ? 1 : 0;
-        const auto& nverts = a[first].ints;
-        const auto& verts = a[first + 1].ints;
-        int64_t faces = int64_t(general ? a[0].ints.size() : nverts.size());
+        const auto& nverts = a("nvertices").ints;
+        const auto& verts = a("vertices").ints;
+        const auto& nloops = a("nloops").ints;
+        const std::string& scheme = a("scheme").s;
+        int64_t faces = int64_t(general ? nloops.size() : nverts.size());
         if (general) {
-            for (size_t i = 0; i < a[0].ints.size(); ++i) {
-                if (a[0].ints[i] < 1) {
-                    error = strprintf("polygon %zu has %d loops", i, a[0].ints[i]);
+            for (size_t i = 0; i < nloops.size(); ++i) {
+                if (nloops[i] < 1) {
+                    error = strprintf("polygon %zu has %d loops", i, nloops[i]);
                     return false;
                 }
             }
-            if (sum(a[0].ints) != int64_t(nverts.size())) {
-                error = strprintf("nverts has %zu values; nloops adds up to %lld",
-                                  nverts.size(), (long long)sum(a[0].ints));
+            if (sum(nloops) != int64_t(nverts.size())) {
+                error = strprintf("nverts has %zu values; nloops adds up to %lld", nverts.size(),
+                                  (long long)sum(nloops));
                 return false;
             }
         }
         if (!checkFaceSizes(nverts, 3, general ? "loop" : "face", error)) return false;
-        if (subdiv && a[0].s != "catmull-clark" && a[0].s != "loop" && a[0].s != "bilinear") {
-            error = "unknown subdivision scheme \"" + a[0].s + "\"";
+        if (subdiv && scheme != "catmull-clark" && scheme != "loop" && scheme != "bilinear") {
+            error = "unknown subdivision scheme \"" + scheme + "\"";
             return false;
         }
-        if (subdiv && a[0].s == "loop") {
+        if (subdiv && scheme == "loop") {
             for (size_t i = 0; i < nverts.size(); ++i) {
                 if (nverts[i] != 3) {
                     error = strprintf("the loop scheme needs triangles; face %zu has %d vertices",
@@ -442,7 +444,7 @@ bool primitiveCounts(const Request& r, int ustep, int vstep, PrimvarCounts& c,
         return true;
     }
     if (n == "Patch") {
-        const std::string& type = a[0].s;
+        const std::string& type = a("type").s;
         if (type != "bilinear" && type != "bicubic") {
             error = "patch type \"" + type + "\" is neither \"bilinear\" nor \"bicubic\"";
             return false;
@@ -459,10 +461,11 @@ bool primitiveCounts(const Request& r, int ustep, int vstep, PrimvarCounts& c,
         return true;
     }
     if (n == "PatchMesh") {
-        const std::string& type = a[0].s;
-        int64_t nu = a[1].i, nv = a[3].i;
+        const std::string& type = a("type").s;
+        int64_t nu = a("nu").i, nv = a("nv").i;
         bool uper, vper;
-        if (!wrapMode(a[2].s, uper, error) || !wrapMode(a[4].s, vper, error)) return false;
+        if (!wrapMode(a("uwrap").s, uper, error) || !wrapMode(a("vwrap").s, vper, error))
+            return false;
         int64_t nup, nvp;
         if (type == "bilinear") {
             int64_t minimum = 2;
@@ -496,9 +499,9 @@ bool primitiveCounts(const Request& r, int ustep, int vstep, PrimvarCounts& c,
         return true;
     }
     if (n == "NuPatch") {
-        int nu = a[0].i, uorder = a[1].i, nv = a[5].i, vorder = a[6].i;
-        if (!checkKnots(a[2].floats, nu, uorder, a[3].f, a[4].f, 'u', error) ||
-            !checkKnots(a[7].floats, nv, vorder, a[8].f, a[9].f, 'v', error))
+        int nu = a("nu").i, uorder = a("uorder").i, nv = a("nv").i, vorder = a("vorder").i;
+        if (!checkKnots(a("uknot").floats, nu, uorder, a("umin").f, a("umax").f, 'u', error) ||
+            !checkKnots(a("vknot").floats, nv, vorder, a("vmin").f, a("vmax").f, 'v', error))
             return false;
         c.vertex = int64_t(nu) * nv;
         c.uniform = int64_t(nu - uorder + 1) * (nv - vorder + 1);
@@ -518,10 +521,10 @@ bool primitiveCounts(const Request& r, int ustep, int vstep, PrimvarCounts& c,
         return true;
     }
     if (n == "Curves") {
-        const std::string& type = a[0].s;
-        const auto& nvertices = a[1].ints;
+        const std::string& type = a("type").s;
+        const auto& nvertices = a("nvertices").ints;
         bool periodic;
-        if (!wrapMode(a[2].s, periodic, error)) return false;
+        if (!wrapMode(a("wrap").s, periodic, error)) return false;
         if (type != "linear" && type != "cubic") {
             error = "curve type \"" + type + "\" is neither \"linear\" nor \"cubic\"";
             return false;
@@ -559,17 +562,17 @@ bool primitiveCounts(const Request& r, int ustep, int vstep, PrimvarCounts& c,
     }
     if (n == "Blobby") {
         if (!checkBlobbyCode(r, error)) return false;
-        c.varying = c.vertex = c.faceVarying = a[0].i;
+        c.varying = c.vertex = c.faceVarying = a("nleaf").i;
         return true;
     }
     return true;
 }
 
 bool checkTrimCurve(const Request& r, std::string& error) {
-    const auto& a = r.args;
-    const auto& ncurves = a[0].ints;
-    const auto& order = a[1].ints;
-    const auto& n = a[5].ints;
+    auto a = [&r](std::string_view name) -> const Arg& { return argument(r, name); };
+    const auto& ncurves = a("ncurves").ints;
+    const auto& order = a("order").ints;
+    const auto& n = a("n").ints;
     for (int k : ncurves) {
         if (k < 1) {
             error = "a trim loop has no curves";
@@ -578,7 +581,7 @@ bool checkTrimCurve(const Request& r, std::string& error) {
     }
     int64_t curves = sum(ncurves);
     if (int64_t(order.size()) != curves || int64_t(n.size()) != curves ||
-        int64_t(a[3].floats.size()) != curves || int64_t(a[4].floats.size()) != curves) {
+        int64_t(a("min").floats.size()) != curves || int64_t(a("max").floats.size()) != curves) {
         error = strprintf("order, min, max and n need %lld values (the sum of ncurves)",
                           (long long)curves);
         return false;
@@ -592,13 +595,13 @@ bool checkTrimCurve(const Request& r, std::string& error) {
         knots += int64_t(order[i]) + n[i];
         points += n[i];
     }
-    if (int64_t(a[2].floats.size()) != knots) {
-        error = strprintf("knot has %zu values; the curves need %lld", a[2].floats.size(),
+    if (int64_t(a("knot").floats.size()) != knots) {
+        error = strprintf("knot has %zu values; the curves need %lld", a("knot").floats.size(),
                           (long long)knots);
         return false;
     }
-    if (int64_t(a[6].floats.size()) != points || int64_t(a[7].floats.size()) != points ||
-        int64_t(a[8].floats.size()) != points) {
+    if (int64_t(a("u").floats.size()) != points || int64_t(a("v").floats.size()) != points ||
+        int64_t(a("w").floats.size()) != points) {
         error = strprintf("u, v and w need %lld values each", (long long)points);
         return false;
     }

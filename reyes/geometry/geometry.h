@@ -1,5 +1,5 @@
-// The front door for geometry: one table (table.cpp) names every RIB primitive, the names of
-// its request's arguments, and the builder that turns the request into a primitive. Builders
+// The front door for geometry: one table (table.cpp) names every RIB primitive and the builder
+// that turns its request into a primitive. Builders
 // take the motion samples as the parser gave them (one sample outside a motion block) and read
 // the arguments by name; each lives in a file of this folder named for what it builds, beside
 // the primitive's implementation in reyes/. Adding a primitive is one builder and one row.
@@ -33,14 +33,11 @@ class GeometrySink {
     virtual int colorSamples() const = 0;
 };
 
-struct GeometryType;
-
 /// One geometric request's motion samples, with its arguments by name.
 class GeometrySamples {
   public:
-    GeometrySamples(const GeometryType& type, const std::vector<Request>& samples,
-                    const std::vector<float>& times)
-        : type_(type), samples_(samples), times_(times) {}
+    GeometrySamples(const std::vector<Request>& samples, const std::vector<float>& times)
+        : samples_(samples), times_(times) {}
     size_t count() const { return samples_.size(); }
     const Request& first() const { return samples_.front(); }
     const Request& sample(size_t k) const { return samples_[k]; }
@@ -48,13 +45,13 @@ class GeometrySamples {
     /// The shutter times of the samples ({0} outside a motion block).
     const std::vector<float>& times() const { return times_; }
     const std::string& name() const { return first().name; }
-    /// Argument `name` of sample `k` (an empty argument for a name the table does not give).
+    /// Argument `name` of sample `k`, by RISpec's name (ribparse/request_args.h; an empty
+    /// argument for a name the request does not have).
     const Arg& arg(const char* name, size_t k = 0) const;
     /// Every sample's positions: "P", else "Pw" divided by w.
     std::vector<std::vector<Vec3>> positions() const;
 
   private:
-    const GeometryType& type_;
     const std::vector<Request>& samples_;
     const std::vector<float>& times_;
 };
@@ -63,7 +60,6 @@ using GeometryBuilder = void (*)(GeometrySink& sink, const GeometrySamples& samp
 
 struct GeometryType {
     const char* name;
-    std::vector<const char*> args;  ///< the request's positional arguments, named as RISpec does
     GeometryBuilder build;
 };
 

@@ -1,38 +1,34 @@
-// Every geometric request the renderer makes primitives of: its name, its arguments' names
-// (RISpec 3.2's, in the order of the request), and its builder.
+// Every geometric request the renderer makes primitives of, and its builder. The requests'
+// arguments are read by the names ribparse gives them (ribparse/request_args.h), the ones the
+// validator's counts use.
 #include <algorithm>
 
 #include "reyes/geometry/geometry.h"
+#include "ribparse/request_args.h"
 
 namespace reyes {
 
 const std::vector<GeometryType>& geometryTypes() {
     static const std::vector<GeometryType> table = {
-        {"Sphere", {"radius", "zmin", "zmax", "thetamax"}, buildQuadric},
-        {"Cone", {"height", "radius", "thetamax"}, buildQuadric},
-        {"Cylinder", {"radius", "zmin", "zmax", "thetamax"}, buildQuadric},
-        {"Hyperboloid", {"x1", "y1", "z1", "x2", "y2", "z2", "thetamax"}, buildQuadric},
-        {"Paraboloid", {"rmax", "zmin", "zmax", "thetamax"}, buildQuadric},
-        {"Disk", {"height", "radius", "thetamax"}, buildQuadric},
-        {"Torus", {"majorradius", "minorradius", "phimin", "phimax", "thetamax"}, buildQuadric},
-        {"Polygon", {}, buildPolygons},
-        {"GeneralPolygon", {"nvertices"}, buildPolygons},
-        {"PointsPolygons", {"nvertices", "vertices"}, buildPolygons},
-        {"PointsGeneralPolygons", {"nloops", "nvertices", "vertices"}, buildPolygons},
-        {"Patch", {"type"}, buildPatchMesh},
-        {"PatchMesh", {"type", "nu", "uwrap", "nv", "vwrap"}, buildPatchMesh},
-        {"NuPatch",
-         {"nu", "uorder", "uknot", "umin", "umax", "nv", "vorder", "vknot", "vmin", "vmax"},
-         buildNuPatch},
-        {"SubdivisionMesh",
-         {"scheme", "nvertices", "vertices", "tags", "nargs", "intargs", "floatargs"},
-         buildSubdivisionMesh},
-        {"HierarchicalSubdivisionMesh",
-         {"scheme", "nvertices", "vertices", "tags", "nargs", "intargs", "floatargs", "stringargs"},
-         buildSubdivisionMesh},
-        {"Curves", {"type", "nvertices", "wrap"}, buildCurves},
-        {"Points", {}, buildPoints},
-        {"Blobby", {"nleaf", "code", "floats", "strings"}, buildBlobby},
+        {"Sphere", buildQuadric},
+        {"Cone", buildQuadric},
+        {"Cylinder", buildQuadric},
+        {"Hyperboloid", buildQuadric},
+        {"Paraboloid", buildQuadric},
+        {"Disk", buildQuadric},
+        {"Torus", buildQuadric},
+        {"Polygon", buildPolygons},
+        {"GeneralPolygon", buildPolygons},
+        {"PointsPolygons", buildPolygons},
+        {"PointsGeneralPolygons", buildPolygons},
+        {"Patch", buildPatchMesh},
+        {"PatchMesh", buildPatchMesh},
+        {"NuPatch", buildNuPatch},
+        {"SubdivisionMesh", buildSubdivisionMesh},
+        {"HierarchicalSubdivisionMesh", buildSubdivisionMesh},
+        {"Curves", buildCurves},
+        {"Points", buildPoints},
+        {"Blobby", buildBlobby},
     };
     return table;
 }
@@ -45,11 +41,7 @@ const GeometryType* findGeometry(const std::string& name) {
 }
 
 const Arg& GeometrySamples::arg(const char* name, size_t k) const {
-    static const Arg none;
-    const Request& r = samples_[k];
-    for (size_t i = 0; i < type_.args.size() && i < r.args.size(); ++i)
-        if (std::string_view(type_.args[i]) == name) return r.args[i];
-    return none;
+    return argument(samples_[k], name);
 }
 
 std::vector<Vec3> positionsOf(const ParamList& params) {
