@@ -9,25 +9,17 @@ set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ocio_config.ocio)
 
 add_library(reyes_core
     attributes.cpp
-    blobby.cpp
     camera.cpp
-    curves.cpp
     filters.cpp
     hider.cpp
     hider_resolve.cpp
     image.cpp
-    meshpatch.cpp
-    nurbs.cpp
-    patches.cpp
     math.cpp
     options.cpp
     overrides.cpp
-    patch.cpp
-    polygons.cpp
     primvars.cpp
     procedural.cpp
     procedural_program.cpp
-    quadrics.cpp
     renderer.cpp
     buckets.cpp
     grid_services.cpp
@@ -41,20 +33,20 @@ add_library(reyes_core
     render_stats.cpp
     geometry/blobby.cpp
     geometry/curves.cpp
-    geometry/nupatch.cpp
     geometry/patches.cpp
-    geometry/points.cpp
     geometry/polygons.cpp
     geometry/quadrics.cpp
-    geometry/subdivision.cpp
+    geometry/meshpatch.cpp
+    geometry/nurbs.cpp
+    geometry/patch.cpp
+    geometry/subdiv.cpp
+    geometry/teapot.cpp
     geometry/table.cpp
     scene.cpp
     scene_options.cpp
-    teapot.cpp
     search_path.cpp
     shader_library.cpp
     shader_layers.cpp
-    subdiv.cpp
     preview_render.cpp
     ray_services.cpp
     vertex_radiance.cpp

@@ -23,11 +23,11 @@
 
 #include "reyes/camera.h"
 #include "reyes/filters.h"
+#include "reyes/geometry/nurbs.h"
 #include "reyes/grid_services.h"
 #include "reyes/hider.h"
 #include "reyes/image.h"
 #include "reyes/irradiance_driver.h"
-#include "reyes/nurbs.h"
 #include "reyes/passes.h"
 #include "reyes/ray_services.h"
 #include "reyes/renderer.h"

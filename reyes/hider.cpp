@@ -11,7 +11,7 @@
 #include <immintrin.h>
 #endif
 
-#include "reyes/nurbs.h"
+#include "reyes/geometry/nurbs.h"
 
 namespace reyes {
 

@@ -10,8 +10,8 @@
 #endif
 
 #include "reyes/frame.h"
+#include "reyes/geometry/nurbs.h"
 #include "reyes/hider.h"
-#include "reyes/nurbs.h"
 
 namespace reyes {
 

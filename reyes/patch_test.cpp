@@ -1,12 +1,12 @@
 // Patch edge factors and dicing, without a render: a bilinear patch seen through a flat
 // raster (object units times a scale), so every length is known.
-#include "reyes/patch.h"
+#include "reyes/geometry/patch.h"
 
 #include <catch2/catch.hpp>
 #include <cmath>
 
 #include "reyes/frame.h"
-#include "reyes/patches.h"
+#include "reyes/geometry/patches.h"
 #include "reyes/primvars.h"
 #include "reyes/surface.h"
 

@@ -11,10 +11,10 @@
 #include <glm/gtc/matrix_transform.hpp>
 
 #include "reyes/geometry/geometry.h"
-#include "reyes/nurbs.h"
+#include "reyes/geometry/nurbs.h"
+#include "reyes/geometry/teapot.h"
 #include "reyes/procedural.h"
 #include "reyes/search_path.h"
-#include "reyes/teapot.h"
 #include "shading/texture.h"
 #include "util/hash.h"
 

@@ -4,7 +4,7 @@
 #include <cmath>
 #include <set>
 
-#include "reyes/nurbs.h"
+#include "reyes/geometry/nurbs.h"
 #include "reyes/scene.h"
 #include "reyes/scene_state.h"
 #include "reyes/search_path.h"

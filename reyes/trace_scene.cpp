@@ -6,7 +6,7 @@
 #include <functional>
 #include <tuple>
 
-#include "reyes/nurbs.h"
+#include "reyes/geometry/nurbs.h"
 #include "util/parallel.h"
 #include "util/stats.h"
 

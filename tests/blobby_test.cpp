@@ -1,7 +1,7 @@
 // Blobby implicit surfaces: the field of every opcode against a direct evaluation, silhouettes
 // against the analytic ellipsoid and a ray-marched field, blended vertex values, motion blur,
 // displacement, ray-traced shadows, and hostile input.
-#include "reyes/blobby.h"
+#include "reyes/geometry/blobby.h"
 
 #include <catch2/catch.hpp>
 #include <cmath>

@@ -3,7 +3,7 @@
 #include <catch2/catch.hpp>
 #include <random>
 
-#include "reyes/teapot.h"
+#include "reyes/geometry/teapot.h"
 #include "tests/support/render.h"
 
 using namespace reyes;

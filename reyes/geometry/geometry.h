@@ -1,8 +1,9 @@
 // The front door for geometry: one table (table.cpp) names every RIB primitive and the builder
 // that turns its request into a primitive. Builders
 // take the motion samples as the parser gave them (one sample outside a motion block) and read
-// the arguments by name; each lives in a file of this folder named for what it builds, beside
-// the primitive's implementation in reyes/. Adding a primitive is one builder and one row.
+// the arguments by name; each ends the file of this folder that implements its primitive
+// (quadrics.cpp, polygons.cpp, ...). Adding a primitive is one file (its implementation and
+// builder) and one row.
 #pragma once
 
 #include <memory>
@@ -70,14 +71,14 @@ const std::vector<GeometryType>& geometryTypes();
 /// A point list's positions: "P", else "Pw" divided by w.
 std::vector<Vec3> positionsOf(const ParamList& params);
 
-// The builders, one file each.
+// The builders, each at the end of its primitive's implementation file.
 void buildQuadric(GeometrySink& sink, const GeometrySamples& samples);          // quadrics.cpp
 void buildPolygons(GeometrySink& sink, const GeometrySamples& samples);         // polygons.cpp
 void buildPatchMesh(GeometrySink& sink, const GeometrySamples& samples);        // patches.cpp
-void buildNuPatch(GeometrySink& sink, const GeometrySamples& samples);          // nupatch.cpp
-void buildSubdivisionMesh(GeometrySink& sink, const GeometrySamples& samples);  // subdivision.cpp
+void buildNuPatch(GeometrySink& sink, const GeometrySamples& samples);          // nurbs.cpp
+void buildSubdivisionMesh(GeometrySink& sink, const GeometrySamples& samples);  // subdiv.cpp
 void buildCurves(GeometrySink& sink, const GeometrySamples& samples);           // curves.cpp
-void buildPoints(GeometrySink& sink, const GeometrySamples& samples);           // points.cpp
+void buildPoints(GeometrySink& sink, const GeometrySamples& samples);           // curves.cpp
 void buildBlobby(GeometrySink& sink, const GeometrySamples& samples);           // blobby.cpp
 
 }  // namespace reyes

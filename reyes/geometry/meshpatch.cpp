@@ -1,4 +1,4 @@
-#include "meshpatch.h"
+#include "reyes/geometry/meshpatch.h"
 
 #include <map>
 
@@ -6,8 +6,9 @@ namespace reyes {
 
 // One face as a patch source: shared corners and edges are evaluated through their owners.
 class FaceSource : public PatchSource {
-public:
-    FaceSource(std::shared_ptr<const FaceMesh> mesh, int face) : mesh_(std::move(mesh)), face_(face) {
+  public:
+    FaceSource(std::shared_ptr<const FaceMesh> mesh, int face)
+        : mesh_(std::move(mesh)), face_(face) {
         keyTimes_ = mesh_->keyTimes;
         primvars = mesh_->primvars;
     }
@@ -20,8 +21,9 @@ public:
             Vec3 du, dv;
             bool wantD = dPdu || dPdv || Ng;
             if (q.meshVertex >= 0 || q.meshEdge >= 0) {
-                const FaceMesh::Owner& o = q.meshVertex >= 0 ? mesh_->cornerOwner_[size_t(q.meshVertex)]
-                                                             : mesh_->edgeOwner_[size_t(q.meshEdge)];
+                const FaceMesh::Owner& o = q.meshVertex >= 0
+                                               ? mesh_->cornerOwner_[size_t(q.meshVertex)]
+                                               : mesh_->edgeOwner_[size_t(q.meshEdge)];
                 Vec2 uv = q.meshVertex >= 0 ? o.uv0 : o.uv0 + (o.uv1 - o.uv0) * q.t;
                 mesh_->evalFace(o.face, uv, key, P[i], nullptr, nullptr);
                 if (wantD) {
@@ -29,7 +31,8 @@ public:
                     mesh_->evalFace(face_, q.uv, key, unused, &du, &dv);
                 }
             } else {
-                mesh_->evalFace(face_, q.uv, key, P[i], wantD ? &du : nullptr, wantD ? &dv : nullptr);
+                mesh_->evalFace(face_, q.uv, key, P[i], wantD ? &du : nullptr,
+                                wantD ? &dv : nullptr);
             }
             if (dPdu) dPdu[i] = du;
             if (dPdv) dPdv[i] = dv;
@@ -39,11 +42,13 @@ public:
     Bound3 bound(const Vec2& lo, const Vec2& hi, size_t key) const override {
         return mesh_->boundFace(face_, lo, hi, key);
     }
-    void stencil(const PatchPoint& q, Stencil& s) const override { mesh_->stencilFace(face_, q.uv, s); }
+    void stencil(const PatchPoint& q, Stencil& s) const override {
+        mesh_->stencilFace(face_, q.uv, s);
+    }
     bool hasDefaultST() const override { return mesh_->hasDefaultST(); }
     Vec2 surfaceUV(const Vec2& uv) const override { return mesh_->surfaceUV(face_, uv); }
 
-private:
+  private:
     std::shared_ptr<const FaceMesh> mesh_;
     int face_;
 };
@@ -107,7 +112,8 @@ void FaceMesh::emit(std::vector<std::unique_ptr<Surface>>& out) const {
     // Sources are made here, not kept: a mesh holding its faces' sources would own itself.
     auto self = shared_from_this();
     for (size_t f = 0; f < domains_.size(); ++f)
-        out.push_back(std::make_unique<Patch>(std::make_shared<FaceSource>(self, int(f)), domains_[f]));
+        out.push_back(
+            std::make_unique<Patch>(std::make_shared<FaceSource>(self, int(f)), domains_[f]));
 }
 
 }  // namespace reyes

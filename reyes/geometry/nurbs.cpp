@@ -1,6 +1,10 @@
-#include "nurbs.h"
+#include "reyes/geometry/nurbs.h"
 
 #include <algorithm>
+
+#include "reyes/geometry/geometry.h"
+#include "reyes/geometry/patches.h"
+#include "reyes/primvars.h"
 
 namespace reyes {
 
@@ -15,8 +19,10 @@ int findSpan(int n, int order, const std::vector<float>& knots, float t) {
     int lo = p, hi = n;
     while (hi - lo > 1) {
         int mid = (lo + hi) / 2;
-        if (t < knots[size_t(mid)]) hi = mid;
-        else lo = mid;
+        if (t < knots[size_t(mid)])
+            hi = mid;
+        else
+            lo = mid;
     }
     return lo;
 }
@@ -53,7 +59,7 @@ void basis(int span, int order, const std::vector<float>& U, float t, float* N, 
 }
 
 class NuPatchSource : public PatchSource {
-public:
+  public:
     explicit NuPatchSource(NuPatchInput in) : in_(std::move(in)) {
         keyTimes_ = in_.keyTimes;
         primvars = in_.primvars;
@@ -61,7 +67,8 @@ public:
 
     // Parameters: the patch domain is [0,1]^2, mapped onto [umin, umax] x [vmin, vmax].
     Vec2 param(const Vec2& uv) const {
-        return Vec2(in_.umin + (in_.umax - in_.umin) * uv.x, in_.vmin + (in_.vmax - in_.vmin) * uv.y);
+        return Vec2(in_.umin + (in_.umax - in_.umin) * uv.x,
+                    in_.vmin + (in_.vmax - in_.vmin) * uv.y);
     }
 
     void evaluate(const PatchPoint* pts, size_t n, size_t key, Vec3* P, Vec3* dPdu, Vec3* dPdv,
@@ -129,10 +136,13 @@ public:
         int spansU = in_.nu - in_.uorder + 1;
         s.uniform = spanV * spansU + spanU;
         // Varying: bilinear over the span's corners on the (spans + 1) grid.
-        float fu = (t.x - in_.uknot[size_t(su)]) / std::max(1e-30f, in_.uknot[size_t(su + 1)] - in_.uknot[size_t(su)]);
-        float fv = (t.y - in_.vknot[size_t(sv)]) / std::max(1e-30f, in_.vknot[size_t(sv + 1)] - in_.vknot[size_t(sv)]);
+        float fu = (t.x - in_.uknot[size_t(su)]) /
+                   std::max(1e-30f, in_.uknot[size_t(su + 1)] - in_.uknot[size_t(su)]);
+        float fv = (t.y - in_.vknot[size_t(sv)]) /
+                   std::max(1e-30f, in_.vknot[size_t(sv + 1)] - in_.vknot[size_t(sv)]);
         int gw = spansU + 1;
-        int c[4] = {spanV * gw + spanU, spanV * gw + spanU + 1, (spanV + 1) * gw + spanU, (spanV + 1) * gw + spanU + 1};
+        int c[4] = {spanV * gw + spanU, spanV * gw + spanU + 1, (spanV + 1) * gw + spanU,
+                    (spanV + 1) * gw + spanU + 1};
         float w[4] = {(1 - fu) * (1 - fv), fu * (1 - fv), (1 - fu) * fv, fu * fv};
         s.nVarying = s.nFaceVarying = 4;
         for (int k = 0; k < 4; ++k) {
@@ -162,22 +172,23 @@ public:
     Vec2 surfaceUV(const Vec2& uv) const override { return param(uv); }
     bool trimmable() const override { return true; }
 
-private:
+  private:
     NuPatchInput in_;
 };
 
 class NuPatchFactory : public PrimitiveFactory {
-public:
+  public:
     explicit NuPatchFactory(std::shared_ptr<const PatchSource> s, std::vector<float> ucuts,
                             std::vector<float> vcuts)
         : source_(std::move(s)), u_(std::move(ucuts)), v_(std::move(vcuts)) {}
     void emit(std::vector<std::unique_ptr<Surface>>& out, const EmitContext&) const override {
         for (size_t j = 0; j + 1 < v_.size(); ++j)
             for (size_t i = 0; i + 1 < u_.size(); ++i)
-                out.push_back(std::make_unique<Patch>(source_, PatchDomain::rectangle(u_[i], u_[i + 1], v_[j], v_[j + 1])));
+                out.push_back(std::make_unique<Patch>(
+                    source_, PatchDomain::rectangle(u_[i], u_[i + 1], v_[j], v_[j + 1])));
     }
 
-private:
+  private:
     std::shared_ptr<const PatchSource> source_;
     std::vector<float> u_, v_;
 };
@@ -211,7 +222,8 @@ TrimRegion::TrimRegion(const TrimLoops& t, bool keepInside) : keepInside_(keepIn
         std::vector<Vec2> poly;
         for (int c = 0; c < loopCurves; ++c, ++curve) {
             int order = t.order[curve], n = t.n[curve];
-            std::vector<float> knots(t.knot.begin() + long(knotAt), t.knot.begin() + long(knotAt) + n + order);
+            std::vector<float> knots(t.knot.begin() + long(knotAt),
+                                     t.knot.begin() + long(knotAt) + n + order);
             float tmin = t.min[curve], tmax = t.max[curve];
             const int steps = 16 * std::max(1, n - order + 1);
             float N[16], dN[16];
@@ -246,6 +258,35 @@ bool TrimRegion::trimmed(float u, float v) const {
         }
     }
     return keepInside_ ? !in : in;
+}
+
+// ---- The RIB request's builder (the geometry table's row, table.cpp).
+// NuPatch (RISpec 3.2 §5.2): a non-uniform rational B-spline patch, trimmed by the current
+// TrimCurve.
+
+void buildNuPatch(GeometrySink& sink, const GeometrySamples& samples) {
+    const Request& first = samples.first();
+    NuPatchInput in;
+    in.nu = samples.arg("nu").i;
+    in.uorder = samples.arg("uorder").i;
+    in.uknot = samples.arg("uknot").floats;
+    in.umin = samples.arg("umin").f;
+    in.umax = samples.arg("umax").f;
+    in.nv = samples.arg("nv").i;
+    in.vorder = samples.arg("vorder").i;
+    in.vknot = samples.arg("vknot").floats;
+    in.vmin = samples.arg("vmin").f;
+    in.vmax = samples.arg("vmax").f;
+    if (in.uorder > 16 || in.vorder > 16) {
+        sink.diagnostics().report(ErrorCode::Limit, Severity::Error, first.loc,
+                                  "NuPatch: orders above 16 are not supported");
+        return;
+    }
+    for (const Request& r : samples.all()) in.points.push_back(patchPoints(r.params, in.nu, in.nv));
+    in.keyTimes = samples.times();
+    in.primvars = std::make_shared<Primvars>(first.params, sink.colorSamples());
+    sink.setLocation(first.loc);
+    sink.add(makeNuPatch(std::move(in)));
 }
 
 }  // namespace reyes

@@ -6,7 +6,7 @@
 #include <memory>
 #include <vector>
 
-#include "reyes/patch.h"
+#include "reyes/geometry/patch.h"
 
 namespace reyes {
 

@@ -56,7 +56,7 @@ struct PatchDomain {
 
 /// A parametric surface that patches can be cut from.
 class PatchSource {
-public:
+  public:
     virtual ~PatchSource() = default;
     /// Deformation keys: their times (one key when the surface does not deform).
     const std::vector<float>& keyTimes() const { return keyTimes_; }
@@ -80,20 +80,20 @@ public:
 
     std::shared_ptr<const Primvars> primvars;
 
-protected:
+  protected:
     std::vector<float> keyTimes_{0.0f};
 };
 
 /// A region of a PatchSource, split and diced as the header comment says.
 class Patch : public Surface {
-public:
+  public:
     Patch(std::shared_ptr<const PatchSource> source, const PatchDomain& domain);
     Bound3 bound() const override;
     void tessellate(TessellationContext& ctx) const override;
 
     const PatchDomain& domain() const { return domain_; }
 
-private:
+  private:
     void dice(TessellationContext& ctx, const int factors[4]) const;
     void split(TessellationContext& ctx, bool acrossU, const int factors[4]) const;
 

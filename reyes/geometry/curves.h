@@ -20,9 +20,9 @@ struct CurvesInput {
     int vstep = 3;
     std::vector<std::vector<Vec3>> P;  ///< per key
     std::vector<float> keyTimes{0.0f};
-    std::vector<float> width;          ///< per varying value; empty: constantwidth
+    std::vector<float> width;  ///< per varying value; empty: constantwidth
     float constantWidth = 1;
-    std::vector<Vec3> N;               ///< per varying value; empty: facing the camera
+    std::vector<Vec3> N;  ///< per varying value; empty: facing the camera
     std::shared_ptr<const Primvars> primvars;
 };
 
@@ -31,7 +31,7 @@ std::shared_ptr<PrimitiveFactory> makeCurves(CurvesInput input);
 struct PointsInput {
     std::vector<std::vector<Vec3>> P;  ///< per key
     std::vector<float> keyTimes{0.0f};
-    std::vector<float> width;          ///< per point; empty: constantwidth
+    std::vector<float> width;  ///< per point; empty: constantwidth
     float constantWidth = 1;
     std::shared_ptr<const Primvars> primvars;
 };

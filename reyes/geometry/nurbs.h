@@ -6,7 +6,7 @@
 #include <vector>
 
 #include "reyes/frame.h"
-#include "reyes/patch.h"
+#include "reyes/geometry/patch.h"
 
 namespace reyes {
 
@@ -26,13 +26,13 @@ std::shared_ptr<PrimitiveFactory> makeNuPatch(NuPatchInput input);
 /// "inside", as PRMan and Aqsis have it: a circle on a square leaves the disc), their
 /// outside under "outside".
 class TrimRegion {
-public:
+  public:
     TrimRegion(const TrimLoops& loops, bool keepInside);
     /// True where the surface is cut away.
     bool trimmed(float u, float v) const;
     bool empty() const { return polygons_.empty(); }
 
-private:
+  private:
     std::vector<std::vector<Vec2>> polygons_;
     bool keepInside_;
 };

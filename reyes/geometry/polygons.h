@@ -8,19 +8,18 @@
 #include <vector>
 
 #include "reyes/frame.h"
-#include "reyes/patch.h"
+#include "reyes/geometry/patch.h"
 
 namespace reyes {
 
 /// Moves the points of a mesh onto the surface the mesh approximates (Blobby's iso-surface):
 /// applied after the bilinear evaluation of every face, so shared edges stay shared.
 class SurfaceProjection {
-public:
+  public:
     virtual ~SurfaceProjection() = default;
     /// Projects n points at deformation `key`; fixes the derivatives and the normal (each may
     /// be null) to the surface's.
-    virtual void project(Vec3* P, size_t n, size_t key, Vec3* dPdu, Vec3* dPdv,
-                         Vec3* Ng) const = 0;
+    virtual void project(Vec3* P, size_t n, size_t key, Vec3* dPdu, Vec3* dPdv, Vec3* Ng) const = 0;
     /// How far a projected point may lie from its face: face bounds are padded by it.
     virtual float reach() const = 0;
 };
@@ -29,7 +28,7 @@ public:
 /// holes), positions per deformation key, and its primitive variables.
 struct PolygonMeshInput {
     std::vector<std::vector<std::vector<int>>> faces;  ///< face -> loops -> vertex indices
-    std::vector<std::vector<Vec3>> P;                   ///< per key
+    std::vector<std::vector<Vec3>> P;                  ///< per key
     std::vector<float> keyTimes;
     std::shared_ptr<const Primvars> primvars;
     std::shared_ptr<const SurfaceProjection> projection;  ///< null: the faces are the surface

@@ -73,12 +73,12 @@ class BlobbyField {
     enum class LeafKind : uint8_t { Constant, Ellipsoid, Segment, Plane, Absent, Plugin };
     struct Leaf {
         LeafKind kind = LeafKind::Absent;
-        float c = 0;             // constant
-        Mat4 toBlob{1.0f};       // object -> blob space
+        float c = 0;        // constant
+        Mat4 toBlob{1.0f};  // object -> blob space
         Mat4 fromBlob{1.0f};
         glm::mat3 gradToObject{1.0f};  // transpose of toBlob's linear part
-        float stretch = 1;       // bound of toBlob's linear part's norm
-        Vec3 a{0.0f}, b{0.0f};   // segment ends (blob space)
+        float stretch = 1;             // bound of toBlob's linear part's norm
+        Vec3 a{0.0f}, b{0.0f};         // segment ends (blob space)
         float invRadius2 = 1, invRadius = 1;
         float A = 0, B = 0, C = 1, D = 0;  // repelling plane
         Bound3 support;
@@ -86,8 +86,8 @@ class BlobbyField {
     struct Node {
         Op op = Op::Leaf;
         int leaf = -1;
-        uint32_t first = 0, count = 0;  // operands_[first .. first+count)
-        bool sparse = false;            // a sum its own leaves add into directly
+        uint32_t first = 0, count = 0;            // operands_[first .. first+count)
+        bool sparse = false;                      // a sum its own leaves add into directly
         uint32_t otherFirst = 0, otherCount = 0;  // a sparse sum's other operands
     };
 
@@ -104,7 +104,7 @@ class BlobbyField {
     std::vector<Node> nodes_;
     std::vector<uint32_t> operands_;
     std::vector<uint32_t> leafNodes_, opNodes_;  // node of each leaf; operator nodes in order
-    std::vector<int32_t> sumOfLeaf_;    // the sparse sum a leaf feeds, or -1
+    std::vector<int32_t> sumOfLeaf_;             // the sparse sum a leaf feeds, or -1
     std::vector<uint32_t> sparseSums_, denseLeafNodes_, allLeaves_;
     // A coarse grid over the bound listing the leaves whose support meets each cell.
     int gridN_ = 0;

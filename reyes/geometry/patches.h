@@ -6,7 +6,7 @@
 #include <string>
 #include <vector>
 
-#include "reyes/meshpatch.h"
+#include "reyes/geometry/meshpatch.h"
 
 namespace reyes {
 

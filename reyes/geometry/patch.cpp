@@ -1,4 +1,4 @@
-#include "patch.h"
+#include "reyes/geometry/patch.h"
 
 #include <cmath>
 

@@ -8,12 +8,12 @@
 #include <vector>
 
 #include "reyes/frame.h"
-#include "reyes/patch.h"
+#include "reyes/geometry/patch.h"
 
 namespace reyes {
 
 class FaceMesh : public std::enable_shared_from_this<FaceMesh> {
-public:
+  public:
     virtual ~FaceMesh() = default;
 
     /// A face: four corner labels (shared corners have equal labels) in patch corner order
@@ -43,7 +43,7 @@ public:
     std::shared_ptr<const Primvars> primvars;
     std::vector<float> keyTimes{0.0f};
 
-private:
+  private:
     friend class FaceSource;
     struct Owner {
         int face;
@@ -57,11 +57,13 @@ private:
 
 /// Emits a FaceMesh's patches.
 class FaceMeshFactory : public PrimitiveFactory {
-public:
+  public:
     explicit FaceMeshFactory(std::shared_ptr<FaceMesh> mesh) : mesh_(std::move(mesh)) {}
-    void emit(std::vector<std::unique_ptr<Surface>>& out, const EmitContext&) const override { mesh_->emit(out); }
+    void emit(std::vector<std::unique_ptr<Surface>>& out, const EmitContext&) const override {
+        mesh_->emit(out);
+    }
 
-private:
+  private:
     std::shared_ptr<FaceMesh> mesh_;
 };
 
