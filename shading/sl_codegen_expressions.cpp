@@ -833,9 +833,15 @@ Val Gen::inlineCall(const Node& fn, const Node& call) {
     functions_.push_back(FunctionContext{result, rt});
     int savedLoops = loopDepth_;
     loopDepth_ = 0;
+    // The caller's temporaries stay live across the body: its statements release only their
+    // own (else `f(a) + f(b) + f(c)` hands the running sum to the third body as scratch).
+    std::vector<int> callerTemps = std::move(stmtTemps_);
+    stmtTemps_.clear();
     emit(Op::FuncBegin, call.loc);
     for (const auto& s : fn.kids[1]->kids) statement(*s);
     emit(Op::FuncEnd, call.loc);
+    releaseTemps();
+    stmtTemps_ = std::move(callerTemps);
     loopDepth_ = savedLoops;
     functions_.pop_back();
     funcScopes_.pop_back();

@@ -2,6 +2,7 @@
 // language points): functions and uniform variables under varying conditions, the writable
 // globals of each shader type, illuminance in volumes, untyped texture() from its context,
 // PRMan's ray queries, #include search.
+#include <cmath>
 #include <fstream>
 
 #include "shading/vm_test_support.h"
@@ -44,6 +45,32 @@ TEST_CASE("a function called under a varying condition owns its parameters",
         INFO("point " << i << " s " << g.s[i]);
         CHECK(g.Ci[i].x == Approx(g.s[i] > 0.5f ? 6.0f : 0.0f));
         CHECK(g.Ci[i].y == Approx(g.s[i] > 0.5f ? 3.0f * g.s[i] : 0.0f));
+    }
+}
+
+TEST_CASE("a function's body leaves the caller's pending values alone",
+          "[shading][compat][functions]") {
+    // The third call in one expression once took the running sum of the first two as its
+    // scratch register (a body's statements released the caller's temporaries): a
+    // rectangle's form factor built of four corner() calls came out half of what it is.
+    ShadingGrid g = shade(R"(
+        float corner(float X; float Y; float h) {
+            float x = X / h, y = Y / h;
+            float a = sqrt(x * x + 1), b = sqrt(y * y + 1);
+            return 0.5 * (x / a * atan(y / a) + y / b * atan(x / b));
+        }
+        surface t() {
+            float three = corner(s, t, 1) + corner(s, t, 1) + corner(s, t, 1);
+            float four = corner(s, t, 1) - corner(-s, t, 1) - corner(s, -t, 1) + corner(-s, -t, 1);
+            Ci = color(three, four, 0);
+        })");
+    for (size_t i = 0; i < g.count(); ++i) {
+        const float x = g.s[i], y = g.t[i];
+        const float a = std::sqrt(x * x + 1), b = std::sqrt(y * y + 1);
+        const float corner = 0.5f * (x / a * std::atan(y / a) + y / b * std::atan(x / b));
+        INFO("point " << i << " s " << x << " t " << y);
+        CHECK(g.Ci[i].x == Approx(3 * corner).margin(1e-5));
+        CHECK(g.Ci[i].y == Approx(4 * corner).margin(1e-5));
     }
 }
 
