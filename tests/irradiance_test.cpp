@@ -260,28 +260,6 @@ TEST_CASE("brute force traces each point's hemisphere once: not again in the pre
     }
 }
 
-TEST_CASE("a uniform background gives its own value (furnace)", "[irradiance]") {
-    // A lone plane under a sky of radiance 0.3: every ray escapes, E = pi 0.3, and
-    // indirectdiffuse returns E / pi, through the cache and without it.
-    TempDir dir("irradiance_furnace");
-    const std::string folder = writeShader(dir);
-    for (float maxerror : {-1.0f, 0.0f}) {
-        char buf[1024];
-        std::snprintf(buf, sizeof buf,
-                      "Option \"searchpath\" \"shader\" [\"%s:@\"]\n"
-                      "Option \"icache\" \"color background\" [0.3 0.3 0.3]\n"
-                      "Format 16 16 1\nProjection \"perspective\" \"fov\" [40]\nTranslate 0 0 3\n"
-                      "WorldBegin\nSurface \"indirectonly\" \"samples\" [64] \"maxerror\" [%g]\n"
-                      "Polygon \"P\" [-5 -5 0  5 -5 0  5 5 0  -5 5 0]\nWorldEnd\n",
-                      folder.c_str(), maxerror);
-        auto r = render(buf);
-        INFO(r.diagnostics);
-        REQUIRE(r.errors == 0);
-        for (int y = 0; y < 16; y += 5)
-            for (int x = 0; x < 16; x += 5) CHECK(r.channel(0, x, y, 0) == Approx(0.3f).epsilon(1e-4));
-    }
-}
-
 TEST_CASE("bump-mapped normals extrapolate from the surface's records (§3.2.2)", "[irradiance]") {
     // The box, its walls bumped hard: records are made and found with the geometric normal,
     // so the bumps cost no more records than the flat walls.

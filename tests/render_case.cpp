@@ -1,10 +1,15 @@
 // render_case: runs one data-driven image test, a folder of tests/render/ (tests/render/README.md):
 // renders its scene from the folder and compares the image with its reference by exrdiff's
-// relative RMSE, against each bound its test.cfg gives. CTest runs it once per folder.
+// relative RMSE, against each bound its test.cfg gives. The reference is a stored image (made
+// by reference_scene, an analytic or converged render), or a second render made now (the same
+// scene with other threads, a mirrored view) when the claim is that two renders agree.
+// CTest runs it once per folder.
 //   render_case DIR                     the test: exit 0 when every check holds
 //   render_case DIR --write-reference   renders reference_scene into the reference file first
 #include <unistd.h>
 
+#include <algorithm>
+#include <array>
 #include <cstdio>
 #include <cstring>
 #include <filesystem>
@@ -24,14 +29,19 @@ using namespace reyes;
 namespace {
 
 struct Check {
+    enum Kind { RelRmse, Identical, Mean } kind = RelRmse;
     int block = 1;
+    int channel = 0;    // Mean: r, g, b, a
     bool below = true;  // else above
     double bound = 0;
     int line = 0;
 };
 
 struct Case {
-    std::string scene, reference, referenceScene;
+    std::string scene, reference, referenceScene, compareWith;
+    int threads = 0, compareThreads = 0;
+    char compareFlip = 0;                     // 'x' or 'y': the second render mirrored
+    std::vector<std::array<int, 4>> exclude;  // pixel rectangles [x0, x1) x [y0, y1)
     std::vector<Check> checks;
 };
 
@@ -40,7 +50,15 @@ bool fail(const std::string& where, const std::string& why) {
     return false;
 }
 
-// test.cfg: "key = value" lines and "relrmse block N below|above X" checks; '#' comments.
+bool readBound(std::istringstream& words, Check& k) {
+    std::string direction;
+    if (!(words >> direction >> k.bound) || (direction != "below" && direction != "above"))
+        return false;
+    k.below = direction == "below";
+    return true;
+}
+
+// test.cfg: "key = value" lines, "exclude X0 Y0 X1 Y1" and the checks; '#' comments.
 bool readCase(const fs::path& file, Case& c) {
     std::ifstream in(file);
     if (!in) return fail(file.string(), "cannot be read");
@@ -53,43 +71,90 @@ bool readCase(const fs::path& file, Case& c) {
         std::istringstream words(line);
         std::string first;
         if (!(words >> first)) continue;
+        Check k;
+        k.line = number;
         if (first == "relrmse") {
-            Check k;
-            std::string blockWord, direction;
-            if (!(words >> blockWord >> k.block >> direction >> k.bound) || blockWord != "block" ||
-                (direction != "below" && direction != "above") || k.block < 1)
+            std::string blockWord;
+            if (!(words >> blockWord >> k.block) || blockWord != "block" || k.block < 1 ||
+                !readBound(words, k))
                 return fail(where, "expected 'relrmse block N below|above X'");
-            k.below = direction == "below";
-            k.line = number;
             c.checks.push_back(k);
+            continue;
+        }
+        if (first == "mean") {
+            k.kind = Check::Mean;
+            std::string channel;
+            static const std::string channels = "rgba";
+            if (!(words >> channel) || channel.size() != 1 ||
+                channels.find(channel[0]) == std::string::npos || !readBound(words, k))
+                return fail(where, "expected 'mean r|g|b|a below|above X'");
+            k.channel = int(channels.find(channel[0]));
+            c.checks.push_back(k);
+            continue;
+        }
+        if (first == "identical") {
+            k.kind = Check::Identical;
+            c.checks.push_back(k);
+            continue;
+        }
+        if (first == "exclude") {
+            std::array<int, 4> r{};
+            if (!(words >> r[0] >> r[1] >> r[2] >> r[3]) || r[2] < r[0] || r[3] < r[1])
+                return fail(where,
+                            "expected 'exclude X0 Y0 X1 Y1' (pixels, X1 and Y1 past the end)");
+            c.exclude.push_back(r);
             continue;
         }
         std::string equals, value;
         if (!(words >> equals >> value) || equals != "=")
-            return fail(where, "expected 'key = value' or a relrmse check");
+            return fail(where, "expected 'key = value', 'exclude' or a check");
+        auto number_of = [&](int& out) {
+            try {
+                out = std::stoi(value);
+                return out >= 0;
+            } catch (const std::exception&) {
+                return false;
+            }
+        };
         if (first == "scene")
             c.scene = value;
         else if (first == "reference")
             c.reference = value;
         else if (first == "reference_scene")
             c.referenceScene = value;
-        else
-            return fail(where, "unknown key '" + first + "' (scene, reference, reference_scene)");
+        else if (first == "compare_with")
+            c.compareWith = value;
+        else if (first == "threads" || first == "compare_threads") {
+            if (!number_of(first == "threads" ? c.threads : c.compareThreads))
+                return fail(where, "expected a thread count (0: all)");
+        } else if (first == "compare_flip") {
+            if (value != "x" && value != "y") return fail(where, "expected compare_flip = x or y");
+            c.compareFlip = value[0];
+        } else
+            return fail(where, "unknown key '" + first +
+                                   "' (scene, threads, reference, reference_scene, compare_with, "
+                                   "compare_threads, compare_flip)");
     }
-    if (c.scene.empty() || c.reference.empty())
-        return fail(file.string(), "needs scene and reference");
-    if (c.checks.empty()) return fail(file.string(), "has no relrmse check");
+    if (c.scene.empty()) return fail(file.string(), "needs a scene");
+    if (c.reference.empty() == c.compareWith.empty())
+        return fail(file.string(), "needs a reference or compare_with (one of them)");
+    if (c.checks.empty()) return fail(file.string(), "has no check");
+    for (const Check& k : c.checks)
+        if (k.kind == Check::Identical && c.compareWith.empty())
+            return fail(file.string() + ":" + std::to_string(k.line),
+                        "'identical' compares two renders: it needs compare_with");
     return true;
 }
 
 // The first frame of `rib` (a file in the current folder), rendered in memory.
-bool render(const std::string& rib, test::Rgb& image) {
+bool render(const std::string& rib, int threads, FrameBuffer& image) {
     Diagnostics diag(&std::cerr);
     bool got = false;
     RenderSettings settings;
+    settings.threads = threads;
     settings.writeDisplays = false;
     settings.onImage = [&](const FrameBuffer& fb, const FrameScene&) {
-        if (!got) image = test::fromFrame(fb);
+        if (!got) image = fb;
         got = true;
     };
     SceneBuilder builder(diag, [&](FrameScene& frame) { renderFrame(frame, diag, settings); });
@@ -100,6 +165,96 @@ bool render(const std::string& rib, test::Rgb& image) {
     if (diag.errorCount() > 0) return fail(rib, std::to_string(diag.errorCount()) + " errors");
     if (!got) return fail(rib, "rendered no frame");
     return true;
+}
+
+FrameBuffer flipped(const FrameBuffer& in, char axis) {
+    FrameBuffer out = in;
+    for (int y = 0; y < in.height(); ++y)
+        for (int x = 0; x < in.width(); ++x) {
+            const int sx = axis == 'x' ? in.width() - 1 - x : x;
+            const int sy = axis == 'y' ? in.height() - 1 - y : y;
+            for (int ch = 0; ch < in.channels(); ++ch) out.pixel(x, y)[ch] = in.pixel(sx, sy)[ch];
+        }
+    return out;
+}
+
+size_t differingValues(const FrameBuffer& a, const FrameBuffer& b) {
+    size_t n = 0;
+    for (int y = 0; y < a.height(); ++y)
+        for (int x = 0; x < a.width(); ++x)
+            for (int ch = 0; ch < a.channels(); ++ch) n += a.pixel(x, y)[ch] != b.pixel(x, y)[ch];
+    return n;
+}
+
+int run(const fs::path& dir, const Case& c, bool writeReference) {
+    const std::string name = dir.filename().string();
+    test::Rgb reference;
+    FrameBuffer second;
+    if (writeReference) {
+        if (c.referenceScene.empty() || c.reference.empty())
+            return fail(dir.string(), "no reference_scene to render into a reference"), 1;
+        FrameBuffer made;
+        if (!render(c.referenceScene, 0, made)) return 1;
+        fs::create_directories(fs::path(c.reference).parent_path());
+        test::writeRgb(c.reference, test::fromFrame(made));
+        std::printf("%s: wrote %s\n", name.c_str(), c.reference.c_str());
+    }
+    if (!c.reference.empty()) {
+        reference = test::readRgb(c.reference);
+    } else {
+        if (!render(c.compareWith, c.compareThreads, second)) return 1;
+        if (c.compareFlip) second = flipped(second, c.compareFlip);
+        reference = test::fromFrame(second);
+    }
+    FrameBuffer frame;
+    if (!render(c.scene, c.threads, frame)) return 1;
+    const test::Rgb image = test::fromFrame(frame);
+    if (image.width != reference.width || image.height != reference.height)
+        return fail(c.scene, "image is " + std::to_string(image.width) + "x" +
+                                 std::to_string(image.height) + ", the reference " +
+                                 std::to_string(reference.width) + "x" +
+                                 std::to_string(reference.height)),
+               1;
+    std::vector<bool> keep;
+    if (!c.exclude.empty()) {
+        keep.assign(size_t(image.width) * size_t(image.height), true);
+        for (const auto& r : c.exclude)
+            for (int y = std::max(0, r[1]); y < std::min(image.height, r[3]); ++y)
+                for (int x = std::max(0, r[0]); x < std::min(image.width, r[2]); ++x)
+                    keep[size_t(y) * size_t(image.width) + size_t(x)] = false;
+    }
+    bool ok = true;
+    for (const Check& k : c.checks) {
+        bool holds = false;
+        if (k.kind == Check::Identical) {
+            const size_t differ = differingValues(frame, second);
+            holds = differ == 0;
+            std::printf("%s: %zu values differ from %s's (identical): %s\n", name.c_str(), differ,
+                        c.compareWith.c_str(), holds ? "ok" : "FAILED");
+        } else {
+            double value = 0;
+            std::string what;
+            if (k.kind == Check::Mean) {
+                double sum = 0;
+                for (int y = 0; y < frame.height(); ++y)
+                    for (int x = 0; x < frame.width(); ++x) sum += frame.pixel(x, y)[k.channel];
+                value = sum / (double(frame.width()) * double(frame.height()));
+                what = std::string("mean ") + "rgba"[k.channel];
+            } else {
+                value = test::relativeBlockRmse(image, reference, k.block, keep);
+                what = "relative RMSE over " + std::to_string(k.block) + "x" +
+                       std::to_string(k.block) + " blocks";
+            }
+            holds = k.below ? value < k.bound : value > k.bound;
+            std::printf("%s: %s %.4f (%s %g): %s\n", name.c_str(), what.c_str(), value,
+                        k.below ? "below" : "above", k.bound, holds ? "ok" : "FAILED");
+        }
+        if (!holds) {
+            ok = false;
+            fail((dir / "test.cfg").string() + ":" + std::to_string(k.line), "check failed");
+        }
+    }
+    return ok ? 0 : 1;
 }
 
 }  // namespace
@@ -117,37 +272,7 @@ int main(int argc, char** argv) {
     fs::current_path(dir, ec);
     if (ec) return fail(dir.string(), ec.message()), 1;
     try {
-        if (argc == 3) {
-            if (c.referenceScene.empty())
-                return fail(dir.string(), "no reference_scene to render"), 1;
-            test::Rgb reference;
-            if (!render(c.referenceScene, reference)) return 1;
-            fs::create_directories(fs::path(c.reference).parent_path());
-            test::writeRgb(c.reference, reference);
-            std::printf("%s: wrote %s\n", dir.filename().c_str(), c.reference.c_str());
-        }
-        const test::Rgb reference = test::readRgb(c.reference);
-        test::Rgb image;
-        if (!render(c.scene, image)) return 1;
-        if (image.width != reference.width || image.height != reference.height)
-            return fail(c.scene, "image is " + std::to_string(image.width) + "x" +
-                                     std::to_string(image.height) + ", the reference " +
-                                     std::to_string(reference.width) + "x" +
-                                     std::to_string(reference.height)),
-                   1;
-        bool ok = true;
-        for (const Check& k : c.checks) {
-            const double e = test::relativeBlockRmse(image, reference, k.block);
-            const bool holds = k.below ? e < k.bound : e > k.bound;
-            std::printf("%s: relative RMSE over %dx%d blocks %.4f (%s %g): %s\n",
-                        dir.filename().c_str(), k.block, k.block, e, k.below ? "below" : "above",
-                        k.bound, holds ? "ok" : "FAILED");
-            if (!holds) {
-                ok = false;
-                fail((dir / "test.cfg").string() + ":" + std::to_string(k.line), "check failed");
-            }
-        }
-        return ok ? 0 : 1;
+        return run(dir, c, argc == 3);
     } catch (const std::exception& e) {
         return fail(dir.string(), e.what()), 1;
     }

@@ -1,6 +1,7 @@
 // Ray-traced shading in REYES renders, against answers known in closed form: ray-traced
-// shadows, occlusion next to a wall, a mirror, and the penumbra of a square area light behind
-// a square occluder (the form factor of the part of the light each point sees).
+// shadows, area light intensities, gather, transmission, interior and exterior volumes. (The
+// penumbra, occlusion beside a wall, the mirror and thread independence are data-driven
+// image tests in tests/render/.)
 #include <catch2/catch.hpp>
 #include <cmath>
 #include <cstdio>
@@ -38,64 +39,6 @@ double rectangle(double x0, double x1, double y0, double y1, double px, double p
            corner(x1 - px, y0 - py, h) + corner(x0 - px, y0 - py, h);
 }
 
-// Square light of side 1 at height 1 over the receiver, square occluder of side `b` at height
-// 0.5: the irradiance at (px, py) is the light's integral less that of the occluder's shadow
-// on the light's plane (its projection from the point, twice its size about the point).
-double penumbra(double px, double py, double b) {
-    const double H = 1, Ho = 0.5, a = 0.5;
-    double s = H / Ho;
-    double ox0 = px + (-b / 2 - px) * s, ox1 = px + (b / 2 - px) * s;
-    double oy0 = py + (-b / 2 - py) * s, oy1 = py + (b / 2 - py) * s;
-    double full = rectangle(-a, a, -a, a, px, py, H);
-    double hidden = rectangle(std::max(-a, ox0), std::min(a, ox1), std::max(-a, oy0),
-                              std::min(a, oy1), px, py, H);
-    return full - hidden;
-}
-
-std::string areaScene(int samples) {
-    char light[512];
-    std::snprintf(light, sizeof light,
-                  "AttributeBegin\n"
-                  "  Attribute \"visibility\" \"camera\" [0]\n"
-                  "  AreaLightSource \"arealight\" 1 \"intensity\" [1] \"samples\" [%d]\n"
-                  "  Polygon \"P\" [-0.5 -0.5 9  0.5 -0.5 9  0.5 0.5 9  -0.5 0.5 9]\n"
-                  "AttributeEnd\n",
-                  samples);
-    return orthoView(64, 8, 1.6f, 0.2f) +
-           "PixelSamples 4 4\nShadingRate 0.25\nWorldBegin\n" + light +
-           "Illuminate 1 1\n"
-           "AttributeBegin\n"
-           "  Attribute \"visibility\" \"camera\" [0]\n"
-           "  Polygon \"P\" [-0.2 -0.2 9.5  -0.2 0.2 9.5  0.2 0.2 9.5  0.2 -0.2 9.5]\n"
-           "AttributeEnd\n"
-           "Surface \"matte\" \"Ka\" [0] \"Kd\" [1]\n"
-           "Polygon \"P\" [-5 -5 10  5 -5 10  5 5 10  -5 5 10]\n"
-           "WorldEnd\n";
-}
-
-// RMS difference from the analytic penumbra over the image, relative to the brightest value.
-double penumbraError(int samples, double* brightest = nullptr) {
-    auto r = render(areaScene(samples));
-    INFO(r.diagnostics);
-    REQUIRE(r.errors == 0);
-    const FrameBuffer& fb = r.image();
-    double sum2 = 0, peak = 0;
-    int n = 0;
-    for (int y = 0; y < fb.height(); ++y)
-        for (int x = 0; x < fb.width(); ++x) {
-            // Pixel centres; raster y runs down, the view's y up.
-            double px = -1.6 + 3.2 * (x + 0.5) / fb.width();
-            double py = 0.2 - 0.4 * (y + 0.5) / fb.height();
-            double want = penumbra(px, py, 0.4);
-            peak = std::max(peak, want);
-            double got = fb.pixel(x, y)[0];
-            sum2 += (got - want) * (got - want);
-            ++n;
-        }
-    if (brightest) *brightest = peak;
-    return std::sqrt(sum2 / n) / peak;
-}
-
 // The RMS difference between a 40 x 4 image of [-2, 2] x [-0.2, 0.2] and `want(d, channel)`,
 // d the signed distance of the pixel centre from the line x = 0 (the pixels on it left out),
 // over the given channels.
@@ -117,18 +60,6 @@ double profileError(const reyes::test::Rendered& r, std::initializer_list<int> c
 }
 
 }  // namespace
-
-TEST_CASE("the penumbra of a square area light matches the form factor", "[trace][arealight]") {
-    double peak = 0;
-    double fine = penumbraError(256, &peak);
-    double coarse = penumbraError(16);
-    std::printf("area light penumbra: RMS error / peak %.4f at 256 samples, %.4f at 16 "
-                "(peak irradiance %.4f)\n",
-                fine, coarse, peak);
-    CHECK(peak > 0.3);
-    CHECK(fine < 0.02);
-    CHECK(fine < 0.6 * coarse);  // converges with the sample count
-}
 
 TEST_CASE("an area light's intensity is the whole light's, as a point light's is", "[trace][arealight]") {
     // BMRT's convention: the light's samples are averaged, so a square of side a and
@@ -198,63 +129,6 @@ TEST_CASE("ray-traced shadows from distant and point lights fall where they shou
             if (x >= 26) CHECK(v == Approx(want).epsilon(0.01));
         }
     }
-}
-
-TEST_CASE("occlusion beside a wall is its form factor", "[trace][occlusion]") {
-    // A wall of height 1 standing on the receiver along x = 0 (long in y): the occluded part
-    // of the cosine-weighted hemisphere at distance d is (1 - d / sqrt(d^2 + 1)) / 2.
-    auto r = render(orthoView(40, 4, 2, 0.2f) +
-                    "PixelSamples 2 2\nShadingRate 0.5\nWorldBegin\n"
-                    "LightSource \"ambientlight\" 1 \"intensity\" [1]\n"
-                    "AttributeBegin\n  Attribute \"visibility\" \"camera\" [0]\n"
-                    "  Polygon \"P\" [0 -100 9  0 100 9  0 100 10  0 -100 10]\nAttributeEnd\n"
-                    "Surface \"occlusionmatte\" \"Kd\" [0] \"samples\" [256] \"maxerror\" [0]\n"
-                    "Polygon \"P\" [-5 -5 10  5 -5 10  5 5 10  -5 5 10]\nWorldEnd\n");
-    INFO(r.diagnostics);
-    REQUIRE(r.errors == 0);
-    // The wall is at x = 0 (the pixels it stands in left out).
-    const double rms = profileError(r, {0}, [](double px, int) {
-        const double d = std::fabs(px);
-        return 1 - 0.5 * (1 - d / std::sqrt(d * d + 1));
-    });
-    std::printf("occlusion beside a wall: RMS error %.4f (256 rays a point)\n", rms);
-    CHECK(rms < 0.01);
-}
-
-TEST_CASE("a mirror shows what trace() finds behind the camera", "[trace][mirror]") {
-    auto r = render(orthoView(8, 8, 1, 1) + "WorldBegin\n"
-                    "AttributeBegin\n  Surface \"constant\"\n  Color [0.2 0.4 0.8]\n"
-                    "  Polygon \"P\" [-5 -5 -5  5 -5 -5  5 5 -5  -5 5 -5]\nAttributeEnd\n"
-                    "Surface \"mirror\" \"Ks\" [0]\n"
-                    "Polygon \"P\" [-5 -5 10  5 -5 10  5 5 10  -5 5 10]\nWorldEnd\n");
-    INFO(r.diagnostics);
-    REQUIRE(r.errors == 0);
-    for (int c = 0; c < 3; ++c)
-        CHECK(r.channel(0, 4, 4, c) == Approx(std::vector<float>{0.2f, 0.4f, 0.8f}[size_t(c)]).epsilon(1e-4));
-}
-
-TEST_CASE("ray-traced shading does not depend on the number of threads", "[trace][threads]") {
-    // Occlusion, an area light and a mirror: every random number comes from the point it is
-    // drawn for, so one thread and two give the same image to the bit.
-    const std::string rib = orthoView(48, 32, 1.5f, 1.0f) +
-        "PixelSamples 2 2\nOption \"limits\" \"bucketsize\" [8 8]\nWorldBegin\n"
-        "LightSource \"ambientlight\" 2 \"intensity\" [0.3]\n"
-        "AttributeBegin\n  Attribute \"visibility\" \"camera\" [0]\n"
-        "  AreaLightSource \"arealight\" 1 \"samples\" [8]\n"
-        "  Polygon \"P\" [-0.5 -0.5 7  0.5 -0.5 7  0.5 0.5 7  -0.5 0.5 7]\nAttributeEnd\n"
-        "Illuminate 1 1\n"
-        "AttributeBegin\n  Surface \"mirror\"\n  Translate 0.6 0 9\n  Sphere 0.4 -0.4 0.4 360\n"
-        "AttributeEnd\n"
-        "AttributeBegin\n  Surface \"occlusionmatte\" \"samples\" [16]\n  Translate -0.6 0 9\n"
-        "  Sphere 0.4 -0.4 0.4 360\nAttributeEnd\n"
-        "Surface \"occlusionmatte\" \"samples\" [16]\n"
-        "Polygon \"P\" [-5 -5 10  5 -5 10  5 5 10  -5 5 10]\nWorldEnd\n";
-    auto one = render(rib, 1), two = render(rib, 2);
-    INFO(one.diagnostics);
-    REQUIRE(one.errors == 0);
-    const size_t differ = reyes::test::differingValues(one.image(), two.image());
-    CHECK(differ == 0);
-    CHECK(one.sum(0) > 10.0);
 }
 
 TEST_CASE("gather runs its body for the rays that hit and else for the others", "[trace][gather]") {

@@ -153,28 +153,6 @@ TEST_CASE("a ground plane through the eye plane renders up to its horizon", "[re
     CHECK(wrong == 0);
 }
 
-TEST_CASE("images do not depend on the number of threads", "[render][threads]") {
-    const std::string rib =
-        "Format 120 80 1\nPixelSamples 3 3\nShutter 0 1\nProjection \"perspective\" \"fov\" [40]\n"
-        "DepthOfField 2 0.2 6\nTranslate 0 0 6\nWorldBegin\nSurface \"plastic\"\nLightSource "
-        "\"distantlight\" 1\n"
-        "AttributeBegin\nMotionBegin [0 1]\nTranslate -0.3 0 0\nTranslate 0.3 0.1 0\nMotionEnd\n"
-        "Sphere 1 -1 1 360\nAttributeEnd\n"
-        "AttributeBegin\nTranslate 0.8 0.4 3\nOpacity 0.5 0.5 0.5\nTorus 0.8 0.3 0 360 "
-        "360\nAttributeEnd\n"
-        "WorldEnd\n";
-    Rendered one = render(rib, 1), two = render(rib, 2);
-    REQUIRE(one.frames.size() == 1);
-    REQUIRE(two.frames.size() == 1);
-    int differ = 0;
-    for (int y = 0; y < 80; ++y)
-        for (int x = 0; x < 120; ++x)
-            for (int c = 0; c < one.image().channels(); ++c)
-                differ += one.image().pixel(x, y)[c] != two.image().pixel(x, y)[c];
-    CHECK(differ == 0);
-    CHECK(one.sum(kA) > 100);
-}
-
 TEST_CASE("level of detail: the representation whose DetailRange holds the box's raster area",
           "[render][detail]") {
     // A unit box (Detail) drawn as a red sphere when small on screen, green when large. The

@@ -66,12 +66,22 @@ inline Rgb readRgb(const std::string& path) {
 }
 
 // The RMS of the RGB difference over `block` x `block` averages, relative to the reference's
-// mean (what exrdiff --block reports).
-inline double relativeBlockRmse(const Rgb& image, const Rgb& reference, int block) {
+// mean (what exrdiff --block reports). Blocks holding a pixel that `keep` (row by row, empty:
+// every pixel) leaves out are left out.
+inline double relativeBlockRmse(const Rgb& image, const Rgb& reference, int block,
+                                const std::vector<bool>& keep = {}) {
     double sum2 = 0, mean = 0;
     size_t blocks = 0;
+    auto kept = [&](int bx, int by) {
+        if (keep.empty()) return true;
+        for (int y = by; y < by + block; ++y)
+            for (int x = bx; x < bx + block; ++x)
+                if (!keep[size_t(y) * size_t(reference.width) + size_t(x)]) return false;
+        return true;
+    };
     for (int by = 0; by + block <= reference.height; by += block)
-        for (int bx = 0; bx + block <= reference.width; bx += block)
+        for (int bx = 0; bx + block <= reference.width; bx += block) {
+            if (!kept(bx, by)) continue;
             for (int c = 0; c < 3; ++c) {
                 double a = 0, b = 0;
                 for (int y = by; y < by + block; ++y)
@@ -86,6 +96,8 @@ inline double relativeBlockRmse(const Rgb& image, const Rgb& reference, int bloc
                 mean += b / n;
                 ++blocks;
             }
+        }
+    if (blocks == 0) return 0;
     mean /= double(blocks);
     return std::sqrt(sum2 / double(blocks)) / mean;
 }
