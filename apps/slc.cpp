@@ -71,7 +71,7 @@ int main(int argc, char** argv) {
     }
     bool ok = true;
     for (const std::string& f : files) {
-        reyes::SlDiagnostics diag;
+        reyes::Diagnostics diag{reyes::Collect{}};
         std::string tree;
         bool fileOk = reyes::checkShaderFile(f, options, diag, dump ? &tree : nullptr);
         std::shared_ptr<const reyes::CompiledShader> compiled;

@@ -117,7 +117,7 @@ int main(int argc, char** argv) {
         files = 0;
         for (const auto& e : fs::directory_iterator(dir)) {
             if (e.path().extension() != ".sl") continue;
-            SlDiagnostics diag;
+            Diagnostics diag{Collect{}};
             if (!compileShaderFile(e.path().string(), {}, diag)) {
                 std::fprintf(stderr, "%s", diag.text().c_str());
                 return 1;
@@ -129,7 +129,7 @@ int main(int argc, char** argv) {
     std::printf("standard library: %d shaders compiled in %.1f ms (best of 5)\n", files,
                 best * 1e3);
 
-    SlDiagnostics diag;
+    Diagnostics diag{Collect{}};
     auto plastic = compileShaderFile((dir / "plastic.sl").string(), {}, diag);
     auto distant = compileShaderFile((dir / "distantlight.sl").string(), {}, diag);
     auto point = compileShaderFile((dir / "pointlight.sl").string(), {}, diag);

@@ -83,25 +83,8 @@ std::shared_ptr<const CompiledShader> ShaderLibrary::compiled(const std::string&
         for (const std::string& d : searchFolders(searchPath_, loc, shippedFolder()))
             options.includePath.push_back(d);
         options.includePath.push_back(shippedFolder());
-        SlDiagnostics sd;
-        result = compileShaderFile(path, options, sd);
-        for (const std::string& line : sd.lines()) {
-            // "file:line:col: error: message" lines, as the compiler wrote them.
-            bool isError = line.find(": error: ") != std::string::npos;
-            size_t at = line.find(isError ? ": error: " : ": warning: ");
-            std::string where = at == std::string::npos ? "" : line.substr(0, at);
-            std::string message =
-                at == std::string::npos ? line : line.substr(at + (isError ? 9 : 11));
-            SourceLoc sl;
-            size_t c2 = where.rfind(':'), c1 = c2 == std::string::npos ? c2 : where.rfind(':', c2 - 1);
-            if (c1 != std::string::npos) {
-                sl.file = std::make_shared<const std::string>(where.substr(0, c1));
-                sl.line = std::atoi(where.c_str() + c1 + 1);
-                sl.col = std::atoi(where.c_str() + c2 + 1);
-            }
-            diag_.report(ErrorCode::Syntax, isError ? Severity::Error : Severity::Warning, sl,
-                         message);
-        }
+        // The compiler reports to the render's diagnostics: "file.sl:LINE:COL: error: ...".
+        result = compileShaderFile(path, options, diag_);
         if (!result)
             diag_.report(ErrorCode::NoShader, Severity::Warning, loc,
                          "shader \"" + name + "\" does not compile; left out");
@@ -124,18 +107,15 @@ std::vector<ShaderArgument> ShaderLibrary::arguments(const ParamList& params) {
 }
 
 // What binding said of the RIB parameters (unknown names, wrong sizes), at the RIB request.
-void ShaderLibrary::reportBinding(const SlDiagnostics& sd, const ShaderBinding& b) {
-    for (const std::string& line : sd.lines()) {
-        size_t at = line.find("warning: ");
-        diag_.report(ErrorCode::BadToken, Severity::Warning, b.loc,
-                     at == std::string::npos ? line : line.substr(at + 9));
-    }
+void ShaderLibrary::reportBinding(const Diagnostics& sd, const ShaderBinding& b) {
+    for (const Diagnostic& d : sd.kept())
+        diag_.report(ErrorCode::BadToken, Severity::Warning, b.loc, d.message);
 }
 
 std::shared_ptr<const Shader> ShaderLibrary::defaultSurface() {
     std::lock_guard lock(mutex_);
     if (!default_) {
-        SlDiagnostics sd;
+        Diagnostics sd{Collect{}};
         auto c = compileShaderSource(kDefaultSurface, "<defaultsurface>", {}, sd);
         default_ = bindShader(c, {});
     }
@@ -162,7 +142,7 @@ std::shared_ptr<const Shader> ShaderLibrary::shader(const ShaderBinding& b,
                 c = nullptr;
             }
             if (c) {
-                SlDiagnostics sd;
+                Diagnostics sd{Collect{}};
                 // Layers are declared together: the group's shader space is theirs.
                 bl.shader = bindShader(c, arguments(lb.params), &sd, &shaderToCamera);
                 reportBinding(sd, lb);
@@ -180,7 +160,7 @@ std::shared_ptr<const Shader> ShaderLibrary::shader(const ShaderBinding& b,
         c = nullptr;
     }
     if (!c) return wantType == "surface" ? defaultSurface() : nullptr;
-    SlDiagnostics sd;
+    Diagnostics sd{Collect{}};
     auto bound = bindShader(c, arguments(b.params), &sd, &shaderToCamera);
     reportBinding(sd, b);
     return bound;
@@ -196,7 +176,7 @@ std::shared_ptr<const LightShader> ShaderLibrary::light(const ShaderBinding& b,
         c = nullptr;
     }
     if (!c) return nullptr;
-    SlDiagnostics sd;
+    Diagnostics sd{Collect{}};
     auto bound = bindLightShader(c, arguments(b.params), &sd, &shaderToCamera);
     reportBinding(sd, b);
     return bound;

@@ -38,7 +38,7 @@ private:
     std::shared_ptr<const CompiledShader> compiled(const std::string& name, const SourceLoc& loc);
     std::string find(const std::string& name, const SourceLoc& loc) const;
     static std::vector<ShaderArgument> arguments(const ParamList& params);
-    void reportBinding(const SlDiagnostics& sd, const ShaderBinding& b);
+    void reportBinding(const Diagnostics& sd, const ShaderBinding& b);
 
     std::string searchPath_;
     Diagnostics& diag_;

@@ -45,7 +45,7 @@ void checkRows(const std::vector<Row>& rows, const glm::mat4& shaderToCurrent = 
                                    "\n    float value = " + row.value +
                                    ";\n    Ci = color(value, 0, 0);\n    Oi = 1;\n}\n";
         ShadingGrid g = planeGrid();
-        SlDiagnostics diag;
+        Diagnostics diag{Collect{}};
         auto shader = bindShader(compile(source), {}, &diag, &shaderToCurrent);
         shader->run(g, lights);
         INFO(row.prelude << " " << row.value);
@@ -158,7 +158,7 @@ TEST_CASE("lighting built-ins are the sums over the lights they are defined as",
     // An ambient light of 0.3 and a distant light of 0.8 shining down +z (towards the grid,
     // whose N is (0, 0, -1)); the normal tilts with s.
     Lights lights;
-    SlDiagnostics diag;
+    Diagnostics diag{Collect{}};
     lights.lights.push_back(bindLightShader(library("ambientlight"), {{"intensity", {0.3f}, {}}}));
     lights.lights.push_back(bindLightShader(library("distantlight"),
                                             {{"intensity", {0.8f}, {}}, {"from", {0, 0, 0}, {}}, {"to", {0, 0, 1}, {}}}));

@@ -1,5 +1,6 @@
 // The shading-language compiler's public interface: RSL source (RISpec 3.2 §11-§15, with the
-// preprocessor) in, diagnostics as "file.sl:LINE:COL: error: message" out.
+// preprocessor) in, diagnostics as "file.sl:LINE:COL: error: message" out, reported to a
+// util Diagnostics (the renderer's own, or a collecting one: Diagnostics{Collect{}}).
 //
 // Shaders are type-checked and compiled to programs for the grid-SIMD interpreter; bound to
 // their parameter values they implement shading.h's Shader and LightShader.
@@ -11,26 +12,9 @@
 #include <utility>
 #include <vector>
 
-#include "util/source_loc.h"
+#include "util/diagnostics.h"
 
 namespace reyes {
-
-/// Compile errors and warnings, each a "file:line:col: error|warning: message" line.
-class SlDiagnostics {
-public:
-  void error(const SourceLoc& loc, const std::string& message);
-  void warning(const SourceLoc& loc, const std::string& message);
-  int errorCount() const { return errors_; }
-  const std::vector<std::string>& lines() const { return lines_; }
-  /// All lines, each ended by a newline.
-  std::string text() const;
-  /// After this many errors the rest are counted but not kept.
-  static constexpr int kMaxLines = 200;
-
-private:
-    std::vector<std::string> lines_;
-    int errors_ = 0;
-};
 
 struct SlCompileOptions {
     std::vector<std::string> includePath;                        ///< for #include "..." / <...>
@@ -46,11 +30,11 @@ struct CompiledShader;
 /// reporting errors.
 std::shared_ptr<const CompiledShader> compileShaderFile(const std::string& path,
                                                         const SlCompileOptions& options,
-                                                        SlDiagnostics& diag);
+                                                        Diagnostics& diag);
 std::shared_ptr<const CompiledShader> compileShaderSource(const std::string& source,
                                                           const std::string& name,
                                                           const SlCompileOptions& options,
-                                                          SlDiagnostics& diag);
+                                                          Diagnostics& diag);
 /// "surface", "displacement", "light", "volume" or "imager", and the shader's name.
 const std::string& shaderType(const CompiledShader& shader);
 const std::string& shaderName(const CompiledShader& shader);
@@ -70,21 +54,21 @@ struct ShaderArgument {
 /// where RIB declared it; identity if null): point, vector and normal values are given there.
 std::shared_ptr<const Shader> bindShader(std::shared_ptr<const CompiledShader> shader,
                                          const std::vector<ShaderArgument>& arguments,
-                                         SlDiagnostics* diag = nullptr,
+                                         Diagnostics* diag = nullptr,
                                          const glm::mat4* shaderToCurrent = nullptr);
 /// The same for a light shader.
 std::shared_ptr<const LightShader> bindLightShader(std::shared_ptr<const CompiledShader> shader,
                                                    const std::vector<ShaderArgument>& arguments,
-                                                   SlDiagnostics* diag = nullptr,
+                                                   Diagnostics* diag = nullptr,
                                                    const glm::mat4* shaderToCurrent = nullptr);
 
 /// Reads, preprocesses and parses `path`. False when errors were reported. `dump`, when given,
 /// receives the syntax tree as indented text.
-bool checkShaderFile(const std::string& path, const SlCompileOptions& options,
-                     SlDiagnostics& diag, std::string* dump = nullptr);
+bool checkShaderFile(const std::string& path, const SlCompileOptions& options, Diagnostics& diag,
+                     std::string* dump = nullptr);
 /// The same for source text; `name` is used in diagnostics and to resolve relative #includes.
 bool checkShaderSource(const std::string& source, const std::string& name,
-                       const SlCompileOptions& options, SlDiagnostics& diag,
+                       const SlCompileOptions& options, Diagnostics& diag,
                        std::string* dump = nullptr);
 
 }  // namespace reyes

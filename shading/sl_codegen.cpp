@@ -205,7 +205,8 @@ const Node* Gen::findFunction(const std::string& name) const {
 using codegen::Gen;
 
 std::shared_ptr<Program> generate(const Node& shader, const std::vector<const Node*>& functions,
-                                  SlDiagnostics& diag, const std::vector<std::string>& varyingParams) {
+                                  Diagnostics& diag,
+                                  const std::vector<std::string>& varyingParams) {
     auto p = std::make_shared<Program>();
     Gen g(*p, diag, varyingParams);
     if (!g.shader(shader, functions)) return nullptr;

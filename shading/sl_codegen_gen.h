@@ -131,7 +131,7 @@ inline bool namedConstant(const std::string& name, double& value) {
 
 class Gen {
   public:
-    Gen(Program& p, SlDiagnostics& diag, const std::vector<std::string>& varyingParams)
+    Gen(Program& p, Diagnostics& diag, const std::vector<std::string>& varyingParams)
         : p_(p), diag_(diag), varyingParams_(varyingParams) {}
 
     bool shader(const Node& s, const std::vector<const Node*>& functions);
@@ -267,7 +267,7 @@ class Gen {
     Val inlineCall(const Node& fn, const Node& call);
 
     Program& p_;
-    SlDiagnostics& diag_;
+    Diagnostics& diag_;
     int errorsAtStart_ = diag_.errorCount();
     std::vector<Instr>* out_ = nullptr;
     std::vector<std::map<std::string, int>> scopes_;

@@ -13,7 +13,7 @@ using namespace reyes::test;
 namespace {
 
 std::string compileError(const std::string& source) {
-    SlDiagnostics diag;
+    Diagnostics diag{Collect{}};
     auto s = compileShaderSource(source, "t.sl", {}, diag);
     std::string text = s ? std::string() : diag.text();
     while (!text.empty() && text.back() == '\n') text.pop_back();
@@ -134,7 +134,7 @@ TEST_CASE("surface shaders may move P and N; lights may set their own N",
     }
     // A light that writes N (Pixie's arealight normalises it) works on its own copy: the lit
     // surface's normals are unchanged, and the light sees the surface's N.
-    SlDiagnostics diag;
+    Diagnostics diag{Collect{}};
     auto light = compileShaderSource(R"(
         light flipper() {
             N = normalize(-N);
@@ -228,11 +228,11 @@ TEST_CASE("#include finds files in -I folders and beside the shader, for both fo
            "surface striped() { Ci = half(STRIPE(s)); }\n";
     SlCompileOptions options;
     options.includePath.push_back((dir / "headers").string());
-    SlDiagnostics diag;
+    Diagnostics diag{Collect{}};
     auto s = compileShaderFile((dir / "shaders" / "striped.sl").string(), options, diag);
     INFO(diag.text());
     CHECK(s);
-    SlDiagnostics without;
+    Diagnostics without{Collect{}};
     CHECK_FALSE(compileShaderFile((dir / "shaders" / "striped.sl").string(), {}, without));
     CHECK(without.text().find("cannot find \"patterns.h\"") != std::string::npos);
     fs::remove_all(dir);
@@ -274,7 +274,7 @@ TEST_CASE("what the Aqsis and PRMan compilers also take", "[shading][compat][ext
 TEST_CASE("more of what shader collections write", "[shading][compat][extensions]") {
     // A body local named like a parameter hides it (K-3D's mondometal); an empty declaration
     // in the parameter list (a macro ending in ';'); I in light shaders (Pixie's).
-    SlDiagnostics diag;
+    Diagnostics diag{Collect{}};
     auto s = compileShaderSource("surface t(float roughness = 0.5;;) { float roughness = 2; Ci = roughness; }",
                                  "t.sl", {}, diag);
     INFO(diag.text());

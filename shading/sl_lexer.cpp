@@ -17,7 +17,7 @@ const char kPuncts1[] = "+-*/^.=<>!?:;,(){}[]%&|~";
 }  // namespace
 
 std::vector<Token> lex(const std::string& text, std::shared_ptr<const std::string> file,
-                       SlDiagnostics& diag) {
+                       Diagnostics& diag) {
     std::vector<Token> out;
     size_t i = 0, n = text.size();
     int line = 1, col = 1;

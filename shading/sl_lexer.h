@@ -36,6 +36,6 @@ struct Token {
 /// Splits one source text into tokens. Errors (an unterminated string or comment, a stray
 /// character) are reported and lexing goes on.
 std::vector<Token> lex(const std::string& text, std::shared_ptr<const std::string> file,
-                       SlDiagnostics& diag);
+                       Diagnostics& diag);
 
 }  // namespace reyes::sl

@@ -31,8 +31,9 @@ bool isReserved(const std::string& s) {
 struct SyntaxError {};
 
 class Parser {
-public:
-    Parser(const std::vector<Token>& toks, SlDiagnostics& diag) : t_(toks), diag_(diag) {}
+  public:
+    Parser(const std::vector<Token>& toks, Diagnostics& diag)
+        : t_(toks), diag_(diag), errorsAtStart_(diag.errorCount()) {}
 
     NodePtr program() {
         auto prog = std::make_unique<Node>(NodeKind::Program, peek().loc);
@@ -44,12 +45,12 @@ public:
                 skipDefinition();
             }
             if (p_ == before) ++p_;  // never stall
-            if (diag_.errorCount() >= SlDiagnostics::kMaxLines) break;
+            if (tooManyErrors()) break;
         }
         return prog;
     }
 
-private:
+  private:
     const Token& peek(size_t ahead = 0) const {
         size_t i = std::min(p_ + ahead, t_.size() - 1);
         return t_[i];
@@ -255,7 +256,7 @@ private:
                 skipStatement();
             }
             if (p_ == before) take();
-            if (diag_.errorCount() >= SlDiagnostics::kMaxLines) throw SyntaxError{};
+            if (tooManyErrors()) throw SyntaxError{};
         }
         expect("}", "'}' to close the block");
         return b;
@@ -541,12 +542,16 @@ private:
 
     const std::vector<Token>& t_;
     size_t p_ = 0;
-    SlDiagnostics& diag_;
+    Diagnostics& diag_;
+    int errorsAtStart_;
+    /// After this many errors in one file the rest would only repeat them: parsing stops.
+    static constexpr int kMaxErrors = 200;
+    bool tooManyErrors() const { return diag_.errorCount() - errorsAtStart_ >= kMaxErrors; }
 };
 
 }  // namespace
 
-NodePtr parse(const std::vector<Token>& tokens, SlDiagnostics& diag) {
+NodePtr parse(const std::vector<Token>& tokens, Diagnostics& diag) {
     Parser p(tokens, diag);
     return p.program();
 }

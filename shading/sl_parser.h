@@ -13,6 +13,6 @@ namespace reyes::sl {
 
 /// Parses a whole shader file. Errors are reported and parsing resumes at the next statement
 /// or definition; the tree then holds what could be read.
-NodePtr parse(const std::vector<Token>& tokens, SlDiagnostics& diag);
+NodePtr parse(const std::vector<Token>& tokens, Diagnostics& diag);
 
 }  // namespace reyes::sl

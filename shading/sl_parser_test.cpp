@@ -15,7 +15,7 @@ namespace fs = std::filesystem;
 
 namespace {
 
-NodePtr parseText(const std::string& text, SlDiagnostics& diag, SlCompileOptions options = {}) {
+NodePtr parseText(const std::string& text, Diagnostics& diag, SlCompileOptions options = {}) {
     return parse(preprocess(text, "t.sl", options, diag), diag);
 }
 
@@ -50,7 +50,7 @@ std::string sexpr(const Node& n) {
 
 // The expression of "surface s() { EXPR; }".
 std::string exprOf(const std::string& expr) {
-    SlDiagnostics diag;
+    Diagnostics diag{Collect{}};
     NodePtr p = parseText("surface s() { " + expr + "; }", diag);
     INFO(diag.text());
     REQUIRE(diag.errorCount() == 0);
@@ -60,7 +60,7 @@ std::string exprOf(const std::string& expr) {
 
 // The first error line for `source`.
 std::string firstError(const std::string& source) {
-    SlDiagnostics diag;
+    Diagnostics diag{Collect{}};
     parseText(source, diag);
     return diag.lines().empty() ? std::string() : diag.lines().front();
 }
@@ -72,7 +72,7 @@ TEST_CASE("the standard shader library parses", "[shading][sl]") {
     int count = 0;
     for (const auto& entry : fs::directory_iterator(dir)) {
         if (entry.path().extension() != ".sl") continue;
-        SlDiagnostics diag;
+        Diagnostics diag{Collect{}};
         std::string tree;
         bool ok = checkShaderFile(entry.path().string(), {}, diag, &tree);
         INFO(entry.path().string() << "\n" << diag.text());
@@ -106,7 +106,7 @@ TEST_CASE("expressions follow RSL precedence", "[shading][sl]") {
 }
 
 TEST_CASE("statements, parameters and nested functions", "[shading][sl]") {
-    SlDiagnostics diag;
+    Diagnostics diag{Collect{}};
     NodePtr p = parseText(R"(
         float helper(float x; output float y) { y = x * 2; return y + 1; }
         surface test(float Ka = 1, Kd = .5; output varying color aov = 0;
@@ -172,7 +172,7 @@ TEST_CASE("the preprocessor: macros, conditionals, includes", "[shading][sl][pre
            "#undef SCALE\n#ifdef SCALE\n  broken here\n#endif\n}\n";
     SlCompileOptions options;
     options.includePath.push_back((dir / "lib").string());
-    SlDiagnostics diag;
+    Diagnostics diag{Collect{}};
     std::string tree;
     bool ok = checkShaderFile((dir / "main.sl").string(), options, diag, &tree);
     INFO(diag.text() << tree);
@@ -184,7 +184,7 @@ TEST_CASE("the preprocessor: macros, conditionals, includes", "[shading][sl][pre
     // Errors: a self-including file, a missing include, #if without #endif; a macro that
     // expands to itself stays as it is.
     std::ofstream(dir / "self.sl") << "#include \"self.sl\"\n";
-    SlDiagnostics d2;
+    Diagnostics d2{Collect{}};
     checkShaderSource("#define loop loop + 1\nsurface s() { float x = loop; }\n#include \"self.sl\"\n"
                       "#include \"missing.h\"\n#if 1\n",
                       (dir / "x.sl").string(), {}, d2);
@@ -226,7 +226,7 @@ TEST_CASE("broken shaders get exact messages", "[shading][sl][errors]") {
     CHECK(firstError("surface s() {") ==
           "t.sl:1:14: error: expected '}' to close the block, found the end of the file");
     // Errors are recovered from: both broken statements are reported.
-    SlDiagnostics diag;
+    Diagnostics diag{Collect{}};
     parseText("surface s() { x = ; y = 1; z = ) ; }\nsurface t() { }", diag);
     CHECK(diag.errorCount() == 2);
 }
@@ -242,9 +242,9 @@ TEST_CASE("random token soup never crashes or hangs the front end", "[shading][s
         std::string src;
         int n = int(rng() % 60);
         for (int k = 0; k < n; ++k) src += std::string(pieces[rng() % std::size(pieces)]) + " ";
-        SlDiagnostics diag;
+        Diagnostics diag{Collect{}};
         std::string tree;
         checkShaderSource(src, "soup.sl", {}, diag, &tree);
-        CHECK(diag.lines().size() <= size_t(SlDiagnostics::kMaxLines));
+        CHECK(diag.errorCount() <= 200);  // the parser stops after 200 errors
     }
 }

@@ -32,17 +32,17 @@ struct Conditional {
 
 class Preprocessor {
 public:
-    Preprocessor(const SlCompileOptions& options, SlDiagnostics& diag)
-        : options_(options), diag_(diag) {
-        for (const auto& [name, value] : options.defines) {
-            Macro m;
-            auto file = std::make_shared<const std::string>("<command line>");
-            std::vector<Token> toks = lex(value.empty() ? "1" : value, file, diag_);
-            toks.pop_back();
-            m.body = std::move(toks);
-            macros_[name] = std::move(m);
-        }
-    }
+  Preprocessor(const SlCompileOptions& options, Diagnostics& diag)
+      : options_(options), diag_(diag) {
+      for (const auto& [name, value] : options.defines) {
+          Macro m;
+          auto file = std::make_shared<const std::string>("<command line>");
+          std::vector<Token> toks = lex(value.empty() ? "1" : value, file, diag_);
+          toks.pop_back();
+          m.body = std::move(toks);
+          macros_[name] = std::move(m);
+      }
+  }
 
     void file(const std::string& text, const std::string& name, int depth) {
         auto fileName = std::make_shared<const std::string>(name);
@@ -482,7 +482,7 @@ private:
     }
 
     const SlCompileOptions& options_;
-    SlDiagnostics& diag_;
+    Diagnostics& diag_;
     std::map<std::string, Macro> macros_;
     std::vector<Conditional> conds_;
     std::vector<std::string> dirs_;
@@ -494,7 +494,7 @@ private:
 }  // namespace
 
 std::vector<Token> preprocess(const std::string& text, const std::string& name,
-                              const SlCompileOptions& options, SlDiagnostics& diag) {
+                              const SlCompileOptions& options, Diagnostics& diag) {
     Preprocessor pp(options, diag);
     pp.file(text, name, 0);
     return pp.take();

@@ -13,6 +13,6 @@ namespace reyes::sl {
 
 /// The tokens of `text` (read from `name`) after preprocessing, ending with an End token.
 std::vector<Token> preprocess(const std::string& text, const std::string& name,
-                              const SlCompileOptions& options, SlDiagnostics& diag);
+                              const SlCompileOptions& options, Diagnostics& diag);
 
 }  // namespace reyes::sl

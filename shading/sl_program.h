@@ -136,7 +136,7 @@ struct Program {
 /// that vary are bound to them).
 std::shared_ptr<Program> generate(const struct Node& shader,
                                   const std::vector<const struct Node*>& functions,
-                                  SlDiagnostics& diag,
+                                  Diagnostics& diag,
                                   const std::vector<std::string>& varyingParams = {});
 
 /// The program as text, one instruction per line (what `slc --dump` prints).

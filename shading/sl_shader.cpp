@@ -31,7 +31,7 @@ struct CompiledShader {
         std::lock_guard lock(mutex);
         auto it = variants.find(names);
         if (it != variants.end()) return it->second;
-        SlDiagnostics diag;
+        Diagnostics diag{Collect{}};
         std::shared_ptr<const sl::Program> p;
         std::vector<sl::Token> tokens = sl::preprocess(source, name, options, diag);
         sl::NodePtr tree = sl::parse(tokens, diag);
@@ -52,7 +52,7 @@ struct CompiledShader {
 std::shared_ptr<const CompiledShader> compileShaderSource(const std::string& source,
                                                           const std::string& name,
                                                           const SlCompileOptions& options,
-                                                          SlDiagnostics& diag) {
+                                                          Diagnostics& diag) {
     int before = diag.errorCount();
     std::vector<sl::Token> tokens = sl::preprocess(source, name, options, diag);
     sl::NodePtr tree = sl::parse(tokens, diag);
@@ -86,7 +86,7 @@ std::shared_ptr<const CompiledShader> compileShaderSource(const std::string& sou
 
 std::shared_ptr<const CompiledShader> compileShaderFile(const std::string& path,
                                                         const SlCompileOptions& options,
-                                                        SlDiagnostics& diag) {
+                                                        Diagnostics& diag) {
     std::ifstream in(path, std::ios::binary);
     if (!in) {
         diag.error(SourceLoc{std::make_shared<const std::string>(path), 0, 0},
@@ -115,7 +115,7 @@ struct Binding {
     std::vector<uint8_t> bound;  // per parameter: a value is given
     glm::mat4 shaderToCurrent{1.0f};
 
-    Binding(const sl::Program& p, const std::vector<ShaderArgument>& args, SlDiagnostics* diag,
+    Binding(const sl::Program& p, const std::vector<ShaderArgument>& args, Diagnostics* diag,
             const glm::mat4* toCurrent) {
         if (toCurrent) shaderToCurrent = *toCurrent;
         bound.assign(p.params.size(), 0);
@@ -387,7 +387,7 @@ private:
 
 std::shared_ptr<const Shader> bindShader(std::shared_ptr<const CompiledShader> shader,
                                          const std::vector<ShaderArgument>& arguments,
-                                         SlDiagnostics* diag, const glm::mat4* shaderToCurrent) {
+                                         Diagnostics* diag, const glm::mat4* shaderToCurrent) {
     if (!shader) return nullptr;
     Binding b(*shader->program, arguments, diag, shaderToCurrent);
     return std::make_shared<SlSurface>(std::move(shader), std::move(b));
@@ -395,7 +395,7 @@ std::shared_ptr<const Shader> bindShader(std::shared_ptr<const CompiledShader> s
 
 std::shared_ptr<const LightShader> bindLightShader(std::shared_ptr<const CompiledShader> shader,
                                                    const std::vector<ShaderArgument>& arguments,
-                                                   SlDiagnostics* diag,
+                                                   Diagnostics* diag,
                                                    const glm::mat4* shaderToCurrent) {
     if (!shader) return nullptr;
     Binding b(*shader->program, arguments, diag, shaderToCurrent);

@@ -17,7 +17,7 @@ using namespace reyes::test;
 namespace {
 
 std::string compileError(const std::string& source) {
-    SlDiagnostics diag;
+    Diagnostics diag{Collect{}};
     compileShaderSource(source, "t.sl", {}, diag);
     return diag.lines().empty() ? std::string() : diag.lines().front();
 }
@@ -227,7 +227,7 @@ TEST_CASE("the whole standard library compiles", "[shading][vm][stdlib]") {
     int count = 0;
     for (const auto& entry : fs::directory_iterator(dir)) {
         if (entry.path().extension() != ".sl") continue;
-        SlDiagnostics diag;
+        Diagnostics diag{Collect{}};
         auto s = compileShaderFile(entry.path().string(), {}, diag);
         INFO(entry.path().string() << "\n" << diag.text());
         CHECK(s);
@@ -435,7 +435,7 @@ TEST_CASE("matrix \"space\" casts: the matrix, then that space to current", "[sh
     // The shader's space sits at (10, 20, 30) in current space.
     const glm::mat4 shaderToCurrent = glm::translate(glm::mat4(1.0f), glm::vec3(10, 20, 30));
     ShadingGrid g = planeGrid();
-    SlDiagnostics diag;
+    Diagnostics diag{Collect{}};
     auto shader = bindShader(compile(R"(
         surface t() {
             matrix m = matrix "shader" 1;

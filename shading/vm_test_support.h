@@ -61,7 +61,7 @@ struct Lights : ShadingServices {
 };
 
 inline std::shared_ptr<const CompiledShader> compile(const std::string& source) {
-    SlDiagnostics diag;
+    Diagnostics diag{Collect{}};
     auto s = compileShaderSource(source, "test.sl", {}, diag);
     INFO(diag.text());
     REQUIRE(s);
@@ -69,7 +69,7 @@ inline std::shared_ptr<const CompiledShader> compile(const std::string& source) 
 }
 
 inline std::shared_ptr<const CompiledShader> library(const std::string& name) {
-    SlDiagnostics diag;
+    Diagnostics diag{Collect{}};
     auto s = compileShaderFile(
         (fs::path(REYES_SOURCE_DIR) / "shading" / "shaders" / (name + ".sl")).string(), {}, diag);
     INFO(diag.text());

@@ -100,6 +100,27 @@ std::string strprintf(const char* fmt, ...) {
 
 Diagnostics::Diagnostics(std::ostream* out) : out_(out ? out : &std::cerr) {}
 
+Diagnostics::Diagnostics(Collect collect) : out_(&std::cerr), print_(false), keep_(collect.keep) {}
+
+std::vector<Diagnostic> Diagnostics::kept() const {
+    std::lock_guard lock(mutex_);
+    return kept_;
+}
+
+std::vector<std::string> Diagnostics::lines() const {
+    std::vector<std::string> out;
+    for (const Diagnostic& d : kept()) out.push_back(format(d));
+    return out;
+}
+
+std::string Diagnostics::text() const {
+    std::string out;
+    for (const std::string& line : lines()) out += line + "\n";
+    std::lock_guard lock(mutex_);
+    if (notKept_ > 0) out += std::to_string(notKept_) + " more not shown\n";
+    return out;
+}
+
 void Diagnostics::setMode(HandlerMode mode) {
     std::lock_guard lock(mutex_);
     mode_ = mode;
@@ -147,14 +168,18 @@ void Diagnostics::report(ErrorCode code, Severity severity, const SourceLoc& loc
         // "ignore" silences errors and warnings but never the reason for an abort.
         bool print = mode_ != HandlerMode::Ignore || abort;
         if (print && severity >= Severity::Error && !abort) {
-            if (printedErrors_ == maxPrinted_) {
+            if (printedErrors_ == maxPrinted_ && print_) {
                 *out_ << "reyes: note: more than " << maxPrinted_
                       << " errors; further errors are counted but not printed\n";
             }
             print = printedErrors_++ < maxPrinted_;
         }
-        if (print) *out_ << format(d) << '\n' << std::flush;
+        if (print && print_) *out_ << format(d) << '\n' << std::flush;
         if (sink_) sink_(d);
+        if (kept_.size() < keep_)
+            kept_.push_back(d);
+        else if (keep_ > 0)
+            ++notKept_;
         if (abort) aborted_ = true;
     }
     if (abort) {

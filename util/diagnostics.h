@@ -13,6 +13,7 @@
 #include <set>
 #include <string>
 #include <string_view>
+#include <vector>
 
 #include "util/source_loc.h"
 
@@ -80,11 +81,20 @@ class RenderAborted : public std::exception {
 std::string strprintf(const char* fmt, ...) __attribute__((format(printf, 1, 2)));
 std::string vstrprintf(const char* fmt, va_list args);
 
+/// How a collecting Diagnostics is made: it prints nothing and keeps the first `keep`
+/// diagnostics for whoever reads them (slc, the compiler's tests, a shader binding's warnings
+/// that the renderer reports again at the RIB request).
+struct Collect {
+    size_t keep = 200;
+};
+
 /// Collects, counts and prints diagnostics. Thread-safe: render threads report here too.
 class Diagnostics {
   public:
-    /// Prints to `out` (stderr by default); a null stream prints nothing.
+    /// Prints to `out` (stderr when null).
     explicit Diagnostics(std::ostream* out = nullptr);
+    /// Prints nothing; keeps the first `collect.keep` diagnostics (kept(), lines(), text()).
+    explicit Diagnostics(Collect collect);
 
     void setMode(HandlerMode mode);
     HandlerMode mode() const { return mode_; }
@@ -100,6 +110,14 @@ class Diagnostics {
         __attribute__((format(printf, 4, 5)));
     void severe(ErrorCode code, const SourceLoc& loc, const char* fmt, ...)
         __attribute__((format(printf, 4, 5)));
+    /// A source file's syntax or type error, or warning (RIE_SYNTAX): the shading-language
+    /// compiler's.
+    void error(const SourceLoc& loc, std::string message) {
+        report(ErrorCode::Syntax, Severity::Error, loc, std::move(message));
+    }
+    void warning(const SourceLoc& loc, std::string message) {
+        report(ErrorCode::Syntax, Severity::Warning, loc, std::move(message));
+    }
 
     /// A warning reported the first time `key` is given, never again (thread-safe).
     void warnOnce(const std::string& key, ErrorCode code, const SourceLoc& loc,
@@ -117,14 +135,24 @@ class Diagnostics {
     int warningCount() const { return warnings_; }
     bool aborted() const { return aborted_; }
 
+    /// What a collecting Diagnostics kept, in order; the same as printed lines; and those
+    /// lines each ended by a newline, with a note of how many more were not kept.
+    std::vector<Diagnostic> kept() const;
+    std::vector<std::string> lines() const;
+    std::string text() const;
+
     /// "file:line:col: error: message" as printed.
     static std::string format(const Diagnostic& d);
 
   private:
     std::ostream* out_;
+    bool print_ = true;
+    size_t keep_ = 0;
+    std::vector<Diagnostic> kept_;
+    size_t notKept_ = 0;
     HandlerMode mode_ = HandlerMode::Print;
     std::function<void(const Diagnostic&)> sink_;
-    std::mutex mutex_;
+    mutable std::mutex mutex_;
     int errors_ = 0;
     int warnings_ = 0;
     int printedErrors_ = 0;

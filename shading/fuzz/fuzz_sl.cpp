@@ -11,7 +11,7 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
     std::string source(reinterpret_cast<const char*>(data), size);
     reyes::SlCompileOptions options;
     options.includePath.push_back("/nonexistent-reyes-fuzz");
-    reyes::SlDiagnostics diag;
+    reyes::Diagnostics diag{reyes::Collect{}};
     std::string tree;
     if (reyes::checkShaderSource(source, "/nonexistent-reyes-fuzz/fuzz.sl", options, diag, &tree))
         reyes::compileShaderSource(source, "/nonexistent-reyes-fuzz/fuzz.sl", options, diag);
