@@ -77,3 +77,20 @@ TEST_CASE("warnings once per key, from any thread, to the installed diagnostics"
     CHECK(out.str().find("wood.sl:12:5: warning: texture \"oak.tx\" not found; black") !=
           std::string::npos);
 }
+
+TEST_CASE("a collecting Diagnostics keeps what it is told and prints nothing", "[util]") {
+    Diagnostics diag{Collect{3}};
+    auto file = std::make_shared<const std::string>("t.sl");
+    diag.error(SourceLoc{file, 2, 7}, "expected ';'");
+    diag.warning(SourceLoc{file, 3, 1}, "unused variable 'x'");
+    for (int i = 0; i < 4; ++i) diag.error(SourceLoc{file, 10 + i, 1}, "again");
+    CHECK(diag.errorCount() == 5);
+    CHECK(diag.warningCount() == 1);
+    REQUIRE(diag.kept().size() == 3);
+    CHECK(diag.kept()[0].code == ErrorCode::Syntax);
+    CHECK(diag.lines()[0] == "t.sl:2:7: error: expected ';'");
+    CHECK(diag.lines()[1] == "t.sl:3:1: warning: unused variable 'x'");
+    CHECK(diag.text() ==
+          "t.sl:2:7: error: expected ';'\nt.sl:3:1: warning: unused variable 'x'\n"
+          "t.sl:10:1: error: again\n3 more not shown\n");
+}
