@@ -32,6 +32,7 @@ add_library(reyes_core
     primitive_binding.cpp
     render_stats.cpp
     geometry/blobby.cpp
+    geometry/blobby_field.cpp
     geometry/curves.cpp
     geometry/patches.cpp
     geometry/polygons.cpp
