@@ -5,10 +5,11 @@ add_library(icache
     occlusion.cpp
     octree.cpp
     record.cpp
+    temporal.cpp
 )
 target_include_directories(icache PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(icache PUBLIC util glm::glm PRIVATE ZLIB::ZLIB)
 
 reyes_add_module_tests(NAME icache_tests
-    SOURCES cache_test.cpp hemisphere_test.cpp
+    SOURCES cache_test.cpp hemisphere_test.cpp temporal_test.cpp
     LIBS icache)

@@ -49,6 +49,7 @@ float Cache::contribution(const Record& r, const Vec3& p, const Vec3& n, const R
     const float radius = at.radius * r.R.load(std::memory_order_relaxed);
     if (glm::dot(d, d) >= radius * radius) return 0;
     if (visible && !visible(r)) return 0;
+    if (settings_.temporal.enabled() && !temporallyValid(r, frame_, settings_.temporal)) return 0;
     const float w = weight(settings_.weighting, at.accuracy, r, p, n);
     if (!(w > 0) || inFront(r, p, n, settings_.inFrontTolerance)) return 0;
     return w;
@@ -92,7 +93,12 @@ bool Cache::query(const Vec3& p, const Vec3& n, Interpolated& out, float smoothi
         const Record& r = *c.r;
         const float w = c.w;
         // eq. 2.6 with eq. 2.7
-        sum += w * (settings_.useGradients ? extrapolate(r, p, towards) : r.E);
+        if (settings_.temporal.enabled())
+            sum += w * (settings_.useGradients
+                            ? extrapolateInTime(r, p, towards, frame_)
+                            : glm::max(r.E + r.temporalE * (frame_ - r.time), Color(0.0f)));
+        else
+            sum += w * (settings_.useGradients ? extrapolate(r, p, towards) : r.E);
         for (int ch = 0; ch < 3; ++ch) dominant[ch] += w * r.dominant[ch];
         weights += w;
         ++used;
@@ -121,7 +127,7 @@ bool Cache::covers(const Vec3& p, const Vec3& n, float smoothing,
 }
 
 Record Cache::make(const Vec3& p, const Vec3& n, float pixelSize, const HemisphereSampler& sampler,
-                   uint32_t seed, float time, int samples) const {
+                   uint32_t seed, float time, int samples, const HemisphereSampler* next) const {
     const Frame frame = Frame::around(n);
     const Stratification strata = Stratification::forSamples(samples > 0 ? samples : settings_.samples);
     Scratch<Vec3> directions;
@@ -129,8 +135,39 @@ Record Cache::make(const Vec3& p, const Vec3& n, float pixelSize, const Hemisphe
     Scratch<RadianceSample> radiance;
     radiance->resize(directions->size());
     sampler(p, frame.n, *directions, *radiance);
-    return fromEstimate(p, frame.n, estimate(frame, strata, *directions, *radiance, settings_.tangentCosine),
-                        pixelSize, time);
+    Record r = fromEstimate(
+        p, frame.n, estimate(frame, strata, *directions, *radiance, settings_.tangentCosine),
+        pixelSize, time);
+    if (settings_.temporal.enabled() && next) {
+        // The future estimate E(t + 1) (§6.4): the same directions, traced one frame later.
+        (*next)(p, frame.n, *directions, *radiance);
+        setExtrapolatedGradients(
+            r, estimate(frame, strata, *directions, *radiance, settings_.tangentCosine));
+        if (settings_.temporal.gradients == TemporalGradients::None) {
+            r.temporalE = Color(0.0f);
+            for (int c = 0; c < 3; ++c)
+                r.temporalRotationGradient[c] = r.temporalTranslationGradient[c] = Vec3(0.0f);
+        }
+    }
+    return r;
+}
+
+std::vector<uint32_t> Cache::expiring(float frame) const {
+    std::vector<uint32_t> out;
+    const uint32_t count = uint32_t(size());
+    for (uint32_t id = 0; id < count; ++id) {
+        const Record& r = record(id);
+        if (temporallyValid(r, frame - 1, settings_.temporal) &&
+            !temporallyValid(r, frame, settings_.temporal))
+            out.push_back(id);
+    }
+    return out;
+}
+
+void Cache::interpolateTowards(uint32_t id, const Record& replacement) {
+    std::lock_guard lock(writer_);
+    setInterpolatedGradients(chunks_[id / kChunk].load(std::memory_order_acquire)[id % kChunk],
+                             replacement);
 }
 
 Record Cache::fromEstimate(const Vec3& p, const Vec3& n, const HemisphereEstimate& e, float pixelSize,

@@ -14,6 +14,7 @@
 
 #include "icache/octree.h"
 #include "icache/record.h"
+#include "icache/temporal.h"
 
 namespace icache {
 
@@ -37,6 +38,8 @@ struct Settings {
     /// The largest smoothing factor queries will use (§3.1.3): the octree indexes each record
     /// over its validity radius at that accuracy.
     float maxSmoothing = 2.0f;
+    /// Records reused over the frames of a shot (book chapter 6); off by default.
+    TemporalSettings temporal;
 };
 
 /// Traces the rays of one record: for each direction (world space, unit) the incoming
@@ -114,9 +117,25 @@ class Cache {
     uint32_t create(const Vec3& p, const Vec3& n, float pixelSize, const HemisphereSampler& sampler,
                     uint32_t seed, float time = 0);
     /// Makes a record without storing it (the same steps but the neighbours); `samples` 0
-    /// takes the settings'.
+    /// takes the settings'. With temporal caching on and `next` given (the same rays traced
+    /// in the next frame's world), its tau and extrapolated temporal gradients (eq. 6.2,
+    /// 6.6) come from the same directions one frame later; without, tau is 1 (nothing known
+    /// to change: the record lives its maximum lifespan).
     Record make(const Vec3& p, const Vec3& n, float pixelSize, const HemisphereSampler& sampler,
-                uint32_t seed, float time = 0, int samples = 0) const;
+                uint32_t seed, float time = 0, int samples = 0,
+                const HemisphereSampler* next = nullptr) const;
+
+    /// The frame queries are made for (temporal caching: records born later or expired at
+    /// it, eq. 6.4-6.5, are not used; the others are carried to it along their temporal
+    /// gradients, §6.3). Set between frames, not while queries run.
+    void setFrame(float frame) { frame_ = frame; }
+    float frame() const { return frame_; }
+    /// The records valid at frame - 1 and expired at `frame`: those a shot's record pass
+    /// replaces by a record at the same place (§6.2) or deletes where nothing sees them (§6.5).
+    std::vector<uint32_t> expiring(float frame) const;
+    /// eq. 6.7: record `id`'s interpolated temporal gradients towards `replacement` (made at
+    /// its place in a later frame). Between frames only: queries read these fields unlocked.
+    void interpolateTowards(uint32_t id, const Record& replacement);
     /// A record from a hemisphere estimated elsewhere (GPU plane sampling, book §5.3): R_i
     /// from its distances with the limits of eq. 2.15-2.17, as make() does. `n` unit.
     Record fromEstimate(const Vec3& p, const Vec3& n, const HemisphereEstimate& e, float pixelSize,
@@ -163,6 +182,7 @@ class Cache {
     std::atomic<uint32_t> count_{0};
     Octree octree_;
     std::mutex writer_;
+    float frame_ = 0;
 };
 
 }  // namespace icache

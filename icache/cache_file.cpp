@@ -1,6 +1,7 @@
 // Cache files: every record, so that later renders (other frames, the preview) start from a
 // full cache. Little-endian binary: magic, version, record count, CRC-32 of the records, the
-// writer's scene key (version 3 on; 0: none), then 41 floats per record. Damage anywhere is
+// writer's scene key (version 3 on; 0: none), then 63 floats per record (41 before version
+// 4, which added the temporal ratio and gradients). Damage anywhere is
 // found before a record is used; a file written for another scene is refused.
 #include <cstdio>
 #include <cstring>
@@ -17,8 +18,11 @@ namespace icache {
 namespace {
 
 constexpr char kMagic[8] = {'R', 'Y', 'I', 'C', 'A', 'C', 'H', 'E'};
-constexpr uint32_t kVersion = 3;  // 2: the same without the scene key
-constexpr size_t kFloats = 41;
+constexpr uint32_t kVersion = 4;  // 3: without the temporal fields; 2: without the scene key
+constexpr size_t kFloats = 63;
+size_t floatsOf(uint32_t version) {
+    return version >= 4 ? kFloats : 41;
+}
 
 void pack(const Record& r, float* f) {
     size_t k = 0;
@@ -38,10 +42,14 @@ void pack(const Record& r, float* f) {
     f[k++] = r.Rmin;
     f[k++] = r.Rmax;
     f[k++] = r.time;
+    f[k++] = r.tau;
+    put(r.temporalE);
+    for (int c = 0; c < 3; ++c) put(r.temporalRotationGradient[c]);
+    for (int c = 0; c < 3; ++c) put(r.temporalTranslationGradient[c]);
 }
 
-bool unpack(const float* f, Record& r) {
-    for (size_t k = 0; k < kFloats; ++k)
+bool unpack(const float* f, size_t floats, Record& r) {
+    for (size_t k = 0; k < floats; ++k)
         if (!std::isfinite(f[k])) return false;
     size_t k = 0;
     auto get = [&](Vec3& v) {
@@ -59,6 +67,12 @@ bool unpack(const float* f, Record& r) {
     r.Rmin = f[k++];
     r.Rmax = f[k++];
     r.time = f[k++];
+    if (floats >= kFloats) {
+        r.tau = f[k++];
+        get(r.temporalE);
+        for (int c = 0; c < 3; ++c) get(r.temporalRotationGradient[c]);
+        for (int c = 0; c < 3; ++c) get(r.temporalTranslationGradient[c]);
+    }
     const float len = glm::length(r.N);
     if (!(len > 0) || !(r.R.load() > 0)) return false;
     r.N /= len;
@@ -113,7 +127,8 @@ bool Cache::load(const std::string& path, std::string* error, uint64_t sceneKey)
     uint64_t count = 0;
     if (!in.read(magic, sizeof magic) || std::memcmp(magic, kMagic, sizeof magic) != 0)
         return fail("not an irradiance cache file (bad magic)");
-    if (!in.read(reinterpret_cast<char*>(&version), sizeof version) || (version != kVersion && version != 2))
+    if (!in.read(reinterpret_cast<char*>(&version), sizeof version) || version < 2 ||
+        version > kVersion)
         return fail("unsupported cache file version " + std::to_string(version));
     uint32_t crc = 0;
     uint64_t fileKey = 0;
@@ -126,21 +141,22 @@ bool Cache::load(const std::string& path, std::string* error, uint64_t sceneKey)
     if (sceneKey != 0 && fileKey != 0 && fileKey != sceneKey)
         return fail("written for a different scene (its world holds other geometry, lights or shaders)");
     // The file must hold what its header says, before anything is allocated for it.
+    const size_t floats = floatsOf(version);
     const auto start = in.tellg();
     in.seekg(0, std::ios::end);
     const auto bytes = uint64_t(in.tellg() - start);
     in.seekg(start);
-    if (count > bytes / (kFloats * sizeof(float)) || bytes != count * kFloats * sizeof(float))
+    if (count > bytes / (floats * sizeof(float)) || bytes != count * floats * sizeof(float))
         return fail("the header says " + std::to_string(count) + " records, the file holds " +
-                    std::to_string(bytes / (kFloats * sizeof(float))));
-    std::vector<float> all(static_cast<size_t>(count) * kFloats);
+                    std::to_string(bytes / (floats * sizeof(float))));
+    std::vector<float> all(static_cast<size_t>(count) * floats);
     if (!in.read(reinterpret_cast<char*>(all.data()), std::streamsize(all.size() * sizeof(float))))
         return fail("truncated");
     if (uint32_t(crc32(0L, reinterpret_cast<const Bytef*>(all.data()), uInt(all.size() * sizeof(float)))) != crc)
         return fail("the records do not match their checksum (the file is damaged)");
     std::vector<Record> records(static_cast<size_t>(count));
     for (uint64_t i = 0; i < count; ++i)
-        if (!unpack(&all[size_t(i) * kFloats], records[size_t(i)]))
+        if (!unpack(&all[size_t(i) * floats], floats, records[size_t(i)]))
             return fail("record " + std::to_string(i) + " is not valid");
     // Only a whole, valid file adds anything.
     std::lock_guard lock(writer_);

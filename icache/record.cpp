@@ -20,6 +20,12 @@ Record& Record::operator=(const Record& o) {
     Rmax = o.Rmax;
     time = o.time;
     owner = o.owner;
+    tau = o.tau;
+    temporalE = o.temporalE;
+    for (int c = 0; c < 3; ++c) {
+        temporalRotationGradient[c] = o.temporalRotationGradient[c];
+        temporalTranslationGradient[c] = o.temporalTranslationGradient[c];
+    }
     return *this;
 }
 

@@ -28,8 +28,14 @@ struct Record {
     float Rmin = 0, Rmax = 0;         ///< spacing limits (eq. 2.15), world units
     /// per colour channel (§4.2.4.2)
     Vec3 dominant[3] = {Vec3(0.0f), Vec3(0.0f), Vec3(0.0f)};
-    float time = 0;                   ///< when it was made (frame time; temporal caching)
+    float time = 0;                   ///< the frame it was made in (temporal caching)
     uint32_t owner = 0;               ///< the renderer's tag (which pass and tile made it)
+    /// Temporal caching (icache/temporal.h): tau = E(t_i + 1) / E(t_i) (eq. 6.2; 1: no change
+    /// known), and the temporal gradients of E and of both gradients, per frame (eq. 6.6-6.7).
+    float tau = 1;
+    Color temporalE{0.0f};
+    Vec3 temporalRotationGradient[3] = {Vec3(0.0f), Vec3(0.0f), Vec3(0.0f)};
+    Vec3 temporalTranslationGradient[3] = {Vec3(0.0f), Vec3(0.0f), Vec3(0.0f)};
 
     Record() = default;
     Record(const Record& o) { *this = o; }
