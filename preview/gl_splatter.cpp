@@ -272,18 +272,18 @@ bool softwareRenderer(const std::string& name) {
 
 std::unique_ptr<Splatter> makeSplatter(SplatterChoice choice) {
     if (choice == SplatterChoice::Cpu) return makeCpuSplatter();
-    static bool said = false;
     std::string why;
     if (auto gl = makeGlSplatter(&why)) {
         // A software rasteriser runs the same fragments several times slower than the CPU
         // splatter's loops (docs/preview.md): automatic choice takes the CPU then.
         if (choice == SplatterChoice::OpenGL || !softwareRenderer(gl->name())) return gl;
-        if (!said) std::fprintf(stderr, "preview: OpenGL is software here (%s): splatting on the CPU\n",
-                                gl->name().c_str());
-    } else if (!said) {
-        std::fprintf(stderr, "preview: no OpenGL context (%s): splatting on the CPU\n", why.c_str());
+        reyes::runtimeWarningOnce(
+            "preview splatter", reyes::SourceLoc{},
+            "preview: OpenGL is software here (" + gl->name() + "): splatting on the CPU");
+    } else {
+        reyes::runtimeWarningOnce("preview splatter", reyes::SourceLoc{},
+                                  "preview: no OpenGL context (" + why + "): splatting on the CPU");
     }
-    said = true;
     return makeCpuSplatter();
 }
 

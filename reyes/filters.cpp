@@ -2,11 +2,11 @@
 
 #include <cmath>
 
+#include "util/constants.h"
+
 namespace reyes {
 
 namespace {
-
-constexpr float kPiF = 3.14159265358979f;
 
 // 1D and radial kernels on a support of half-width `h`; x is the offset.
 float catmullRom(float r) {
@@ -36,13 +36,13 @@ float blackmanHarris(float x, float width) {
     float t = (x / width) + 0.5f;
     if (t < 0 || t > 1) return 0;
     const float a0 = 0.35875f, a1 = 0.48829f, a2 = 0.14128f, a3 = 0.01168f;
-    return a0 - a1 * std::cos(2 * kPiF * t) + a2 * std::cos(4 * kPiF * t) -
-           a3 * std::cos(6 * kPiF * t);
+    return a0 - a1 * std::cos(2 * kPi * t) + a2 * std::cos(4 * kPi * t) -
+           a3 * std::cos(6 * kPi * t);
 }
 
 float sinc(float x) {
     if (x == 0) return 1;
-    x *= kPiF;
+    x *= kPi;
     return std::sin(x) / x;
 }
 

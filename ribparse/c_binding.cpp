@@ -52,14 +52,9 @@ const char* nextHandle(const char* kind) {
 // The scope calls deliver to; null (reported once per thread) outside a plug-in's Subdivide.
 CallScope* scope(const char* request) {
     if (tlScope) return tlScope;
-    static thread_local bool warned = false;
-    if (!warned) {
-        warned = true;
-        std::fprintf(stderr,
-                     "reyes: warning: Ri%s called outside a procedural's Subdivide; Ri calls "
-                     "there are ignored\n",
-                     request);
-    }
+    runtimeWarningOnce(SourceLoc{}, std::string("Ri") + request +
+                                        " called outside a procedural's Subdivide; Ri calls "
+                                        "there are ignored");
     return nullptr;
 }
 
