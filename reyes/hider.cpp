@@ -257,6 +257,13 @@ void SampleBuffer::start(int x0, int y0, int x1, int y1) {
     sy0_ = y0 - margin_;
     sx1_ = x1 + margin_;
     sy1_ = y1 + margin_;
+    // The samples are placed when the first grid comes: a bucket nothing reaches (an empty
+    // sky) costs nothing but its empty pixels.
+    placed_ = false;
+}
+
+void SampleBuffer::place() {
+    placed_ = true;
     // Buffers keep their capacity from bucket to bucket (no page faults per bucket).
     size_t pixels = size_t(sx1_ - sx0_) * size_t(sy1_ - sy0_);
     samples_.assign(pixels * size_t(spp_), Sample{});
@@ -450,7 +457,7 @@ bool SampleBuffer::hiddenBehind(int px0, int py0, int px1, int py1, float zmin) 
 }
 
 bool SampleBuffer::hidden(const Box2& box, float zmin) const {
-    if (box.empty() || !(box.min.x >= float(sx0_)) || !(box.max.x < float(sx1_)) ||
+    if (!placed_ || box.empty() || !(box.min.x >= float(sx0_)) || !(box.max.x < float(sx1_)) ||
         !(box.min.y >= float(sy0_)) || !(box.max.y < float(sy1_)))
         return false;
     return hiddenBehind(int(std::floor(box.min.x)), int(std::floor(box.min.y)),
@@ -458,6 +465,7 @@ bool SampleBuffer::hidden(const Box2& box, float zmin) const {
 }
 
 void SampleBuffer::sample(const ShadedGrid& g, HiderStats& stats) {
+    if (!placed_) place();
     const int nx = g.nu + 1;
     const size_t nverts = g.count();
     const size_t T = g.times.size();

@@ -73,6 +73,7 @@ class SampleBuffer {
     /// The farthest nearest-opaque depth over pixel (px, py)'s samples: infinite while one of
     /// them sees no opaque surface. The pixel must lie in the sampled region.
     float pixelOpaqueDepth(int px, int py) const {
+        if (!placed_) return kInfinity;  // nothing sampled yet
         return pixelMaxZ_[size_t(py - sy0_) * size_t(sx1_ - sx0_) + size_t(px - sx0_)];
     }
     /// The frame's CSG solids (RISpec 3.2 §5.8): grids with ShadedGrid::csg set are the
@@ -87,6 +88,10 @@ class SampleBuffer {
     void resolve(const PixelFilter& filter, DepthFilter depth, std::vector<float>& out) const;
 
   private:
+    /// Places the started bucket's samples (positions, times, lens positions) and empties
+    /// what they saw: start() leaves it to the first grid.
+    void place();
+    bool placed_ = false;
     struct Layer {
         float z;
         Vec3 C, O;

@@ -107,6 +107,16 @@ void SampleBuffer::resolve(const PixelFilter& filter, DepthFilter depth,
                            std::vector<float>& out) const {
     const int width = sx1_ - sx0_, height = sy1_ - sy0_;
     const int stride = 5 + aovSize_;
+    // A bucket nothing reached (most of an empty sky): every composite is 0, so every pixel is
+    // 0 with no depth; skip the filter's sums (a third of an empty 1080p frame's time).
+    bool reached = placed_ && csg_ != nullptr;
+    for (size_t s = 0; placed_ && s < samples_.size() && !reached; ++s)
+        reached = info_[s].hit || firstLayer_[s] != kNoLayer;
+    if (!reached) {
+        out.assign(size_t(x1_ - x0_) * size_t(y1_ - y0_) * size_t(stride), 0.0f);
+        for (size_t p = 4; p < out.size(); p += size_t(stride)) out[p] = FLT_MAX;
+        return;
+    }
     // Composite every sample once.
     std::vector<float>& value = resolveValues_;
     value.resize(samples_.size() * size_t(4 + aovSize_));
