@@ -10,6 +10,7 @@
 #include <ImfOutputFile.h>
 #include <ImfStandardAttributes.h>
 #include <ImfStringAttribute.h>
+#include <ImfThreading.h>
 #include <OpenColorIO/OpenColorIO.h>
 #include <png.h>
 #include <tiffio.h>
@@ -22,6 +23,7 @@
 #include <filesystem>
 #include <fstream>
 #include <mutex>
+#include <thread>
 
 #include "reyes/ocio_config.h"  // kShippedOcioConfig, generated from ocio_config.ocio
 #include "util/hash.h"
@@ -89,6 +91,18 @@ bool ensureFolder(const std::string& path, std::string& error) {
         return false;
     }
     return true;
+}
+
+// OpenEXR's thread pool, sized once for the encoders' threads.
+int encoderThreads(int wanted) {
+    const int threads =
+        wanted > 0 ? wanted : int(std::max(1u, std::thread::hardware_concurrency()));
+    if (threads < 2) return 0;
+    static std::once_flag sized;
+    std::call_once(sized, [] {
+        Imf::setGlobalThreadCount(int(std::max(1u, std::thread::hardware_concurrency())));
+    });
+    return threads;
 }
 
 // The output's values in [crop] as floats, channel-interleaved, exposure applied to colour.
@@ -185,7 +199,9 @@ bool writeExr(const OutputPlan& plan, const FrameBuffer& fb, const RenderOptions
     }
     AtomicFile file(d.name);
     try {
-        Imf::OutputFile out(file.temp.c_str(), header);
+        // Compression in OpenEXR's own threads (line blocks written in order: the same file).
+        const int threads = encoderThreads(meta.threads);
+        Imf::OutputFile out(file.temp.c_str(), header, threads);
         out.setFrameBuffer(frame);
         out.writePixels(y1 - y0);
     } catch (const std::exception& e) {
@@ -221,7 +237,6 @@ bool writeTiff(const OutputPlan& plan, const FrameBuffer& fb, const RenderOption
         }
     }
     int bits = q.one == 0 ? 32 : q.one > 255 ? 16 : 8;
-    std::vector<float> values = gather(plan, fb, o, 0, fb.width(), 0, fb.height());
     size_t nc = plan.names.size();
     AtomicFile file(plan.display.name);
     TIFF* tif = TIFFOpen(file.temp.c_str(), "w");
@@ -242,26 +257,34 @@ bool writeTiff(const OutputPlan& plan, const FrameBuffer& fb, const RenderOption
         uint16_t extra = EXTRASAMPLE_ASSOCALPHA;
         TIFFSetField(tif, TIFFTAG_EXTRASAMPLES, 1, &extra);
     }
-    size_t bytesPer = size_t(bits / 8);
-    std::vector<unsigned char> row(size_t(fb.width()) * nc * bytesPer);
-    bool ok = true;
-    for (int y = 0; y < fb.height() && ok; ++y) {
+    // The rows quantized in parallel (each from its own gathered floats: no float copy of
+    // the whole image), then written in order.
+    const size_t bytesPer = size_t(bits / 8), rowBytes = size_t(fb.width()) * nc * bytesPer;
+    std::vector<unsigned char> image(rowBytes * size_t(fb.height()));
+    parallel::forEach(0, size_t(fb.height()), [&](size_t yy) {
+        const int y = int(yy);
+        const std::vector<float> values = gather(plan, fb, o, 0, fb.width(), y, y + 1);
+        unsigned char* row = &image[yy * rowBytes];
         for (int x = 0; x < fb.width(); ++x) {
             for (size_t c = 0; c < nc; ++c) {
-                size_t i = (size_t(y) * size_t(fb.width()) + size_t(x)) * nc + c;
+                size_t i = size_t(x) * nc + c;
                 size_t o2 = (size_t(x) * nc + c) * bytesPer;
                 float v = plan.isColor[c] || plan.names[c] == "A" || own || bits != 32
                               ? quantize(values[i], q, ditherNoise(x, y, int(c)))
                               : values[i];
-                if (bits == 8) row[o2] = (unsigned char)std::clamp(v, 0.0f, 255.0f);
+                if (bits == 8)
+                    row[o2] = (unsigned char)std::clamp(v, 0.0f, 255.0f);
                 else if (bits == 16) {
                     uint16_t s = uint16_t(std::clamp(v, 0.0f, 65535.0f));
                     std::memcpy(&row[o2], &s, 2);
-                } else std::memcpy(&row[o2], &v, 4);
+                } else
+                    std::memcpy(&row[o2], &v, 4);
             }
         }
-        ok = TIFFWriteScanline(tif, row.data(), uint32_t(y), 0) >= 0;
-    }
+    });
+    bool ok = true;
+    for (int y = 0; y < fb.height() && ok; ++y)
+        ok = TIFFWriteScanline(tif, &image[size_t(y) * rowBytes], uint32_t(y), 0) >= 0;
     TIFFClose(tif);
     (void)meta;
     if (!ok) {

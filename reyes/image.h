@@ -40,6 +40,7 @@ struct ImageMetadata {
     Mat4 worldToNDC{1.0f};
     double renderSeconds = 0;
     int cropX0 = 0, cropX1 = 0, cropY0 = 0, cropY1 = 0;  ///< the pixels rendered
+    int threads = 0;  ///< threads an encoder may use (OpenEXR's compression); 0: every core
 };
 
 /// One output file: which frame-buffer channels it takes and what it calls them.

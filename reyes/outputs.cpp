@@ -218,6 +218,7 @@ void FrameRenderer::writeOutputs(double renderSeconds) {
     meta.cropX1 = camera_.cropX1;
     meta.cropY0 = camera_.cropY0;
     meta.cropY1 = camera_.cropY1;
+    meta.threads = settings_.threads;
     // The displays at once (each file its own), their errors said in their order.
     std::vector<std::string> why(outputs_.size());
     std::vector<uint8_t> ok(outputs_.size(), 0);
