@@ -1,6 +1,9 @@
 // icache: looks into irradiance cache files (Option "icache" "string file").
 //
-//   icache info FILE                       records, bounds, distances, irradiance
+//   icache info FILE [--temporalaccuracy a] [--maxlifespan n]
+//                                          records, bounds, distances, irradiance; the frames
+//                                          records were born in, their temporal ratios, and
+//                                          with a^t their lifespans (book chapter 6)
 //   icache dump FILE [--ply]               records as CSV (or PLY points, to look at them)
 //   icache query FILE x y z nx ny nz [--accuracy a] [--weighting ward|tabellion]
 //                                          the interpolated irradiance there
@@ -9,6 +12,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
+#include <map>
 #include <string>
 #include <vector>
 
@@ -17,10 +21,11 @@
 namespace {
 
 int usage() {
-    std::fprintf(stderr,
-                 "usage: icache info FILE\n"
-                 "       icache dump FILE [--ply]\n"
-                 "       icache query FILE x y z nx ny nz [--accuracy a] [--weighting ward|tabellion]\n");
+    std::fprintf(
+        stderr,
+        "usage: icache info FILE [--temporalaccuracy a] [--maxlifespan n]\n"
+        "       icache dump FILE [--ply]\n"
+        "       icache query FILE x y z nx ny nz [--accuracy a] [--weighting ward|tabellion]\n");
     return 2;
 }
 
@@ -28,6 +33,40 @@ bool number(const char* s, float& out) {
     char* end = nullptr;
     out = std::strtof(s, &end);
     return end && *end == 0 && end != s;
+}
+
+// The frames the records were born in, their temporal ratios (eq. 6.2) and, for a temporal
+// accuracy, their lifespans (eq. 6.4-6.5).
+void printTemporal(const icache::Cache& cache, const icache::TemporalSettings& temporal) {
+    const size_t n = cache.size();
+    std::map<float, size_t> born;
+    std::vector<float> tau;
+    std::vector<int> lives;
+    for (uint32_t i = 0; i < n; ++i) {
+        const icache::Record& r = cache.record(i);
+        ++born[r.time];
+        tau.push_back(r.tau);
+        if (temporal.enabled()) lives.push_back(icache::lifespan(r, temporal));
+    }
+    std::printf("born in frames %g - %g:", born.begin()->first, born.rbegin()->first);
+    size_t shown = 0;
+    for (const auto& [frame, count] : born) {
+        if (++shown > 12) {
+            std::printf(" ... (%zu frames)", born.size());
+            break;
+        }
+        std::printf(" %g: %zu", frame, count);
+    }
+    std::printf("\n");
+    std::sort(tau.begin(), tau.end());
+    std::printf("temporal ratio tau: min %g, median %g, max %g\n", tau.front(), tau[n / 2],
+                tau.back());
+    if (!lives.empty()) {
+        std::sort(lives.begin(), lives.end());
+        std::printf("lifespans at a^t %g, delta t_max %d: min %d, median %d, max %d frames\n",
+                    temporal.accuracy, temporal.maxLifespan, lives.front(), lives[n / 2],
+                    lives.back());
+    }
 }
 
 }  // namespace
@@ -38,17 +77,23 @@ int main(int argc, char** argv) {
     icache::Settings settings;
     std::vector<float> coords;
     bool ply = false;
+    icache::TemporalSettings temporal;
     for (int i = 3; i < argc; ++i) {
         const std::string a = argv[i];
+        float v;
         if (a == "--ply") ply = true;
-        else if (a == "--accuracy" && i + 1 < argc) {
+        else if (a == "--temporalaccuracy" && i + 1 < argc) {
+            if (!number(argv[++i], temporal.accuracy) || !(temporal.accuracy > 0)) return usage();
+        } else if (a == "--maxlifespan" && i + 1 < argc) {
+            if (!number(argv[++i], v) || !(v >= 1)) return usage();
+            temporal.maxLifespan = int(v);
+        } else if (a == "--accuracy" && i + 1 < argc) {
             if (!number(argv[++i], settings.accuracy) || !(settings.accuracy > 0)) return usage();
         } else if (a == "--weighting" && i + 1 < argc) {
             std::string w = argv[++i];
             if (w == "tabellion") settings.weighting = icache::Weighting::Tabellion;
             else if (w != "ward") return usage();
         } else {
-            float v;
             if (!number(argv[i], v)) return usage();
             coords.push_back(v);
         }
@@ -81,6 +126,7 @@ int main(int argc, char** argv) {
             std::printf("mean irradiance: %g %g %g\n", mean.x, mean.y, mean.z);
             std::printf("octree: %zu nodes, %zu references\n", cache.octree().nodeCount(),
                         cache.octree().referenceCount());
+            printTemporal(cache, temporal);
         }
         return 0;
     }
@@ -92,7 +138,7 @@ int main(int argc, char** argv) {
                         "end_header\n",
                         n);
         } else {
-            std::printf("x,y,z,nx,ny,nz,E_r,E_g,E_b,R,R_original,R_min,R_max\n");
+            std::printf("x,y,z,nx,ny,nz,E_r,E_g,E_b,R,R_original,R_min,R_max,frame,tau\n");
         }
         for (uint32_t i = 0; i < n; ++i) {
             const icache::Record& r = cache.record(i);
@@ -100,9 +146,9 @@ int main(int argc, char** argv) {
                 std::printf("%g %g %g %g %g %g %g %g %g %g\n", r.P.x, r.P.y, r.P.z, r.N.x, r.N.y, r.N.z,
                             r.E.x, r.E.y, r.E.z, r.R.load());
             else
-                std::printf("%g,%g,%g,%g,%g,%g,%g,%g,%g,%g,%g,%g,%g\n", r.P.x, r.P.y, r.P.z, r.N.x,
-                            r.N.y, r.N.z, r.E.x, r.E.y, r.E.z, r.R.load(), r.Roriginal.load(), r.Rmin,
-                            r.Rmax);
+                std::printf("%g,%g,%g,%g,%g,%g,%g,%g,%g,%g,%g,%g,%g,%g,%g\n", r.P.x, r.P.y, r.P.z,
+                            r.N.x, r.N.y, r.N.z, r.E.x, r.E.y, r.E.z, r.R.load(),
+                            r.Roriginal.load(), r.Rmin, r.Rmax, r.time, r.tau);
         }
         return 0;
     }

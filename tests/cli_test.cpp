@@ -4,6 +4,7 @@
 #include <fstream>
 #include <regex>
 
+#include "icache/cache.h"
 #include "tests/support/run_program.h"
 #include "tests/support/temp_dir.h"
 
@@ -298,4 +299,37 @@ TEST_CASE("option --preview writes a splatted preview beside the final render's 
         CHECK(bad.status == 2);
     }
     fs::remove_all(dir);
+}
+
+TEST_CASE("icache info shows the frames records were born in and their lifespans",
+          "[cli][icache][temporal]") {
+    // Three records: two born in frame 0 (one static, tau 1; one whose light grows 2% a
+    // frame), one in frame 3 that changes by 10% (eq. 6.4 at a^t 0.05: 20, 3 and 1 frames).
+    icache::Cache cache;
+    const float taus[3] = {1.0f, 1.02f, 1.1f}, frames[3] = {0, 0, 3};
+    for (int i = 0; i < 3; ++i) {
+        icache::Record r;
+        r.P = icache::Vec3(float(i), 0, 0);
+        r.E = icache::Color(0.5f);
+        r.R = 1.0f;
+        r.Roriginal = 1.0f;
+        r.Rmax = 1.0f;
+        r.time = frames[i];
+        r.tau = taus[i];
+        cache.insert(r);
+    }
+    const std::string file = tempPath("temporal.cache");
+    REQUIRE(cache.save(file));
+    const std::string tool = std::string(REYES_BINARY_DIR) + "/bin/icache";
+    ProgramResult plain = runProgram({tool, "info", file});
+    ProgramResult timed = runProgram({tool, "info", file, "--temporalaccuracy", "0.05"});
+    fs::remove(file);
+    INFO(plain.out << plain.err << timed.out << timed.err);
+    REQUIRE(plain.status == 0);
+    CHECK(plain.out.find("born in frames 0 - 3: 0: 2 3: 1") != std::string::npos);
+    CHECK(plain.out.find("temporal ratio tau: min 1, median 1.02, max 1.1") != std::string::npos);
+    CHECK(plain.out.find("lifespans") == std::string::npos);
+    REQUIRE(timed.status == 0);
+    CHECK(timed.out.find("lifespans at a^t 0.05, delta t_max 20: min 1, median 3, max 20 frames") !=
+          std::string::npos);
 }
