@@ -2,6 +2,11 @@
 // quote: RMS of the RGB difference relative to the reference's mean, after averaging
 // `--block` x `--block` pixel blocks (a converged reference's noise averages out first).
 //   exrdiff [--block N] [--map OUT.pgm] IMAGE.exr REFERENCE.exr
+//   exrdiff --flicker [--block N] I_1.exr .. I_n.exr -- R_1.exr .. R_n.exr
+// --flicker measures the temporal noise of a sequence against a reference sequence (the
+// temporal caching issue's metric): F = the mean over frames t = 2..n and N x N blocks (8 by
+// default) of |(I_t - I_t-1) - (R_t - R_t-1)|, of the blocks' mean of R, G and B, divided by
+// the reference's mean. A steady error does not count; a change the reference has does not.
 // --map writes where they differ: grey 128 where they agree, brighter where IMAGE is brighter,
 // darker where it is darker, full scale at 50% of the reference's mean. A reference rendered
 // with a CropWindow is compared with the part of IMAGE its data window covers.
@@ -43,15 +48,86 @@ bool readRgb(const char* path, int& w, int& h, std::vector<double>& rgb, Imath::
     }
 }
 
+// The mean of R, G and B over each block x block block of an image, row by row.
+std::vector<double> blockMeans(const std::vector<double>& rgb, int w, int h, int block) {
+    std::vector<double> out;
+    for (int by = 0; by + block <= h; by += block)
+        for (int bx = 0; bx + block <= w; bx += block) {
+            double sum = 0;
+            for (int y = by; y < by + block; ++y)
+                for (int x = bx; x < bx + block; ++x)
+                    for (int c = 0; c < 3; ++c)
+                        sum += rgb[(size_t(y) * size_t(w) + size_t(x)) * 3 + size_t(c)];
+            out.push_back(sum / (3.0 * block * block));
+        }
+    return out;
+}
+
+int flicker(const std::vector<const char*>& images, const std::vector<const char*>& references,
+            int block) {
+    if (images.size() != references.size() || images.size() < 2) {
+        std::fprintf(stderr,
+                     "exrdiff: --flicker wants as many images as references, at least 2 "
+                     "of each, the references after --\n");
+        return 2;
+    }
+    std::vector<std::vector<double>> I, R;
+    int w0 = -1, h0 = -1;
+    for (size_t k = 0; k < images.size(); ++k)
+        for (const char* path : {images[k], references[k]}) {
+            int w, h;
+            std::vector<double> rgb;
+            Imath::Box2i window;
+            if (!readRgb(path, w, h, rgb, window)) return 1;
+            if (w0 < 0) {
+                w0 = w;
+                h0 = h;
+            } else if (w != w0 || h != h0) {
+                std::fprintf(stderr, "exrdiff: %s is %dx%d, the first image %dx%d\n", path, w, h,
+                             w0, h0);
+                return 1;
+            }
+            (path == images[k] ? I : R).push_back(blockMeans(rgb, w, h, block));
+        }
+    double level = 0, sum = 0;
+    size_t count = 0;
+    for (const auto& r : R)
+        for (double v : r) level += v;
+    level /= double(R.size() * R[0].size());
+    if (R[0].empty() || !(level > 0)) {
+        std::fprintf(stderr, "exrdiff: the references are black (or smaller than a block)\n");
+        return 1;
+    }
+    for (size_t t = 1; t < I.size(); ++t)
+        for (size_t b = 0; b < I[t].size(); ++b) {
+            sum += std::fabs((I[t][b] - I[t - 1][b]) - (R[t][b] - R[t - 1][b]));
+            ++count;
+        }
+    const double F = sum / double(count) / level;
+    std::printf(
+        "flicker F %.5f over %zu frame pairs and %zu blocks of %dx%d; reference mean %.5f\n", F,
+        I.size() - 1, I[0].size(), block, block, level);
+    return 0;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
     int block = 1;
+    bool blockGiven = false, flickerMode = false;
     const char* map = nullptr;
-    std::vector<const char*> files;
+    std::vector<const char*> files, references;
+    bool afterSeparator = false;
     for (int i = 1; i < argc; ++i) {
-        if (!std::strcmp(argv[i], "--block") && i + 1 < argc) {
+        if (afterSeparator) {
+            references.push_back(argv[i]);
+        } else if (!std::strcmp(argv[i], "--")) {
+            afterSeparator = true;
+        } else if (!std::strcmp(argv[i], "--flicker")) {
+            flickerMode = true;
+        } else if (!std::strcmp(argv[i], "--block") && i + 1 < argc) {
             block = std::atoi(argv[++i]);
+            blockGiven = true;
         } else if (!std::strcmp(argv[i], "--map") && i + 1 < argc) {
             map = argv[++i];
         } else if (argv[i][0] == '-') {
@@ -61,8 +137,15 @@ int main(int argc, char** argv) {
             files.push_back(argv[i]);
         }
     }
-    if (files.size() != 2 || block < 1) {
-        std::fprintf(stderr, "usage: exrdiff [--block N] [--map OUT.pgm] IMAGE.exr REFERENCE.exr\n");
+    if (flickerMode) {
+        if (block < 1) return 2;
+        return flicker(files, references, blockGiven ? block : 8);
+    }
+    if (files.size() != 2 || block < 1 || afterSeparator) {
+        std::fprintf(
+            stderr,
+            "usage: exrdiff [--block N] [--map OUT.pgm] IMAGE.exr REFERENCE.exr\n"
+            "       exrdiff --flicker [--block N] I_1.exr .. I_n.exr -- R_1.exr .. R_n.exr\n");
         return 2;
     }
     int w, h, rw, rh;

@@ -1,9 +1,9 @@
 # Cross-module tests: the command-line contract, and RIB round trips over scenes/ and tests/.
 reyes_add_module_tests(NAME integration_tests
     SOURCES cli_test.cpp realworld_cli_test.cpp roundtrip_test.cpp
-    LIBS ribparse icache)
+    LIBS ribparse icache OpenEXR::OpenEXR)
 target_include_directories(integration_tests PRIVATE ${PROJECT_SOURCE_DIR})
-add_dependencies(integration_tests reyes obj2rib icache_tool)
+add_dependencies(integration_tests reyes obj2rib icache_tool exrdiff)
 
 # Image tests: scenes rendered in memory and compared with analytic answers.
 reyes_add_module_tests(NAME render_tests

@@ -5,6 +5,7 @@
 #include <regex>
 
 #include "icache/cache.h"
+#include "tests/support/image_metrics.h"
 #include "tests/support/run_program.h"
 #include "tests/support/temp_dir.h"
 
@@ -332,4 +333,47 @@ TEST_CASE("icache info shows the frames records were born in and their lifespans
     REQUIRE(timed.status == 0);
     CHECK(timed.out.find("lifespans at a^t 0.05, delta t_max 20: min 1, median 3, max 20 frames") !=
           std::string::npos);
+}
+
+TEST_CASE("exrdiff --flicker: frame-to-frame changes the reference does not have",
+          "[cli][exrdiff][temporal]") {
+    // References 0.5, 0.5, 0.5; images 0.5, 0.55, 0.5: both frame pairs change by 0.05 where
+    // the reference is still, so F = 0.05 / 0.5 = 0.1. An image steadily 0.02 off the
+    // reference does not flicker (F = 0), and a change the reference makes too is no flicker.
+    auto write = [](const std::string& path, float v) {
+        reyes::test::Rgb image{16, 16, std::vector<float>(16 * 16 * 3, v)};
+        reyes::test::writeRgb(path, image);
+    };
+    std::vector<std::string> I, R, S, M;
+    const float images[3] = {0.5f, 0.55f, 0.5f}, moving[3] = {0.25f, 0.5f, 0.75f};
+    for (int t = 0; t < 3; ++t) {
+        I.push_back(tempPath("I" + std::to_string(t) + ".exr"));
+        R.push_back(tempPath("R" + std::to_string(t) + ".exr"));
+        S.push_back(tempPath("S" + std::to_string(t) + ".exr"));
+        M.push_back(tempPath("M" + std::to_string(t) + ".exr"));
+        write(I.back(), images[t]);
+        write(R.back(), 0.5f);
+        write(S.back(), 0.52f);
+        write(M.back(), moving[t]);
+    }
+    const std::string tool = std::string(REYES_BINARY_DIR) + "/bin/exrdiff";
+    auto run = [&](const std::vector<std::string>& a, const std::vector<std::string>& b) {
+        std::vector<std::string> args{tool, "--flicker"};
+        args.insert(args.end(), a.begin(), a.end());
+        args.push_back("--");
+        args.insert(args.end(), b.begin(), b.end());
+        return runProgram(args);
+    };
+    ProgramResult flickers = run(I, R), steady = run(S, R), follows = run(M, M),
+                  wrong = run({I[0]}, {R[0]});
+    for (const auto& v : {I, R, S, M})
+        for (const std::string& f : v) fs::remove(f);
+    INFO(flickers.out << flickers.err << steady.out << follows.out);
+    REQUIRE(flickers.status == 0);
+    // (Half floats: 0.55 is stored as 0.5498.)
+    CHECK(flickers.out.find("flicker F 0.09") != std::string::npos);
+    CHECK(flickers.out.find("over 2 frame pairs and 4 blocks of 8x8") != std::string::npos);
+    CHECK(steady.out.find("flicker F 0.00000") != std::string::npos);
+    CHECK(follows.out.find("flicker F 0.00000") != std::string::npos);
+    CHECK(wrong.status == 2);
 }
