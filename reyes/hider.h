@@ -138,6 +138,7 @@ class SampleBuffer {
     mutable std::vector<float> sampleWeights_;  // resolve(): one pixel's samples' weights
     mutable std::vector<Layer> compositeLayers_;
     mutable std::vector<float> resolveValues_, weightX_, weightY_;
+    mutable std::vector<uint8_t> reachedPixels_;  // resolve(): per sample-region pixel
     bool trackSecond_ = false;
     std::vector<Sample> samples_;   // per pixel of the sample region, spp each
     std::vector<SampleInfo> info_;  // the same order

@@ -121,10 +121,15 @@ void SampleBuffer::resolve(const PixelFilter& filter, DepthFilter depth,
     std::vector<float>& value = resolveValues_;
     value.resize(samples_.size() * size_t(4 + aovSize_));
     if (csg_) csgDepth_.assign(samples_.size(), kInfinity);
+    // Which sample-region pixels something reached: a pixel none of whose neighbours was
+    // reached filters to 0 with no depth, and is left at that.
+    std::vector<uint8_t>& reachedPixel = reachedPixels_;
+    reachedPixel.assign(size_t(width) * size_t(height), 0);
     for (size_t s = 0; s < samples_.size(); ++s) {
         float* v = &value[s * size_t(4 + aovSize_)];
         Vec3 C;
         float a;
+        if (info_[s].hit || firstLayer_[s] != kNoLayer) reachedPixel[s / size_t(spp_)] = 1;
         composite(s, C, a, v + 4);
         v[0] = C.x;
         v[1] = C.y;
@@ -163,8 +168,21 @@ void SampleBuffer::resolve(const PixelFilter& filter, DepthFilter depth,
     const int aovs = aovSize_;
     double* accAov = acc.data();
     sampleWeights_.resize(size_t(spp_));
+    auto neighboursReached = [&](int x, int y) {
+        for (int qy = std::max(sy0_, y - ry); qy <= std::min(sy1_ - 1, y + ry); ++qy)
+            for (int qx = std::max(sx0_, x - rx); qx <= std::min(sx1_ - 1, x + rx); ++qx)
+                if (reachedPixel[size_t(qy - sy0_) * size_t(width) + size_t(qx - sx0_)])
+                    return true;
+        return false;
+    };
     for (int y = y0_; y < y1_; ++y) {
         for (int x = x0_; x < x1_; ++x) {
+            if (!csg_ && !neighboursReached(x, y)) {
+                // Every value around is 0: the sums below would give 0 and no depth.
+                out[(size_t(y - y0_) * size_t(x1_ - x0_) + size_t(x - x0_)) * size_t(stride) + 4] =
+                    FLT_MAX;
+                continue;
+            }
             // Float sums, RGBA as one SSE register with no branch (a zero weight adds
             // nothing), two chains of sums to hide the adds' latency; each pixel's own sums in
             // a fixed order, so images do not depend on threads.
