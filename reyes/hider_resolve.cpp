@@ -107,36 +107,35 @@ void SampleBuffer::resolve(const PixelFilter& filter, DepthFilter depth,
                            std::vector<float>& out) const {
     const int width = sx1_ - sx0_, height = sy1_ - sy0_;
     const int stride = 5 + aovSize_;
-    // A bucket nothing reached (most of an empty sky): every composite is 0, so every pixel is
-    // 0 with no depth; skip the filter's sums (a third of an empty 1080p frame's time).
-    bool reached = placed_ && csg_ != nullptr;
-    for (size_t s = 0; placed_ && s < samples_.size() && !reached; ++s)
-        reached = info_[s].hit || firstLayer_[s] != kNoLayer;
-    if (!reached) {
-        out.assign(size_t(x1_ - x0_) * size_t(y1_ - y0_) * size_t(stride), 0.0f);
-        for (size_t p = 4; p < out.size(); p += size_t(stride)) out[p] = FLT_MAX;
-        return;
-    }
+    // Empty pixels are 0 with no depth. Which sample-region pixels something reached: a pixel
+    // none of whose neighbours was reached filters to that and is left at it, and a bucket
+    // nothing reached (most of an empty sky) skips the filter altogether.
+    out.assign(size_t(x1_ - x0_) * size_t(y1_ - y0_) * size_t(stride), 0.0f);
+    for (size_t p = 4; p < out.size(); p += size_t(stride)) out[p] = FLT_MAX;
+    if (!placed_) return;
+    std::vector<uint8_t>& reachedPixel = reachedPixels_;
+    reachedPixel.assign(size_t(width) * size_t(height), 0);
+    bool reached = csg_ != nullptr;
+    for (size_t s = 0; s < samples_.size(); ++s)
+        if (info_[s].hit || firstLayer_[s] != kNoLayer) {
+            reachedPixel[s / size_t(spp_)] = 1;
+            reached = true;
+        }
+    if (!reached) return;
     // Composite every sample once.
     std::vector<float>& value = resolveValues_;
     value.resize(samples_.size() * size_t(4 + aovSize_));
     if (csg_) csgDepth_.assign(samples_.size(), kInfinity);
-    // Which sample-region pixels something reached: a pixel none of whose neighbours was
-    // reached filters to 0 with no depth, and is left at that.
-    std::vector<uint8_t>& reachedPixel = reachedPixels_;
-    reachedPixel.assign(size_t(width) * size_t(height), 0);
     for (size_t s = 0; s < samples_.size(); ++s) {
         float* v = &value[s * size_t(4 + aovSize_)];
         Vec3 C;
         float a;
-        if (info_[s].hit || firstLayer_[s] != kNoLayer) reachedPixel[s / size_t(spp_)] = 1;
         composite(s, C, a, v + 4);
         v[0] = C.x;
         v[1] = C.y;
         v[2] = C.z;
         v[3] = a;
     }
-    out.assign(size_t(x1_ - x0_) * size_t(y1_ - y0_) * size_t(stride), 0.0f);
     // The pixels whose samples can reach pixel x: those overlapping [x + 0.5 - h, x + 0.5 + h]
     // (a weight is 0 only beyond h), floor(h + 0.5) to each side.
     int rx = std::min(margin_, int(std::floor(0.5f * filter.xwidth() + 0.5f)));
@@ -177,12 +176,8 @@ void SampleBuffer::resolve(const PixelFilter& filter, DepthFilter depth,
     };
     for (int y = y0_; y < y1_; ++y) {
         for (int x = x0_; x < x1_; ++x) {
-            if (!csg_ && !neighboursReached(x, y)) {
-                // Every value around is 0: the sums below would give 0 and no depth.
-                out[(size_t(y - y0_) * size_t(x1_ - x0_) + size_t(x - x0_)) * size_t(stride) + 4] =
-                    FLT_MAX;
-                continue;
-            }
+            // Every value around is 0: the sums below would give the empty pixel.
+            if (!csg_ && !neighboursReached(x, y)) continue;
             // Float sums, RGBA as one SSE register with no branch (a zero weight adds
             // nothing), two chains of sums to hide the adds' latency; each pixel's own sums in
             // a fixed order, so images do not depend on threads.

@@ -21,6 +21,7 @@
 #include "reyes/renderer.h"
 #include "reyes/scene.h"
 #include "ribparse/ribparse.h"
+#include "tests/support/frame_compare.h"
 #include "tests/support/image_metrics.h"
 
 namespace fs = std::filesystem;
@@ -178,14 +179,6 @@ FrameBuffer flipped(const FrameBuffer& in, char axis) {
     return out;
 }
 
-size_t differingValues(const FrameBuffer& a, const FrameBuffer& b) {
-    size_t n = 0;
-    for (int y = 0; y < a.height(); ++y)
-        for (int x = 0; x < a.width(); ++x)
-            for (int ch = 0; ch < a.channels(); ++ch) n += a.pixel(x, y)[ch] != b.pixel(x, y)[ch];
-    return n;
-}
-
 int run(const fs::path& dir, const Case& c, bool writeReference) {
     const std::string name = dir.filename().string();
     test::Rgb reference;
@@ -227,7 +220,7 @@ int run(const fs::path& dir, const Case& c, bool writeReference) {
     for (const Check& k : c.checks) {
         bool holds = false;
         if (k.kind == Check::Identical) {
-            const size_t differ = differingValues(frame, second);
+            const size_t differ = test::differingValues(frame, second);
             holds = differ == 0;
             std::printf("%s: %zu values differ from %s's (identical): %s\n", name.c_str(), differ,
                         c.compareWith.c_str(), holds ? "ok" : "FAILED");

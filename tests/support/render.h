@@ -19,6 +19,7 @@
 #include "reyes/renderer.h"
 #include "reyes/scene.h"
 #include "ribparse/ribparse.h"
+#include "tests/support/frame_compare.h"
 #include "tests/support/temp_dir.h"
 
 namespace reyes::test {
@@ -69,15 +70,6 @@ inline Rendered render(const std::string& rib, int threads = 0, bool writeDispla
         rib, [&](FrameScene& frame, Diagnostics& diag) { renderFrame(frame, diag, settings); },
         out.diagnostics);
     return out;
-}
-
-/// How many values of the colour and alpha channels differ at all between two images.
-inline size_t differingValues(const FrameBuffer& a, const FrameBuffer& b) {
-    size_t n = 0;
-    for (int y = 0; y < a.height(); ++y)
-        for (int x = 0; x < a.width(); ++x)
-            for (int c = 0; c < 4; ++c) n += a.pixel(x, y)[c] != b.pixel(x, y)[c];
-    return n;
 }
 
 /// The sum over pixels of |a - b| in channel c.
