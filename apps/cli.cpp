@@ -61,6 +61,10 @@ const char* usageText() {
            "  --res W H          image resolution (overrides Format; not of shadow passes)\n"
            "  --threads N        worker threads (default: all cores)\n"
            "  --frames LIST      frames to render: A-B, A, A- or a comma list of those\n"
+           "  --icache-pass      temporal caching (Option \"icache\" \"temporalaccuracy\"):\n"
+           "                     run the shot's record pass over every frame and write the\n"
+           "                     shot cache file, no images (then --frames renders read it)\n"
+           "  --shot-cache FILE  the shot cache file (default: Option \"icache\" \"shotfile\")\n"
            "  --progress         progress bar with ETA on stderr\n"
            "  --stats PATH.json  write counters and timings as JSON\n"
            "  --parse-only       read and check the RIB without rendering\n"
@@ -136,6 +140,15 @@ bool parseCommandLine(const std::vector<std::string>& args, Options& o, std::str
             if (!parseFrameRanges(args[++i], o.frames)) {
                 error = "--frames needs A-B, A, A- or a comma list of those, not '" + args[i] +
                         "'";
+                return false;
+            }
+        } else if (a == "--icache-pass") {
+            o.icachePass = true;
+        } else if (a == "--shot-cache") {
+            if (!need(i, 1, a)) return false;
+            o.shotCache = args[++i];
+            if (o.shotCache.empty()) {
+                error = "--shot-cache needs a file name";
                 return false;
             }
         } else if (a == "--stats") {

@@ -32,6 +32,8 @@ struct Options {
     bool binary = false;  ///< --catrib output as binary RIB
     bool gzip = false;    ///< --catrib output gzip-compressed
     std::vector<FrameRange> frames;  ///< --frames; empty: all
+    bool icachePass = false;  ///< --icache-pass: the shot's record pass only (temporal caching)
+    std::string shotCache;    ///< --shot-cache FILE: the shot cache file (over Option "icache")
     bool version = false;
     bool help = false;
     // --preview: splatted indirect light over a G-buffer of the trace scene (book chapter 5)

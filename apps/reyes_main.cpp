@@ -106,56 +106,106 @@ int run(const Options& opt) {
     // shadow pass is spared), at the requests for --catrib.
     const RenderOverrides overrides{opt.output, opt.xres, opt.yres};
     FrameOverrides frameOverrides(overrides, diag);
-    std::unique_ptr<Ri> sink;
+    // Temporal caching: the shot's records, made by a record pass over every frame (in
+    // frame order) before any frame renders from them.
+    ShotCache shot;
+    irradiance.setShot(opt.preview ? nullptr : &shot,
+                       opt.icachePass);  // (previews: a cache per frame)
+    if (!opt.shotCache.empty()) irradiance.setShotFileOverride(opt.shotCache);
     std::unique_ptr<RibWriter> writer;
-    SceneBuilder* builder = nullptr;
-    if (opt.catrib) {
+    if (opt.catrib)
         writer = std::make_unique<RibWriter>(
             std::cout, opt.binary ? RibWriter::Format::Binary : RibWriter::Format::Ascii,
             opt.gzip);
-    } else if (render) {
-        auto b = std::make_unique<SceneBuilder>(diag, [&](FrameScene& frame) {
-            currentFrame = frame.frameNumber;
-            const std::string output = frameOverrides.apply(frame);
-            if (opt.preview) {
-                previewFrame(frame, diag, settings, opt, output);
-                return;
-            }
-            renderFrame(frame, diag, settings);
-            if (bar) bar->done();
-            if (opt.progress && !bar) std::fprintf(stderr, "reyes: frame %d done\n", currentFrame);
-        });
-        builder = b.get();
-        sink = std::move(b);
-    } else {
-        sink = std::make_unique<CheckOnly>();
-    }
-    Ri& target = writer ? static_cast<Ri&>(*writer) : *sink;
-    OverrideFilter filter(target, opt.catrib ? overrides : RenderOverrides{});
-
-    ParserOptions po;
-    if (opt.catrib) {
-        // A RIB filter: keep archives, conditionals and everything else as written.
-        po.expandArchives = false;
-        po.evaluateConditionals = false;
-        po.validate = false;
-    }
-    // As RMAN_ARCHIVEPATH does for PRMan ('&' the default, the working directory).
-    if (const char* path = std::getenv("REYES_ARCHIVE_PATH")) po.archivePath = path;
-    if (!opt.frames.empty()) po.frameFilter = [&opt](int f) { return opt.frameSelected(f); };
-    if (bar && !render) {
-        po.progress = [&bar](uint64_t done, uint64_t size) {
-            if (size > 0) bar->update(double(done) / double(size), megabytes(done) + "/" + megabytes(size));
-        };
-    }
-
-    RibParser parser(filter, diag, po);
-    if (builder) builder->setParser(&parser);
+    int64_t framesRendered = 0;
+    ParseStats ps;
+    // One reading of the input: `recordPass` runs the shot's record pass over every frame
+    // (--frames does not apply: later frames need the records of earlier ones).
+    auto parseAll = [&](bool recordPass) {
+        std::unique_ptr<Ri> sink;
+        SceneBuilder* builder = nullptr;
+        if (render) {
+            auto b = std::make_unique<SceneBuilder>(diag, [&](FrameScene& frame) {
+                currentFrame = frame.frameNumber;
+                const std::string output = frameOverrides.apply(frame);
+                if (opt.preview && !recordPass) {
+                    previewFrame(frame, diag, settings, opt, output);
+                    return;
+                }
+                renderFrame(frame, diag, settings);
+                if (bar) bar->done();
+                if (opt.progress && !bar)
+                    std::fprintf(stderr, "reyes: frame %d %s\n", currentFrame,
+                                 recordPass ? "recorded" : "done");
+            });
+            builder = b.get();
+            sink = std::move(b);
+        } else if (!writer) {
+            sink = std::make_unique<CheckOnly>();
+        }
+        Ri& target = writer ? static_cast<Ri&>(*writer) : *sink;
+        OverrideFilter filter(target, opt.catrib ? overrides : RenderOverrides{});
+        ParserOptions po;
+        if (opt.catrib) {
+            // A RIB filter: keep archives, conditionals and everything else as written.
+            po.expandArchives = false;
+            po.evaluateConditionals = false;
+            po.validate = false;
+        }
+        // As RMAN_ARCHIVEPATH does for PRMan ('&' the default, the working directory).
+        if (const char* path = std::getenv("REYES_ARCHIVE_PATH")) po.archivePath = path;
+        if (!opt.frames.empty() && !recordPass)
+            po.frameFilter = [&opt](int f) { return opt.frameSelected(f); };
+        if (bar && !render) {
+            po.progress = [&bar](uint64_t done, uint64_t size) {
+                if (size > 0)
+                    bar->update(double(done) / double(size),
+                                megabytes(done) + "/" + megabytes(size));
+            };
+        }
+        RibParser parser(filter, diag, po);
+        if (builder) builder->setParser(&parser);
+        for (const std::string& input : opt.inputs) parser.parseFile(input);
+        parser.finish();
+        framesRendered = int64_t(filter.framesRendered());
+        ps = parser.stats();
+    };
+    auto saveShot = [&] {
+        const std::string& file = irradiance.shotFile();
+        std::string why;
+        if (!file.empty() && !shot.empty() && !shot.save(file, &why))
+            diag.report(ErrorCode::System, Severity::Error, SourceLoc{}, "icache: " + why);
+    };
     Stopwatch parseClock;
-    for (const std::string& input : opt.inputs) parser.parseFile(input);
-    parser.finish();
+    if (opt.icachePass && render) {
+        parseAll(true);
+        if (shot.empty())
+            diag.report(ErrorCode::BadToken, Severity::Warning, SourceLoc{},
+                        "--icache-pass: no frame has temporal caching on (Option \"icache\" "
+                        "\"float temporalaccuracy\" above 0): nothing recorded");
+        else if (irradiance.shotFile().empty())
+            diag.report(ErrorCode::BadToken, Severity::Error, SourceLoc{},
+                        "--icache-pass: no shot cache file (Option \"icache\" \"string shotfile\" "
+                        "or --shot-cache FILE)");
+        saveShot();
+    } else {
+        try {
+            parseAll(false);
+        } catch (const ShotPassNeeded& why) {
+            // The shot's records first (written to its file when one is named), then the
+            // frames again, from them.
+            if (opt.progress) std::fprintf(stderr, "reyes: %s: running it\n", why.what());
+            irradiance.setShot(&shot, true);
+            parseAll(true);
+            saveShot();
+            irradiance.setShot(&shot, false);
+            irradiance.setShotPassDone();
+            parseAll(false);
+        }
+    }
     // Rendering happens inside parsing (at each WorldEnd): parse time is the rest.
-    double parseSeconds = parseClock.seconds() - stats.get("time.render_s") - stats.get("time.output_s");
+    double parseSeconds = parseClock.seconds() - stats.get("time.render_s") -
+                          stats.get("time.output_s") - stats.get("time.temporal_record_pass_s");
     if (bar) bar->done();
 
     if (writer && !writer->close()) {
@@ -164,8 +214,7 @@ int run(const Options& opt) {
                         "cannot write the RIB output");
     }
 
-    const ParseStats& ps = parser.stats();
-    stats.set("frames", int64_t(filter.framesRendered()));
+    stats.set("frames", framesRendered);
     stats.set("threads", int64_t(opt.threads > 0 ? opt.threads : int(std::thread::hardware_concurrency())));
     stats.set("time.parse_s", parseSeconds);
     stats.set("time.total_s", total.seconds());

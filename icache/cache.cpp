@@ -116,11 +116,24 @@ bool Cache::query(const Vec3& p, const Vec3& n, Interpolated& out, float smoothi
 }
 
 bool Cache::covers(const Vec3& p, const Vec3& n, float smoothing,
-                   const std::function<bool(const Record&)>& visible, Color* some) const {
+                   const std::function<bool(const Record&)>& visible, Color* some,
+                   const std::function<bool(const Record&)>& asMade) const {
     const Reach at = reachAt(smoothing);
     return octree_.lookupAny(p, [&](uint32_t id) {
         const Record& r = record(id);
-        if (!(contribution(r, p, n, at, visible) > 0)) return false;
+        if (asMade && asMade(r)) {
+            // The record's reach as made, before neighbour clamping (temporal caching).
+            const Vec3 d = p - r.P;
+            const float radius = at.radius * r.Rmade;
+            if (glm::dot(d, d) >= radius * radius || (visible && !visible(r))) return false;
+            if (settings_.temporal.enabled() && !temporallyValid(r, frame_, settings_.temporal))
+                return false;
+            if (!(weight(settings_.weighting, at.accuracy, r, p, n, r.Rmade) > 0) ||
+                inFront(r, p, n, settings_.inFrontTolerance, r.Rmade))
+                return false;
+        } else if (!(contribution(r, p, n, at, visible) > 0)) {
+            return false;
+        }
         if (some) *some = r.E;
         return true;
     }, at.scale);
@@ -138,11 +151,15 @@ Record Cache::make(const Vec3& p, const Vec3& n, float pixelSize, const Hemisphe
     Record r = fromEstimate(
         p, frame.n, estimate(frame, strata, *directions, *radiance, settings_.tangentCosine),
         pixelSize, time);
+    r.seed = seed;
+    r.samples = samples > 0 ? samples : settings_.samples;
     if (settings_.temporal.enabled() && next) {
         // The future estimate E(t + 1) (§6.4): the same directions, traced one frame later.
         (*next)(p, frame.n, *directions, *radiance);
-        setExtrapolatedGradients(
-            r, estimate(frame, strata, *directions, *radiance, settings_.tangentCosine));
+        HemisphereEstimate later =
+            estimate(frame, strata, *directions, *radiance, settings_.tangentCosine);
+        limitGradients(later.translationGradient, distanceOf(later), r.Rmin);  // as the record's
+        setExtrapolatedGradients(r, later);
         if (settings_.temporal.gradients == TemporalGradients::None) {
             r.temporalE = Color(0.0f);
             for (int c = 0; c < 3; ++c)
@@ -150,6 +167,57 @@ Record Cache::make(const Vec3& p, const Vec3& n, float pixelSize, const Hemisphe
         }
     }
     return r;
+}
+
+void Cache::futureEstimate(Record& r, const Vec3& p, const glm::mat3& rotation,
+                           const HemisphereSampler& next) const {
+    // The record's own frame and directions (its seed), carried with its surface.
+    Frame frame = Frame::around(r.N);
+    frame.t = rotation * frame.t;
+    frame.b = rotation * frame.b;
+    frame.n = rotation * frame.n;
+    const Stratification strata =
+        Stratification::forSamples(r.samples > 0 ? r.samples : settings_.samples);
+    Scratch<Vec3> directions;
+    hemisphereDirections(frame, strata, r.seed, *directions);
+    Scratch<RadianceSample> radiance;
+    radiance->resize(directions->size());
+    next(p, frame.n, *directions, *radiance);
+    HemisphereEstimate e = estimate(frame, strata, *directions, *radiance, settings_.tangentCosine);
+    // Limited as the record's own were (eq. 2.17), or the limit would read as a change.
+    limitGradients(e.translationGradient, distanceOf(e), r.Rmin);
+    // Its gradients back in the record's own (birth) frame: the gradients' change is the
+    // surface's own, not its turning.
+    const glm::mat3 back = glm::transpose(rotation);
+    for (int c = 0; c < 3; ++c) {
+        e.rotationGradient[c] = back * e.rotationGradient[c];
+        e.translationGradient[c] = back * e.translationGradient[c];
+    }
+    setExtrapolatedGradients(r, e);  // eq. 6.2, 6.6
+    if (settings_.temporal.gradients == TemporalGradients::None) {
+        r.temporalE = Color(0.0f);
+        for (int c = 0; c < 3; ++c)
+            r.temporalRotationGradient[c] = r.temporalTranslationGradient[c] = Vec3(0.0f);
+    }
+}
+
+int64_t Cache::strongest(const Vec3& p, const Vec3& n,
+                         const std::function<bool(const Record&)>& visible) const {
+    const Reach at = reachAt(1.0f);
+    int64_t best = -1;
+    float bestWeight = 0;
+    octree_.lookup(
+        p,
+        [&](uint32_t id) {
+            const float w = contribution(record(id), p, n, at, visible);
+            // Ties to the lower id: the same answer whatever order the octree gives.
+            if (w > bestWeight || (w > 0 && w == bestWeight && int64_t(id) < best)) {
+                bestWeight = w;
+                best = id;
+            }
+        },
+        at.scale);
+    return best;
 }
 
 std::vector<uint32_t> Cache::expiring(float frame) const {
@@ -170,6 +238,23 @@ void Cache::interpolateTowards(uint32_t id, const Record& replacement) {
                              replacement);
 }
 
+float Cache::distanceOf(const HemisphereEstimate& e) const {
+    float R = settings_.minimumDistance ? e.minimumDistance : e.harmonicDistance;
+    // eq. 2.16: the split sphere's bound E / R may not be below the gradient's magnitude.
+    if (settings_.gradientSpacingLimit)
+        for (int c = 0; c < 3; ++c) {
+            float g = glm::length(e.translationGradient[c]);
+            if (g > 0 && e.E[c] > 0) R = std::min(R, e.E[c] / g);
+        }
+    return R;
+}
+
+void Cache::limitGradients(Vec3* translationGradient, float R, float Rmin) const {
+    // eq. 2.17: gradients no larger than R_i / R_min allows (corners: tiny ray lengths).
+    if (settings_.gradientMagnitudeLimit && Rmin > 0 && R < Rmin)
+        for (int c = 0; c < 3; ++c) translationGradient[c] *= R / Rmin;
+}
+
 Record Cache::fromEstimate(const Vec3& p, const Vec3& n, const HemisphereEstimate& e, float pixelSize,
                            float time) const {
     Record r;
@@ -182,13 +267,7 @@ Record Cache::fromEstimate(const Vec3& p, const Vec3& n, const HemisphereEstimat
         r.dominant[c] = e.dominant[c];
     }
     r.time = time;
-    float R = settings_.minimumDistance ? e.minimumDistance : e.harmonicDistance;
-    // eq. 2.16: the split sphere's bound E / R may not be below the gradient's magnitude.
-    if (settings_.gradientSpacingLimit)
-        for (int c = 0; c < 3; ++c) {
-            float g = glm::length(r.translationGradient[c]);
-            if (g > 0 && r.E[c] > 0) R = std::min(R, r.E[c] / g);
-        }
+    const float R = distanceOf(e);
     // eq. 2.15 limits, in pixels projected to the record when the renderer knows them. They
     // bound the record spacing, the validity radius ([TL04]: 1-3 pixels to 20): R_i is the
     // distance that gives a validity radius of that many pixels at this accuracy.
@@ -201,12 +280,12 @@ Record Cache::fromEstimate(const Vec3& p, const Vec3& n, const HemisphereEstimat
         r.Rmax = settings_.worldMaxSpacing;
     }
     r.Rmax = std::max(r.Rmax, r.Rmin);
-    // eq. 2.17: gradients no larger than R_i / R_min allows (corners: tiny ray lengths).
-    if (settings_.gradientMagnitudeLimit && r.Rmin > 0 && R < r.Rmin)
-        for (int c = 0; c < 3; ++c) r.translationGradient[c] *= R / r.Rmin;
-    if (!std::isfinite(R)) R = r.Rmax;  // every ray missed: as far as the limits allow
-    r.Roriginal.store(R, std::memory_order_relaxed);
-    r.R.store(std::clamp(R, r.Rmin, r.Rmax), std::memory_order_relaxed);
+    limitGradients(r.translationGradient, R, r.Rmin);
+    const float limited =
+        std::isfinite(R) ? R : r.Rmax;  // every ray missed: as far as the limits allow
+    r.Roriginal.store(limited, std::memory_order_relaxed);
+    r.R.store(std::clamp(limited, r.Rmin, r.Rmax), std::memory_order_relaxed);
+    r.Rmade = r.R.load(std::memory_order_relaxed);
     return r;
 }
 
@@ -263,7 +342,10 @@ uint32_t Cache::store(const Record& r) {
     }
     block[id % kChunk] = r;
     count_.store(id + 1, std::memory_order_release);
-    octree_.insert(id, r.P, indexRadius(r.R.load(std::memory_order_relaxed)));
+    // Temporal caching tests coverage with R_i as made too (covers()): index that reach.
+    float R = r.R.load(std::memory_order_relaxed);
+    if (settings_.temporal.enabled()) R = std::max(R, r.Rmade);
+    octree_.insert(id, r.P, indexRadius(R));
     return id;
 }
 

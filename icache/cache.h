@@ -107,8 +107,11 @@ class Cache {
 
     /// Whether query() would find a record for (p, n) (the test of Algorithm 5, without the
     /// interpolation): stops at the first that reaches. `some`, when given, gets its E.
+    /// Records `asMade` accepts reach as far as they did when made (Record::Rmade, before
+    /// neighbour clamping): a shot's records of earlier frames (temporal caching).
     bool covers(const Vec3& p, const Vec3& n, float smoothing,
-                const std::function<bool(const Record&)>& visible, Color* some = nullptr) const;
+                const std::function<bool(const Record&)>& visible, Color* some = nullptr,
+                const std::function<bool(const Record&)>& asMade = nullptr) const;
 
     /// Makes and stores a record at (p, n) (Algorithm 7): samples the hemisphere through
     /// `sampler` (directions from `seed`), then E, the gradients, R_i and its limits (eq.
@@ -124,6 +127,17 @@ class Cache {
     Record make(const Vec3& p, const Vec3& n, float pixelSize, const HemisphereSampler& sampler,
                 uint32_t seed, float time = 0, int samples = 0,
                 const HemisphereSampler* next = nullptr) const;
+
+    /// §6.4 in the renderer's form: record `r`'s future estimate from its own directions (its
+    /// seed and samples) traced through `next`, the next frame's world, from `p` with its
+    /// frame turned by `rotation` (where its surface moved it): sets tau and, unless the
+    /// gradients are "none", the extrapolated temporal gradients (eq. 6.2, 6.6).
+    void futureEstimate(Record& r, const Vec3& p, const glm::mat3& rotation,
+                        const HemisphereSampler& next) const;
+    /// The record with the largest weight at (p, n) among those `visible` accepts (and valid
+    /// at the cache's frame), -1 where none reaches: the replacement of an expiring record.
+    int64_t strongest(const Vec3& p, const Vec3& n,
+                      const std::function<bool(const Record&)>& visible) const;
 
     /// The frame queries are made for (temporal caching: records born later or expired at
     /// it, eq. 6.4-6.5, are not used; the others are carried to it along their temporal
@@ -161,6 +175,10 @@ class Cache {
 
   private:
     float indexRadius(float R) const;
+    /// R_i of an estimate (eq. 2.13 or 2.14, with eq. 2.16's limit); infinite if all missed.
+    float distanceOf(const HemisphereEstimate& e) const;
+    /// eq. 2.17 on a record's translation gradients (per channel).
+    void limitGradients(Vec3* translationGradient, float R, float Rmin) const;
     /// What a lookup at `smoothing` accepts: its accuracy, the validity radius per unit R_i,
     /// and that over the indexed radius (the octree's sphere scale).
     struct Reach {

@@ -1,30 +1,50 @@
 // Cache files: every record, so that later renders (other frames, the preview) start from a
 // full cache. Little-endian binary: magic, version, record count, CRC-32 of the records, the
-// writer's scene key (version 3 on; 0: none), then 63 floats per record (41 before version
-// 4, which added the temporal ratio and gradients). Damage anywhere is
+// writer's scene key (version 3 on; 0: none), then 68 words per record (41 floats before
+// version 4, which added the temporal ratio and gradients; 63 before version 5, which added
+// how the hemisphere was sampled: seed, samples and surface as integers, the rays' reach,
+// and R_i as made).
+// Damage anywhere is
 // found before a record is used; a file written for another scene is refused.
+#include <zlib.h>
+
 #include <cstdio>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <vector>
 
-#include <zlib.h>
-
 #include "icache/cache.h"
+#include "icache/record_io.h"
 
 namespace icache {
 
 namespace {
 
 constexpr char kMagic[8] = {'R', 'Y', 'I', 'C', 'A', 'C', 'H', 'E'};
-constexpr uint32_t kVersion = 4;  // 3: without the temporal fields; 2: without the scene key
-constexpr size_t kFloats = 63;
+constexpr uint32_t kVersion = 5;  // 4: without the sampling; 3: without the temporal fields;
+                                  // 2: without the scene key
+constexpr size_t kFloats = kRecordWords;
+constexpr size_t kTemporalFloats = 63;
 size_t floatsOf(uint32_t version) {
-    return version >= 4 ? kFloats : 41;
+    return version >= 5 ? kFloats : version >= 4 ? kTemporalFloats : 41;
 }
 
-void pack(const Record& r, float* f) {
+// The integer words: their bits, stored in the float slots.
+float bitsToFloat(uint32_t u) {
+    float f;
+    std::memcpy(&f, &u, sizeof f);
+    return f;
+}
+uint32_t floatToBits(float f) {
+    uint32_t u;
+    std::memcpy(&u, &f, sizeof u);
+    return u;
+}
+
+}  // namespace
+
+void packRecord(const Record& r, float* f) {
     size_t k = 0;
     auto put = [&](const Vec3& v) {
         f[k++] = v.x;
@@ -46,11 +66,17 @@ void pack(const Record& r, float* f) {
     put(r.temporalE);
     for (int c = 0; c < 3; ++c) put(r.temporalRotationGradient[c]);
     for (int c = 0; c < 3; ++c) put(r.temporalTranslationGradient[c]);
+    f[k++] = bitsToFloat(r.seed);
+    f[k++] = bitsToFloat(uint32_t(r.samples));
+    f[k++] = bitsToFloat(r.surface);
+    f[k++] = r.maxDistance;
+    f[k++] = r.Rmade;
 }
 
-bool unpack(const float* f, size_t floats, Record& r) {
+bool unpackRecord(const float* f, size_t floats, Record& r) {
+    // (The integer words, 63-65, are bit patterns.)
     for (size_t k = 0; k < floats; ++k)
-        if (!std::isfinite(f[k])) return false;
+        if ((k < kTemporalFloats || k >= kTemporalFloats + 3) && !std::isfinite(f[k])) return false;
     size_t k = 0;
     auto get = [&](Vec3& v) {
         v = Vec3(f[k], f[k + 1], f[k + 2]);
@@ -67,19 +93,26 @@ bool unpack(const float* f, size_t floats, Record& r) {
     r.Rmin = f[k++];
     r.Rmax = f[k++];
     r.time = f[k++];
-    if (floats >= kFloats) {
+    if (floats >= kTemporalFloats) {
         r.tau = f[k++];
         get(r.temporalE);
         for (int c = 0; c < 3; ++c) get(r.temporalRotationGradient[c]);
         for (int c = 0; c < 3; ++c) get(r.temporalTranslationGradient[c]);
     }
+    if (floats >= kFloats) {
+        r.seed = floatToBits(f[k++]);
+        r.samples = int(floatToBits(f[k++]));
+        r.surface = floatToBits(f[k++]);
+        r.maxDistance = f[k++];
+        r.Rmade = f[k++];
+        if (r.samples < 0 || r.samples > (1 << 20) || !(r.maxDistance > 0)) return false;
+    }
+    if (floats < kFloats) r.Rmade = r.R.load();
     const float len = glm::length(r.N);
     if (!(len > 0) || !(r.R.load() > 0)) return false;
     r.N /= len;
     return true;
 }
-
-}  // namespace
 
 bool Cache::save(const std::string& path, std::string* error, uint64_t sceneKey) const {
     const std::string temp = path + ".tmp";
@@ -91,7 +124,8 @@ bool Cache::save(const std::string& path, std::string* error, uint64_t sceneKey)
         }
         const uint64_t count = size();
         std::vector<float> all(static_cast<size_t>(count) * kFloats);
-        for (uint64_t i = 0; i < count; ++i) pack(record(uint32_t(i)), &all[size_t(i) * kFloats]);
+        for (uint64_t i = 0; i < count; ++i)
+            packRecord(record(uint32_t(i)), &all[size_t(i) * kFloats]);
         const uint32_t crc = uint32_t(crc32(0L, reinterpret_cast<const Bytef*>(all.data()),
                                             uInt(all.size() * sizeof(float))));
         out.write(kMagic, sizeof kMagic);
@@ -156,7 +190,7 @@ bool Cache::load(const std::string& path, std::string* error, uint64_t sceneKey)
         return fail("the records do not match their checksum (the file is damaged)");
     std::vector<Record> records(static_cast<size_t>(count));
     for (uint64_t i = 0; i < count; ++i)
-        if (!unpack(&all[size_t(i) * floats], floats, records[size_t(i)]))
+        if (!unpackRecord(&all[size_t(i) * floats], floats, records[size_t(i)]))
             return fail("record " + std::to_string(i) + " is not valid");
     // Only a whole, valid file adds anything.
     std::lock_guard lock(writer_);

@@ -18,6 +18,7 @@ Record& Record::operator=(const Record& o) {
     Roriginal.store(o.Roriginal.load(std::memory_order_relaxed), std::memory_order_relaxed);
     Rmin = o.Rmin;
     Rmax = o.Rmax;
+    Rmade = o.Rmade;
     time = o.time;
     owner = o.owner;
     tau = o.tau;
@@ -26,6 +27,10 @@ Record& Record::operator=(const Record& o) {
         temporalRotationGradient[c] = o.temporalRotationGradient[c];
         temporalTranslationGradient[c] = o.temporalTranslationGradient[c];
     }
+    seed = o.seed;
+    samples = o.samples;
+    surface = o.surface;
+    maxDistance = o.maxDistance;
     return *this;
 }
 

@@ -26,6 +26,10 @@ struct Record {
     std::atomic<float> R{0};
     std::atomic<float> Roriginal{0};  ///< R_i before the spacing limits (neighbour clamping)
     float Rmin = 0, Rmax = 0;         ///< spacing limits (eq. 2.15), world units
+    /// R_i as made (the limits applied), before neighbour clamping lowered it: what a shot's
+    /// later frames test their points' coverage with, so that a point covered when its
+    /// frame made records is covered in every frame that keeps them (temporal caching).
+    float Rmade = 0;
     /// per colour channel (§4.2.4.2)
     Vec3 dominant[3] = {Vec3(0.0f), Vec3(0.0f), Vec3(0.0f)};
     float time = 0;                   ///< the frame it was made in (temporal caching)
@@ -36,6 +40,15 @@ struct Record {
     Color temporalE{0.0f};
     Vec3 temporalRotationGradient[3] = {Vec3(0.0f), Vec3(0.0f), Vec3(0.0f)};
     Vec3 temporalTranslationGradient[3] = {Vec3(0.0f), Vec3(0.0f), Vec3(0.0f)};
+    /// How its hemisphere was sampled, so that a later frame can trace the same directions
+    /// again (the future estimate, §6.4): the directions' seed, the samples asked for, the
+    /// rays' reach, and the renderer's tag of the surface the record lies on (kNoSurface:
+    /// none known), whose motion carries it from frame to frame.
+    static constexpr uint32_t kNoSurface = 0xffffffffu;
+    uint32_t seed = 0;
+    int samples = 0;
+    uint32_t surface = kNoSurface;
+    float maxDistance = 1e30f;
 
     Record() = default;
     Record(const Record& o) { *this = o; }
@@ -53,9 +66,10 @@ inline float validityRadius(Weighting w, float accuracy, float R) {
     return w == Weighting::Ward ? accuracy * R : R / (2.0f * accuracy);
 }
 
-/// The weight of record `r` at (p, n), 0 outside its validity area.
-inline float weight(Weighting w, float accuracy, const Record& r, const Vec3& p, const Vec3& n) {
-    const float R = r.R.load(std::memory_order_relaxed);
+/// The weight of record `r` at (p, n) with its distance to surfaces taken as `R`, 0 outside
+/// its validity area.
+inline float weight(Weighting w, float accuracy, const Record& r, const Vec3& p, const Vec3& n,
+                    float R) {
     if (!(R > 0)) return 0;
     const float distance = glm::length(p - r.P);
     const float normalTerm = std::sqrt(std::max(0.0f, 1.0f - glm::dot(n, r.N)));
@@ -70,12 +84,20 @@ inline float weight(Weighting w, float accuracy, const Record& r, const Vec3& p,
     return std::max(0.0f, 1.0f - accuracy * std::max(ep, en));
 }
 
+/// The weight of record `r` at (p, n), 0 outside its validity area.
+inline float weight(Weighting w, float accuracy, const Record& r, const Vec3& p, const Vec3& n) {
+    return weight(w, accuracy, r, p, n, r.R.load(std::memory_order_relaxed));
+}
+
 /// eq. 2.10: true when the record lies in front of p (it must not be used there).
 /// `tolerance` is the "small negative value", as a fraction of the record's R.
-inline bool inFront(const Record& r, const Vec3& p, const Vec3& n, float tolerance = 0.01f) {
+inline bool inFront(const Record& r, const Vec3& p, const Vec3& n, float tolerance, float R) {
     // eq. 2.10: d_i(p) = (p - p_i) . (n + n_i) / 2
     const float d = glm::dot(p - r.P, 0.5f * (n + r.N));
-    return d < -tolerance * r.R.load(std::memory_order_relaxed);
+    return d < -tolerance * R;
+}
+inline bool inFront(const Record& r, const Vec3& p, const Vec3& n, float tolerance = 0.01f) {
+    return inFront(r, p, n, tolerance, r.R.load(std::memory_order_relaxed));
 }
 
 /// eq. 2.7: the record's irradiance carried to (p, n) with both gradients.

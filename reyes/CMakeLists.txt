@@ -26,6 +26,8 @@ add_library(reyes_core
     grid_shading.cpp
     hit_shading.cpp
     irradiance_driver.cpp
+    shot_cache.cpp
+    shot_pass.cpp
     outputs.cpp
     pass_depths.cpp
     passes.cpp
@@ -63,4 +65,5 @@ target_compile_definitions(reyes_core PRIVATE REYES_VERSION_STRING="${PROJECT_VE
 
 reyes_add_module_tests(NAME reyes_tests
     SOURCES overrides_test.cpp passes_test.cpp patch_test.cpp hider_test.cpp bucket_grid_test.cpp
+        shot_cache_test.cpp
     LIBS reyes_core)

@@ -133,6 +133,10 @@ class FrameRenderer : public RayProvider, public HitShader {
     /// Runs `pass` over the placed primitives, after what it needs of the one before.
     void runPass(const RenderPass& pass);
 
+    // shot_pass.cpp
+    /// The frame's part of a shot's record pass (temporal caching): no image.
+    void recordShotFrame(Clock::time_point start);
+
     // buckets.cpp
     bool bound(const Surface& s, const PrimState& p, Box2& box, bool* straddles = nullptr,
                float* nearest = nullptr) const;

@@ -135,6 +135,83 @@ void IrradianceDriver::beginFrame(const FrameScene& frame, Diagnostics& diag) {
     auto bg = o.values.find("icache:background");
     if (bg != o.values.end() && bg->second.floats.size() >= 3)
         background_ = Vec3(bg->second.floats[0], bg->second.floats[1], bg->second.floats[2]);
+    beginShotFrame(frame, diag);
+}
+
+// Option "icache" "float temporalaccuracy" (a^t, eq. 6.4; 0: off), "int maxlifespan" (eq.
+// 6.5), "string temporalgradients" (§6.3), "string shotfile".
+void IrradianceDriver::beginShotFrame(const FrameScene& frame, Diagnostics& diag) {
+    const RenderOptions& o = frame.options;
+    icache::TemporalSettings t;
+    t.accuracy = std::max(0.0f, optionNumber(o, "temporalaccuracy", 0));
+    t.maxLifespan = std::max(1, int(optionNumber(o, "maxlifespan", float(t.maxLifespan))));
+    const std::string gradients = optionString(o, "temporalgradients");
+    if (gradients == "extrapolated")
+        t.gradients = icache::TemporalGradients::Extrapolated;
+    else if (gradients == "none")
+        t.gradients = icache::TemporalGradients::None;
+    else if (!gradients.empty() && gradients != "interpolated")
+        diag.report(ErrorCode::BadToken, Severity::Warning, SourceLoc{},
+                    "Option \"icache\" \"string temporalgradients\": unknown \"" + gradients +
+                        "\" (interpolated, extrapolated or none); using interpolated");
+    temporal_ = t.enabled() && shot_ && irradiance_;
+    shotFile_ = shotFileOverride_.empty() ? optionString(o, "shotfile") : shotFileOverride_;
+    if (!temporal_) return;
+    // Only the first level's cache lives across frames: the deeper bounces', the occlusion
+    // cache and calls' own caches stay the frame's.
+    icache::Settings shot = settings_;
+    shot.temporal = t;
+    irradiance_ = std::make_unique<icache::Cache>(shot);
+    irradiance_->setFrame(float(frame.frameNumber));
+    loadedRecords_ = 0;
+    if (recordPass_) {
+        if (shot_->empty()) shot_->settings = t;
+        return;
+    }
+    const int n = frame.frameNumber;
+    auto holds = [&](const ShotCache& s) {
+        const ShotCache::Frame* f = s.frame(n);
+        return f && f->worldKey == frame.worldKey;
+    };
+    if (!holds(*shot_) && !shotFile_.empty() && std::filesystem::exists(shotFile_)) {
+        std::string why;
+        ShotCache fromFile;
+        if (!fromFile.load(shotFile_, &why))
+            diag.report(ErrorCode::System, Severity::Warning, SourceLoc{}, "icache: " + why);
+        else if (!holds(fromFile))
+            diag.report(ErrorCode::System, Severity::Warning, SourceLoc{},
+                        "icache: the shot cache " + shotFile_ +
+                            " was made for another world at frame " + std::to_string(n) +
+                            " (or does not hold it)");
+        else
+            *shot_ = std::move(fromFile);
+    }
+    if (!holds(*shot_)) {
+        if (!shotPassDone_)
+            throw ShotPassNeeded("frame " + std::to_string(n) + " needs the shot's record pass");
+        diag.report(ErrorCode::System, Severity::Error, SourceLoc{},
+                    "icache: the shot's record pass made nothing for frame " + std::to_string(n) +
+                        "; it gets a cache of its own");
+        temporal_ = false;
+        irradiance_ = std::make_unique<icache::Cache>(settings_);
+        return;
+    }
+    shot.temporal = shot_->settings;
+    irradiance_ = std::make_unique<icache::Cache>(shot);
+    irradiance_->setFrame(float(n));
+    // Visible to every tile of every pass (owner 0), clamped by none.
+    loadedRecords_ = shot_->fill(*irradiance_, n, 0);
+    prepassRecords_ = loadedRecords_;
+}
+
+void IrradianceDriver::fillFromShot() {
+    if (!recordPass()) return;
+    loadedRecords_ = shot_->fill(*irradiance_, frame_->frameNumber, 0);
+}
+
+void IrradianceDriver::endRecordFrame() {
+    if (!recordPass()) return;
+    shot_->endFrame(frame_->frameNumber, *irradiance_);
 }
 
 void IrradianceDriver::save(Diagnostics& diag) const {
@@ -266,6 +343,7 @@ IrradianceContext IrradianceDriver::bucketContext(const BucketCacheView& view,
     ic.interpolated = &recordsInterpolated_;
     ic.times = &recordTimes_;
     ic.frameTime = frame_ ? float(frame_->frameNumber) : 0.0f;
+    ic.earlierAsMade = recordPass() && !view.finalPass;
     return ic;
 }
 

@@ -15,6 +15,7 @@
 #include <map>
 #include <memory>
 #include <mutex>
+#include <stdexcept>
 #include <string>
 #include <tuple>
 #include <vector>
@@ -22,6 +23,7 @@
 #include "icache/cache.h"
 #include "reyes/frame.h"
 #include "reyes/ray_services.h"
+#include "reyes/shot_cache.h"
 #include "util/diagnostics.h"
 #include "util/stats.h"
 
@@ -51,13 +53,50 @@ struct BucketCacheView {
     std::function<bool(const ShadeVec& cameraP)> maybeVisible;
 };
 
+/// Thrown by beginFrame() when a frame of a shot with temporal caching on (Option "icache"
+/// "float temporalaccuracy") needs the shot's record pass and no shot cache (in memory or its
+/// file) holds that frame: the session runs the record pass over the shot, then the frame.
+struct ShotPassNeeded : std::runtime_error {
+    explicit ShotPassNeeded(const std::string& why) : std::runtime_error(why) {}
+};
+
 class IrradianceDriver {
   public:
     static constexpr int kMaxBounces = 8;
 
+    /// Temporal caching (book chapter 6): the session's shot cache, and whether frames now
+    /// run the shot's record pass (else they render from it). Without one, a frame's Option
+    /// "icache" "temporalaccuracy" is ignored (a cache per frame).
+    void setShot(ShotCache* shot, bool recordPass) {
+        shot_ = shot;
+        recordPass_ = recordPass;
+    }
+    ShotCache* shot() const { return shot_; }
+    /// The shot cache file (Option "icache" "string shotfile"; `override`, the command
+    /// line's, wins). Empty: the shot lives in memory only.
+    void setShotFileOverride(const std::string& path) { shotFileOverride_ = path; }
+    const std::string& shotFile() const { return shotFile_; }
+    /// After a record pass in this session: a frame the shot still lacks is an error for
+    /// that frame (rendered with a cache of its own), not another record pass.
+    void setShotPassDone() { shotPassDone_ = true; }
+
     /// Reads `frame`'s Option "icache", makes its caches empty (or from their file) and
-    /// forgets the previous frame's. Problems with the file are reported to `diag`.
+    /// forgets the previous frame's. Problems with the file are reported to `diag`. With a
+    /// shot and temporal caching on: in the record pass, the cache starts empty at the
+    /// frame's time; otherwise it holds the shot's records valid in the frame.
     void beginFrame(const FrameScene& frame, Diagnostics& diag);
+    /// Whether this frame uses the shot (temporal caching on, a shot given).
+    bool temporal() const { return temporal_; }
+    bool recordPass() const { return temporal_ && recordPass_; }
+    /// The session runs a record pass (this frame takes part only with temporal caching on).
+    bool recordingShot() const { return shot_ && recordPass_; }
+    /// Whether the cache came filled from the shot (the frame needs no prepass).
+    bool cacheFilled() const { return temporal_ && !recordPass_; }
+    /// Record pass: the shot's records valid in the frame into the cache (after the future
+    /// estimates of the frame before's records), then, after the prepass, the frame's own
+    /// records into the shot.
+    void fillFromShot();
+    void endRecordFrame();
     /// Writes the caches to Option "icache" "file" when its mode says "w".
     void save(Diagnostics& diag) const;
     /// The records the frame's prepass left: from here on the final pass reads them smoothed.
@@ -89,6 +128,7 @@ class IrradianceDriver {
     void report(Stats& st) const;
 
   private:
+    void beginShotFrame(const FrameScene& frame, Diagnostics& diag);
     // A call cache's settings: what tells two apart, and names its file.
     struct CallCacheKey {
         bool occlusion;
@@ -115,6 +155,9 @@ class IrradianceDriver {
     callCacheFunction() const;
 
     const FrameScene* frame_ = nullptr;
+    ShotCache* shot_ = nullptr;
+    bool recordPass_ = false, temporal_ = false, shotPassDone_ = false;
+    std::string shotFile_, shotFileOverride_;
     IrradiancePassOptions passes_;
     icache::Settings settings_;
     std::unique_ptr<icache::Cache> irradiance_, occlusion_;

@@ -51,6 +51,10 @@ struct PassSchedule {
     bool visibilityPass = true;  ///< Option "icache" "int visibilitypass"
     bool passCulling = true;     ///< Option "icache" "int passculling"
     bool midpointDepth = false;  ///< the midpoint depth filter wants surfaces behind the nearest
+    /// The cache holds the frame's records already (a shot's record pass made them): no
+    /// prepass, only the visibility pass that keeps the frame from making records where
+    /// nothing is seen.
+    bool cacheFilled = false;
 };
 
 /// The passes of a frame, in order; the last is the final pass.

@@ -220,6 +220,77 @@ void TraceServices::trace(const ShadeVec* P, const ShadeVec* R, size_t n, ShadeV
 
 namespace reyes {
 
+// The hemisphere sampler the cache calls: rays from the fine surface (offset past its coarse
+// one), radiance at the hits = direct light x diffuse reflectance (§4.3).
+void TraceServices::hemisphereRays(const Vec3& Pw, const Vec3& Nw, const std::vector<Vec3>& dirs,
+                                   std::vector<icache::RadianceSample>& samples,
+                                   const CacheSpace* space, const IndirectRequest& req,
+                                   const IrradianceContext* ic,
+                                   const std::function<ShadeVec(const Vec3&)>& escaped,
+                                   RecordTimes* times) const {
+    const bool convert = space != nullptr;
+    const Mat4& toCamera = scene_.worldToCamera();
+    const float lengthToCache = convert ? space->lengthScale : 1.0f;
+    const size_t count = dirs.size();
+    scene_.occlusionRays.fetch_add(count, std::memory_order_relaxed);
+    icache::Scratch<Vec3> worldDirs;
+    icache::Scratch<raytrace::Ray> rays;
+    icache::Scratch<raytrace::Hit> raw;
+    icache::Scratch<ShadeVec> bakedL;
+    icache::Scratch<uint8_t> baked;
+    worldDirs->resize(count);
+    rays->resize(count);
+    raw->resize(count);
+    std::optional<RecordTimer> rayTimer(std::in_place, times ? &times->raysNs : nullptr);
+    for (size_t k = 0; k < count; ++k) {
+        const Vec3 dir = convert ? space->directionToWorld(dirs[k]) : dirs[k];
+        (*worldDirs)[k] = dir;
+        (*rays)[k] = surfaceRay(Pw, Nw, dir, req.maxdist, raytrace::kIndirectRays);
+        (*raw)[k] = scene_.rays().intersect((*rays)[k]);
+        const raytrace::Hit& h = (*raw)[k];
+        samples[k] =
+            h.valid()
+                ? icache::RadianceSample{ShadeVec(0.0f), std::max(h.t, 1e-6f) * lengthToCache}
+                : icache::RadianceSample{escaped(dir), std::numeric_limits<float>::infinity()};
+    }
+    rayTimer.reset();
+    RecordTimer hitTimer(times ? &times->hitLightNs : nullptr);
+    // Baked light needs only the triangle and where on it: no shading point.
+    baked->assign(count, 0);
+    bakedL->resize(count);
+    if (hitShader_ && hitShader_->bakedRadiance(scene_.rays(), raw->data(), worldDirs->data(),
+                                                count, ic, bakedL->data(), baked->data()))
+        for (size_t k = 0; k < count; ++k)
+            if ((*baked)[k]) samples[k].L = (*bakedL)[k];
+    icache::Scratch<raytrace::SurfacePoint> hits;
+    icache::Scratch<ShadeVec> I, L;
+    icache::Scratch<size_t> which;
+    for (size_t k = 0; k < count; ++k) {
+        if (!(*raw)[k].valid() || (*baked)[k]) continue;
+        const Vec3& dir = (*worldDirs)[k];
+        hits->push_back(cameraHit((*rays)[k], (*raw)[k]));
+        I->push_back(transformVector(toCamera, dir));
+        which->push_back(k);
+    }
+    L->assign(hits->size(), ShadeVec(0.0f));
+    if (hitShader_ && !hits->empty())
+        hitShader_->hitRadiance(hits->data(), I->data(), hits->size(), L->data(), ic,
+                                ic ? ic->level : 1, req.samples, req.maxerror);
+    for (size_t h = 0; h < hits->size(); ++h) samples[(*which)[h]].L = (*L)[h];
+}
+
+void TraceServices::recordRays(const Vec3& P, const Vec3& N, const std::vector<Vec3>& dirs,
+                               std::vector<icache::RadianceSample>& samples, float maxdist,
+                               int count) const {
+    IndirectRequest req;
+    req.maxdist = maxdist;
+    req.samples = count;
+    const IrradianceContext* ic = irradiance_;
+    const ShadeVec background = ic ? ic->background : ShadeVec(0.0f);
+    hemisphereRays(
+        P, N, dirs, samples, nullptr, req, ic, [&](const Vec3&) { return background; }, nullptr);
+}
+
 void TraceServices::indirectDiffuse(const ShadeVec* P, const ShadeVec* N, size_t n,
                                     const IndirectRequest& req, ShadeVec* out) const {
     // A call's own "bounces" travels with the context its hits see.
@@ -260,7 +331,6 @@ void TraceServices::indirectDiffuse(const ShadeVec* P, const ShadeVec* N, size_t
     icache::Cache* cache = ic ? ic->cache : nullptr;
     if (cache && ic->cacheFor && req.maxerror != 0)
         cache = ic->cacheFor(false, req.maxerror, req, background, req.environmentMap);
-    const Mat4& toCamera = scene_.worldToCamera();
     // "coordsystem": the cache's records live in that space (rigid, or uniformly scaled):
     // points and normals go there for the cache, its hemisphere directions come back to
     // world for the rays, and ray lengths are scaled to its units.
@@ -278,54 +348,12 @@ void TraceServices::indirectDiffuse(const ShadeVec* P, const ShadeVec* N, size_t
                                             std::vector<icache::RadianceSample>& samples) {
         const bool convert = inCacheSpace && spaced;
         const Vec3 Pw = fromDisplaced ? rayOrigin : convert ? space.pointToWorld(recordP) : recordP;
-        const Vec3 Nw = fromDisplaced ? rayNormal : convert ? space.normalToWorld(recordN) : recordN;
-        const float lengthToCache = convert ? space.lengthScale : 1.0f;
-        const size_t count = dirs.size();
-        scene_.occlusionRays.fetch_add(count, std::memory_order_relaxed);
-        icache::Scratch<Vec3> worldDirs;
-        icache::Scratch<raytrace::Ray> rays;
-        icache::Scratch<raytrace::Hit> raw;
-        icache::Scratch<ShadeVec> bakedL;
-        icache::Scratch<uint8_t> baked;
-        worldDirs->resize(count);
-        rays->resize(count);
-        raw->resize(count);
+        const Vec3 Nw = fromDisplaced ? rayNormal
+                        : convert     ? space.normalToWorld(recordN)
+                                      : recordN;
         // Timed only while a record is made (not for a brute-force point's hemisphere).
-        RecordTimes* times = inCacheSpace && ic ? ic->times : nullptr;
-        std::optional<RecordTimer> rayTimer(std::in_place, times ? &times->raysNs : nullptr);
-        for (size_t k = 0; k < count; ++k) {
-            const Vec3 dir = convert ? space.directionToWorld(dirs[k]) : dirs[k];
-            (*worldDirs)[k] = dir;
-            (*rays)[k] = surfaceRay(Pw, Nw, dir, req.maxdist, raytrace::kIndirectRays);
-            (*raw)[k] = scene_.rays().intersect((*rays)[k]);
-            const raytrace::Hit& h = (*raw)[k];
-            samples[k] = h.valid() ? icache::RadianceSample{ShadeVec(0.0f), std::max(h.t, 1e-6f) * lengthToCache}
-                                   : icache::RadianceSample{escaped(dir), std::numeric_limits<float>::infinity()};
-        }
-        rayTimer.reset();
-        RecordTimer hitTimer(times ? &times->hitLightNs : nullptr);
-        // Baked light needs only the triangle and where on it: no shading point.
-        baked->assign(count, 0);
-        bakedL->resize(count);
-        if (hitShader_ && hitShader_->bakedRadiance(scene_.rays(), raw->data(), worldDirs->data(), count, ic,
-                                                    bakedL->data(), baked->data()))
-            for (size_t k = 0; k < count; ++k)
-                if ((*baked)[k]) samples[k].L = (*bakedL)[k];
-        icache::Scratch<raytrace::SurfacePoint> hits;
-        icache::Scratch<ShadeVec> I, L;
-        icache::Scratch<size_t> which;
-        for (size_t k = 0; k < count; ++k) {
-            if (!(*raw)[k].valid() || (*baked)[k]) continue;
-            const Vec3& dir = (*worldDirs)[k];
-            hits->push_back(cameraHit((*rays)[k], (*raw)[k]));
-            I->push_back(transformVector(toCamera, dir));
-            which->push_back(k);
-        }
-        L->assign(hits->size(), ShadeVec(0.0f));
-        if (hitShader_ && !hits->empty())
-            hitShader_->hitRadiance(hits->data(), I->data(), hits->size(), L->data(), ic,
-                                    ic ? ic->level : 1, req.samples, req.maxerror);
-        for (size_t h = 0; h < hits->size(); ++h) samples[(*which)[h]].L = (*L)[h];
+        hemisphereRays(Pw, Nw, dirs, samples, convert ? &space : nullptr, req, ic, escaped,
+                       inCacheSpace && ic ? ic->times : nullptr);
     };
     const bool cached = cache && req.maxerror != 0;
     // The prepass keeps nothing but the records it makes: a call that makes none (brute
@@ -334,6 +362,9 @@ void TraceServices::indirectDiffuse(const ShadeVec* P, const ShadeVec* N, size_t
         std::fill(out, out + n, ShadeVec(0.0f));
         return;
     }
+    std::function<bool(const icache::Record&)> earlier;
+    if (ic && ic->earlierAsMade)
+        earlier = [t = ic->frameTime](const icache::Record& r) { return r.time < t; };
     // Points in bit-reversed order of their index, a hierarchical order over the grid (book
     // §3.1, Fig. 3.1 b): the first records spread out over it, the rest fill between them.
     std::vector<size_t> order;
@@ -378,7 +409,7 @@ void TraceServices::indirectDiffuse(const ShadeVec* P, const ShadeVec* N, size_t
         // The prepass's grids keep only the records they make: where one reaches, no sum.
         if (cached && !ic->finalPass) {
             icache::Color some(0.0f);
-            if (cache->covers(Pc, Nc, ic->smoothing, ic->visible, &some)) {
+            if (cache->covers(Pc, Nc, ic->smoothing, ic->visible, &some, earlier)) {
                 out[i] = some * (1.0f / 3.14159265f);
                 if (ic->interpolated) ic->interpolated->fetch_add(1, std::memory_order_relaxed);
                 continue;
@@ -455,6 +486,9 @@ void TraceServices::indirectDiffuse(const ShadeVec* P, const ShadeVec* N, size_t
                               req.samples);
             inCacheSpace = false;
             rec.owner = ic->owner;
+            // What a later frame needs to trace this hemisphere again (temporal caching).
+            rec.maxDistance = std::min(req.maxdist, 1e30f);
+            if (const auto prim = scene_.primitive(from_)) rec.surface = prim->id;
             // Neighbour clamping changes only this bucket's own records: others' are read by
             // buckets running meanwhile, and must stay as they were when those started.
             const uint32_t owner = ic->owner;

@@ -108,6 +108,9 @@ struct IrradianceContext {
     std::atomic<uint64_t>* interpolated = nullptr;
     RecordTimes* times = nullptr;
     float frameTime = 0;  ///< what new records' time says: the frame they are made in
+    /// A shot's record pass: records of earlier frames cover points as far as they reached
+    /// when made (before neighbour clamping), so a static shot makes records once.
+    bool earlierAsMade = false;
 };
 
 class TraceServices : public RayServices {
@@ -147,7 +150,21 @@ class TraceServices : public RayServices {
                          ShadeVec* direction, uint8_t* found) const override;
     int depth() const override { return depth_; }
 
+    /// The radiance along a record's directions `dirs` from world point P (normal N) as
+    /// indirectDiffuse() traces them (rays as far as `maxdist`, the context's background where
+    /// they escape; `count`: the samples its hemisphere was asked for): the future estimate
+    /// of temporal caching (§6.4), one frame later.
+    void recordRays(const Vec3& P, const Vec3& N, const std::vector<Vec3>& dirs,
+                    std::vector<icache::RadianceSample>& samples, float maxdist, int count) const;
+
   private:
+    /// The rays of one hemisphere from world (Pw, Nw): directions in `space` (null: world),
+    /// distances returned in its units; `escaped`: what a ray that hits nothing brings.
+    void hemisphereRays(const Vec3& Pw, const Vec3& Nw, const std::vector<Vec3>& dirs,
+                        std::vector<icache::RadianceSample>& samples, const CacheSpace* space,
+                        const IndirectRequest& req, const IrradianceContext* ic,
+                        const std::function<ShadeVec(const Vec3&)>& escaped,
+                        RecordTimes* times) const;
     Vec3 toWorldPoint(const ShadeVec& p) const;
     /// A hit as shading sees it: in camera space.
     raytrace::SurfacePoint cameraHit(const raytrace::Ray& r, const raytrace::Hit& h) const;

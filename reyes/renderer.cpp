@@ -126,6 +126,11 @@ void FrameRenderer::runPass(const RenderPass& pass) {
 void FrameRenderer::render() {
     auto start = Clock::now();
     setup();
+    if (ic_->recordPass()) {
+        recordShotFrame(start);
+        return;
+    }
+    if (ic_->recordingShot()) return;  // a frame without temporal caching: not in the shot
     placePrimitives();
     // The passes: the visibility pass and the irradiance prepass when a bound surface shader
     // asks for cached indirect light or occlusion, then the frame.
@@ -136,6 +141,7 @@ void FrameRenderer::render() {
     const IrradiancePassOptions& po = ic_->passOptions();
     schedule.cacheEnabled = ic_->cache() != nullptr;
     schedule.prepass = po.prepass;
+    schedule.cacheFilled = ic_->cacheFilled();
     schedule.visibilityPass = po.visibilityPass;
     schedule.passCulling = po.passCulling;
     schedule.midpointDepth = depthFilter_ == SampleBuffer::DepthFilter::Midpoint;

@@ -72,6 +72,7 @@ class TraceScene {
     /// The offset and the user id of rays leaving primitive `ctx` (user kNone where the
     /// scene does not know it).
     RaySource sourceFor(const PrimitiveContext* ctx) const;
+    size_t primitiveCount() const { return prims_.size(); }
     /// The primitive a hit's SurfacePoint::user names.
     std::shared_ptr<const PrimitiveContext> primitive(uint32_t user) const {
         return user < prims_.size() ? prims_[user] : nullptr;

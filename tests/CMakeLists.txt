@@ -1,7 +1,7 @@
 # Cross-module tests: the command-line contract, and RIB round trips over scenes/ and tests/.
 reyes_add_module_tests(NAME integration_tests
-    SOURCES cli_test.cpp realworld_cli_test.cpp roundtrip_test.cpp
-    LIBS ribparse icache OpenEXR::OpenEXR)
+    SOURCES cli_test.cpp realworld_cli_test.cpp roundtrip_test.cpp temporal_test.cpp
+    LIBS reyes_core ribparse icache OpenEXR::OpenEXR)
 target_include_directories(integration_tests PRIVATE ${PROJECT_SOURCE_DIR})
 add_dependencies(integration_tests reyes obj2rib icache_tool exrdiff)
 

@@ -1,0 +1,230 @@
+// Temporal irradiance caching through the command line (book chapter 6, docs/temporal.md):
+// shots of a few small frames rendered with Option "icache" "temporalaccuracy", their record
+// counts per frame (--stats), their images against each other and against caches per frame,
+// and the shot cache file.
+#include <catch2/catch.hpp>
+#include <filesystem>
+#include <functional>
+#include <regex>
+
+#include "reyes/shot_cache.h"
+#include "tests/support/image_metrics.h"
+#include "tests/support/run_program.h"
+#include "tests/support/temp_dir.h"
+
+using reyes::test::ProgramResult;
+using reyes::test::readRgb;
+using reyes::test::runProgram;
+using reyes::test::TempDir;
+
+namespace {
+
+const std::string reyesBin = std::string(REYES_BINARY_DIR) + "/bin/reyes";
+
+ProgramResult runIn(const TempDir& dir, std::vector<std::string> args) {
+    // Displays are relative: each run writes its frames in `dir`.
+    std::vector<std::string> cmd = {"/bin/sh", "-c", ""};
+    std::string line = "cd '" + dir.path.string() + "' && '" + reyesBin + "'";
+    for (const std::string& a : args) line += " '" + a + "'";
+    cmd[2] = line;
+    return runProgram(cmd);
+}
+
+// A shot of `frames` frames of a box (open at the front) at 40x40: `world(n)` is what frame n
+// adds to the room; `options` goes before the frames.
+std::string shot(int frames, const std::string& options,
+                 const std::function<std::string(int)>& world) {
+    std::string rib = "Option \"icache\" \"float accuracy\" [0.3]\n" + options +
+                      "Format 40 40 1\nPixelSamples 2 2\nShadingRate 1\n"
+                      "Projection \"perspective\" \"fov\" [45]\nTranslate 0 0 3.2\n";
+    char name[64];
+    for (int n = 1; n <= frames; ++n) {
+        std::snprintf(name, sizeof name, "frame.%d.exr", n);
+        rib +=
+            "FrameBegin " + std::to_string(n) + "\nDisplay \"" + name + "\" \"openexr\" \"rgba\"\n";
+        rib += "WorldBegin\n" + world(n) +
+               "Surface \"indirectmatte\" \"samples\" [48]\nColor [0.7 0.7 0.7]\n"
+               "Polygon \"P\" [-1 -1 1  1 -1 1  1 -1 -1  -1 -1 -1]\n"
+               "Polygon \"P\" [-1 1 -1  1 1 -1  1 1 1  -1 1 1]\n"
+               "Polygon \"P\" [-1 -1 1  -1 1 1  1 1 1  1 -1 1]\n"
+               "Color [0.6 0.1 0.1]\nPolygon \"P\" [-1 -1 -1  -1 1 -1  -1 1 1  -1 -1 1]\n"
+               "Color [0.1 0.5 0.1]\nPolygon \"P\" [1 -1 1  1 1 1  1 1 -1  1 -1 -1]\n"
+               "WorldEnd\nFrameEnd\n";
+    }
+    return rib;
+}
+
+std::string light(float intensity = 0.8f) {
+    return "LightSource \"pointlight\" 1 \"from\" [0 0.8 0] \"intensity\" [" +
+           std::to_string(intensity) + "] \"shadowname\" [\"raytrace\"]\n";
+}
+
+// A cube of side 0.5 on the floor at x.
+std::string cube(float x) {
+    return "AttributeBegin\nSurface \"indirectmatte\" \"samples\" [48]\nColor [0.8 0.7 0.3]\n"
+           "Translate " +
+           std::to_string(x) +
+           " -0.75 0\n"
+           "PointsPolygons [4 4 4 4 4 4] [0 1 2 3  4 7 6 5  0 4 5 1  1 5 6 2  2 6 7 3  3 7 4 0]\n"
+           "\"P\" [-0.25 -0.25 -0.25  0.25 -0.25 -0.25  0.25 -0.25 0.25  -0.25 -0.25 0.25\n"
+           "-0.25 0.25 -0.25  0.25 0.25 -0.25  0.25 0.25 0.25  -0.25 0.25 0.25]\nAttributeEnd\n";
+}
+
+const std::string kTemporal = "Option \"icache\" \"float temporalaccuracy\" [0.05]\n";
+
+// What the record pass did in frame n (--stats' temporal.frame.N).
+struct FrameCounts {
+    long deleted = -1, expired = -1, made = -1, replaced = -1, reused = -1;
+};
+FrameCounts countsOf(const std::string& json, int n) {
+    std::smatch m;
+    const std::regex re(
+        "\"" + std::to_string(n) +
+        "\": \\{\\s*\"deleted\": (\\d+),\\s*\"expired\": (\\d+),\\s*\"made\": (\\d+),"
+        "\\s*\"replaced\": (\\d+),\\s*\"reused\": (\\d+)");
+    FrameCounts c;
+    if (std::regex_search(json, m, re)) {
+        c.deleted = std::stol(m[1]);
+        c.expired = std::stol(m[2]);
+        c.made = std::stol(m[3]);
+        c.replaced = std::stol(m[4]);
+        c.reused = std::stol(m[5]);
+    }
+    return c;
+}
+
+bool samePixels(const std::string& a, const std::string& b) {
+    const reyes::test::Rgb x = readRgb(a), y = readRgb(b);
+    return x.width > 0 && x.width == y.width && x.height == y.height && x.px == y.px;
+}
+
+}  // namespace
+
+TEST_CASE("a static shot makes records in its first frame only, and renders as caches per frame do",
+          "[temporal]") {
+    TempDir dir("temporal_static"), perFrame("temporal_static_pf");
+    dir.write("shot.rib", shot(4, kTemporal, [](int) { return light(); }));
+    perFrame.write("shot.rib", shot(4, "", [](int) { return light(); }));
+    ProgramResult r = runIn(dir, {"--stats", "stats.json", "shot.rib"});
+    REQUIRE(r.status == 0);
+    REQUIRE(runIn(perFrame, {"shot.rib"}).status == 0);
+    const std::string json = reyes::test::readFile(dir / "stats.json");
+    const FrameCounts first = countsOf(json, 1);
+    CHECK(first.made > 50);
+    for (int n = 2; n <= 4; ++n) {
+        const FrameCounts c = countsOf(json, n);
+        CHECK(c.made == 0);
+        CHECK(c.expired == 0);
+        CHECK(c.reused == first.made);
+    }
+    // Re-traced in the same world, every record's future estimate is its own irradiance (tau
+    // 1, no temporal gradient): each frame is, to the bit, what a cache of its own gives (its
+    // records are frame 1's: the same places and rays; the pixels' samples differ by frame).
+    for (int n = 1; n <= 4; ++n) {
+        const std::string name = "frame." + std::to_string(n) + ".exr";
+        CHECK(samePixels(dir / name, perFrame / name));
+    }
+    CHECK_FALSE(samePixels(dir / "frame.2.exr", dir / "frame.1.exr"));
+}
+
+TEST_CASE("frames of a shot rendered alone are the frames rendered in the shot", "[temporal]") {
+    TempDir dir("temporal_alone");
+    const std::string rib =
+        shot(4, kTemporal + "Option \"icache\" \"string shotfile\" [\"shot.icshot\"]\n",
+             [](int n) { return light() + cube(-0.5f + 0.12f * float(n)); });
+    dir.write("shot.rib", rib);
+    REQUIRE(runIn(dir, {"shot.rib"}).status == 0);
+    REQUIRE(std::filesystem::exists(dir / "shot.icshot"));
+    // From the shot cache file another process wrote; then with no file at all (the run
+    // makes the record pass itself); then the split form: --icache-pass, then a frame.
+    TempDir fromFile("temporal_alone_file"), alone("temporal_alone_none"),
+        split("temporal_alone_split");
+    fromFile.write("shot.rib", rib);
+    std::filesystem::copy_file(dir / "shot.icshot", fromFile / "shot.icshot");
+    alone.write("shot.rib", rib);
+    split.write("shot.rib", rib);
+    REQUIRE(runIn(fromFile, {"--frames", "3", "shot.rib"}).status == 0);
+    REQUIRE(runIn(alone, {"--frames", "3", "shot.rib"}).status == 0);
+    REQUIRE(runIn(split, {"--icache-pass", "shot.rib"}).status == 0);
+    CHECK_FALSE(std::filesystem::exists(split / "frame.1.exr"));  // the record pass makes no image
+    REQUIRE(runIn(split, {"--frames", "2", "shot.rib"}).status == 0);
+    CHECK(samePixels(fromFile / "frame.3.exr", dir / "frame.3.exr"));
+    CHECK(samePixels(alone / "frame.3.exr", dir / "frame.3.exr"));
+    CHECK(samePixels(split / "frame.2.exr", dir / "frame.2.exr"));
+    CHECK_FALSE(std::filesystem::exists(alone / "frame.2.exr"));
+}
+
+TEST_CASE("a moving object's records expire where its light changes, and follow it", "[temporal]") {
+    TempDir dir("temporal_moving");
+    dir.write("shot.rib",
+              shot(3, kTemporal + "Option \"icache\" \"string shotfile\" [\"shot.icshot\"]\n",
+                   [](int n) { return light() + cube(-0.55f + 0.1f * float(n)); }));
+    ProgramResult r = runIn(dir, {"--icache-pass", "--stats", "stats.json", "shot.rib"});
+    REQUIRE(r.status == 0);
+    reyes::ShotCache s;
+    std::string why;
+    REQUIRE(s.load(dir / "shot.icshot", &why));
+    REQUIRE(s.frames().size() == 3);
+    // Records of frame 1 that frame 2 no longer uses lie near the cube (x from -0.7 to -0.2
+    // at frame 1), where its light changes: there the share that expires is many times the
+    // far half's (x > 0.4 below the ceiling), which keeps nearly all of its records (corners
+    // there see the cube too). Those on the cube itself moved with it.
+    size_t near = 0, expiredNear = 0, far = 0, expiredFar = 0, onCube = 0;
+    for (const icache::Record& rec : s.records()) {
+        if (rec.time != 1) continue;
+        const bool expired = !icache::temporallyValid(rec, 2, s.settings);
+        if (rec.P.x > 0.4f && rec.P.y < 0.9f) {
+            ++far;
+            expiredFar += expired;
+        } else if (rec.P.x < -0.1f) {
+            ++near;
+            expiredNear += expired;
+        }
+        reyes::Mat4 m;
+        if (s.motion(rec, 2, m) && m != reyes::Mat4(1.0f)) {
+            ++onCube;
+            CHECK(reyes::ShotCache::carried(rec, m).P.x == Approx(rec.P.x + 0.1f).margin(1e-4));
+        }
+    }
+    INFO("near " << expiredNear << "/" << near << " expired, far " << expiredFar << "/" << far);
+    REQUIRE(far > 20);
+    REQUIRE(near > 20);
+    CHECK(double(expiredFar) < 0.05 * double(far));
+    CHECK(double(expiredNear) / double(near) > 5 * std::max(1.0, double(expiredFar)) / double(far));
+    CHECK(onCube > 0);
+    const std::string json = reyes::test::readFile(dir / "stats.json");
+    CHECK(countsOf(json, 2).expired >= long(expiredNear + expiredFar));
+}
+
+TEST_CASE("temporal gradients follow a light that brightens frame by frame", "[temporal]") {
+    // Indirect light is linear in the light: with intensity 0.8 (1 + 0.04 (n - 1)) every
+    // record's E grows by 4% of E_1 a frame, which the extrapolated gradient (eq. 6.6, E(t+1) -
+    // E(t) from the future estimate) carries exactly; a^t 0.2 keeps frame 1's records for
+    // 6 frames. A cache per frame makes the same records (the same places and rays) anew.
+    auto ramp = [](int n) { return light(0.8f * (1.0f + 0.04f * float(n - 1))); };
+    const std::string temporalAt = "Option \"icache\" \"float temporalaccuracy\" [0.2]\n";
+    TempDir perFrame("temporal_ramp_pf"), extrapolated("temporal_ramp_ex"),
+        none("temporal_ramp_none");
+    perFrame.write("shot.rib", shot(4, "", ramp));
+    extrapolated.write(
+        "shot.rib",
+        shot(4, temporalAt + "Option \"icache\" \"string temporalgradients\" [\"extrapolated\"]\n",
+             ramp));
+    none.write(
+        "shot.rib",
+        shot(4, temporalAt + "Option \"icache\" \"string temporalgradients\" [\"none\"]\n", ramp));
+    REQUIRE(runIn(perFrame, {"shot.rib"}).status == 0);
+    REQUIRE(runIn(extrapolated, {"--stats", "stats.json", "shot.rib"}).status == 0);
+    REQUIRE(runIn(none, {"shot.rib"}).status == 0);
+    const std::string json = reyes::test::readFile(extrapolated / "stats.json");
+    CHECK(countsOf(json, 4).made == 0);
+    const reyes::test::Rgb reference = readRgb(perFrame / "frame.4.exr");
+    const double withGradients =
+        reyes::test::relativeBlockRmse(readRgb(extrapolated / "frame.4.exr"), reference, 4);
+    const double without =
+        reyes::test::relativeBlockRmse(readRgb(none / "frame.4.exr"), reference, 4);
+    CHECK(withGradients < 0.002);
+    CHECK(without > 0.01);
+    // Frame 1 is the same either way.
+    CHECK(samePixels(extrapolated / "frame.1.exr", perFrame / "frame.1.exr"));
+}
