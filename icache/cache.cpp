@@ -357,6 +357,11 @@ uint32_t Cache::insert(const Record& record, const std::function<bool(const Reco
     return store(r);
 }
 
+uint32_t Cache::add(const Record& record) {
+    std::lock_guard lock(writer_);
+    return store(record);
+}
+
 uint32_t Cache::create(const Vec3& p, const Vec3& n, float pixelSize, const HemisphereSampler& sampler,
                        uint32_t seed, float time) {
     return insert(make(p, n, pixelSize, sampler, seed, time));

@@ -162,6 +162,9 @@ class Cache {
                     const std::function<bool(const Record&)>& visible = nullptr,
                     const std::function<bool(const Record&)>& mayChange = nullptr);
 
+    /// Stores a record as it is, clamping nothing (records clamped when they were made).
+    uint32_t add(const Record& record);
+
     size_t size() const { return count_.load(std::memory_order_acquire); }
     const Record& record(uint32_t i) const;
     const Octree& octree() const { return octree_; }

@@ -344,6 +344,7 @@ IrradianceContext IrradianceDriver::bucketContext(const BucketCacheView& view,
     ic.times = &recordTimes_;
     ic.frameTime = frame_ ? float(frame_->frameNumber) : 0.0f;
     ic.earlierAsMade = recordPass() && !view.finalPass;
+    ic.looseFirst = cacheFilled();
     return ic;
 }
 

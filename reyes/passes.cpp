@@ -7,20 +7,9 @@ std::vector<RenderPass> schedulePasses(const PassSchedule& s) {
     // Two-pass rendering (book §3.1) when a surface asks for cached indirect light: a prepass
     // that only fills the cache, then the frame, reading it with the accuracy eased by the
     // smoothing factor (records are still made where the prepass left a gap).
-    if (s.usesCache && s.cacheEnabled && s.cacheFilled) {
-        if (s.visibilityPass) {
-            // Its depths take every surface as opaque: they say where points are hidden, but
-            // do not cull the frame (surfaces behind a transparent one would be lost).
-            RenderPass v;
-            v.kind = PassKind::Visibility;
-            v.name = "visibility";
-            v.shadesSurfaces = false;
-            v.dicesHair = false;
-            v.resolvesImage = false;
-            v.leavesVisibleDepth = true;
-            passes.push_back(v);
-        }
-    } else if (s.usesCache && s.cacheEnabled && s.prepass) {
+    // A cache filled already (a shot's record pass made the frame's records, where its own
+    // visibility pass saw surfaces): the frame alone.
+    if (s.usesCache && s.cacheEnabled && s.prepass && !s.cacheFilled) {
         // Each pass culls what the one before found hidden (not for the midpoint depth
         // filter, which wants the surfaces behind the nearest).
         const bool cull = s.passCulling && !s.midpointDepth;

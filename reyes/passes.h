@@ -51,9 +51,8 @@ struct PassSchedule {
     bool visibilityPass = true;  ///< Option "icache" "int visibilitypass"
     bool passCulling = true;     ///< Option "icache" "int passculling"
     bool midpointDepth = false;  ///< the midpoint depth filter wants surfaces behind the nearest
-    /// The cache holds the frame's records already (a shot's record pass made them): no
-    /// prepass, only the visibility pass that keeps the frame from making records where
-    /// nothing is seen.
+    /// The cache holds the frame's records already (a shot's record pass made them): the
+    /// frame alone.
     bool cacheFilled = false;
 };
 

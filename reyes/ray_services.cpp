@@ -476,6 +476,20 @@ void TraceServices::indirectDiffuse(const ShadeVec* P, const ShadeVec* N, size_t
                          : ShadeVec(0.0f);
             continue;
         }
+        // A frame rendered from a shot's records (temporal caching) has them wherever its
+        // record pass saw a point: one they leave uncovered is hidden or in a gap neighbour
+        // clamping opened, and reads them with a looser accuracy before making a record.
+        if (ic->looseFirst && ic->finalPass) {
+            icache::Interpolated loose;
+            bool got = false;
+            for (float reach : {2.0f, 4.0f})
+                if (!got) got = cache->query(Pc, Nc, loose, reach * ic->smoothing, ic->visible);
+            if (got) {
+                out[i] = loose.E * (1.0f / 3.14159265f);
+                if (ic->interpolated) ic->interpolated->fetch_add(1, std::memory_order_relaxed);
+                continue;
+            }
+        }
         // Algorithm 5: none reaches the point, a record is made here.
         const float pixel = ic->pixelSize ? ic->pixelSize(P[i]) : 0.0f;
         icache::Record rec;

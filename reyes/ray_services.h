@@ -111,6 +111,8 @@ struct IrradianceContext {
     /// A shot's record pass: records of earlier frames cover points as far as they reached
     /// when made (before neighbour clamping), so a static shot makes records once.
     bool earlierAsMade = false;
+    /// A frame rendered from a shot's records: where none reaches, looser reaches first.
+    bool looseFirst = false;
 };
 
 class TraceServices : public RayServices {

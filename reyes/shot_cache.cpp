@@ -68,15 +68,13 @@ icache::Record ShotCache::carried(const icache::Record& r, const Mat4& motion) {
 
 size_t ShotCache::fill(icache::Cache& cache, int t, uint32_t owner) const {
     size_t n = 0;
-    // No clamping against each other: they were clamped when they were made.
-    const auto none = [](const icache::Record&) { return false; };
     for (const icache::Record& r : records_) {
         if (!icache::temporallyValid(r, float(t), settings)) continue;
         Mat4 m;
         if (!motion(r, t, m)) continue;
         icache::Record c = carried(r, m);
         c.owner = owner;
-        cache.insert(c, none, none);
+        cache.add(c);  // clamped when it was made
         ++n;
     }
     return n;
