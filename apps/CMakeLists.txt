@@ -37,7 +37,7 @@ add_executable(slc slc.cpp)
 target_link_libraries(slc PRIVATE shading)
 
 add_executable(icache_tool icache_tool.cpp)
-target_link_libraries(icache_tool PRIVATE icache)
+target_link_libraries(icache_tool PRIVATE icache reyes_core)
 set_target_properties(icache_tool PROPERTIES OUTPUT_NAME icache)
 
 add_executable(obj2rib obj2rib.cpp)

@@ -1,9 +1,11 @@
-// icache: looks into irradiance cache files (Option "icache" "string file").
+// icache: looks into irradiance cache files (Option "icache" "string file") and shot cache
+// files (temporal caching: Option "icache" "string shotfile", --icache-pass).
 //
 //   icache info FILE [--temporalaccuracy a] [--maxlifespan n]
 //                                          records, bounds, distances, irradiance; the frames
 //                                          records were born in, their temporal ratios, and
-//                                          with a^t their lifespans (book chapter 6)
+//                                          with a^t their lifespans (book chapter 6); of a
+//                                          shot cache, its frames and what each did too
 //   icache dump FILE [--ply]               records as CSV (or PLY points, to look at them)
 //   icache query FILE x y z nx ny nz [--accuracy a] [--weighting ward|tabellion]
 //                                          the interpolated irradiance there
@@ -17,6 +19,7 @@
 #include <vector>
 
 #include "icache/cache.h"
+#include "reyes/shot_cache.h"
 
 namespace {
 
@@ -69,6 +72,31 @@ void printTemporal(const icache::Cache& cache, const icache::TemporalSettings& t
     }
 }
 
+// A shot cache's frames: world keys and what the record pass did in each (made, reused,
+// expired, replaced, deleted records).
+void printShot(const reyes::ShotCache& shot) {
+    const char* gradients[] = {"none", "extrapolated", "interpolated"};
+    std::printf("shot: %zu frames, a^t %g, delta t_max %d, %s temporal gradients\n",
+                shot.frames().size(), shot.settings.accuracy, shot.settings.maxLifespan,
+                gradients[int(shot.settings.gradients)]);
+    std::printf("frame  made  reused  expired  replaced  deleted  world key\n");
+    for (const auto& [number, f] : shot.frames())
+        std::printf("%5d %5lld %7lld %8lld %9lld %8lld  %016llx\n", number,
+                    (long long)f.counts.made, (long long)f.counts.reused,
+                    (long long)f.counts.expired, (long long)f.counts.replaced,
+                    (long long)f.counts.deleted, (unsigned long long)f.worldKey);
+}
+
+bool isShotFile(const std::string& path) {
+    char magic[6] = {};
+    FILE* f = std::fopen(path.c_str(), "rb");
+    if (!f) return false;
+    const bool shot = std::fread(magic, 1, sizeof magic, f) == sizeof magic &&
+                      std::memcmp(magic, "RYSHOT", 6) == 0;
+    std::fclose(f);
+    return shot;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -100,9 +128,21 @@ int main(int argc, char** argv) {
     }
     if (command != "info" && command != "dump" && command != "query") return usage();
     if (command == "query" && coords.size() != 6) return usage();
-    icache::Cache cache(settings);
     std::string error;
-    if (!cache.load(path, &error)) {
+    reyes::ShotCache shot;
+    const bool isShot = isShotFile(path);
+    if (isShot) {
+        if (!shot.load(path, &error)) {
+            std::fprintf(stderr, "icache: %s\n", error.c_str());
+            return 1;
+        }
+        // Its own settings decide the lifespans unless the command line says otherwise.
+        if (!temporal.enabled()) temporal = shot.settings;
+    }
+    icache::Cache cache(settings);
+    if (isShot) {
+        for (const icache::Record& r : shot.records()) cache.add(r);
+    } else if (!cache.load(path, &error)) {
         std::fprintf(stderr, "icache: %s\n", error.c_str());
         return 1;
     }
@@ -128,6 +168,7 @@ int main(int argc, char** argv) {
                         cache.octree().referenceCount());
             printTemporal(cache, temporal);
         }
+        if (isShot) printShot(shot);
         return 0;
     }
     if (command == "dump") {

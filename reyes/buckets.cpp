@@ -287,8 +287,12 @@ void FrameRenderer::processBucket(Bucket& b) {
     } else if (pass_.leavesVisibleDepth) {
         // The farthest depth of each pixel: nothing behind it can show there.
         std::vector<float> pixels;
-        samples.resolve(filter_, SampleBuffer::DepthFilter::Max, pixels);
-        keepVisibleDepth(b, pixels);
+        if (samples.farthestDepths(pixels)) {
+            keepVisibleDepth(b, pixels, 1);
+        } else {
+            samples.resolve(filter_, SampleBuffer::DepthFilter::Max, pixels);
+            keepVisibleDepth(b, pixels, 5 + aovSize_);
+        }
     }
     filterNs_ += (Clock::now() - t2).count();
     micropolygonVisits_ += hs.micropolygons;

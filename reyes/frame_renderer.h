@@ -159,7 +159,8 @@ class FrameRenderer : public RayProvider, public HitShader {
     bool hiddenByEarlierPass(const Box2& box, float zmin) const;
     void seeThroughTranslucent();
     void keepCullDepth(const Bucket& b, const SampleBuffer& samples);
-    void keepVisibleDepth(const Bucket& b, const std::vector<float>& pixels);
+    /// `pixels`: a depth each (stride 1), or resolve()'s pixels (Z at 4).
+    void keepVisibleDepth(const Bucket& b, const std::vector<float>& pixels, int stride);
 
     // primitive_binding.cpp
     /// Binds a primitive's shaders and transformations and places its surfaces, from bucket

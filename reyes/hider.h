@@ -86,6 +86,10 @@ class SampleBuffer {
     /// over [x0, x1) x [y0, y1).
     enum class DepthFilter { Min, Max, Average, Midpoint };
     void resolve(const PixelFilter& filter, DepthFilter depth, std::vector<float>& out) const;
+    /// resolve()'s Max depths alone, one per pixel (FLT_MAX where nothing opaque was hit), for
+    /// a pass that only says where surfaces are: no colours composited, no filter. Not with CSG
+    /// (false: resolve() then).
+    bool farthestDepths(std::vector<float>& out) const;
 
   private:
     /// Places the started bucket's samples (positions, times, lens positions) and empties

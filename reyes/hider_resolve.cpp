@@ -277,4 +277,27 @@ void SampleBuffer::resolve(const PixelFilter& filter, DepthFilter depth,
     (void)height;
 }
 
+bool SampleBuffer::farthestDepths(std::vector<float>& out) const {
+    if (csg_) return false;
+    const int width = sx1_ - sx0_;
+    out.assign(size_t(x1_ - x0_) * size_t(y1_ - y0_), FLT_MAX);
+    if (!placed_) return true;
+    // As resolve(): the pixel's own samples that hit something.
+    for (int y = y0_; y < y1_; ++y)
+        for (int x = x0_; x < x1_; ++x) {
+            const size_t base =
+                (size_t(y - sy0_) * size_t(width) + size_t(x - sx0_)) * size_t(spp_);
+            float zmax = -kInfinity;
+            int hits = 0;
+            for (int k = 0; k < spp_; ++k) {
+                const Sample& S = samples_[base + size_t(k)];
+                if (!info_[base + size_t(k)].hit && !(S.z < kInfinity)) continue;
+                zmax = std::max(zmax, S.z);
+                ++hits;
+            }
+            if (hits) out[size_t(y - y0_) * size_t(x1_ - x0_) + size_t(x - x0_)] = zmax;
+        }
+    return true;
+}
+
 }  // namespace reyes

@@ -74,14 +74,15 @@ void FrameRenderer::keepCullDepth(const Bucket& b, const SampleBuffer& samples) 
 }
 
 // The visibility pass's farthest depth of each pixel of bucket `b` (its resolved `pixels`).
-void FrameRenderer::keepVisibleDepth(const Bucket& b, const std::vector<float>& pixels) {
-    const int stride = 5 + aovSize_, cw = camera_.cropX1 - camera_.cropX0;
+void FrameRenderer::keepVisibleDepth(const Bucket& b, const std::vector<float>& pixels,
+                                     int stride) {
+    const int cw = camera_.cropX1 - camera_.cropX0;
     for (int y = b.y0; y < b.y1; ++y)
         for (int x = b.x0; x < b.x1; ++x) {
             size_t src =
                 (size_t(y - b.y0) * size_t(b.x1 - b.x0) + size_t(x - b.x0)) * size_t(stride);
             visibleDepth_[size_t(y - camera_.cropY0) * size_t(cw) + size_t(x - camera_.cropX0)] =
-                pixels[src + 4];
+                pixels[src + (stride > 1 ? 4 : 0)];
         }
 }
 

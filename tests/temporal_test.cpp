@@ -138,6 +138,15 @@ TEST_CASE("frames of a shot rendered alone are the frames rendered in the shot",
     dir.write("shot.rib", rib);
     REQUIRE(runIn(dir, {"shot.rib"}).status == 0);
     REQUIRE(std::filesystem::exists(dir / "shot.icshot"));
+    // icache info reads shot cache files: the birth frames, lifespans, and a row per frame.
+    const ProgramResult info =
+        runProgram({std::string(REYES_BINARY_DIR) + "/bin/icache", "info", dir / "shot.icshot"});
+    CHECK(info.status == 0);
+    CHECK(info.out.find("shot: 4 frames, a^t 0.05, delta t_max 20, interpolated") !=
+          std::string::npos);
+    CHECK(info.out.find("born in frames 1 - ") != std::string::npos);
+    CHECK(info.out.find("lifespans at a^t 0.05") != std::string::npos);
+    CHECK(std::regex_search(info.out, std::regex("\\n    3 +[0-9]+ +[0-9]+ ")));
     // From the shot cache file another process wrote; then with no file at all (the run
     // makes the record pass itself); then the split form: --icache-pass, then a frame.
     TempDir fromFile("temporal_alone_file"), alone("temporal_alone_none"),
