@@ -16,6 +16,7 @@
 
 #include "icache/cache.h"
 #include "icache/record_io.h"
+#include "util/file_replace.h"
 
 namespace icache {
 
@@ -115,38 +116,24 @@ bool unpackRecord(const float* f, size_t floats, Record& r) {
 }
 
 bool Cache::save(const std::string& path, std::string* error, uint64_t sceneKey) const {
-    const std::string temp = path + ".tmp";
-    {
-        std::ofstream out(temp, std::ios::binary | std::ios::trunc);
-        if (!out) {
-            if (error) *error = "cannot write " + temp;
-            return false;
-        }
-        const uint64_t count = size();
-        std::vector<float> all(static_cast<size_t>(count) * kFloats);
-        for (uint64_t i = 0; i < count; ++i)
-            packRecord(record(uint32_t(i)), &all[size_t(i) * kFloats]);
-        const uint32_t crc = uint32_t(crc32(0L, reinterpret_cast<const Bytef*>(all.data()),
-                                            uInt(all.size() * sizeof(float))));
-        out.write(kMagic, sizeof kMagic);
-        out.write(reinterpret_cast<const char*>(&kVersion), sizeof kVersion);
-        out.write(reinterpret_cast<const char*>(&count), sizeof count);
-        out.write(reinterpret_cast<const char*>(&crc), sizeof crc);
-        out.write(reinterpret_cast<const char*>(&sceneKey), sizeof sceneKey);
-        out.write(reinterpret_cast<const char*>(all.data()), std::streamsize(all.size() * sizeof(float)));
-        if (!out.flush()) {
-            if (error) *error = "writing " + temp + " failed";
-            return false;
-        }
-    }
-    std::error_code ec;
-    std::filesystem::rename(temp, path, ec);
-    if (ec) {
-        if (error) *error = "cannot rename " + temp + " to " + path + ": " + ec.message();
-        std::filesystem::remove(temp, ec);
-        return false;
-    }
-    return true;
+    const uint64_t count = size();
+    std::vector<float> all(static_cast<size_t>(count) * kFloats);
+    for (uint64_t i = 0; i < count; ++i) packRecord(record(uint32_t(i)), &all[size_t(i) * kFloats]);
+    const uint32_t crc = uint32_t(
+        crc32(0L, reinterpret_cast<const Bytef*>(all.data()), uInt(all.size() * sizeof(float))));
+    return reyes::replaceFile(
+        path,
+        [&](std::ostream& out) {
+            out.write(kMagic, sizeof kMagic);
+            out.write(reinterpret_cast<const char*>(&kVersion), sizeof kVersion);
+            out.write(reinterpret_cast<const char*>(&count), sizeof count);
+            out.write(reinterpret_cast<const char*>(&crc), sizeof crc);
+            out.write(reinterpret_cast<const char*>(&sceneKey), sizeof sceneKey);
+            out.write(reinterpret_cast<const char*>(all.data()),
+                      std::streamsize(all.size() * sizeof(float)));
+            return bool(out);
+        },
+        error);
 }
 
 bool Cache::load(const std::string& path, std::string* error, uint64_t sceneKey) {

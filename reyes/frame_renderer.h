@@ -130,6 +130,8 @@ class FrameRenderer : public RayProvider, public HitShader {
     void warnOnce(const std::string& what, const SourceLoc& loc);
     /// Places every primitive of the frame for pass `pass_`, from the first bucket.
     void placePrimitives();
+    /// What the frame's passes depend on (and the cull depths' extent).
+    PassSchedule planPasses();
     /// Runs `pass` over the placed primitives, after what it needs of the one before.
     void runPass(const RenderPass& pass);
 

@@ -123,17 +123,9 @@ void FrameRenderer::runPass(const RenderPass& pass) {
         visibilitySeconds_ = seconds(Clock::now() - passesStart_);
 }
 
-void FrameRenderer::render() {
-    auto start = Clock::now();
-    setup();
-    if (ic_->recordPass()) {
-        recordShotFrame(start);
-        return;
-    }
-    if (ic_->recordingShot()) return;  // a frame without temporal caching: not in the shot
-    placePrimitives();
-    // The passes: the visibility pass and the irradiance prepass when a bound surface shader
-    // asks for cached indirect light or occlusion, then the frame.
+// The passes: the visibility pass and the irradiance prepass when a bound surface shader asks
+// for cached indirect light or occlusion, then the frame.
+PassSchedule FrameRenderer::planPasses() {
     PassSchedule schedule;
     for (const auto& [binding, shader] : surfaces_)
         if (shader && (shader->calls("indirectdiffuse") || shader->calls("occlusion")))
@@ -150,8 +142,20 @@ void FrameRenderer::render() {
     cullY0_ = camera_.cropY0 - margin_;
     cullW_ = std::max(0, camera_.cropX1 - camera_.cropX0) + 2 * margin_;
     cullH_ = std::max(0, camera_.cropY1 - camera_.cropY0) + 2 * margin_;
+    return schedule;
+}
+
+void FrameRenderer::render() {
+    auto start = Clock::now();
+    setup();
+    if (ic_->recordPass()) {
+        recordShotFrame(start);
+        return;
+    }
+    if (ic_->recordingShot()) return;  // a frame without temporal caching: not in the shot
+    placePrimitives();
     passesStart_ = Clock::now();
-    for (const RenderPass& pass : schedulePasses(schedule)) runPass(pass);
+    for (const RenderPass& pass : schedulePasses(planPasses())) runPass(pass);
     double renderSeconds = seconds(Clock::now() - start);
     auto w0 = Clock::now();
     // Option "icache" "string file" [...] "string mode" ["w" | "rw"]: the records for later

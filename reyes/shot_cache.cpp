@@ -8,6 +8,7 @@
 #include <iterator>
 
 #include "icache/record_io.h"
+#include "util/file_replace.h"
 
 namespace reyes {
 
@@ -169,32 +170,18 @@ bool ShotCache::save(const std::string& path, std::string* error) const {
     }
     const uint32_t crc =
         uint32_t(crc32(0L, reinterpret_cast<const Bytef*>(body.data()), uInt(body.size())));
-    const std::string temp = path + ".tmp";
-    {
-        std::ofstream out(temp, std::ios::binary | std::ios::trunc);
-        if (!out) {
-            if (error) *error = "cannot write " + temp;
-            return false;
-        }
-        const uint64_t bytes = body.size();
-        out.write(kMagic, sizeof kMagic);
-        out.write(reinterpret_cast<const char*>(&kVersion), sizeof kVersion);
-        out.write(reinterpret_cast<const char*>(&crc), sizeof crc);
-        out.write(reinterpret_cast<const char*>(&bytes), sizeof bytes);
-        out.write(body.data(), std::streamsize(body.size()));
-        if (!out.flush()) {
-            if (error) *error = "writing " + temp + " failed";
-            return false;
-        }
-    }
-    std::error_code ec;
-    std::filesystem::rename(temp, path, ec);
-    if (ec) {
-        if (error) *error = "cannot rename " + temp + " to " + path + ": " + ec.message();
-        std::filesystem::remove(temp, ec);
-        return false;
-    }
-    return true;
+    return replaceFile(
+        path,
+        [&](std::ostream& out) {
+            const uint64_t bytes = body.size();
+            out.write(kMagic, sizeof kMagic);
+            out.write(reinterpret_cast<const char*>(&kVersion), sizeof kVersion);
+            out.write(reinterpret_cast<const char*>(&crc), sizeof crc);
+            out.write(reinterpret_cast<const char*>(&bytes), sizeof bytes);
+            out.write(body.data(), std::streamsize(body.size()));
+            return bool(out);
+        },
+        error);
 }
 
 bool ShotCache::load(const std::string& path, std::string* error) {

@@ -55,20 +55,8 @@ void FrameRenderer::recordShotFrame(Clock::time_point start) {
     const double futureSeconds = seconds(Clock::now() - futureStart);
     ic_->fillFromShot();
     placePrimitives();
-    PassSchedule schedule;
-    for (const auto& [binding, shader] : surfaces_)
-        if (shader && (shader->calls("indirectdiffuse") || shader->calls("occlusion")))
-            schedule.usesCache = true;
-    const IrradiancePassOptions& po = ic_->passOptions();
-    schedule.cacheEnabled = true;
+    PassSchedule schedule = planPasses();
     schedule.prepass = true;  // the records are the prepass's
-    schedule.visibilityPass = po.visibilityPass;
-    schedule.passCulling = po.passCulling;
-    schedule.midpointDepth = depthFilter_ == SampleBuffer::DepthFilter::Midpoint;
-    cullX0_ = camera_.cropX0 - margin_;
-    cullY0_ = camera_.cropY0 - margin_;
-    cullW_ = std::max(0, camera_.cropX1 - camera_.cropX0) + 2 * margin_;
-    cullH_ = std::max(0, camera_.cropY1 - camera_.cropY0) + 2 * margin_;
     passesStart_ = Clock::now();
     std::vector<RenderPass> passes = schedulePasses(schedule);
     passes.pop_back();  // not the frame itself

@@ -2,6 +2,7 @@
 # parallel vocabulary, stats counters). It includes nothing of the project.
 add_library(util
     diagnostics.cpp
+    file_replace.cpp
     stats.cpp
 )
 target_include_directories(util PUBLIC ${PROJECT_SOURCE_DIR})

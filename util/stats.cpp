@@ -9,6 +9,8 @@
 #include <fstream>
 #include <vector>
 
+#include "util/file_replace.h"
+
 namespace reyes {
 
 void Stats::set(const std::string& name, int64_t value) {
@@ -114,23 +116,8 @@ std::string Stats::json() const {
 }
 
 bool Stats::writeJson(const std::string& path, std::string* error) const {
-    std::string tmp = path + ".tmp";
-    {
-        std::ofstream f(tmp, std::ios::binary | std::ios::trunc);
-        f << json();
-        f.flush();
-        if (!f) {
-            if (error) *error = "cannot write " + tmp;
-            std::remove(tmp.c_str());
-            return false;
-        }
-    }
-    if (std::rename(tmp.c_str(), path.c_str()) != 0) {
-        if (error) *error = "cannot rename " + tmp + " to " + path;
-        std::remove(tmp.c_str());
-        return false;
-    }
-    return true;
+    return replaceFile(
+        path, [this](std::ostream& f) { return bool(f << json()); }, error);
 }
 
 int64_t peakRssBytes() {
