@@ -242,8 +242,10 @@ bool ShotCache::load(const std::string& path, std::string* error) {
     }
     uint64_t count = 0;
     uint32_t words = 0;
-    if (!rd.get(count) || !rd.get(words) || words != icache::kRecordWords ||
-        count * words * sizeof(float) != uint64_t(rd.end - rd.p))
+    if (!rd.get(count) || !rd.get(words) || words != icache::kRecordWords)
+        return fail("the records' size does not match the file");
+    const uint64_t left = uint64_t(rd.end - rd.p);  // (a count that overflows is refused too)
+    if (count > left / (words * sizeof(float)) || count * words * sizeof(float) != left)
         return fail("the records' size does not match the file");
     shot.records_.resize(size_t(count));
     std::vector<float> w(words);

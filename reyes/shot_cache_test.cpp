@@ -2,10 +2,14 @@
 // frame sees, and its file.
 #include "reyes/shot_cache.h"
 
+#include <zlib.h>
+
 #include <catch2/catch.hpp>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <glm/gtc/matrix_transform.hpp>
+#include <random>
 
 using namespace reyes;
 
@@ -121,5 +125,55 @@ TEST_CASE("shot cache files keep the shot and refuse damage", "[temporal]") {
     CHECK(back.records().size() == 1);
     std::ofstream(path, std::ios::binary | std::ios::trunc) << bytes.substr(0, 30);
     CHECK_FALSE(back.load(path, &why));
+    std::filesystem::remove(path);
+}
+
+TEST_CASE("shot cache files that lie about their contents are refused, never a crash",
+          "[temporal][fuzz]") {
+    // Damage behind a checksum that still matches (a writer's bug, or a forged file): every
+    // count and size the loader reads is checked against what the file holds.
+    ShotCache shot;
+    shot.settings.accuracy = 0.05f;
+    shot.beginFrame(1, 7, {{1, Mat4(1.0f)}, {2, Mat4(2.0f)}});
+    shot.beginFrame(2, 8, {{1, Mat4(1.0f)}});
+    for (int i = 0; i < 5; ++i)
+        shot.records().push_back(recordAt(Vec3(float(i), 0, 0), Vec3(0, 0, 1), 1, 1));
+    const std::string path = tempFile(".fuzz.shot");
+    REQUIRE(shot.save(path, nullptr));
+    std::string good;
+    {
+        std::ifstream in(path, std::ios::binary);
+        good.assign(std::istreambuf_iterator<char>(in), {});
+    }
+    const size_t header = 8 + 4 + 4 + 8;  // magic, version, CRC, body size
+    std::mt19937 rng(12345);
+    int refused = 0, loaded = 0, cut = 0, cutRefused = 0;
+    for (int trial = 0; trial < 3000; ++trial) {
+        std::string bytes = good;
+        const int edits = 1 + int(rng() % 4);
+        for (int e = 0; e < edits; ++e) {
+            const size_t at = header + rng() % (bytes.size() - header);
+            bytes[at] = char(rng() % 4 == 0 ? 0xff : rng());
+        }
+        const bool shortened = rng() % 8 == 0;
+        if (shortened) bytes.resize(header + rng() % (bytes.size() - header));  // cut short
+        const uint64_t body = bytes.size() - header;
+        std::memcpy(&bytes[16], &body, sizeof body);
+        const uint32_t crc =
+            uint32_t(crc32(0L, reinterpret_cast<const Bytef*>(bytes.data() + header), uInt(body)));
+        std::memcpy(&bytes[12], &crc, sizeof crc);
+        std::ofstream(path, std::ios::binary | std::ios::trunc) << bytes;
+        ShotCache back;
+        std::string why;
+        const bool ok = back.load(path, &why);
+        (ok ? loaded : refused)++;
+        cut += shortened;
+        cutRefused += shortened && !ok;
+        if (ok) CHECK(back.frames().size() <= 2);
+    }
+    // (Changed numbers inside a transformation or a record may still be a valid file.)
+    CHECK(refused > 300);
+    CHECK(cut > 200);
+    CHECK(cutRefused == cut);  // a file cut short never loads
     std::filesystem::remove(path);
 }

@@ -242,3 +242,23 @@ TEST_CASE("temporal gradients follow a light that brightens frame by frame", "[t
     CHECK(reyes::test::relativeBlockRmse(readRgb(extrapolated / "frame.1.exr"),
                                          readRgb(perFrame / "frame.1.exr"), 4) < 0.01);
 }
+
+TEST_CASE("bad shot cache files and a record pass with nowhere to write are reported",
+          "[temporal]") {
+    TempDir dir("temporal_bad");
+    dir.write("shot.rib", shot(2, kTemporal, [](int) { return light(); }));
+    // --icache-pass needs a file to write: an error (exit 1) that says what to give.
+    ProgramResult pass = runIn(dir, {"--icache-pass", "shot.rib"});
+    CHECK(pass.status == 1);
+    CHECK(pass.err.find("--icache-pass: no shot cache file") != std::string::npos);
+    // A damaged shot file: a warning naming it, the record pass run again, the frames made.
+    dir.write("bad.icshot", "RYSHOT\\0\\0 not a shot");
+    ProgramResult r = runIn(dir, {"--shot-cache", "bad.icshot", "shot.rib"});
+    CHECK(r.status == 0);
+    CHECK(r.err.find("bad.icshot") != std::string::npos);
+    CHECK(std::filesystem::exists(dir / "frame.2.exr"));
+    // ... and the good one written in its place is read by the next run without a warning.
+    ProgramResult again = runIn(dir, {"--shot-cache", "bad.icshot", "--frames", "2", "shot.rib"});
+    CHECK(again.status == 0);
+    CHECK(again.err.find("icache") == std::string::npos);
+}
