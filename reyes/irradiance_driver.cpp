@@ -211,7 +211,7 @@ void IrradianceDriver::fillFromShot() {
 
 void IrradianceDriver::endRecordFrame() {
     if (!recordPass()) return;
-    shot_->endFrame(frame_->frameNumber, *irradiance_);
+    shot_->endFrame(frame_->frameNumber, *irradiance_, passes_.smoothing);
 }
 
 void IrradianceDriver::save(Diagnostics& diag) const {

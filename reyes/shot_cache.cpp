@@ -81,7 +81,7 @@ size_t ShotCache::fill(icache::Cache& cache, int t, uint32_t owner) const {
     return n;
 }
 
-void ShotCache::endFrame(int t, const icache::Cache& cache) {
+void ShotCache::endFrame(int t, const icache::Cache& cache, float smoothing) {
     Frame& f = frames_[t];
     int before = 0;
     const bool hasBefore = previous(t, before);
@@ -96,12 +96,21 @@ void ShotCache::endFrame(int t, const icache::Cache& cache) {
         // Its replacement: the strongest record made here at its place (eq. 6.7), in the
         // record's own (birth) frame for the gradients.
         Mat4 m;
-        const int64_t id = motion(r, t, m) ? [&] {
-            const icache::Record at = carried(r, m);
-            return cache.strongest(at.P, at.N, bornHere);
-        }() : -1;
+        const bool here = motion(r, t, m);
+        const icache::Record at = here ? carried(r, m) : r;
+        const int64_t id = here ? cache.strongest(at.P, at.N, bornHere) : -1;
         if (id < 0) {
             ++f.counts.deleted;  // §6.5: nothing needed it here
+            // Its neighbours take its place: towards what they give there at t, so that it
+            // fades into them instead of leaving a step where it was (its own gradients kept).
+            icache::Interpolated q;
+            if (here && settings.gradients == icache::TemporalGradients::Interpolated &&
+                cache.query(at.P, at.N, q, smoothing)) {
+                icache::Record towards = r;
+                towards.E = q.E;
+                towards.time = float(t);
+                icache::setInterpolatedGradients(r, towards);
+            }
             continue;
         }
         ++f.counts.replaced;

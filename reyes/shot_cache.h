@@ -62,8 +62,10 @@ class ShotCache {
 
     /// After frame t's records are made (those of `cache` born at t): adds them, and gives
     /// the records that expire at t their replacement's interpolated gradients (eq. 6.7,
-    /// with "interpolated" gradients) or counts them deleted (§6.5).
-    void endFrame(int t, const icache::Cache& cache);
+    /// with "interpolated" gradients) or counts them deleted (§6.5); a deleted one's
+    /// gradients then lead to what the others give at its place at t, read at `smoothing`
+    /// (the frames' final pass's).
+    void endFrame(int t, const icache::Cache& cache, float smoothing = 1.0f);
 
     /// The shot cache file: versioned, checksummed, with the world key of every frame.
     bool save(const std::string& path, std::string* error) const;
