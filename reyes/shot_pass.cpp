@@ -9,6 +9,15 @@ namespace reyes {
 void FrameRenderer::recordShotFrame(Clock::time_point start) {
     ShotCache& shot = *ic_->shot();
     const int t = frame_.frameNumber;
+    placePrimitives();
+    PassSchedule schedule = planPasses();
+    if (!schedule.usesCache) {
+        // No shader asks for the cache: the frame is in the shot with nothing to record (and
+        // no trace scene to build for it).
+        shot.beginFrame(t, frame_.worldKey, {});
+        ic_->endRecordFrame();
+        return;
+    }
     const TraceScene& ts = *traceScene();
     const float open = camera_.shutterOpen();
     // Where each surface is now, and which of the trace scene's primitives it is.
@@ -54,8 +63,6 @@ void FrameRenderer::recordShotFrame(Clock::time_point start) {
     }
     const double futureSeconds = seconds(Clock::now() - futureStart);
     ic_->fillFromShot();
-    placePrimitives();
-    PassSchedule schedule = planPasses();
     schedule.prepass = true;  // the records are the prepass's
     passesStart_ = Clock::now();
     std::vector<RenderPass> passes = schedulePasses(schedule);
