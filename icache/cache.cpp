@@ -153,19 +153,8 @@ Record Cache::make(const Vec3& p, const Vec3& n, float pixelSize, const Hemisphe
         pixelSize, time);
     r.seed = seed;
     r.samples = samples > 0 ? samples : settings_.samples;
-    if (settings_.temporal.enabled() && next) {
-        // The future estimate E(t + 1) (§6.4): the same directions, traced one frame later.
-        (*next)(p, frame.n, *directions, *radiance);
-        HemisphereEstimate later =
-            estimate(frame, strata, *directions, *radiance, settings_.tangentCosine);
-        limitGradients(later.translationGradient, distanceOf(later), r.Rmin);  // as the record's
-        setExtrapolatedGradients(r, later);
-        if (settings_.temporal.gradients == TemporalGradients::None) {
-            r.temporalE = Color(0.0f);
-            for (int c = 0; c < 3; ++c)
-                r.temporalRotationGradient[c] = r.temporalTranslationGradient[c] = Vec3(0.0f);
-        }
-    }
+    // The future estimate E(t + 1) (§6.4): the same directions, traced one frame later.
+    if (settings_.temporal.enabled() && next) futureEstimate(r, p, glm::mat3(1.0f), *next);
     return r;
 }
 
