@@ -70,7 +70,8 @@ TEST_CASE("math built-ins: the RISpec 3.2 §15.1 table", "[shading][builtins]") 
         {"", "asin(s * 2 - 1)", [](float s, float) { return std::asin(s * 2 - 1); }},
         {"", "acos(t * 2 - 1)", [](float, float t) { return std::acos(t * 2 - 1); }},
         {"", "atan(s - 0.5)", [](float s, float) { return std::atan(s - 0.5f); }},
-        {"", "atan(s - 0.5, t - 0.4)", [](float s, float t) { return std::atan2(s - 0.5f, t - 0.4f); }},
+        {"", "atan(s - 0.5, t - 0.4)",
+         [](float s, float t) { return std::atan2(s - 0.5f, t - 0.4f); }},
         {"", "pow(s + 0.5, t * 3)", [](float s, float t) { return std::pow(s + 0.5f, t * 3); }},
         {"", "exp(s * 2)", [](float s, float) { return std::exp(s * 2); }},
         {"", "sqrt(t)", [](float, float t) { return std::sqrt(t); }},
@@ -78,15 +79,25 @@ TEST_CASE("math built-ins: the RISpec 3.2 §15.1 table", "[shading][builtins]") 
         {"", "log(s + 0.1)", [](float s, float) { return std::log(s + 0.1f); }},
         {"", "log(s + 0.1, 2)", [](float s, float) { return std::log(s + 0.1f) / std::log(2.0f); }},
         {"", "mod(s * 5 - 2, 1.5)",
-         [](float s, float) { float a = s * 5 - 2; return a - 1.5f * std::floor(a / 1.5f); }},
+         [](float s, float) {
+             float a = s * 5 - 2;
+             return a - 1.5f * std::floor(a / 1.5f);
+         }},
         {"", "abs(s - 0.5)", [](float s, float) { return std::fabs(s - 0.5f); }},
-        {"", "sign(s - 0.5)", [](float s, float) { return s > 0.5f ? 1.0f : s < 0.5f ? -1.0f : 0.0f; }},
+        {"", "sign(s - 0.5)",
+         [](float s, float) { return s > 0.5f   ? 1.0f
+                                     : s < 0.5f ? -1.0f
+                                                : 0.0f; }},
         {"", "floor(s * 3 - 1)", [](float s, float) { return std::floor(s * 3 - 1); }},
         {"", "ceil(s * 3 - 1)", [](float s, float) { return std::ceil(s * 3 - 1); }},
         {"", "round(s * 5 - 2.3)", [](float s, float) { return std::round(s * 5 - 2.3f); }},
         {"", "min(s, t)", [](float s, float t) { return std::min(s, t); }},
         {"", "max(s, t)", [](float s, float t) { return std::max(s, t); }},
-        {"", "clamp(s * 2 - 0.5, 0, 1)", [](float s, float) { return std::clamp(s * 2 - 0.5f, 0.0f, 1.0f); }},
+        {"", "clamp(s * 2 - 0.5, 0, 1)",
+         [](float s, float) { return std::clamp(s * 2 - 0.5f, 0.0f, 1.0f); }},
+        // RISpec's order of tests when min > max: min below min, else max (PRMan, Aqsis).
+        {"", "clamp(s - 0.5, 0.005, 0)",
+         [](float s, float) { return s - 0.5f < 0.005f ? 0.005f : 0.0f; }},
         {"", "mix(1, 3, s)", [](float s, float) { return 1 + 2 * s; }},
         {"", "step(0.5, s)", [](float s, float) { return s < 0.5f ? 0.0f : 1.0f; }},
         {"", "smoothstep(0.2, 0.8, s)",
@@ -98,7 +109,8 @@ TEST_CASE("math built-ins: the RISpec 3.2 §15.1 table", "[shading][builtins]") 
          }},
         {"", "comp(max(color(s, 1 - s, 0.5), color(0.5)), 1)",
          [](float s, float) { return std::max(1 - s, 0.5f); }},
-        {"", "comp(mix(color(0), color(2, 4, 6), color(s, t, 1)), 1)", [](float, float t) { return 4 * t; }},
+        {"", "comp(mix(color(0), color(2, 4, 6), color(s, t, 1)), 1)",
+         [](float, float t) { return 4 * t; }},
     });
 }
 

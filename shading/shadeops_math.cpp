@@ -82,7 +82,9 @@ NARY(opLogBase, a > 0 && b > 0 && b != 1 ? std::log(a) / std::log(b) : 0.0f)
 NARY(opMod, b != 0 ? a - b * std::floor(a / b) : 0.0f)
 NARY(opMin, std::min(a, b))
 NARY(opMax, std::max(a, b))
-NARY(opClamp, std::min(std::max(a, b), c))
+// clamp as RISpec words it (min when a < min, else max when a > max), not min(max()): the two
+// differ when min > max, and the Advanced RenderMan book's smoke march ends only this way.
+NARY(opClamp, a < b ? b : (a > c ? c : a))
 NARY(opMix, a * (1 - c) + b * c)
 NARY(opStep, b < a ? 0.0f : 1.0f)
 #undef NARY
