@@ -100,6 +100,7 @@ Vm::Vm(const Program& program, ShadingGrid& grid, const ShadingServices* service
       mask_(scratch_.mask),
       framePool_(scratch_.frames),
       illum_(scratch_.illum),
+      active_(scratch_.active),
       aliased_(scratch_.aliased),
       lights_(scratch_.lights) {
     const size_t regs = prog_.regs.size();
@@ -133,6 +134,7 @@ Vm::Vm(const Program& program, ShadingGrid& grid, const ShadingServices* service
     for (const auto& [reg, text] : prog_.stringConstants) strings_[size_t(reg)] = text;
     mask_.assign(n_, 1);
     allActive_ = true;
+    listValid_ = false;
     illumCount_ = 0;
     bindGlobals();
 }
@@ -272,8 +274,14 @@ void Vm::storeGlobals() {
 }
 
 bool Vm::any() {
+    active_.resize(n_);
     size_t on = 0;
-    for (uint8_t m : mask_) on += m;
+    for (size_t i = 0; i < n_; ++i) {
+        active_[on] = uint32_t(i);
+        on += mask_[i];
+    }
+    activeCount_ = on;
+    listValid_ = true;
     allActive_ = on == n_;
     return on != 0;
 }
@@ -282,9 +290,11 @@ void Vm::restore(std::vector<uint8_t>& m) {
     for (size_t k = 0; k < frames_; ++k) {
         const Frame& f = framePool_[k];
         if (f.kind == Op::IfBegin) continue;
+        const bool skips = f.kind == Op::LoopBegin && f.anySkip;
+        if (!f.anyGone && !skips) continue;  // nothing left this frame: the usual case
         for (size_t i = 0; i < n_; ++i) {
             if (f.gone[i]) m[i] = 0;
-            if (f.kind == Op::LoopBegin && f.skip[i]) m[i] = 0;
+            if (skips && f.skip[i]) m[i] = 0;
         }
     }
 }
@@ -356,6 +366,14 @@ void Vm::binary(const Instr& in, F f) {
     if (allActive_ && comps == 3) {
         for (size_t i = 0; i < n_; ++i)
             for (size_t c = 0; c < 3; ++c) d[i * 3 + c] = f(a[i * sa + c * ca], b[i * sb + c * cb]);
+        return;
+    }
+    if (!allActive_ && listValid_) {
+        for (size_t k = 0; k < activeCount_; ++k) {
+            const size_t i = active_[k];
+            for (size_t c = 0; c < comps; ++c)
+                d[i * sd + c] = f(a[i * sa + c * ca], b[i * sb + c * cb]);
+        }
         return;
     }
     for (size_t i = 0; i < n_; ++i) {
@@ -547,6 +565,7 @@ void Vm::exec(const std::vector<Instr>& code, size_t begin, size_t end) {
                 Frame& f = pushFrame(in.op);
                 f.saved = mask_;
                 f.gone.assign(n_, 0);
+                f.anyGone = f.anySkip = false;
                 if (in.op == Op::LoopBegin) f.skip.assign(n_, 0);
                 break;
             }
@@ -556,6 +575,7 @@ void Vm::exec(const std::vector<Instr>& code, size_t begin, size_t end) {
                     if (mask_[i] && at(in.a, i) == 0) {
                         mask_[i] = 0;
                         f.gone[i] = 1;
+                        f.anyGone = true;
                     }
                 if (!any()) {
                     pc = size_t(in.target);
@@ -566,6 +586,7 @@ void Vm::exec(const std::vector<Instr>& code, size_t begin, size_t end) {
             case Op::LoopStep: {
                 Frame& f = *innermost(Op::LoopBegin);
                 std::fill(f.skip.begin(), f.skip.end(), 0);
+                f.anySkip = false;
                 mask_ = f.saved;
                 restore(mask_);
                 any();
@@ -581,17 +602,23 @@ void Vm::exec(const std::vector<Instr>& code, size_t begin, size_t end) {
                     bool leaves = level < in.b || in.op == Op::Break;
                     for (size_t i = 0; i < n_; ++i)
                         if (mask_[i]) (leaves ? f->gone : f->skip)[i] = 1;
+                    (leaves ? f->anyGone : f->anySkip) = true;
                 }
                 std::fill(mask_.begin(), mask_.end(), 0);
                 allActive_ = false;
+                activeCount_ = 0;
+                listValid_ = true;
                 break;
             }
             case Op::Return: {
                 Frame* f = innermost(Op::FuncBegin);
                 for (size_t i = 0; i < n_; ++i)
                     if (mask_[i]) f->gone[i] = 1;
+                f->anyGone = true;
                 std::fill(mask_.begin(), mask_.end(), 0);
                 allActive_ = false;
+                activeCount_ = 0;
+                listValid_ = true;
                 break;
             }
             case Op::IllumBegin: {

@@ -58,6 +58,12 @@ public:
             for (size_t i = 0; i < n_; ++i) f(i);
             return;
         }
+        // A loop where few points are still going (a volume march, a light's own march)
+        // costs what its active points cost, not the grid's size.
+        if (listValid_) {
+            for (size_t k = 0; k < activeCount_; ++k) f(size_t(active_[k]));
+            return;
+        }
         for (size_t i = 0; i < n_; ++i)
             if (mask_[i]) f(i);
     }
@@ -93,6 +99,7 @@ public:
         std::vector<uint8_t> cond;  // if: the condition's points (for else)
         std::vector<uint8_t> gone;  // loop/function: points that broke or returned
         std::vector<uint8_t> skip;  // loop: points that continued this iteration
+        bool anyGone = false, anySkip = false;  // whether gone / skip hold a point at all
     };
     /// Storage reused from run to run on each thread (nested runs, lights inside surfaces,
     /// take the next one): no allocation per grid.
@@ -103,6 +110,7 @@ public:
         std::vector<uint8_t> aliased;  // registers that are the grid's own arrays
         std::vector<std::string> strings;
         std::vector<uint8_t> mask;
+        std::vector<uint32_t> active;  // the active points' indices, when listed
         std::vector<Frame> frames;
         std::vector<IlluminanceState> illum;
         std::vector<LightSample> lights;
@@ -144,6 +152,11 @@ private:
     void gatherRays(const Instr& begin, GatherState& st);
     bool illuminated_ = false;
     bool allActive_ = true;
+    // The active points listed by the last any(); invalid until then and after a change of
+    // the mask that any() did not see.
+    std::vector<uint32_t>& active_;
+    size_t activeCount_ = 0;
+    bool listValid_ = false;
     std::vector<uint8_t>& aliased_;
     bool lightsGathered_ = false;
     std::vector<LightSample>& lights_;
