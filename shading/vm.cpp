@@ -3,11 +3,12 @@
 #include <algorithm>
 #include <cmath>
 #include <cstring>
-
 #include <glm/gtc/matrix_inverse.hpp>
+#include <string>
 
 #include "shading/shadeops.h"
 #include "shading/stratified.h"
+#include "util/diagnostics.h"
 
 namespace reyes::sl {
 
@@ -566,13 +567,21 @@ void Vm::exec(const std::vector<Instr>& code, size_t begin, size_t end) {
                 f.saved = mask_;
                 f.gone.assign(n_, 0);
                 f.anyGone = f.anySkip = false;
+                f.iterations = 0;
                 if (in.op == Op::LoopBegin) f.skip.assign(n_, 0);
                 break;
             }
             case Op::LoopCond: {
                 Frame& f = *innermost(Op::LoopBegin);
+                // A loop that never ends (a march whose step came out 0) would hang the
+                // render: past the limit its points leave it, with a warning.
+                const bool runaway = ++f.iterations > kMaxLoopIterations;
+                if (runaway)
+                    runtimeWarningOnce(in.loc, "loop ran " + std::to_string(kMaxLoopIterations) +
+                                                   " times on one grid without ending; its points "
+                                                   "leave it");
                 for (size_t i = 0; i < n_; ++i)
-                    if (mask_[i] && at(in.a, i) == 0) {
+                    if (mask_[i] && (runaway || at(in.a, i) == 0)) {
                         mask_[i] = 0;
                         f.gone[i] = 1;
                         f.anyGone = true;

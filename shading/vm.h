@@ -12,6 +12,10 @@
 
 namespace reyes::sl {
 
+/// A loop that has tested its condition this many times on one grid stops (with a warning):
+/// a shader's endless loop must not hang the render.
+inline constexpr uint64_t kMaxLoopIterations = 1000000;
+
 class Vm {
 public:
     Vm(const Program& program, ShadingGrid& grid, const ShadingServices* services);
@@ -100,6 +104,7 @@ public:
         std::vector<uint8_t> gone;  // loop/function: points that broke or returned
         std::vector<uint8_t> skip;  // loop: points that continued this iteration
         bool anyGone = false, anySkip = false;  // whether gone / skip hold a point at all
+        uint64_t iterations = 0;                // loop: conditions tested so far
     };
     /// Storage reused from run to run on each thread (nested runs, lights inside surfaces,
     /// take the next one): no allocation per grid.

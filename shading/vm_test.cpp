@@ -1,15 +1,17 @@
 // The compiler and the grid interpreter: values on known grids, masked control flow against a
 // per-point C++ reference, built-ins against their RISpec definitions, and the standard shaders
 // against analytic lighting.
+#include "shading/vm.h"
+
 #include <catch2/catch.hpp>
 #include <cmath>
 #include <filesystem>
-
 #include <glm/gtc/matrix_transform.hpp>
 
 #include "shading/compiler.h"
 #include "shading/shading.h"
 #include "shading/vm_test_support.h"
+#include "util/diagnostics.h"
 
 using namespace reyes;
 using namespace reyes::test;
@@ -94,6 +96,32 @@ TEST_CASE("varying control flow runs each point its own way", "[shading][vm][mas
         CHECK(g.Ci[k].y == Approx(steps(g.t[k])));
         CHECK(g.Ci[k].z == Approx(i));
     }
+}
+
+TEST_CASE("an endless loop stops at the iteration limit with a warning", "[shading][vm][masks]") {
+    // The smoke march of the Advanced RenderMan book with min(max()) clamping: a step of 0
+    // forever for the points that reached the end. Here half the grid loops without end.
+    Diagnostics diag{Collect{}};
+    RuntimeDiagnosticsScope scope(diag);
+    ShadingGrid g = shade(R"(
+        surface t() {
+            float d = 0, n = 0;
+            while (d <= 1) { d += (s > 0.5) ? 0 : 0.25; n += 1; }
+            Ci = color (n, d, 1);
+        })");
+    size_t endless = 0;
+    for (size_t k = 0; k < g.count(); ++k) {
+        if (g.s[k] > 0.5f) {
+            ++endless;
+            CHECK(g.Ci[k].x == Approx(double(sl::kMaxLoopIterations)));
+        } else {
+            CHECK(g.Ci[k].x == Approx(5));
+        }
+        CHECK(g.Ci[k].z == 1);
+    }
+    CHECK(endless > 0);
+    REQUIRE(diag.lines().size() == 1);
+    CHECK(diag.lines().front().find("without ending") != std::string::npos);
 }
 
 TEST_CASE("built-ins follow their RISpec definitions", "[shading][vm][builtins]") {
