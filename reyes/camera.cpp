@@ -1,5 +1,6 @@
 #include "camera.h"
 
+#include <algorithm>
 #include <cmath>
 
 namespace reyes {
@@ -69,11 +70,16 @@ bool Camera::outsideFrustum(const Vec3* p, size_t n, float margin) const {
 Mat4 Camera::cameraToScreen() const {
     Mat4 m(1.0f);
     if (perspective_) {
-        // x' = focal x / z, y' = focal y / z (z kept for depth).
+        // x' = focal x / z, y' = focal y / z, and depth z' = yon (z - hither) / ((yon - hither) z):
+        // 0 at the near clipping plane, 1 at the far one (PRMan's screen depth). Keeping z'
+        // = z instead made the matrix singular, and transform("NDC", P) NaN everywhere.
+        const double near = hither_, far = std::max(double(yon_), near * (1 + 1e-6));
+        const double a = far / (far - near);
         m = Mat4(0.0f);
         m[0][0] = focal_;
         m[1][1] = focal_;
-        m[2][2] = 1;
+        m[2][2] = float(a);
+        m[3][2] = float(-a * near);
         m[2][3] = 1;
     }
     return m;

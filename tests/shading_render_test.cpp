@@ -768,6 +768,28 @@ TEST_CASE("raster and NDC spaces; displacement() messages", "[render][shading][s
             CHECK(p[kG] == Approx((float(y) + 0.5f) / 64).margin(0.01));  // NDC y runs down
             CHECK(p[kB] == Approx(0.25));
         }
+    // In perspective too (the singular projection gave NaN there): a plane at depth 5 seen
+    // through a 90 degree lens, screen depth 10 (5 - 1) / (9 * 5) between Clipping 1 and 10.
+    dir.write("depth.sl", R"(
+        surface depth() {
+            point r = transform("raster", P), n = transform("NDC", P), s = transform("screen", P);
+            Ci = color (xcomp(r) / 64, ycomp(n), zcomp(s));
+            Oi = 1;
+        })");
+    Rendered persp = render(dir.option() +
+                            "Format 64 64 1\nPixelSamples 1 1\n"
+                            "PixelFilter \"box\" 1 1\nProjection \"perspective\" \"fov\" [90]\n"
+                            "Clipping 1 10\nWorldBegin\nSurface \"depth\"\n"
+                            "Polygon \"P\" [-9 -9 5  9 -9 5  9 9 5  -9 9 5]\nWorldEnd\n");
+    INFO(persp.diagnostics);
+    REQUIRE(persp.errors == 0);
+    for (int x : {5, 30, 60})
+        for (int y : {7, 40}) {
+            const float* p = persp.image().pixel(x, y);
+            CHECK(p[kR] == Approx((float(x) + 0.5f) / 64).margin(0.01));
+            CHECK(p[kG] == Approx((float(y) + 0.5f) / 64).margin(0.01));
+            CHECK(p[kB] == Approx(10.0 * 4 / (9 * 5)).margin(1e-3));
+        }
 }
 
 TEST_CASE("CoordinateSystem spaces under a camera transformation", "[render][shading][spaces]") {
