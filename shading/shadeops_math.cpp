@@ -21,8 +21,13 @@ template <class F>
 void map1(Vm& vm, const Instr& in, F f) {
     const int a = in.args[0];
     const int ca = components(vm.program().regs[size_t(a)].type);
+    // Pointers and strides hoisted out of the loop (a register does not move while it runs).
+    float* d = vm.data(in.dst);
+    const float* x = vm.data(a);
+    const size_t sd = vm.stride(in.dst), sa = vm.stride(a), comps = size_t(in.comps);
+    const size_t step = ca > 1 ? 1 : 0;
     vm.forResult(in.dst, [&](size_t i) {
-        for (int c = 0; c < in.comps; ++c) at(vm, in.dst, i, c) = f(at(vm, a, i, ca > 1 ? c : 0));
+        for (size_t c = 0; c < comps; ++c) d[i * sd + c] = f(x[i * sa + c * step]);
     });
 }
 
@@ -33,13 +38,21 @@ void mapN(Vm& vm, const Instr& in, F f) {
         regs[k] = in.args[k];
         comps[k] = components(vm.program().regs[size_t(regs[k])].type);
     }
+    static const float kZero[16] = {};
+    const float* from[3];
+    size_t strides[3], steps[3];
+    for (int k = 0; k < 3; ++k) {
+        from[k] = regs[k] >= 0 ? vm.data(regs[k]) : kZero;
+        strides[k] = regs[k] >= 0 ? vm.stride(regs[k]) : 0;
+        steps[k] = comps[k] > 1 ? 1 : 0;
+    }
+    float* d = vm.data(in.dst);
+    const size_t sd = vm.stride(in.dst), n = size_t(in.comps);
     vm.forResult(in.dst, [&](size_t i) {
-        for (int c = 0; c < in.comps; ++c) {
-            float x[3] = {0, 0, 0};
-            for (int k = 0; k < 3; ++k)
-                if (regs[k] >= 0) x[k] = at(vm, regs[k], i, comps[k] > 1 ? c : 0);
-            at(vm, in.dst, i, c) = f(x[0], x[1], x[2]);
-        }
+        for (size_t c = 0; c < n; ++c)
+            d[i * sd + c] =
+                f(from[0][i * strides[0] + c * steps[0]], from[1][i * strides[1] + c * steps[1]],
+                  from[2][i * strides[2] + c * steps[2]]);
     });
 }
 
@@ -53,7 +66,9 @@ UNARY(opTan, std::tan(x))
 UNARY(opAsin, std::asin(std::clamp(x, -1.0f, 1.0f)))
 UNARY(opAcos, std::acos(std::clamp(x, -1.0f, 1.0f)))
 UNARY(opAtan, std::atan(x))
-UNARY(opExp, std::exp(x))
+// Below -104 expf underflows to 0 anyway, through glibc's slow errno path (a tenth of a
+// volume march's time): the same 0 without it.
+UNARY(opExp, x < -104.0f ? 0.0f : std::exp(x))
 UNARY(opLog, x > 0 ? std::log(x) : -HUGE_VALF)
 UNARY(opSqrt, x > 0 ? std::sqrt(x) : 0.0f)
 UNARY(opInverseSqrt, x > 0 ? 1.0f / std::sqrt(x) : 0.0f)

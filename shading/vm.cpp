@@ -364,6 +364,25 @@ void Vm::binary(const Instr& in, F f) {
         for (size_t k = 0; k < total; ++k) d[k] = f(a[k], b[k]);
         return;
     }
+    // A varying operand with a uniform one (k * dtau, 0.5 * ss): flat loops too.
+    if (allActive_ && comps == 1 && sd == 1) {
+        if (sa == 1 && sb == 0) {
+            const float y = b[0];
+            for (size_t i = 0; i < n_; ++i) d[i] = f(a[i], y);
+            return;
+        }
+        if (sa == 0 && sb == 1) {
+            const float x = a[0];
+            for (size_t i = 0; i < n_; ++i) d[i] = f(x, b[i]);
+            return;
+        }
+    }
+    if (allActive_ && comps == 3 && sd == 3 && sa == 3 && ca && sb == 0) {
+        const float y[3] = {b[0], b[cb], b[2 * cb]};
+        for (size_t i = 0; i < n_; ++i)
+            for (size_t c = 0; c < 3; ++c) d[i * 3 + c] = f(a[i * 3 + c], y[c]);
+        return;
+    }
     if (allActive_ && comps == 3) {
         for (size_t i = 0; i < n_; ++i)
             for (size_t c = 0; c < 3; ++c) d[i * 3 + c] = f(a[i * sa + c * ca], b[i * sb + c * cb]);
@@ -428,9 +447,7 @@ void Vm::exec(const std::vector<Instr>& code, size_t begin, size_t end) {
                 });
                 break;
             case Op::Neg:
-                forResult(in.dst, [&](size_t i) {
-                    for (int c = 0; c < comps; ++c) at(in.dst, i, c) = -at(in.a, i, c);
-                });
+                binary(in, [](float x, float) { return -x; });
                 break;
 #define REYES_BINARY(OP, EXPR) \
     case Op::OP:               \
