@@ -113,6 +113,9 @@ void FrameRenderer::place(Item item, const Bucket* current) {
     b.queue.push_back(std::move(item));
 }
 
+// Rows of buckets that may be under way at once (the threads need a few to stay busy).
+constexpr int kRowsAhead = 4;
+
 void FrameRenderer::makeBuckets() {
     buckets_.clear();
     for (int j = 0; j < nby_; ++j)
@@ -124,7 +127,9 @@ void FrameRenderer::makeBuckets() {
             b->y0 = camera_.cropY0 + j * bh_;
             b->x1 = std::min(b->x0 + bw_, camera_.cropX1);
             b->y1 = std::min(b->y0 + bh_, camera_.cropY1);
-            b->waiting = (i > 0) + (j > 0);
+            // A row starts when the row kRowsAhead above it is done: at most that many
+            // rows of the image are held on their way to the files.
+            b->waiting = (i > 0) + (j > 0) + (i == 0 && j >= kRowsAhead);
             buckets_.push_back(std::move(b));
         }
 }
@@ -303,26 +308,48 @@ void FrameRenderer::processBucket(Bucket& b) {
 }
 
 void FrameRenderer::runBuckets() {
-    // Buckets in a wavefront from the top left: a bucket starts when the ones above and to its
-    // left are done, since only they can hand it geometry.
+    // Buckets in a wavefront from the top left: a bucket is ready when the ones above and to
+    // its left are done, since only they can hand it geometry (and a row's first, when the
+    // row kRowsAhead above is done). Of the ready ones the topmost
+    // (then leftmost) goes first, so that the image's rows complete in order and go to the
+    // files as they do: a task is a turn to take the best ready bucket, not a given bucket.
     int total = int(buckets_.size());
     if (buckets_.empty()) return;
+    std::mutex readyMutex;
+    std::vector<Bucket*> ready{buckets_[0].get()};
+    auto later = [](const Bucket* a, const Bucket* c) {
+        return a->j != c->j ? a->j > c->j : a->i > c->i;
+    };
     parallel::withThreads(settings_.threads, [&] {
-        parallel::feed(std::vector<Bucket*>{buckets_[0].get()}, [&](Bucket* b, auto next) {
+        parallel::feed(std::vector<int>{0}, [&](int, auto next) {
+            Bucket* b;
+            {
+                std::lock_guard lock(readyMutex);
+                std::pop_heap(ready.begin(), ready.end(), later);
+                b = ready.back();
+                ready.pop_back();
+            }
             processBucket(*b);
             int done = ++bucketsDone_;
             if (settings_.progress && pass_.kind == PassKind::Final) {
                 std::lock_guard lock(progressMutex_);
                 settings_.progress(done, total);
             }
-            if (b->i + 1 < nbx_) {
-                Bucket* r = buckets_[size_t(b->j) * size_t(nbx_) + size_t(b->i + 1)].get();
-                if (--r->waiting == 0) next(r);
-            }
-            if (b->j + 1 < nby_) {
-                Bucket* d = buckets_[size_t(b->j + 1) * size_t(nbx_) + size_t(b->i)].get();
-                if (--d->waiting == 0) next(d);
-            }
+            auto release = [&](Bucket* n) {
+                if (--n->waiting != 0) return;
+                {
+                    std::lock_guard lock(readyMutex);
+                    ready.push_back(n);
+                    std::push_heap(ready.begin(), ready.end(), later);
+                }
+                next(0);
+            };
+            if (b->i + 1 < nbx_)
+                release(buckets_[size_t(b->j) * size_t(nbx_) + size_t(b->i + 1)].get());
+            if (b->j + 1 < nby_)
+                release(buckets_[size_t(b->j + 1) * size_t(nbx_) + size_t(b->i)].get());
+            if (b->i + 1 == nbx_ && b->j + kRowsAhead < nby_)
+                release(buckets_[size_t(b->j + kRowsAhead) * size_t(nbx_)].get());
         });
     });
 }

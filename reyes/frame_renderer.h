@@ -27,6 +27,7 @@
 #include "reyes/grid_services.h"
 #include "reyes/hider.h"
 #include "reyes/image.h"
+#include "reyes/image_bands.h"
 #include "reyes/irradiance_driver.h"
 #include "reyes/passes.h"
 #include "reyes/ray_services.h"
@@ -182,7 +183,11 @@ class FrameRenderer : public RayProvider, public HitShader {
     void planOutputs();
     void writeBucket(const Bucket& b, const std::vector<float>& pixels);
     void copyBucket(const Bucket& b, const std::vector<float>& pixels);
-    void writeOutputs(double seconds);
+    ImageMetadata imageMetadata(double renderSeconds) const;
+    /// Before the pass that resolves the image: the displays opened, rows streamed to them.
+    void beginImage();
+    /// The last rows written, the files completed and renamed into place (onImage first).
+    void finishImage(double renderSeconds);
 
     // render_stats.cpp
     void reportStats(Stats& st, double renderSeconds, Clock::time_point outputStart) const;
@@ -215,7 +220,12 @@ class FrameRenderer : public RayProvider, public HitShader {
     int aovSize_ = 0;
     std::vector<OutputPlan> outputs_;
     parallel::PerThread<std::unique_ptr<SampleBuffer>> sampleBuffers_;  // reused per thread
-    FrameBuffer fb_;
+    std::vector<std::string> channelNames_;  // R G B A Z, then the AOVs' channels
+    FrameBuffer fb_;                         // the whole image, only for settings_.onImage
+    std::unique_ptr<ImageBands> bands_;      // the image pass's rows on their way to the files
+    std::vector<std::unique_ptr<ImageWriter>> writers_;  // per output (null: failed)
+    std::vector<std::string> writerErrors_;
+    int imageRowsHeld_ = 0;  // the most image rows held at once (stats)
     std::mutex warnMutex_, progressMutex_;
     std::set<std::string> warned_;
     std::atomic<int> bucketsDone_{0};

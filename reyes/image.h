@@ -3,6 +3,7 @@
 // display transform, zfile), all written atomically.
 #pragma once
 
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -11,26 +12,32 @@
 
 namespace reyes {
 
+/// Pixels of the frame as interleaved float channels: the whole frame, or a band of its rows
+/// (rows [y0, y0 + height) of a frame `width` wide) as the streaming writers take them.
 class FrameBuffer {
 public:
     FrameBuffer() = default;
-    FrameBuffer(int width, int height, std::vector<std::string> channels);
+    FrameBuffer(int width, int height, std::vector<std::string> channels, int y0 = 0);
 
     int width() const { return width_; }
     int height() const { return height_; }
+    int y0() const { return y0_; }  ///< the frame row of the first row held
     int channels() const { return int(names_.size()); }
     const std::vector<std::string>& names() const { return names_; }
     /// Index of a channel, or -1.
     int channel(const std::string& name) const;
-    float* pixel(int x, int y) { return &data_[(size_t(y) * size_t(width_) + size_t(x)) * names_.size()]; }
+    /// Pixel (x, y) of the frame; y in [y0, y0 + height).
+    float* pixel(int x, int y) {
+        return &data_[(size_t(y - y0_) * size_t(width_) + size_t(x)) * names_.size()];
+    }
     const float* pixel(int x, int y) const {
-        return &data_[(size_t(y) * size_t(width_) + size_t(x)) * names_.size()];
+        return &data_[(size_t(y - y0_) * size_t(width_) + size_t(x)) * names_.size()];
     }
 
 private:
-    int width_ = 0, height_ = 0;
-    std::vector<std::string> names_;
-    std::vector<float> data_;
+  int width_ = 0, height_ = 0, y0_ = 0;
+  std::vector<std::string> names_;
+  std::vector<float> data_;
 };
 
 /// Everything a display driver may record about the frame.
@@ -51,8 +58,27 @@ struct OutputPlan {
     std::vector<bool> isColor;      ///< exposure applies (colour channels)
 };
 
-/// Writes one display. Returns false with the reason in `error` (nothing is left behind:
-/// files are written to a temporary name and renamed when complete).
+/// One display written as the frame's rows arrive, top to bottom, so that a render never holds
+/// the whole image (a 1080p RGBAZ float frame is 41 MB). The file is written under a
+/// temporary name and renamed when finished; a writer destroyed unfinished removes it.
+class ImageWriter {
+  public:
+    virtual ~ImageWriter() = default;
+    /// The next rows of the frame: `band` holds rows [band.y0(), band.y0() + band.height()),
+    /// the frame's whole width, following the rows written before.
+    virtual bool write(const FrameBuffer& band, std::string& error) = 0;
+    /// Completes the file (`meta.renderSeconds` is recorded now) and renames it into place.
+    virtual bool finish(const ImageMetadata& meta, std::string& error) = 0;
+};
+
+/// Opens one display of a `width` x `height` frame (`meta`'s matrices and crop window are
+/// written in its header). Null with the reason in `error` when it cannot be written.
+std::unique_ptr<ImageWriter> openImageWriter(const OutputPlan& plan, int width, int height,
+                                             const RenderOptions& options,
+                                             const ImageMetadata& meta, std::string& error);
+
+/// Writes one display from a whole frame. Returns false with the reason in `error` (nothing
+/// is left behind: files are written to a temporary name and renamed when complete).
 bool writeOutput(const OutputPlan& plan, const FrameBuffer& fb, const RenderOptions& options,
                  const ImageMetadata& meta, std::string& error);
 

@@ -143,10 +143,73 @@ void FrameRenderer::planOutputs() {
         }
         outputs_.push_back(std::move(plan));
     }
-    fb_ = FrameBuffer(camera_.xres(), camera_.yres(), names);
+    channelNames_ = std::move(names);
+}
+
+ImageMetadata FrameRenderer::imageMetadata(double renderSeconds) const {
+    ImageMetadata meta;
+    meta.frame = frame_.frameNumber;
+    meta.worldToCamera = frame_.worldToCamera.at(camera_.shutterOpen());
+    Mat4 ndc(1.0f);
+    ndc[0][0] = 1.0f / float(camera_.xres());
+    ndc[1][1] = 1.0f / float(camera_.yres());
+    meta.worldToNDC =
+        ndc * camera_.screenToRaster() * camera_.cameraToScreen() * meta.worldToCamera;
+    meta.renderSeconds = renderSeconds;
+    meta.cropX0 = camera_.cropX0;
+    meta.cropX1 = camera_.cropX1;
+    meta.cropY0 = camera_.cropY0;
+    meta.cropY1 = camera_.cropY1;
+    meta.threads = settings_.threads;
+    return meta;
+}
+
+void FrameRenderer::beginImage() {
+    const int w = camera_.xres(), h = camera_.yres();
     // Empty pixels have infinite depth.
-    for (int y = 0; y < fb_.height(); ++y)
-        for (int x = 0; x < fb_.width(); ++x) fb_.pixel(x, y)[4] = FLT_MAX;
+    std::vector<float> empty(channelNames_.size(), 0.0f);
+    empty[4] = FLT_MAX;
+    if (settings_.onImage) {
+        fb_ = FrameBuffer(w, h, channelNames_);
+        for (int y = 0; y < h; ++y)
+            for (int x = 0; x < w; ++x) std::copy(empty.begin(), empty.end(), fb_.pixel(x, y));
+    }
+    writers_.clear();
+    writers_.resize(outputs_.size());
+    writerErrors_.assign(outputs_.size(), std::string());
+    if (settings_.writeDisplays) {
+        const ImageMetadata meta = imageMetadata(0);
+        parallel::forEach(0, outputs_.size(), [&](size_t k) {
+            writers_[k] =
+                openImageWriter(outputs_[k], w, h, frame_.options, meta, writerErrors_[k]);
+        });
+    }
+    // Bands: the bucket rows, and 16-row bands above and below the crop window.
+    std::vector<int> rows, blocks;
+    auto uncovered = [&](int from, int to) {
+        for (int y = from; y < to; y += 16) {
+            rows.push_back(y);
+            blocks.push_back(0);
+        }
+    };
+    uncovered(0, std::min(h, camera_.cropY0));
+    for (int j = 0; j < nby_; ++j) {
+        rows.push_back(buckets_[size_t(j) * size_t(nbx_)]->y0);
+        blocks.push_back(nbx_);
+    }
+    uncovered(std::max(0, camera_.cropY1), h);
+    bands_ = std::make_unique<ImageBands>(
+        w, h, channelNames_, empty, rows, blocks, [this](const FrameBuffer& band) {
+            if (settings_.onImage)
+                for (int y = band.y0(); y < band.y0() + band.height(); ++y)
+                    std::copy(band.pixel(0, y),
+                              band.pixel(0, y) + size_t(band.width()) * channelNames_.size(),
+                              fb_.pixel(0, y));
+            // The displays at once (each file its own).
+            parallel::forEach(0, writers_.size(), [&](size_t k) {
+                if (writers_[k] && !writers_[k]->write(band, writerErrors_[k])) writers_[k].reset();
+            });
+        });
 }
 
 void FrameRenderer::writeBucket(const Bucket& b, const std::vector<float>& pixels) {
@@ -194,41 +257,26 @@ void FrameRenderer::writeBucket(const Bucket& b, const std::vector<float>& pixel
 }
 
 void FrameRenderer::copyBucket(const Bucket& b, const std::vector<float>& pixels) {
-    const int stride = 5 + aovSize_;
-    for (int y = b.y0; y < b.y1; ++y)
-        for (int x = b.x0; x < b.x1; ++x) {
-            const float* src = &pixels[(size_t(y - b.y0) * size_t(b.x1 - b.x0) + size_t(x - b.x0)) *
-                                       size_t(stride)];
-            float* dst = fb_.pixel(x, y);
-            for (int c = 0; c < stride; ++c) dst[c] = src[c];
-        }
+    if (bands_) bands_->put(b.x0, b.y0, b.x1, b.y1, pixels.data());
 }
 
-void FrameRenderer::writeOutputs(double renderSeconds) {
-    ImageMetadata meta;
-    meta.frame = frame_.frameNumber;
-    meta.worldToCamera = frame_.worldToCamera.at(camera_.shutterOpen());
-    Mat4 ndc(1.0f);
-    ndc[0][0] = 1.0f / float(camera_.xres());
-    ndc[1][1] = 1.0f / float(camera_.yres());
-    meta.worldToNDC =
-        ndc * camera_.screenToRaster() * camera_.cameraToScreen() * meta.worldToCamera;
-    meta.renderSeconds = renderSeconds;
-    meta.cropX0 = camera_.cropX0;
-    meta.cropX1 = camera_.cropX1;
-    meta.cropY0 = camera_.cropY0;
-    meta.cropY1 = camera_.cropY1;
-    meta.threads = settings_.threads;
-    // The displays at once (each file its own), their errors said in their order.
-    std::vector<std::string> why(outputs_.size());
-    std::vector<uint8_t> ok(outputs_.size(), 0);
-    parallel::forEach(0, outputs_.size(), [&](size_t k) {
-        ok[k] = writeOutput(outputs_[k], fb_, frame_.options, meta, why[k]) ? 1 : 0;
+void FrameRenderer::finishImage(double renderSeconds) {
+    if (!bands_) return;
+    bands_->finish();
+    imageRowsHeld_ = bands_->peakRows();
+    bands_.reset();
+    if (settings_.onImage) settings_.onImage(fb_, frame_);
+    const ImageMetadata meta = imageMetadata(renderSeconds);
+    parallel::forEach(0, writers_.size(), [&](size_t k) {
+        if (writers_[k] && !writers_[k]->finish(meta, writerErrors_[k])) writers_[k].reset();
     });
+    // Their errors said in their order.
     for (size_t k = 0; k < outputs_.size(); ++k)
-        if (!ok[k])
+        if (!writerErrors_[k].empty())
             diag_.report(ErrorCode::System, Severity::Error, outputs_[k].display.loc,
-                         "Display \"" + outputs_[k].display.name + "\": " + why[k]);
+                         "Display \"" + outputs_[k].display.name + "\": " + writerErrors_[k]);
+    writers_.clear();
+    fb_ = FrameBuffer();
 }
 
 }  // namespace reyes

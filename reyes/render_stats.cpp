@@ -17,6 +17,9 @@ void FrameRenderer::reportStats(Stats& st, double renderSeconds,
     }
     st.add("reyes.eye_culled", int64_t(eyeCulled_.load()));
     st.add("reyes.buckets", int64_t(buckets_.size()));
+    // The most rows of the image held at once in any frame (the rest were in the files).
+    st.set("reyes.image_rows_held",
+           std::max(int64_t(st.get("reyes.image_rows_held")), int64_t(imageRowsHeld_)));
     st.add("reyes.primitives", int64_t(frame_.primitives.size()));
     st.add("reyes.procedural_primitives", int64_t(expanded_.load()));
     st.add("reyes.splits", int64_t(surfacesSplit_.load()));

@@ -109,6 +109,7 @@ void FrameRenderer::runPass(const RenderPass& pass) {
                                  size_t(std::max(0, camera_.cropY1 - camera_.cropY0)),
                              FLT_MAX);
     if (pass.leavesCullDepth) nextCullDepth_.assign(size_t(cullW_) * size_t(cullH_), kInfinity);
+    if (pass.resolvesImage) beginImage();
     runBuckets();
     placementUsed_ = true;
     ++passesRun_;
@@ -161,8 +162,7 @@ void FrameRenderer::render() {
     // Option "icache" "string file" [...] "string mode" ["w" | "rw"]: the records for later
     // frames and renders.
     saveCache();
-    if (settings_.onImage) settings_.onImage(fb_, frame_);
-    if (settings_.writeDisplays) writeOutputs(renderSeconds);
+    finishImage(renderSeconds);
     if (lost_ > 0)
         warnOnce(
             std::to_string(lost_.load()) +

@@ -233,3 +233,21 @@ TEST_CASE("quantization: RISpec rounding, clamping and dither", "[render][output
     Quantization floatQ{0, 0, 0, 0};
     CHECK(quantize(0.123f, floatQ, 1) == 0.123f);
 }
+
+TEST_CASE("a 1080p frame goes to its files a few rows at a time", "[render][outputs]") {
+    // Buckets are taken topmost first and a row waits for the row four above it, so the
+    // image's rows reach the files in bands and the frame is never held whole (1080 rows,
+    // 41 MB of RGBAZ floats). The image is the one a single thread makes.
+    const std::string rib =
+        "Format 1920 1080 1\nPixelSamples 2 2\nProjection \"perspective\" \"fov\" [40]\n"
+        "Translate 0 0 4\nWorldBegin\nSurface \"matte\"\nSphere 1 -1 1 360\nWorldEnd\n";
+    Rendered two = render(rib, 2);
+    Rendered one = render(rib, 1);
+    REQUIRE(two.errors == 0);
+    const double held = two.stats->get("reyes.image_rows_held");
+    CHECK(held >= 16);
+    CHECK(held <= 6 * 16);
+    CHECK(two.sum(kA) > 1000);
+    CHECK(absoluteDifference(one.image(), two.image(), 0) == 0);
+    CHECK(absoluteDifference(one.image(), two.image(), kA) == 0);
+}

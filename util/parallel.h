@@ -48,6 +48,13 @@ void withThreads(int threads, F&& f) {
     }
 }
 
+/// Runs f() so that a thread waiting on parallel work inside it only takes that work's tasks,
+/// never an outer one (which would then run on top of f, with whatever locks f holds).
+template <class F>
+void isolated(F&& f) {
+    tbb::this_task_arena::isolate(std::forward<F>(f));
+}
+
 /// A value per thread, made on first use by each.
 template <class T>
 using PerThread = tbb::enumerable_thread_specific<T>;
