@@ -173,35 +173,55 @@ inline int linearInside(const Strata& S, size_t i, Vec2 lo, Vec2 hi, Vec2 dMin, 
 #endif
 }
 
-// Samples i..i+3 inside `base` moved by each sample's lens position: a point at depth z moves by
-// cocScale(z) * lens, so the box moves between the shifts at its nearest and farthest depths.
-template <class Strata>
-inline int lensInside(const Strata& S, size_t i, const Box2& base, float cocLo, float cocHi,
-                      float cocAspect, float zCut) {
+// The samples of rows of one lens stratum inside a micropolygon's bound moved by each one's
+// lens position (a point at depth z moves by cocScale(z) * lens, so the box moves between the
+// shifts at its nearest and farthest depths), appended to `out`: a scan with nothing but the
+// bound in it, so that its constants stay in registers (the sample tests, calls, come after).
+struct LensScan {
+    const float *x, *y, *z, *lensX, *lensY;
+    Box2 base;
+    float cocLo, cocHi, cocAspect, zCut;
+
+    // Samples first .. first + count - 1; `out` has room for count + 3 more.
+    uint32_t* row(size_t first, int count, uint32_t* out) const {
 #if defined(__SSE2__)
-    __m128 lx = load4(S.lensX, i), ly = load4(S.lensY, i);
-    __m128 dx0 = _mm_mul_ps(splat(cocLo), lx), dx1 = _mm_mul_ps(splat(cocHi), lx);
-    __m128 dy0 = _mm_mul_ps(_mm_mul_ps(splat(cocLo), ly), splat(cocAspect));
-    __m128 dy1 = _mm_mul_ps(_mm_mul_ps(splat(cocHi), ly), splat(cocAspect));
-    __m128 m = _mm_and_ps(inRange(load4(S.x, i), _mm_add_ps(splat(base.min.x), _mm_min_ps(dx0, dx1)),
-                                  _mm_add_ps(splat(base.max.x), _mm_max_ps(dx0, dx1))),
-                          inRange(load4(S.y, i), _mm_add_ps(splat(base.min.y), _mm_min_ps(dy0, dy1)),
-                                  _mm_add_ps(splat(base.max.y), _mm_max_ps(dy0, dy1))));
-    return _mm_movemask_ps(_mm_and_ps(m, _mm_cmpgt_ps(load4(S.z, i), splat(zCut))));
+        const __m128 lo = _mm_set1_ps(cocLo), hi = _mm_set1_ps(cocHi),
+                     aspect = _mm_set1_ps(cocAspect), cut = _mm_set1_ps(zCut);
+        const __m128 minX = _mm_set1_ps(base.min.x), maxX = _mm_set1_ps(base.max.x),
+                     minY = _mm_set1_ps(base.min.y), maxY = _mm_set1_ps(base.max.y);
+        for (int k = 0; k < count; k += 4) {
+            const size_t i = first + size_t(k);
+            __m128 lx = _mm_loadu_ps(lensX + i), ly = _mm_loadu_ps(lensY + i);
+            __m128 dx0 = _mm_mul_ps(lo, lx), dx1 = _mm_mul_ps(hi, lx);
+            __m128 dy0 = _mm_mul_ps(_mm_mul_ps(lo, ly), aspect);
+            __m128 dy1 = _mm_mul_ps(_mm_mul_ps(hi, ly), aspect);
+            __m128 m =
+                _mm_and_ps(inRange(_mm_loadu_ps(x + i), _mm_add_ps(minX, _mm_min_ps(dx0, dx1)),
+                                   _mm_add_ps(maxX, _mm_max_ps(dx0, dx1))),
+                           inRange(_mm_loadu_ps(y + i), _mm_add_ps(minY, _mm_min_ps(dy0, dy1)),
+                                   _mm_add_ps(maxY, _mm_max_ps(dy0, dy1))));
+            int bits = _mm_movemask_ps(_mm_and_ps(m, _mm_cmpgt_ps(_mm_loadu_ps(z + i), cut)));
+            if (count - k < 4) bits &= (1 << (count - k)) - 1;
+            while (bits) {
+                *out++ = uint32_t(i + size_t(__builtin_ctz(unsigned(bits))));
+                bits &= bits - 1;
+            }
+        }
 #else
-    int m = 0;
-    for (size_t l = 0; l < 4; ++l) {
-        float dx0 = cocLo * S.lensX[i + l], dx1 = cocHi * S.lensX[i + l];
-        float dy0 = cocLo * S.lensY[i + l] * cocAspect, dy1 = cocHi * S.lensY[i + l] * cocAspect;
-        float x = S.x[i + l], y = S.y[i + l];
-        m |= int((x >= base.min.x + std::min(dx0, dx1)) & (x <= base.max.x + std::max(dx0, dx1)) &
-                 (y >= base.min.y + std::min(dy0, dy1)) & (y <= base.max.y + std::max(dy0, dy1)) &
-                 (S.z[i + l] > zCut))
-             << l;
-    }
-    return m;
+        for (int k = 0; k < count; ++k) {
+            const size_t i = first + size_t(k);
+            float dx0 = cocLo * lensX[i], dx1 = cocHi * lensX[i];
+            float dy0 = cocLo * lensY[i] * cocAspect, dy1 = cocHi * lensY[i] * cocAspect;
+            if (x[i] >= base.min.x + std::min(dx0, dx1) &&
+                x[i] <= base.max.x + std::max(dx0, dx1) &&
+                y[i] >= base.min.y + std::min(dy0, dy1) &&
+                y[i] <= base.max.y + std::max(dy0, dy1) && z[i] > zCut)
+                *out++ = uint32_t(i);
+        }
 #endif
-}
+        return out;
+    }
+};
 
 }  // namespace
 
@@ -271,7 +291,7 @@ void SampleBuffer::place() {
     pixelMaxZ_.assign(pixels, kInfinity);
     unhit_.assign(pixels, spp_);
     pixelCount_ = pixels;
-    byStratum_.resize(samples_.size(), false);
+    strataFilled_ = false;  // byStratum_ is filled when the first moving grid comes
     aov_.assign(samples_.size() * size_t(aovSize_), 0.0f);
     firstLayer_.assign(samples_.size(), kNoLayer);
     layers_.clear();
@@ -334,8 +354,6 @@ void SampleBuffer::place() {
                     else
                         si[k].lensX = si[k].lensY = 0;
                     const uint32_t index = uint32_t(pixel * size_t(spp_) + size_t(k));
-                    byStratum_.set(size_t(timePerm[size_t(k)]) * pixels + pixel, s[k], 0, 0,
-                                   index);
                     si[k].stratumIndex = uint32_t(size_t(timePerm[size_t(k)]) * pixels + pixel);
                     if (dof) {
                         byLens_.set(size_t(lk) * pixels + pixel, s[k], si[k].lensX, si[k].lensY,
@@ -345,6 +363,16 @@ void SampleBuffer::place() {
                 }
             }
         }
+    }
+}
+
+void SampleBuffer::fillStrata() {
+    strataFilled_ = true;
+    byStratum_.resize(samples_.size(), false);
+    for (size_t s = 0; s < samples_.size(); ++s) {
+        const size_t i = info_[s].stratumIndex;
+        byStratum_.set(i, samples_[s], 0, 0, uint32_t(s));
+        byStratum_.z[i] = samples_[s].z;  // what earlier grids hid
     }
 }
 
@@ -391,7 +419,7 @@ void SampleBuffer::hit(size_t s, float z, const Vec3& C, const Vec3& O, bool mat
             for (int k = 0; k < spp_; ++k) far = std::max(far, first[k].z);
             pixelMaxZ_[pixel] = far;
         }
-        byStratum_.z[I.stratumIndex] = z;
+        if (strataFilled_) byStratum_.z[I.stratumIndex] = z;
         if (!byLens_.z.empty()) byLens_.z[I.lensIndex] = z;
         I.C = C;
         I.matte = matte;
@@ -478,6 +506,7 @@ void SampleBuffer::sample(const ShadedGrid& g, HiderStats& stats) {
     // stratum against the micropolygon's bound over the stratum's interval, instead of every
     // sample against its bound over the whole shutter.
     const bool byStratum = moving && T <= kMaxKeyBoxes && spp_ > 1;
+    if (byStratum && !strataFilled_) fillStrata();
     const float open = camera_.shutterOpen(), span = camera_.shutterClose() - camera_.shutterOpen();
     std::vector<float> aovValue(static_cast<size_t>(aovSize_));
     Vec3 P[4];
@@ -534,8 +563,10 @@ void SampleBuffer::sample(const ShadedGrid& g, HiderStats& stats) {
     };
     // The exact test of sample s against the micropolygon, and its hit.
     // A sample to test: where it is, when, and through which part of the lens.
+    // zNear: its nearest opaque depth so far, from the caller's copy (the scans' arrays keep
+    // one beside the positions: samples_ itself is a cache miss away).
     struct Probe {
-        float x, y, time, lensX, lensY;
+        float x, y, time, lensX, lensY, zNear;
     };
     // `bounded`: the caller has tested the sample against the bound at its own time.
     auto test = [&](size_t s, const Probe& S, bool bounded) {
@@ -592,7 +623,7 @@ void SampleBuffer::sample(const ShadedGrid& g, HiderStats& stats) {
             Vec2 uv = w0 * g.uv[v[ids[0]]] + w1 * g.uv[v[ids[1]]] + w2 * g.uv[v[ids[2]]];
             if (g.trim->trimmed(uv.x, uv.y)) return;
         }
-        if (z >= samples_[s].z) {
+        if (z >= S.zNear) {
             // Behind the nearest opaque hit: only the second depth may care.
             if (trackSecond_ && z < info_[s].z2 && g.opaque) info_[s].z2 = z;
             return;
@@ -719,6 +750,17 @@ void SampleBuffer::sample(const ShadedGrid& g, HiderStats& stats) {
                         Box2 base = box;
                         base.min += lensPad;
                         base.max -= lensPad;
+                        const LensScan scan{byLens_.x.data(),
+                                            byLens_.y.data(),
+                                            byLens_.z.data(),
+                                            byLens_.lensX.data(),
+                                            byLens_.lensY.data(),
+                                            base,
+                                            cocLo,
+                                            cocHi,
+                                            cocAspect,
+                                            zCut};
+                        size_t lensCount = 0;
                         for (int lk = 0; lk < spp_; ++lk) {
                             const Box2& L = lensCell_[size_t(lk)];
                             float sx[4] = {cocLo * L.min.x, cocLo * L.max.x, cocHi * L.min.x,
@@ -732,23 +774,33 @@ void SampleBuffer::sample(const ShadedGrid& g, HiderStats& stats) {
                                            *std::max_element(sy, sy + 4) * cocAspect);
                             int qx0, qy0, qx1, qy1;
                             if (!pixelRange(sb, qx0, qy0, qx1, qy1)) continue;
-                            const StrataSamples& L4 = byLens_;
                             const size_t first = size_t(lk) * pixelCount_;
-                            for (int py = qy0; py <= qy1; ++py) {
-                                const size_t row = first + size_t(py - sy0_) * size_t(width);
-                                // The bound moved by each sample's own lens position.
-                                visitRow(row + size_t(qx0 - sx0_), qx1 - qx0 + 1,
-                                         [&](size_t i) {
-                                             return lensInside(L4, i, base, cocLo, cocHi,
-                                                               cocAspect, zCut);
-                                         },
-                                         [&](size_t i) {
-                                             test(L4.sample[i],
-                                                  Probe{L4.x[i], L4.y[i], L4.time[i], L4.lensX[i],
-                                                        L4.lensY[i]},
-                                                  !moving);
-                                         });
+                            // The bound moved by each sample's own lens position.
+                            const size_t need = size_t(qy1 - qy0 + 1) * size_t(qx1 - qx0 + 4);
+                            if (lensHits_.size() < lensCount + need)
+                                lensHits_.resize(lensCount + need);
+                            uint32_t* out = lensHits_.data() + lensCount;
+                            for (int py = qy0; py <= qy1; ++py)
+                                out = scan.row(
+                                    first + size_t(py - sy0_) * size_t(width) + size_t(qx0 - sx0_),
+                                    qx1 - qx0 + 1, out);
+                            lensCount = size_t(out - lensHits_.data());
+                        }
+                        // Each sample is in one stratum: the order of the tests is free.
+                        const StrataSamples& L4 = byLens_;
+                        for (size_t h = 0; h < lensCount; ++h) {
+                            const uint32_t i = lensHits_[h];
+                            if (h + 8 < lensCount) {
+                                // What a hit writes, a few tests ahead (each is in another
+                                // pixel's block: a cache miss).
+                                const uint32_t ahead = L4.sample[lensHits_[h + 8]];
+                                __builtin_prefetch(&samples_[ahead]);
+                                __builtin_prefetch(&info_[ahead]);
                             }
+                            test(L4.sample[i],
+                                 Probe{L4.x[i], L4.y[i], L4.time[i], L4.lensX[i], L4.lensY[i],
+                                       L4.z[i]},
+                                 !moving);
                         }
                         continue;
                     }
@@ -832,11 +884,11 @@ void SampleBuffer::sample(const ShadedGrid& g, HiderStats& stats) {
                             const size_t first = size_t(st) * pixelCount_;
                             auto visit = [&](size_t i) {
                                 const uint32_t s = S4.sample[i];
-                                test(s,
-                                     Probe{S4.x[i], S4.y[i], S4.time[i],
-                                           dof ? info_[s].lensX : 0.0f,
-                                           dof ? info_[s].lensY : 0.0f},
-                                     linear && !dof);
+                                test(
+                                    s,
+                                    Probe{S4.x[i], S4.y[i], S4.time[i], dof ? info_[s].lensX : 0.0f,
+                                          dof ? info_[s].lensY : 0.0f, S4.z[i]},
+                                    linear && !dof);
                             };
                             for (int py = qy0; py <= qy1; ++py) {
                                 const size_t row = first + size_t(py - sy0_) * size_t(width) +
@@ -885,7 +937,7 @@ void SampleBuffer::sample(const ShadedGrid& g, HiderStats& stats) {
                                 bool in = (S.x >= box.min.x) & (S.x <= box.max.x) &
                                           (S.y >= box.min.y) & (S.y <= box.max.y) & (S.z > zCut);
                                 if (!in) continue;
-                                test(s, Probe{S.x, S.y, 0.0f, 0.0f, 0.0f}, true);
+                                test(s, Probe{S.x, S.y, 0.0f, 0.0f, 0.0f, S.z}, true);
                             }
                         }
                         continue;
@@ -898,8 +950,8 @@ void SampleBuffer::sample(const ShadedGrid& g, HiderStats& stats) {
                                 const Sample& S = samples_[base + size_t(k)];
                                 if (!(S.z > zCut)) continue;  // hidden already
                                 const SampleInfo& I = info_[base + size_t(k)];
-                                test(base + size_t(k), Probe{S.x, S.y, S.time, I.lensX, I.lensY},
-                                     false);
+                                test(base + size_t(k),
+                                     Probe{S.x, S.y, S.time, I.lensX, I.lensY, S.z}, false);
                             }
                         }
                     }

@@ -163,6 +163,9 @@ class SampleBuffer {
         void set(size_t i, const Sample& s, float lx, float ly, uint32_t index);
     };
     StrataSamples byStratum_, byLens_;
+    std::vector<uint32_t> lensHits_;  // sample(): lens-strata samples to test
+    bool strataFilled_ = false;       // byStratum_ made (only moving grids use it)
+    void fillStrata();
     // The part of the lens disk (x, y in -1..1) each lens stratum covers.
     std::vector<Box2> lensCell_;
     size_t pixelCount_ = 0;
