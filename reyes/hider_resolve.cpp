@@ -4,6 +4,7 @@
 #include <cfloat>
 #include <cmath>
 #include <numeric>
+#include <type_traits>
 
 #if defined(__SSE2__)
 #include <immintrin.h>
@@ -174,68 +175,76 @@ void SampleBuffer::resolve(const PixelFilter& filter, DepthFilter depth,
                     return true;
         return false;
     };
+    // One pixel's filtered RGBA (and AOVs into acc): the loops are instantiated per kind of
+    // filter, so that the factored one has no call in it and keeps its sums in registers.
+    auto filterPixel = [&](auto factoredTag, int x, int y, float* o) {
+        constexpr bool kFactored = decltype(factoredTag)::value;
+        // Float sums, RGBA as one SSE register with no branch (a zero weight adds nothing),
+        // two chains of sums to hide the adds' latency; each pixel's own sums in a fixed
+        // order, so images do not depend on threads.
+        // The weights' sums in lanes 0 (even samples) and 1 (odd), added as the colour sums
+        // are: a covered pixel's alpha is exactly 1.
+        __m128 sum0 = _mm_setzero_ps(), sum1 = _mm_setzero_ps(), wsum4 = _mm_setzero_ps();
+        if (aovs) std::fill(acc.begin(), acc.end(), 0.0);
+        float cx = float(x) + 0.5f, cy = float(y) + 0.5f;
+        for (int qy = std::max(sy0_, y - ry); qy <= std::min(sy1_ - 1, y + ry); ++qy) {
+            for (int qx = std::max(sx0_, x - rx); qx <= std::min(sx1_ - 1, x + rx); ++qx) {
+                size_t base =
+                    (size_t(qy - sy0_) * size_t(width) + size_t(qx - sx0_)) * size_t(spp_);
+                const size_t dx = size_t(x - qx + rx), dy = size_t(y - qy + ry);
+                const float* v = &value[base * nv];
+                // Weights first (the unfactored filter is a call), then the sums.
+                float* w = sampleWeights_.data();
+                if constexpr (kFactored) {
+                    const float* wx = &weightX_[base * size_t(nwx) + dx];
+                    const float* wy = &weightY_[base * size_t(nwy) + dy];
+                    for (int k = 0; k < spp_; ++k)
+                        w[k] = wx[size_t(k) * size_t(nwx)] * wy[size_t(k) * size_t(nwy)];
+                } else {
+                    for (int k = 0; k < spp_; ++k) {
+                        const Sample& S = samples_[base + size_t(k)];
+                        w[k] = filter(S.x - cx, S.y - cy);
+                    }
+                }
+                int k = 0;
+                for (; k + 1 < spp_; k += 2, v += 2 * nv) {
+                    sum0 = _mm_add_ps(sum0, _mm_mul_ps(_mm_set1_ps(w[k]), _mm_loadu_ps(v)));
+                    sum1 =
+                        _mm_add_ps(sum1, _mm_mul_ps(_mm_set1_ps(w[k + 1]), _mm_loadu_ps(v + nv)));
+                    wsum4 = _mm_add_ps(wsum4, _mm_set_ps(0, 0, w[k + 1], w[k]));
+                }
+                if (k < spp_) {
+                    sum0 = _mm_add_ps(sum0, _mm_mul_ps(_mm_set1_ps(w[k]), _mm_loadu_ps(v)));
+                    wsum4 = _mm_add_ps(wsum4, _mm_set_ps(0, 0, 0, w[k]));
+                }
+                // (A local count and pointer: acc's stores could alias members.)
+                if (aovs) {
+                    const float* va = &value[base * nv];
+                    for (int j = 0; j < spp_; ++j, va += nv)
+                        for (int a = 0; a < aovs; ++a) accAov[a] += double(w[j]) * va[4 + a];
+                }
+            }
+        }
+        float ws[4];
+        _mm_storeu_ps(ws, wsum4);
+        const float wsum = ws[0] + ws[1];
+        if (wsum != 0) {
+            float rgba[4];
+            _mm_storeu_ps(rgba, _mm_add_ps(sum0, sum1));
+            for (int c = 0; c < 4; ++c) o[c] = rgba[c] / wsum;
+            for (int a = 0; a < aovs; ++a) o[5 + a] = float(acc[size_t(a)] / wsum);
+        }
+    };
     for (int y = y0_; y < y1_; ++y) {
         for (int x = x0_; x < x1_; ++x) {
             // Every value around is 0: the sums below would give the empty pixel.
             if (!csg_ && !neighboursReached(x, y)) continue;
-            // Float sums, RGBA as one SSE register with no branch (a zero weight adds
-            // nothing), two chains of sums to hide the adds' latency; each pixel's own sums in
-            // a fixed order, so images do not depend on threads.
-            // The weights' sums in lanes 0 (even samples) and 1 (odd), added as the colour sums
-            // are: a covered pixel's alpha is exactly 1.
-            __m128 sum0 = _mm_setzero_ps(), sum1 = _mm_setzero_ps(), wsum4 = _mm_setzero_ps();
-            if (aovSize_) std::fill(acc.begin(), acc.end(), 0.0);
-            float cx = float(x) + 0.5f, cy = float(y) + 0.5f;
-            for (int qy = std::max(sy0_, y - ry); qy <= std::min(sy1_ - 1, y + ry); ++qy) {
-                for (int qx = std::max(sx0_, x - rx); qx <= std::min(sx1_ - 1, x + rx); ++qx) {
-                    size_t base =
-                        (size_t(qy - sy0_) * size_t(width) + size_t(qx - sx0_)) * size_t(spp_);
-                    const size_t dx = size_t(x - qx + rx), dy = size_t(y - qy + ry);
-                    const float* wx = factored ? &weightX_[base * size_t(nwx) + dx] : nullptr;
-                    const float* wy = factored ? &weightY_[base * size_t(nwy) + dy] : nullptr;
-                    const float* v = &value[base * nv];
-                    // Weights first (the unfactored filter is a call: kept out of the sums'
-                    // loop, whose registers it would spill), then the sums.
-                    float* w = sampleWeights_.data();
-                    if (factored) {
-                        for (int k = 0; k < spp_; ++k)
-                            w[k] = wx[size_t(k) * size_t(nwx)] * wy[size_t(k) * size_t(nwy)];
-                    } else {
-                        for (int k = 0; k < spp_; ++k) {
-                            const Sample& S = samples_[base + size_t(k)];
-                            w[k] = filter(S.x - cx, S.y - cy);
-                        }
-                    }
-                    int k = 0;
-                    for (; k + 1 < spp_; k += 2, v += 2 * nv) {
-                        sum0 = _mm_add_ps(sum0, _mm_mul_ps(_mm_set1_ps(w[k]), _mm_loadu_ps(v)));
-                        sum1 = _mm_add_ps(sum1,
-                                          _mm_mul_ps(_mm_set1_ps(w[k + 1]), _mm_loadu_ps(v + nv)));
-                        wsum4 = _mm_add_ps(wsum4, _mm_set_ps(0, 0, w[k + 1], w[k]));
-                    }
-                    if (k < spp_) {
-                        sum0 = _mm_add_ps(sum0, _mm_mul_ps(_mm_set1_ps(w[k]), _mm_loadu_ps(v)));
-                        wsum4 = _mm_add_ps(wsum4, _mm_set_ps(0, 0, 0, w[k]));
-                    }
-                    // (A local count and pointer: acc's stores could alias members.)
-                    if (aovs) {
-                        const float* va = &value[base * nv];
-                        for (int j = 0; j < spp_; ++j, va += nv)
-                            for (int a = 0; a < aovs; ++a) accAov[a] += double(w[j]) * va[4 + a];
-                    }
-                }
-            }
             float* o =
                 &out[(size_t(y - y0_) * size_t(x1_ - x0_) + size_t(x - x0_)) * size_t(stride)];
-            float ws[4];
-            _mm_storeu_ps(ws, wsum4);
-            const float wsum = ws[0] + ws[1];
-            if (wsum != 0) {
-                float rgba[4];
-                _mm_storeu_ps(rgba, _mm_add_ps(sum0, sum1));
-                for (int c = 0; c < 4; ++c) o[c] = rgba[c] / wsum;
-                for (int a = 0; a < aovSize_; ++a) o[5 + a] = float(acc[size_t(a)] / wsum);
-            }
+            if (factored)
+                filterPixel(std::true_type{}, x, y, o);
+            else
+                filterPixel(std::false_type{}, x, y, o);
             // Depth: the depth filter over this pixel's own samples that hit something opaque.
             size_t base = (size_t(y - sy0_) * size_t(width) + size_t(x - sx0_)) * size_t(spp_);
             float zmin = kInfinity, zmax = -kInfinity, mid = kInfinity;
