@@ -182,8 +182,11 @@ struct LensScan {
     Box2 base;
     float cocLo, cocHi, cocAspect, zCut;
 
-    // Samples first .. first + count - 1; `out` has room for count + 3 more.
+    // Samples first .. first + count - 1; `out` has room for count + 7 more.
     uint32_t* row(size_t first, int count, uint32_t* out) const {
+#if defined(__x86_64__)
+        if (kHaveAvx2) return rowAvx2(first, count, out);
+#endif
 #if defined(__SSE2__)
         const __m128 lo = _mm_set1_ps(cocLo), hi = _mm_set1_ps(cocHi),
                      aspect = _mm_set1_ps(cocAspect), cut = _mm_set1_ps(zCut);
@@ -221,6 +224,41 @@ struct LensScan {
 #endif
         return out;
     }
+
+#if defined(__x86_64__)
+    static inline const bool kHaveAvx2 = __builtin_cpu_supports("avx2");
+    // The same test eight at a time (the same operations in each lane: the same results).
+    __attribute__((target("avx2"))) uint32_t* rowAvx2(size_t first, int count,
+                                                      uint32_t* out) const {
+        const __m256 lo = _mm256_set1_ps(cocLo), hi = _mm256_set1_ps(cocHi),
+                     aspect = _mm256_set1_ps(cocAspect), cut = _mm256_set1_ps(zCut);
+        const __m256 minX = _mm256_set1_ps(base.min.x), maxX = _mm256_set1_ps(base.max.x),
+                     minY = _mm256_set1_ps(base.min.y), maxY = _mm256_set1_ps(base.max.y);
+        for (int k = 0; k < count; k += 8) {
+            const size_t i = first + size_t(k);
+            __m256 lx = _mm256_loadu_ps(lensX + i), ly = _mm256_loadu_ps(lensY + i);
+            __m256 dx0 = _mm256_mul_ps(lo, lx), dx1 = _mm256_mul_ps(hi, lx);
+            __m256 dy0 = _mm256_mul_ps(_mm256_mul_ps(lo, ly), aspect);
+            __m256 dy1 = _mm256_mul_ps(_mm256_mul_ps(hi, ly), aspect);
+            __m256 x8 = _mm256_loadu_ps(x + i), y8 = _mm256_loadu_ps(y + i);
+            __m256 m = _mm256_and_ps(
+                _mm256_and_ps(
+                    _mm256_cmp_ps(x8, _mm256_add_ps(minX, _mm256_min_ps(dx0, dx1)), _CMP_GE_OQ),
+                    _mm256_cmp_ps(x8, _mm256_add_ps(maxX, _mm256_max_ps(dx0, dx1)), _CMP_LE_OQ)),
+                _mm256_and_ps(
+                    _mm256_cmp_ps(y8, _mm256_add_ps(minY, _mm256_min_ps(dy0, dy1)), _CMP_GE_OQ),
+                    _mm256_cmp_ps(y8, _mm256_add_ps(maxY, _mm256_max_ps(dy0, dy1)), _CMP_LE_OQ)));
+            m = _mm256_and_ps(m, _mm256_cmp_ps(_mm256_loadu_ps(z + i), cut, _CMP_GT_OQ));
+            int bits = _mm256_movemask_ps(m);
+            if (count - k < 8) bits &= (1 << (count - k)) - 1;
+            while (bits) {
+                *out++ = uint32_t(i + size_t(__builtin_ctz(unsigned(bits))));
+                bits &= bits - 1;
+            }
+        }
+        return out;
+    }
+#endif
 };
 
 }  // namespace
@@ -235,6 +273,8 @@ SampleBuffer::SampleBuffer(const Camera& camera, int margin, int xs, int ys, boo
       jitter_(jitter),
       seed_(seed) {
     spp_ = xs_ * ys_;
+    modulo_.resize(size_t(spp_) + 1);
+    for (int d = 1; d <= spp_; ++d) modulo_[size_t(d)] = FastModulo(uint32_t(d));
     // The part of the lens disk each lens stratum maps to, bounded by its mapped edges.
     lensCell_.resize(size_t(spp_));
     for (int lk = 0; lk < spp_; ++lk) {
@@ -313,8 +353,8 @@ void SampleBuffer::place() {
             std::iota(timePerm.begin(), timePerm.end(), 0);
             std::iota(lensPerm.begin(), lensPerm.end(), 0);
             for (int i = spp_ - 1; i > 0; --i) {
-                std::swap(timePerm[size_t(i)], timePerm[rng.next() % uint32_t(i + 1)]);
-                std::swap(lensPerm[size_t(i)], lensPerm[rng.next() % uint32_t(i + 1)]);
+                std::swap(timePerm[size_t(i)], timePerm[modulo_[size_t(i + 1)](rng.next())]);
+                std::swap(lensPerm[size_t(i)], lensPerm[modulo_[size_t(i + 1)](rng.next())]);
             }
             size_t pixel = size_t(py - sy0_) * size_t(sx1_ - sx0_) + size_t(px - sx0_);
             Sample* s = &samples_[pixel * size_t(spp_)];
@@ -376,9 +416,10 @@ void SampleBuffer::fillStrata() {
     }
 }
 
-// Three floats of padding: four-wide loads at a row's last sample stay inside the arrays.
+// Seven floats of padding: four- and eight-wide loads at a row's last sample stay inside the
+// arrays.
 void SampleBuffer::StrataSamples::resize(size_t n, bool lens) {
-    size_t padded = n ? n + 3 : 0;
+    size_t padded = n ? n + 7 : 0;
     x.resize(padded);
     y.resize(padded);
     time.resize(padded);
@@ -776,7 +817,7 @@ void SampleBuffer::sample(const ShadedGrid& g, HiderStats& stats) {
                             if (!pixelRange(sb, qx0, qy0, qx1, qy1)) continue;
                             const size_t first = size_t(lk) * pixelCount_;
                             // The bound moved by each sample's own lens position.
-                            const size_t need = size_t(qy1 - qy0 + 1) * size_t(qx1 - qx0 + 4);
+                            const size_t need = size_t(qy1 - qy0 + 1) * size_t(qx1 - qx0 + 8);
                             if (lensHits_.size() < lensCount + need)
                                 lensHits_.resize(lensCount + need);
                             uint32_t* out = lensHits_.data() + lensCount;

@@ -138,6 +138,18 @@ class SampleBuffer {
     bool jitter_;
     uint32_t seed_;
     std::vector<int> timePerm_, lensPerm_;
+    // x % d without a division (Lemire, Kaser and Kurz 2019: exact for every 32-bit x): the
+    // per-pixel shuffles of place() take 2 spp of them.
+    struct FastModulo {
+        uint64_t m = 0;
+        uint32_t d = 1;
+        FastModulo() = default;
+        explicit FastModulo(uint32_t divisor) : m(~uint64_t(0) / divisor + 1), d(divisor) {}
+        uint32_t operator()(uint32_t x) const {
+            return uint32_t((static_cast<unsigned __int128>(m * x) * d) >> 64);
+        }
+    };
+    std::vector<FastModulo> modulo_;        // by divisor, 1 .. spp
     std::vector<float> jitterX_, jitterY_;  // one pixel's offsets within its strata
     mutable std::vector<float> sampleWeights_;  // resolve(): one pixel's samples' weights
     mutable std::vector<Layer> compositeLayers_;
