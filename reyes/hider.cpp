@@ -43,14 +43,10 @@ void squareToDisk(float u, float v, float& x, float& y) {
         x = y = 0;
         return;
     }
-    float r, phi;
-    if (std::fabs(a) > std::fabs(b)) {
-        r = a;
-        phi = (kPi / 4) * (b / a);
-    } else {
-        r = b;
-        phi = (kPi / 2) - (kPi / 4) * (a / b);
-    }
+    // Which of the two wedges by selects, not a branch (random: half would mispredict).
+    const bool wide = std::fabs(a) > std::fabs(b);
+    const float r = wide ? a : b, q = (wide ? b : a) / r;
+    const float phi = wide ? (kPi / 4) * q : (kPi / 2) - (kPi / 4) * q;
     x = r * std::cos(phi);
     y = r * std::sin(phi);
 }
@@ -389,21 +385,27 @@ void SampleBuffer::place() {
                     int lk = lensPerm[size_t(k)];
                     float lu = (float(lk % xs_) + (jitter ? rng.uniform() : 0.5f)) / float(xs_);
                     float lv = (float(lk / xs_) + (jitter ? rng.uniform() : 0.5f)) / float(ys_);
-                    if (dof)
-                        squareToDisk(lu, lv, si[k].lensX, si[k].lensY);
-                    else
-                        si[k].lensX = si[k].lensY = 0;
+                    // The square's point for now: mapped to the disk below.
+                    si[k].lensX = dof ? lu : 0.0f;
+                    si[k].lensY = dof ? lv : 0.0f;
                     const uint32_t index = uint32_t(pixel * size_t(spp_) + size_t(k));
                     si[k].stratumIndex = uint32_t(size_t(timePerm[size_t(k)]) * pixels + pixel);
                     if (dof) {
-                        byLens_.set(size_t(lk) * pixels + pixel, s[k], si[k].lensX, si[k].lensY,
-                                    index);
+                        byLens_.set(size_t(lk) * pixels + pixel, s[k], 0, 0, index);
                         si[k].lensIndex = uint32_t(size_t(lk) * pixels + pixel);
                     }
                 }
             }
         }
     }
+    // The lens positions onto the disk in a loop of their own: its iterations are independent
+    // (the divisions and sincos of one overlap the next), the generator's chain above is not.
+    if (dof)
+        for (SampleInfo& si : info_) {
+            squareToDisk(si.lensX, si.lensY, si.lensX, si.lensY);
+            byLens_.lensX[si.lensIndex] = si.lensX;
+            byLens_.lensY[si.lensIndex] = si.lensY;
+        }
 }
 
 void SampleBuffer::fillStrata() {
