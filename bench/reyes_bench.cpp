@@ -2,14 +2,17 @@
 // pass/fail). The issue's frame — 1920x1080, PixelSamples 4 4, ShadingRate 1, ~3000 objects
 // (half bicubic patch meshes of 120 patches, half subdivision meshes of 96 faces; half of them
 // moving) — at 1 and 2 threads; the same frame static and all moving; peak memory from
-// 960x540 to 3840x2160; and stand-ins for the three production files Aqsis is timed on.
-//   build/bin/reyes_bench [--quick] [--dir DIR] [--only field|scaling|motion|memory|aqsis]
-//   build/bin/reyes_bench --write-scenes [--quick] [--dir DIR]   (the RIBs only)
+// 960x540 to 3840x2160; stand-ins for the three production files Aqsis is timed on; and those
+// three files themselves at 1920x1080 where ../shared has them (--only conformance).
+//   build/bin/reyes_bench [--quick] [--dir DIR] [--only
+//   field|scaling|motion|memory|aqsis|conformance] build/bin/reyes_bench --write-scenes [--quick]
+//   [--dir DIR]   (the RIBs only)
 #include <spawn.h>
 #include <sys/resource.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
@@ -45,8 +48,10 @@ double statsValue(const std::string& json, const std::string& key) {
 Run runReyes(const std::string& reyes, const std::string& rib, int threads,
              const std::vector<std::string>& extra, const fs::path& dir) {
     std::string stats = (dir / "stats.json").string();
-    std::vector<std::string> args = {reyes, "--threads", std::to_string(threads),   "--stats",
-                                     stats, "-o",        (dir / "out.exr").string()};
+    std::vector<std::string> args = {reyes, "--threads", std::to_string(threads), "--stats", stats};
+    // An EXR unless the caller names the output.
+    if (std::find(extra.begin(), extra.end(), "-o") == extra.end())
+        args.insert(args.end(), {"-o", (dir / "out.exr").string()});
     args.insert(args.end(), extra.begin(), extra.end());
     args.push_back(rib);
     std::vector<char*> argv;
@@ -107,10 +112,10 @@ int main(int argc, char** argv) {
         else if (!std::strcmp(argv[i], "--write-scenes"))
             writeOnly = true;
         else {
-            std::fprintf(
-                stderr,
-                "usage: reyes_bench [--quick] [--dir DIR] [--only field|motion|memory|aqsis] "
-                "[--write-scenes]\n");
+            std::fprintf(stderr,
+                         "usage: reyes_bench [--quick] [--dir DIR] [--only "
+                         "field|motion|memory|aqsis|conformance] "
+                         "[--write-scenes]\n");
             return 2;
         }
     }
@@ -199,6 +204,51 @@ int main(int argc, char** argv) {
         }
         std::printf("  together: %.2f s on 1 thread (%.2f s cpu), %.2f s on 2 threads\n", wall1,
                     cpu1, wall2);
+    }
+    if (want("conformance")) {
+        // The three Aqsis example scenes of the speed comparison (the conformance issue), read
+        // where ../shared keeps them (env AQSIS_CONFORMANCE); Aqsis's figures from its README.
+        const char* env = std::getenv("AQSIS_CONFORMANCE");
+        fs::path aqsis = env && *env ? fs::path(env)
+                                     : fs::canonical("/proc/self/exe").parent_path() /
+                                           "../../../shared/conformance/aqsis";
+        if (!fs::exists(aqsis / "examples")) {
+            std::printf("conformance: %s not found (set AQSIS_CONFORMANCE)\n", aqsis.c_str());
+        } else {
+            std::printf(
+                "conformance: Aqsis 1.8.4's scenes at 1920x1080, 2 threads (Aqsis: 51.3 s "
+                "together, one core; peaks 52.7, 135.8, 78.4 MB)\n");
+            struct Case {
+                const char *folder, *rib;
+                double aqsisSeconds, aqsisMB;
+            };
+            double ours = 0, theirs = 0;
+            for (const Case& c : {Case{"features/archives", "bike.rib", 4.46, 52.7},
+                                  Case{"features/motionblur", "deformation.rib", 7.61, 135.8},
+                                  Case{"scenes/microbe", "microbe.rib", 39.23, 78.4}}) {
+                const fs::path folder = aqsis / "examples" / c.folder;
+                const std::string shaders = (aqsis / "shaders").string();
+                std::string prelude = "Option \"searchpath\" \"shader\" [\"" + folder.string();
+                for (const char* kind : {"surface", "displacement", "light", "imager", "volume"})
+                    prelude += ":" + shaders + "/" + kind;
+                prelude +=
+                    ":@\"]\nOption \"searchpath\" \"archive\" [\"" + folder.string() + ":&\"]\n";
+                const std::string pre = write(dir, "prelude.rib", prelude);
+                // An 8-bit TIFF, as Aqsis's "file" display writes.
+                Run r =
+                    runReyes(reyes, (folder / c.rib).string(), 2,
+                             {"--res", "1920", "1080", "-o", (dir / "out.tif").string(), pre}, dir);
+                char what[96];
+                std::snprintf(what, sizeof what, "%s (Aqsis %.2f s, %.1f MB)", c.rib,
+                              c.aqsisSeconds, c.aqsisMB);
+                print(what, r);
+                ours += r.wall;
+                theirs += c.aqsisSeconds;
+            }
+            std::printf(
+                "  together: %.2f s against Aqsis's %.2f s: %.2fx faster (%.2fx per core)\n", ours,
+                theirs, theirs / ours, theirs / (2 * ours));
+        }
     }
     return 0;
 }
