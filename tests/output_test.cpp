@@ -251,3 +251,33 @@ TEST_CASE("a 1080p frame goes to its files a few rows at a time", "[render][outp
     CHECK(absoluteDifference(one.image(), two.image(), 0) == 0);
     CHECK(absoluteDifference(one.image(), two.image(), kA) == 0);
 }
+
+TEST_CASE("the field of view spans the shorter side whatever the resolution",
+          "[render][outputs][camera]") {
+    // RISpec's default screen window: [-a, a] x [-1, 1] for a frame aspect a >= 1, else
+    // [-1, 1] x [-1/a, 1/a]; "fov" spans the shorter side. A unit sphere 5 away under fov 45
+    // projects to a disc of radius tan(asin(1/5)) / tan(22.5 deg) = 0.49279 half-sides of the
+    // shorter side, whatever the image's shape: the same picture at 480x360, 1920x1080 (what
+    // --res does to a 480x360 file) and 360x480.
+    const double radius = std::tan(std::asin(0.2)) / std::tan(22.5 * kPi / 180.0);
+    struct Case {
+        int w, h;
+    };
+    for (const Case c : {Case{480, 360}, Case{1920, 1080}, Case{360, 480}}) {
+        INFO(c.w << "x" << c.h);
+        std::ostringstream rib;
+        rib << "Format " << c.w << " " << c.h << " 1\nPixelSamples 2 2\n"
+            << "Projection \"perspective\" \"fov\" [45]\nTranslate 0 0 5\nWorldBegin\n"
+            << "Surface \"constant\"\nSphere 1 -1 1 360\nWorldEnd\n";
+        Rendered r = render(rib.str());
+        REQUIRE(r.errors == 0);
+        const double half = 0.5 * std::min(c.w, c.h);
+        const double expected = kPi * (radius * half) * (radius * half);
+        CHECK(r.sum(kA) == Approx(expected).epsilon(0.005));
+        // Centred: as much coverage left of the middle column as right of it.
+        double left = 0, right = 0;
+        for (int y = 0; y < c.h; ++y)
+            for (int x = 0; x < c.w; ++x) (x < c.w / 2 ? left : right) += r.channel(0, x, y, kA);
+        CHECK(left == Approx(right).epsilon(0.005));
+    }
+}
