@@ -139,6 +139,20 @@ bool Cache::covers(const Vec3& p, const Vec3& n, float smoothing,
     }, at.scale);
 }
 
+void Cache::superSample(const Vec3& p, const Frame& frame, const Stratification& strata,
+                        uint32_t seed, const HemisphereSampler& sampler,
+                        std::vector<RadianceSample>& radiance) const {
+    if (!(settings_.superSampling.fraction > 0)) return;
+    Scratch<uint32_t> cells;
+    Scratch<Vec3> extra;
+    superSampleCells(frame, strata, seed, radiance, settings_.superSampling, *cells, *extra);
+    if (cells->empty()) return;
+    Scratch<RadianceSample> more;
+    more->resize(extra->size());
+    sampler(p, frame.n, *extra, *more);
+    foldSuperSamples(*cells, *more, radiance);
+}
+
 Record Cache::make(const Vec3& p, const Vec3& n, float pixelSize, const HemisphereSampler& sampler,
                    uint32_t seed, float time, int samples, const HemisphereSampler* next) const {
     const Frame frame = Frame::around(n);
@@ -148,6 +162,7 @@ Record Cache::make(const Vec3& p, const Vec3& n, float pixelSize, const Hemisphe
     Scratch<RadianceSample> radiance;
     radiance->resize(directions->size());
     sampler(p, frame.n, *directions, *radiance);
+    superSample(p, frame, strata, seed, sampler, *radiance);
     Record r = fromEstimate(
         p, frame.n, estimate(frame, strata, *directions, *radiance, settings_.tangentCosine),
         pixelSize, time);
@@ -172,6 +187,7 @@ void Cache::futureEstimate(Record& r, const Vec3& p, const glm::mat3& rotation,
     Scratch<RadianceSample> radiance;
     radiance->resize(directions->size());
     next(p, frame.n, *directions, *radiance);
+    superSample(p, frame, strata, r.seed, next, *radiance);
     HemisphereEstimate e = estimate(frame, strata, *directions, *radiance, settings_.tangentCosine);
     // Limited as the record's own were (eq. 2.17), or the limit would read as a change.
     limitGradients(e.translationGradient, distanceOf(e), r.Rmin);

@@ -38,6 +38,9 @@ struct Settings {
     /// The largest smoothing factor queries will use (§3.1.3): the octree indexes each record
     /// over its validity radius at that accuracy.
     float maxSmoothing = 2.0f;
+    /// Extra rays in the cells of a record's hemisphere that differ most from their
+    /// neighbours (fraction 0: none).
+    SuperSampling superSampling;
     /// Records reused over the frames of a shot (book chapter 6); off by default.
     TemporalSettings temporal;
 };
@@ -127,6 +130,9 @@ class Cache {
     Record make(const Vec3& p, const Vec3& n, float pixelSize, const HemisphereSampler& sampler,
                 uint32_t seed, float time = 0, int samples = 0,
                 const HemisphereSampler* next = nullptr) const;
+    /// The super-sampled cells' extra rays traced and folded into `radiance`.
+    void superSample(const Vec3& p, const Frame& frame, const Stratification& strata, uint32_t seed,
+                     const HemisphereSampler& sampler, std::vector<RadianceSample>& radiance) const;
 
     /// §6.4 in the renderer's form: record `r`'s future estimate from its own directions (its
     /// seed and samples) traced through `next`, the next frame's world, from `p` with its

@@ -35,6 +35,25 @@ inline float meanTangent(int j, int M) {
 // Elevation of the boundary before row j: theta_{j-} = acos sqrt(1 - j / M).
 inline float cosBoundary(int j, int M) { return std::sqrt(std::max(0.0f, 1.0f - float(j) / float(M))); }
 
+// The jitter of cell c's first ray (hemisphereDirections'), and the direction of the point
+// (z1, z2) of the cell (eq. 2.3).
+void cellJitter(uint32_t seed, uint32_t cell, float& z1, float& z2) {
+    const uint32_t h = hash(seed ^ hash(cell * 2654435761u + 0x9e3779b9u));
+    z1 = unit(h);
+    z2 = unit(hash(h ^ 0x68bc21ebu));
+}
+
+Vec3 cellDirection(const Frame& frame, const Stratification& s, int j, int k, float z1, float z2) {
+    const float sin2 = (float(j) + z1) / float(s.M);
+    const float sinT = std::sqrt(sin2), cosT = std::sqrt(std::max(0.0f, 1.0f - sin2));
+    const float phi = 2.0f * kPi * (float(k) + z2) / float(s.N);
+    return frame.toWorld(Vec3(sinT * std::cos(phi), sinT * std::sin(phi), cosT));
+}
+
+float luminance(const Color& c) {
+    return 0.2126f * c.x + 0.7152f * c.y + 0.0722f * c.z;
+}
+
 }  // namespace
 
 Stratification Stratification::forSamples(int samples) {
@@ -63,14 +82,75 @@ void hemisphereDirections(const Frame& frame, const Stratification& s, uint32_t 
     for (int j = 0; j < s.M; ++j)
         for (int k = 0; k < s.N; ++k) {
             const uint32_t cell = uint32_t(j * s.N + k);
-            const uint32_t h = hash(seed ^ hash(cell * 2654435761u + 0x9e3779b9u));
-            const float z1 = unit(h), z2 = unit(hash(h ^ 0x68bc21ebu));
+            float z1, z2;
+            cellJitter(seed, cell, z1, z2);
             // eq. 2.3: theta = acos sqrt(1 - (j + z1) / M), phi = 2 pi (k + z2) / N
-            const float sin2 = (float(j) + z1) / float(s.M);
-            const float sinT = std::sqrt(sin2), cosT = std::sqrt(std::max(0.0f, 1.0f - sin2));
-            const float phi = 2.0f * kPi * (float(k) + z2) / float(s.N);
-            directions[cell] = frame.toWorld(Vec3(sinT * std::cos(phi), sinT * std::sin(phi), cosT));
+            directions[cell] = cellDirection(frame, s, j, k, z1, z2);
         }
+}
+
+void superSampleCells(const Frame& frame, const Stratification& s, uint32_t seed,
+                      const std::vector<RadianceSample>& samples, const SuperSampling& options,
+                      std::vector<uint32_t>& cells, std::vector<Vec3>& extra) {
+    cells.clear();
+    extra.clear();
+    const int M = s.M, N = s.N;
+    const size_t budget = size_t(std::floor(options.fraction * float(M * N)));
+    if (budget == 0 || samples.size() != size_t(M * N)) return;
+    double mean = 0;
+    for (const RadianceSample& c : samples) mean += luminance(c.L);
+    mean /= double(M * N);
+    const float threshold = options.contrast * float(mean);
+    if (!(threshold > 0)) return;
+    // Each cell's largest difference from its four neighbours (columns wrap around).
+    std::vector<std::pair<float, uint32_t>> contrast;
+    for (int j = 0; j < M; ++j)
+        for (int k = 0; k < N; ++k) {
+            const float y = luminance(samples[size_t(j * N + k)].L);
+            float d = 0;
+            auto against = [&](int jj, int kk) {
+                d = std::max(d, std::fabs(y - luminance(samples[size_t(jj * N + (kk + N) % N)].L)));
+            };
+            against(j, k - 1);
+            against(j, k + 1);
+            if (j > 0) against(j - 1, k);
+            if (j + 1 < M) against(j + 1, k);
+            if (d > threshold) contrast.push_back({d, uint32_t(j * N + k)});
+        }
+    // The largest first; ties by cell, so that the choice is the same everywhere.
+    const size_t n = std::min(budget, contrast.size());
+    std::partial_sort(contrast.begin(), contrast.begin() + ptrdiff_t(n), contrast.end(),
+                      [](const auto& a, const auto& b) {
+                          return a.first != b.first ? a.first > b.first : a.second < b.second;
+                      });
+    contrast.resize(n);
+    std::sort(contrast.begin(), contrast.end(),
+              [](const auto& a, const auto& b) { return a.second < b.second; });
+    for (const auto& [d, cell] : contrast) {
+        cells.push_back(cell);
+        const int j = int(cell) / N, k = int(cell) % N;
+        float z1, z2;
+        cellJitter(seed, cell, z1, z2);
+        const int q1 = z1 < 0.5f ? 0 : 1, q2 = z2 < 0.5f ? 0 : 1;
+        uint32_t h = hash(seed ^ hash(cell * 0x85ebca6bu + 0x27d4eb2fu));
+        for (int a = 0; a < 2; ++a)
+            for (int b = 0; b < 2; ++b) {
+                if (a == q1 && b == q2) continue;  // the first ray's quarter
+                const float u = unit(h = hash(h)), v = unit(h = hash(h));
+                extra.push_back(
+                    cellDirection(frame, s, j, k, (float(a) + u) * 0.5f, (float(b) + v) * 0.5f));
+            }
+    }
+}
+
+void foldSuperSamples(const std::vector<uint32_t>& cells, const std::vector<RadianceSample>& extra,
+                      std::vector<RadianceSample>& samples) {
+    for (size_t i = 0; i < cells.size() && 3 * i + 2 < extra.size(); ++i) {
+        RadianceSample& c = samples[cells[i]];
+        // The mean radiance of the four quarters; the first ray's distance stays (the
+        // gradients' walls and the harmonic distance keep one distance per cell).
+        c.L = 0.25f * (c.L + extra[3 * i].L + extra[3 * i + 1].L + extra[3 * i + 2].L);
+    }
 }
 
 HemisphereEstimate estimate(const Frame& frame, const Stratification& s,

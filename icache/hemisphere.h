@@ -40,6 +40,24 @@ struct RadianceSample {
 void hemisphereDirections(const Frame& frame, const Stratification& s, uint32_t seed,
                           std::vector<Vec3>& directions);
 
+/// Adaptive super-sampling of a hemisphere's cells (Radiance's, [WLS98] in the book's §2.1):
+/// after one ray per cell, the cells whose luminance differs most from a neighbour's, by more
+/// than `contrast` times the hemisphere's mean, get three more rays, one in each quarter of the
+/// cell their first ray did not fall in, and keep the mean of the four (still one unbiased
+/// estimate per cell: each quarter's ray is uniform in it). At most `fraction` of the cells
+/// (an extra 3 x fraction of the rays). Returns the cells refined, their indices in `cells`
+/// and their three extra directions each (cell by cell) in `extra`.
+struct SuperSampling {
+    float fraction = 0.125f;
+    float contrast = 0.5f;
+};
+void superSampleCells(const Frame& frame, const Stratification& s, uint32_t seed,
+                      const std::vector<RadianceSample>& samples, const SuperSampling& options,
+                      std::vector<uint32_t>& cells, std::vector<Vec3>& extra);
+/// Folds the extra rays' samples (three per refined cell, in `cells`' order) into the cells.
+void foldSuperSamples(const std::vector<uint32_t>& cells, const std::vector<RadianceSample>& extra,
+                      std::vector<RadianceSample>& samples);
+
 struct HemisphereEstimate {
     Color E{0.0f};
     /// per colour channel, world space (eq. 2.4)

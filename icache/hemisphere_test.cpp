@@ -244,3 +244,89 @@ TEST_CASE("gradients match central differences: inside a split sphere", "[icache
         CHECK(glm::length(gotR - wantR) < 0.1 * glm::length(wantR));
     }
 }
+
+TEST_CASE("super-sampling a bright spot: unbiased, less noise, within its budget",
+          "[icache][hemisphere][supersample]") {
+    // A bright spot 40 degrees from the normal, 0.35 rad across (radiance 20), over a dim sky
+    // (0.1): most of the irradiance comes through a few cells, the blotches' cause. Its
+    // irradiance, integrated on a fine grid in the cells' own measure (cos theta d omega =
+    // d(sin^2 theta) d phi / 2), against the mean and spread of 400 records' estimates.
+    const Vec3 spot = glm::normalize(Vec3(std::sin(0.7f), 0.0f, std::cos(0.7f)));
+    auto radiance = [&](const Vec3& d) {
+        return glm::dot(d, spot) > std::cos(0.175f) ? 20.0f : 0.1f;
+    };
+    double exact = 0;
+    const int G = 2000;
+    for (int a = 0; a < G; ++a)
+        for (int b = 0; b < G; ++b) {
+            const double sin2 = (a + 0.5) / G, phi = 2 * kPi * (b + 0.5) / G;
+            const double st = std::sqrt(sin2), ct = std::sqrt(1 - sin2);
+            exact +=
+                radiance(Vec3(float(st * std::cos(phi)), float(st * std::sin(phi)), float(ct)));
+        }
+    exact *= kPi / (double(G) * G);  // the integral of L cos theta d omega
+    const Frame frame = Frame::around(Vec3(0, 0, 1));
+    const Stratification s = Stratification::forSamples(256);
+    auto statistics = [&](float fraction, double& mean, double& spread, double& extraRays) {
+        SuperSampling options;
+        options.fraction = fraction;
+        double sum = 0, sum2 = 0, extra = 0;
+        const int records = 400;
+        for (int seed = 1; seed <= records; ++seed) {
+            std::vector<Vec3> dirs;
+            hemisphereDirections(frame, s, uint32_t(seed), dirs);
+            std::vector<RadianceSample> samples(dirs.size());
+            for (size_t i = 0; i < dirs.size(); ++i) samples[i] = {Color(radiance(dirs[i])), 1.0f};
+            std::vector<uint32_t> cells;
+            std::vector<Vec3> more;
+            superSampleCells(frame, s, uint32_t(seed), samples, options, cells, more);
+            REQUIRE(more.size() == 3 * cells.size());
+            CHECK(cells.size() <= size_t(fraction * float(s.count())));
+            std::vector<RadianceSample> moreSamples(more.size());
+            for (size_t i = 0; i < more.size(); ++i) {
+                // Each extra ray lies in its cell: the same row and column of eq. 2.3.
+                const float sin2 = 1 - more[i].z * more[i].z;
+                const int j = int(sin2 * float(s.M));
+                CHECK(std::abs(j - int(cells[i / 3]) / s.N) <= 0);
+                moreSamples[i] = {Color(radiance(more[i])), 1.0f};
+            }
+            foldSuperSamples(cells, moreSamples, samples);
+            const double e = estimate(frame, s, dirs, samples).E.x;
+            sum += e;
+            sum2 += e * e;
+            extra += double(more.size());
+        }
+        mean = sum / records;
+        spread = std::sqrt(std::max(0.0, sum2 / records - mean * mean));
+        extraRays = extra / records;
+    };
+    double plainMean, plainSpread, plainExtra, superMean, superSpread, superExtra;
+    statistics(0.0f, plainMean, plainSpread, plainExtra);
+    statistics(0.125f, superMean, superSpread, superExtra);
+    INFO("exact " << exact << ", plain " << plainMean << " +- " << plainSpread << ", super "
+                  << superMean << " +- " << superSpread << " with " << superExtra << " extra rays");
+    CHECK(plainExtra == 0);
+    CHECK(superExtra > 0);
+    CHECK(superExtra <= 3 * 0.125 * s.count());
+    // Unbiased: both means within three standard errors (of 400) of the exact value.
+    CHECK(std::fabs(plainMean - exact) < 3 * plainSpread / 20);
+    CHECK(std::fabs(superMean - exact) < 3 * superSpread / 20);
+    // Less noise for at most 37.5% more rays: more than 1.6 times as many plain rays would
+    // be needed for the same spread.
+    CHECK(superSpread < 0.6 * plainSpread);
+}
+
+TEST_CASE("super-sampling leaves a smooth hemisphere alone", "[icache][hemisphere][supersample]") {
+    const Frame frame = Frame::around(Vec3(0, 0, 1));
+    const Stratification s = Stratification::forSamples(256);
+    std::vector<Vec3> dirs;
+    hemisphereDirections(frame, s, 3, dirs);
+    std::vector<RadianceSample> samples(dirs.size());
+    // A sky brightening smoothly towards the zenith: no neighbour differs by half the mean.
+    for (size_t i = 0; i < dirs.size(); ++i) samples[i] = {Color(1.0f + 0.5f * dirs[i].z), kInf};
+    std::vector<uint32_t> cells;
+    std::vector<Vec3> more;
+    superSampleCells(frame, s, 3, samples, SuperSampling{}, cells, more);
+    CHECK(cells.empty());
+    CHECK(more.empty());
+}

@@ -95,6 +95,10 @@ void IrradianceDriver::beginFrame(const FrameScene& frame, Diagnostics& diag) {
     ic.accuracy = std::max(1e-3f, optionNumber(o, "accuracy", ic.accuracy));
     ic.minPixels = std::max(0.0f, optionNumber(o, "minpixels", ic.minPixels));
     ic.maxPixels = std::max(ic.minPixels, optionNumber(o, "maxpixels", ic.maxPixels));
+    // Option "icache" "float supersample" [0.125]: the most of a hemisphere's cells given
+    // three more rays where their light differs from a neighbour's (0: none).
+    ic.superSampling.fraction =
+        std::clamp(optionNumber(o, "supersample", ic.superSampling.fraction), 0.0f, 1.0f);
     ic.useGradients = optionNumber(o, "gradients", 1) != 0;
     ic.neighbourClamping = optionNumber(o, "neighbourclamping", 1) != 0;
     ic.gradientSpacingLimit = optionNumber(o, "gradientlimit", 1) != 0;
