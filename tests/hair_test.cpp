@@ -103,12 +103,30 @@ TEST_CASE("hair reads the irradiance cache at its roots and adds no records", "[
     CHECK(cached.stats->get("irradiance.prepass_records") == bare.stats->get("irradiance.prepass_records"));
     CHECK(cached.stats->get("irradiance.records") <= records);
     // Its light is the root's: within 5% of a brute-force hemisphere at the roots (the strands
-    // are unseen by those rays: the same as without them); 3.1% above here. (Over the whole
-    // floor, with roots at the sphere's contact and the walls' feet, where the light changes
-    // faster than the records are spaced, the cache's own error makes it 8.7%.)
+    // are unseen by those rays: the same as without them); 2.7% above here (3.1% before the
+    // records' hemispheres were super-sampled).
     const double c = meanOver(cached, mask), ref = meanOver(reference, mask);
     CHECK(ref > 0.01);
     CAPTURE(records, cached.stats->get("irradiance.interpolated"));
+    CHECK(c == Approx(ref).epsilon(0.05));
+}
+
+TEST_CASE("hair over the whole floor takes its roots' light within 5%", "[irradiance][hair]") {
+    // 108 strands over the whole floor, roots where the sphere touches it and at the walls'
+    // feet, where the light changes faster than the records are spaced: 3.2% above the brute
+    // force (8.7% before super-sampling: the cache's own noise, not the root approximation).
+    TempDir dir("hairfloor");
+    const std::string strands = lawn(12, 9, 0.35f);
+    Rendered cached = scene(dir, strands, "\"rootlight\"");
+    Rendered reference = scene(dir, strands, "\"rootlight\" \"reference\" [1]");
+    REQUIRE(cached.errors == 0);
+    REQUIRE(reference.errors == 0);
+    Rendered mask = render(
+        "Format 96 96 1\nPixelSamples 2 2\nProjection \"perspective\" \"fov\" [45]\n"
+        "Translate 0 0 3\nWorldBegin\nSurface \"constant\"\nColor [1 1 1]\n" +
+        strands + "WorldEnd\n");
+    const double c = meanOver(cached, mask), ref = meanOver(reference, mask);
+    CHECK(ref > 0.01);
     CHECK(c == Approx(ref).epsilon(0.05));
 }
 
