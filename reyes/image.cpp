@@ -176,16 +176,30 @@ bool patchRenderTime(const std::string& path, float seconds) {
     return bool(f);
 }
 
-class ExrWriter final : public ImageWriter {
-  public:
-    ExrWriter(const OutputPlan& plan, const RenderOptions& o)
+// What every writer keeps: its display, the options, and the file under its temporary name,
+// removed unless commit() renamed it (the derived writers close their handles first).
+class FileWriter : public ImageWriter {
+  protected:
+    FileWriter(const OutputPlan& plan, const RenderOptions& o)
         : plan_(plan), o_(o), file_(plan.display.name) {}
-    ~ExrWriter() override {
-        if (!done_) {
-            out_.reset();
-            file_.abandon();
-        }
+    ~FileWriter() override {
+        if (!done_) file_.abandon();
     }
+    bool commit(std::string& error) {
+        done_ = true;
+        return file_.commit(error);
+    }
+
+    const OutputPlan& plan_;
+    const RenderOptions& o_;
+    AtomicFile file_;
+    bool done_ = false;
+};
+
+class ExrWriter final : public FileWriter {
+  public:
+    ExrWriter(const OutputPlan& plan, const RenderOptions& o) : FileWriter(plan, o) {}
+    ~ExrWriter() override { out_.reset(); }
 
     bool open(int width, int height, const ImageMetadata& meta, std::string& error) {
         const DisplaySpec& d = plan_.display;
@@ -282,28 +296,21 @@ class ExrWriter final : public ImageWriter {
             error = "cannot write the render time into " + file_.temp;
             return false;
         }
-        done_ = true;
-        return file_.commit(error);
+        return commit(error);
     }
 
   private:
-    const OutputPlan& plan_;
-    const RenderOptions& o_;
-    AtomicFile file_;
     std::unique_ptr<Imf::OutputFile> out_;
     std::vector<uint8_t> isFloat_;
     std::vector<std::vector<half>> halves_;
     int x0_ = 0, x1_ = 0, y0_ = 0, y1_ = 0;
-    bool done_ = false;
 };
 
-class TiffWriter final : public ImageWriter {
+class TiffWriter final : public FileWriter {
   public:
-    TiffWriter(const OutputPlan& plan, const RenderOptions& o)
-        : plan_(plan), o_(o), file_(plan.display.name) {}
+    TiffWriter(const OutputPlan& plan, const RenderOptions& o) : FileWriter(plan, o) {}
     ~TiffWriter() override {
         if (tif_) TIFFClose(tif_);
-        if (!done_) file_.abandon();
     }
 
     bool open(int width, int height, std::string& error) {
@@ -390,30 +397,23 @@ class TiffWriter final : public ImageWriter {
     bool finish(const ImageMetadata&, std::string& error) override {
         TIFFClose(tif_);
         tif_ = nullptr;
-        done_ = true;
-        return file_.commit(error);
+        return commit(error);
     }
 
   private:
-    const OutputPlan& plan_;
-    const RenderOptions& o_;
-    AtomicFile file_;
     TIFF* tif_ = nullptr;
     Quantization q_;
     bool own_ = false;
     int bits_ = 8, width_ = 0;
     std::vector<unsigned char> row_;
-    bool done_ = false;
 };
 
-class PngWriter final : public ImageWriter {
+class PngWriter final : public FileWriter {
   public:
-    PngWriter(const OutputPlan& plan, const RenderOptions& o)
-        : plan_(plan), o_(o), file_(plan.display.name) {}
+    PngWriter(const OutputPlan& plan, const RenderOptions& o) : FileWriter(plan, o) {}
     ~PngWriter() override {
         if (png_) png_destroy_write_struct(&png_, info_ ? &info_ : nullptr);
         if (f_) std::fclose(f_);
-        if (!done_) file_.abandon();
     }
 
     bool open(int width, int height, std::string& error) {
@@ -501,15 +501,11 @@ class PngWriter final : public ImageWriter {
             error = "cannot write " + file_.temp;
             return false;
         }
-        done_ = true;
-        return file_.commit(error);
+        return commit(error);
     }
 
   private:
     static inline DisplayTransform* transform_ = nullptr;
-    const OutputPlan& plan_;
-    const RenderOptions& o_;
-    AtomicFile file_;
     FILE* f_ = nullptr;
     png_structp png_ = nullptr;
     png_infop info_ = nullptr;
@@ -517,18 +513,12 @@ class PngWriter final : public ImageWriter {
     int width_ = 0;
     std::vector<float> rgb_, a_;
     std::vector<unsigned char> row_;
-    bool done_ = false;
 };
 
-class ZfileWriter final : public ImageWriter {
+class ZfileWriter final : public FileWriter {
   public:
-    explicit ZfileWriter(const OutputPlan& plan) : plan_(plan), file_(plan.display.name) {}
-    ~ZfileWriter() override {
-        if (!done_) {
-            f_.close();
-            file_.abandon();
-        }
-    }
+    ZfileWriter(const OutputPlan& plan, const RenderOptions& o) : FileWriter(plan, o) {}
+    ~ZfileWriter() override { f_.close(); }
 
     bool open(int width, int height, const ImageMetadata& meta, std::string& error) {
         // PRMan's zfile: magic, width, height (shorts), world-to-screen and world-to-camera
@@ -581,16 +571,12 @@ class ZfileWriter final : public ImageWriter {
             error = "cannot write " + file_.temp;
             return false;
         }
-        done_ = true;
-        return file_.commit(error);
+        return commit(error);
     }
 
   private:
-    const OutputPlan& plan_;
-    AtomicFile file_;
     std::ofstream f_;
     int z_ = -1;
-    bool done_ = false;
 };
 
 }  // namespace
@@ -665,7 +651,7 @@ std::unique_ptr<ImageWriter> openImageWriter(const OutputPlan& plan, int width, 
         return w;
     }
     if (t == "zfile" || t == "shadow") {
-        auto w = std::make_unique<ZfileWriter>(plan);
+        auto w = std::make_unique<ZfileWriter>(plan, o);
         if (!w->open(width, height, meta, error)) return nullptr;
         return w;
     }

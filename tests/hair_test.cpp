@@ -62,6 +62,14 @@ Rendered scene(const TempDir& dir, const std::string& strands, const std::string
                   "AttributeEnd\nWorldEnd\n");
 }
 
+// Where the strands are: a white-on-black render of them alone.
+Rendered strandMask(const std::string& strands) {
+    return render(
+        "Format 96 96 1\nPixelSamples 2 2\nProjection \"perspective\" \"fov\" [45]\n"
+        "Translate 0 0 3\nWorldBegin\nSurface \"constant\"\nColor [1 1 1]\n" +
+        strands + "WorldEnd\n");
+}
+
 // Mean of channel R over the pixels the strands cover (alpha of a strands-only render).
 double meanOver(const Rendered& r, const Rendered& mask) {
     double sum = 0;
@@ -87,9 +95,7 @@ TEST_CASE("hair reads the irradiance cache at its roots and adds no records", "[
     REQUIRE(cached.errors == 0);
     REQUIRE(reference.errors == 0);
     // Where the strands are: a white-on-black render of them alone.
-    Rendered mask = render("Format 96 96 1\nPixelSamples 2 2\nProjection \"perspective\" \"fov\" [45]\n"
-                           "Translate 0 0 3\nWorldBegin\nSurface \"constant\"\nColor [1 1 1]\n" + strands +
-                           "WorldEnd\n");
+    Rendered mask = strandMask(strands);
     int covered = 0;
     for (int y = 0; y < 96; ++y)
         for (int x = 0; x < 96; ++x) covered += mask.channel(0, x, y, kR) > 0.95f;
@@ -121,10 +127,7 @@ TEST_CASE("hair over the whole floor takes its roots' light within 5%", "[irradi
     Rendered reference = scene(dir, strands, "\"rootlight\" \"reference\" [1]");
     REQUIRE(cached.errors == 0);
     REQUIRE(reference.errors == 0);
-    Rendered mask = render(
-        "Format 96 96 1\nPixelSamples 2 2\nProjection \"perspective\" \"fov\" [45]\n"
-        "Translate 0 0 3\nWorldBegin\nSurface \"constant\"\nColor [1 1 1]\n" +
-        strands + "WorldEnd\n");
+    Rendered mask = strandMask(strands);
     const double c = meanOver(cached, mask), ref = meanOver(reference, mask);
     CHECK(ref > 0.01);
     CHECK(c == Approx(ref).epsilon(0.05));
@@ -138,9 +141,7 @@ TEST_CASE("hair's self-shadowing darkens the roots and leaves the tips", "[irrad
     Rendered shadowed = scene(dir, strands, "\"rootlight\" \"selfshadow\" [0.8]");
     REQUIRE(plain.errors == 0);
     REQUIRE(shadowed.errors == 0);
-    Rendered mask = render("Format 96 96 1\nPixelSamples 2 2\nProjection \"perspective\" \"fov\" [45]\n"
-                           "Translate 0 0 3\nWorldBegin\nSurface \"constant\"\nColor [1 1 1]\n" + strands +
-                           "WorldEnd\n");
+    Rendered mask = strandMask(strands);
     // Mean over the lowest and the highest fifth of the strands' rows.
     int top = 96, bottom = -1;
     for (int y = 0; y < 96; ++y)
