@@ -83,22 +83,36 @@ double meanOver(const Rendered& r, const Rendered& mask) {
     return n ? sum / n : 0.0;
 }
 
+// The strands' cached root light and a brute-force hemisphere at their roots, each averaged
+// over where the strands show.
+struct RootLight {
+    Rendered cached, reference, mask;
+    double c = 0, ref = 0;
+};
+RootLight rootLight(const TempDir& dir, const std::string& strands) {
+    RootLight r;
+    r.cached = scene(dir, strands, "\"rootlight\"");
+    r.reference = scene(dir, strands, "\"rootlight\" \"reference\" [1]");
+    r.mask = strandMask(strands);
+    r.c = meanOver(r.cached, r.mask);
+    r.ref = meanOver(r.reference, r.mask);
+    return r;
+}
+
 }  // namespace
 
 TEST_CASE("hair reads the irradiance cache at its roots and adds no records", "[irradiance][hair]") {
     TempDir dir("hair");
     const std::string strands = lawn(8, 6, 0.35f, 0.2f, 0.7f, -0.6f, -0.25f);
     Rendered bare = scene(dir, "", "\"rootlight\"");
-    Rendered cached = scene(dir, strands, "\"rootlight\"");
-    Rendered reference = scene(dir, strands, "\"rootlight\" \"reference\" [1]");
+    const RootLight light = rootLight(dir, strands);
+    const Rendered& cached = light.cached;
     REQUIRE(bare.errors == 0);
     REQUIRE(cached.errors == 0);
-    REQUIRE(reference.errors == 0);
-    // Where the strands are: a white-on-black render of them alone.
-    Rendered mask = strandMask(strands);
+    REQUIRE(light.reference.errors == 0);
     int covered = 0;
     for (int y = 0; y < 96; ++y)
-        for (int x = 0; x < 96; ++x) covered += mask.channel(0, x, y, kR) > 0.95f;
+        for (int x = 0; x < 96; ++x) covered += light.mask.channel(0, x, y, kR) > 0.95f;
     REQUIRE(covered > 300);
 
     // The hair adds no records: the prepass makes the bare box's cache, and the frame (whose
@@ -111,10 +125,9 @@ TEST_CASE("hair reads the irradiance cache at its roots and adds no records", "[
     // Its light is the root's: within 5% of a brute-force hemisphere at the roots (the strands
     // are unseen by those rays: the same as without them); 2.7% above here (3.1% before the
     // records' hemispheres were super-sampled).
-    const double c = meanOver(cached, mask), ref = meanOver(reference, mask);
-    CHECK(ref > 0.01);
+    CHECK(light.ref > 0.01);
     CAPTURE(records, cached.stats->get("irradiance.interpolated"));
-    CHECK(c == Approx(ref).epsilon(0.05));
+    CHECK(light.c == Approx(light.ref).epsilon(0.05));
 }
 
 TEST_CASE("hair over the whole floor takes its roots' light within 5%", "[irradiance][hair]") {
@@ -122,15 +135,11 @@ TEST_CASE("hair over the whole floor takes its roots' light within 5%", "[irradi
     // feet, where the light changes faster than the records are spaced: 3.2% above the brute
     // force (8.7% before super-sampling: the cache's own noise, not the root approximation).
     TempDir dir("hairfloor");
-    const std::string strands = lawn(12, 9, 0.35f);
-    Rendered cached = scene(dir, strands, "\"rootlight\"");
-    Rendered reference = scene(dir, strands, "\"rootlight\" \"reference\" [1]");
-    REQUIRE(cached.errors == 0);
-    REQUIRE(reference.errors == 0);
-    Rendered mask = strandMask(strands);
-    const double c = meanOver(cached, mask), ref = meanOver(reference, mask);
-    CHECK(ref > 0.01);
-    CHECK(c == Approx(ref).epsilon(0.05));
+    const RootLight light = rootLight(dir, lawn(12, 9, 0.35f));
+    REQUIRE(light.cached.errors == 0);
+    REQUIRE(light.reference.errors == 0);
+    CHECK(light.ref > 0.01);
+    CHECK(light.c == Approx(light.ref).epsilon(0.05));
 }
 
 TEST_CASE("hair's self-shadowing darkens the roots and leaves the tips", "[irradiance][hair]") {
