@@ -59,6 +59,7 @@ void IrradianceDriver::beginFrame(const FrameScene& frame, Diagnostics& diag) {
     passes_ = IrradiancePassOptions{};
     irradiance_.reset();
     occlusion_.reset();
+    hairCache_.reset();
     bounceCaches_.clear();
     callCaches_.clear();
     background_ = ShadeVec(0.0f);
@@ -349,6 +350,11 @@ IrradianceContext IrradianceDriver::bucketContext(const BucketCacheView& view,
     ic.frameTime = frame_ ? float(frame_->frameNumber) : 0.0f;
     ic.earlierAsMade = recordPass() && !view.finalPass;
     ic.looseFirst = cacheFilled();
+    if (view.finalPass && irradiance_) {
+        std::lock_guard lock(hairMutex_);
+        if (!hairCache_) hairCache_ = std::make_unique<icache::Cache>(settings_);
+        ic.hairCache = hairCache_.get();
+    }
     return ic;
 }
 
@@ -396,6 +402,8 @@ void IrradianceDriver::report(Stats& st) const {
         st.add("irradiance.loaded_call_records", int64_t(loadedCallRecords_));
     }
     st.add("irradiance.records_made", int64_t(recordsCreated_.load()));
+    // Made at hair roots no record reached, read by hair alone.
+    st.add("irradiance.hair_records", int64_t(hairCache_ ? hairCache_->size() : 0));
     st.add("irradiance.interpolated", int64_t(recordsInterpolated_.load()));
     st.add("irradiance.prepass_records", int64_t(prepassRecords_));
     st.add("irradiance.loaded_records", int64_t(loadedRecords_));

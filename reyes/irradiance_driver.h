@@ -175,6 +175,9 @@ class IrradianceDriver {
     mutable Diagnostics* diag_ = nullptr;
     mutable std::atomic<uint64_t> recordsCreated_{0}, recordsInterpolated_{0};
     mutable RecordTimes recordTimes_;  // first-level records, every pass
+    // Records at hair roots no record of the frame's cache reaches (final pass only).
+    mutable std::unique_ptr<icache::Cache> hairCache_;
+    mutable std::mutex hairMutex_;
 };
 
 }  // namespace reyes

@@ -423,10 +423,26 @@ void TraceServices::indirectDiffuse(const ShadeVec* P, const ShadeVec* N, size_t
             if (ic->interpolated) ic->interpolated->fetch_add(1, std::memory_order_relaxed);
             continue;
         }
+        // A hemisphere of the point's own: E / pi = the mean radiance (eq. 2.2).
+        auto ownHemisphere = [&](int count, uint32_t ownSeed) {
+            icache::Frame frame = icache::Frame::around(Nshade);
+            icache::Stratification s = icache::Stratification::forSamples(count);
+            std::vector<Vec3> dirs;
+            icache::hemisphereDirections(frame, s, ownSeed, dirs);
+            std::vector<icache::RadianceSample> samples(dirs.size());
+            rayOrigin = Pw;
+            rayNormal = Nshade;
+            fromDisplaced = true;  // from the shaded point itself
+            sampler(Pw, Nshade, dirs, samples);
+            ShadeVec sum(0.0f);
+            for (const auto& smp : samples) sum += smp.L;
+            return sum / float(std::max<size_t>(1, samples.size()));
+        };
         if (cached && req.readOnly) {
-            // Hair: a strand no one sees needs no light; one that is seen takes the records of
-            // the surface it grows from however far they must reach (roots where that surface
-            // is hidden: the silhouette's fringe, the far side).
+            // Hair: a strand no one sees needs no light; one that is seen, where no record of
+            // the frame reaches its root (the surface it grows from is hidden there: the
+            // silhouette's fringe, the far side), reads the hair's own records, made at such
+            // roots alone (the frame's cache gets none from hair, book §3.2.4).
             if (ic->maybeVisible && req.shadedPositions) {
                 bool seen = false;
                 if (req.shadedCount == 0) seen = ic->maybeVisible(req.shadedPositions[i]);
@@ -437,6 +453,28 @@ void TraceServices::indirectDiffuse(const ShadeVec* P, const ShadeVec* N, size_t
                     continue;
                 }
             }
+            if (ic->hairCache && cache == ic->cache && !spaced && ic->finalPass) {
+                icache::Interpolated own;
+                if (ic->hairCache->query(Pc, Nc, own, 1.0f, ic->visible)) {
+                    out[i] = own.E * (1.0f / 3.14159265f);
+                    continue;
+                }
+                // Made in this bucket, seen by the buckets after it as the frame's own final
+                // records are: the same records whatever the threads.
+                const float pixel = ic->pixelSize ? ic->pixelSize(P[i]) : 0.0f;
+                inCacheSpace = true;
+                icache::Record rec =
+                    ic->hairCache->make(Pc, Nc, pixel, sampler, seed, ic->frameTime, req.samples);
+                inCacheSpace = false;
+                rec.owner = ic->owner;
+                const uint32_t owner = ic->owner;
+                ic->hairCache->insert(rec, ic->visible, [owner](const icache::Record& r) {
+                    return r.owner == owner;
+                });
+                out[i] = rec.E * (1.0f / 3.14159265f);
+                continue;
+            }
+            // (Hits of traced rays have no hair cache: records from farther away, else a few rays.)
             icache::Interpolated loose;
             bool got = false;
             for (float reach : {4.0f, 16.0f})
@@ -448,22 +486,12 @@ void TraceServices::indirectDiffuse(const ShadeVec* P, const ShadeVec* N, size_t
             }
         }
         if (!cached || !ic->mayCreate || req.readOnly) {
-            // Brute force: this point's own hemisphere, E / pi = the mean radiance (eq. 2.2);
-            // a small one where the cache could not answer.
-            icache::Frame frame = icache::Frame::around(Nshade);
-            icache::Stratification s = icache::Stratification::forSamples(
-                // Hair's strands where no record reaches: a few rays (fur is noisy anyway).
-                req.readOnly && cached ? 8 : cached ? std::max(16, req.samples / 8) : req.samples);
-            std::vector<Vec3> dirs;
-            icache::hemisphereDirections(frame, s, seed, dirs);
-            std::vector<icache::RadianceSample> samples(dirs.size());
-            rayOrigin = Pw;
-            rayNormal = Nshade;
-            fromDisplaced = true;  // brute force: always from the shaded point itself
-            sampler(Pw, Nshade, dirs, samples);
-            ShadeVec sum(0.0f);
-            for (const auto& smp : samples) sum += smp.L;
-            out[i] = sum / float(std::max<size_t>(1, samples.size()));
+            // Brute force: this point's own hemisphere; a small one where the cache could not
+            // answer.
+            out[i] = ownHemisphere(req.readOnly && cached ? 8
+                                   : cached               ? std::max(16, req.samples / 8)
+                                                          : req.samples,
+                                   seed);
             continue;
         }
         // A hidden point needs no record: the prepass drops it, the frame reads what the

@@ -113,6 +113,9 @@ struct IrradianceContext {
     bool earlierAsMade = false;
     /// A frame rendered from a shot's records: where none reaches, looser reaches first.
     bool looseFirst = false;
+    /// Records made at hair roots that no record of `cache` reaches (the frame's cache gets
+    /// none from hair); null: records from farther away, else a few rays per lookup.
+    icache::Cache* hairCache = nullptr;
 };
 
 class TraceServices : public RayServices {

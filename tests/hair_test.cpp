@@ -40,7 +40,7 @@ std::string lawn(int nx, int nz, float height, float x0 = -0.8f, float x1 = 0.8f
 // ("cached"), or a brute-force hemisphere of 1024 rays at the root ("reference": 0.002 off the
 // floor, whose rays would otherwise start on it).
 Rendered scene(const TempDir& dir, const std::string& strands, const std::string& hairSurface,
-               const std::string& walls = "") {
+               const std::string& walls = "", int threads = 0) {
     std::string folder = shaderPath(dir);
     dir.write("rootlight.sl",
               "surface rootlight(float selfshadow = 0; float reference = 0;\n"
@@ -53,21 +53,22 @@ Rendered scene(const TempDir& dir, const std::string& strands, const std::string
               "                             \"selfshadow\", selfshadow);\n"
               "}\n");
     return render("Option \"searchpath\" \"shader\" [\"" + folder + ":@\"]\n" +
-                  "Format 96 96 1\nPixelSamples 2 2\nProjection \"perspective\" \"fov\" [45]\n"
-                  "Translate 0 0 3\nWorldBegin\n"
-                  "LightSource \"pointlight\" 1 \"from\" [0.3 0.8 -0.2] \"intensity\" [0.6] "
-                  "\"shadowname\" [\"raytrace\"]\n"
-                  "Surface \"indirectonly\" \"samples\" [256]" + walls + "\n" +
-                  boxWalls() + "AttributeBegin\nSurface " + hairSurface + "\n" + strands +
-                  "AttributeEnd\nWorldEnd\n");
+                      "Format 96 96 1\nPixelSamples 2 2\nProjection \"perspective\" \"fov\" [45]\n"
+                      "Translate 0 0 3\nWorldBegin\n"
+                      "LightSource \"pointlight\" 1 \"from\" [0.3 0.8 -0.2] \"intensity\" [0.6] "
+                      "\"shadowname\" [\"raytrace\"]\n"
+                      "Surface \"indirectonly\" \"samples\" [256]" +
+                      walls + "\n" + boxWalls() + "AttributeBegin\nSurface " + hairSurface + "\n" +
+                      strands + "AttributeEnd\nWorldEnd\n",
+                  threads);
 }
 
-// Where the strands are: a white-on-black render of them alone.
-Rendered strandMask(const std::string& strands) {
+// Where the strands show: a white-on-black render of them, in front of `occluders` (black).
+Rendered strandMask(const std::string& strands, const std::string& occluders = "") {
     return render(
         "Format 96 96 1\nPixelSamples 2 2\nProjection \"perspective\" \"fov\" [45]\n"
-        "Translate 0 0 3\nWorldBegin\nSurface \"constant\"\nColor [1 1 1]\n" +
-        strands + "WorldEnd\n");
+        "Translate 0 0 3\nWorldBegin\nAttributeBegin\nSurface \"matte\" \"Ka\" [0] \"Kd\" [0]\n" +
+        occluders + "AttributeEnd\nSurface \"constant\"\nColor [1 1 1]\n" + strands + "WorldEnd\n");
 }
 
 // Mean of channel R over the pixels the strands cover (alpha of a strands-only render).
@@ -89,17 +90,79 @@ struct RootLight {
     Rendered cached, reference, mask;
     double c = 0, ref = 0;
 };
-RootLight rootLight(const TempDir& dir, const std::string& strands) {
+RootLight rootLight(const TempDir& dir, const std::string& strands, bool occluded = false) {
     RootLight r;
     r.cached = scene(dir, strands, "\"rootlight\"");
     r.reference = scene(dir, strands, "\"rootlight\" \"reference\" [1]");
-    r.mask = strandMask(strands);
+    r.mask = strandMask(strands, occluded ? boxWalls() : "");
     r.c = meanOver(r.cached, r.mask);
     r.ref = meanOver(r.reference, r.mask);
     return r;
 }
 
+// Fur on the box's sphere where the camera cannot see the skin: strands rooted just behind
+// its silhouette, growing outwards, so that they show beyond its outline while their roots
+// are hidden (where the frame's cache has no records).
+std::string fringe(int around, int rows, float length) {
+    const float cx = -0.3f, cy = -0.6f, cz = 0.2f, radius = 0.4f;
+    std::ostringstream nv, P, N;
+    for (int a = 0; a < around; ++a)
+        for (int r = 0; r < rows; ++r) {
+            const float phi = 6.2831853f * (a + 0.5f * (r % 2)) / around;
+            const float tilt = 0.15f + 0.5f * float(r) / float(rows);  // radians behind the rim
+            // The camera looks along +z: the rim lies in the xy plane, behind it is +z.
+            const float dx = std::cos(tilt) * std::cos(phi), dy = std::cos(tilt) * std::sin(phi),
+                        dz = std::sin(tilt);
+            if (cy + radius * dy < -0.99f) continue;  // under the floor
+            P << cx + radius * dx << " " << cy + radius * dy << " " << cz + radius * dz << "  "
+              << cx + (radius + length) * dx << " " << cy + (radius + length) * dy << " "
+              << cz + (radius + length) * dz << "  ";
+            N << dx << " " << dy << " " << dz << " ";
+            nv << "2 ";
+        }
+    return "Curves \"linear\" [" + nv.str() + "] \"nonperiodic\" \"P\" [" + P.str() +
+           "] \"uniform normal Nroot\" [" + N.str() + "] \"constantwidth\" [0.04]\n";
+}
+
 }  // namespace
+
+TEST_CASE("hair whose roots no record reaches takes its roots' light from records of its own",
+          "[irradiance][hair]") {
+    // Records are made where the camera may see the surface; these roots are hidden, so the
+    // hair makes its own records there, which the frame's cache does not get. Reading the
+    // frame's records from 4-16 times their reach instead (the other side of the sphere) was
+    // 5-7% dark here, and fur.rib's hair 4-5% dark.
+    TempDir dir("hairfringe");
+    const std::string strands = fringe(32, 3, 0.3f);
+    const RootLight light = rootLight(dir, strands, true);
+    const Rendered bare = scene(dir, "", "\"rootlight\"");
+    REQUIRE(light.cached.errors == 0);
+    REQUIRE(light.reference.errors == 0);
+    int covered = 0;
+    for (int y = 0; y < 96; ++y)
+        for (int x = 0; x < 96; ++x) covered += light.mask.channel(0, x, y, kR) > 0.95f;
+    CAPTURE(covered, light.c, light.ref);
+    REQUIRE(covered > 150);
+    CHECK(light.ref > 0.01);
+    CHECK(light.c == Approx(light.ref).epsilon(0.03));
+    // Its records are its own: the frame's cache is the bare box's.
+    const double hairRecords = light.cached.stats->get("irradiance.hair_records");
+    CAPTURE(hairRecords);
+    CHECK(hairRecords > 0);
+    CHECK(light.cached.stats->get("irradiance.prepass_records") ==
+          bare.stats->get("irradiance.prepass_records"));
+    CHECK(light.cached.stats->get("irradiance.records") <= bare.stats->get("irradiance.records"));
+    CHECK(bare.stats->get("irradiance.hair_records") == 0);
+    // Made in the final pass, whose buckets run on both threads: the same image on one.
+    const Rendered single = scene(dir, strands, "\"rootlight\"", "", 1);
+    REQUIRE(single.errors == 0);
+    int differing = 0;
+    for (int y = 0; y < 96; ++y)
+        for (int x = 0; x < 96; ++x)
+            for (int c = 0; c < 4; ++c)
+                differing += single.channel(0, x, y, c) != light.cached.channel(0, x, y, c);
+    CHECK(differing == 0);
+}
 
 TEST_CASE("hair reads the irradiance cache at its roots and adds no records", "[irradiance][hair]") {
     TempDir dir("hair");
