@@ -44,3 +44,11 @@ add_executable(obj2rib obj2rib.cpp)
 
 add_executable(exrdiff exrdiff.cpp)
 target_link_libraries(exrdiff PRIVATE OpenEXR::OpenEXR Imath::Imath)
+
+# reyes-submit: shots on a render farm (docs/farm.md). The engines sit behind farm/engine.h.
+add_library(reyes_farm farm/process.cpp farm/local_engine.cpp farm/slurm_engine.cpp farm/shot_job.cpp)
+target_include_directories(reyes_farm PUBLIC ${PROJECT_SOURCE_DIR})
+add_executable(reyes_submit reyes_submit.cpp)
+target_link_libraries(reyes_submit PRIVATE reyes_farm)
+set_target_properties(reyes_submit PROPERTIES OUTPUT_NAME reyes-submit)
+add_dependencies(reyes_submit reyes)

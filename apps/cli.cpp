@@ -68,6 +68,9 @@ const char* usageText() {
            "  --progress         progress bar with ETA on stderr\n"
            "  --stats PATH.json  write counters and timings as JSON\n"
            "  --parse-only       read and check the RIB without rendering\n"
+           "  --list-frames      read the RIB without rendering and print a line per frame:\n"
+           "                     number, temporal caching (0/1), shot cache file, the files\n"
+           "                     it writes (tab-separated; what reyes-submit plans from)\n"
            "  --catrib           print the RIB as normalised ASCII RIB on stdout\n"
            "  --binary           with --catrib: write binary RIB\n"
            "  --gzip             with --catrib: gzip-compress the output\n"
@@ -162,6 +165,8 @@ bool parseCommandLine(const std::vector<std::string>& args, Options& o, std::str
             o.progress = true;
         } else if (a == "--parse-only") {
             o.parseOnly = true;
+        } else if (a == "--list-frames") {
+            o.listFrames = true;
         } else if (a == "--catrib") {
             o.catrib = true;
         } else if (a == "--binary") {
@@ -238,6 +243,12 @@ bool parseCommandLine(const std::vector<std::string>& args, Options& o, std::str
     }
     if (o.preview && (o.catrib || o.parseOnly)) {
         error = "--preview cannot be combined with --catrib or --parse-only";
+        return false;
+    }
+    if (o.listFrames && (o.catrib || o.parseOnly || o.preview || o.icachePass)) {
+        error =
+            "--list-frames cannot be combined with --catrib, --parse-only, --preview or "
+            "--icache-pass";
         return false;
     }
     if (o.catrib && o.parseOnly) {

@@ -28,6 +28,7 @@ struct Options {
     bool progress = false;
     std::string statsPath;
     bool parseOnly = false;
+    bool listFrames = false;  ///< --list-frames: what each frame is and writes, no render
     bool catrib = false;
     bool binary = false;  ///< --catrib output as binary RIB
     bool gzip = false;    ///< --catrib output gzip-compressed

@@ -3,6 +3,8 @@
 // `--block` x `--block` pixel blocks (a converged reference's noise averages out first).
 //   exrdiff [--block N] [--map OUT.pgm] IMAGE.exr REFERENCE.exr
 //   exrdiff --flicker [--block N] I_1.exr .. I_n.exr -- R_1.exr .. R_n.exr
+//   exrdiff --exact A.exr B.exr   exit 0 iff every pixel's R, G, B and A are the same bits
+//                                 (the files' headers, e.g. their render times, may differ)
 // --flicker measures the temporal noise of a sequence against a reference sequence (the
 // temporal caching issue's metric): F = the mean over frames t = 2..n and N x N blocks (8 by
 // default) of |(I_t - I_t-1) - (R_t - R_t-1)|, of the blocks' mean of R, G and B, divided by
@@ -112,7 +114,42 @@ int flicker(const std::vector<const char*>& images, const std::vector<const char
 
 }  // namespace
 
+// --exact: the pixels (RGBA, as stored) bit for bit.
+int exact(const char* a, const char* b) {
+    try {
+        Imf::RgbaInputFile fa(a), fb(b);
+        const Imath::Box2i wa = fa.dataWindow(), wb = fb.dataWindow();
+        if (wa != wb) {
+            std::printf("exrdiff: %s and %s have different data windows\n", a, b);
+            return 1;
+        }
+        const int w = wa.max.x - wa.min.x + 1, h = wa.max.y - wa.min.y + 1;
+        Imf::Array2D<Imf::Rgba> pa(h, w), pb(h, w);
+        fa.setFrameBuffer(&pa[0][0] - wa.min.x - wa.min.y * w, 1, size_t(w));
+        fa.readPixels(wa.min.y, wa.max.y);
+        fb.setFrameBuffer(&pb[0][0] - wb.min.x - wb.min.y * w, 1, size_t(w));
+        fb.readPixels(wb.min.y, wb.max.y);
+        size_t differ = 0;
+        for (int y = 0; y < h; ++y)
+            for (int x = 0; x < w; ++x) {
+                const Imf::Rgba &p = pa[y][x], &q = pb[y][x];
+                differ += p.r.bits() != q.r.bits() || p.g.bits() != q.g.bits() ||
+                          p.b.bits() != q.b.bits() || p.a.bits() != q.a.bits();
+            }
+        if (differ == 0) {
+            std::printf("identical pixels (%dx%d)\n", w, h);
+            return 0;
+        }
+        std::printf("%zu of %d pixels differ\n", differ, w * h);
+        return 1;
+    } catch (const std::exception& e) {
+        std::fprintf(stderr, "exrdiff: %s\n", e.what());
+        return 2;
+    }
+}
+
 int main(int argc, char** argv) {
+    if (argc == 4 && !std::strcmp(argv[1], "--exact")) return exact(argv[2], argv[3]);
     int block = 1;
     bool blockGiven = false, flickerMode = false;
     const char* map = nullptr;
@@ -145,7 +182,8 @@ int main(int argc, char** argv) {
         std::fprintf(
             stderr,
             "usage: exrdiff [--block N] [--map OUT.pgm] IMAGE.exr REFERENCE.exr\n"
-            "       exrdiff --flicker [--block N] I_1.exr .. I_n.exr -- R_1.exr .. R_n.exr\n");
+            "       exrdiff --flicker [--block N] I_1.exr .. I_n.exr -- R_1.exr .. R_n.exr\n"
+            "       exrdiff --exact A.exr B.exr\n");
         return 2;
     }
     int w, h, rw, rh;

@@ -9,6 +9,10 @@
 //   icache dump FILE [--ply]               records as CSV (or PLY points, to look at them)
 //   icache query FILE x y z nx ny nz [--accuracy a] [--weighting ward|tabellion]
 //                                          the interpolated irradiance there
+//   icache merge OUT IN... [--tolerance t] one file of the records of several made for the
+//                                          same world (a farm's tasks): the same file in any
+//                                          order of IN, duplicates (within t x R_i, default
+//                                          0.01) dropped
 // Exit status: 0 done, 1 the file could not be read, 2 a usage error.
 #include <algorithm>
 #include <cstdio>
@@ -19,6 +23,7 @@
 #include <vector>
 
 #include "icache/cache.h"
+#include "icache/cache_merge.h"
 #include "reyes/shot_cache.h"
 
 namespace {
@@ -28,7 +33,8 @@ int usage() {
         stderr,
         "usage: icache info FILE [--temporalaccuracy a] [--maxlifespan n]\n"
         "       icache dump FILE [--ply]\n"
-        "       icache query FILE x y z nx ny nz [--accuracy a] [--weighting ward|tabellion]\n");
+        "       icache query FILE x y z nx ny nz [--accuracy a] [--weighting ward|tabellion]\n"
+        "       icache merge OUT IN... [--tolerance t]\n");
     return 2;
 }
 
@@ -99,7 +105,34 @@ bool isShotFile(const std::string& path) {
 
 }  // namespace
 
+int merge(int argc, char** argv) {
+    std::vector<std::string> inputs;
+    std::string output;
+    float tolerance = 0.01f;
+    for (int i = 2; i < argc; ++i) {
+        const std::string a = argv[i];
+        if (a == "--tolerance" && i + 1 < argc) {
+            if (!number(argv[++i], tolerance) || tolerance < 0) return usage();
+        } else if (output.empty()) {
+            output = a;
+        } else {
+            inputs.push_back(a);
+        }
+    }
+    if (output.empty() || inputs.empty()) return usage();
+    icache::MergeResult result;
+    std::string error;
+    if (!icache::mergeCacheFiles(inputs, output, tolerance, result, error)) {
+        std::fprintf(stderr, "icache: merge: %s\n", error.c_str());
+        return 1;
+    }
+    std::printf("%s: %zu records from %zu files (%zu read, %zu duplicates dropped)\n",
+                output.c_str(), result.written, inputs.size(), result.read, result.duplicates);
+    return 0;
+}
+
 int main(int argc, char** argv) {
+    if (argc >= 2 && std::strcmp(argv[1], "merge") == 0) return merge(argc, argv);
     if (argc < 3) return usage();
     const std::string command = argv[1], path = argv[2];
     icache::Settings settings;

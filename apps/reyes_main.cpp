@@ -19,6 +19,7 @@
 #include "reyes/renderer.h"
 #include "reyes/scene.h"
 #include "ribparse/ribparse.h"
+#include "util/file_replace.h"
 #include "util/stats.h"
 
 #ifndef REYES_VERSION
@@ -78,6 +79,29 @@ void previewFrame(FrameScene& frame, Diagnostics& diag, const RenderSettings& se
                  r.fill.splatSeconds + r.finalSplatSeconds, r.totalSeconds);
 }
 
+// --list-frames: one tab-separated line per frame (number, temporal caching on, the shot
+// cache file or "-", then the files its displays write), for the farm's planning.
+void listFrame(const FrameScene& frame, const std::string& shotCacheOverride) {
+    const RenderOptions& o = frame.options;
+    auto value = [&](const char* name) -> const Param* {
+        auto it = o.values.find(std::string("icache:") + name);
+        return it == o.values.end() ? nullptr : &it->second;
+    };
+    bool temporal = false;
+    if (const auto* v = value("temporalaccuracy"))
+        temporal = (!v->floats.empty() && v->floats[0] > 0) || (!v->ints.empty() && v->ints[0] > 0);
+    std::string shotFile = shotCacheOverride;
+    if (const auto* v = value("shotfile"); shotFile.empty() && v && !v->strings.empty())
+        shotFile = v->strings[0];
+    std::string line = std::to_string(frame.frameNumber) + "\t" + (temporal ? "1" : "0") + "\t" +
+                       (shotFile.empty() ? "-" : shotFile);
+    for (DisplaySpec d : o.displays) {
+        if (isScreenDisplay(d.type) || d.type == "null") continue;
+        line += "\t" + substituteFrame(d.name, frame.frameNumber);
+    }
+    std::printf("%s\n", line.c_str());
+}
+
 std::string megabytes(uint64_t bytes) { return strprintf("%.1f MB", double(bytes) / 1e6); }
 
 int run(const Options& opt) {
@@ -85,7 +109,7 @@ int run(const Options& opt) {
     Diagnostics diag(&std::cerr);
     RuntimeDiagnosticsScope runtime(diag);  // the leaves' warnings (shaders, textures, previews)
     Stats stats;
-    const bool render = !opt.parseOnly && !opt.catrib;
+    const bool render = !opt.parseOnly && !opt.catrib && !opt.listFrames;
     std::unique_ptr<ProgressBar> bar;
     if (opt.progress) bar = std::make_unique<ProgressBar>();
 
@@ -137,6 +161,13 @@ int run(const Options& opt) {
                 if (opt.progress && !bar)
                     std::fprintf(stderr, "reyes: frame %d %s\n", currentFrame,
                                  recordPass ? "recorded" : "done");
+            });
+            builder = b.get();
+            sink = std::move(b);
+        } else if (opt.listFrames) {
+            auto b = std::make_unique<SceneBuilder>(diag, [&](FrameScene& frame) {
+                frameOverrides.apply(frame);
+                listFrame(frame, opt.shotCache);
             });
             builder = b.get();
             sink = std::move(b);
@@ -240,6 +271,8 @@ int run(const Options& opt) {
 int main(int argc, char** argv) {
     // A closed output pipe (reyes --catrib f.rib | head) is an ordinary end, not a signal death.
     signal(SIGPIPE, SIG_IGN);
+    // A cancelled or pre-empted render (the farm's SIGTERM, ^C) leaves no half-written image.
+    removeTemporariesOnSignal();
     std::ios::sync_with_stdio(false);
     std::vector<std::string> args(argv, argv + argc);
     Options opt;

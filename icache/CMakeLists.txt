@@ -1,6 +1,7 @@
 add_library(icache
     cache.cpp
     cache_file.cpp
+    cache_merge.cpp
     hemisphere.cpp
     occlusion.cpp
     octree.cpp
@@ -11,5 +12,5 @@ target_include_directories(icache PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(icache PUBLIC util glm::glm PRIVATE ZLIB::ZLIB)
 
 reyes_add_module_tests(NAME icache_tests
-    SOURCES cache_test.cpp hemisphere_test.cpp temporal_test.cpp
+    SOURCES cache_test.cpp cache_merge_test.cpp hemisphere_test.cpp temporal_test.cpp
     LIBS icache)

@@ -179,8 +179,9 @@ class Cache {
     /// with `sceneKey`: an opaque value the renderer derives from its scene (0: none).
     bool save(const std::string& path, std::string* error = nullptr, uint64_t sceneKey = 0) const;
     /// Adds the records of a file written by save(); refuses one whose scene key differs
-    /// from `sceneKey` (either 0: not checked).
-    bool load(const std::string& path, std::string* error = nullptr, uint64_t sceneKey = 0);
+    /// from `sceneKey` (either 0: not checked). `fileKey` gets the file's own key.
+    bool load(const std::string& path, std::string* error = nullptr, uint64_t sceneKey = 0,
+              uint64_t* fileKey = nullptr);
 
   private:
     float indexRadius(float R) const;

@@ -136,7 +136,8 @@ bool Cache::save(const std::string& path, std::string* error, uint64_t sceneKey)
         error);
 }
 
-bool Cache::load(const std::string& path, std::string* error, uint64_t sceneKey) {
+bool Cache::load(const std::string& path, std::string* error, uint64_t sceneKey,
+                 uint64_t* fileKeyOut) {
     std::ifstream in(path, std::ios::binary);
     auto fail = [&](const std::string& why) {
         if (error) *error = path + ": " + why;
@@ -180,6 +181,7 @@ bool Cache::load(const std::string& path, std::string* error, uint64_t sceneKey)
         if (!unpackRecord(&all[size_t(i) * floats], floats, records[size_t(i)]))
             return fail("record " + std::to_string(i) + " is not valid");
     // Only a whole, valid file adds anything.
+    if (fileKeyOut) *fileKeyOut = fileKey;
     std::lock_guard lock(writer_);
     for (const Record& r : records) store(r);
     return true;

@@ -27,6 +27,7 @@
 #include <thread>
 
 #include "reyes/ocio_config.h"  // kShippedOcioConfig, generated from ocio_config.ocio
+#include "util/file_replace.h"
 #include "util/hash.h"
 #include "util/parallel.h"
 
@@ -72,8 +73,8 @@ float expose(float v, const RenderOptions& o) {
 // A temporary file beside `path`, renamed over it when complete.
 struct AtomicFile {
     std::string path, temp;
-    explicit AtomicFile(const std::string& p)
-        : path(p), temp(p + ".tmp" + std::to_string(getpid())) {}
+    TemporaryFileGuard guard;  // removed if a signal stops the render
+    explicit AtomicFile(const std::string& p) : path(p), temp(temporaryName(p)), guard(temp) {}
     bool commit(std::string& error) {
         if (std::rename(temp.c_str(), path.c_str()) != 0) {
             error = "cannot rename " + temp + " to " + path + ": " + std::strerror(errno);

@@ -7,13 +7,15 @@ cd "$(dirname "$0")/.."
 
 # The package list of ../shared/docs/deps.md, plus ninja-build (fast no-op rebuilds) and
 # libpng/libtiff for the PNG and TIFF display drivers, libjpeg for JPEG textures, git and
-# clang-format for the source checks (scripts/check_format.sh).
+# clang-format for the source checks (scripts/check_format.sh), and Slurm with munge for the
+# farm's tests (a one-node cluster they start themselves: tests/farm/farm_test.sh).
 packages=(
     build-essential cmake pkg-config ninja-build
     libembree-dev libtbb-dev libosd-dev libopenexr-dev libimath-dev libopencolorio-dev
     libglm-dev catch2 zlib1g-dev libpng-dev libtiff-dev libjpeg-dev
     libegl-dev libgl-dev libopengl-dev libegl-mesa0 libgl1-mesa-dri
     git clang-format
+    slurm-wlm munge
 )
 
 missing=()

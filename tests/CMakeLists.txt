@@ -42,3 +42,13 @@ if(REYES_TESTS)
         set_tests_properties("render case ${name}" PROPERTIES TIMEOUT 600)
     endforeach()
 endif()
+
+# The farm end to end (reyes-submit): the local process pool, and a one-node Slurm cluster the
+# test starts itself (scripts/setup.sh installs slurm-wlm and munge).
+if(REYES_TESTS)
+    foreach(engine local slurm)
+        add_test(NAME farm_${engine}
+                 COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/farm/farm_test.sh ${engine} ${CMAKE_BINARY_DIR}/bin)
+        set_tests_properties(farm_${engine} PROPERTIES TIMEOUT 300 RUN_SERIAL FALSE)
+    endforeach()
+endif()

@@ -1,0 +1,406 @@
+#include "apps/farm/shot_job.h"
+
+#include <unistd.h>
+
+#include <chrono>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+namespace farm {
+
+namespace fs = std::filesystem;
+
+namespace {
+
+std::string absolute(const std::string& path, const std::string& base) {
+    fs::path p(path);
+    return (p.is_absolute() ? p : fs::path(base) / p).lexically_normal().string();
+}
+
+std::vector<std::string> splitTabs(const std::string& line) {
+    std::vector<std::string> out;
+    size_t start = 0;
+    for (;;) {
+        const size_t tab = line.find('\t', start);
+        out.push_back(
+            line.substr(start, tab == std::string::npos ? std::string::npos : tab - start));
+        if (tab == std::string::npos) return out;
+        start = tab + 1;
+    }
+}
+
+std::map<std::string, std::vector<std::string>> readConf(const std::string& path) {
+    std::map<std::string, std::vector<std::string>> conf;
+    std::istringstream in(readFile(path));
+    std::string line;
+    while (std::getline(in, line)) {
+        const size_t eq = line.find('=');
+        if (eq != std::string::npos) conf[line.substr(0, eq)].push_back(line.substr(eq + 1));
+    }
+    return conf;
+}
+
+std::string hostName() {
+    char h[256] = {};
+    gethostname(h, sizeof h - 1);
+    return h;
+}
+
+std::string statePath(const std::string& jobDir, const std::string& name) {
+    return jobDir + "/state/" + name;
+}
+
+double now() {
+    return std::chrono::duration<double>(std::chrono::system_clock::now().time_since_epoch())
+        .count();
+}
+
+}  // namespace
+
+int ShotStatus::count(FrameState s) const {
+    int n = 0;
+    for (const FrameStatus& f : frames) n += f.state == s;
+    return n;
+}
+
+bool planFrames(ShotPlan& plan, const std::string& frameList, std::string& error) {
+    std::vector<std::string> argv = {plan.reyes};
+    argv.insert(argv.end(), plan.reyesArgs.begin(), plan.reyesArgs.end());
+    if (!frameList.empty()) argv.insert(argv.end(), {"--frames", frameList});
+    argv.insert(argv.end(), {"--list-frames", plan.rib});
+    std::string out;
+    const int rc = runCapture(argv, out);
+    // (1: errors in the input, reported above; the frames with them will fail as tasks and
+    // be reported there, the others render.)
+    if (rc == 1 && out.find('\t') != std::string::npos)
+        std::fprintf(
+            stderr,
+            "reyes-submit: warning: the shot has errors (above); frames with them will fail\n");
+    else if (rc != 0) {
+        error = "reading the shot's frames failed (" + plan.reyes + " --list-frames " + plan.rib +
+                ": exit " + std::to_string(rc) + ")";
+        return false;
+    }
+    plan.frames.clear();
+    plan.temporal = false;
+    std::string ribShotFile;
+    std::istringstream in(out);
+    std::string line;
+    while (std::getline(in, line)) {
+        if (line.empty() || line[0] == '#') continue;
+        const auto cols = splitTabs(line);
+        if (cols.size() < 3) continue;
+        FramePlan f;
+        f.number = std::atoi(cols[0].c_str());
+        f.temporal = cols[1] == "1";
+        if (f.temporal && cols[2] != "-") ribShotFile = absolute(cols[2], plan.workingDirectory);
+        for (size_t k = 3; k < cols.size(); ++k)
+            f.outputs.push_back(absolute(cols[k], plan.workingDirectory));
+        plan.temporal = plan.temporal || f.temporal;
+        plan.frames.push_back(f);
+    }
+    if (plan.frames.empty()) {
+        error = "the shot " + plan.rib + " has no frames to render";
+        return false;
+    }
+    if (plan.shotCache.empty()) plan.shotCache = ribShotFile;
+    return true;
+}
+
+bool savePlan(const ShotPlan& plan, const std::string& jobDir, std::string& error) {
+    std::ostringstream c;
+    c << "version=1\nrib=" << plan.rib << "\ncwd=" << plan.workingDirectory
+      << "\nreyes=" << plan.reyes << "\nsubmit=" << plan.submit << "\nengine=" << plan.engine
+      << "\nchunk=" << plan.chunk << "\nslots=" << plan.slots
+      << "\ntemporal=" << (plan.temporal ? 1 : 0) << "\nshotcache=" << plan.shotCache
+      << "\nthreads=" << plan.resources.threads << "\nmemory=" << plan.resources.memory
+      << "\ntime=" << plan.resources.timeLimit << "\npartition=" << plan.resources.partition
+      << "\nrequeue=" << (plan.resources.requeue ? 1 : 0) << "\n";
+    for (const std::string& a : plan.reyesArgs) c << "reyesarg=" << a << "\n";
+    for (const std::string& a : plan.resources.extraArgs) c << "engarg=" << a << "\n";
+    std::ostringstream f;
+    for (const FramePlan& fr : plan.frames) {
+        f << fr.number << "\t" << (fr.temporal ? 1 : 0);
+        for (const std::string& o : fr.outputs) f << "\t" << o;
+        f << "\n";
+    }
+    if (!writeFileAtomically(jobDir + "/job.conf", c.str()) ||
+        !writeFileAtomically(jobDir + "/frames.tsv", f.str())) {
+        error = "cannot write the plan in " + jobDir;
+        return false;
+    }
+    return true;
+}
+
+bool loadPlan(ShotPlan& plan, const std::string& jobDir, std::string& error) {
+    if (!fs::exists(jobDir + "/job.conf")) {
+        error = jobDir + " is not a reyes-submit job folder (no job.conf)";
+        return false;
+    }
+    auto conf = readConf(jobDir + "/job.conf");
+    auto one = [&](const char* k) { return conf[k].empty() ? std::string() : conf[k][0]; };
+    if (one("version") != "1") {
+        error = jobDir + "/job.conf: unknown version '" + one("version") + "'";
+        return false;
+    }
+    plan.rib = one("rib");
+    plan.workingDirectory = one("cwd");
+    plan.reyes = one("reyes");
+    plan.submit = one("submit");
+    plan.engine = one("engine");
+    plan.chunk = std::max(1, std::atoi(one("chunk").c_str()));
+    plan.slots = std::max(1, std::atoi(one("slots").c_str()));
+    plan.temporal = one("temporal") == "1";
+    plan.shotCache = one("shotcache");
+    plan.resources.threads = std::atoi(one("threads").c_str());
+    plan.resources.memory = one("memory");
+    plan.resources.timeLimit = one("time");
+    plan.resources.partition = one("partition");
+    plan.resources.requeue = one("requeue") == "1";
+    plan.reyesArgs = conf["reyesarg"];
+    plan.resources.extraArgs = conf["engarg"];
+    plan.frames.clear();
+    std::istringstream in(readFile(jobDir + "/frames.tsv"));
+    std::string line;
+    while (std::getline(in, line)) {
+        const auto cols = splitTabs(line);
+        if (cols.size() < 2) continue;
+        FramePlan f;
+        f.number = std::atoi(cols[0].c_str());
+        f.temporal = cols[1] == "1";
+        f.outputs.assign(cols.begin() + 2, cols.end());
+        plan.frames.push_back(f);
+    }
+    if (plan.frames.empty()) {
+        error = jobDir + "/frames.tsv: no frames";
+        return false;
+    }
+    return true;
+}
+
+std::vector<JobSpec> shotGraph(const ShotPlan& plan, const std::string& jobDir, bool withRecordPass,
+                               const std::vector<int>& chunks, bool force) {
+    std::vector<JobSpec> graph;
+    auto job = [&](const std::string& name, std::vector<int> tasks) {
+        JobSpec j;
+        j.name = name;
+        j.taskIndices = std::move(tasks);
+        j.command = {plan.submit, "--run-task", jobDir, name, "{TASK}"};
+        if (force) j.command.push_back("--force");
+        j.workingDirectory = plan.workingDirectory;
+        j.logPattern = jobDir + "/logs/task." + name + ".{TASK}.log";
+        j.resources = plan.resources;
+        return j;
+    };
+    if (withRecordPass) graph.push_back(job("icache", {0}));
+    if (!chunks.empty()) {
+        JobSpec frames = job("frames", chunks);
+        if (withRecordPass) frames.after = {0};
+        graph.push_back(frames);
+    }
+    return graph;
+}
+
+bool recordPassDone(const ShotPlan& plan, const std::string& jobDir) {
+    if (!plan.temporal) return true;
+    std::error_code ec;
+    const std::string marker = readFile(statePath(jobDir, "icache.done"));
+    if (marker.empty() || !fs::exists(plan.shotCache)) return false;
+    // The cache the marker recorded, not one left over from another run.
+    return marker.find("size=" + std::to_string(fs::file_size(plan.shotCache, ec)) + "\n") !=
+           std::string::npos;
+}
+
+bool frameDone(const FramePlan& f, const std::string& jobDir) {
+    const std::string marker =
+        readFile(statePath(jobDir, "frame." + std::to_string(f.number) + ".done"));
+    if (marker.empty()) return false;
+    for (const std::string& o : f.outputs) {
+        std::error_code ec;
+        const auto size = fs::file_size(o, ec);
+        if (ec) return false;
+        if (marker.find("output=" + std::to_string(size) + " " + o + "\n") == std::string::npos)
+            return false;
+    }
+    return true;
+}
+
+int runTask(const std::string& jobDir, const std::string& job, int index, bool force) {
+    ShotPlan plan;
+    std::string error;
+    if (!loadPlan(plan, jobDir, error)) {
+        std::fprintf(stderr, "reyes-submit: %s\n", error.c_str());
+        return 2;
+    }
+    fs::create_directories(jobDir + "/state");
+    fs::create_directories(jobDir + "/logs");
+    fs::create_directories(jobDir + "/stats");
+    std::vector<std::string> base = {plan.reyes};
+    base.insert(base.end(), plan.reyesArgs.begin(), plan.reyesArgs.end());
+    if (plan.temporal) base.insert(base.end(), {"--shot-cache", plan.shotCache});
+    if (job == "icache") {
+        if (!force && recordPassDone(plan, jobDir)) {
+            std::printf("reyes-submit: the shot's record pass is done already (%s)\n",
+                        plan.shotCache.c_str());
+            return 0;
+        }
+        fs::remove(statePath(jobDir, "icache.failed"));
+        std::vector<std::string> argv = base;
+        argv.insert(argv.end(),
+                    {"--icache-pass", "--stats", jobDir + "/stats/icache.json", plan.rib});
+        const double start = now();
+        const int rc = runLogged(argv, plan.workingDirectory, jobDir + "/logs/icache.log");
+        std::error_code ec;
+        const auto size = fs::file_size(plan.shotCache, ec);
+        if (rc == 0 && !ec) {
+            writeFileAtomically(statePath(jobDir, "icache.done"),
+                                "seconds=" + std::to_string(now() - start) +
+                                    "\nsize=" + std::to_string(size) + "\n");
+            std::printf("reyes-submit: record pass done in %.1f s\n", now() - start);
+            return 0;
+        }
+        writeFileAtomically(
+            statePath(jobDir, "icache.failed"),
+            "exit=" + std::to_string(rc) + "\nlog=" + jobDir + "/logs/icache.log\n");
+        std::printf("reyes-submit: record pass failed (exit %d): see %s/logs/icache.log\n", rc,
+                    jobDir.c_str());
+        return 1;
+    }
+    if (job != "frames" || index < 0 || index >= plan.chunks()) {
+        std::fprintf(stderr, "reyes-submit: no task %s %d in %s\n", job.c_str(), index,
+                     jobDir.c_str());
+        return 2;
+    }
+    int failed = 0;
+    for (int k = index * plan.chunk;
+         k < std::min(int(plan.frames.size()), (index + 1) * plan.chunk); ++k) {
+        const FramePlan& f = plan.frames[size_t(k)];
+        const std::string n = std::to_string(f.number);
+        if (!force && frameDone(f, jobDir)) {
+            std::printf("reyes-submit: frame %s is done already; skipped\n", n.c_str());
+            continue;
+        }
+        fs::remove(statePath(jobDir, "frame." + n + ".failed"));
+        fs::remove(statePath(jobDir, "frame." + n + ".done"));
+        writeFileAtomically(statePath(jobDir, "frame." + n + ".running"),
+                            "host=" + hostName() + "\npid=" + std::to_string(getpid()) +
+                                "\ntask=frames." + std::to_string(index) + "\n");
+        std::vector<std::string> argv = base;
+        argv.insert(argv.end(),
+                    {"--frames", n, "--stats", jobDir + "/stats/frame." + n + ".json", plan.rib});
+        const std::string log = jobDir + "/logs/frame." + n + ".log";
+        std::string header = "reyes-submit: frame " + n + " on " + hostName() + ":";
+        for (const std::string& a : argv) header += " " + shellQuote(a);
+        writeFileAtomically(log, header + "\n");
+        const double start = now();
+        const int rc = runLogged(argv, plan.workingDirectory, log);
+        const double seconds = now() - start;
+        std::string done = "seconds=" + std::to_string(seconds) + "\n", missing;
+        for (const std::string& o : f.outputs) {
+            std::error_code ec;
+            const auto size = fs::file_size(o, ec);
+            if (ec) missing += " " + o;
+            done += "output=" + std::to_string(size) + " " + o + "\n";
+        }
+        if (rc == 0 && missing.empty()) {
+            writeFileAtomically(statePath(jobDir, "frame." + n + ".done"), done);
+            std::printf("reyes-submit: frame %s done in %.2f s\n", n.c_str(), seconds);
+        } else {
+            const std::string why =
+                rc != 0 ? "reyes exited with " + std::to_string(rc) : "no" + missing;
+            writeFileAtomically(statePath(jobDir, "frame." + n + ".failed"),
+                                "why=" + why + "\nlog=" + log + "\n");
+            std::printf("reyes-submit: frame %s failed: %s (see %s)\n", n.c_str(), why.c_str(),
+                        log.c_str());
+            ++failed;
+        }
+        fs::remove(statePath(jobDir, "frame." + n + ".running"));
+    }
+    return failed ? 1 : 0;
+}
+
+std::vector<std::pair<std::string, std::string>> submissions(const std::string& jobDir) {
+    std::vector<std::pair<std::string, std::string>> out;
+    std::istringstream in(readFile(jobDir + "/submissions"));
+    std::string line;
+    while (std::getline(in, line)) {
+        const size_t tab = line.find('\t');
+        if (tab != std::string::npos) out.emplace_back(line.substr(0, tab), line.substr(tab + 1));
+    }
+    return out;
+}
+
+bool addSubmission(const std::string& jobDir, const std::string& engine,
+                   const std::string& handle) {
+    return writeFileAtomically(jobDir + "/submissions",
+                               readFile(jobDir + "/submissions") + engine + "\t" + handle + "\n");
+}
+
+ShotStatus shotStatus(const ShotPlan& plan, const std::string& jobDir, Engine& engine) {
+    ShotStatus st;
+    std::map<TaskKey, TaskState> tasks;  // the latest submission's word on each task
+    for (const auto& [name, handle] : submissions(jobDir)) {
+        if (name != engine.name()) continue;
+        for (const auto& [key, state] : engine.query(handle, jobDir)) tasks[key] = state;
+    }
+    for (const auto& [key, state] : tasks)
+        st.active = st.active || state == TaskState::Pending || state == TaskState::Running;
+    auto taskState = [&](const std::string& job, int i) {
+        auto it = tasks.find({job, i});
+        return it == tasks.end() ? TaskState::Unknown : it->second;
+    };
+    if (plan.temporal) {
+        const TaskState t = taskState("icache", 0);
+        st.recordPass = recordPassDone(plan, jobDir)                     ? "done"
+                        : t == TaskState::Running                        ? "running"
+                        : fs::exists(statePath(jobDir, "icache.failed")) ? "failed"
+                        : t == TaskState::Pending                        ? "pending"
+                        : t == TaskState::Unknown                        ? "pending"
+                                                                         : "failed";
+    }
+    for (size_t k = 0; k < plan.frames.size(); ++k) {
+        const FramePlan& f = plan.frames[k];
+        const std::string n = std::to_string(f.number);
+        FrameStatus fs_;
+        fs_.frame = f.number;
+        const int chunk = int(k) / plan.chunk;
+        const TaskState t = taskState("frames", chunk);
+        const std::string running = readFile(statePath(jobDir, "frame." + n + ".running"));
+        const std::string failed = readFile(statePath(jobDir, "frame." + n + ".failed"));
+        if (frameDone(f, jobDir)) {
+            fs_.state = FrameState::Done;
+            const std::string m = readFile(statePath(jobDir, "frame." + n + ".done"));
+            fs_.seconds = std::atof(m.c_str() + (m.rfind("seconds=", 0) == 0 ? 8 : 0));
+        } else if (!running.empty()) {
+            const size_t h = running.find("host=");
+            const std::string host = running.substr(h + 5, running.find('\n', h) - h - 5);
+            if (t == TaskState::Running) {
+                fs_.state = FrameState::Running;
+                fs_.detail = "on " + host;
+            } else {
+                fs_.state = FrameState::Failed;
+                fs_.detail = "stopped while rendering on " + host +
+                             " (cancelled, killed or its node failed)";
+            }
+        } else if (!failed.empty()) {
+            fs_.state = FrameState::Failed;
+            const size_t w = failed.find("why=");
+            fs_.detail = failed.substr(w + 4, failed.find('\n', w) - w - 4) + ", see " + jobDir +
+                         "/logs/frame." + n + ".log";
+        } else if (fs::exists(statePath(jobDir, "frame." + n + ".done"))) {
+            fs_.detail = "rendered, but its outputs are gone or changed since";
+        } else if (t == TaskState::Failed || t == TaskState::Cancelled ||
+                   t == TaskState::Succeeded) {
+            fs_.state = FrameState::Failed;
+            fs_.detail =
+                std::string("not rendered: its task ") + toString(t) +
+                (st.recordPass == "failed" ? " (the record pass failed, see logs/icache.log)" : "");
+        }
+        st.frames.push_back(fs_);
+    }
+    return st;
+}
+
+}  // namespace farm

@@ -1,0 +1,149 @@
+#!/usr/bin/env bash
+# The farm's workflow end to end, on one engine: farm_test.sh local|slurm BIN_DIR
+#  1. a 12-frame shot with temporal caching, submitted in chunks of 3 and waited for: every
+#     image bit-identical (pixels) to `reyes shot.rib` in one process;
+#  2. --status and --resume once done; outputs deleted afterwards are the only frames resumed;
+#  3. a shot cancelled while rendering leaves no partial image or temporary file, and
+#     --resume finishes it with the same images;
+#  4. a frame made to fail (a missing archive) is reported by --wait's exit code and --status.
+# For slurm it starts munged, slurmctld and slurmd of its own (a generated configuration in a
+# temporary folder, its own ports), stopped by their pids at the end, also on failure.
+set -uo pipefail
+engine=$1
+bin=$(cd "$2" && pwd)
+here=$(cd "$(dirname "$0")" && pwd)
+work=$(mktemp -d /tmp/reyes-farm-test.XXXXXX)
+pids=()
+fail() { echo "FAIL: $*"; exit 1; }
+cleanup() {
+    for p in "${pids[@]}"; do kill "$p" 2>/dev/null; done
+    sleep 0.5
+    for p in "${pids[@]}"; do kill -9 "$p" 2>/dev/null; done
+    rm -rf "$work"
+}
+trap cleanup EXIT
+
+if [ "$engine" = slurm ]; then
+    for tool in munged slurmctld slurmd sbatch scontrol scancel; do
+        command -v "$tool" >/dev/null || [ -x "/usr/sbin/$tool" ] ||
+            fail "$tool is missing (scripts/setup.sh installs slurm-wlm and munge)"
+    done
+    export PATH="$PATH:/usr/sbin"
+    s="$work/slurm"
+    mkdir -p "$s/state" "$s/spool" "$s/log" "$s/munge"
+    chmod 700 "$s/munge"
+    head -c 1024 /dev/urandom > "$s/munge/munge.key"
+    chmod 400 "$s/munge/munge.key"
+    munged --force -S "$s/munge/socket" --key-file="$s/munge/munge.key" --log-file="$s/log/munged.log" \
+        --pid-file="$s/munge/munged.pid" --seed-file="$s/munge/seed" || fail "munged did not start"
+    for _ in $(seq 50); do [ -s "$s/munge/munged.pid" ] && break; sleep 0.1; done
+    pids+=("$(cat "$s/munge/munged.pid")")
+    port=$((20000 + $$ % 20000))
+    host=$(hostname -s)
+    cat > "$s/slurm.conf" <<CONF
+ClusterName=reyesfarmtest
+SlurmctldHost=$host
+SlurmctldPort=$port
+SlurmdPort=$((port + 1))
+SlurmUser=root
+SlurmdUser=root
+AuthType=auth/munge
+AuthInfo=socket=$s/munge/socket
+CredType=cred/munge
+StateSaveLocation=$s/state
+SlurmdSpoolDir=$s/spool
+SlurmctldPidFile=$s/slurmctld.pid
+SlurmdPidFile=$s/slurmd.pid
+SlurmctldLogFile=$s/log/slurmctld.log
+SlurmdLogFile=$s/log/slurmd.log
+ProctrackType=proctrack/linuxproc
+TaskPlugin=task/none
+SelectType=select/cons_tres
+SelectTypeParameters=CR_Core
+MpiDefault=none
+ReturnToService=2
+JobAcctGatherType=jobacct_gather/none
+AccountingStorageType=accounting_storage/none
+MinJobAge=3600
+KillWait=5
+NodeName=$host CPUs=$(nproc) State=UNKNOWN
+PartitionName=farmtest Nodes=$host Default=YES MaxTime=INFINITE State=UP
+CONF
+    export SLURM_CONF="$s/slurm.conf"
+    slurmctld -D -c -f "$SLURM_CONF" > "$s/log/ctld.out" 2>&1 &
+    pids+=($!)
+    slurmd -D -f "$SLURM_CONF" > "$s/log/d.out" 2>&1 &
+    pids+=($!)
+    for _ in $(seq 100); do sinfo -h -o %T 2>/dev/null | grep -q idle && break; sleep 0.2; done
+    sinfo -h -o %T | grep -q idle || { tail -20 "$s/log/"*; fail "the one-node cluster did not come up"; }
+    echo "slurm: one-node cluster up on $host:$port"
+fi
+
+submit() { "$bin/reyes-submit" --engine "$engine" "$@"; }
+same() {  # same DIR_A DIR_B FRAMES...: each frame's image bit-identical in both
+    local a=$1 b=$2; shift 2
+    for f in "$@"; do
+        n=$(printf %04d "$f")
+        "$bin/exrdiff" --exact "$a/shot.$n.exr" "$b/shot.$n.exr" >/dev/null || fail "frame $f differs ($a, $b)"
+    done
+}
+
+# 1. A shot with temporal caching, in chunks of 3.
+mkdir -p "$work/one" "$work/farm"
+"$here/make_shot.sh" 12 > "$work/shot.rib"
+(cd "$work/one" && "$bin/reyes" ../shot.rib) || fail "the single-process render failed"
+cd "$work/farm"
+submit --chunk 3 --threads 1 --wait ../shot.rib > submit.out || { cat submit.out; fail "submit --wait failed"; }
+grep -q "12/12 frames done, 0 running, 0 failed, 0 pending; record pass done" submit.out || { cat submit.out; fail "not all done"; }
+same "$work/one" . $(seq 12)
+[ -s shot.farm/shot.tcache ] || fail "no shot cache"
+for f in $(seq 12); do [ -s "shot.farm/stats/frame.$f.json" ] && [ -s "shot.farm/logs/frame.$f.log" ] || fail "frame $f has no stats or log"; done
+echo "1: 12 frames in chunks of 3 identical to the single-process render"
+
+# 2. Status, resume with nothing to do, resume of deleted outputs only.
+"$bin/reyes-submit" --status shot.farm > status.out || fail "--status of a finished shot failed"
+grep -q "12/12 frames done" status.out || fail "--status: $(cat status.out)"
+"$bin/reyes-submit" --resume shot.farm | grep -q "nothing to submit" || fail "resume of a finished shot submitted something"
+rm shot.0005.exr shot.0011.exr
+cp shot.farm/state/frame.4.done before4
+"$bin/reyes-submit" --status shot.farm | grep -q "frame 5: pending" || fail "a deleted output is not pending"
+"$bin/reyes-submit" --resume shot.farm --wait > resume.out || { cat resume.out; fail "resume failed"; }
+grep -q "2 task(s) submitted" resume.out || { cat resume.out; fail "resume did not submit the two chunks"; }
+grep -q "frame 4 is done already; skipped" shot.farm/logs/task.frames.1.log || fail "resume rendered a done frame"
+cmp -s before4 shot.farm/state/frame.4.done || fail "frame 4 rendered again"
+same "$work/one" . 5 11
+echo "2: status, resume of a done shot, resume of two deleted frames"
+
+# 3. Cancel while rendering, then resume.
+mkdir -p "$work/big-one" "$work/big"
+(cd "$work/big-one" && "$bin/reyes" --res 400 400 --frames 1-6 ../shot.rib) || fail "the reference render failed"
+cd "$work/big"
+submit --res 400 400 --frames 1-6 --chunk 6 --threads 1 ../shot.rib > submit.out || fail "submit failed"
+# (frame 1 done, frame 2 being rendered: the cancel comes in the middle of writing it)
+for _ in $(seq 1200); do [ -e shot.farm/state/frame.2.running ] && break; sleep 0.05; done
+[ -e shot.farm/state/frame.2.running ] || fail "frame 2 never started"
+sleep 0.1
+"$bin/reyes-submit" --cancel shot.farm > cancel.out || fail "cancel failed"
+sleep 1
+"$bin/reyes-submit" --status shot.farm > status.out
+grep -q "6/6 frames done" status.out && fail "the cancel came too late to test anything"
+ls | grep -q '\.tmp' && fail "a temporary file is left: $(ls)"
+for f in shot.*.exr; do
+    n=${f#shot.}; n=${n%.exr}
+    "$bin/exrdiff" --exact "$f" "$work/big-one/$f" >/dev/null || fail "$f is partial or wrong after the cancel"
+done
+"$bin/reyes-submit" --resume shot.farm --wait > resume.out || { cat resume.out status.out; fail "resume after cancel failed"; }
+same "$work/big-one" . $(seq 6)
+echo "3: cancelled while rendering ($(grep -o '[0-9]*/6 frames done' status.out)); no partial files; resumed identical"
+
+# 4. A frame that fails.
+mkdir -p "$work/bad"
+cd "$work/bad"
+TEMPORAL=0 MISSING_AT=3 "$here/make_shot.sh" 4 > shot.rib
+submit --chunk 2 --wait shot.rib > submit.out && fail "--wait exited 0 with a failed frame"
+"$bin/reyes-submit" --status shot.farm > status.out && fail "--status exited 0 with a failed frame"
+grep -q "3/4 frames done, 0 running, 1 failed" status.out || { cat status.out; fail "the failure is not counted"; }
+grep -q "frame 3: failed: reyes exited with 1, see .*frame.3.log" status.out || { cat status.out; fail "frame 3's failure not reported"; }
+grep -q "no-such-archive" shot.farm/logs/frame.3.log || fail "frame 3's log does not say why"
+echo "4: a failed frame reported by --wait and --status"
+echo "farm test ($engine): all passed"
