@@ -24,59 +24,8 @@ cleanup() {
 trap cleanup EXIT
 
 if [ "$engine" = slurm ]; then
-    for tool in munged slurmctld slurmd sbatch scontrol scancel; do
-        command -v "$tool" >/dev/null || [ -x "/usr/sbin/$tool" ] ||
-            fail "$tool is missing (scripts/setup.sh installs slurm-wlm and munge)"
-    done
-    export PATH="$PATH:/usr/sbin"
-    s="$work/slurm"
-    mkdir -p "$s/state" "$s/spool" "$s/log" "$s/munge"
-    chmod 700 "$s/munge"
-    head -c 1024 /dev/urandom > "$s/munge/munge.key"
-    chmod 400 "$s/munge/munge.key"
-    munged --force -S "$s/munge/socket" --key-file="$s/munge/munge.key" --log-file="$s/log/munged.log" \
-        --pid-file="$s/munge/munged.pid" --seed-file="$s/munge/seed" || fail "munged did not start"
-    for _ in $(seq 50); do [ -s "$s/munge/munged.pid" ] && break; sleep 0.1; done
-    pids+=("$(cat "$s/munge/munged.pid")")
-    port=$((20000 + $$ % 20000))
-    host=$(hostname -s)
-    cat > "$s/slurm.conf" <<CONF
-ClusterName=reyesfarmtest
-SlurmctldHost=$host
-SlurmctldPort=$port
-SlurmdPort=$((port + 1))
-SlurmUser=root
-SlurmdUser=root
-AuthType=auth/munge
-AuthInfo=socket=$s/munge/socket
-CredType=cred/munge
-StateSaveLocation=$s/state
-SlurmdSpoolDir=$s/spool
-SlurmctldPidFile=$s/slurmctld.pid
-SlurmdPidFile=$s/slurmd.pid
-SlurmctldLogFile=$s/log/slurmctld.log
-SlurmdLogFile=$s/log/slurmd.log
-ProctrackType=proctrack/linuxproc
-TaskPlugin=task/none
-SelectType=select/cons_tres
-SelectTypeParameters=CR_Core
-MpiDefault=none
-ReturnToService=2
-JobAcctGatherType=jobacct_gather/none
-AccountingStorageType=accounting_storage/none
-MinJobAge=3600
-KillWait=5
-NodeName=$host CPUs=$(nproc) State=UNKNOWN
-PartitionName=farmtest Nodes=$host Default=YES MaxTime=INFINITE State=UP
-CONF
-    export SLURM_CONF="$s/slurm.conf"
-    slurmctld -D -c -f "$SLURM_CONF" > "$s/log/ctld.out" 2>&1 &
-    pids+=($!)
-    slurmd -D -f "$SLURM_CONF" > "$s/log/d.out" 2>&1 &
-    pids+=($!)
-    for _ in $(seq 100); do sinfo -h -o %T 2>/dev/null | grep -q idle && break; sleep 0.2; done
-    sinfo -h -o %T | grep -q idle || { tail -20 "$s/log/"*; fail "the one-node cluster did not come up"; }
-    echo "slurm: one-node cluster up on $host:$port"
+    source "$here/slurm_cluster.sh"
+    start_slurm_cluster "$work/slurm" || fail "no cluster"
 fi
 
 submit() { "$bin/reyes-submit" --engine "$engine" "$@"; }
