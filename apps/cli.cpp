@@ -65,6 +65,11 @@ const char* usageText() {
            "                     run the shot's record pass over every frame and write the\n"
            "                     shot cache file, no images (then --frames renders read it)\n"
            "  --shot-cache FILE  the shot cache file (default: Option \"icache\" \"shotfile\")\n"
+           "  --records-only     the irradiance records alone: visibility pass and prepass,\n"
+           "                     then the cache file (Option \"icache\" \"file\"); no images\n"
+           "  --icache-file F    the cache file over Option \"icache\" \"string file\" ('#'\n"
+           "                     numbers it per frame)\n"
+           "  --icache-mode M    r, w or rw over Option \"icache\" \"string mode\"\n"
            "  --progress         progress bar with ETA on stderr\n"
            "  --stats PATH.json  write counters and timings as JSON\n"
            "  --parse-only       read and check the RIB without rendering\n"
@@ -153,6 +158,24 @@ bool parseCommandLine(const std::vector<std::string>& args, Options& o, std::str
             if (o.shotCache.empty()) {
                 error = "--shot-cache needs a file name";
                 return false;
+            }
+        } else if (a == "--records-only") {
+            o.recordsOnly = true;
+        } else if (a == "--icache-file" || a == "--icache-mode") {
+            if (!need(i, 1, a)) return false;
+            const std::string v = args[++i];
+            if (a == "--icache-file") {
+                if (v.empty()) {
+                    error = "--icache-file needs a file name";
+                    return false;
+                }
+                o.icacheFile = v;
+            } else {
+                if (v != "r" && v != "w" && v != "rw") {
+                    error = "--icache-mode takes r, w or rw, not '" + v + "'";
+                    return false;
+                }
+                o.icacheMode = v;
             }
         } else if (a == "--stats") {
             if (!need(i, 1, a)) return false;
@@ -243,6 +266,12 @@ bool parseCommandLine(const std::vector<std::string>& args, Options& o, std::str
     }
     if (o.preview && (o.catrib || o.parseOnly)) {
         error = "--preview cannot be combined with --catrib or --parse-only";
+        return false;
+    }
+    if (o.recordsOnly && (o.catrib || o.parseOnly || o.preview || o.icachePass || o.listFrames)) {
+        error =
+            "--records-only cannot be combined with --catrib, --parse-only, --preview, "
+            "--icache-pass or --list-frames";
         return false;
     }
     if (o.listFrames && (o.catrib || o.parseOnly || o.preview || o.icachePass)) {

@@ -35,6 +35,9 @@ struct Options {
     std::vector<FrameRange> frames;  ///< --frames; empty: all
     bool icachePass = false;  ///< --icache-pass: the shot's record pass only (temporal caching)
     std::string shotCache;    ///< --shot-cache FILE: the shot cache file (over Option "icache")
+    bool recordsOnly =
+        false;  ///< --records-only: visibility pass and prepass, the cache file, no image
+    std::string icacheFile, icacheMode;  ///< --icache-file F, --icache-mode r|w|rw
     bool version = false;
     bool help = false;
     // --preview: splatted indirect light over a G-buffer of the trace scene (book chapter 5)

@@ -58,3 +58,24 @@ TEST_CASE("option --res is bounded like Format: 65536 a side, 2^28 pixels in all
     CHECK_FALSE(parse({"--res", "65536", "65536", "a.rib"}, o, error));
     CHECK(error == "--res 65536 65536: more than the 268435456 pixels an image may have");
 }
+
+TEST_CASE("the farm's options: --list-frames, --records-only, --icache-file, --icache-mode",
+          "[cli]") {
+    Options o;
+    std::string error;
+    REQUIRE(
+        parse({"--records-only", "--icache-file", "c.#4f.icache", "--icache-mode", "rw", "a.rib"},
+              o, error));
+    CHECK(o.recordsOnly);
+    CHECK(o.icacheFile == "c.#4f.icache");
+    CHECK(o.icacheMode == "rw");
+    Options l;
+    REQUIRE(parse({"--list-frames", "--frames", "2-", "a.rib"}, l, error));
+    CHECK(l.listFrames);
+    Options bad;
+    CHECK_FALSE(parse({"--icache-mode", "x", "a.rib"}, bad, error));
+    CHECK(error.find("r, w or rw") != std::string::npos);
+    CHECK_FALSE(parse({"--icache-file", "", "a.rib"}, bad, error));
+    CHECK_FALSE(parse({"--records-only", "--list-frames", "a.rib"}, bad, error));
+    CHECK_FALSE(parse({"--list-frames", "--catrib", "a.rib"}, bad, error));
+}

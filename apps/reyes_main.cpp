@@ -80,7 +80,8 @@ void previewFrame(FrameScene& frame, Diagnostics& diag, const RenderSettings& se
 }
 
 // --list-frames: one tab-separated line per frame (number, temporal caching on, the shot
-// cache file or "-", then the files its displays write), for the farm's planning.
+// cache file or "-", the irradiance cache file or "-" and its mode, then the files its
+// displays write), for the farm's planning.
 void listFrame(const FrameScene& frame, const std::string& shotCacheOverride) {
     const RenderOptions& o = frame.options;
     auto value = [&](const char* name) -> const Param* {
@@ -93,8 +94,12 @@ void listFrame(const FrameScene& frame, const std::string& shotCacheOverride) {
     std::string shotFile = shotCacheOverride;
     if (const auto* v = value("shotfile"); shotFile.empty() && v && !v->strings.empty())
         shotFile = v->strings[0];
+    std::string cacheFile = "-", cacheMode = "w";
+    if (const auto* v = value("file"); v && !v->strings.empty() && !v->strings[0].empty())
+        cacheFile = substituteFrame(v->strings[0], frame.frameNumber);
+    if (const auto* v = value("mode"); v && !v->strings.empty()) cacheMode = v->strings[0];
     std::string line = std::to_string(frame.frameNumber) + "\t" + (temporal ? "1" : "0") + "\t" +
-                       (shotFile.empty() ? "-" : shotFile);
+                       (shotFile.empty() ? "-" : shotFile) + "\t" + cacheFile + "\t" + cacheMode;
     for (DisplaySpec d : o.displays) {
         if (isScreenDisplay(d.type) || d.type == "null") continue;
         line += "\t" + substituteFrame(d.name, frame.frameNumber);
@@ -136,6 +141,8 @@ int run(const Options& opt) {
     irradiance.setShot(opt.preview ? nullptr : &shot,
                        opt.icachePass);  // (previews: a cache per frame)
     if (!opt.shotCache.empty()) irradiance.setShotFileOverride(opt.shotCache);
+    irradiance.setCacheFileOverride(opt.icacheFile, opt.icacheMode);
+    settings.recordsOnly = opt.recordsOnly;
     std::unique_ptr<RibWriter> writer;
     if (opt.catrib)
         writer = std::make_unique<RibWriter>(

@@ -290,10 +290,11 @@ int main(int argc, char** argv) {
                 jobDir.c_str());
             return 1;
         }
-        const bool recordPass = plan.temporal && (a.force || !recordPassDone(plan, jobDir));
+        const bool recordPass = a.force || !recordPassDone(plan, jobDir);
         return submitGraph(
             plan, jobDir, *engine,
-            shotGraph(plan, jobDir, recordPass, missingChunks(plan, jobDir, a.force), a.force),
+            shotGraph(plan, jobDir, recordPass, missingCacheChunks(plan, jobDir, a.force),
+                      missingChunks(plan, jobDir, a.force), a.force),
             a.dryRun, a.wait);
     }
 
@@ -331,11 +332,15 @@ int main(int argc, char** argv) {
     auto engine = makeEngine(plan.engine, plan.slots);
     if (a.dryRun) {
         std::printf("# %zu frame(s) of %s, %d per task%s\n", plan.frames.size(), plan.rib.c_str(),
-                    plan.chunk, plan.temporal ? "; temporal caching: the record pass first" : "");
+                    plan.chunk,
+                    plan.temporal ? "; temporal caching: the record pass first"
+                    : !plan.sharedCache.empty()
+                        ? "; a shared cache: cache tasks and their merge first"
+                        : "");
         std::vector<int> all;
         for (int c = 0; c < plan.chunks(); ++c) all.push_back(c);
-        return submitGraph(plan, jobDir, *engine,
-                           shotGraph(plan, jobDir, plan.temporal, all, a.force), true, false);
+        return submitGraph(plan, jobDir, *engine, shotGraph(plan, jobDir, true, all, all, a.force),
+                           true, false);
     }
     if (fs::exists(jobDir + "/job.conf")) {
         std::fprintf(
@@ -345,15 +350,16 @@ int main(int argc, char** argv) {
             jobDir.c_str());
         return 2;
     }
-    for (const char* sub : {"", "/scripts", "/logs", "/stats", "/state"})
+    for (const char* sub : {"", "/scripts", "/logs", "/stats", "/state", "/cache"})
         fs::create_directories(jobDir + sub);
     if (!savePlan(plan, jobDir, error)) {
         std::fprintf(stderr, "reyes-submit: error: %s\n", error.c_str());
         return 1;
     }
-    const bool recordPass = plan.temporal && (a.force || !recordPassDone(plan, jobDir));
+    const bool recordPass = a.force || !recordPassDone(plan, jobDir);
     return submitGraph(
         plan, jobDir, *engine,
-        shotGraph(plan, jobDir, recordPass, missingChunks(plan, jobDir, a.force), a.force), false,
-        a.wait);
+        shotGraph(plan, jobDir, recordPass, missingCacheChunks(plan, jobDir, a.force),
+                  missingChunks(plan, jobDir, a.force), a.force),
+        false, a.wait);
 }

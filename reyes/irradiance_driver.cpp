@@ -122,7 +122,10 @@ void IrradianceDriver::beginFrame(const FrameScene& frame, Diagnostics& diag) {
     // reported and ignored: the render computes what it needs.
     std::string file, mode = "w";
     optionString(o, "mode", mode);
-    if (optionString(o, "file", file) && irradiance_) {
+    bool named = optionString(o, "file", file);
+    if (!cacheFileOverride_.empty()) file = cacheFileOverride_, named = true;
+    if (!cacheModeOverride_.empty()) mode = cacheModeOverride_;
+    if (named && irradiance_) {
         file_ = substituteFrame(file, frame.frameNumber);
         write_ = mode.find('w') != std::string::npos;
         read_ = mode.find('r') != std::string::npos;

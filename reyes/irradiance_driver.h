@@ -75,6 +75,12 @@ class IrradianceDriver {
     /// The shot cache file (Option "icache" "string shotfile"; `override`, the command
     /// line's, wins). Empty: the shot lives in memory only.
     void setShotFileOverride(const std::string& path) { shotFileOverride_ = path; }
+    /// The cache file and its mode over each frame's Option "icache" "string file" / "mode"
+    /// (empty: the frame's own): what a farm's tasks use to keep their records apart.
+    void setCacheFileOverride(const std::string& path, const std::string& mode) {
+        cacheFileOverride_ = path;
+        cacheModeOverride_ = mode;
+    }
     const std::string& shotFile() const { return shotFile_; }
     /// After a record pass in this session: a frame the shot still lacks is an error for
     /// that frame (rendered with a cache of its own), not another record pass.
@@ -177,6 +183,7 @@ class IrradianceDriver {
     mutable RecordTimes recordTimes_;  // first-level records, every pass
     // Records at hair roots no record of the frame's cache reaches (final pass only).
     mutable std::unique_ptr<icache::Cache> hairCache_;
+    std::string cacheFileOverride_, cacheModeOverride_;
     mutable std::mutex hairMutex_;
 };
 

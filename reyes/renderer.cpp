@@ -156,7 +156,17 @@ void FrameRenderer::render() {
     if (ic_->recordingShot()) return;  // a frame without temporal caching: not in the shot
     placePrimitives();
     passesStart_ = Clock::now();
-    for (const RenderPass& pass : schedulePasses(planPasses())) runPass(pass);
+    for (const RenderPass& pass : schedulePasses(planPasses())) {
+        if (settings_.recordsOnly && pass.kind == PassKind::Final) {
+            // The records the prepass made, for the cache file; no image.
+            if (passesRun_ > 0) ic_->prepassDone();
+            saveCache();
+            if (Stats* st = settings_.stats)
+                reportStats(*st, seconds(Clock::now() - start), Clock::now());
+            return;
+        }
+        runPass(pass);
+    }
     double renderSeconds = seconds(Clock::now() - start);
     auto w0 = Clock::now();
     // Option "icache" "string file" [...] "string mode" ["w" | "rw"]: the records for later

@@ -31,6 +31,9 @@ struct RenderSettings {
     /// The render session's irradiance driver, which outlives the frame (null: the frame
     /// makes its own). Each frame begins it anew from its Option "icache".
     class IrradianceDriver* irradiance = nullptr;
+    /// Only the frame's records: the visibility pass and the irradiance prepass, then its
+    /// cache file (Option "icache" "file"); no final pass, no image (a farm's cache task).
+    bool recordsOnly = false;
 };
 
 /// Renders `frame` and writes its displays. Problems with the scene are reported to `diag`.

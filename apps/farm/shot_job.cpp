@@ -91,12 +91,14 @@ bool planFrames(ShotPlan& plan, const std::string& frameList, std::string& error
     while (std::getline(in, line)) {
         if (line.empty() || line[0] == '#') continue;
         const auto cols = splitTabs(line);
-        if (cols.size() < 3) continue;
+        if (cols.size() < 5) continue;
         FramePlan f;
         f.number = std::atoi(cols[0].c_str());
         f.temporal = cols[1] == "1";
         if (f.temporal && cols[2] != "-") ribShotFile = absolute(cols[2], plan.workingDirectory);
-        for (size_t k = 3; k < cols.size(); ++k)
+        if (cols[3] != "-")
+            f.cacheFile = absolute(cols[3], plan.workingDirectory), f.cacheMode = cols[4];
+        for (size_t k = 5; k < cols.size(); ++k)
             f.outputs.push_back(absolute(cols[k], plan.workingDirectory));
         plan.temporal = plan.temporal || f.temporal;
         plan.frames.push_back(f);
@@ -106,6 +108,13 @@ bool planFrames(ShotPlan& plan, const std::string& frameList, std::string& error
         return false;
     }
     if (plan.shotCache.empty()) plan.shotCache = ribShotFile;
+    // A shared cache: every frame reads and names the same file, none caches temporally.
+    plan.sharedCache.clear();
+    bool shared = !plan.temporal && plan.frames.size() > 1;
+    for (const FramePlan& f : plan.frames)
+        shared = shared && !f.cacheFile.empty() && f.cacheFile == plan.frames[0].cacheFile &&
+                 f.cacheMode.find('r') != std::string::npos;
+    if (shared) plan.sharedCache = plan.frames[0].cacheFile;
     return true;
 }
 
@@ -115,8 +124,9 @@ bool savePlan(const ShotPlan& plan, const std::string& jobDir, std::string& erro
       << "\nreyes=" << plan.reyes << "\nsubmit=" << plan.submit << "\nengine=" << plan.engine
       << "\nchunk=" << plan.chunk << "\nslots=" << plan.slots
       << "\ntemporal=" << (plan.temporal ? 1 : 0) << "\nshotcache=" << plan.shotCache
-      << "\nthreads=" << plan.resources.threads << "\nmemory=" << plan.resources.memory
-      << "\ntime=" << plan.resources.timeLimit << "\npartition=" << plan.resources.partition
+      << "\nsharedcache=" << plan.sharedCache << "\nthreads=" << plan.resources.threads
+      << "\nmemory=" << plan.resources.memory << "\ntime=" << plan.resources.timeLimit
+      << "\npartition=" << plan.resources.partition
       << "\nrequeue=" << (plan.resources.requeue ? 1 : 0) << "\n";
     for (const std::string& a : plan.reyesArgs) c << "reyesarg=" << a << "\n";
     for (const std::string& a : plan.resources.extraArgs) c << "engarg=" << a << "\n";
@@ -154,6 +164,7 @@ bool loadPlan(ShotPlan& plan, const std::string& jobDir, std::string& error) {
     plan.slots = std::max(1, std::atoi(one("slots").c_str()));
     plan.temporal = one("temporal") == "1";
     plan.shotCache = one("shotcache");
+    plan.sharedCache = one("sharedcache");
     plan.resources.threads = std::atoi(one("threads").c_str());
     plan.resources.memory = one("memory");
     plan.resources.timeLimit = one("time");
@@ -181,7 +192,8 @@ bool loadPlan(ShotPlan& plan, const std::string& jobDir, std::string& error) {
 }
 
 std::vector<JobSpec> shotGraph(const ShotPlan& plan, const std::string& jobDir, bool withRecordPass,
-                               const std::vector<int>& chunks, bool force) {
+                               const std::vector<int>& cacheChunks, const std::vector<int>& chunks,
+                               bool force) {
     std::vector<JobSpec> graph;
     auto job = [&](const std::string& name, std::vector<int> tasks) {
         JobSpec j;
@@ -194,16 +206,40 @@ std::vector<JobSpec> shotGraph(const ShotPlan& plan, const std::string& jobDir, 
         j.resources = plan.resources;
         return j;
     };
-    if (withRecordPass) graph.push_back(job("icache", {0}));
+    if (withRecordPass && plan.temporal) graph.push_back(job("icache", {0}));
+    if (withRecordPass && !plan.sharedCache.empty()) {
+        if (!cacheChunks.empty()) graph.push_back(job("cache", cacheChunks));
+        JobSpec merge = job("merge", {0});
+        if (!cacheChunks.empty()) merge.after = {0};
+        graph.push_back(merge);
+    }
     if (!chunks.empty()) {
         JobSpec frames = job("frames", chunks);
-        if (withRecordPass) frames.after = {0};
+        if (!graph.empty()) frames.after = {graph.size() - 1};
         graph.push_back(frames);
     }
     return graph;
 }
 
+std::vector<int> missingCacheChunks(const ShotPlan& plan, const std::string& jobDir, bool force) {
+    std::vector<int> out;
+    for (int c = 0; c < plan.chunks(); ++c) {
+        const std::string file = jobDir + "/cache/chunk." + std::to_string(c) + ".icache";
+        if (force || !fs::exists(statePath(jobDir, "cache." + std::to_string(c) + ".done")) ||
+            !fs::exists(file))
+            out.push_back(c);
+    }
+    return out;
+}
+
 bool recordPassDone(const ShotPlan& plan, const std::string& jobDir) {
+    if (!plan.sharedCache.empty()) {
+        const std::string marker = readFile(statePath(jobDir, "merge.done"));
+        if (marker.find("merged=0\n") != std::string::npos) return true;  // worlds differ: none
+        std::error_code ec;
+        const auto size = fs::file_size(plan.sharedCache, ec);
+        return !ec && marker.find("size=" + std::to_string(size) + "\n") != std::string::npos;
+    }
     if (!plan.temporal) return true;
     std::error_code ec;
     const std::string marker = readFile(statePath(jobDir, "icache.done"));
@@ -240,6 +276,9 @@ int runTask(const std::string& jobDir, const std::string& job, int index, bool f
     std::vector<std::string> base = {plan.reyes};
     base.insert(base.end(), plan.reyesArgs.begin(), plan.reyesArgs.end());
     if (plan.temporal) base.insert(base.end(), {"--shot-cache", plan.shotCache});
+    // The frames read the merged cache; no frame writes it.
+    const bool readShared = !plan.sharedCache.empty() && job == "frames";
+    if (readShared) base.insert(base.end(), {"--icache-mode", "r"});
     if (job == "icache") {
         if (!force && recordPassDone(plan, jobDir)) {
             std::printf("reyes-submit: the shot's record pass is done already (%s)\n",
@@ -267,6 +306,63 @@ int runTask(const std::string& jobDir, const std::string& job, int index, bool f
         std::printf("reyes-submit: record pass failed (exit %d): see %s/logs/icache.log\n", rc,
                     jobDir.c_str());
         return 1;
+    }
+    if (job == "cache" && index >= 0 && index < plan.chunks()) {
+        // A chunk's records, in a file of its own, started empty: the frames of the chunk in
+        // order, each reading what the ones before it made (as one process would).
+        const std::string k = std::to_string(index);
+        const std::string file = jobDir + "/cache/chunk." + k + ".icache";
+        if (!force && fs::exists(statePath(jobDir, "cache." + k + ".done")) && fs::exists(file)) {
+            std::printf("reyes-submit: cache task %s is done already\n", k.c_str());
+            return 0;
+        }
+        fs::create_directories(jobDir + "/cache");
+        fs::remove(file);
+        std::string list;
+        for (int f = index * plan.chunk;
+             f < std::min(int(plan.frames.size()), (index + 1) * plan.chunk); ++f)
+            list += (list.empty() ? "" : ",") + std::to_string(plan.frames[size_t(f)].number);
+        std::vector<std::string> argv = base;
+        argv.insert(argv.end(),
+                    {"--records-only", "--frames", list, "--icache-file", file, "--icache-mode",
+                     "rw", "--stats", jobDir + "/stats/cache." + k + ".json", plan.rib});
+        const std::string log = jobDir + "/logs/cache." + k + ".log";
+        writeFileAtomically(log, "reyes-submit: cache task " + k + " on " + hostName() + "\n");
+        const int rc = runLogged(argv, plan.workingDirectory, log);
+        if (rc != 0 || !fs::exists(file)) {
+            std::printf("reyes-submit: cache task %s failed (exit %d): see %s\n", k.c_str(), rc,
+                        log.c_str());
+            return 1;
+        }
+        writeFileAtomically(statePath(jobDir, "cache." + k + ".done"), "frames=" + list + "\n");
+        return 0;
+    }
+    if (job == "merge") {
+        std::vector<std::string> argv = {(fs::path(plan.submit).parent_path() / "icache").string(),
+                                         "merge", plan.sharedCache};
+        for (int c = 0; c < plan.chunks(); ++c) {
+            const std::string file = jobDir + "/cache/chunk." + std::to_string(c) + ".icache";
+            if (fs::exists(file)) argv.push_back(file);
+        }
+        std::string out;
+        const int rc = runCapture(argv, out, true);
+        std::fputs(out.c_str(), stdout);
+        if (rc != 0 && out.find("another world") != std::string::npos) {
+            // Frames of different worlds share no records (a single process would refuse the
+            // file too): each frame makes its own.
+            std::printf("reyes-submit: the frames' worlds differ: no shared cache\n");
+            writeFileAtomically(statePath(jobDir, "merge.done"), "merged=0\n");
+            return 0;
+        }
+        std::error_code ec;
+        const auto size = fs::file_size(plan.sharedCache, ec);
+        if (rc != 0 || ec) {
+            std::printf("reyes-submit: merging the cache files failed (exit %d)\n", rc);
+            return 1;
+        }
+        writeFileAtomically(statePath(jobDir, "merge.done"),
+                            "merged=1\nsize=" + std::to_string(size) + "\n");
+        return 0;
     }
     if (job != "frames" || index < 0 || index >= plan.chunks()) {
         std::fprintf(stderr, "reyes-submit: no task %s %d in %s\n", job.c_str(), index,
@@ -351,6 +447,17 @@ ShotStatus shotStatus(const ShotPlan& plan, const std::string& jobDir, Engine& e
         auto it = tasks.find({job, i});
         return it == tasks.end() ? TaskState::Unknown : it->second;
     };
+    if (!plan.sharedCache.empty()) {
+        const TaskState m = taskState("merge", 0);
+        int cached = 0;
+        for (int c = 0; c < plan.chunks(); ++c)
+            cached += fs::exists(statePath(jobDir, "cache." + std::to_string(c) + ".done"));
+        st.recordPass = recordPassDone(plan, jobDir) ? "done (shared cache merged)"
+                        : m == TaskState::Failed || m == TaskState::Cancelled
+                            ? "failed (see logs/task.cache.* and task.merge.0.log)"
+                            : std::to_string(cached) + "/" + std::to_string(plan.chunks()) +
+                                  " cache tasks done";
+    }
     if (plan.temporal) {
         const TaskState t = taskState("icache", 0);
         st.recordPass = recordPassDone(plan, jobDir)                     ? "done"

@@ -24,6 +24,7 @@ namespace farm {
 struct FramePlan {
     int number = 0;
     bool temporal = false;
+    std::string cacheFile, cacheMode;  ///< Option "icache" "file" (absolute) and "mode"; "" none
     std::vector<std::string> outputs;  ///< absolute paths
 };
 
@@ -34,6 +35,10 @@ struct ShotPlan {
     int chunk = 1, slots = 1;
     bool temporal = false;               ///< some frame uses temporal caching: a record pass first
     std::string shotCache;               ///< absolute
+    /// Without temporal caching, one cache file every frame reads (Option "icache" "file"
+    /// the same for all, its mode with "r"): cache tasks per chunk make records into files
+    /// of their own, a merge task makes it of them (icache merge), then the frames read it.
+    std::string sharedCache;
     std::vector<std::string> reyesArgs;  ///< handed to every render (--res, --threads)
     Resources resources;
     std::vector<FramePlan> frames;
@@ -47,13 +52,17 @@ bool planFrames(ShotPlan& plan, const std::string& frameList, std::string& error
 bool savePlan(const ShotPlan& plan, const std::string& jobDir, std::string& error);
 bool loadPlan(ShotPlan& plan, const std::string& jobDir, std::string& error);
 
-/// The graph of a submission: the record pass (when `withRecordPass`), then the chunks
+/// The graph of a submission: the record pass (when `withRecordPass`: temporal caching's,
+/// or with a shared cache the cache tasks of `cacheChunks` and the merge), then the chunks
 /// `chunks` of the frames after it. `force`: tasks render frames already done.
 std::vector<JobSpec> shotGraph(const ShotPlan& plan, const std::string& jobDir, bool withRecordPass,
-                               const std::vector<int>& chunks, bool force);
+                               const std::vector<int>& cacheChunks, const std::vector<int>& chunks,
+                               bool force);
+/// Chunks whose cache task (shared cache) has not finished.
+std::vector<int> missingCacheChunks(const ShotPlan& plan, const std::string& jobDir, bool force);
 
-/// What an engine runs: task `index` of job `job` ("icache" or "frames"). Exit 0 when every
-/// frame of it is done.
+/// What an engine runs: task `index` of job `job` ("icache", "cache", "merge" or "frames").
+/// Exit 0 when what it has to do is done.
 int runTask(const std::string& jobDir, const std::string& job, int index, bool force);
 
 enum class FrameState { Done, Running, Failed, Pending };
@@ -65,7 +74,8 @@ struct FrameStatus {
 };
 struct ShotStatus {
     std::vector<FrameStatus> frames;
-    std::string recordPass;  ///< "", "done", "running", "pending", "failed"
+    std::string recordPass;  ///< "", "done", "running", "pending", "failed" (with a shared cache,
+                             ///< what its tasks did)
     bool active = false;     ///< the engine still has tasks pending or running
     int count(FrameState s) const;
 };
@@ -73,6 +83,8 @@ ShotStatus shotStatus(const ShotPlan& plan, const std::string& jobDir, Engine& e
 
 /// Whether frame `f`'s outputs are all there, as its done marker recorded them.
 bool frameDone(const FramePlan& f, const std::string& jobDir);
+/// The records the frames need are there: the shot cache (temporal caching) or the merged
+/// shared cache, as their markers recorded them (true when the shot needs neither).
 bool recordPassDone(const ShotPlan& plan, const std::string& jobDir);
 
 /// The submissions' handles, oldest first (engine name, handle).

@@ -95,4 +95,18 @@ grep -q "3/4 frames done, 0 running, 1 failed" status.out || { cat status.out; f
 grep -q "frame 3: failed: reyes exited with 1, see .*frame.3.log" status.out || { cat status.out; fail "frame 3's failure not reported"; }
 grep -q "no-such-archive" shot.farm/logs/frame.3.log || fail "frame 3's log does not say why"
 echo "4: a failed frame reported by --wait and --status"
+# 5. A shared cache without temporal caching: cache tasks per chunk, their merge, the frames.
+mkdir -p "$work/shared"
+cd "$work/shared"
+SHARED=1 "$here/make_shot.sh" 6 > shot.rib
+submit --chunk 2 --threads 1 --wait shot.rib > submit.out || { cat submit.out; fail "shared-cache shot failed"; }
+grep -q "6/6 frames done.*shared cache merged" submit.out || { cat submit.out; fail "shared cache not merged"; }
+grep -q "shared.icache: [0-9]* records from 3 files" shot.farm/logs/task.merge.0.log || fail "merge: $(cat shot.farm/logs/task.merge.0.log)"
+records=$("$bin/icache" info shared.icache | sed -n 's/.*: \([0-9]*\) records$/\1/p')
+[ "${records:-0}" -gt 100 ] || fail "the merged cache has ${records:-no} records"
+for f in $(seq 6); do
+    loaded=$(grep -o '"loaded_records": [0-9]*' "shot.farm/stats/frame.$f.json" | grep -o '[0-9]*$')
+    [ "${loaded:-0}" = "$records" ] || fail "frame $f loaded ${loaded:-no} of the merged cache's $records records"
+done
+echo "5: a shared cache: 3 cache tasks merged into $records records, read by every frame"
 echo "farm test ($engine): all passed"
