@@ -33,8 +33,8 @@ struct ShotPlan {
     std::string reyes, submit;          ///< the programs, absolute
     std::string engine = "local";
     int chunk = 1, slots = 1;
-    bool temporal = false;               ///< some frame uses temporal caching: a record pass first
-    std::string shotCache;               ///< absolute
+    bool temporal = false;  ///< some frame uses temporal caching: a record pass first
+    std::string shotCache;  ///< absolute
     /// Without temporal caching, one cache file every frame reads (Option "icache" "file"
     /// the same for all, its mode with "r"): cache tasks per chunk make records into files
     /// of their own, a merge task makes it of them (icache merge), then the frames read it.
