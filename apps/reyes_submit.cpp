@@ -4,6 +4,7 @@
 #include <signal.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cstdio>
 #include <cstring>
@@ -160,7 +161,11 @@ bool parseArgs(int argc, char** argv, Args& a, std::string& error) {
 
 std::string bar(int done, int total) {
     const int width = 30, filled = total ? done * width / total : 0;
-    return "[" + std::string(size_t(filled), '#') + std::string(size_t(width - filled), '.') + "]";
+    std::string s(size_t(width + 2), '.');
+    s.front() = '[';
+    s.back() = ']';
+    std::fill(s.begin() + 1, s.begin() + 1 + filled, '#');
+    return s;
 }
 
 // Prints the shot's state; returns it.

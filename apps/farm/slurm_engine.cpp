@@ -15,9 +15,12 @@ std::string arrayList(const std::vector<int>& indices) {
     for (size_t i = 0; i < indices.size();) {
         size_t j = i;
         while (j + 1 < indices.size() && indices[j + 1] == indices[j] + 1) ++j;
-        if (!s.empty()) s += ",";
-        s += std::to_string(indices[i]);
-        if (j > i) s += "-" + std::to_string(indices[j]);
+        if (!s.empty()) s.push_back(',');
+        s.append(std::to_string(indices[i]));
+        if (j > i) {
+            s.push_back('-');
+            s.append(std::to_string(indices[j]));
+        }
         i = j + 1;
     }
     return s;
