@@ -92,6 +92,9 @@ const char* usageText() {
            "  --preview-gbuffer auto|rays|gl|reyes  visible points by rays through the trace\n"
            "                     scene, rasterised, or by a REYES pass of the frame (fine\n"
            "                     surfaces, displacement); auto: OpenGL on a GPU, else rays\n"
+           "  --preview-surfaces shaders|matte  the scene's own surface shaders at the visible\n"
+           "                     points, indirectdiffuse() from the preview's records (default),\n"
+           "                     or every surface a matte of its Cs\n"
            "  --preview-splatter auto|gl|cpu  where records are splatted (auto: OpenGL on\n"
            "                     a GPU, the CPU where OpenGL is software or missing)\n"
            "  --version          print the version\n"
@@ -249,6 +252,15 @@ bool parseCommandLine(const std::vector<std::string>& args, Options& o, std::str
                 return false;
             }
             o.previewSplatter = v;
+            o.preview = true;
+        } else if (a == "--preview-surfaces") {
+            if (!need(i, 1, a)) return false;
+            const std::string& v = args[++i];
+            if (v != "shaders" && v != "matte") {
+                error = "--preview-surfaces needs shaders or matte, not '" + v + "'";
+                return false;
+            }
+            o.previewMatte = v == "matte";
             o.preview = true;
         } else if (a == "--version") {
             o.version = true;

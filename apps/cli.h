@@ -47,6 +47,7 @@ struct Options {
     int previewSamples = 256;      ///< --preview-samples N
     int previewRecords = 0;        ///< --preview-records K: at most K new records (0: no limit)
     std::string previewSplatter = "auto";  ///< --preview-splatter auto|gl|cpu
+    bool previewMatte = false;             ///< --preview-surfaces matte: Cs mattes, not the shaders
     std::string previewGBuffer = "auto";   ///< --preview-gbuffer auto|rays|gl|reyes
     bool previewPlane = false;     ///< --preview-sampler plane: records by rasterisation (§5.3)
 

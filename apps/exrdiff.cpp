@@ -3,6 +3,8 @@
 // `--block` x `--block` pixel blocks (a converged reference's noise averages out first).
 //   exrdiff [--block N] [--map OUT.pgm] IMAGE.exr REFERENCE.exr
 //   exrdiff --flicker [--block N] I_1.exr .. I_n.exr -- R_1.exr .. R_n.exr
+//   exrdiff --outliers IMAGE.exr  pixels brighter than 1.3x the mean of their 5x5 neighbours
+//                                 (isolated bright dots: a cache's speckle)
 //   exrdiff --exact A.exr B.exr   exit 0 iff every pixel's R, G, B and A are the same bits
 //                                 (the files' headers, e.g. their render times, may differ)
 // --flicker measures the temporal noise of a sequence against a reference sequence (the
@@ -148,8 +150,34 @@ int exact(const char* a, const char* b) {
     }
 }
 
+// --outliers: the count of pixels whose R+G+B exceeds 1.3 times the mean of the other 24 of
+// their 5x5 neighbourhood (borders left out).
+int outliers(const char* path) {
+    int w = 0, h = 0;
+    std::vector<double> rgb;
+    Imath::Box2i window;
+    if (!readRgb(path, w, h, rgb, window)) return 1;
+    auto lum = [&](int x, int y) {
+        const double* p = &rgb[(size_t(y) * size_t(w) + size_t(x)) * 3];
+        return p[0] + p[1] + p[2];
+    };
+    size_t count = 0, pixels = 0;
+    for (int y = 2; y + 2 < h; ++y)
+        for (int x = 2; x + 2 < w; ++x) {
+            double around = 0;
+            for (int dy = -2; dy <= 2; ++dy)
+                for (int dx = -2; dx <= 2; ++dx)
+                    if (dx || dy) around += lum(x + dx, y + dy);
+            count += lum(x, y) > 1.3 * around / 24.0;
+            ++pixels;
+        }
+    std::printf("%zu of %zu pixels brighter than 1.3x their 5x5 neighbourhood\n", count, pixels);
+    return 0;
+}
+
 int main(int argc, char** argv) {
     if (argc == 4 && !std::strcmp(argv[1], "--exact")) return exact(argv[2], argv[3]);
+    if (argc == 3 && !std::strcmp(argv[1], "--outliers")) return outliers(argv[2]);
     int block = 1;
     bool blockGiven = false, flickerMode = false;
     const char* map = nullptr;
@@ -183,7 +211,8 @@ int main(int argc, char** argv) {
             stderr,
             "usage: exrdiff [--block N] [--map OUT.pgm] IMAGE.exr REFERENCE.exr\n"
             "       exrdiff --flicker [--block N] I_1.exr .. I_n.exr -- R_1.exr .. R_n.exr\n"
-            "       exrdiff --exact A.exr B.exr\n");
+            "       exrdiff --exact A.exr B.exr\n"
+            "       exrdiff --outliers IMAGE.exr\n");
         return 2;
     }
     int w, h, rw, rh;

@@ -64,6 +64,7 @@ void previewFrame(FrameScene& frame, Diagnostics& diag, const RenderSettings& se
                   : opt.previewSplatter == "cpu" ? preview::SplatterChoice::Cpu
                                                  : preview::SplatterChoice::Automatic;
     po.planeSampling = opt.previewPlane;
+    po.shadeSurfaces = !opt.previewMatte;
     PreviewResult r = renderPreview(frame, diag, settings, po);
     const std::string path = previewPath(frame, output);
     std::string error;

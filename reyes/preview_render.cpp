@@ -44,6 +44,9 @@ preview::View viewOf(const Camera& cam, const FrameScene& frame) {
 struct PixelExtras {
     std::vector<float> offset, depth;
     std::vector<uint32_t> from;
+    // What the pixel's own shader is run on (camera space): the hit and the view direction.
+    std::vector<raytrace::SurfacePoint> hit;
+    std::vector<Vec3> I;
 };
 
 // What a pixel centre sees: the world-space hit and the camera-space direction it was seen
@@ -58,6 +61,8 @@ void shadeGBuffer(const PreparedFrame& pf, const PixelFinder& find, preview::GBu
     extras.offset.assign(g.size(), 0.0f);
     extras.from.assign(g.size(), raytrace::kNone);
     extras.depth.assign(g.size(), 0.0f);
+    extras.hit.assign(g.size(), raytrace::SurfacePoint{});
+    extras.I.assign(g.size(), Vec3(0.0f));
     tbb::parallel_for(tbb::blocked_range<int>(0, v.height), [&](const tbb::blocked_range<int>& rows) {
         std::vector<raytrace::SurfacePoint> hits;
         std::vector<ShadeVec> I, L, Cs;
@@ -84,6 +89,8 @@ void shadeGBuffer(const PreparedFrame& pf, const PixelFinder& find, preview::GBu
                 hits.push_back(toCameraHit(ts, world));
                 I.push_back(d);
                 where.push_back(i);
+                extras.hit[i] = hits.back();
+                extras.I[i] = d;
             }
             if (hits.empty()) continue;
             L.assign(hits.size(), ShadeVec(0.0f));
@@ -438,6 +445,40 @@ PreviewResult renderPreview(FrameScene& frame, Diagnostics& diag, const RenderSe
     result.finalSplatSeconds = since(t);
     result.image = preview::compose(g, sums);
     result.records = cache.size();
+    // The scene's own shaders at the visible points, reading the preview's records where the
+    // final frame reads its own: what the shader writer wrote, not a matte stand-in.
+    icache::Cache* frameCache = pf->irradianceCache();
+    if (options.shadeSurfaces && !fromReyes && frameCache) {
+        t = Clock::now();
+        for (size_t k = frameCache->size(); k < cache.size(); ++k)
+            frameCache->add(cache.record(uint32_t(k)));
+        const int w = g.view.width;
+        tbb::parallel_for(
+            tbb::blocked_range<int>(0, g.view.height), [&](const tbb::blocked_range<int>& rows) {
+                std::vector<raytrace::SurfacePoint> hits;
+                std::vector<ShadeVec> I, Ci;
+                std::vector<size_t> where;
+                for (int y = rows.begin(); y < rows.end(); ++y) {
+                    hits.clear();
+                    I.clear();
+                    where.clear();
+                    for (int x = 0; x < w; ++x) {
+                        const size_t i = size_t(y) * size_t(w) + size_t(x);
+                        if (!g.valid[i]) continue;
+                        hits.push_back(extras.hit[i]);
+                        I.push_back(extras.I[i]);
+                        where.push_back(i);
+                    }
+                    if (hits.empty()) continue;
+                    Ci.assign(hits.size(), ShadeVec(0.0f));
+                    pf->hitShader().shadeHits(hits.data(), I.data(), hits.size(), 0, Ci.data());
+                    for (size_t k = 0; k < hits.size(); ++k)
+                        result.image.radiance[where[k]] = Ci[k];
+                }
+            });
+        result.shaded = true;
+        result.shadeSeconds = since(t);
+    }
     result.totalSeconds = since(start);
     if (Stats* st = settings.stats) {
         st->add("preview.records", int64_t(result.records));
@@ -447,6 +488,7 @@ PreviewResult renderPreview(FrameScene& frame, Diagnostics& diag, const RenderSe
         st->add("time.preview_gbuffer_s", result.gbufferSeconds);
         st->add("time.preview_records_s", result.fill.createSeconds);
         st->add("time.preview_splat_s", result.fill.splatSeconds + result.finalSplatSeconds);
+        st->add("time.preview_shade_s", result.shadeSeconds);
         st->add("time.preview_total_s", result.totalSeconds);
         pf->traceScene().report(*st);
     }

@@ -32,6 +32,10 @@ struct PreviewOptions {
     /// Records by rasterising the scene on a plane above each (book §5.3) instead of rays.
     bool planeSampling = false;
     int planeResolution = 64;
+    /// The image by the scene's own surface shaders at the visible points, their
+    /// indirectdiffuse() reading the preview's records (false: every surface a matte of its
+    /// Cs, direct light plus the splatted irradiance / pi). Not with the REYES G-buffer.
+    bool shadeSurfaces = true;
 };
 
 struct PreviewResult {
@@ -41,7 +45,8 @@ struct PreviewResult {
     std::string splatter;
     std::string gbufferSource;  ///< "rays" or the GL renderer that rasterised it
     size_t loadedRecords = 0, records = 0;
-    double gbufferSeconds = 0, finalSplatSeconds = 0, totalSeconds = 0;
+    double gbufferSeconds = 0, finalSplatSeconds = 0, shadeSeconds = 0, totalSeconds = 0;
+    bool shaded = false;  ///< the image is the scene's shaders' (PreviewOptions::shadeSurfaces)
 };
 
 /// Previews `frame` (its camera, full resolution, no crop).

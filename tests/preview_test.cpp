@@ -227,3 +227,45 @@ TEST_CASE("records by rasterised hemispheres (§5.3) give the Cornell box's indi
     CHECK(c.levelRatio == Approx(1.0).epsilon(0.05));
     CHECK(c.rmse < 0.12);
 }
+
+TEST_CASE("a preview runs the scene's own shaders: its level is the final render's",
+          "[preview][irradiance]") {
+    // indirectmatte with Kd 0.8 (its direct light and its cached indirect light, both times Kd):
+    // the preview shades every visible point with it, indirectdiffuse() reading the preview's
+    // records. Every surface as a matte of Kd 1 instead (what the preview did before) is
+    // brighter by about 1 / 0.8 (measured: 1.0004 and 1.25).
+    const std::string rib =
+        "Option \"icache\" \"float accuracy\" [0.25]\n"
+        "Format 128 128 1\nPixelSamples 2 2\nProjection \"perspective\" \"fov\" [45]\n"
+        "Translate 0 0 3\nWorldBegin\n"
+        "LightSource \"pointlight\" 1 \"from\" [0.3 0.1 -0.2] \"intensity\" [0.6] \"shadowname\" "
+        "[\"raytrace\"]\n"
+        "Surface \"indirectmatte\" \"Kd\" [0.8] \"samples\" [256]\n" +
+        reyes::test::boxWalls() + "WorldEnd\n";
+    auto final = render(rib);
+    PreviewOptions shaded, matte;
+    matte.shadeSurfaces = false;
+    auto a = previewScene(rib, shaded), b = previewScene(rib, matte);
+    REQUIRE(final.errors == 0);
+    REQUIRE(a.errors == 0);
+    REQUIRE(b.errors == 0);
+    const PreviewResult &p = a.frames.at(0), &q = b.frames.at(0);
+    CHECK(p.shaded);
+    CHECK_FALSE(q.shaded);
+    auto mean = [](const PreviewResult& r) {
+        double s = 0;
+        for (size_t i = 0; i < r.image.radiance.size(); ++i)
+            s += r.image.radiance[i].x + r.image.radiance[i].y + r.image.radiance[i].z;
+        return s / double(r.image.radiance.size());
+    };
+    double f = 0;
+    const FrameBuffer& fb = final.image();
+    for (int y = 0; y < 128; ++y)
+        for (int x = 0; x < 128; ++x)
+            f += fb.pixel(x, y)[0] + fb.pixel(x, y)[1] + fb.pixel(x, y)[2];
+    f /= 128.0 * 128.0;
+    const double ratio = mean(p) / f, matteRatio = mean(q) / f;
+    CAPTURE(ratio, matteRatio);
+    CHECK(ratio == Approx(1.0).epsilon(0.02));
+    CHECK(matteRatio > 1.15);
+}
