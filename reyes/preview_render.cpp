@@ -12,6 +12,7 @@
 
 #include "preview/plane_sampler.h"
 #include "preview/visibility.h"
+#include "reyes/filters.h"
 #include "reyes/image.h"
 #include "reyes/ray_services.h"
 #include "reyes/shader_library.h"
@@ -106,6 +107,37 @@ void shadeGBuffer(const PreparedFrame& pf, const PixelFinder& find, preview::GBu
     });
 }
 
+// The image's pixels (one sample at each centre) filtered by the frame's PixelFilter.
+void filterImage(std::vector<Vec3>& image, const preview::GBuffer& g, const RenderOptions& o) {
+    PixelFilter filter;
+    if (!filter.set(o.filter, o.filterWidth[0], o.filterWidth[1])) filter.set("gaussian", 2, 2);
+    const int w = g.view.width, h = g.view.height;
+    const int rx = int(std::floor(0.5f * filter.xwidth())),
+              ry = int(std::floor(0.5f * filter.ywidth()));
+    if (rx == 0 && ry == 0) return;
+    std::vector<float> weights;
+    for (int dy = -ry; dy <= ry; ++dy)
+        for (int dx = -rx; dx <= rx; ++dx) weights.push_back(filter(float(dx), float(dy)));
+    const std::vector<Vec3> samples = image;
+    tbb::parallel_for(tbb::blocked_range<int>(0, h), [&](const tbb::blocked_range<int>& rows) {
+        for (int y = rows.begin(); y < rows.end(); ++y)
+            for (int x = 0; x < w; ++x) {
+                Vec3 sum(0.0f);
+                float total = 0;
+                size_t k = 0;
+                for (int dy = -ry; dy <= ry; ++dy)
+                    for (int dx = -rx; dx <= rx; ++dx, ++k) {
+                        const int xx = x + dx, yy = y + dy;
+                        if (xx < 0 || yy < 0 || xx >= w || yy >= h) continue;
+                        const size_t j = size_t(yy) * size_t(w) + size_t(xx);
+                        total += weights[k];
+                        if (g.valid[j]) sum += weights[k] * samples[j];
+                    }
+                if (total != 0) image[size_t(y) * size_t(w) + size_t(x)] = sum / total;
+            }
+    });
+}
+
 // One ray per pixel centre through the trace scene (the coarse tessellation).
 PixelFinder rayFinder(const PreparedFrame& pf, const preview::View& v) {
     return [&pf, &v](int x, int y, raytrace::SurfacePoint& world, Vec3& d) {
@@ -188,35 +220,36 @@ preview::RecordMaker rayTracedMaker(const PreparedFrame& pf, icache::Cache& cach
         icache::HemisphereSampler sampler = [&](const Vec3& P, const Vec3& N, const std::vector<Vec3>& dirs,
                                                 std::vector<icache::RadianceSample>& out) {
             ts.occlusionRays.fetch_add(dirs.size(), std::memory_order_relaxed);
-            tbb::parallel_for(tbb::blocked_range<size_t>(0, dirs.size(), 32), [&](const tbb::blocked_range<size_t>& chunk) {
-                std::vector<raytrace::SurfacePoint> hits;
-                std::vector<ShadeVec> I, L;
-                std::vector<size_t> which;
-                for (size_t k = chunk.begin(); k < chunk.end(); ++k) {
-                    raytrace::Ray r;
-                    r.org = P;
-                    r.dir = dirs[k];
-                    r.offset = offset;
-                    r.from = from;
-                    r.normal = N;
-                    r.time = time;
-                    r.mask = raytrace::kTraceRays;
-                    const raytrace::Hit h = ts.rays().intersect(r);
-                    if (!h.valid()) {
-                        out[k] = icache::RadianceSample{background, std::numeric_limits<float>::infinity()};
-                        continue;
-                    }
-                    out[k].r = std::max(h.t, 1e-6f);
-                    hits.push_back(toCameraHit(ts, ts.rays().surface(r, h)));
-                    I.push_back(transformVector(ts.worldToCamera(), dirs[k]));
-                    which.push_back(k);
+            // All the hits of the hemisphere shaded together (one grid per surface they hit):
+            // records are made in parallel batches, each one's rays on one thread.
+            std::vector<raytrace::SurfacePoint> hits;
+            std::vector<ShadeVec> I, L;
+            std::vector<size_t> which;
+            for (size_t k = 0; k < dirs.size(); ++k) {
+                raytrace::Ray r;
+                r.org = P;
+                r.dir = dirs[k];
+                r.offset = offset;
+                r.from = from;
+                r.normal = N;
+                r.time = time;
+                r.mask = raytrace::kTraceRays;
+                const raytrace::Hit h = ts.rays().intersect(r);
+                if (!h.valid()) {
+                    out[k] =
+                        icache::RadianceSample{background, std::numeric_limits<float>::infinity()};
+                    continue;
                 }
-                if (hits.empty()) return;
-                L.assign(hits.size(), ShadeVec(0.0f));
-                pf.hitShader().hitRadiance(hits.data(), I.data(), hits.size(), L.data(),
-                                           &pf.irradianceContext(), 1, samples, 0.2f);
-                for (size_t h = 0; h < hits.size(); ++h) out[which[h]].L = L[h];
-            });
+                out[k].r = std::max(h.t, 1e-6f);
+                hits.push_back(toCameraHit(ts, ts.rays().surface(r, h)));
+                I.push_back(transformVector(ts.worldToCamera(), dirs[k]));
+                which.push_back(k);
+            }
+            if (hits.empty()) return;
+            L.assign(hits.size(), ShadeVec(0.0f));
+            pf.hitShader().hitRadiance(hits.data(), I.data(), hits.size(), L.data(),
+                                       &pf.irradianceContext(), 1, samples, 0.2f);
+            for (size_t h = 0; h < hits.size(); ++h) out[which[h]].L = L[h];
         };
         const uint32_t seed = hash32(uint32_t(i) ^ 0x5bd1e995u);
         return cache.make(g.P[i], g.N[i], g.view.pixelSize(extras.depth[i]), sampler, seed, 0, samples);
@@ -432,8 +465,21 @@ PreviewResult renderPreview(FrameScene& frame, Diagnostics& diag, const RenderSe
             fill.batch = 64;  // one read-back for many hemispheres
             result.fill = preview::fillCache(*splatter, g, cache, planeMaker(*gpu, plane, cache, extras), fill);
         } else {
-            result.fill = preview::fillCache(*splatter, g, cache,
-                                             rayTracedMaker(*pf, cache, extras, options.samples), fill);
+            // Records of a batch of misses (the next in scan order, 8 pixels or more apart) on
+            // both cores at once; each is its pixel's alone, so the cache is the same.
+            fill.batch = options.batch;
+            const preview::RecordMaker one = rayTracedMaker(*pf, cache, extras, options.samples);
+            result.fill = preview::fillCache(
+                *splatter, g, cache,
+                preview::BatchRecordMaker(
+                    [&one](const preview::GBuffer& gb, const std::vector<glm::ivec2>& pixels) {
+                        std::vector<icache::Record> out(pixels.size());
+                        tbb::parallel_for(size_t(0), pixels.size(), [&](size_t k) {
+                            out[k] = one(gb, pixels[k].x, pixels[k].y);
+                        });
+                        return out;
+                    }),
+                fill);
         }
     }
     // Step 5: every record at the final pass's accuracy (smoothing, §3.1.3), normalised.
@@ -477,6 +523,10 @@ PreviewResult renderPreview(FrameScene& frame, Diagnostics& diag, const RenderSe
                 }
             });
         result.shaded = true;
+        // One sample per pixel centre, reconstructed by the frame's own pixel filter over its
+        // neighbours' samples (what is not seen counts as black, as in the final's pixels):
+        // the final's filtered edges, not point-sampled stairs.
+        if (options.filterPixels) filterImage(result.image.radiance, g, frame.options);
         result.shadeSeconds = since(t);
     }
     result.totalSeconds = since(start);

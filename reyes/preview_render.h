@@ -36,6 +36,11 @@ struct PreviewOptions {
     /// indirectdiffuse() reading the preview's records (false: every surface a matte of its
     /// Cs, direct light plus the splatted irradiance / pi). Not with the REYES G-buffer.
     bool shadeSurfaces = true;
+    /// The shaded samples (one per pixel centre) reconstructed by the frame's PixelFilter.
+    bool filterPixels = true;
+    /// Ray-traced records made at once, on all cores (the next misses in scan order, 8 pixels
+    /// or more apart; those an earlier one then covers are dropped). 1: one at a time, on one.
+    int batch = 16;
 };
 
 struct PreviewResult {

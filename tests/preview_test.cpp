@@ -1,5 +1,7 @@
 // Previews (book chapter 5) against the final render: the splatted irradiance over the trace
 // scene's G-buffer must match what the two-pass REYES render computes at the same pixels.
+#include <tbb/global_control.h>
+
 #include <catch2/catch.hpp>
 #include <cmath>
 #include <cstdio>
@@ -268,4 +270,38 @@ TEST_CASE("a preview runs the scene's own shaders: its level is the final render
     CAPTURE(ratio, matteRatio);
     CHECK(ratio == Approx(1.0).epsilon(0.02));
     CHECK(matteRatio > 1.15);
+    // Its samples (one per pixel centre) reconstructed by the frame's filter are nearer the
+    // final's filtered pixels than the samples themselves (measured: 3.2% against 5.1%), and
+    // the same whatever the threads (its records are made in parallel batches).
+    PreviewOptions unfiltered;
+    unfiltered.filterPixels = false;
+    auto c = previewScene(rib, unfiltered);
+    REQUIRE(c.errors == 0);
+    auto rmse = [&](const PreviewResult& r) {
+        double s2 = 0, level = 0;
+        for (int y = 0; y < 128; ++y)
+            for (int x = 0; x < 128; ++x)
+                for (int k = 0; k < 3; ++k) {
+                    const double d = double(r.image.radiance[size_t(y) * 128 + size_t(x)][k]) -
+                                     fb.pixel(x, y)[k];
+                    s2 += d * d;
+                    level += fb.pixel(x, y)[k];
+                }
+        return std::sqrt(s2 / (128.0 * 128.0 * 3)) / (level / (128.0 * 128.0 * 3));
+    };
+    const double filtered = rmse(p), sampled = rmse(c.frames.at(0));
+    CAPTURE(filtered, sampled);
+    CHECK(filtered < 0.85 * sampled);
+    Previewed single;
+    single.errors = reyes::test::parseFrames(
+        rib,
+        [&](FrameScene& frame, Diagnostics& diag) {
+            RenderSettings s;
+            s.threads = 1;
+            tbb::global_control limit(tbb::global_control::max_allowed_parallelism, 1);
+            single.frames.push_back(renderPreview(frame, diag, s, shaded));
+        },
+        single.diagnostics);
+    REQUIRE(single.errors == 0);
+    CHECK(single.frames.at(0).image.radiance == p.image.radiance);
 }
