@@ -74,7 +74,10 @@ std::unique_ptr<Engine> makeEngine(const std::string& name, int slots);
 /// Runs argv, its stdout into `out` (stderr too when `mergeStderr`); returns the exit status
 /// (128 + signal if it died of one, 127 if it could not start).
 int runCapture(const std::vector<std::string>& argv, std::string& out, bool mergeStderr = false);
-/// Runs argv in `cwd` with stdout and stderr appended to `log` and waits; status as above.
+/// Starts argv in `cwd` with stdout and stderr appended to `log`: its pid (-1: not started).
+int spawnLogged(const std::vector<std::string>& argv, const std::string& cwd,
+                const std::string& log);
+/// The same, waited for; the status as runCapture's.
 int runLogged(const std::vector<std::string>& argv, const std::string& cwd, const std::string& log);
 /// argv with `{TASK}` replaced by `index`.
 std::vector<std::string> substituteTask(const std::vector<std::string>& argv, int index);

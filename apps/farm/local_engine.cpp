@@ -30,24 +30,6 @@ bool alive(pid_t pid) {
     return pid > 0 && (kill(pid, 0) == 0 || errno == EPERM);
 }
 
-pid_t spawnLogged(const std::vector<std::string>& argv, const std::string& cwd,
-                  const std::string& log) {
-    const pid_t pid = fork();
-    if (pid != 0) return pid;
-    const int fd = open(log.c_str(), O_WRONLY | O_CREAT | O_APPEND, 0644);
-    if (fd >= 0) {
-        dup2(fd, 1);
-        dup2(fd, 2);
-        close(fd);
-    }
-    if (!cwd.empty() && chdir(cwd.c_str()) != 0) _exit(127);
-    std::vector<char*> a;
-    for (const std::string& s : argv) a.push_back(const_cast<char*>(s.c_str()));
-    a.push_back(nullptr);
-    execvp(a[0], a.data());
-    _exit(127);
-}
-
 // The runner: jobs in order, each when the jobs it waits for succeeded, `slots` tasks at once.
 void runGraph(const std::vector<JobSpec>& graph, const std::string& jobDir, const std::string& run,
               int slots) {

@@ -85,25 +85,28 @@ int runCapture(const std::vector<std::string>& argv, std::string& out, bool merg
     return waitStatus(pid);
 }
 
+int spawnLogged(const std::vector<std::string>& argv, const std::string& cwd,
+                const std::string& log) {
+    if (argv.empty()) return -1;
+    const pid_t pid = fork();
+    if (pid != 0) return pid;
+    const int fd = open(log.c_str(), O_WRONLY | O_CREAT | O_APPEND, 0644);
+    if (fd >= 0) {
+        dup2(fd, 1);
+        dup2(fd, 2);
+        close(fd);
+    }
+    if (!cwd.empty() && chdir(cwd.c_str()) != 0) _exit(127);
+    auto a = argvOf(argv);
+    execvp(a[0], a.data());
+    std::fprintf(stderr, "cannot run %s: %s\n", a[0], std::strerror(errno));
+    _exit(127);
+}
+
 int runLogged(const std::vector<std::string>& argv, const std::string& cwd,
               const std::string& log) {
-    if (argv.empty()) return 127;
-    const pid_t pid = fork();
-    if (pid < 0) return 127;
-    if (pid == 0) {
-        const int fd = open(log.c_str(), O_WRONLY | O_CREAT | O_APPEND, 0644);
-        if (fd >= 0) {
-            dup2(fd, 1);
-            dup2(fd, 2);
-            close(fd);
-        }
-        if (!cwd.empty() && chdir(cwd.c_str()) != 0) _exit(127);
-        auto a = argvOf(argv);
-        execvp(a[0], a.data());
-        std::fprintf(stderr, "cannot run %s: %s\n", a[0], std::strerror(errno));
-        _exit(127);
-    }
-    return waitStatus(pid);
+    const int pid = spawnLogged(argv, cwd, log);
+    return pid < 0 ? 127 : waitStatus(pid_t(pid));
 }
 
 std::vector<std::string> substituteTask(const std::vector<std::string>& argv, int index) {
