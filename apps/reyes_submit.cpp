@@ -255,7 +255,8 @@ int main(int argc, char** argv) {
     Args a;
     std::string error;
     if (!parseArgs(argc, argv, a, error)) {
-        std::fprintf(stderr, "reyes-submit: error: %s\n%s", error.c_str(), kUsage);
+        std::fprintf(stderr, "reyes-submit: error: %s\ntry 'reyes-submit --help' for the options\n",
+                     error.c_str());
         return 2;
     }
     if (a.runTask)

@@ -160,6 +160,10 @@ bool loadPlan(ShotPlan& plan, const std::string& jobDir, std::string& error) {
     plan.reyes = one("reyes");
     plan.submit = one("submit");
     plan.engine = one("engine");
+    if (!makeEngine(plan.engine, 1)) {
+        error = jobDir + "/job.conf: unknown engine '" + plan.engine + "'";
+        return false;
+    }
     plan.chunk = std::max(1, std::atoi(one("chunk").c_str()));
     plan.slots = std::max(1, std::atoi(one("slots").c_str()));
     plan.temporal = one("temporal") == "1";

@@ -37,6 +37,16 @@ same() {  # same DIR_A DIR_B FRAMES...: each frame's image bit-identical in both
     done
 }
 
+# 0. Bad input: clear errors, exit 2, nothing submitted.
+mkdir -p "$work/bad-input"
+cd "$work"
+"$bin/reyes-submit" --status "$work/nowhere" 2> err.txt; [ $? = 2 ] && grep -q "not a reyes-submit job folder" err.txt || fail "--status of no job folder"
+printf 'version=1\nengine=pbs\n' > "$work/bad-input/job.conf"
+"$bin/reyes-submit" --resume "$work/bad-input" 2> err.txt; [ $? = 2 ] && grep -q "unknown engine 'pbs'" err.txt || fail "a job.conf's unknown engine"
+"$bin/reyes-submit" --engine "$engine" --chunk 0 x.rib 2> err.txt; [ $? = 2 ] && grep -q "at least 1" err.txt || fail "--chunk 0"
+"$bin/reyes-submit" --engine "$engine" "$work/missing.rib" 2> err.txt; [ $? = 2 ] && grep -q "no such file" err.txt || fail "a missing shot"
+rm -f err.txt
+
 # 1. A shot with temporal caching, in chunks of 3.
 mkdir -p "$work/one" "$work/farm"
 "$here/make_shot.sh" 12 > "$work/shot.rib"
@@ -47,7 +57,7 @@ grep -q "12/12 frames done, 0 running, 0 failed, 0 pending; record pass done" su
 same "$work/one" . $(seq 12)
 [ -s shot.farm/shot.tcache ] || fail "no shot cache"
 for f in $(seq 12); do [ -s "shot.farm/stats/frame.$f.json" ] && [ -s "shot.farm/logs/frame.$f.log" ] || fail "frame $f has no stats or log"; done
-echo "1: 12 frames in chunks of 3 identical to the single-process render"
+echo "0: bad input refused; 1: 12 frames in chunks of 3 identical to the single-process render"
 
 # 2. Status, resume with nothing to do, resume of deleted outputs only.
 "$bin/reyes-submit" --status shot.farm > status.out || fail "--status of a finished shot failed"
