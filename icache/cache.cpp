@@ -246,12 +246,18 @@ void Cache::interpolateTowards(uint32_t id, const Record& replacement) {
 float Cache::distanceOf(const HemisphereEstimate& e) const {
     float R = settings_.minimumDistance ? e.minimumDistance : e.harmonicDistance;
     // eq. 2.16: the split sphere's bound E / R may not be below the gradient's magnitude.
-    if (settings_.gradientSpacingLimit)
-        for (int c = 0; c < 3; ++c) {
-            float g = glm::length(e.translationGradient[c]);
-            if (g > 0 && e.E[c] > 0) R = std::min(R, e.E[c] / g);
-        }
+    if (settings_.gradientSpacingLimit) R = std::min(R, gradientDistance(e));
     return R;
+}
+
+float Cache::gradientDistance(const HemisphereEstimate& e) {
+    // E / |grad E| per channel: the distance over which the light changes by itself.
+    float d = std::numeric_limits<float>::infinity();
+    for (int c = 0; c < 3; ++c) {
+        const float g = glm::length(e.translationGradient[c]);
+        if (g > 0 && e.E[c] > 0) d = std::min(d, e.E[c] / g);
+    }
+    return d;
 }
 
 void Cache::limitGradients(Vec3* translationGradient, float R, float Rmin) const {
@@ -272,7 +278,7 @@ Record Cache::fromEstimate(const Vec3& p, const Vec3& n, const HemisphereEstimat
         r.dominant[c] = e.dominant[c];
     }
     r.time = time;
-    const float R = distanceOf(e);
+    float R = distanceOf(e);
     // eq. 2.15 limits, in pixels projected to the record when the renderer knows them. They
     // bound the record spacing, the validity radius ([TL04]: 1-3 pixels to 20): R_i is the
     // distance that gives a validity radius of that many pixels at this accuracy.
@@ -286,6 +292,12 @@ Record Cache::fromEstimate(const Vec3& p, const Vec3& n, const HemisphereEstimat
     }
     r.Rmax = std::max(r.Rmax, r.Rmin);
     limitGradients(r.translationGradient, R, r.Rmin);
+    // Near surfaces (creases: the split sphere's R_i far below the minimum spacing) where the
+    // light changes slowly: as far as E / |grad E| allows, up to gradientSpacing times the
+    // larger of R_i and the minimum spacing.
+    if (settings_.gradientSpacing > 1 && std::isfinite(R))
+        R = std::max(
+            R, std::min(gradientDistance(e), settings_.gradientSpacing * std::max(R, r.Rmin)));
     const float limited =
         std::isfinite(R) ? R : r.Rmax;  // every ray missed: as far as the limits allow
     r.Roriginal.store(limited, std::memory_order_relaxed);

@@ -32,6 +32,11 @@ struct Settings {
     float worldMinSpacing = 0.0f, worldMaxSpacing = 1e6f;
     bool gradientSpacingLimit = true;   ///< eq. 2.16
     bool gradientMagnitudeLimit = true; ///< eq. 2.17
+    /// Above 1: R_i as far as the irradiance's own change allows (E / |grad E|, the bound of
+    /// eq. 2.16), up to this many times the larger of the split sphere's distance and the
+    /// minimum spacing: records spread out where the light changes slowly though surfaces
+    /// are near (creases). 0: off.
+    float gradientSpacing = 0.0f;
     bool neighbourClamping = true;      ///< Algorithm 6
     bool useGradients = true;           ///< extrapolate with eq. 2.7 (off: E_i as is)
     float inFrontTolerance = 0.01f;     ///< eq. 2.10's "small negative value", times R_i
@@ -187,6 +192,8 @@ class Cache {
     float indexRadius(float R) const;
     /// R_i of an estimate (eq. 2.13 or 2.14, with eq. 2.16's limit); infinite if all missed.
     float distanceOf(const HemisphereEstimate& e) const;
+    /// E / |grad E| (the least over the channels; infinite without a gradient).
+    static float gradientDistance(const HemisphereEstimate& e);
     /// eq. 2.17 on a record's translation gradients (per channel).
     void limitGradients(Vec3* translationGradient, float R, float Rmin) const;
     /// What a lookup at `smoothing` accepts: its accuracy, the validity radius per unit R_i,

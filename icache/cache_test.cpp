@@ -520,3 +520,26 @@ TEST_CASE("the last query is reused only within its pixel, its size and its norm
     CHECK_FALSE(last.reuse(7, Vec3(0.15f, 0, 0), Vec3(0, 0, 1), 0.1f, out));   // too far
     CHECK_FALSE(last.reuse(7, Vec3(0.0f), glm::normalize(Vec3(0.5f, 0, 1)), 0.1f, out));  // turned
 }
+
+TEST_CASE("gradient spacing widens records where the light changes slowly, within its cap",
+          "[icache]") {
+    // A record 0.1 from a wall (the split sphere's R_i 0.1, below the minimum spacing 0.2).
+    HemisphereEstimate e;
+    e.E = Color(1.0f);
+    e.harmonicDistance = e.minimumDistance = 0.1f;
+    Settings plain;
+    plain.worldMinSpacing = 0.2f;
+    Settings wide = plain;
+    wide.gradientSpacing = 3;
+    // Slow light (E / |grad E| = 10): R_i up to 3 x the minimum spacing.
+    for (int c = 0; c < 3; ++c) e.translationGradient[c] = Vec3(0.1f, 0, 0);
+    CHECK(Cache(plain).fromEstimate(Vec3(0.0f), Vec3(0, 0, 1), e, 0).R.load() == Approx(0.2f));
+    CHECK(Cache(wide).fromEstimate(Vec3(0.0f), Vec3(0, 0, 1), e, 0).R.load() == Approx(0.6f));
+    // E / |grad E| = 0.4: as far as that.
+    for (int c = 0; c < 3; ++c) e.translationGradient[c] = Vec3(2.5f, 0, 0);
+    CHECK(Cache(wide).fromEstimate(Vec3(0.0f), Vec3(0, 0, 1), e, 0).R.load() == Approx(0.4f));
+    // Fast light (E / |grad E| = 0.05, below the split sphere's R_i): no wider than without.
+    for (int c = 0; c < 3; ++c) e.translationGradient[c] = Vec3(20.0f, 0, 0);
+    CHECK(Cache(wide).fromEstimate(Vec3(0.0f), Vec3(0, 0, 1), e, 0).R.load() ==
+          Approx(Cache(plain).fromEstimate(Vec3(0.0f), Vec3(0, 0, 1), e, 0).R.load()));
+}
