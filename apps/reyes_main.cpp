@@ -81,8 +81,8 @@ void previewFrame(FrameScene& frame, Diagnostics& diag, const RenderSettings& se
 }
 
 // --list-frames: one tab-separated line per frame (number, temporal caching on, the shot
-// cache file or "-", the irradiance cache file or "-" and its mode, then the files its
-// displays write), for the farm's planning.
+// cache file or "-", the irradiance cache file or "-" and its mode, whether it writes a depth
+// or shadow map, then the files its displays write), for the farm's planning.
 void listFrame(const FrameScene& frame, const std::string& shotCacheOverride) {
     const RenderOptions& o = frame.options;
     auto value = [&](const char* name) -> const Param* {
@@ -99,14 +99,49 @@ void listFrame(const FrameScene& frame, const std::string& shotCacheOverride) {
     if (const auto* v = value("file"); v && !v->strings.empty() && !v->strings[0].empty())
         cacheFile = substituteFrame(v->strings[0], frame.frameNumber);
     if (const auto* v = value("mode"); v && !v->strings.empty()) cacheMode = v->strings[0];
-    std::string line = std::to_string(frame.frameNumber) + "\t" + (temporal ? "1" : "0") + "\t" +
-                       (shotFile.empty() ? "-" : shotFile) + "\t" + cacheFile + "\t" + cacheMode;
+    // A pass: the frame writes a depth or shadow map (what later frames, or a MakeShadow
+    // between frames, read).
+    bool pass = false;
+    std::string outputs;
     for (DisplaySpec d : o.displays) {
         if (isScreenDisplay(d.type) || d.type == "null") continue;
-        line += "\t" + substituteFrame(d.name, frame.frameNumber);
+        pass = pass || d.type == "zfile" || d.type == "shadow";
+        outputs += "\t" + substituteFrame(d.name, frame.frameNumber);
     }
+    const std::string line = std::to_string(frame.frameNumber) + "\t" + (temporal ? "1" : "0") +
+                             "\t" + (shotFile.empty() ? "-" : shotFile) + "\t" + cacheFile + "\t" +
+                             cacheMode + "\t" + (pass ? "1" : "0") + outputs;
     std::printf("%s\n", line.c_str());
 }
+
+// --list-frames: notes (and skips: nothing is made while listing) the requests that make
+// textures, shadow or environment maps from the frames' pictures: such a shot's frames feed
+// each other.
+class MakeWatcher : public RiForwarder {
+  public:
+    using RiForwarder::RiForwarder;
+    bool made = false;
+    void MakeTexture(const std::string&, const std::string&, const std::string&, const std::string&,
+                     const std::string&, float, float, ParamList&) override {
+        made = true;
+    }
+    void MakeBump(const std::string&, const std::string&, const std::string&, const std::string&,
+                  const std::string&, float, float, ParamList&) override {
+        made = true;
+    }
+    void MakeLatLongEnvironment(const std::string&, const std::string&, const std::string&, float,
+                                float, ParamList&) override {
+        made = true;
+    }
+    void MakeCubeFaceEnvironment(const std::string&, const std::string&, const std::string&,
+                                 const std::string&, const std::string&, const std::string&,
+                                 const std::string&, float, const std::string&, float, float,
+                                 ParamList&) override {
+        made = true;
+    }
+    void MakeShadow(const std::string&, const std::string&, ParamList&) override { made = true; }
+    void MakeOcclusion(const Strings&, const std::string&, ParamList&) override { made = true; }
+};
 
 std::string megabytes(uint64_t bytes) { return strprintf("%.1f MB", double(bytes) / 1e6); }
 
@@ -182,7 +217,11 @@ int run(const Options& opt) {
         } else if (!writer) {
             sink = std::make_unique<CheckOnly>();
         }
-        Ri& target = writer ? static_cast<Ri&>(*writer) : *sink;
+        std::unique_ptr<MakeWatcher> watcher;
+        if (opt.listFrames) watcher = std::make_unique<MakeWatcher>(*sink);
+        Ri& target = writer    ? static_cast<Ri&>(*writer)
+                     : watcher ? static_cast<Ri&>(*watcher)
+                               : *sink;
         OverrideFilter filter(target, opt.catrib ? overrides : RenderOverrides{});
         ParserOptions po;
         if (opt.catrib) {
@@ -207,6 +246,7 @@ int run(const Options& opt) {
         for (const std::string& input : opt.inputs) parser.parseFile(input);
         parser.finish();
         framesRendered = int64_t(filter.framesRendered());
+        if (watcher && watcher->made) std::printf("#makes\t1\n");  // textures made between frames
         ps = parser.stats();
     };
     auto saveShot = [&] {

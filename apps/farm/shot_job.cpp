@@ -85,20 +85,23 @@ bool planFrames(ShotPlan& plan, const std::string& frameList, std::string& error
     }
     plan.frames.clear();
     plan.temporal = false;
+    plan.passes = false;
     std::string ribShotFile;
     std::istringstream in(out);
     std::string line;
     while (std::getline(in, line)) {
+        if (line == "#makes\t1") plan.passes = true;  // textures made from frames' pictures
         if (line.empty() || line[0] == '#') continue;
         const auto cols = splitTabs(line);
-        if (cols.size() < 5) continue;
+        if (cols.size() < 6) continue;
         FramePlan f;
         f.number = std::atoi(cols[0].c_str());
         f.temporal = cols[1] == "1";
         if (f.temporal && cols[2] != "-") ribShotFile = absolute(cols[2], plan.workingDirectory);
         if (cols[3] != "-")
             f.cacheFile = absolute(cols[3], plan.workingDirectory), f.cacheMode = cols[4];
-        for (size_t k = 5; k < cols.size(); ++k)
+        plan.passes = plan.passes || cols[5] == "1";
+        for (size_t k = 6; k < cols.size(); ++k)
             f.outputs.push_back(absolute(cols[k], plan.workingDirectory));
         plan.temporal = plan.temporal || f.temporal;
         plan.frames.push_back(f);
@@ -108,6 +111,17 @@ bool planFrames(ShotPlan& plan, const std::string& frameList, std::string& error
         return false;
     }
     if (plan.shotCache.empty()) plan.shotCache = ribShotFile;
+    // Frames that write depth or shadow maps feed the frames after them (a shadow pass, then
+    // the beauty): the shot renders in order, in one task.
+    if (plan.passes && plan.chunk < int(plan.frames.size())) {
+        std::fprintf(
+            stderr,
+            "reyes-submit: warning: frames of %s write depth or shadow maps, or textures are "
+            "made from them, that later frames read; its %zu frames render in order in one "
+            "task\n",
+            plan.rib.c_str(), plan.frames.size());
+        plan.chunk = int(plan.frames.size());
+    }
     // A shared cache: every frame reads and names the same file, none caches temporally.
     plan.sharedCache.clear();
     bool shared = !plan.temporal && plan.frames.size() > 1;
@@ -124,9 +138,9 @@ bool savePlan(const ShotPlan& plan, const std::string& jobDir, std::string& erro
       << "\nreyes=" << plan.reyes << "\nsubmit=" << plan.submit << "\nengine=" << plan.engine
       << "\nchunk=" << plan.chunk << "\nslots=" << plan.slots
       << "\ntemporal=" << (plan.temporal ? 1 : 0) << "\nshotcache=" << plan.shotCache
-      << "\nsharedcache=" << plan.sharedCache << "\nthreads=" << plan.resources.threads
-      << "\nmemory=" << plan.resources.memory << "\ntime=" << plan.resources.timeLimit
-      << "\npartition=" << plan.resources.partition
+      << "\nsharedcache=" << plan.sharedCache << "\npasses=" << (plan.passes ? 1 : 0)
+      << "\nthreads=" << plan.resources.threads << "\nmemory=" << plan.resources.memory
+      << "\ntime=" << plan.resources.timeLimit << "\npartition=" << plan.resources.partition
       << "\nrequeue=" << (plan.resources.requeue ? 1 : 0) << "\n";
     for (const std::string& a : plan.reyesArgs) c << "reyesarg=" << a << "\n";
     for (const std::string& a : plan.resources.extraArgs) c << "engarg=" << a << "\n";
@@ -169,6 +183,7 @@ bool loadPlan(ShotPlan& plan, const std::string& jobDir, std::string& error) {
     plan.temporal = one("temporal") == "1";
     plan.shotCache = one("shotcache");
     plan.sharedCache = one("sharedcache");
+    plan.passes = one("passes") == "1";
     plan.resources.threads = std::atoi(one("threads").c_str());
     plan.resources.memory = one("memory");
     plan.resources.timeLimit = one("time");
@@ -373,9 +388,73 @@ int runTask(const std::string& jobDir, const std::string& job, int index, bool f
                      jobDir.c_str());
         return 2;
     }
+    const int first = index * plan.chunk,
+              last = std::min(int(plan.frames.size()), (index + 1) * plan.chunk);
+    if (plan.passes) {
+        // Frames that feed each other (depth and shadow passes, textures made between
+        // frames): one process renders the chunk in order, as `reyes shot.rib` would; a
+        // request between frames (MakeShadow of a later pass) must not run in a process
+        // that skips the frame it reads.
+        bool allDone = !force;
+        std::string list;
+        for (int k = first; k < last; ++k) {
+            allDone = allDone && frameDone(plan.frames[size_t(k)], jobDir);
+            list += (list.empty() ? "" : ",") + std::to_string(plan.frames[size_t(k)].number);
+        }
+        if (allDone) {
+            std::printf("reyes-submit: frames %s are done already; skipped\n", list.c_str());
+            return 0;
+        }
+        const std::string k = std::to_string(index);
+        const std::string log = jobDir + "/logs/frames." + k + ".log";
+        std::vector<std::string> argv = base;
+        argv.insert(argv.end(), {"--frames", list, "--stats",
+                                 jobDir + "/stats/frames." + k + ".json", plan.rib});
+        std::string header = "reyes-submit: frames " + list + " on " + hostName() + ":";
+        for (const std::string& a : argv) header += " " + shellQuote(a);
+        writeFileAtomically(log, header + "\n");
+        for (int f = first; f < last; ++f) {
+            const std::string n = std::to_string(plan.frames[size_t(f)].number);
+            fs::remove(statePath(jobDir, "frame." + n + ".failed"));
+            fs::remove(statePath(jobDir, "frame." + n + ".done"));
+            writeFileAtomically(statePath(jobDir, "frame." + n + ".running"),
+                                "host=" + hostName() + "\npid=" + std::to_string(getpid()) +
+                                    "\ntask=frames." + k + "\n");
+            writeFileAtomically(jobDir + "/logs/frame." + n + ".log",
+                                "reyes-submit: rendered with frames " + list +
+                                    " in one process: see " + log + "\n");
+        }
+        const double start = now();
+        const int rc = runLogged(argv, plan.workingDirectory, log);
+        const double seconds = (now() - start) / double(std::max(1, last - first));
+        int failed = 0;
+        for (int f = first; f < last; ++f) {
+            const FramePlan& fp = plan.frames[size_t(f)];
+            const std::string n = std::to_string(fp.number);
+            std::string done = "seconds=" + std::to_string(seconds) + "\n", missing;
+            for (const std::string& o : fp.outputs) {
+                std::error_code ec;
+                const auto size = fs::file_size(o, ec);
+                if (ec) missing += " " + o;
+                done += "output=" + std::to_string(size) + " " + o + "\n";
+            }
+            if (rc == 0 && missing.empty()) {
+                writeFileAtomically(statePath(jobDir, "frame." + n + ".done"), done);
+            } else {
+                const std::string why =
+                    rc != 0 ? "reyes exited with " + std::to_string(rc) : "no" + missing;
+                writeFileAtomically(statePath(jobDir, "frame." + n + ".failed"),
+                                    "why=" + why + "\nlog=" + log + "\n");
+                ++failed;
+            }
+            fs::remove(statePath(jobDir, "frame." + n + ".running"));
+        }
+        std::printf("reyes-submit: frames %s %s in %.2f s\n", list.c_str(),
+                    failed ? "failed" : "done", seconds * double(last - first));
+        return failed ? 1 : 0;
+    }
     int failed = 0;
-    for (int k = index * plan.chunk;
-         k < std::min(int(plan.frames.size()), (index + 1) * plan.chunk); ++k) {
+    for (int k = first; k < last; ++k) {
         const FramePlan& f = plan.frames[size_t(k)];
         const std::string n = std::to_string(f.number);
         if (!force && frameDone(f, jobDir)) {

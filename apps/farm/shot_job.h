@@ -39,6 +39,7 @@ struct ShotPlan {
     /// the same for all, its mode with "r"): cache tasks per chunk make records into files
     /// of their own, a merge task makes it of them (icache merge), then the frames read it.
     std::string sharedCache;
+    bool passes = false;  ///< some frame writes a depth or shadow map: the frames run in order
     std::vector<std::string> reyesArgs;  ///< handed to every render (--res, --threads)
     Resources resources;
     std::vector<FramePlan> frames;

@@ -119,4 +119,40 @@ for f in $(seq 6); do
     [ "${loaded:-0}" = "$records" ] || fail "frame $f loaded ${loaded:-no} of the merged cache's $records records"
 done
 echo "5: a shared cache: 3 cache tasks merged into $records records, read by every frame"
+# 6. A shadow pass, a MakeShadow between frames, a frame that reads the map: the frames
+# render in order in one process (one per frame would run MakeShadow before its pass).
+mkdir -p "$work/passes/one"
+cd "$work/passes"
+cat > shot.rib <<'RIB'
+Format 48 48 1
+PixelSamples 2 2
+Projection "perspective" "fov" [50]
+FrameBegin 1
+Display "map.z" "zfile" "z"
+Translate 0 0 4
+WorldBegin
+Translate 0 0 0.5
+Sphere 0.6 -0.6 0.6 360
+Polygon "P" [-2 -2 1.5  2 -2 1.5  2 2 1.5  -2 2 1.5]
+WorldEnd
+FrameEnd
+MakeShadow "map.z" "map.shad"
+FrameBegin 2
+Display "beauty.exr" "openexr" "rgba"
+Translate 0.3 0 4
+WorldBegin
+LightSource "shadowspot" 1 "from" [0 0 -4] "to" [0 0 0] "coneangle" [0.8] "intensity" [20] "shadowname" ["map.shad"]
+Surface "matte"
+Translate 0 0 0.5
+Sphere 0.6 -0.6 0.6 360
+Polygon "P" [-2 -2 1.5  2 -2 1.5  2 2 1.5  -2 2 1.5]
+WorldEnd
+FrameEnd
+RIB
+(cd one && "$bin/reyes" ../shot.rib) || fail "the single-process shadow shot failed"
+submit --chunk 1 --wait shot.rib > submit.out 2> submit.err || { cat submit.out submit.err; fail "the shadow shot failed"; }
+grep -q "render in order in one task" submit.err || fail "no warning that the frames depend on each other: $(cat submit.err)"
+grep -q "2/2 frames done" submit.out || { cat submit.out; fail "the shadow shot is not done"; }
+"$bin/exrdiff" --exact beauty.exr one/beauty.exr > /dev/null || fail "the beauty pass differs from the single process's"
+echo "6: a shadow pass and its MakeShadow: in order in one task, the beauty identical"
 echo "farm test ($engine): all passed"
