@@ -258,8 +258,12 @@ void FrameRenderer::processBucket(Bucket& b) {
                 for (int i = i0; i <= i1; ++i) {
                     Bucket& t = *buckets_[size_t(j) * size_t(nbx_) + size_t(i)];
                     if (&t == &b) continue;
-                    if (t.done) {
-                        ++lost_;  // beyond the declared bound, in a finished bucket
+                    // Beyond the declared bound, in a bucket left of or above this one: it may
+                    // be finished or not, as the threads went, so the piece is lost there
+                    // whichever (the image must not depend on the threads). Buckets right of
+                    // and below this one wait for it (runBuckets): none has started.
+                    if (t.i < b.i || t.j < b.j || t.done) {
+                        ++lost_;
                         continue;
                     }
                     std::lock_guard lock(t.mutex);

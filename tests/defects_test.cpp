@@ -141,3 +141,34 @@ TEST_CASE("a lone sphere does not occlude itself at its silhouette", "[defects][
     CHECK(covered > 10000);
     CHECK(worst > 0.995f);
 }
+
+TEST_CASE("displacement beyond its declared bound loses the same pieces on any number of threads",
+          "[defects][render][displacement]") {
+    // Aqsis's vase.rib: grid pieces displaced past Attribute "displacementbound" into buckets
+    // left of or above the one dicing them were lost where those buckets had finished, which
+    // depended on the threads (100-105 pieces from run to run, and the image with them). Now
+    // they are lost there whichever: the same image and count on 1 and 2 threads.
+    TempDir dir("overflow");
+    dir.write("swell.sl",
+              "displacement swell(float Km = 0.25) {\n"
+              "    P += Km * normalize(N) * (0.5 + 0.5 * sin(20 * xcomp(P)));\n"
+              "    N = calculatenormal(P);\n}\n");
+    const std::string rib =
+        "Option \"searchpath\" \"shader\" [\"" + dir.path.string() +
+        ":@\"]\n"
+        "Format 96 96 1\nPixelSamples 2 2\nProjection \"perspective\" \"fov\" [40]\n"
+        "Translate 0 0 4\nWorldBegin\nAttribute \"displacementbound\" \"sphere\" [0.01]\n"
+        "Displacement \"swell\"\nSurface \"matte\"\n"
+        "LightSource \"distantlight\" 1\nSphere 0.9 -0.9 0.9 360\nWorldEnd\n";
+    Rendered two = render(rib, 2), one = render(rib, 1);
+    REQUIRE(two.errors == 0);
+    REQUIRE(one.errors == 0);
+    CHECK(two.diagnostics.find("fell outside their displacement") != std::string::npos);
+    CHECK(two.diagnostics == one.diagnostics);  // the same count of lost pieces
+    int differing = 0;
+    for (int y = 0; y < 96; ++y)
+        for (int x = 0; x < 96; ++x)
+            for (int c = 0; c < 4; ++c)
+                differing += two.channel(0, x, y, c) != one.channel(0, x, y, c);
+    CHECK(differing == 0);
+}
