@@ -81,6 +81,8 @@ int spawnLogged(const std::vector<std::string>& argv, const std::string& cwd,
 int runLogged(const std::vector<std::string>& argv, const std::string& cwd, const std::string& log);
 /// argv with `{TASK}` replaced by `index`.
 std::vector<std::string> substituteTask(const std::vector<std::string>& argv, int index);
+/// `text` with `{TASK}` replaced by `task` (an index, or an engine's own placeholder).
+std::string substituteTask(std::string text, const std::string& task);
 /// Shell-quoted for a script or a printed command line.
 std::string shellQuote(const std::string& s);
 /// Writes `text` to `path` whole or not at all.

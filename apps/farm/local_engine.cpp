@@ -49,9 +49,7 @@ void runGraph(const std::vector<JobSpec>& graph, const std::string& jobDir, cons
         while (next < job.taskIndices.size() || !running.empty()) {
             while (next < job.taskIndices.size() && int(running.size()) < std::max(1, slots)) {
                 const int i = job.taskIndices[next++];
-                std::string log = job.logPattern;
-                for (size_t at; (at = log.find("{TASK}")) != std::string::npos;)
-                    log.replace(at, 6, std::to_string(i));
+                const std::string log = substituteTask(job.logPattern, std::to_string(i));
                 writeFileAtomically(taskFile(jobDir, run, job.name, i), "running\n");
                 const pid_t pid =
                     spawnLogged(substituteTask(job.command, i), job.workingDirectory, log);
@@ -99,9 +97,7 @@ class LocalEngine final : public Engine {
             for (int i : job.taskIndices) {
                 for (const std::string& a : substituteTask(job.command, i))
                     s << shellQuote(a) << " ";
-                std::string log = job.logPattern;
-                for (size_t at; (at = log.find("{TASK}")) != std::string::npos;)
-                    log.replace(at, 6, std::to_string(i));
+                const std::string log = substituteTask(job.logPattern, std::to_string(i));
                 s << ">> " << shellQuote(log) << " 2>&1\n";
             }
         }

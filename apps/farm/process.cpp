@@ -109,11 +109,14 @@ int runLogged(const std::vector<std::string>& argv, const std::string& cwd,
     return pid < 0 ? 127 : waitStatus(pid_t(pid));
 }
 
+std::string substituteTask(std::string text, const std::string& task) {
+    for (size_t at; (at = text.find("{TASK}")) != std::string::npos;) text.replace(at, 6, task);
+    return text;
+}
+
 std::vector<std::string> substituteTask(const std::vector<std::string>& argv, int index) {
-    std::vector<std::string> out = argv;
-    for (std::string& s : out)
-        for (size_t at; (at = s.find("{TASK}")) != std::string::npos;)
-            s.replace(at, 6, std::to_string(index));
+    std::vector<std::string> out;
+    for (const std::string& s : argv) out.push_back(substituteTask(s, std::to_string(index)));
     return out;
 }
 

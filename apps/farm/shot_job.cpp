@@ -57,6 +57,48 @@ double now() {
         .count();
 }
 
+// A frame's markers as its render starts: none of the last run's, "running" with where.
+void startFrame(const std::string& jobDir, const std::string& n, const std::string& task) {
+    fs::remove(statePath(jobDir, "frame." + n + ".failed"));
+    fs::remove(statePath(jobDir, "frame." + n + ".done"));
+    writeFileAtomically(
+        statePath(jobDir, "frame." + n + ".running"),
+        "host=" + hostName() + "\npid=" + std::to_string(getpid()) + "\ntask=" + task + "\n");
+}
+
+// ... and as it ends: "done" with each output's size when reyes exited 0 and every output is
+// there, else "failed" with why. Returns why ("" when done).
+std::string endFrame(const FramePlan& f, const std::string& jobDir, int rc, double seconds,
+                     const std::string& log) {
+    const std::string n = std::to_string(f.number);
+    std::string done = "seconds=" + std::to_string(seconds) + "\n", missing;
+    for (const std::string& o : f.outputs) {
+        std::error_code ec;
+        const auto size = fs::file_size(o, ec);
+        if (ec) missing += " " + o;
+        done += "output=" + std::to_string(size) + " " + o + "\n";
+    }
+    std::string why;
+    if (rc == 0 && missing.empty()) {
+        writeFileAtomically(statePath(jobDir, "frame." + n + ".done"), done);
+    } else {
+        why = rc != 0 ? "reyes exited with " + std::to_string(rc) : "no" + missing;
+        writeFileAtomically(statePath(jobDir, "frame." + n + ".failed"),
+                            "why=" + why + "\nlog=" + log + "\n");
+    }
+    fs::remove(statePath(jobDir, "frame." + n + ".running"));
+    return why;
+}
+
+// A log's first line: what runs, where.
+std::string commandLine(const std::string& what, const std::vector<std::string>& argv) {
+    std::string line = "reyes-submit: ";
+    line.append(what).append(" on ").append(hostName()).push_back(':');
+    for (const std::string& a : argv) line.append(" ").append(shellQuote(a));
+    line.push_back('\n');
+    return line;
+}
+
 }  // namespace
 
 int ShotStatus::count(FrameState s) const {
@@ -346,7 +388,7 @@ int runTask(const std::string& jobDir, const std::string& job, int index, bool f
                     {"--records-only", "--frames", list, "--icache-file", file, "--icache-mode",
                      "rw", "--stats", jobDir + "/stats/cache." + k + ".json", plan.rib});
         const std::string log = jobDir + "/logs/cache." + k + ".log";
-        writeFileAtomically(log, "reyes-submit: cache task " + k + " on " + hostName() + "\n");
+        writeFileAtomically(log, commandLine("cache task " + k, argv));
         const int rc = runLogged(argv, plan.workingDirectory, log);
         if (rc != 0 || !fs::exists(file)) {
             std::printf("reyes-submit: cache task %s failed (exit %d): see %s\n", k.c_str(), rc,
@@ -410,16 +452,10 @@ int runTask(const std::string& jobDir, const std::string& job, int index, bool f
         std::vector<std::string> argv = base;
         argv.insert(argv.end(), {"--frames", list, "--stats",
                                  jobDir + "/stats/frames." + k + ".json", plan.rib});
-        std::string header = "reyes-submit: frames " + list + " on " + hostName() + ":";
-        for (const std::string& a : argv) header += " " + shellQuote(a);
-        writeFileAtomically(log, header + "\n");
+        writeFileAtomically(log, commandLine("frames " + list, argv));
         for (int f = first; f < last; ++f) {
             const std::string n = std::to_string(plan.frames[size_t(f)].number);
-            fs::remove(statePath(jobDir, "frame." + n + ".failed"));
-            fs::remove(statePath(jobDir, "frame." + n + ".done"));
-            writeFileAtomically(statePath(jobDir, "frame." + n + ".running"),
-                                "host=" + hostName() + "\npid=" + std::to_string(getpid()) +
-                                    "\ntask=frames." + k + "\n");
+            startFrame(jobDir, n, "frames." + k);
             writeFileAtomically(jobDir + "/logs/frame." + n + ".log",
                                 "reyes-submit: rendered with frames " + list +
                                     " in one process: see " + log + "\n");
@@ -428,27 +464,8 @@ int runTask(const std::string& jobDir, const std::string& job, int index, bool f
         const int rc = runLogged(argv, plan.workingDirectory, log);
         const double seconds = (now() - start) / double(std::max(1, last - first));
         int failed = 0;
-        for (int f = first; f < last; ++f) {
-            const FramePlan& fp = plan.frames[size_t(f)];
-            const std::string n = std::to_string(fp.number);
-            std::string done = "seconds=" + std::to_string(seconds) + "\n", missing;
-            for (const std::string& o : fp.outputs) {
-                std::error_code ec;
-                const auto size = fs::file_size(o, ec);
-                if (ec) missing += " " + o;
-                done += "output=" + std::to_string(size) + " " + o + "\n";
-            }
-            if (rc == 0 && missing.empty()) {
-                writeFileAtomically(statePath(jobDir, "frame." + n + ".done"), done);
-            } else {
-                const std::string why =
-                    rc != 0 ? "reyes exited with " + std::to_string(rc) : "no" + missing;
-                writeFileAtomically(statePath(jobDir, "frame." + n + ".failed"),
-                                    "why=" + why + "\nlog=" + log + "\n");
-                ++failed;
-            }
-            fs::remove(statePath(jobDir, "frame." + n + ".running"));
-        }
+        for (int f = first; f < last; ++f)
+            failed += !endFrame(plan.frames[size_t(f)], jobDir, rc, seconds, log).empty();
         std::printf("reyes-submit: frames %s %s in %.2f s\n", list.c_str(),
                     failed ? "failed" : "done", seconds * double(last - first));
         return failed ? 1 : 0;
@@ -461,41 +478,23 @@ int runTask(const std::string& jobDir, const std::string& job, int index, bool f
             std::printf("reyes-submit: frame %s is done already; skipped\n", n.c_str());
             continue;
         }
-        fs::remove(statePath(jobDir, "frame." + n + ".failed"));
-        fs::remove(statePath(jobDir, "frame." + n + ".done"));
-        writeFileAtomically(statePath(jobDir, "frame." + n + ".running"),
-                            "host=" + hostName() + "\npid=" + std::to_string(getpid()) +
-                                "\ntask=frames." + std::to_string(index) + "\n");
+        startFrame(jobDir, n, "frames." + std::to_string(index));
         std::vector<std::string> argv = base;
         argv.insert(argv.end(),
                     {"--frames", n, "--stats", jobDir + "/stats/frame." + n + ".json", plan.rib});
         const std::string log = jobDir + "/logs/frame." + n + ".log";
-        std::string header = "reyes-submit: frame " + n + " on " + hostName() + ":";
-        for (const std::string& a : argv) header += " " + shellQuote(a);
-        writeFileAtomically(log, header + "\n");
+        writeFileAtomically(log, commandLine("frame " + n, argv));
         const double start = now();
         const int rc = runLogged(argv, plan.workingDirectory, log);
         const double seconds = now() - start;
-        std::string done = "seconds=" + std::to_string(seconds) + "\n", missing;
-        for (const std::string& o : f.outputs) {
-            std::error_code ec;
-            const auto size = fs::file_size(o, ec);
-            if (ec) missing += " " + o;
-            done += "output=" + std::to_string(size) + " " + o + "\n";
-        }
-        if (rc == 0 && missing.empty()) {
-            writeFileAtomically(statePath(jobDir, "frame." + n + ".done"), done);
+        const std::string why = endFrame(f, jobDir, rc, seconds, log);
+        if (why.empty()) {
             std::printf("reyes-submit: frame %s done in %.2f s\n", n.c_str(), seconds);
         } else {
-            const std::string why =
-                rc != 0 ? "reyes exited with " + std::to_string(rc) : "no" + missing;
-            writeFileAtomically(statePath(jobDir, "frame." + n + ".failed"),
-                                "why=" + why + "\nlog=" + log + "\n");
             std::printf("reyes-submit: frame %s failed: %s (see %s)\n", n.c_str(), why.c_str(),
                         log.c_str());
             ++failed;
         }
-        fs::remove(statePath(jobDir, "frame." + n + ".running"));
     }
     return failed ? 1 : 0;
 }

@@ -81,9 +81,7 @@ class SlurmEngine final : public Engine {
         std::ostringstream s;
         s << "#!/bin/sh\n";
         s << "#SBATCH --job-name=" << shellQuote("reyes:" + tag + ":" + job.name) << "\n";
-        std::string log = job.logPattern;
-        for (size_t at; (at = log.find("{TASK}")) != std::string::npos;)
-            log.replace(at, 6, array ? "%a" : "0");
+        const std::string log = substituteTask(job.logPattern, array ? "%a" : "0");
         s << "#SBATCH --output=" << shellQuote(log) << "\n";
         s << "#SBATCH --chdir=" << shellQuote(job.workingDirectory) << "\n";
         if (array) s << "#SBATCH --array=" << arrayList(job.taskIndices) << "\n";
