@@ -126,6 +126,10 @@ class FrameRenderer : public RayProvider, public HitShader {
                      ShadeVec* reflectance = nullptr) const override;
 
   private:
+    /// hit_shading.cpp: one path step from hits idx of one primitive (grid g of them, bounce
+    /// `level`): each hit's reflected indirect light added to L.
+    void pathStep(const PrimitiveContext& ctx, const ShadingGrid& g, const std::vector<size_t>& idx,
+                  const IrradianceContext* context, int level, ShadeVec* L) const;
     // renderer.cpp
     void setup();
     void warnOnce(const std::string& what, const SourceLoc& loc);

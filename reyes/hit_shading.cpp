@@ -120,6 +120,27 @@ void FrameRenderer::hitRadiance(const raytrace::SurfacePoint* hits, const ShadeV
         if (!ctx) continue;
         const PrimState& prim = *rayPrimitive(ctx);
         const size_t m = idx.size();
+        // Emission (one rule, so that nothing counts twice): light sources, area lights
+        // included, reach points through their light shaders alone (direct light, here and at
+        // the camera's points), so a ray that hits an area light's shape brings none of it.
+        // Light that no light source sends comes along rays only: a surface whose shader reads
+        // no light (constant) sends its Ci and reflects nothing; Attribute "irradiance" "color
+        // emission" adds a glow to a lit surface. (A surface without a Surface of its own is
+        // matte to rays, though defaultsurface reads no light: it stands for one unshaded.)
+        if (prim.surface && prim.attrs->surface && prim.attrs->surface->name != "defaultsurface" &&
+            prim.surface->lightIndependent()) {
+            ShadingGrid shaded = hitGrid(prim, hits, idx, I, true, false);
+            GridServices services(prim.lights, frame_, prim.open, open, *prim.attrs,
+                                  textures_.get(), camera_);
+            prim.surface->run(shaded, services);
+            for (size_t k = 0; k < m; ++k) L[idx[k]] += shaded.Ci[k];
+            continue;
+        }
+        auto glow = prim.attrs->values.find("irradiance:emission");
+        if (glow != prim.attrs->values.end() && glow->second.floats.size() >= 3) {
+            const std::vector<float>& e = glow->second.floats;
+            for (size_t k = 0; k < m; ++k) L[idx[k]] += ShadeVec(e[0], e[1], e[2]);
+        }
         ShadingGrid g = hitGrid(prim, hits, idx, I, false, true);
         if (reflectance)
             for (size_t k = 0; k < m; ++k) reflectance[idx[k]] = g.Cs[k];
@@ -128,10 +149,16 @@ void FrameRenderer::hitRadiance(const raytrace::SurfacePoint* hits, const ShadeV
         services.enableRays(this, ctx.get(), maxTraceDepth_);
         services.setAreaLights(&areaLights_);
         // Below the last bounce, the hits' own indirect light from the next level's cache,
-        // with half the rays and the accuracy eased by sqrt 2 (§4.3.2).
-        // (A call's own "bounces" over the Option's.)
-        const int levels = context && context->bounces > 0 ? context->bounces : ic_->bounces();
-        if (level < levels) {
+        // with half the rays and the accuracy eased by sqrt 2 (§4.3.2), or along one path.
+        // (A call's own "bounces" and "pathtrace" over the Option's.)
+        const bool pathTrace =
+            context && context->pathTrace >= 0 ? context->pathTrace > 0 : ic_->secondaryPathTrace();
+        const int levels =
+            std::min(context && context->bounces > 0 ? context->bounces : ic_->bounces(),
+                     pathTrace ? IrradianceDriver::kMaxPathBounces : IrradianceDriver::kMaxBounces);
+        if (level < levels && pathTrace) {
+            pathStep(*ctx, g, idx, context, level, L);
+        } else if (level < levels) {
             const IrradianceContext next = ic_->nextBounce(context, level);
             const TraceScene& ts = *trace_;
             TraceServices rays(ts, ts.sourceFor(ctx.get()), ts.rayTime(open), maxTraceDepth_, this,
@@ -156,6 +183,51 @@ void FrameRenderer::hitRadiance(const raytrace::SurfacePoint* hits, const ShadeV
             }
         }
     }
+}
+
+// One step of a path from each hit (book §4.3.1): a cosine-weighted direction (so a matte
+// surface's reflected radiance is Cs times the radiance arriving along it), and below the
+// third bounce Russian roulette: a path goes on with probability q, its light weighted by
+// 1/q, which keeps the estimate unbiased.
+void FrameRenderer::pathStep(const PrimitiveContext& ctx, const ShadingGrid& g,
+                             const std::vector<size_t>& idx, const IrradianceContext* context,
+                             int level, ShadeVec* L) const {
+    std::vector<ShadeVec> P, N, dir;
+    std::vector<size_t> which;
+    std::vector<float> survival;
+    for (size_t k = 0; k < idx.size(); ++k) {
+        const ShadeVec& cs = g.Cs[k];
+        const float albedo = std::max({cs.x, cs.y, cs.z});
+        if (!(albedo > 0)) continue;
+        const uint32_t seed = pointSeed(g.P[k], uint32_t(level) * 0x85ebca6bu);
+        const float q = level >= 3 ? std::clamp(albedo, 0.05f, 0.95f) : 1.0f;
+        if (q < 1 && unitFloat(hash32(seed ^ 0x27d4eb2fu)) >= q) continue;
+        const float u1 = unitFloat(hash32(seed)), u2 = unitFloat(hash32(seed ^ 0x68bc21ebu));
+        const float r = std::sqrt(u1), phi = 6.2831853f * u2;
+        const icache::Frame f = icache::Frame::around(g.N[k]);
+        P.push_back(g.P[k]);
+        N.push_back(g.N[k]);
+        dir.push_back(r * std::cos(phi) * f.t + r * std::sin(phi) * f.b +
+                      std::sqrt(std::max(0.0f, 1.0f - u1)) * g.N[k]);
+        which.push_back(k);
+        survival.push_back(q);
+    }
+    if (which.empty()) return;
+    IrradianceContext next = context ? *context : IrradianceContext{};
+    next.level = level + 1;
+    next.cache = nullptr;
+    next.cacheFor = nullptr;
+    next.created = next.interpolated = nullptr;
+    next.times = nullptr;
+    next.maybeVisible = nullptr;
+    next.finalPass = true;
+    const TraceScene& ts = *trace_;
+    TraceServices rays(ts, ts.sourceFor(&ctx), ts.rayTime(camera_.shutterOpen()), maxTraceDepth_,
+                       this, maxTraceDepth_, &next);
+    std::vector<ShadeVec> Lin(which.size());
+    rays.pathRays(P.data(), N.data(), dir.data(), which.size(), level + 1, Lin.data());
+    for (size_t j = 0; j < which.size(); ++j)
+        L[idx[which[j]]] += g.Cs[which[j]] * Lin[j] / survival[j];
 }
 
 const TraceScene* FrameRenderer::traceScene() const {

@@ -116,10 +116,17 @@ void IrradianceDriver::beginFrame(const FrameScene& frame, Diagnostics& diag) {
         occlusion_ = std::make_unique<icache::Cache>(ic);
     }
     settings_ = ic;
-    bounces_ = std::clamp(int(optionNumber(o, "bounces", 1)), 1, kMaxBounces);
+    const std::string secondary = optionString(o, "secondary");
+    pathTrace_ = secondary == "pathtrace";
+    if (!secondary.empty() && !pathTrace_ && secondary != "cache")
+        diag.report(ErrorCode::BadToken, Severity::Warning, SourceLoc{},
+                    "Option \"icache\" \"string secondary\": unknown \"" + secondary +
+                        "\" (cache or pathtrace); using cache");
+    bounces_ = std::clamp(int(optionNumber(o, "bounces", 1)), 1,
+                          pathTrace_ ? kMaxPathBounces : kMaxBounces);
     // Levels past the Option's are made when a call's own "bounces" first reaches them.
     bounceCaches_.resize(size_t(kMaxBounces));
-    for (int level = 1; level < bounces_ && irradiance_; ++level) bounceCache(level);
+    for (int level = 1; level < bounces_ && irradiance_ && !pathTrace_; ++level) bounceCache(level);
     // Option "icache" "string file" ["shot.#4f.icache"] "string mode" ["r"|"w"|"rw"]: read the
     // records at the start of the frame, write them at its end. A file that cannot be read is
     // reported and ignored: the render computes what it needs.

@@ -63,6 +63,8 @@ struct ShotPassNeeded : std::runtime_error {
 class IrradianceDriver {
   public:
     static constexpr int kMaxBounces = 8;
+    /// Paths may go deeper than caches (Russian roulette ends most of them long before).
+    static constexpr int kMaxPathBounces = 64;
 
     /// Temporal caching (book chapter 6): the session's shot cache, and whether frames now
     /// run the shot's record pass (else they render from it). Without one, a frame's Option
@@ -112,6 +114,9 @@ class IrradianceDriver {
     icache::Cache* cache() const { return irradiance_.get(); }  ///< null with "cache" 0
     icache::Cache* occlusionCache() const { return occlusion_.get(); }
     int bounces() const { return bounces_; }
+    /// Option "icache" "string secondary" ["pathtrace"]: the bounces below the first by paths
+    /// (book §4.3.1) instead of the deeper levels' caches ("cache", the default).
+    bool secondaryPathTrace() const { return pathTrace_; }
     ShadeVec background() const { return background_; }
     /// The cache of bounce `level` (1: the second; §4.3.2), made at first use.
     icache::Cache* bounceCache(int level) const;
@@ -168,6 +173,7 @@ class IrradianceDriver {
     icache::Settings settings_;
     std::unique_ptr<icache::Cache> irradiance_, occlusion_;
     int bounces_ = 1;
+    bool pathTrace_ = false;
     // [0] unused: the first level is irradiance_.
     mutable std::vector<std::unique_ptr<icache::Cache>> bounceCaches_;
     mutable std::mutex bounceMutex_;

@@ -279,6 +279,33 @@ void TraceServices::hemisphereRays(const Vec3& Pw, const Vec3& Nw, const std::ve
     for (size_t h = 0; h < hits->size(); ++h) samples[(*which)[h]].L = (*L)[h];
 }
 
+void TraceServices::pathRays(const ShadeVec* P, const ShadeVec* N, const ShadeVec* dir, size_t n,
+                             int level, ShadeVec* Lin) const {
+    scene_.occlusionRays.fetch_add(n, std::memory_order_relaxed);
+    const ShadeVec background = irradiance_ ? irradiance_->background : ShadeVec(0.0f);
+    std::vector<raytrace::SurfacePoint> hits;
+    std::vector<ShadeVec> I;
+    std::vector<size_t> which;
+    for (size_t i = 0; i < n; ++i) {
+        const raytrace::Ray r = surfaceRay(
+            toWorldPoint(P[i]), glm::normalize(toWorldVector(N[i])), toWorldVector(dir[i]),
+            std::numeric_limits<float>::infinity(), raytrace::kIndirectRays);
+        const raytrace::Hit h = scene_.rays().intersect(r);
+        if (!h.valid()) {
+            Lin[i] = background;
+            continue;
+        }
+        Lin[i] = ShadeVec(0.0f);
+        hits.push_back(cameraHit(r, h));
+        I.push_back(dir[i]);
+        which.push_back(i);
+    }
+    if (hits.empty() || !hitShader_) return;
+    std::vector<ShadeVec> L(hits.size(), ShadeVec(0.0f));
+    hitShader_->hitRadiance(hits.data(), I.data(), hits.size(), L.data(), irradiance_, level, 1, 0);
+    for (size_t k = 0; k < hits.size(); ++k) Lin[which[k]] = L[k];
+}
+
 void TraceServices::recordRays(const Vec3& P, const Vec3& N, const std::vector<Vec3>& dirs,
                                std::vector<icache::RadianceSample>& samples, float maxdist,
                                int count) const {
@@ -295,13 +322,14 @@ void TraceServices::indirectDiffuse(const ShadeVec* P, const ShadeVec* N, size_t
                                     const IndirectRequest& req, ShadeVec* out) const {
     // A call's own "bounces" travels with the context its hits see.
     IrradianceContext withBounces;
-    if (irradiance_ && req.bounces > 0 && irradiance_->level == 1) {
+    const bool ownSettings =
+        (req.bounces > 0 || req.pathTrace >= 0) && irradiance_ && irradiance_->level == 1;
+    if (ownSettings) {
         withBounces = *irradiance_;
-        withBounces.bounces = req.bounces;
+        if (req.bounces > 0) withBounces.bounces = req.bounces;
+        if (req.pathTrace >= 0) withBounces.pathTrace = req.pathTrace;
     }
-    const IrradianceContext* ic = req.bounces > 0 && irradiance_ && irradiance_->level == 1
-                                      ? &withBounces
-                                      : irradiance_;
+    const IrradianceContext* ic = ownSettings ? &withBounces : irradiance_;
     const ShadeVec background = req.hasBackground ? req.background : ic ? ic->background : ShadeVec(0.0f);
     // "environmentmap": escaping rays look it up, each over about its hemisphere cell.
     std::shared_ptr<const TextureImage> environment;

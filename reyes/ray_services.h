@@ -97,6 +97,8 @@ struct IrradianceContext {
     float smoothing = 1;
     int level = 1;  ///< the bounce this cache is for (§4.3.2: one cache per level)
     int bounces = 0;  ///< a call's own "bounces" (0: the frame's Option "icache" "bounces")
+    /// A call's own "pathtrace" (-1: the frame's Option "icache" "string secondary").
+    int pathTrace = -1;
     /// False where a camera-space point is certainly hidden (behind what a depth pass saw in
     /// its pixel): no record is made for it. Null: every point may be visible.
     std::function<bool(const ShadeVec& cameraP)> maybeVisible;
@@ -161,6 +163,11 @@ class TraceServices : public RayServices {
     /// of temporal caching (§6.4), one frame later.
     void recordRays(const Vec3& P, const Vec3& N, const std::vector<Vec3>& dirs,
                     std::vector<icache::RadianceSample>& samples, float maxdist, int count) const;
+
+    /// One path step (book §4.3.1): the radiance arriving at camera-space points P[i] (normal
+    /// N[i]) along direction dir[i], the hits shaded as bounce `level` of the context's.
+    void pathRays(const ShadeVec* P, const ShadeVec* N, const ShadeVec* dir, size_t n, int level,
+                  ShadeVec* Lin) const;
 
   private:
     /// The rays of one hemisphere from world (Pw, Nw): directions in `space` (null: world),

@@ -39,6 +39,7 @@ const std::set<std::string> kUsedAttributes = {"identifier:*",
                                                "trace:offset",
                                                "trace:bias",
                                                "trimcurve:sense",
+                                               "irradiance:emission",
                                                "user:*"};
 
 bool used(const std::set<std::string>& names, const std::string& ns, const std::string& name) {

@@ -276,7 +276,9 @@ void opIndirectdiffuse(Vm& vm, const Instr& in) {
             } else if (name == "samples") {
                 req.samples = std::max(1, int(at(vm, value, 0)));
             } else if (name == "bounces") {
-                req.bounces = std::clamp(int(at(vm, value, 0)), 0, 8);
+                req.bounces = std::clamp(int(at(vm, value, 0)), 0, 64);
+            } else if (name == "pathtrace") {
+                req.pathTrace = at(vm, value, 0) != 0 ? 1 : 0;
             }
         }
         if (!req.environmentMap.empty() && environmentSpace != "world" &&

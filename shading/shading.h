@@ -110,6 +110,9 @@ struct IndirectRequest : CacheOverrides {
     bool hasBackground = false;
     ShadeVec background{0.0f};
     int bounces = 0;  ///< "bounces": levels of indirect light (0: the frame's)
+    /// "pathtrace": the bounces below the first by Monte Carlo paths (1) or by the caches of
+    /// the deeper levels (0); -1: the frame's Option "icache" "string secondary".
+    int pathTrace = -1;
     /// The irradiance cache's accuracy (Ward's a); negative: the renderer's setting; 0: no
     /// cache (every point samples its own hemisphere).
     float maxerror = -1;
@@ -218,6 +221,10 @@ public:
     virtual void run(ShadingGrid& grid, const ShadingServices& services) const = 0;
     /// True when the shader calls the built-in `name` (the renderer plans passes by it).
     virtual bool calls(const std::string& name) const { return false; }
+    /// True when what it computes cannot depend on light arriving at the surface (it reads
+    /// no light: no illuminance loop, diffuse(), indirectdiffuse(), trace()...): its Ci is
+    /// light the surface sends out of its own, which ray hits bring as emission (constant).
+    virtual bool lightIndependent() const { return false; }
     /// True when the shader may change the global variable `name` (a surface shader's P).
     virtual bool writes(const std::string& global) const { return false; }
     /// The value of its parameter `name` as bound (or its default), for message passing from

@@ -265,6 +265,17 @@ public:
                 return true;
         return false;
     }
+    bool lightIndependent() const override {
+        static const char* const kReadsLight[] = {
+            "diffuse",         "specular",   "specularbrdf", "phong",   "ambient",
+            "indirectdiffuse", "occlusion",  "trace",        "caustic", "photonmap",
+            "transmission",    "visibility", "shadow"};
+        for (const sl::Instr& in : shader_->program->code)
+            if (in.op == sl::Op::IllumBegin || in.op == sl::Op::GatherBegin) return false;
+        for (const char* name : kReadsLight)
+            if (calls(name)) return false;
+        return true;
+    }
     bool writes(const std::string& global) const override {
         const sl::Program& p = *shader_->program;
         auto g = p.globals.find(global);

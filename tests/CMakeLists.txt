@@ -7,7 +7,7 @@ add_dependencies(integration_tests reyes obj2rib icache_tool exrdiff)
 
 # Image tests: scenes rendered in memory and compared with analytic answers.
 reyes_add_module_tests(NAME render_tests
-    SOURCES blobby_test.cpp coverage_test.cpp csg_test.cpp hair_test.cpp output_test.cpp primitives_test.cpp procedural_test.cpp irradiance_test.cpp plane_sampling_test.cpp preview_test.cpp realworld_test.cpp shading_render_test.cpp trace_render_test.cpp trace_test.cpp visibility_test.cpp defects_test.cpp
+    SOURCES blobby_test.cpp coverage_test.cpp csg_test.cpp gi_test.cpp hair_test.cpp output_test.cpp primitives_test.cpp procedural_test.cpp irradiance_test.cpp plane_sampling_test.cpp preview_test.cpp realworld_test.cpp shading_render_test.cpp trace_render_test.cpp trace_test.cpp visibility_test.cpp defects_test.cpp
     LIBS reyes_core OpenEXR::OpenEXR TIFF::TIFF JPEG::JPEG)
 target_include_directories(render_tests PRIVATE ${PROJECT_SOURCE_DIR})
 # The DynamicLoad tests load plug-ins into the test executable: it exports the C binding too.

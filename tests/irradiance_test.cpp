@@ -709,12 +709,15 @@ TEST_CASE("Option \"icache\" \"string hitlight\" [\"baked\"]: hits take light ba
     TempDir dir("irradiance_baked");
     const std::string folder = writeShader(dir);
     const std::string scene =
-        "Option \"searchpath\" \"shader\" [\"" + folder + ":@\"]\n"
-        "Format 40 40 1\nPixelSamples 2 2\nProjection \"perspective\" \"fov\" [50]\nTranslate 0 0 3\n"
+        "Option \"searchpath\" \"shader\" [\"" + folder +
+        ":@\"]\n"
+        "Format 40 40 1\nPixelSamples 2 2\nProjection \"perspective\" \"fov\" [50]\nTranslate 0 0 "
+        "3\n"
         "WorldBegin\nLightSource \"pointlight\" 1 \"from\" [0 -0.7 1] \"intensity\" [0.5] "
         "\"shadowname\" [\"raytrace\"]\n"
-        "AttributeBegin\nSurface \"constant\"\nOpacity [0 0 0]\n"
-        "Attribute \"trace\" \"float tessellation\" [1]\n"  // two trace triangles, as in big OBJ scenes
+        "AttributeBegin\nAttribute \"visibility\" \"int camera\" [0]\n"
+        "Attribute \"trace\" \"float tessellation\" [1]\n"  // two trace triangles, as in big OBJ
+                                                            // scenes
         "Polygon \"P\" [-2 -1 -1  2 -1 -1  2 -1 3  -2 -1 3]\nAttributeEnd\n"
         "Surface \"indirectonly\" \"samples\" [256]\n"
         "Polygon \"P\" [-2 -1 2  2 -1 2  2 2 2  -2 2 2]\nWorldEnd\n";
@@ -745,11 +748,14 @@ TEST_CASE("baked hit light along a crease is as bright as shaded hits", "[irradi
     TempDir dir("irradiance_baked_crease");
     const std::string folder = writeShader(dir);
     const std::string scene =
-        "Option \"searchpath\" \"shader\" [\"" + folder + ":@\"]\n"
+        "Option \"searchpath\" \"shader\" [\"" + folder +
+        ":@\"]\n"
         "Format 40 40 1\nPixelSamples 2 2\nProjection \"perspective\" \"fov\" [50]\n"
         "Translate -117 -13 3\nWorldBegin\n"
-        "LightSource \"pointlight\" 1 \"from\" [116 13.5 0.5] \"intensity\" [0.5] \"shadowname\" [\"raytrace\"]\n"
-        "AttributeBegin\nSurface \"constant\"\nOpacity [0 0 0]\nAttribute \"trace\" \"float tessellation\" [1]\n"
+        "LightSource \"pointlight\" 1 \"from\" [116 13.5 0.5] \"intensity\" [0.5] \"shadowname\" "
+        "[\"raytrace\"]\n"
+        "AttributeBegin\nAttribute \"visibility\" \"int camera\" [0]\nAttribute \"trace\" \"float "
+        "tessellation\" [1]\n"
         "Polygon \"P\" [115 12 -1  117 12 -1  117 12 1.5  115 12 1.5]\n"
         "Polygon \"P\" [117 12 -1  119 12 -1  119 12 1.5  117 12 1.5]\n"
         "Polygon \"P\" [117 12 -1  117 13 -1  117 13 1.5  117 12 1.5]\nAttributeEnd\n"
