@@ -5,6 +5,7 @@ add_library(icache
     hemisphere.cpp
     occlusion.cpp
     octree.cpp
+    photon_map.cpp
     record.cpp
     temporal.cpp
 )
@@ -12,5 +13,5 @@ target_include_directories(icache PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(icache PUBLIC util glm::glm PRIVATE ZLIB::ZLIB)
 
 reyes_add_module_tests(NAME icache_tests
-    SOURCES cache_test.cpp cache_merge_test.cpp hemisphere_test.cpp temporal_test.cpp
+    SOURCES cache_test.cpp cache_merge_test.cpp hemisphere_test.cpp photon_map_test.cpp temporal_test.cpp
     LIBS icache)

@@ -1,0 +1,243 @@
+#include "icache/photon_map.h"
+
+#include <zlib.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstring>
+#include <fstream>
+
+#include "util/file_replace.h"
+
+namespace icache {
+
+namespace {
+
+constexpr char kMagic[8] = {'R', 'Y', 'P', 'H', 'O', 'T', 'O', 'N'};
+constexpr uint32_t kVersion = 1;
+constexpr size_t kWords = 13;  // P, power, dir, N, then bounces as integer bits
+
+void pack(const Photon& p, uint32_t* w) {
+    const float f[12] = {p.P.x,   p.P.y,   p.P.z,   p.power.x, p.power.y, p.power.z,
+                         p.dir.x, p.dir.y, p.dir.z, p.N.x,     p.N.y,     p.N.z};
+    std::memcpy(w, f, sizeof f);
+    w[12] = p.bounces;
+}
+
+Photon unpack(const uint32_t* w) {
+    float f[12];
+    std::memcpy(f, w, sizeof f);
+    Photon p;
+    p.P = Vec3(f[0], f[1], f[2]);
+    p.power = Vec3(f[3], f[4], f[5]);
+    p.dir = Vec3(f[6], f[7], f[8]);
+    p.N = Vec3(f[9], f[10], f[11]);
+    p.bounces = w[12];
+    return p;
+}
+
+// The k nearest so far: a max-heap on squared distance.
+struct Gather {
+    Vec3 p;
+    size_t k;
+    float r2;
+    std::vector<std::pair<float, uint32_t>> heap;
+    void offer(float d2, uint32_t i) {
+        if (d2 >= r2) return;
+        if (heap.size() < k) {
+            heap.emplace_back(d2, i);
+            std::push_heap(heap.begin(), heap.end());
+            if (heap.size() == k) r2 = heap.front().first;
+            return;
+        }
+        std::pop_heap(heap.begin(), heap.end());
+        heap.back() = {d2, i};
+        std::push_heap(heap.begin(), heap.end());
+        r2 = heap.front().first;
+    }
+};
+
+}  // namespace
+
+void PhotonMap::build() {
+    splits_.assign(photons_.size(), 0);
+    buildRange(0, photons_.size());
+}
+
+// The node of [lo, hi) is its median, split on the range's widest axis; the halves on either
+// side are its subtrees. No pointers: the tree is the order of the array.
+void PhotonMap::buildRange(size_t lo, size_t hi) {
+    while (hi - lo > 1) {
+        Vec3 a(1e30f), b(-1e30f);
+        for (size_t i = lo; i < hi; ++i) {
+            a = glm::min(a, photons_[i].P);
+            b = glm::max(b, photons_[i].P);
+        }
+        const Vec3 extent = b - a;
+        const int axis = extent.x >= extent.y && extent.x >= extent.z ? 0
+                         : extent.y >= extent.z                       ? 1
+                                                                      : 2;
+        const size_t mid = lo + (hi - lo) / 2;
+        std::nth_element(
+            photons_.begin() + long(lo), photons_.begin() + long(mid), photons_.begin() + long(hi),
+            [axis](const Photon& x, const Photon& y) { return x.P[axis] < y.P[axis]; });
+        splits_[mid] = uint8_t(axis);
+        buildRange(lo, mid);
+        lo = mid + 1;
+    }
+}
+
+void PhotonMap::nearest(const Vec3& p, int count, float maxDistance,
+                        std::vector<uint32_t>& out) const {
+    out.clear();
+    if (photons_.empty() || count <= 0) return;
+    Gather g{p, size_t(count), maxDistance * maxDistance, {}};
+    g.heap.reserve(size_t(count));
+    // Depth-first, the near side first; the far side only where the split plane is nearer
+    // than the farthest photon kept.
+    struct Range {
+        size_t lo, hi;
+        float plane2;  // squared distance to the split plane that cut it off
+    };
+    Range stack[128];
+    int top = 0;
+    stack[top++] = {0, photons_.size(), 0.0f};
+    while (top > 0) {
+        Range r = stack[--top];
+        if (r.plane2 >= g.r2) continue;  // the radius shrank past it since
+        while (r.hi > r.lo) {
+            const size_t mid = r.lo + (r.hi - r.lo) / 2;
+            const Photon& ph = photons_[mid];
+            const Vec3 d = p - ph.P;
+            g.offer(glm::dot(d, d), uint32_t(mid));
+            if (r.hi - r.lo == 1) break;
+            const int axis = splits_[mid];
+            const float off = d[axis];
+            const float plane2 = off * off;
+            const Range nearSide = off < 0 ? Range{r.lo, mid, 0.0f} : Range{mid + 1, r.hi, 0.0f};
+            const Range farSide = off < 0 ? Range{mid + 1, r.hi, plane2} : Range{r.lo, mid, plane2};
+            if (plane2 < g.r2 && farSide.hi > farSide.lo && top < 128) stack[top++] = farSide;
+            r = nearSide;
+        }
+    }
+    std::sort_heap(g.heap.begin(), g.heap.end());
+    out.reserve(g.heap.size());
+    for (const auto& [d2, i] : g.heap) out.push_back(i);
+}
+
+Estimate PhotonMap::estimate(const Vec3& p, const Vec3& n, const EstimateRequest& req) const {
+    Estimate e;
+    std::vector<uint32_t> near;
+    nearest(p, req.count, req.maxDistance, near);
+    if (near.empty()) return e;
+    const Vec3 far = photons_[near.back()].P - p;
+    const float r2 = glm::dot(far, far);
+    if (!(r2 > 0)) return e;
+    const float r = std::sqrt(r2);
+    float norm = 1;
+    if (req.filter == PhotonFilter::Cone) norm = 1.0f / 3.0f;
+    if (req.filter == PhotonFilter::Epanechnikov) norm = 0.5f;
+    for (uint32_t i : near) {
+        const Photon& ph = photons_[i];
+        if (ph.bounces < req.minBounces) continue;
+        // From the front, stored on a surface facing the same way (not through a thin wall).
+        if (glm::dot(ph.dir, n) >= 0 || glm::dot(ph.N, n) < 0.5f) continue;
+        float w = 1;
+        const Vec3 d = ph.P - p;
+        if (req.filter == PhotonFilter::Cone) w = 1.0f - std::sqrt(glm::dot(d, d)) / r;
+        if (req.filter == PhotonFilter::Epanechnikov) w = 1.0f - glm::dot(d, d) / r2;
+        e.E += ph.power * std::max(0.0f, w);
+        ++e.photons;
+    }
+    e.E /= 3.14159265f * r2 * norm;
+    e.radius = r;
+    return e;
+}
+
+Vec3 PhotonMap::lower() const {
+    Vec3 a(photons_.empty() ? 0.0f : 1e30f);
+    for (const Photon& p : photons_) a = glm::min(a, p.P);
+    return a;
+}
+Vec3 PhotonMap::upper() const {
+    Vec3 b(photons_.empty() ? 0.0f : -1e30f);
+    for (const Photon& p : photons_) b = glm::max(b, p.P);
+    return b;
+}
+Vec3 PhotonMap::totalPower() const {
+    Vec3 s(0.0f);
+    for (const Photon& p : photons_) s += p.power;
+    return s;
+}
+
+bool PhotonMap::save(const std::string& path, std::string* error) const {
+    const uint64_t count = photons_.size();
+    std::vector<uint32_t> body(size_t(count) * kWords);
+    for (size_t i = 0; i < photons_.size(); ++i) pack(photons_[i], &body[i * kWords]);
+    const uint32_t crc = uint32_t(crc32(0L, reinterpret_cast<const Bytef*>(body.data()),
+                                        uInt(body.size() * sizeof(uint32_t))));
+    return reyes::replaceFile(
+        path,
+        [&](std::ostream& out) {
+            out.write(kMagic, sizeof kMagic);
+            out.write(reinterpret_cast<const char*>(&kVersion), sizeof kVersion);
+            out.write(reinterpret_cast<const char*>(&count), sizeof count);
+            out.write(reinterpret_cast<const char*>(&emitted), sizeof emitted);
+            out.write(reinterpret_cast<const char*>(&crc), sizeof crc);
+            out.write(reinterpret_cast<const char*>(body.data()),
+                      std::streamsize(body.size() * sizeof(uint32_t)));
+            return bool(out);
+        },
+        error);
+}
+
+bool PhotonMap::load(const std::string& path, std::string* error) {
+    std::ifstream in(path, std::ios::binary);
+    auto fail = [&](const std::string& why) {
+        if (error) *error = path + ": " + why;
+        return false;
+    };
+    if (!in) return fail("cannot open the file");
+    char magic[8];
+    uint32_t version = 0, crc = 0;
+    uint64_t count = 0, emittedInFile = 0;
+    if (!in.read(magic, sizeof magic) || std::memcmp(magic, kMagic, sizeof magic) != 0)
+        return fail("not a photon map (bad magic)");
+    if (!in.read(reinterpret_cast<char*>(&version), sizeof version) || version != kVersion)
+        return fail("unsupported photon map version " + std::to_string(version));
+    if (!in.read(reinterpret_cast<char*>(&count), sizeof count) ||
+        !in.read(reinterpret_cast<char*>(&emittedInFile), sizeof emittedInFile) ||
+        !in.read(reinterpret_cast<char*>(&crc), sizeof crc))
+        return fail("truncated header");
+    // The count must fit what is there before anything is allocated for it.
+    const std::streamoff start = in.tellg();
+    in.seekg(0, std::ios::end);
+    const std::streamoff bytes = in.tellg() - start;
+    in.seekg(start);
+    if (count > uint64_t(bytes) / (kWords * sizeof(uint32_t)) ||
+        uint64_t(bytes) != count * kWords * sizeof(uint32_t))
+        return fail("the file is " + std::to_string(bytes) + " bytes past its header, not the " +
+                    std::to_string(count * kWords * sizeof(uint32_t)) + " its " +
+                    std::to_string(count) + " photons need");
+    std::vector<uint32_t> body(size_t(count) * kWords);
+    if (!in.read(reinterpret_cast<char*>(body.data()),
+                 std::streamsize(body.size() * sizeof(uint32_t))))
+        return fail("truncated photons");
+    const uint32_t actual = uint32_t(crc32(0L, reinterpret_cast<const Bytef*>(body.data()),
+                                           uInt(body.size() * sizeof(uint32_t))));
+    if (actual != crc) return fail("damaged (checksum mismatch)");
+    std::vector<Photon> photons;
+    photons.resize(size_t(count));
+    for (size_t i = 0; i < photons.size(); ++i) {
+        photons[i] = unpack(&body[i * kWords]);
+        const Photon& p = photons[i];
+        if (!std::isfinite(p.P.x + p.P.y + p.P.z + p.power.x + p.power.y + p.power.z))
+            return fail("photon " + std::to_string(i) + " is not finite");
+    }
+    photons_ = std::move(photons);
+    emitted = emittedInFile;
+    build();
+    return true;
+}
+
+}  // namespace icache
