@@ -40,6 +40,10 @@ add_executable(icache_tool icache_tool.cpp)
 target_link_libraries(icache_tool PRIVATE icache reyes_core)
 set_target_properties(icache_tool PROPERTIES OUTPUT_NAME icache)
 
+add_executable(photonmap_tool photonmap_tool.cpp)
+target_link_libraries(photonmap_tool PRIVATE icache)
+set_target_properties(photonmap_tool PROPERTIES OUTPUT_NAME photonmap)
+
 add_executable(obj2rib obj2rib.cpp)
 
 add_executable(exrdiff exrdiff.cpp)

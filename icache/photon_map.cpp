@@ -6,6 +6,7 @@
 #include <cmath>
 #include <cstring>
 #include <fstream>
+#include <mutex>
 
 #include "util/file_replace.h"
 
@@ -139,7 +140,7 @@ Estimate PhotonMap::estimate(const Vec3& p, const Vec3& n, const EstimateRequest
     if (req.filter == PhotonFilter::Epanechnikov) norm = 0.5f;
     for (uint32_t i : near) {
         const Photon& ph = photons_[i];
-        if (ph.bounces < req.minBounces) continue;
+        if (ph.bounces < req.minBounces || ph.bounces > req.maxBounces) continue;
         // From the front, stored on a surface facing the same way (not through a thin wall).
         if (glm::dot(ph.dir, n) >= 0 || glm::dot(ph.N, n) < 0.5f) continue;
         float w = 1;
@@ -147,9 +148,11 @@ Estimate PhotonMap::estimate(const Vec3& p, const Vec3& n, const EstimateRequest
         if (req.filter == PhotonFilter::Cone) w = 1.0f - std::sqrt(glm::dot(d, d)) / r;
         if (req.filter == PhotonFilter::Epanechnikov) w = 1.0f - glm::dot(d, d) / r2;
         e.E += ph.power * std::max(0.0f, w);
+        if (ph.bounces > 0) e.indirect += ph.power * std::max(0.0f, w);
         ++e.photons;
     }
     e.E /= 3.14159265f * r2 * norm;
+    e.indirect /= 3.14159265f * r2 * norm;
     e.radius = r;
     return e;
 }
@@ -238,6 +241,75 @@ bool PhotonMap::load(const std::string& path, std::string* error) {
     emitted = emittedInFile;
     build();
     return true;
+}
+
+uint64_t EstimateCache::key(int x, int y, int z) const {
+    return (uint64_t(uint32_t(x) & 0x1fffffu) << 42) | (uint64_t(uint32_t(y) & 0x1fffffu) << 21) |
+           uint64_t(uint32_t(z) & 0x1fffffu);
+}
+
+bool EstimateCache::lookup(const Vec3& p, const Vec3& n,
+                           const std::function<bool(uint32_t)>& visible, Estimate& out) const {
+    std::shared_lock lock(mutex_);
+    auto it = cells_.find(key(int(std::floor(p.x / cell_)), int(std::floor(p.y / cell_)),
+                              int(std::floor(p.z / cell_))));
+    if (it == cells_.end()) return false;
+    float weightSum = 0;
+    Estimate sum;
+    for (uint32_t i : it->second) {
+        const Entry& e = entries_[i];
+        if (visible && !visible(e.owner)) continue;
+        const float cosine = glm::dot(n, e.N);
+        if (cosine < 0.9f) continue;
+        const float d = glm::length(p - e.P);
+        const float w = 1.0f / (d / e.radius + std::sqrt(std::max(0.0f, 1.0f - cosine)) + 1e-6f);
+        if (w <= 1.0f / accuracy_) continue;
+        weightSum += w;
+        sum.E += w * e.E;
+        sum.indirect += w * e.indirect;
+        sum.radius += w * e.radius;
+    }
+    if (!(weightSum > 0)) return false;
+    out.E = sum.E / weightSum;
+    out.indirect = sum.indirect / weightSum;
+    out.radius = sum.radius / weightSum;
+    out.photons = 0;
+    return true;
+}
+
+void EstimateCache::insert(const Entry& e) {
+    std::unique_lock lock(mutex_);
+    const uint32_t index = uint32_t(entries_.size());
+    entries_.push_back(e);
+    // Every cell its reach (a R_i) touches.
+    // (At most 4 cells each way: past that it answers no farther.)
+    const float reach = std::min(accuracy_ * e.radius, 4 * cell_);
+    const Vec3 lo = (e.P - Vec3(reach)) / cell_, hi = (e.P + Vec3(reach)) / cell_;
+    for (int x = int(std::floor(lo.x)); x <= int(std::floor(hi.x)); ++x)
+        for (int y = int(std::floor(lo.y)); y <= int(std::floor(hi.y)); ++y)
+            for (int z = int(std::floor(lo.z)); z <= int(std::floor(hi.z)); ++z)
+                cells_[key(x, y, z)].push_back(index);
+}
+
+size_t EstimateCache::size() const {
+    std::shared_lock lock(mutex_);
+    return entries_.size();
+}
+
+float typicalRadius(const PhotonMap& map, int count) {
+    if (map.empty()) return 1.0f;
+    std::vector<float> radii;
+    const size_t step = std::max<size_t>(1, map.size() / 64);
+    for (size_t i = 0; i < map.size(); i += step) {
+        const Photon& ph = map.photon(i);
+        EstimateRequest req;
+        req.count = count;
+        const Estimate e = map.estimate(ph.P, ph.N, req);
+        if (e.radius > 0) radii.push_back(e.radius);
+    }
+    if (radii.empty()) return 1.0f;
+    std::nth_element(radii.begin(), radii.begin() + long(radii.size() / 2), radii.end());
+    return radii[radii.size() / 2];
 }
 
 }  // namespace icache

@@ -5,7 +5,10 @@
 #pragma once
 
 #include <cstdint>
+#include <functional>
+#include <shared_mutex>
 #include <string>
+#include <unordered_map>
 #include <vector>
 
 #include "icache/record.h"
@@ -33,10 +36,13 @@ struct EstimateRequest {
     PhotonFilter filter = PhotonFilter::Box;
     /// Photons whose `bounces` is below this are left out (1: indirect light alone).
     uint32_t minBounces = 0;
+    /// Photons whose `bounces` is above this are left out (light of deeper bounces).
+    uint32_t maxBounces = 0xffffffffu;
 };
 
 struct Estimate {
     Vec3 E{0.0f};      ///< sum of weighted flux / (pi r^2)
+    Vec3 indirect{0.0f};  ///< the same of the photons that left a surface before (bounces > 0)
     float radius = 0;  ///< r, the distance to the farthest photon gathered (0: none)
     int photons = 0;   ///< how many counted
 };
@@ -79,5 +85,41 @@ class PhotonMap {
     std::vector<Photon> photons_;
     std::vector<uint8_t> splits_;  ///< the split axis of the node at each range's median
 };
+
+/// The cached radiance estimate (book §4.3.3.4): an irradiance cache over a global map's
+/// estimates, filled lazily where final gathering asks. A record's distance to surfaces R_i is
+/// the estimate's search radius r and the accuracy a = 0.5, so it answers within r / 2 of
+/// where it was made (Ward's weight 1 / (d / R_i + sqrt(1 - n . n_i)) above 1 / a). Records
+/// carry their maker's tag: a lookup sees those `visible` accepts, so what it answers does not
+/// depend on which thread made what first. Safe for concurrent lookups and inserts.
+class EstimateCache {
+  public:
+    struct Entry {
+        Vec3 P, N;
+        Vec3 E, indirect;
+        float radius;
+        uint32_t owner;
+    };
+    /// `cell`: the spatial hash's cell size (about the map's typical search radius).
+    explicit EstimateCache(float cell, float accuracy = 0.5f)
+        : cell_(cell > 0 ? cell : 1.0f), accuracy_(accuracy) {}
+    /// The interpolated estimate at (p, n) from the visible entries that reach it (false:
+    /// none does).
+    bool lookup(const Vec3& p, const Vec3& n, const std::function<bool(uint32_t owner)>& visible,
+                Estimate& out) const;
+    void insert(const Entry& e);
+    size_t size() const;
+
+  private:
+    uint64_t key(int x, int y, int z) const;
+    float cell_, accuracy_;
+    mutable std::shared_mutex mutex_;
+    std::vector<Entry> entries_;
+    std::unordered_map<uint64_t, std::vector<uint32_t>> cells_;
+};
+
+/// A cell size for a map's EstimateCache: the median search radius of `count`-photon
+/// estimates at a few of its photons.
+float typicalRadius(const PhotonMap& map, int count);
 
 }  // namespace icache

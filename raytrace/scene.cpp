@@ -159,6 +159,15 @@ void Scene::commit() {
 
 bool Scene::empty() const { return stats_.meshes == 0 && stats_.instances == 0; }
 
+bool Scene::bounds(Vec3& lower, Vec3& upper) const {
+    if (empty() || !impl_->scene) return false;
+    RTCBounds b;
+    rtcGetSceneBounds(impl_->scene, &b);
+    lower = Vec3(b.lower_x, b.lower_y, b.lower_z);
+    upper = Vec3(b.upper_x, b.upper_y, b.upper_z);
+    return lower.x <= upper.x;
+}
+
 float Scene::offsetFor(const Mesh& m, float floor) {
     // "Slightly greater than the maximum distance between the original and coarse geometry"
     // (book §3.2.1): a quarter more, and a relative margin for float rounding.

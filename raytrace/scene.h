@@ -163,6 +163,8 @@ class Scene {
     static float offsetFor(const Mesh& m, float floor = 0);
 
     bool empty() const;
+    /// The world-space box around everything committed (false: nothing is).
+    bool bounds(Vec3& lower, Vec3& upper) const;
     const SceneStats& stats() const { return stats_; }
 
     /// The Embree side (raytrace/scene_impl.h, private to the module).

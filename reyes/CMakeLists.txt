@@ -26,6 +26,7 @@ add_library(reyes_core
     grid_services.cpp
     grid_shading.cpp
     hit_shading.cpp
+    photon_pass.cpp
     irradiance_driver.cpp
     shot_cache.cpp
     shot_pass.cpp

@@ -72,6 +72,15 @@ struct PrimState {
 
 /// An area light's shape glows with its radiance (hit_shading.cpp).
 void addEmission(const PrimState& prim, ShadingGrid& g, float shapeArea);
+/// True where a surface's light at ray hits is its shader's Ci (it reads no light).
+bool emitsByShader(const PrimState& prim);
+/// Attribute "irradiance" "color emission" (0: none).
+Vec3 glowOf(const Attributes& a);
+/// A grid of hits idx of one primitive (hit_shading.cpp): all primitive variables
+/// (`everything`) or Cs alone; normals facing the ray, or as interpolated.
+ShadingGrid hitGrid(const PrimState& prim, const raytrace::SurfacePoint* hits,
+                    const std::vector<size_t>& idx, const ShadeVec* I, bool everything,
+                    bool facingRay);
 
 // A surface waiting in its first bucket to be split or diced.
 struct Item {
@@ -124,8 +133,16 @@ class FrameRenderer : public RayProvider, public HitShader {
     void hitRadiance(const raytrace::SurfacePoint* hits, const ShadeVec* I, size_t n, ShadeVec* L,
                      const IrradianceContext* context, int level, int samples, float maxerror,
                      ShadeVec* reflectance = nullptr) const override;
+    const icache::PhotonMap* photonMap(const std::string& file) const override;
 
   private:
+    /// Adds the light hits idx of `prim` send of their own to L (see hitEmission in
+    /// hit_shading.cpp); false: they reflect none.
+    bool hitEmission(const PrimState& prim, const raytrace::SurfacePoint* hits,
+                     const std::vector<size_t>& idx, const ShadeVec* I, ShadeVec* L) const;
+    /// photon_pass.cpp: Hider "photon": photons from the lights into the maps the surfaces
+    /// name (book §4.3.3.1); no image.
+    void photonPass(std::chrono::steady_clock::time_point start);
     /// hit_shading.cpp: one path step from hits idx of one primitive (grid g of them, bounce
     /// `level`): each hit's reflected indirect light added to L.
     void pathStep(const PrimitiveContext& ctx, const ShadingGrid& g, const std::vector<size_t>& idx,
@@ -245,6 +262,24 @@ class FrameRenderer : public RayProvider, public HitShader {
     mutable std::map<const PrimitiveContext*, std::unique_ptr<PrimState>> rayPrims_;
     int maxTraceDepth_ = 4;
     AreaLightTable areaLights_;
+    // Photon maps the frame's shaders and hits read, by file (null: could not be read).
+    struct LoadedPhotons {
+        std::unique_ptr<icache::PhotonMap> map;  // null: it could not be read
+        float typicalRadius = 0;
+    };
+    mutable std::mutex photonMutex_;
+    mutable std::map<std::string, LoadedPhotons> photonMaps_;
+    // Final gathering's cached estimates (§4.3.3.4), per map and the bounces its lookups take.
+    mutable std::map<std::pair<std::string, int>, std::unique_ptr<icache::EstimateCache>>
+        estimateCaches_;
+    struct PhotonTarget {
+        const icache::PhotonMap* map = nullptr;  // null: none
+        icache::EstimateCache* estimates = nullptr;
+    };
+    /// Map `file` (read at first use) and the estimate cache of lookups that take photons of
+    /// `bounces` bounces or fewer.
+    PhotonTarget photonTarget(const std::string& file, int bounces) const;
+    mutable std::atomic<uint64_t> photonEstimates_{0}, photonEstimatesCached_{0};
     // Option "icache" "string hitlight" ["vertex"]: hemisphere rays' hits take the light
     // baked at the trace scene's vertices, made at the first such hit.
     mutable parallel::OnceFlag vertexOnce_;

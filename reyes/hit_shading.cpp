@@ -108,6 +108,42 @@ ShadingGrid hitGrid(const PrimState& prim, const raytrace::SurfacePoint* hits,
     return g;
 }
 
+// Emission (one rule, so that nothing counts twice): light sources, area lights included,
+// reach points through their light shaders alone (direct light, here and at the camera's
+// points), so a ray that hits an area light's shape brings none of it. Light that no light
+// source sends comes along rays only: a surface whose shader reads no light (constant) sends
+// its Ci and reflects nothing (false); Attribute "irradiance" "color emission" adds a glow to
+// a lit surface. (A surface without a Surface of its own is matte to rays, though
+// defaultsurface reads no light: it stands for one unshaded.)
+bool FrameRenderer::hitEmission(const PrimState& prim, const raytrace::SurfacePoint* hits,
+                                const std::vector<size_t>& idx, const ShadeVec* I,
+                                ShadeVec* L) const {
+    if (emitsByShader(prim)) {
+        ShadingGrid shaded = hitGrid(prim, hits, idx, I, true, false);
+        GridServices services(prim.lights, frame_, prim.open, camera_.shutterOpen(), *prim.attrs,
+                              textures_.get(), camera_);
+        prim.surface->run(shaded, services);
+        for (size_t k = 0; k < idx.size(); ++k) L[idx[k]] += shaded.Ci[k];
+        return false;
+    }
+    const Vec3 glow = glowOf(*prim.attrs);
+    if (glow != Vec3(0.0f))
+        for (size_t k : idx) L[k] += glow;
+    return true;
+}
+
+bool emitsByShader(const PrimState& prim) {
+    return prim.surface && prim.attrs->surface && prim.attrs->surface->name != "defaultsurface" &&
+           prim.surface->lightIndependent();
+}
+
+Vec3 glowOf(const Attributes& a) {
+    auto glow = a.values.find("irradiance:emission");
+    if (glow == a.values.end() || glow->second.floats.size() < 3) return Vec3(0.0f);
+    const std::vector<float>& e = glow->second.floats;
+    return Vec3(e[0], e[1], e[2]);
+}
+
 void FrameRenderer::hitRadiance(const raytrace::SurfacePoint* hits, const ShadeVec* I, size_t n,
                                 ShadeVec* L, const IrradianceContext* context, int level,
                                 int samples, float maxerror, ShadeVec* reflectance) const {
@@ -120,28 +156,63 @@ void FrameRenderer::hitRadiance(const raytrace::SurfacePoint* hits, const ShadeV
         if (!ctx) continue;
         const PrimState& prim = *rayPrimitive(ctx);
         const size_t m = idx.size();
-        // Emission (one rule, so that nothing counts twice): light sources, area lights
-        // included, reach points through their light shaders alone (direct light, here and at
-        // the camera's points), so a ray that hits an area light's shape brings none of it.
-        // Light that no light source sends comes along rays only: a surface whose shader reads
-        // no light (constant) sends its Ci and reflects nothing; Attribute "irradiance" "color
-        // emission" adds a glow to a lit surface. (A surface without a Surface of its own is
-        // matte to rays, though defaultsurface reads no light: it stands for one unshaded.)
-        if (prim.surface && prim.attrs->surface && prim.attrs->surface->name != "defaultsurface" &&
-            prim.surface->lightIndependent()) {
-            ShadingGrid shaded = hitGrid(prim, hits, idx, I, true, false);
-            GridServices services(prim.lights, frame_, prim.open, open, *prim.attrs,
-                                  textures_.get(), camera_);
-            prim.surface->run(shaded, services);
-            for (size_t k = 0; k < m; ++k) L[idx[k]] += shaded.Ci[k];
-            continue;
-        }
-        auto glow = prim.attrs->values.find("irradiance:emission");
-        if (glow != prim.attrs->values.end() && glow->second.floats.size() >= 3) {
-            const std::vector<float>& e = glow->second.floats;
-            for (size_t k = 0; k < m; ++k) L[idx[k]] += ShadeVec(e[0], e[1], e[2]);
-        }
+        if (!hitEmission(prim, hits, idx, I, L)) continue;  // it sends light and reflects none
         ShadingGrid g = hitGrid(prim, hits, idx, I, false, true);
+        // Final gathering (book §4.3.3.3): where the hit surface has a global photon map, its
+        // estimate is the light the hit reflects (direct, indirect, caustics: the approximate
+        // evaluation); hits nearer the ray's origin than the estimate's radius (corners,
+        // where its blur shows) take direct light from the lights and only the indirect
+        // photons from the map.
+        const bool pathTrace =
+            context && context->pathTrace >= 0 ? context->pathTrace > 0 : ic_->secondaryPathTrace();
+        const int levels =
+            std::min(context && context->bounces > 0 ? context->bounces : ic_->bounces(),
+                     pathTrace ? IrradianceDriver::kMaxPathBounces : IrradianceDriver::kMaxBounces);
+        std::vector<uint8_t> accurate(m, 1);
+        PhotonTarget global;
+        auto gmap = prim.attrs->values.find("photon:globalmap");
+        if (gmap != prim.attrs->values.end() && !gmap->second.strings.empty() &&
+            !gmap->second.strings[0].empty())
+            global = photonTarget(gmap->second.strings[0], std::max(0, levels - level));
+        if (global.map) {
+            // The estimates cached (§4.3.3.4) where the hits are a bucket's, with its tags.
+            const bool cached = context && context->visible;
+            const bool mayInsert = cached && context->mayCreate;
+            std::function<bool(uint32_t)> visible;
+            if (cached)
+                visible = [context](uint32_t owner) {
+                    thread_local icache::Record probe;
+                    probe.owner = owner;
+                    return context->visible(probe);
+                };
+            icache::EstimateRequest req;
+            // The bounces left below this one: photons that left more surfaces are light of
+            // deeper bounces than asked.
+            req.maxBounces = uint32_t(std::max(0, levels - level));
+            auto est = prim.attrs->values.find("photon:estimator");
+            if (est != prim.attrs->values.end())
+                req.count = std::max(1, !est->second.ints.empty()     ? est->second.ints[0]
+                                        : !est->second.floats.empty() ? int(est->second.floats[0])
+                                                                      : req.count);
+            const Mat4& toWorld = trace_->cameraToWorld();
+            for (size_t k = 0; k < m; ++k) {
+                const Vec3 Pw = transformPoint(toWorld, g.P[k]);
+                const Vec3 Nw = glm::normalize(transformVector(toWorld, g.N[k]));
+                icache::Estimate e;
+                if (cached && global.estimates->lookup(Pw, Nw, visible, e)) {
+                    photonEstimatesCached_.fetch_add(1, std::memory_order_relaxed);
+                } else {
+                    e = global.map->estimate(Pw, Nw, req);
+                    photonEstimates_.fetch_add(1, std::memory_order_relaxed);
+                    if (mayInsert && e.radius > 0)
+                        global.estimates->insert(
+                            {Pw, Nw, e.E, e.indirect, e.radius, context->owner});
+                }
+                const float distance = glm::length(I[idx[k]]);
+                accurate[k] = distance < e.radius ? 1 : 0;
+                L[idx[k]] += g.Cs[k] * (accurate[k] ? e.indirect : e.E);
+            }
+        }
         if (reflectance)
             for (size_t k = 0; k < m; ++k) reflectance[idx[k]] = g.Cs[k];
         GridServices services(prim.lights, frame_, prim.open, open, *prim.attrs, textures_.get(),
@@ -151,12 +222,9 @@ void FrameRenderer::hitRadiance(const raytrace::SurfacePoint* hits, const ShadeV
         // Below the last bounce, the hits' own indirect light from the next level's cache,
         // with half the rays and the accuracy eased by sqrt 2 (§4.3.2), or along one path.
         // (A call's own "bounces" and "pathtrace" over the Option's.)
-        const bool pathTrace =
-            context && context->pathTrace >= 0 ? context->pathTrace > 0 : ic_->secondaryPathTrace();
-        const int levels =
-            std::min(context && context->bounces > 0 ? context->bounces : ic_->bounces(),
-                     pathTrace ? IrradianceDriver::kMaxPathBounces : IrradianceDriver::kMaxBounces);
-        if (level < levels && pathTrace) {
+        if (global.map) {
+            // The map holds every bounce.
+        } else if (level < levels && pathTrace) {
             pathStep(*ctx, g, idx, context, level, L);
         } else if (level < levels) {
             const IrradianceContext next = ic_->nextBounce(context, level);
@@ -176,6 +244,7 @@ void FrameRenderer::hitRadiance(const raytrace::SurfacePoint* hits, const ShadeV
             services.illuminate(l, g, sample);
             if (sample.ambient) continue;
             for (size_t k = 0; k < m && k < sample.Cl.size() && k < sample.L.size(); ++k) {
+                if (!accurate[k]) continue;
                 float len = glm::length(sample.L[k]);
                 if (!(len > 0)) continue;
                 float cosine = glm::dot(g.N[k], sample.L[k] / len);

@@ -70,6 +70,8 @@ struct RenderOptions {
     std::vector<ChannelSpec> channels;
     // Hider
     std::string hider = "hidden";
+    /// Hider "photon" "int emit": the photons the lights emit in a photon pass (book §4.3.3.1).
+    int photonEmit = 100000;
     std::string depthFilter = "min";
     bool jitter = true;
     // Limits

@@ -269,7 +269,8 @@ void TraceServices::hemisphereRays(const Vec3& Pw, const Vec3& Nw, const std::ve
         if (!(*raw)[k].valid() || (*baked)[k]) continue;
         const Vec3& dir = (*worldDirs)[k];
         hits->push_back(cameraHit((*rays)[k], (*raw)[k]));
-        I->push_back(transformVector(toCamera, dir));
+        // As long as the ray: a hit's I reaches it from the ray's origin (RSL's I).
+        I->push_back(transformVector(toCamera, dir) * (*raw)[k].t);
         which->push_back(k);
     }
     L->assign(hits->size(), ShadeVec(0.0f));
@@ -297,13 +298,29 @@ void TraceServices::pathRays(const ShadeVec* P, const ShadeVec* N, const ShadeVe
         }
         Lin[i] = ShadeVec(0.0f);
         hits.push_back(cameraHit(r, h));
-        I.push_back(dir[i]);
+        I.push_back(dir[i] * h.t);
         which.push_back(i);
     }
     if (hits.empty() || !hitShader_) return;
     std::vector<ShadeVec> L(hits.size(), ShadeVec(0.0f));
     hitShader_->hitRadiance(hits.data(), I.data(), hits.size(), L.data(), irradiance_, level, 1, 0);
     for (size_t k = 0; k < hits.size(); ++k) Lin[which[k]] = L[k];
+}
+
+bool TraceServices::photonIrradiance(const std::string& file, const ShadeVec* P, const ShadeVec* N,
+                                     size_t n, const PhotonLookup& request, ShadeVec* out) const {
+    const icache::PhotonMap* map = hitShader_ ? hitShader_->photonMap(file) : nullptr;
+    if (!map) return false;
+    icache::EstimateRequest req;
+    req.count = std::max(1, request.count);
+    req.maxDistance = request.maxDistance;
+    req.filter = icache::PhotonFilter(std::clamp(request.filter, 0, 2));
+    for (size_t i = 0; i < n; ++i) {
+        Vec3 nw = toWorldVector(N[i]);
+        const float len = glm::length(nw);
+        out[i] = len > 0 ? map->estimate(toWorldPoint(P[i]), nw / len, req).E : ShadeVec(0.0f);
+    }
+    return true;
 }
 
 void TraceServices::recordRays(const Vec3& P, const Vec3& N, const std::vector<Vec3>& dirs,

@@ -9,6 +9,7 @@
 #include <functional>
 
 #include "icache/cache.h"
+#include "icache/photon_map.h"
 #include "reyes/trace_scene.h"
 #include "shading/shading.h"
 #include "shading/stratified.h"
@@ -40,6 +41,8 @@ class HitShader {
                                uint8_t* baked) const {
         return false;
     }
+    /// Photon map `file` (read at first use; null, reported once, where it cannot be).
+    virtual const icache::PhotonMap* photonMap(const std::string& file) const { return nullptr; }
     /// The radiance leaving each hit towards -I for indirect diffuse light (book §4.3): its
     /// direct light times its diffuse reflectance (Cs), as a matte surface would shade it,
     /// plus, below the last bounce, its own indirect light from the next level's cache
@@ -156,6 +159,8 @@ class TraceServices : public RayServices {
     void queryIrradiance(const ShadeVec* P, const ShadeVec* N, size_t n, ShadeVec* E,
                          ShadeVec* direction, uint8_t* found) const override;
     int depth() const override { return depth_; }
+    bool photonIrradiance(const std::string& file, const ShadeVec* P, const ShadeVec* N, size_t n,
+                          const PhotonLookup& request, ShadeVec* out) const override;
 
     /// The radiance along a record's directions `dirs` from world point P (normal N) as
     /// indirectDiffuse() traces them (rays as far as `maxdist`, the context's background where

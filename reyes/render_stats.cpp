@@ -15,6 +15,14 @@ void FrameRenderer::reportStats(Stats& st, double renderSeconds,
         st.add("time.irradiance_prepass_s", prepassSeconds_);
         st.add("time.irradiance_visibility_pass_s", visibilitySeconds_);
     }
+    // Final gathering through photon maps: estimates made, and answered by their cache.
+    if (!photonMaps_.empty()) {
+        st.add("photon.estimates", int64_t(photonEstimates_.load()));
+        st.add("photon.estimates_cached", int64_t(photonEstimatesCached_.load()));
+        size_t records = 0;
+        for (const auto& [key, cache] : estimateCaches_) records += cache->size();
+        st.add("photon.estimate_records", int64_t(records));
+    }
     st.add("reyes.eye_culled", int64_t(eyeCulled_.load()));
     st.add("reyes.buckets", int64_t(buckets_.size()));
     // The most rows of the image held at once in any frame (the rest were in the files).

@@ -149,6 +149,10 @@ PassSchedule FrameRenderer::planPasses() {
 void FrameRenderer::render() {
     auto start = Clock::now();
     setup();
+    if (frame_.options.hider == "photon") {
+        photonPass(start);
+        return;
+    }
     if (ic_->recordPass()) {
         recordShotFrame(start);
         return;

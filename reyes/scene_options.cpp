@@ -21,8 +21,8 @@ const std::set<std::string> kUsedOptions = {"limits:bucketsize",  "limits:gridsi
                                             "searchpath:texture", "searchpath:procedural",
                                             "searchpath:archive", "trace:maxdepth",
                                             "icache:*",           "user:*"};
-// "cull" and "visibility" "photon" are accepted as they are: culling backfacing (with Sides 1)
-// and hidden surfaces is what this renderer does anyway, and it has no photons.
+// "cull" is accepted as it is: culling backfacing (with Sides 1) and hidden surfaces is what
+// this renderer does anyway.
 const std::set<std::string> kUsedAttributes = {"identifier:*",
                                                "displacementbound:sphere",
                                                "displacementbound:coordinatesystem",
@@ -40,6 +40,10 @@ const std::set<std::string> kUsedAttributes = {"identifier:*",
                                                "trace:bias",
                                                "trimcurve:sense",
                                                "irradiance:emission",
+                                               "photon:globalmap",
+                                               "photon:causticmap",
+                                               "photon:shadingmodel",
+                                               "photon:estimator",
                                                "user:*"};
 
 bool used(const std::set<std::string>& names, const std::string& ns, const std::string& name) {
@@ -164,7 +168,9 @@ void SceneBuilder::DisplayChannel(const std::string& channel, ParamList& params)
 }
 
 void SceneBuilder::Hider(const std::string& type, ParamList& params) {
-    if (type != "hidden" && type != "null") {
+    if (type == "photon")
+        s_->options.photonEmit = std::max(1, params.getInt("emit", s_->options.photonEmit));
+    if (type != "hidden" && type != "null" && type != "photon") {
         diag_.report(ErrorCode::BadToken, Severity::Warning, location(),
                      "Hider: unknown hider \"" + type + "\"; using \"hidden\"");
     } else {

@@ -343,6 +343,67 @@ void opIndirectdiffuse(Vm& vm, const Instr& in) {
     for (size_t k = 0; k < active.size(); ++k) setVec(vm, in.dst, active[k], out[k]);
 }
 
+// photonmap(file, P, N [, "estimator", n, "maxdist", d, "filter", "cone"]) and caustic(P, N)
+// (PRMan): the irradiance a photon map estimates at P from its nearest photons (book
+// §4.3.3.2), in diffuse()'s units. caustic() reads the map the surface's Attribute "photon"
+// "causticmap" names (none: black, since the scene asked for no caustics); "estimator"
+// defaults to Attribute "photon" "estimator" (else 100).
+void photonLookup(Vm& vm, const Instr& in, const std::string& file, int pointArg, int normalArg,
+                  size_t firstPair) {
+    const RayServices* rays = vm.services() ? vm.services()->rays() : nullptr;
+    std::vector<size_t> active = activePoints(vm, in.dst);
+    std::vector<ShadeVec> out(active.size(), ShadeVec(0.0f));
+    if (rays && !file.empty() && !active.empty()) {
+        PhotonLookup req;
+        ShaderValue estimator;
+        if (vm.services()->attribute("photon:estimator", estimator) && !estimator.floats.empty())
+            req.count = std::max(1, int(estimator.floats[0]));
+        for (size_t k = firstPair; k + 1 < in.args.size(); k += 2) {
+            const std::string& name = vm.str(in.args[k]);
+            const int value = in.args[k + 1];
+            const Type type = vm.program().regs[size_t(value)].type;
+            if (name == "estimator" && type == Type::Float)
+                req.count = std::max(1, int(at(vm, value, 0)));
+            else if (name == "maxdist" && type == Type::Float)
+                req.maxDistance = at(vm, value, 0);
+            else if (name == "filter" && type == Type::String) {
+                const std::string& f = vm.str(value);
+                req.filter = f == "cone" ? 1 : f == "epanechnikov" ? 2 : 0;
+                if (f != "cone" && f != "epanechnikov" && f != "box")
+                    warnOnce(
+                        "photonfilter", in.loc,
+                        "photon map filter \"" + f + "\": box, cone or epanechnikov; using box");
+            }
+        }
+        std::vector<ShadeVec> P = activeTriples(vm, in.args[size_t(pointArg)], active);
+        std::vector<ShadeVec> N = normalArg >= 0
+                                      ? activeTriples(vm, in.args[size_t(normalArg)], active)
+                                      : std::vector<ShadeVec>();
+        if (normalArg < 0) {
+            N.resize(active.size());
+            for (size_t k = 0; k < active.size(); ++k) N[k] = vm.grid().N[active[k]];
+        }
+        for (ShadeVec& n : N) n = normalized(n);
+        if (!rays->photonIrradiance(file, P.data(), N.data(), active.size(), req, out.data()))
+            std::fill(out.begin(), out.end(), ShadeVec(0.0f));
+    }
+    for (size_t k = 0; k < active.size(); ++k) setVec(vm, in.dst, active[k], out[k]);
+}
+
+void opPhotonmap(Vm& vm, const Instr& in) {
+    const bool withNormal =
+        in.args.size() >= 3 && components(vm.program().regs[size_t(in.args[2])].type) == 3;
+    photonLookup(vm, in, vm.str(in.args[0]), 1, withNormal ? 2 : -1, withNormal ? 3 : 2);
+}
+
+void opCaustic(Vm& vm, const Instr& in) {
+    ShaderValue map;
+    std::string file;
+    if (vm.services() && vm.services()->attribute("photon:causticmap", map) && !map.strings.empty())
+        file = map.strings[0];
+    photonLookup(vm, in, file, 0, 1, 2);
+}
+
 // irradiancecache("query", P, N, E, dir): 1 where the cache answers, with the interpolated
 // irradiance in E (a color) and its dominant direction in dir (a vector); 0 elsewhere (E and
 // dir untouched there).
@@ -413,6 +474,10 @@ void addLightingBuiltins(std::vector<Builtin>& out) {
                    true});
     out.push_back({"occlusion", A::Float, {A::String, A::Point, A::Point, A::Float},
                    opOcclusionMap, true, true});
+    out.push_back(
+        {"photonmap", A::Color, {A::String, A::Point, A::Point}, opPhotonmap, true, true});
+    out.push_back({"photonmap", A::Color, {A::String, A::Point}, opPhotonmap, true, true});
+    out.push_back({"caustic", A::Color, {A::Point, A::Point}, opCaustic, true, true});
     out.push_back({"indirectdiffuse", A::Color, {A::Point, A::Point, A::Float}, opIndirectdiffuse,
                    true, true});
     out.push_back({"irradiancecache", A::Float, {A::String, A::Point, A::Point, A::Output, A::Output},

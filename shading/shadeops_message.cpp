@@ -143,16 +143,6 @@ void opIsshadowray(Vm& vm, const Instr& in) {
     vm.forResult(in.dst, [&](size_t i) { at(vm, in.dst, i) = 0; });
 }
 
-// photonmap() and caustic() (PRMan): there are no photon maps yet, so no photon light; a
-// warning once, and the rest of the shader runs as written.
-void opNoPhotons(Vm& vm, const Instr& in) {
-    warnOnce("photonmap", in.loc,
-             "photon maps are not supported yet; photonmap() and caustic() give black");
-    vm.forResult(in.dst, [&](size_t i) {
-        for (int c = 0; c < 3; ++c) at(vm, in.dst, i, c) = 0;
-    });
-}
-
 // bake3d(), texture3d() (PRMan point clouds) and bake() (Aqsis's 2D bake): no point clouds or
 // bake files yet. A warning once; bake3d and texture3d return 0 (texture3d leaves its output
 // variables as they are), so shaders that fall back when nothing was found still run.
@@ -176,9 +166,6 @@ void addMessageBuiltins(std::vector<Builtin>& out) {
     out.push_back({"rayinfo", A::Float, {A::String, A::Output}, opRayinfo});
     out.push_back({"raylevel", A::Float, {}, opRaylevel});
     out.push_back({"isshadowray", A::Float, {}, opIsshadowray});
-    out.push_back({"photonmap", A::Color, {A::String, A::Point, A::Point}, opNoPhotons, true, true});
-    out.push_back({"photonmap", A::Color, {A::String, A::Point}, opNoPhotons, true, true});
-    out.push_back({"caustic", A::Color, {A::Point, A::Point}, opNoPhotons, true});
     out.push_back({"attribute", A::Float, {A::String, A::Output}, opAttribute});
     out.push_back({"option", A::Float, {A::String, A::Output}, opOption});
     out.push_back({"rendererinfo", A::Float, {A::String, A::Output}, opRendererinfo});

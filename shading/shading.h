@@ -132,6 +132,14 @@ struct IndirectRequest : CacheOverrides {
     size_t shadedCount = 0;
 };
 
+/// photonmap() and caustic()'s settings: "estimator" (the nearest photons to gather),
+/// "maxdist" (how far to look), "filter" ("box", "cone" or "epanechnikov").
+struct PhotonLookup {
+    int count = 100;
+    float maxDistance = 1e30f;
+    int filter = 0;  ///< 0 box, 1 cone, 2 Epanechnikov (icache::PhotonFilter)
+};
+
 /// The ray-traced queries of shaders (trace, transmission, occlusion, ray-traced shadows),
 /// over a batch of points in current space. The renderer answers them from its trace scene;
 /// rays leave the surface being shaded, offset past its coarse version.
@@ -170,6 +178,13 @@ public:
     }
     /// How many trace() calls deep the grid being shaded is (0: seen by the camera).
     virtual int depth() const { return 0; }
+    /// The irradiance at P[i] (normal N[i]) that photon map `file` estimates (book §4.3.3.2)
+    /// from its `request.count` nearest photons, in diffuse()'s units. False where the map
+    /// cannot be read (out untouched; the renderer has said why).
+    virtual bool photonIrradiance(const std::string& file, const ShadeVec* P, const ShadeVec* N,
+                                  size_t n, const PhotonLookup& request, ShadeVec* out) const {
+        return false;
+    }
 };
 
 /// The volume shaders a surface's messages ask about (RISpec 3.2 §15.7): the atmosphere, the

@@ -4,6 +4,7 @@
 #include <cmath>
 #include <cstdio>
 
+#include "icache/photon_map.h"
 #include "tests/support/render.h"
 
 using reyes::test::render;
@@ -18,12 +19,12 @@ namespace {
 // the true surface, 2 error / radius of them, 0.4% for a unit sphere.) The camera sees the
 // front wall; the others are seen by rays alone.
 std::string furnace(float rho, float ke, int bounces, int pathtrace, const std::string& extra = "",
-                    float maxerror = 0) {
+                    float maxerror = 0, const std::string& world = "") {
     char buf[2000];
     std::snprintf(buf, sizeof buf,
                   "Option \"searchpath\" \"shader\" [\"%s:@\"]\n%s"
                   "Format 16 16 1\nPixelSamples 2 2\nProjection \"perspective\" \"fov\" [60]\n"
-                  "WorldBegin\n"
+                  "WorldBegin\n%s"
                   "Attribute \"irradiance\" \"color emission\" [%g %g %g]\n"
                   "Color [%g %g %g]\nSides 2\n"
                   "Surface \"glowmatte\" \"Ke\" [%g %g %g] \"samples\" [64] \"bounces\" [%d] "
@@ -35,8 +36,8 @@ std::string furnace(float rho, float ke, int bounces, int pathtrace, const std::
                   "Polygon \"P\" [1 -1 -1  1 1 -1  1 1 1  1 -1 1]\n"
                   "Polygon \"P\" [-1 -1 -1  1 -1 -1  1 -1 1  -1 -1 1]\n"
                   "Polygon \"P\" [-1 1 -1  1 1 -1  1 1 1  -1 1 1]\nWorldEnd\n",
-                  supportShaders().c_str(), extra.c_str(), ke, ke, ke, rho, rho, rho, ke, ke, ke,
-                  bounces, pathtrace, maxerror);
+                  supportShaders().c_str(), extra.c_str(), world.c_str(), ke, ke, ke, rho, rho, rho,
+                  ke, ke, ke, bounces, pathtrace, maxerror);
     return buf;
 }
 
@@ -102,4 +103,178 @@ TEST_CASE("a surface whose shader reads no light glows at ray hits", "[gi]") {
     REQUIRE(r.errors == 0);
     std::printf("plane in a constant sphere: %.5f (0.3)\n", meanRed(r));
     CHECK(std::fabs(meanRed(r) - 0.3) < 1e-3);
+}
+
+namespace {
+
+// The caustic of a glass sphere (index 1.5) on a floor under a point light, by tracing photons
+// through the exact sphere: flux per bin of a histogram over the floor, and the total.
+struct CausticHistogram {
+    static constexpr int kBins = 150;
+    static constexpr float kLo = -1.5f, kSize = 0.02f;
+    std::vector<double> flux = std::vector<double>(kBins * kBins, 0.0);
+    double total = 0;
+    void add(float x, float z, double power) {
+        total += power;
+        const int i = int(std::floor((x - kLo) / kSize)), j = int(std::floor((z - kLo) / kSize));
+        if (i >= 0 && j >= 0 && i < kBins && j < kBins) flux[size_t(j * kBins + i)] += power;
+    }
+    // The centre of the 3x3 block of bins with the most flux.
+    void peak(float& x, float& z) const {
+        double best = -1;
+        for (int j = 1; j + 1 < kBins; ++j)
+            for (int i = 1; i + 1 < kBins; ++i) {
+                double s = 0;
+                for (int dj = -1; dj <= 1; ++dj)
+                    for (int di = -1; di <= 1; ++di) s += flux[size_t((j + dj) * kBins + i + di)];
+                if (s > best) {
+                    best = s;
+                    x = kLo + (float(i) + 0.5f) * kSize;
+                    z = kLo + (float(j) + 0.5f) * kSize;
+                }
+            }
+    }
+};
+
+CausticHistogram analyticCaustic(const glm::vec3& light, float intensity, const glm::vec3& centre,
+                                 float radius, int photons) {
+    CausticHistogram h;
+    const float kPi = 3.14159265f;
+    const glm::vec3 axis = glm::normalize(centre - light);
+    const float dist = glm::length(centre - light);
+    const float cosMax = std::sqrt(1 - radius * radius / (dist * dist));
+    // Only the cone that meets the sphere: its share of a point light's 4 pi I.
+    const double each = 4 * kPi * intensity * (1 - cosMax) / 2 / photons;
+    glm::vec3 t = std::fabs(axis.x) < 0.9f ? glm::vec3(1, 0, 0) : glm::vec3(0, 1, 0);
+    t = glm::normalize(glm::cross(axis, t));
+    const glm::vec3 b = glm::cross(axis, t);
+    uint32_t state = 12345;
+    auto rnd = [&] {
+        state = state * 1664525u + 1013904223u;
+        return float(state >> 8) / 16777216.0f;
+    };
+    for (int p = 0; p < photons; ++p) {
+        const float c = 1 - rnd() * (1 - cosMax), s = std::sqrt(1 - c * c), phi = 2 * kPi * rnd();
+        glm::vec3 o = light, d = s * std::cos(phi) * t + s * std::sin(phi) * b + c * axis;
+        bool inside = false, interacted = false;
+        for (int k = 0; k < 32; ++k) {
+            // The sphere: the near root from outside, the far one from inside.
+            const glm::vec3 oc = o - centre;
+            const float bq = glm::dot(oc, d), cq = glm::dot(oc, oc) - radius * radius;
+            const float disc = bq * bq - cq;
+            float tHit = -1;
+            if (disc > 0) {
+                const float r = std::sqrt(disc);
+                tHit = inside ? -bq + r : (-bq - r > 1e-5f ? -bq - r : -1);
+            }
+            if (tHit <= 1e-5f) break;
+            const glm::vec3 P = o + tHit * d, n = glm::normalize(P - centre);
+            const glm::vec3 f = inside ? -n : n;  // facing the photon
+            const float eta = inside ? 1.5f : 1 / 1.5f, cosi = -glm::dot(d, f);
+            const float sin2t = eta * eta * (1 - cosi * cosi);
+            interacted = true;
+            const glm::vec3 reflected = d + 2 * cosi * f;
+            if (sin2t >= 1) {
+                d = reflected;
+            } else {
+                const float cost = std::sqrt(1 - sin2t);
+                const float rs = (eta * cosi - cost) / (eta * cosi + cost);
+                const float rp = (cosi - eta * cost) / (cosi + eta * cost);
+                if (rnd() < 0.5f * (rs * rs + rp * rp)) {
+                    d = reflected;
+                } else {
+                    d = eta * d + (eta * cosi - cost) * f;
+                    inside = !inside;
+                }
+            }
+            o = P;
+            if (!inside) {
+                // Leaving the sphere: the floor (y = 0) if it goes down.
+                if (d.y < 0 && interacted) {
+                    const float tf = -o.y / d.y;
+                    h.add(o.x + tf * d.x, o.z + tf * d.z, each);
+                }
+                break;
+            }
+        }
+    }
+    return h;
+}
+
+std::string causticScene(const std::string& map, const std::string& model) {
+    return "Format 32 32 1\nProjection \"perspective\" \"fov\" [40]\nTranslate 0 -0.5 4\n"
+           "Hider \"photon\" \"int emit\" [500000]\nWorldBegin\n"
+           "LightSource \"pointlight\" 1 \"from\" [0.6 1.6 0] \"intensity\" [1]\n"
+           "Attribute \"photon\" \"string causticmap\" [\"" +
+           map +
+           "\"]\n"
+           "Polygon \"P\" [-4 0 -4  -4 0 4  4 0 4  4 0 -4]\n"
+           "AttributeBegin\nAttribute \"photon\" \"string shadingmodel\" [\"" +
+           model +
+           "\"]\n"
+           "Translate 0 0.6 0\nSphere 0.4 -0.4 0.4 360\nAttributeEnd\nWorldEnd\n";
+}
+
+}  // namespace
+
+TEST_CASE("a glass sphere's caustic lands where and as bright as exact tracing says",
+          "[gi][photon]") {
+    reyes::test::TempDir dir("gi_caustic");
+    const std::string map = (dir.path / "caustic.cpm").string();
+    auto pass = render(causticScene(map, "glass"));
+    INFO(pass.diagnostics);
+    REQUIRE(pass.errors == 0);
+    icache::PhotonMap photons;
+    std::string why;
+    REQUIRE(photons.load(map, &why));
+    CausticHistogram ours;
+    for (size_t i = 0; i < photons.size(); ++i)
+        ours.add(photons.photon(i).P.x, photons.photon(i).P.z, photons.photon(i).power.x);
+    const CausticHistogram exact =
+        analyticCaustic(glm::vec3(0.6f, 1.6f, 0), 1, glm::vec3(0, 0.6f, 0), 0.4f, 400000);
+    float ox = 0, oz = 0, ex = 0, ez = 0;
+    ours.peak(ox, oz);
+    exact.peak(ex, ez);
+    // The peak's place along the light's foot -> caustic line, to 5% of its distance.
+    const float reach = std::hypot(ex - 0.6f, ez);
+    std::printf(
+        "caustic: %zu photons, flux %.4f (exact %.4f, %+.1f%%), peak (%.3f, %.3f) (exact "
+        "(%.3f, %.3f), %.1f%% of %.3f)\n",
+        photons.size(), ours.total, exact.total, 100 * (ours.total / exact.total - 1), ox, oz, ex,
+        ez, 100 * std::hypot(ox - ex, oz - ez) / reach, reach);
+    CHECK(photons.size() > 5000);
+    CHECK(std::fabs(ours.total / exact.total - 1) < 0.05);
+    CHECK(std::hypot(ox - ex, oz - ez) < 0.05 * reach);
+    // A matte sphere focuses nothing: the caustic map is written, and empty.
+    auto matte = render(causticScene(map, "matte"));
+    REQUIRE(matte.errors == 0);
+    REQUIRE(photons.load(map, &why));
+    CHECK(photons.size() == 0);
+}
+
+TEST_CASE("a glowing furnace's light through a photon map and final gathering", "[gi][photon]") {
+    // The furnace's walls glow (Attribute "irradiance" "color emission"), so they send
+    // photons; final gathering reads the global map at its rays' hits, the photons of as many
+    // bounces as are left below the hit: after n bounces Ke (1 + ... + rho^n) again.
+    reyes::test::TempDir dir("gi_photon_furnace");
+    const std::string map = (dir.path / "furnace.gpm").string();
+    const std::string attr = "Attribute \"photon\" \"string globalmap\" [\"" + map + "\"]\n";
+    auto pass = render("Hider \"photon\" \"int emit\" [100000]\n" +
+                       furnace(0.5f, 0.2f, 3, 0, "", -1, attr));
+    INFO(pass.diagnostics);
+    REQUIRE(pass.errors == 0);
+    CHECK(pass.stats->get("photon.global_stored") > 90000);
+    for (int bounces : {3, 5}) {
+        auto r = render(furnace(0.5f, 0.2f, bounces, 0, "", -1, attr));
+        REQUIRE(r.errors == 0);
+        double expected = 0;
+        for (int k = 0; k <= bounces; ++k) expected += 0.2 * std::pow(0.5, k);
+        std::printf(
+            "furnace by photons and final gathering, %d bounces: %.5f (closed form %.5f), "
+            "%g estimates, %g cached\n",
+            bounces, meanRed(r), expected, r.stats->get("photon.estimates"),
+            r.stats->get("photon.estimates_cached"));
+        CHECK(r.stats->get("photon.estimates") > 0);
+        CHECK(std::fabs(meanRed(r) - expected) < 0.01 * expected);
+    }
 }
