@@ -61,6 +61,7 @@ struct Gather {
 }  // namespace
 
 void PhotonMap::build() {
+    photons_.shrink_to_fit();
     splits_.assign(photons_.size(), 0);
     buildRange(0, photons_.size());
 }
@@ -250,20 +251,24 @@ uint64_t EstimateCache::key(int x, int y, int z) const {
 
 bool EstimateCache::lookup(const Vec3& p, const Vec3& n,
                            const std::function<bool(uint32_t)>& visible, Estimate& out) const {
-    std::shared_lock lock(mutex_);
-    auto it = cells_.find(key(int(std::floor(p.x / cell_)), int(std::floor(p.y / cell_)),
-                              int(std::floor(p.z / cell_))));
-    if (it == cells_.end()) return false;
+    const uint64_t k = key(int(std::floor(p.x / cell_)), int(std::floor(p.y / cell_)),
+                           int(std::floor(p.z / cell_)));
+    Shard& shard = shardOf(k);
+    std::shared_lock lock(shard.mutex);
+    auto it = shard.cells.find(k);
+    if (it == shard.cells.end()) return false;
     float weightSum = 0;
     Estimate sum;
-    for (uint32_t i : it->second) {
-        const Entry& e = entries_[i];
-        if (visible && !visible(e.owner)) continue;
+    for (const Entry& e : it->second) {
         const float cosine = glm::dot(n, e.N);
         if (cosine < 0.9f) continue;
-        const float d = glm::length(p - e.P);
-        const float w = 1.0f / (d / e.radius + std::sqrt(std::max(0.0f, 1.0f - cosine)) + 1e-6f);
+        const Vec3 d = p - e.P;
+        const float reach = accuracy_ * e.radius;
+        if (glm::dot(d, d) >= reach * reach) continue;
+        const float w = 1.0f / (std::sqrt(glm::dot(d, d)) / e.radius +
+                                std::sqrt(std::max(0.0f, 1.0f - cosine)) + 1e-6f);
         if (w <= 1.0f / accuracy_) continue;
+        if (visible && !visible(e.owner)) continue;
         weightSum += w;
         sum.E += w * e.E;
         sum.indirect += w * e.indirect;
@@ -278,22 +283,23 @@ bool EstimateCache::lookup(const Vec3& p, const Vec3& n,
 }
 
 void EstimateCache::insert(const Entry& e) {
-    std::unique_lock lock(mutex_);
-    const uint32_t index = uint32_t(entries_.size());
-    entries_.push_back(e);
+    ++entries_;
     // Every cell its reach (a R_i) touches.
     // (At most 4 cells each way: past that it answers no farther.)
     const float reach = std::min(accuracy_ * e.radius, 4 * cell_);
     const Vec3 lo = (e.P - Vec3(reach)) / cell_, hi = (e.P + Vec3(reach)) / cell_;
     for (int x = int(std::floor(lo.x)); x <= int(std::floor(hi.x)); ++x)
         for (int y = int(std::floor(lo.y)); y <= int(std::floor(hi.y)); ++y)
-            for (int z = int(std::floor(lo.z)); z <= int(std::floor(hi.z)); ++z)
-                cells_[key(x, y, z)].push_back(index);
+            for (int z = int(std::floor(lo.z)); z <= int(std::floor(hi.z)); ++z) {
+                const uint64_t k = key(x, y, z);
+                Shard& shard = shardOf(k);
+                std::unique_lock lock(shard.mutex);
+                shard.cells[k].push_back(e);
+            }
 }
 
 size_t EstimateCache::size() const {
-    std::shared_lock lock(mutex_);
-    return entries_.size();
+    return entries_.load();
 }
 
 float typicalRadius(const PhotonMap& map, int count) {

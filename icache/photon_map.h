@@ -4,6 +4,7 @@
 // is what diffuse() returns for the same light, so a matte surface's radiance is Cs times it.
 #pragma once
 
+#include <atomic>
 #include <cstdint>
 #include <functional>
 #include <shared_mutex>
@@ -113,9 +114,19 @@ class EstimateCache {
   private:
     uint64_t key(int x, int y, int z) const;
     float cell_, accuracy_;
-    mutable std::shared_mutex mutex_;
-    std::vector<Entry> entries_;
-    std::unordered_map<uint64_t, std::vector<uint32_t>> cells_;
+    // Each cell holds a copy of every entry that reaches into it: a lookup reads one run. The
+    // cells are spread over shards, each with its own lock, so that threads reading apart do
+    // not contend for one.
+    static constexpr size_t kShards = 64;
+    struct alignas(64) Shard {
+        mutable std::shared_mutex mutex;
+        std::unordered_map<uint64_t, std::vector<Entry>> cells;
+    };
+    Shard shards_[kShards];
+    std::atomic<size_t> entries_{0};
+    Shard& shardOf(uint64_t key) const {
+        return const_cast<Shard&>(shards_[(key * 0x9e3779b97f4a7c15ull) >> 58]);
+    }
 };
 
 /// A cell size for a map's EstimateCache: the median search radius of `count`-photon

@@ -172,6 +172,15 @@ void TraceServices::occlusion(const ShadeVec* P, const ShadeVec* N, size_t n,
 
 void TraceServices::trace(const ShadeVec* P, const ShadeVec* R, size_t n, ShadeVec* colour,
                           float* distance, bool shade, const ShadeVec* originNormals) const {
+    // The prepass keeps nothing but its records, which traced rays never make: what they
+    // would see is thrown away (glass and mirrors cost nothing there).
+    if (irradiance_ && !irradiance_->finalPass && shade) {
+        for (size_t i = 0; i < n; ++i) {
+            colour[i] = ShadeVec(0.0f);
+            distance[i] = 1e30f;
+        }
+        return;
+    }
     scene_.traceRays.fetch_add(n, std::memory_order_relaxed);
     std::vector<raytrace::SurfacePoint> hits(n);
     std::vector<ShadeVec> I(n);

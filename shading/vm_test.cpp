@@ -261,7 +261,7 @@ TEST_CASE("the whole standard library compiles", "[shading][vm][stdlib]") {
         CHECK(s);
         ++count;
     }
-    CHECK(count == 31);  // shading/shaders/README.md lists them
+    CHECK(count == 33);  // shading/shaders/README.md lists them
 }
 
 TEST_CASE("noise, pnoise and cellnoise", "[shading][vm][noise]") {

@@ -1,6 +1,7 @@
 /* indirectmatte.sl - a matte surface lit by its lights and by one bounce of
  * diffuse light from the scene (indirectdiffuse(): the irradiance cache, or
- * brute force when "maxerror" is 0).
+ * brute force when "maxerror" is 0), and by caustics where its Attribute
+ * "photon" "causticmap" names a photon map (caustic() gives nothing elsewhere).
  */
 
 surface
@@ -13,6 +14,6 @@ indirectmatte(
     normal Nf = faceforward(normalize(N), I);
 
     Oi = Os;
-    Ci = Os * Cs * (Ka * ambient() + Kd * (diffuse(Nf) +
+    Ci = Os * Cs * (Ka * ambient() + Kd * (diffuse(Nf) + caustic(P, Nf) +
                     indirectdiffuse(P, Nf, samples, "maxerror", maxerror)));
 }

@@ -1,6 +1,7 @@
 /* indirectplastic.sl - plastic (diffuse plus a separately coloured highlight) whose diffuse
  * part is lit by its lights and by one bounce of diffuse light from the scene
- * (indirectdiffuse(): the irradiance cache, or brute force when "maxerror" is 0).
+ * (indirectdiffuse(): the irradiance cache, or brute force when "maxerror" is 0), and by
+ * caustics where its Attribute "photon" "causticmap" names a photon map.
  */
 
 surface
@@ -17,7 +18,7 @@ indirectplastic(
     vector V = -normalize(I);
 
     Oi = Os;
-    Ci = Os * (Cs * (Ka * ambient() + Kd * (diffuse(Nf) +
+    Ci = Os * (Cs * (Ka * ambient() + Kd * (diffuse(Nf) + caustic(P, Nf) +
                      indirectdiffuse(P, Nf, samples, "maxerror", maxerror))) +
                specularcolor * Ks * specular(Nf, V, roughness));
 }
