@@ -11,6 +11,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <filesystem>
 #include <map>
 
 #include "icache/photon_map.h"
@@ -106,6 +107,7 @@ struct PhotonRandom {
 struct Model {
     enum class Kind { Matte, Chrome, Refractive, Transparent, Absorbing } kind = Kind::Matte;
     float ior = 1.5f;
+    bool known = true;  // false: a name PRMan's list does not have (treated as matte)
 };
 
 Model modelOf(const Attributes& a) {
@@ -126,6 +128,8 @@ Model modelOf(const Attributes& a) {
         m.kind = Model::Kind::Transparent;
     else if (s == "absorbing")
         m.kind = Model::Kind::Absorbing;
+    else if (s != "matte" && !s.empty())
+        m.known = false;
     return m;
 }
 
@@ -413,6 +417,12 @@ void FrameRenderer::photonPass(Clock::time_point start) {
                         }
                 auto vis = a.values.find("visibility:photon");
                 Model model = modelOf(a);
+                if (!model.known)
+                    warnOnce("photons: Attribute \"photon\" \"shadingmodel\" \"" +
+                                 stringAttribute(a, "photon:shadingmodel") +
+                                 "\" is none of matte, chrome, glass, water, dielectric, "
+                                 "refractive:ior=N, transparent, absorbing; matte",
+                             SourceLoc{});
                 if (vis != a.values.end() &&
                     ((!vis->second.ints.empty() && vis->second.ints[0] == 0) ||
                      (!vis->second.floats.empty() && vis->second.floats[0] == 0)))
@@ -507,6 +517,11 @@ void FrameRenderer::photonPass(Clock::time_point start) {
                 diag_.report(ErrorCode::System, Severity::Error, SourceLoc{},
                              std::string("photons: cannot write the ") + kind + " map " + why);
             if (Stats* st = settings_.stats) {
+                // Per map too, by its file's name ("." and "/" would nest the JSON).
+                std::string name = std::filesystem::path(file).filename().string();
+                for (char& c : name)
+                    if (c == '.' || c == '/') c = '_';
+                st->add("photon.stored_in." + name, int64_t(map.size()));
                 st->add(std::string("photon.") + kind + "_stored", int64_t(map.size()));
                 st->add(std::string("photon.") + kind + "_maps", int64_t(1));
                 st->add(std::string("photon.") + kind + "_bytes", int64_t(map.memoryBytes()));
