@@ -257,8 +257,14 @@ bool EstimateCache::lookup(const Vec3& p, const Vec3& n,
     std::shared_lock lock(shard.mutex);
     auto it = shard.cells.find(k);
     if (it == shard.cells.end()) return false;
-    float weightSum = 0;
-    Estimate sum;
+    // The entries that answer, summed in an order of their own (a cell's order is the threads'
+    // order of insertion, and float sums depend on it).
+    struct Answer {
+        float w;
+        const Entry* e;
+    };
+    Answer answers[16];
+    int count = 0;
     for (const Entry& e : it->second) {
         const float cosine = glm::dot(n, e.N);
         if (cosine < 0.9f) continue;
@@ -269,12 +275,32 @@ bool EstimateCache::lookup(const Vec3& p, const Vec3& n,
                                 std::sqrt(std::max(0.0f, 1.0f - cosine)) + 1e-6f);
         if (w <= 1.0f / accuracy_) continue;
         if (visible && !visible(e.owner)) continue;
-        weightSum += w;
-        sum.E += w * e.E;
-        sum.indirect += w * e.indirect;
-        sum.radius += w * e.radius;
+        if (count < 16) {
+            answers[count++] = {w, &e};
+        } else {
+            // Full: the weakest goes (ties by position, so that the choice is the order's own).
+            int weakest = 0;
+            for (int a = 1; a < 16; ++a)
+                if (answers[a].w < answers[weakest].w) weakest = a;
+            if (w > answers[weakest].w) answers[weakest] = {w, &e};
+        }
     }
-    if (!(weightSum > 0)) return false;
+    if (count == 0) return false;
+    std::sort(answers, answers + count, [](const Answer& a, const Answer& b) {
+        if (a.w != b.w) return a.w > b.w;
+        if (a.e->P.x != b.e->P.x) return a.e->P.x < b.e->P.x;
+        if (a.e->P.y != b.e->P.y) return a.e->P.y < b.e->P.y;
+        return a.e->P.z < b.e->P.z;
+    });
+    float weightSum = 0;
+    Estimate sum;
+    for (int a = 0; a < count; ++a) {
+        const float w = answers[a].w;
+        weightSum += w;
+        sum.E += w * answers[a].e->E;
+        sum.indirect += w * answers[a].e->indirect;
+        sum.radius += w * answers[a].e->radius;
+    }
     out.E = sum.E / weightSum;
     out.indirect = sum.indirect / weightSum;
     out.radius = sum.radius / weightSum;

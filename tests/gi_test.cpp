@@ -3,6 +3,8 @@
 #include <catch2/catch.hpp>
 #include <cmath>
 #include <cstdio>
+#include <fstream>
+#include <iterator>
 
 #include "icache/photon_map.h"
 #include "tests/support/render.h"
@@ -277,4 +279,100 @@ TEST_CASE("a glowing furnace's light through a photon map and final gathering", 
         CHECK(r.stats->get("photon.estimates") > 0);
         CHECK(std::fabs(meanRed(r) - expected) < 0.01 * expected);
     }
+}
+
+namespace {
+
+// The irradiance tests' open box under its point light, indirect light alone (glowmatte with
+// Ke 0, 4 bounces unless `surface`, the call's settings, says): `world` before the walls.
+std::string giBox(const std::string& surface, const std::string& world,
+                  const std::string& options = "") {
+    return "Option \"searchpath\" \"shader\" [\"" + supportShaders() + ":@\"]\n" + options +
+           "Format 48 48 1\nPixelSamples 2 2\nProjection \"perspective\" \"fov\" [45]\n"
+           "Translate 0 0 3\nWorldBegin\n" +
+           world +
+           "LightSource \"pointlight\" 1 \"from\" [0.3 0.8 -0.2] \"intensity\" [0.6] "
+           "\"shadowname\" [\"raytrace\"]\n"
+           "Surface \"glowmatte\" " +
+           surface + "\n" + reyes::test::boxWalls() + "WorldEnd\n";
+}
+
+// Relative RMSE of a against b after 4x4 blocks (red, green and blue alike), and a's mean
+// over b's.
+void compareBlocks(const reyes::FrameBuffer& a, const reyes::FrameBuffer& b, double& rmse,
+                   double& ratio) {
+    double sum2 = 0, sa = 0, sb = 0;
+    int blocks = 0;
+    for (int by = 0; by + 4 <= b.height(); by += 4)
+        for (int bx = 0; bx + 4 <= b.width(); bx += 4)
+            for (int c = 0; c < 3; ++c) {
+                double ma = 0, mb = 0;
+                for (int y = by; y < by + 4; ++y)
+                    for (int x = bx; x < bx + 4; ++x) {
+                        ma += a.pixel(x, y)[c] / 16.0;
+                        mb += b.pixel(x, y)[c] / 16.0;
+                    }
+                sum2 += (ma - mb) * (ma - mb);
+                sa += ma;
+                sb += mb;
+                ++blocks;
+            }
+    rmse = std::sqrt(sum2 / blocks) / (sb / blocks);
+    ratio = sa / sb;
+}
+
+}  // namespace
+
+TEST_CASE("four bounces by final gathering, by caches and by paths agree on a box",
+          "[gi][photon]") {
+    reyes::test::TempDir dir("gi_box");
+    const std::string map = (dir.path / "box.gpm").string();
+    const std::string attr = "Attribute \"photon\" \"string globalmap\" [\"" + map + "\"]\n";
+    auto pass = render(giBox("\"bounces\" [4]", attr, "Hider \"photon\" \"int emit\" [100000]\n"));
+    INFO(pass.diagnostics);
+    REQUIRE(pass.errors == 0);
+    auto gathered = render(giBox("\"samples\" [256] \"maxerror\" [-1] \"bounces\" [4]", attr));
+    auto cached =
+        render(giBox("\"samples\" [256] \"maxerror\" [-1] \"bounces\" [4] \"pathtrace\" [0]", ""));
+    // The reference: every point its own 512 rays, paths below.
+    auto paths =
+        render(giBox("\"samples\" [512] \"maxerror\" [0] \"bounces\" [4] \"pathtrace\" [1]", ""));
+    REQUIRE(gathered.errors == 0);
+    REQUIRE(cached.errors == 0);
+    REQUIRE(paths.errors == 0);
+    double rmse = 0, ratio = 0, rmseCached = 0, ratioCached = 0;
+    compareBlocks(gathered.image(), paths.image(), rmse, ratio);
+    compareBlocks(cached.image(), paths.image(), rmseCached, ratioCached);
+    std::printf(
+        "box, 4 bounces: final gathering %.2f%% after 4x4 blocks, mean %+.2f%%; recursive "
+        "caches %.2f%%, %+.2f%% (against paths, 512 rays a point)\n",
+        100 * rmse, 100 * (ratio - 1), 100 * rmseCached, 100 * (ratioCached - 1));
+    CHECK(gathered.stats->get("photon.estimates_cached") > gathered.stats->get("photon.estimates"));
+    CHECK(std::fabs(ratio - 1) < 0.03);
+    CHECK(rmse < 0.08);
+    CHECK(std::fabs(ratioCached - 1) < 0.03);
+    // The same maps and images whatever the threads: photons gathered in chunk order, cached
+    // estimates seen by bucket tags.
+    std::string bytes2;
+    {
+        std::ifstream in(map, std::ios::binary);
+        bytes2.assign(std::istreambuf_iterator<char>(in), {});
+    }
+    auto passOne =
+        render(giBox("\"bounces\" [4]", attr, "Hider \"photon\" \"int emit\" [100000]\n"), 1);
+    REQUIRE(passOne.errors == 0);
+    std::string bytes1;
+    {
+        std::ifstream in(map, std::ios::binary);
+        bytes1.assign(std::istreambuf_iterator<char>(in), {});
+    }
+    CHECK(bytes1 == bytes2);
+    auto gatheredOne =
+        render(giBox("\"samples\" [256] \"maxerror\" [-1] \"bounces\" [4]", attr), 1);
+    CHECK(reyes::test::differingValues(gathered.image(), gatheredOne.image()) == 0);
+    // One bounce is far from four here: the test tells bounces apart.
+    auto one = render(giBox("\"samples\" [256] \"maxerror\" [-1] \"bounces\" [1]", attr));
+    double rmseOne = 0, ratioOne = 0;
+    compareBlocks(one.image(), paths.image(), rmseOne, ratioOne);
+    CHECK(ratioOne < 0.9);
 }
