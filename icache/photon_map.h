@@ -42,10 +42,10 @@ struct EstimateRequest {
 };
 
 struct Estimate {
-    Vec3 E{0.0f};      ///< sum of weighted flux / (pi r^2)
+    Vec3 E{0.0f};         ///< sum of weighted flux / (pi r^2)
     Vec3 indirect{0.0f};  ///< the same of the photons that left a surface before (bounces > 0)
-    float radius = 0;  ///< r, the distance to the farthest photon gathered (0: none)
-    int photons = 0;   ///< how many counted
+    float radius = 0;     ///< r, the distance to the farthest photon gathered (0: none)
+    int photons = 0;      ///< how many counted
 };
 
 class PhotonMap {
