@@ -376,3 +376,51 @@ TEST_CASE("four bounces by final gathering, by caches and by paths agree on a bo
     compareBlocks(one.image(), paths.image(), rmseOne, ratioOne);
     CHECK(ratioOne < 0.9);
 }
+
+TEST_CASE("photons of every kind of light land as bright as its light shader says",
+          "[gi][photon]") {
+    // A floor under one light, seen from above: photonmatte (its global map shown directly:
+    // photons straight from the light, none come back) against matte with Kd 1, which is
+    // diffuse(): the flux each light emits is in the light shaders' units.
+    reyes::test::TempDir dir("gi_lights");
+    const std::string map = (dir.path / "floor.gpm").string();
+    const std::vector<std::pair<std::string, std::string>> lights = {
+        {"point", "LightSource \"pointlight\" 1 \"from\" [0.3 1 0.2] \"intensity\" [0.5]\n"},
+        {"spot",
+         "LightSource \"spotlight\" 1 \"from\" [0 1.5 0] \"to\" [0.2 0 0] \"intensity\" [2] "
+         "\"coneangle\" [0.5] \"conedeltaangle\" [0.1]\n"},
+        {"distant",
+         "LightSource \"distantlight\" 1 \"from\" [0 1 0] \"to\" [0.3 0 0.2] \"intensity\" "
+         "[0.7]\n"},
+        {"area",
+         "AttributeBegin\nAttribute \"visibility\" \"int camera\" [0]\n"
+         // (photons the floor sends back up stop at its shape: direct light alone)
+         "Attribute \"photon\" \"string shadingmodel\" [\"absorbing\"]\n"
+         "AreaLightSource \"arealight\" 1 \"intensity\" [1.5]\n"
+         "Polygon \"P\" [-0.3 1 -0.3  0.3 1 -0.3  0.3 1 0.3  -0.3 1 0.3]\nAttributeEnd\n"
+         "Illuminate 1 1\n"},  // (the light list is an attribute: on again for the floor)
+    };
+    for (const auto& [kind, light] : lights) {
+        auto scene = [&, light = light](const std::string& surface, const std::string& hider) {
+            return "Option \"searchpath\" \"shader\" [\"@\"]\n" + hider +
+                   "Format 48 48 1\nPixelSamples 2 2\nScreenWindow -1 1 -1 1\n"
+                   "Projection \"orthographic\"\nRotate -90 1 0 0\nTranslate 0 -3 0\nWorldBegin\n" +
+                   light + "Attribute \"photon\" \"string globalmap\" [\"" + map + "\"]\n" +
+                   surface +
+                   "\nColor [1 1 1]\nPolygon \"P\" [-1.5 0 -1.5  -1.5 0 1.5  1.5 0 1.5  1.5 0 "
+                   "-1.5]\nWorldEnd\n";
+        };
+        auto pass = render(scene("Surface \"matte\"", "Hider \"photon\" \"int emit\" [300000]\n"));
+        INFO(kind << "\n" << pass.diagnostics);
+        REQUIRE(pass.errors == 0);
+        auto shown = render(scene("Surface \"photonmatte\" \"estimator\" [200]", ""));
+        auto lit = render(scene("Surface \"matte\" \"Ka\" [0] \"Kd\" [1]", ""));
+        REQUIRE(shown.errors == 0);
+        REQUIRE(lit.errors == 0);
+        const double ratio = shown.sum(0) / lit.sum(0);
+        std::printf("%s light: photons %.4f, diffuse() %.4f (%+.1f%%)\n", kind.c_str(),
+                    shown.sum(0) / (48 * 48), lit.sum(0) / (48 * 48), 100 * (ratio - 1));
+        CHECK(lit.sum(0) > 0);
+        CHECK(std::fabs(ratio - 1) < 0.03);
+    }
+}
