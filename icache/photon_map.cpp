@@ -139,8 +139,13 @@ Estimate PhotonMap::estimate(const Vec3& p, const Vec3& n, const EstimateRequest
     float norm = 1;
     if (req.filter == PhotonFilter::Cone) norm = 1.0f / 3.0f;
     if (req.filter == PhotonFilter::Epanechnikov) norm = 0.5f;
-    for (uint32_t i : near) {
-        const Photon& ph = photons_[i];
+    // The farthest photon only says how far the others reach: of N_p photons with a uniform
+    // density, N_p - 1 lie strictly inside r on average, so counting it too would make the
+    // box estimate N_p / (N_p - 1) too bright (the cone and Epanechnikov filters give it no
+    // weight anyway).
+    const size_t counted = near.size() > 1 ? near.size() - 1 : near.size();
+    for (size_t k = 0; k < counted; ++k) {
+        const Photon& ph = photons_[near[k]];
         if (ph.bounces < req.minBounces || ph.bounces > req.maxBounces) continue;
         // From the front, stored on a surface facing the same way (not through a thin wall).
         if (glm::dot(ph.dir, n) >= 0 || glm::dot(ph.N, n) < 0.5f) continue;

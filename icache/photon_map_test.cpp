@@ -74,14 +74,13 @@ TEST_CASE("a radiance estimate of uniform photons is their flux per area", "[pho
         for (float x = 0.2f; x <= 0.8f; x += 0.1f)
             for (float y = 0.2f; y <= 0.8f; y += 0.1f) {
                 const icache::Estimate e = map.estimate(Vec3(x, y, 0), Vec3(0, 0, 1), req);
-                CHECK(e.photons == 200);
+                CHECK(e.photons == 199);  // the 200th sets the radius
                 CHECK(e.radius > 0.02f);
                 CHECK(e.radius < 0.06f);
                 sum += e.E.x;
                 ++n;
             }
         std::printf("photon estimate, filter %d: mean %.4f (1)\n", int(filter), sum / n);
-        // The density estimate's own bias: (N_p - 1) photons strictly inside r, about 1/N_p.
         CHECK(sum / n == Approx(1.0).epsilon(0.03));
     }
     // From below (a photon's dir along n) and indirect-only requests leave photons out.

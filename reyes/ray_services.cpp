@@ -539,6 +539,20 @@ void TraceServices::indirectDiffuse(const ShadeVec* P, const ShadeVec* N, size_t
                 continue;
             }
         }
+        if (cached && !ic->mayCreate && !req.readOnly && ic->finalPass) {
+            // A traced ray's hit (seen through glass or in a mirror), where no record reaches:
+            // the records nearby with a looser accuracy before a small hemisphere of its own,
+            // whose noise would show as speckle in what the glass shows.
+            icache::Interpolated loose;
+            bool got = false;
+            for (float reach : {2.0f, 4.0f})
+                if (!got) got = cache->query(Pc, Nc, loose, reach * ic->smoothing, ic->visible);
+            if (got) {
+                out[i] = loose.E * (1.0f / 3.14159265f);
+                if (ic->interpolated) ic->interpolated->fetch_add(1, std::memory_order_relaxed);
+                continue;
+            }
+        }
         if (!cached || !ic->mayCreate || req.readOnly) {
             // Brute force: this point's own hemisphere; a small one where the cache could not
             // answer.

@@ -3,7 +3,7 @@ reyes_add_module_tests(NAME integration_tests
     SOURCES cli_test.cpp realworld_cli_test.cpp roundtrip_test.cpp temporal_test.cpp
     LIBS reyes_core ribparse icache OpenEXR::OpenEXR)
 target_include_directories(integration_tests PRIVATE ${PROJECT_SOURCE_DIR})
-add_dependencies(integration_tests reyes obj2rib icache_tool exrdiff)
+add_dependencies(integration_tests reyes obj2rib icache_tool photonmap_tool exrdiff)
 
 # Image tests: scenes rendered in memory and compared with analytic answers.
 reyes_add_module_tests(NAME render_tests

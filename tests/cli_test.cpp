@@ -1,4 +1,5 @@
 // The command-line contract of reyes: options, exit statuses, diagnostics format, stats JSON.
+#include <algorithm>
 #include <catch2/catch.hpp>
 #include <filesystem>
 #include <fstream>
@@ -376,4 +377,39 @@ TEST_CASE("exrdiff --flicker: frame-to-frame changes the reference does not have
     CHECK(steady.out.find("flicker F 0.00000") != std::string::npos);
     CHECK(follows.out.find("flicker F 0.00000") != std::string::npos);
     CHECK(wrong.status == 2);
+}
+
+TEST_CASE("a photon pass through the command line writes a map photonmap reads", "[cli][photon]") {
+    // Hider "photon": no image, the map the floor names; `photonmap info` counts it, `dump`
+    // lists its photons, a damaged file exits 1 naming it.
+    const std::string map = tempPath("cli.gpm"), rib = tempPath("cli_photons.rib");
+    std::ofstream(rib) << "Format 16 16 1\nHider \"photon\" \"int emit\" [5000]\nWorldBegin\n"
+                          "LightSource \"pointlight\" 1 \"from\" [0 1 0]\n"
+                          "Attribute \"photon\" \"string globalmap\" [\""
+                       << map
+                       << "\"]\n"
+                          "Polygon \"P\" [-4 0 -4  -4 0 4  4 0 4  4 0 -4]\nWorldEnd\n";
+    ProgramResult pass = runProgram({reyesBin, rib});
+    INFO(pass.out << pass.err);
+    REQUIRE(pass.status == 0);
+    const std::string tool = std::string(REYES_BINARY_DIR) + "/bin/photonmap";
+    ProgramResult info = runProgram({tool, "info", map});
+    INFO(info.out << info.err);
+    REQUIRE(info.status == 0);
+    CHECK(info.out.find("(of 5000 emitted)") != std::string::npos);
+    CHECK(info.out.find("bounces      0: ") != std::string::npos);
+    ProgramResult dump = runProgram({tool, "dump", "--limit", "3", map});
+    REQUIRE(dump.status == 0);
+    CHECK(std::count(dump.out.begin(), dump.out.end(), '\n') == 4);  // a header and 3 photons
+    {
+        std::fstream f(map, std::ios::in | std::ios::out | std::ios::binary);
+        f.seekp(100);
+        f.put('\x7f');
+    }
+    ProgramResult damaged = runProgram({tool, "info", map});
+    CHECK(damaged.status == 1);
+    CHECK(damaged.err.find(map) != std::string::npos);
+    CHECK(damaged.err.find("checksum") != std::string::npos);
+    fs::remove(map);
+    fs::remove(rib);
 }

@@ -261,11 +261,22 @@ TEST_CASE("a glowing furnace's light through a photon map and final gathering", 
     reyes::test::TempDir dir("gi_photon_furnace");
     const std::string map = (dir.path / "furnace.gpm").string();
     const std::string attr = "Attribute \"photon\" \"string globalmap\" [\"" + map + "\"]\n";
-    auto pass = render("Hider \"photon\" \"int emit\" [100000]\n" +
+    auto pass = render("Hider \"photon\" \"int emit\" [400000]\n" +
                        furnace(0.5f, 0.2f, 3, 0, "", -1, attr));
     INFO(pass.diagnostics);
     REQUIRE(pass.errors == 0);
-    CHECK(pass.stats->get("photon.global_stored") > 90000);
+    CHECK(pass.stats->get("photon.global_stored") > 360000);
+    // The map shown directly (photonmatte: Cs times the estimate at the camera's points):
+    // every bounce of the glow, rho Ke / (1 - rho) = 0.2.
+    {
+        std::string shown = furnace(0.5f, 0.2f, 3, 0, "", -1, attr);
+        const size_t at = shown.find("Surface \"glowmatte\"");
+        shown.replace(at, shown.find('\n', at) - at, "Surface \"photonmatte\"");
+        auto r = render(shown);
+        REQUIRE(r.errors == 0);
+        std::printf("furnace's photon map shown directly: %.5f (closed form 0.2)\n", meanRed(r));
+        CHECK(std::fabs(meanRed(r) - 0.2) < 0.01 * 0.2);
+    }
     for (int bounces : {3, 5}) {
         auto r = render(furnace(0.5f, 0.2f, bounces, 0, "", -1, attr));
         REQUIRE(r.errors == 0);
