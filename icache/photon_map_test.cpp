@@ -131,3 +131,47 @@ TEST_CASE("photon map files round-trip and damaged ones are refused", "[photon]"
     CHECK(why.find("magic") != std::string::npos);
     std::filesystem::remove_all(dir);
 }
+
+TEST_CASE("photon map files damaged at random are refused, never crash", "[photon]") {
+    // Every byte of the header and samples of the body, changed one at a time, and cuts at
+    // every length of the header: load() answers (refusing all but harmless changes) and a
+    // map it accepts holds finite photons.
+    const std::filesystem::path dir = std::filesystem::temp_directory_path() / "reyes_photon_fuzz";
+    std::filesystem::create_directories(dir);
+    const std::string path = (dir / "map.ptm").string();
+    PhotonMap map = plane(50, 0.01f);
+    REQUIRE(map.save(path));
+    std::string bytes;
+    {
+        std::ifstream in(path, std::ios::binary);
+        bytes.assign(std::istreambuf_iterator<char>(in), {});
+    }
+    std::mt19937 rng(11);
+    int refused = 0, tries = 0;
+    for (size_t at = 0; at < bytes.size(); at += at < 40 ? 1 : 97) {
+        for (unsigned char value : {0x00, 0xff, 0x7f}) {
+            std::string damaged = bytes;
+            if (damaged[at] == char(value)) continue;
+            damaged[at] = char(value);
+            std::ofstream(path, std::ios::binary | std::ios::trunc) << damaged;
+            PhotonMap back;
+            std::string why;
+            ++tries;
+            if (!back.load(path, &why)) {
+                ++refused;
+                CHECK_FALSE(why.empty());
+            } else {
+                for (size_t i = 0; i < back.size(); ++i) CHECK(std::isfinite(back.photon(i).P.x));
+            }
+        }
+    }
+    for (size_t cut = 0; cut < 40; ++cut) {
+        std::ofstream(path, std::ios::binary | std::ios::trunc) << bytes.substr(0, cut);
+        PhotonMap back;
+        CHECK_FALSE(back.load(path));
+    }
+    std::printf("photon map damage: %d of %d changed files refused\n", refused, tries);
+    // (The emitted count's bytes are not checksummed: a change there alone is accepted.)
+    CHECK(refused >= tries - 24);
+    std::filesystem::remove_all(dir);
+}
