@@ -539,19 +539,23 @@ void TraceServices::indirectDiffuse(const ShadeVec* P, const ShadeVec* N, size_t
                 continue;
             }
         }
+        // The cache's records with the accuracy eased twice, then four times (out[i] set:
+        // true).
+        auto readLoosely = [&] {
+            icache::Interpolated loose;
+            for (float reach : {2.0f, 4.0f})
+                if (cache->query(Pc, Nc, loose, reach * ic->smoothing, ic->visible)) {
+                    out[i] = loose.E * (1.0f / 3.14159265f);
+                    if (ic->interpolated) ic->interpolated->fetch_add(1, std::memory_order_relaxed);
+                    return true;
+                }
+            return false;
+        };
         if (cached && !ic->mayCreate && !req.readOnly && ic->finalPass) {
             // A traced ray's hit (seen through glass or in a mirror), where no record reaches:
             // the records nearby with a looser accuracy before a small hemisphere of its own,
             // whose noise would show as speckle in what the glass shows.
-            icache::Interpolated loose;
-            bool got = false;
-            for (float reach : {2.0f, 4.0f})
-                if (!got) got = cache->query(Pc, Nc, loose, reach * ic->smoothing, ic->visible);
-            if (got) {
-                out[i] = loose.E * (1.0f / 3.14159265f);
-                if (ic->interpolated) ic->interpolated->fetch_add(1, std::memory_order_relaxed);
-                continue;
-            }
+            if (readLoosely()) continue;
         }
         if (!cached || !ic->mayCreate || req.readOnly) {
             // Brute force: this point's own hemisphere; a small one where the cache could not
@@ -576,15 +580,7 @@ void TraceServices::indirectDiffuse(const ShadeVec* P, const ShadeVec* N, size_t
         // record pass saw a point: one they leave uncovered is hidden or in a gap neighbour
         // clamping opened, and reads them with a looser accuracy before making a record.
         if (ic->looseFirst && ic->finalPass) {
-            icache::Interpolated loose;
-            bool got = false;
-            for (float reach : {2.0f, 4.0f})
-                if (!got) got = cache->query(Pc, Nc, loose, reach * ic->smoothing, ic->visible);
-            if (got) {
-                out[i] = loose.E * (1.0f / 3.14159265f);
-                if (ic->interpolated) ic->interpolated->fetch_add(1, std::memory_order_relaxed);
-                continue;
-            }
+            if (readLoosely()) continue;
         }
         // Algorithm 5: none reaches the point, a record is made here.
         const float pixel = ic->pixelSize ? ic->pixelSize(P[i]) : 0.0f;
