@@ -9,6 +9,7 @@
 #include <cstring>
 #include <iostream>
 #include <new>
+#include <set>
 #include <thread>
 
 #include "apps/cli.h"
@@ -103,8 +104,21 @@ void listFrame(const FrameScene& frame, const std::string& shotCacheOverride) {
     // between frames, read).
     bool pass = false;
     std::string outputs;
+    if (o.hider == "photon") {
+        // A photon pass writes no image: its outputs are the photon maps the surfaces name,
+        // which later frames read.
+        pass = true;
+        std::set<std::string> maps;
+        for (const FramePrimitive& fp : frame.primitives)
+            for (const char* which : {"photon:globalmap", "photon:causticmap"})
+                if (auto it = fp.context->attrs->values.find(which);
+                    it != fp.context->attrs->values.end() && !it->second.strings.empty() &&
+                    !it->second.strings[0].empty())
+                    maps.insert(it->second.strings[0]);
+        for (const std::string& m : maps) outputs += "\t" + m;
+    }
     for (DisplaySpec d : o.displays) {
-        if (isScreenDisplay(d.type) || d.type == "null") continue;
+        if (o.hider == "photon" || isScreenDisplay(d.type) || d.type == "null") continue;
         pass = pass || d.type == "zfile" || d.type == "shadow";
         outputs += "\t" + substituteFrame(d.name, frame.frameNumber);
     }

@@ -389,6 +389,10 @@ TEST_CASE("a photon pass through the command line writes a map photonmap reads",
                        << map
                        << "\"]\n"
                           "Polygon \"P\" [-4 0 -4  -4 0 4  4 0 4  4 0 -4]\nWorldEnd\n";
+    // The farm sees a pass whose output is the map (frames after it read it).
+    ProgramResult listed = runProgram({reyesBin, "--list-frames", rib});
+    INFO(listed.out << listed.err);
+    CHECK(listed.out == "0\t0\t-\t-\tw\t1\t" + map + "\n");  // (frame 0: no FrameBegin)
     ProgramResult pass = runProgram({reyesBin, rib});
     INFO(pass.out << pass.err);
     REQUIRE(pass.status == 0);

@@ -70,7 +70,7 @@ TEST_CASE("a glowing furnace's light by paths is the closed form's", "[gi]") {
     REQUIRE(deep.errors == 0);
     const double all = ke / (1 - rho) * (1 - std::pow(rho, 41));
     std::printf("furnace by paths, 40 bounces: %.5f (closed form %.5f)\n", meanRed(deep), all);
-    CHECK(std::fabs(meanRed(deep) - all) < 3e-3 * all);
+    CHECK(std::fabs(meanRed(deep) - all) < 1e-3 * all);
 }
 
 TEST_CASE("caches and paths agree on a furnace's bounces", "[gi]") {
