@@ -39,7 +39,8 @@ class CheckOnly : public Ri {};
 // Display with ".preview" before the extension (never over the final render).
 std::string previewPath(const FrameScene& frame, const std::string& output) {
     if (!output.empty()) return substituteFrame(output, frame.frameNumber);
-    std::string name = frame.options.displays.empty() ? "preview.exr" : frame.options.displays[0].name;
+    std::string name =
+        frame.options.displays.empty() ? "preview.exr" : frame.options.displays[0].name;
     const size_t slash = name.find_last_of('/');
     const size_t dot = name.find_last_of('.');
     std::string ext = ".exr";
@@ -50,8 +51,8 @@ std::string previewPath(const FrameScene& frame, const std::string& output) {
     return name + ".preview" + ext;
 }
 
-void previewFrame(FrameScene& frame, Diagnostics& diag, const RenderSettings& settings, const Options& opt,
-                  const std::string& output) {
+void previewFrame(FrameScene& frame, Diagnostics& diag, const RenderSettings& settings,
+                  const Options& opt, const std::string& output) {
     PreviewOptions po;
     po.accuracy = opt.previewAccuracy;
     po.cacheFile = opt.previewCache;
@@ -73,12 +74,13 @@ void previewFrame(FrameScene& frame, Diagnostics& diag, const RenderSettings& se
         diag.report(ErrorCode::System, Severity::Error, SourceLoc{}, "preview: " + error);
         return;
     }
-    std::fprintf(stderr,
-                 "reyes: preview of frame %d: %s (%s): %zu records (%zu loaded, %zu made), "
-                 "%zu pixels uncovered; G-buffer %.2f s, records %.2f s, splatting %.3f s, total %.2f s\n",
-                 frame.frameNumber, path.c_str(), r.splatter.c_str(), r.records, r.loadedRecords,
-                 r.fill.created, r.image.uncovered, r.gbufferSeconds, r.fill.createSeconds,
-                 r.fill.splatSeconds + r.finalSplatSeconds, r.totalSeconds);
+    std::fprintf(
+        stderr,
+        "reyes: preview of frame %d: %s (%s): %zu records (%zu loaded, %zu made), "
+        "%zu pixels uncovered; G-buffer %.2f s, records %.2f s, splatting %.3f s, total %.2f s\n",
+        frame.frameNumber, path.c_str(), r.splatter.c_str(), r.records, r.loadedRecords,
+        r.fill.created, r.image.uncovered, r.gbufferSeconds, r.fill.createSeconds,
+        r.fill.splatSeconds + r.finalSplatSeconds, r.totalSeconds);
 }
 
 // --list-frames: one tab-separated line per frame (number, temporal caching on, the shot
@@ -157,7 +159,9 @@ class MakeWatcher : public RiForwarder {
     void MakeOcclusion(const Strings&, const std::string&, ParamList&) override { made = true; }
 };
 
-std::string megabytes(uint64_t bytes) { return strprintf("%.1f MB", double(bytes) / 1e6); }
+std::string megabytes(uint64_t bytes) {
+    return strprintf("%.1f MB", double(bytes) / 1e6);
+}
 
 int run(const Options& opt) {
     Stopwatch total;
@@ -196,8 +200,7 @@ int run(const Options& opt) {
     std::unique_ptr<RibWriter> writer;
     if (opt.catrib)
         writer = std::make_unique<RibWriter>(
-            std::cout, opt.binary ? RibWriter::Format::Binary : RibWriter::Format::Ascii,
-            opt.gzip);
+            std::cout, opt.binary ? RibWriter::Format::Binary : RibWriter::Format::Ascii, opt.gzip);
     int64_t framesRendered = 0;
     ParseStats ps;
     // One reading of the input: `recordPass` runs the shot's record pass over every frame
@@ -308,7 +311,8 @@ int run(const Options& opt) {
     }
 
     stats.set("frames", framesRendered);
-    stats.set("threads", int64_t(opt.threads > 0 ? opt.threads : int(std::thread::hardware_concurrency())));
+    stats.set("threads",
+              int64_t(opt.threads > 0 ? opt.threads : int(std::thread::hardware_concurrency())));
     stats.set("time.parse_s", parseSeconds);
     stats.set("time.total_s", total.seconds());
     stats.set("time.cpu_s", processCpuSeconds());
@@ -354,8 +358,8 @@ int main(int argc, char** argv) {
     }
     std::unique_ptr<tbb::global_control> threads;
     if (opt.threads > 0)
-        threads = std::make_unique<tbb::global_control>(tbb::global_control::max_allowed_parallelism,
-                                                        size_t(opt.threads));
+        threads = std::make_unique<tbb::global_control>(
+            tbb::global_control::max_allowed_parallelism, size_t(opt.threads));
     try {
         return run(opt);
     } catch (const RenderAborted& e) {

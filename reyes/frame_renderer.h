@@ -142,7 +142,8 @@ class FrameRenderer : public RayProvider, public HitShader {
                      const std::vector<size_t>& idx, const ShadeVec* I, ShadeVec* L) const;
     /// photon_pass.cpp: Hider "photon": photons from the lights into the maps the surfaces
     /// name (book §4.3.3.1); no image.
-    void photonPass(std::chrono::steady_clock::time_point start);
+    /// `keep`: the maps stay in this frame's memory (Option "photon" "emit") instead of files.
+    void photonPass(std::chrono::steady_clock::time_point start, int emit, bool keep);
     /// hit_shading.cpp: one path step from hits idx of one primitive (grid g of them, bounce
     /// `level`): each hit's reflected indirect light added to L.
     void pathStep(const PrimitiveContext& ctx, const ShadingGrid& g, const std::vector<size_t>& idx,

@@ -149,7 +149,7 @@ float fresnel(float cosi, float cost, float eta) {
 
 }  // namespace
 
-void FrameRenderer::photonPass(Clock::time_point start) {
+void FrameRenderer::photonPass(Clock::time_point start, int emitCount, bool keep) {
     const TraceScene& ts = *traceScene();
     const raytrace::Scene& scene = ts.rays();
     const Mat4& cameraToWorld = ts.cameraToWorld();
@@ -287,7 +287,19 @@ void FrameRenderer::photonPass(Clock::time_point start) {
     // Photons in proportion to each light's flux.
     double total = 0;
     for (const Emitter& e : emitters) total += double(e.flux.x + e.flux.y + e.flux.z);
-    const size_t emit = size_t(std::max(1, frame_.options.photonEmit));
+    const size_t emit = size_t(std::max(1, emitCount));
+    // Option "photon" "int maxdiffusedepth" / "maxspeculardepth" (PRMan, 3Delight): the most
+    // diffuse and specular bounces a photon makes (unset: until Russian roulette or 32 in all).
+    auto depthOption = [&](const char* name) {
+        auto it = frame_.options.values.find(std::string("photon:") + name);
+        if (it == frame_.options.values.end()) return kMaxPhotonBounces;
+        const Param& p = it->second;
+        return std::max(0, !p.ints.empty()     ? p.ints[0]
+                           : !p.floats.empty() ? int(p.floats[0])
+                                               : kMaxPhotonBounces);
+    };
+    const int maxDiffuse = depthOption("maxdiffusedepth"),
+              maxSpecular = depthOption("maxspeculardepth");
     size_t next = 0;
     for (Emitter& e : emitters) {
         const double share = total > 0 ? double(e.flux.x + e.flux.y + e.flux.z) / total : 0.0;
@@ -396,6 +408,7 @@ void FrameRenderer::photonPass(Clock::time_point start) {
             PhotonRandom& rng = launch.rng;
             Vec3 power = launch.power;
             bool specularOnly = true;
+            int diffuseDepth = 0, specularDepth = 0;
             for (int depth = 0; depth < kMaxPhotonBounces; ++depth) {
                 const raytrace::Hit hit = scene.intersect(ray);
                 if (!hit.valid()) break;
@@ -456,6 +469,7 @@ void FrameRenderer::photonPass(Clock::time_point start) {
                         power *= Cs / albedo;
                         newDir = cosineAround(facing, rng.next(), rng.next());
                         specularOnly = false;
+                        if (++diffuseDepth > maxDiffuse) depth = kMaxPhotonBounces;
                         break;
                     }
                     case Model::Kind::Chrome:
@@ -483,6 +497,9 @@ void FrameRenderer::photonPass(Clock::time_point start) {
                         break;
                     }
                 }
+                if ((model.kind == Model::Kind::Chrome || model.kind == Model::Kind::Refractive) &&
+                    ++specularDepth > maxSpecular)
+                    break;
                 if (depth >= kMaxPhotonBounces) break;
                 ray.org = sp.P;
                 ray.dir = glm::normalize(newDir);
@@ -513,18 +530,27 @@ void FrameRenderer::photonPass(Clock::time_point start) {
             map.emitted = photons;
             map.build();
             std::string why;
-            if (!map.save(file, &why))
+            if (keep) {
+                // Option "photon" "emit" (3Delight's automatic photon maps): the frame's own
+                // maps, in memory under their names, for its photonmap() and gathering.
+                std::lock_guard lock(photonMutex_);
+                LoadedPhotons& slot = photonMaps_[file];
+                slot.map = std::make_unique<icache::PhotonMap>(std::move(map));
+                slot.typicalRadius = icache::typicalRadius(*slot.map, 100);
+            } else if (!map.save(file, &why)) {
                 diag_.report(ErrorCode::System, Severity::Error, SourceLoc{},
                              std::string("photons: cannot write the ") + kind + " map " + why);
+            }
             if (Stats* st = settings_.stats) {
                 // Per map too, by its file's name ("." and "/" would nest the JSON).
                 std::string name = std::filesystem::path(file).filename().string();
                 for (char& c : name)
                     if (c == '.' || c == '/') c = '_';
-                st->add("photon.stored_in." + name, int64_t(map.size()));
-                st->add(std::string("photon.") + kind + "_stored", int64_t(map.size()));
+                const icache::PhotonMap& held = keep ? *photonMaps_[file].map : map;
+                st->add("photon.stored_in." + name, int64_t(held.size()));
+                st->add(std::string("photon.") + kind + "_stored", int64_t(held.size()));
                 st->add(std::string("photon.") + kind + "_maps", int64_t(1));
-                st->add(std::string("photon.") + kind + "_bytes", int64_t(map.memoryBytes()));
+                st->add(std::string("photon.") + kind + "_bytes", int64_t(held.memoryBytes()));
             }
         }
     };

@@ -55,8 +55,10 @@ void FrameRenderer::setup() {
         a.binding = l.binding.get();
         for (const Param& p : l.binding->params)
             if (p.name == "samples") {
-                if (!p.floats.empty()) a.samples = int(p.floats[0]);
-                else if (!p.ints.empty()) a.samples = p.ints[0];
+                if (!p.floats.empty())
+                    a.samples = int(p.floats[0]);
+                else if (!p.ints.empty())
+                    a.samples = p.ints[0];
             }
         a.samples = std::clamp(a.samples, 1, 4096);
         areaLights_[lights_.back().get()] = a;
@@ -74,8 +76,10 @@ void FrameRenderer::setup() {
     auto depth = frame_.options.values.find("trace:maxdepth");
     if (depth != frame_.options.values.end()) {
         const Param& d = depth->second;
-        if (!d.ints.empty()) maxTraceDepth_ = std::max(0, d.ints[0]);
-        else if (!d.floats.empty()) maxTraceDepth_ = std::max(0, int(d.floats[0]));
+        if (!d.ints.empty())
+            maxTraceDepth_ = std::max(0, d.ints[0]);
+        else if (!d.floats.empty())
+            maxTraceDepth_ = std::max(0, int(d.floats[0]));
     }
     planOutputs();
 }
@@ -150,8 +154,16 @@ void FrameRenderer::render() {
     auto start = Clock::now();
     setup();
     if (frame_.options.hider == "photon") {
-        photonPass(start);
+        photonPass(start, frame_.options.photonEmit, false);
         return;
+    }
+    // Option "photon" "emit" (3Delight): a photon pass at the start of the frame, its maps
+    // kept in memory under the names the surfaces give them.
+    if (auto emit = frame_.options.values.find("photon:emit");
+        emit != frame_.options.values.end()) {
+        const Param& p = emit->second;
+        const int n = !p.ints.empty() ? p.ints[0] : !p.floats.empty() ? int(p.floats[0]) : 0;
+        if (n > 0) photonPass(start, n, true);
     }
     if (ic_->recordPass()) {
         recordShotFrame(start);

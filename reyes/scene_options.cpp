@@ -16,11 +16,19 @@ namespace {
 // Option and Attribute names this renderer reads ("ns:*": all of a namespace; "user" is the
 // shaders' and the conditionals'). Others (other renderers' settings, exporters' own) are
 // reported once each and ignored.
-const std::set<std::string> kUsedOptions = {"limits:bucketsize",  "limits:gridsize",
-                                            "limits:eyesplits",   "searchpath:shader",
-                                            "searchpath:texture", "searchpath:procedural",
-                                            "searchpath:archive", "trace:maxdepth",
-                                            "icache:*",           "user:*"};
+const std::set<std::string> kUsedOptions = {"limits:bucketsize",
+                                            "limits:gridsize",
+                                            "limits:eyesplits",
+                                            "searchpath:shader",
+                                            "searchpath:texture",
+                                            "searchpath:procedural",
+                                            "searchpath:archive",
+                                            "trace:maxdepth",
+                                            "icache:*",
+                                            "user:*",
+                                            "photon:emit",
+                                            "photon:maxdiffusedepth",
+                                            "photon:maxspeculardepth"};
 // "cull" is accepted as it is: culling backfacing (with Sides 1) and hidden surfaces is what
 // this renderer does anyway.
 const std::set<std::string> kUsedAttributes = {"identifier:*",
@@ -168,8 +176,13 @@ void SceneBuilder::DisplayChannel(const std::string& channel, ParamList& params)
 }
 
 void SceneBuilder::Hider(const std::string& type, ParamList& params) {
-    if (type == "photon")
-        s_->options.photonEmit = std::max(1, params.getInt("emit", s_->options.photonEmit));
+    // "emit" as an integer, or as a float where the file did not declare it (Pixie's scenes).
+    if (const Param* emit = params.find("emit"); type == "photon" && emit) {
+        if (!emit->ints.empty())
+            s_->options.photonEmit = std::max(1, emit->ints[0]);
+        else if (!emit->floats.empty())
+            s_->options.photonEmit = std::max(1, int(emit->floats[0]));
+    }
     if (type != "hidden" && type != "null" && type != "photon") {
         diag_.report(ErrorCode::BadToken, Severity::Warning, location(),
                      "Hider: unknown hider \"" + type + "\"; using \"hidden\"");

@@ -59,10 +59,12 @@ TEST_CASE("a bad command line exits 2 with a one-line reason", "[cli]") {
     std::vector<Case> cases = {
         {{"--bogus", "x.rib"}, "reyes: error: unknown option '--bogus'"},
         {{"--parse-only"}, "reyes: error: no input files (use - for standard input)"},
-        {{"--res", "640", "x.rib"}, "reyes: error: --res needs two positive integers up to "
-                                    "65536, not '640 x.rib'"},
-        {{"--res", "0", "480", "x.rib"}, "reyes: error: --res needs two positive integers up to "
-                                         "65536, not '0 480'"},
+        {{"--res", "640", "x.rib"},
+         "reyes: error: --res needs two positive integers up to "
+         "65536, not '640 x.rib'"},
+        {{"--res", "0", "480", "x.rib"},
+         "reyes: error: --res needs two positive integers up to "
+         "65536, not '0 480'"},
         {{"--threads", "0", "x.rib"}, "reyes: error: --threads needs a positive integer, not '0'"},
         {{"--frames", "5-2", "x.rib"},
          "reyes: error: --frames needs A-B, A, A- or a comma list of those, not '5-2'"},
@@ -92,10 +94,12 @@ TEST_CASE("input errors exit 1 with FILE:LINE:COL diagnostics; rendering goes on
                            "Polygon \"P\" [0 0 0 1 0 0 1 1 0 0]\nWorldEnd\n";
     ProgramResult r = runReyes({"--parse-only", path});
     CHECK(r.status == 1);
-    CHECK(r.err == path + ":3:1: error: Sphere: argument 4: expected a number, found a request "
-                          "name\n"
-                          "" + path + ":4:1: error: unknown request 'Spheer'\n" +
-                   path + ":5:1: error: Polygon: \"P\" has 10 values, not a multiple of 3\n");
+    CHECK(r.err == path +
+                       ":3:1: error: Sphere: argument 4: expected a number, found a request "
+                       "name\n"
+                       "" +
+                       path + ":4:1: error: unknown request 'Spheer'\n" + path +
+                       ":5:1: error: Polygon: \"P\" has 10 values, not a multiple of 3\n");
     fs::remove(path);
 }
 
@@ -108,8 +112,9 @@ TEST_CASE("ErrorHandler \"abort\" and severe errors exit 3", "[cli]") {
 TEST_CASE("a missing input file is an error (exit 1), not a crash", "[cli]") {
     ProgramResult r = runReyes({"--parse-only", "/nonexistent/scene.rib"});
     CHECK(r.status == 1);
-    CHECK(r.err == "reyes: error: cannot open \"/nonexistent/scene.rib\": No such file or "
-                   "directory\n");
+    CHECK(r.err ==
+          "reyes: error: cannot open \"/nonexistent/scene.rib\": No such file or "
+          "directory\n");
 }
 
 TEST_CASE("standard input and several files make one session", "[cli]") {
@@ -122,22 +127,24 @@ TEST_CASE("standard input and several files make one session", "[cli]") {
 }
 
 TEST_CASE("option --catrib prints normalised RIB; -o and --res apply to it", "[cli]") {
-    std::string rib = "Format 640 480 1\nFrameBegin 1\nDisplay \"a.exr\" \"openexr\" \"rgba\"\n"
-                      "Display \"+b.exr\" \"openexr\" \"z\"\nWorldBegin WorldEnd FrameEnd\n"
-                      "FrameBegin 2\nDisplay \"c.exr\" \"openexr\" \"rgba\"\nWorldBegin WorldEnd "
-                      "FrameEnd\n";
+    std::string rib =
+        "Format 640 480 1\nFrameBegin 1\nDisplay \"a.exr\" \"openexr\" \"rgba\"\n"
+        "Display \"+b.exr\" \"openexr\" \"z\"\nWorldBegin WorldEnd FrameEnd\n"
+        "FrameBegin 2\nDisplay \"c.exr\" \"openexr\" \"rgba\"\nWorldBegin WorldEnd "
+        "FrameEnd\n";
     ProgramResult r = runReyes({"--catrib", "-o", "shot.#4f.exr", "--res", "320", "240", "-"}, rib);
     CHECK(r.status == 0);
-    CHECK(r.out == "Format 320 240 1\n"
-                   "FrameBegin 1\n"
-                   "  Display \"shot.#4f.exr\" \"openexr\" \"rgba\"\n"
-                   "  Display \"+b.exr\" \"openexr\" \"z\"\n"
-                   "  WorldBegin\n  WorldEnd\n"
-                   "FrameEnd\n"
-                   "FrameBegin 2\n"
-                   "  Display \"shot.#4f.exr\" \"openexr\" \"rgba\"\n"
-                   "  WorldBegin\n  WorldEnd\n"
-                   "FrameEnd\n");
+    CHECK(r.out ==
+          "Format 320 240 1\n"
+          "FrameBegin 1\n"
+          "  Display \"shot.#4f.exr\" \"openexr\" \"rgba\"\n"
+          "  Display \"+b.exr\" \"openexr\" \"z\"\n"
+          "  WorldBegin\n  WorldEnd\n"
+          "FrameEnd\n"
+          "FrameBegin 2\n"
+          "  Display \"shot.#4f.exr\" \"openexr\" \"rgba\"\n"
+          "  WorldBegin\n  WorldEnd\n"
+          "FrameEnd\n");
     // --res without any Format in the input still sets the resolution.
     ProgramResult s = runReyes({"--catrib", "--res", "100", "50", "-"}, "WorldBegin WorldEnd\n");
     CHECK(s.out == "Format 100 50 1\nWorldBegin\nWorldEnd\n");
@@ -214,8 +221,9 @@ TEST_CASE("obj2rib converts OBJ faces and reports bad ones with file and line", 
     CHECK(r.out.find("\"N\" [0 0 1 0 0 1 0 0 1 0 0 1 ]") != std::string::npos);
     // What it writes renders without complaint.
     const std::string rib = tempPath("quad.rib");
-    std::ofstream(rib) << "Format 8 8 1\nProjection \"perspective\"\nTranslate -0.5 -0.5 3\nWorldBegin\n"
-                       << r.out << "WorldEnd\n";
+    std::ofstream(rib)
+        << "Format 8 8 1\nProjection \"perspective\"\nTranslate -0.5 -0.5 3\nWorldBegin\n"
+        << r.out << "WorldEnd\n";
     const std::string image = tempPath("quad.exr");
     ProgramResult rendered = runReyes({"-o", image, rib});
     INFO(rendered.err);
@@ -230,7 +238,8 @@ TEST_CASE("obj2rib converts OBJ faces and reports bad ones with file and line", 
     fs::remove(rib);
 }
 
-TEST_CASE("option --preview writes a splatted preview beside the final render's name", "[cli][preview]") {
+TEST_CASE("option --preview writes a splatted preview beside the final render's name",
+          "[cli][preview]") {
     const std::string dir = tempPath("preview");
     fs::create_directories(dir);
     const std::string rib = dir + "/box.rib";
@@ -239,7 +248,8 @@ TEST_CASE("option --preview writes a splatted preview beside the final render's 
         f << "Option \"icache\" \"float accuracy\" [0.3] \"string file\" [\"" << dir
           << "/box.icache\"] \"string mode\" [\"w\"]\n"
              "Format 64 64 1\nProjection \"perspective\" \"fov\" [45]\nDisplay \""
-          << dir << "/box.exr\" \"openexr\" \"rgba\"\nTranslate 0 0 3\nWorldBegin\n"
+          << dir
+          << "/box.exr\" \"openexr\" \"rgba\"\nTranslate 0 0 3\nWorldBegin\n"
              "LightSource \"pointlight\" 1 \"from\" [0 0.5 0] \"intensity\" [0.5]\n"
              "Surface \"indirectmatte\" \"samples\" [128]\n"
              "Polygon \"P\" [-1 -1 1  1 -1 1  1 -1 -1  -1 -1 -1]\n"
@@ -252,7 +262,8 @@ TEST_CASE("option --preview writes a splatted preview beside the final render's 
     ProgramResult r = runReyes({"--preview", "--preview-samples", "128", "--stats", stats, rib});
     INFO(r.err);
     CHECK(r.status == 0);
-    CHECK(r.err.find("reyes: preview of frame 0: " + dir + "/box.preview.exr") != std::string::npos);
+    CHECK(r.err.find("reyes: preview of frame 0: " + dir + "/box.preview.exr") !=
+          std::string::npos);
     CHECK(fs::exists(dir + "/box.preview.exr"));
     CHECK(!fs::exists(dir + "/box.exr"));  // the final render is left alone
     std::string json = readFile(stats);
@@ -261,10 +272,10 @@ TEST_CASE("option --preview writes a splatted preview beside the final render's 
     CHECK(jsonNumber(json, "uncovered_pixels") == 0);
 
     // Threads change nothing: one core and all give the same file.
-    ProgramResult one = runReyes({"--preview", "--preview-samples", "128", "--threads", "1", "-o", dir + "/one.png",
-                                  "--stats", dir + "/one.json", rib});
-    ProgramResult all = runReyes({"--preview", "--preview-samples", "128", "-o", dir + "/all.png", "--stats",
-                                  dir + "/all.json", rib});
+    ProgramResult one = runReyes({"--preview", "--preview-samples", "128", "--threads", "1", "-o",
+                                  dir + "/one.png", "--stats", dir + "/one.json", rib});
+    ProgramResult all = runReyes({"--preview", "--preview-samples", "128", "-o", dir + "/all.png",
+                                  "--stats", dir + "/all.json", rib});
     CHECK(one.status == 0);
     CHECK(all.status == 0);
     CHECK(jsonNumber(readFile(dir + "/one.json"), "records_made") == fromEmpty);
@@ -276,7 +287,8 @@ TEST_CASE("option --preview writes a splatted preview beside the final render's 
     ProgramResult final = runReyes({rib});
     CHECK(final.status == 0);
     REQUIRE(fs::exists(dir + "/box.icache"));
-    r = runReyes({"--preview-cache", dir + "/box.icache", "-o", dir + "/again.png", "--stats", stats, rib});
+    r = runReyes(
+        {"--preview-cache", dir + "/box.icache", "-o", dir + "/again.png", "--stats", stats, rib});
     CHECK(r.status == 0);
     CHECK(fs::exists(dir + "/again.png"));
     json = readFile(stats);

@@ -3,6 +3,7 @@
 #include <catch2/catch.hpp>
 #include <cmath>
 #include <cstdio>
+#include <filesystem>
 #include <fstream>
 #include <iterator>
 
@@ -433,5 +434,54 @@ TEST_CASE("photons of every kind of light land as bright as its light shader say
                     shown.sum(0) / (48 * 48), lit.sum(0) / (48 * 48), 100 * (ratio - 1));
         CHECK(lit.sum(0) > 0);
         CHECK(std::fabs(ratio - 1) < 0.03);
+    }
+}
+
+TEST_CASE("Option \"photon\" \"emit\" makes the frame's maps in memory", "[gi][photon]") {
+    // 3Delight's automatic photon maps: the frame traces its photons first and keeps the maps
+    // under the names its surfaces give them; no file is written, and the image is the one a
+    // photon pass's files give. (Also Pixie's undeclared Hider "photon" "emit".)
+    reyes::test::TempDir dir("gi_automatic");
+    const std::string map = (dir.path / "auto.gpm").string();
+    auto scene = [&](const std::string& options) {
+        return "Option \"searchpath\" \"shader\" [\"@\"]\n" + options +
+               "Format 24 24 1\nPixelSamples 2 2\nScreenWindow -1 1 -1 1\nProjection "
+               "\"orthographic\"\n"
+               "Rotate -90 1 0 0\nTranslate 0 -3 0\nWorldBegin\n"
+               "LightSource \"pointlight\" 1 \"from\" [0.3 1 0.2] \"intensity\" [0.5]\n"
+               "Attribute \"photon\" \"globalmap\" [\"" +
+               map +
+               "\"]\nSurface \"photonmatte\"\n"
+               "Polygon \"P\" [-1.5 0 -1.5  -1.5 0 1.5  1.5 0 1.5  1.5 0 -1.5]\nWorldEnd\n";
+    };
+    auto automatic = render(scene("Option \"photon\" \"integer emit\" [20000]\n"));
+    INFO(automatic.diagnostics);
+    REQUIRE(automatic.errors == 0);
+    CHECK(automatic.diagnostics.find("not supported") == std::string::npos);
+    CHECK_FALSE(std::filesystem::exists(map));
+    CHECK(automatic.stats->get("photon.emitted") == 20000);
+    auto pass = render(scene("Hider \"photon\" \"emit\" [20000]\n"));
+    REQUIRE(pass.errors == 0);
+    CHECK(pass.stats->get("photon.emitted") == 20000);
+    REQUIRE(std::filesystem::exists(map));
+    auto fromFile = render(scene(""));
+    REQUIRE(fromFile.errors == 0);
+    CHECK(automatic.sum(0) > 0);
+    CHECK(reyes::test::differingValues(automatic.image(), fromFile.image()) == 0);
+    // Option "photon" "maxdiffusedepth" [0]: photons stop at their first diffuse landing.
+    const std::string ceiling = "Attribute \"photon\" \"globalmap\" [\"" + map +
+                                "\"]\n"
+                                "Polygon \"P\" [-1.5 2 -1.5  1.5 2 -1.5  1.5 2 1.5  -1.5 2 1.5]\n";
+    for (int limit : {0, 32}) {
+        std::string rib =
+            scene("Hider \"photon\" \"emit\" [20000]\nOption \"photon\" \"maxdiffusedepth\" [" +
+                  std::to_string(limit) + "]\n");
+        rib.insert(rib.find("WorldEnd"), ceiling);
+        REQUIRE(render(rib).errors == 0);
+        icache::PhotonMap photons;
+        REQUIRE(photons.load(map));
+        size_t bounced = 0;
+        for (size_t i = 0; i < photons.size(); ++i) bounced += photons.photon(i).bounces > 0;
+        CHECK((limit == 0 ? bounced == 0 : bounced > 1000));
     }
 }
