@@ -134,6 +134,7 @@ class FrameRenderer : public RayProvider, public HitShader {
                      const IrradianceContext* context, int level, int samples, float maxerror,
                      ShadeVec* reflectance = nullptr) const override;
     const icache::PhotonMap* photonMap(const std::string& file) const override;
+    int frameBounces() const override { return ic_->bounces(); }
 
   private:
     /// Adds the light hits idx of `prim` send of their own to L (see hitEmission in

@@ -25,9 +25,10 @@ class RecordTimer {
         : counter_(counter), start_(counter ? Clock::now() : Clock::time_point()) {}
     ~RecordTimer() {
         if (counter_)
-            counter_->fetch_add(uint64_t(std::chrono::duration_cast<std::chrono::nanoseconds>(
-                                             Clock::now() - start_).count()),
-                                std::memory_order_relaxed);
+            counter_->fetch_add(
+                uint64_t(std::chrono::duration_cast<std::chrono::nanoseconds>(Clock::now() - start_)
+                             .count()),
+                std::memory_order_relaxed);
     }
     RecordTimer(const RecordTimer&) = delete;
     RecordTimer& operator=(const RecordTimer&) = delete;
@@ -61,7 +62,8 @@ raytrace::Ray TraceServices::surfaceRay(const Vec3& org, const Vec3& normal, con
     return r;
 }
 
-raytrace::SurfacePoint TraceServices::cameraHit(const raytrace::Ray& r, const raytrace::Hit& h) const {
+raytrace::SurfacePoint TraceServices::cameraHit(const raytrace::Ray& r,
+                                                const raytrace::Hit& h) const {
     // World space to camera space for shading; the normal matrix of a world-to-camera
     // transform is the transpose of camera-to-world.
     raytrace::SurfacePoint sp = scene_.rays().surface(r, h);
@@ -110,7 +112,8 @@ void TraceServices::transmission(const ShadeVec* from, const ShadeVec* to, size_
     if (rays->empty()) return;
     blocked->resize(rays->size());
     scene_.rays().occluded(rays->data(), blocked->data(), rays->size());
-    for (size_t k = 0; k < rays->size(); ++k) out[(*which)[k]] = ShadeVec((*blocked)[k] ? 0.0f : 1.0f);
+    for (size_t k = 0; k < rays->size(); ++k)
+        out[(*which)[k]] = ShadeVec((*blocked)[k] ? 0.0f : 1.0f);
 }
 
 void TraceServices::transmissionToward(const ShadeVec* from, const ShadeVec* dir, size_t n,
@@ -161,9 +164,9 @@ void TraceServices::occlusion(const ShadeVec* P, const ShadeVec* N, size_t n,
             float sin2 = u1 * sin2Cone;
             float sinT = std::sqrt(sin2), cosT = std::sqrt(std::max(0.0f, 1.0f - sin2));
             float phi = 6.2831853f * u2;
-            const raytrace::Ray r = surfaceRay(
-                org, nw, sinT * std::cos(phi) * t + sinT * std::sin(phi) * b + cosT * nw,
-                req.maxdist, raytrace::kTraceRays);
+            const raytrace::Ray r =
+                surfaceRay(org, nw, sinT * std::cos(phi) * t + sinT * std::sin(phi) * b + cosT * nw,
+                           req.maxdist, raytrace::kTraceRays);
             if (scene_.rays().occluded(r)) ++blocked;
         }
         out[i] = float(blocked) / float(samples);
@@ -191,9 +194,9 @@ void TraceServices::trace(const ShadeVec* P, const ShadeVec* R, size_t n, ShadeV
         for (size_t i = 0; i < n; ++i)
             if (glm::dot(R[i], originNormals[i]) < 0) crossed[i] = interior_;
     for (size_t i = 0; i < n; ++i) {
-        const raytrace::Ray r = surfaceRay(toWorldPoint(P[i]), Vec3(0.0f), toWorldVector(R[i]),
-                                           std::numeric_limits<float>::infinity(),
-                                           raytrace::kTraceRays);
+        const raytrace::Ray r =
+            surfaceRay(toWorldPoint(P[i]), Vec3(0.0f), toWorldVector(R[i]),
+                       std::numeric_limits<float>::infinity(), raytrace::kTraceRays);
         colour[i] = ShadeVec(0.0f);
         distance[i] = 1e30f;
         raytrace::Hit h = scene_.rays().intersect(r);
@@ -316,6 +319,16 @@ void TraceServices::pathRays(const ShadeVec* P, const ShadeVec* N, const ShadeVe
     for (size_t k = 0; k < hits.size(); ++k) Lin[which[k]] = L[k];
 }
 
+const icache::PhotonMap* TraceServices::globalMapOfSource() const {
+    std::shared_ptr<const PrimitiveContext> ctx = scene_.primitive(from_);
+    if (!ctx || !hitShader_) return nullptr;
+    auto it = ctx->attrs->values.find("photon:globalmap");
+    if (it == ctx->attrs->values.end() || it->second.strings.empty() ||
+        it->second.strings[0].empty())
+        return nullptr;
+    return hitShader_->photonMap(it->second.strings[0]);
+}
+
 bool TraceServices::photonIrradiance(const std::string& file, const ShadeVec* P, const ShadeVec* N,
                                      size_t n, const PhotonLookup& request, ShadeVec* out) const {
     const icache::PhotonMap* map = hitShader_ ? hitShader_->photonMap(file) : nullptr;
@@ -356,7 +369,9 @@ void TraceServices::indirectDiffuse(const ShadeVec* P, const ShadeVec* N, size_t
         if (req.pathTrace >= 0) withBounces.pathTrace = req.pathTrace;
     }
     const IrradianceContext* ic = ownSettings ? &withBounces : irradiance_;
-    const ShadeVec background = req.hasBackground ? req.background : ic ? ic->background : ShadeVec(0.0f);
+    const ShadeVec background = req.hasBackground ? req.background
+                                : ic              ? ic->background
+                                                  : ShadeVec(0.0f);
     // "environmentmap": escaping rays look it up, each over about its hemisphere cell.
     std::shared_ptr<const TextureImage> environment;
     if (!req.environmentMap.empty() && ic && ic->textures) {
@@ -470,8 +485,9 @@ void TraceServices::indirectDiffuse(const ShadeVec* P, const ShadeVec* N, size_t
             }
         }
         icache::Interpolated q;
-        const bool found = cached && ic->finalPass &&
-                           cache->query(Pc, Nc, q, ic->smoothing, ic->visible, bumped ? &Nsc : nullptr);
+        const bool found =
+            cached && ic->finalPass &&
+            cache->query(Pc, Nc, q, ic->smoothing, ic->visible, bumped ? &Nsc : nullptr);
         if (found) {
             out[i] = q.E * (1.0f / 3.14159265f);
             if (ic->interpolated) ic->interpolated->fetch_add(1, std::memory_order_relaxed);
@@ -532,7 +548,8 @@ void TraceServices::indirectDiffuse(const ShadeVec* P, const ShadeVec* N, size_t
             icache::Interpolated loose;
             bool got = false;
             for (float reach : {4.0f, 16.0f})
-                if (!got && ic->finalPass) got = cache->query(Pc, Nc, loose, reach * ic->smoothing, ic->visible);
+                if (!got && ic->finalPass)
+                    got = cache->query(Pc, Nc, loose, reach * ic->smoothing, ic->visible);
             if (got) {
                 out[i] = loose.E * (1.0f / 3.14159265f);
                 if (ic->interpolated) ic->interpolated->fetch_add(1, std::memory_order_relaxed);
@@ -556,6 +573,17 @@ void TraceServices::indirectDiffuse(const ShadeVec* P, const ShadeVec* N, size_t
             // the records nearby with a looser accuracy before a small hemisphere of its own,
             // whose noise would show as speckle in what the glass shows.
             if (readLoosely()) continue;
+            // Else, on a surface with a global photon map, the map's light of one bounce and
+            // more there (what indirectdiffuse() brings, in its units: the approximate
+            // evaluation, smooth where 64 rays of its own would speckle).
+            if (const icache::PhotonMap* global = globalMapOfSource()) {
+                icache::EstimateRequest est;
+                est.minBounces = 1;
+                est.maxBounces =
+                    uint32_t(ic->bounces > 0 ? ic->bounces : hitShader_->frameBounces());
+                out[i] = global->estimate(Pw, Nshade, est).indirect;
+                continue;
+            }
         }
         if (!cached || !ic->mayCreate || req.readOnly) {
             // Brute force: this point's own hemisphere; a small one where the cache could not
@@ -630,8 +658,10 @@ void TraceServices::cachedOcclusion(const ShadeVec* P, const ShadeVec* N, size_t
             const Vec3 dir = spaced ? space.directionToWorld(dirs[k]) : dirs[k];
             const raytrace::Ray r = surfaceRay(Pw, Nw, dir, req.maxdist, raytrace::kTraceRays);
             raytrace::Hit h = scene_.rays().intersect(r);
-            samples[k] = h.valid() ? icache::RadianceSample{ShadeVec(0.0f), std::max(h.t, 1e-6f) * space.lengthScale}
-                                   : icache::RadianceSample{ShadeVec(1.0f), std::numeric_limits<float>::infinity()};
+            samples[k] = h.valid() ? icache::RadianceSample{ShadeVec(0.0f), std::max(h.t, 1e-6f) *
+                                                                                space.lengthScale}
+                                   : icache::RadianceSample{ShadeVec(1.0f),
+                                                            std::numeric_limits<float>::infinity()};
         }
     };
     for (size_t i = 0; i < n; ++i) {
@@ -676,7 +706,8 @@ void TraceServices::cachedOcclusion(const ShadeVec* P, const ShadeVec* N, size_t
                         pointSeed(P[i], ic->owner ^ 0x0cc1u), ic->frameTime, req.samples);
         rec.owner = ic->owner;
         const uint32_t owner = ic->owner;
-        cache->insert(rec, ic->visible, [owner](const icache::Record& r) { return r.owner == owner; });
+        cache->insert(rec, ic->visible,
+                      [owner](const icache::Record& r) { return r.owner == owner; });
         out[i] = std::clamp(1.0f - rec.E.x / 3.14159265f, 0.0f, 1.0f);
     }
 }
@@ -695,7 +726,8 @@ void TraceServices::queryIrradiance(const ShadeVec* P, const ShadeVec* N, size_t
         Vec3 Nw = toWorldVector(N[i]);
         if (!(glm::length(Nw) > 0)) continue;
         icache::Interpolated q;
-        if (!ic->cache->query(toWorldPoint(P[i]), glm::normalize(Nw), q, ic->smoothing, ic->visible))
+        if (!ic->cache->query(toWorldPoint(P[i]), glm::normalize(Nw), q, ic->smoothing,
+                              ic->visible))
             continue;
         found[i] = 1;
         E[i] = q.E;

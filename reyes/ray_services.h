@@ -36,13 +36,15 @@ class HitShader {
     /// "icache" "string hitlight" ["baked"|"vertex"]): L[k] and baked[k] = 1 for each hit it
     /// holds, baked[k] = 0 for the others (and for misses), which hitRadiance() shades.
     /// False: it bakes nothing for this context (baked[] untouched).
-    virtual bool bakedRadiance(const raytrace::Scene& scene, const raytrace::Hit* hits, const Vec3* dirs,
-                               size_t n, const struct IrradianceContext* context, ShadeVec* L,
-                               uint8_t* baked) const {
+    virtual bool bakedRadiance(const raytrace::Scene& scene, const raytrace::Hit* hits,
+                               const Vec3* dirs, size_t n, const struct IrradianceContext* context,
+                               ShadeVec* L, uint8_t* baked) const {
         return false;
     }
     /// Photon map `file` (read at first use; null, reported once, where it cannot be).
     virtual const icache::PhotonMap* photonMap(const std::string& file) const { return nullptr; }
+    /// The frame's Option "icache" "int bounces".
+    virtual int frameBounces() const { return 1; }
     /// The radiance leaving each hit towards -I for indirect diffuse light (book §4.3): its
     /// direct light times its diffuse reflectance (Cs), as a matte surface would shade it,
     /// plus, below the last bounce, its own indirect light from the next level's cache
@@ -50,7 +52,8 @@ class HitShader {
     /// level's hemispheres). `reflectance`, when given, gets each hit's Cs.
     virtual void hitRadiance(const raytrace::SurfacePoint* hits, const ShadeVec* I, size_t n,
                              ShadeVec* L, const struct IrradianceContext* context, int level,
-                             int samples, float maxerror, ShadeVec* reflectance = nullptr) const = 0;
+                             int samples, float maxerror,
+                             ShadeVec* reflectance = nullptr) const = 0;
 };
 
 /// A cache's own space ("coordsystem"): world points, normals and directions there and back,
@@ -65,8 +68,12 @@ struct CacheSpace {
           normalsToCache(glm::transpose(glm::inverse(glm::mat3(fromWorld)))),
           normalsToWorld(glm::transpose(glm::mat3(fromWorld))),
           lengthScale(std::cbrt(std::fabs(glm::determinant(glm::mat3(fromWorld))))) {}
-    glm::vec3 pointToCache(const glm::vec3& p) const { return glm::vec3(toCache * glm::vec4(p, 1.0f)); }
-    glm::vec3 pointToWorld(const glm::vec3& p) const { return glm::vec3(toWorld * glm::vec4(p, 1.0f)); }
+    glm::vec3 pointToCache(const glm::vec3& p) const {
+        return glm::vec3(toCache * glm::vec4(p, 1.0f));
+    }
+    glm::vec3 pointToWorld(const glm::vec3& p) const {
+        return glm::vec3(toWorld * glm::vec4(p, 1.0f));
+    }
     glm::vec3 normalToCache(const glm::vec3& n) const { return glm::normalize(normalsToCache * n); }
     glm::vec3 normalToWorld(const glm::vec3& n) const { return glm::normalize(normalsToWorld * n); }
     glm::vec3 directionToWorld(const glm::vec3& d) const {
@@ -85,7 +92,7 @@ struct RecordTimes {
 /// which of its records the grid may use (so that what it gets does not depend on thread
 /// timing), the tag its own records get, and the pixel size projected to a point.
 struct IrradianceContext {
-    icache::Cache* cache = nullptr;  ///< null: every point samples its own hemisphere
+    icache::Cache* cache = nullptr;      ///< null: every point samples its own hemisphere
     icache::Cache* occlusion = nullptr;  ///< the same for occlusion() (visibility records)
     /// The cache of a call whose own settings differ from the frame's (its accuracy,
     /// weighting, spacing limits, what escaping rays bring); null: such calls use `cache`.
@@ -98,7 +105,7 @@ struct IrradianceContext {
     std::function<float(const ShadeVec& cameraP)> pixelSize;
     ShadeVec background{0.0f};  ///< what rays that hit nothing bring
     float smoothing = 1;
-    int level = 1;  ///< the bounce this cache is for (§4.3.2: one cache per level)
+    int level = 1;    ///< the bounce this cache is for (§4.3.2: one cache per level)
     int bounces = 0;  ///< a call's own "bounces" (0: the frame's Option "icache" "bounces")
     /// A call's own "pathtrace" (-1: the frame's Option "icache" "string secondary").
     int pathTrace = -1;
@@ -109,7 +116,7 @@ struct IrradianceContext {
     /// False: read the cache only; where no record reaches, sample a small hemisphere (what
     /// trace() hits do: their records would depend on which bucket's rays found them).
     bool mayCreate = true;
-    std::atomic<uint64_t>* created = nullptr;      ///< counters for --stats
+    std::atomic<uint64_t>* created = nullptr;  ///< counters for --stats
     std::atomic<uint64_t>* interpolated = nullptr;
     RecordTimes* times = nullptr;
     float frameTime = 0;  ///< what new records' time says: the frame they are made in
@@ -131,8 +138,14 @@ class TraceServices : public RayServices {
     TraceServices(const TraceScene& scene, RaySource source, float rayTime, int depth,
                   const HitShader* hitShader, int maxDepth,
                   const IrradianceContext* irradiance = nullptr)
-        : scene_(scene), offset_(source.offset), from_(source.user), time_(rayTime), depth_(depth),
-          hitShader_(hitShader), maxDepth_(maxDepth), irradiance_(irradiance) {}
+        : scene_(scene),
+          offset_(source.offset),
+          from_(source.user),
+          time_(rayTime),
+          depth_(depth),
+          hitShader_(hitShader),
+          maxDepth_(maxDepth),
+          irradiance_(irradiance) {}
 
     void transmission(const ShadeVec* from, const ShadeVec* to, size_t n,
                       ShadeVec* out) const override;
@@ -144,9 +157,8 @@ class TraceServices : public RayServices {
                             ShadeVec* out) const override;
     void occlusion(const ShadeVec* P, const ShadeVec* N, size_t n, const OcclusionRequest& request,
                    float* out) const override;
-    void trace(const ShadeVec* P, const ShadeVec* R, size_t n, ShadeVec* colour,
-               float* distance, bool shade = true,
-               const ShadeVec* originNormals = nullptr) const override;
+    void trace(const ShadeVec* P, const ShadeVec* R, size_t n, ShadeVec* colour, float* distance,
+               bool shade = true, const ShadeVec* originNormals = nullptr) const override;
     /// The Interior and Exterior shaders of the surface the rays leave (null: none).
     void setVolumes(const Shader* interior, const Shader* exterior) {
         interior_ = interior;
@@ -175,6 +187,8 @@ class TraceServices : public RayServices {
                   ShadeVec* Lin) const;
 
   private:
+    /// The global photon map the surface the rays leave names (null: none).
+    const icache::PhotonMap* globalMapOfSource() const;
     /// The rays of one hemisphere from world (Pw, Nw): directions in `space` (null: world),
     /// distances returned in its units; `escaped`: what a ray that hits nothing brings.
     void hemisphereRays(const Vec3& Pw, const Vec3& Nw, const std::vector<Vec3>& dirs,
@@ -201,7 +215,5 @@ class TraceServices : public RayServices {
     const Shader* interior_ = nullptr;
     const Shader* exterior_ = nullptr;
 };
-
-
 
 }  // namespace reyes
