@@ -29,7 +29,8 @@ void opComp(Vm& vm, const Instr& in) {
     });
 }
 void opLength(Vm& vm, const Instr& in) {
-    vm.forResult(in.dst, [&](size_t i) { at(vm, in.dst, i) = glm::length(vec(vm, in.args[0], i)); });
+    vm.forResult(in.dst,
+                 [&](size_t i) { at(vm, in.dst, i) = glm::length(vec(vm, in.args[0], i)); });
 }
 void opDistance(Vm& vm, const Instr& in) {
     vm.forResult(in.dst, [&](size_t i) {
@@ -49,6 +50,18 @@ void opFaceforward(Vm& vm, const Instr& in) {
         d.set(i, glm::dot(incident[i], r[i]) > 0 ? -N : N);
     });
 }
+// shadingnormal(N) (PRMan): N normalised and turned to face the incident ray, as
+// faceforward(normalize(N), I) does.
+void opShadingnormal(Vm& vm, const Instr& in) {
+    const TripleView n(vm, in.args[0]), d(vm, in.dst);
+    const std::vector<ShadeVec>& I = vm.grid().I;
+    vm.forResult(in.dst, [&](size_t i) {
+        ShadeVec N = n[i];
+        const float len = glm::length(N);
+        if (len > 0) N /= len;
+        d.set(i, i < I.size() && glm::dot(I[i], N) > 0 ? -N : N);
+    });
+}
 // reflect(I, N) = I - 2 (I . N) N
 void opReflect(Vm& vm, const Instr& in) {
     vm.forResult(in.dst, [&](size_t i) {
@@ -63,8 +76,7 @@ void opRefract(Vm& vm, const Instr& in) {
         float eta = at(vm, in.args[2], i);
         float IdotN = glm::dot(I, N);
         float k = 1 - eta * eta * (1 - IdotN * IdotN);
-        setVec(vm, in.dst, i,
-               k < 0 ? ShadeVec(0.0f) : eta * I - (eta * IdotN + std::sqrt(k)) * N);
+        setVec(vm, in.dst, i, k < 0 ? ShadeVec(0.0f) : eta * I - (eta * IdotN + std::sqrt(k)) * N);
     });
 }
 // depth(P) (RISpec 3.2 §15.2): camera-space z as a fraction of the way from the near to the
@@ -170,9 +182,12 @@ ShadeVec rgbToHsv(ShadeVec c) {
     float mx = std::max({c.x, c.y, c.z}), mn = std::min({c.x, c.y, c.z}), d = mx - mn;
     float h = 0;
     if (d > 0) {
-        if (mx == c.x) h = std::fmod((c.y - c.z) / d + 6.0f, 6.0f);
-        else if (mx == c.y) h = (c.z - c.x) / d + 2;
-        else h = (c.x - c.y) / d + 4;
+        if (mx == c.x)
+            h = std::fmod((c.y - c.z) / d + 6.0f, 6.0f);
+        else if (mx == c.y)
+            h = (c.z - c.x) / d + 2;
+        else
+            h = (c.x - c.y) / d + 4;
         h /= 6;
     }
     return ShadeVec(h, mx > 0 ? d / mx : 0.0f, mx);
@@ -182,12 +197,18 @@ ShadeVec hsvToRgb(ShadeVec c) {
     int k = int(h) % 6;
     float f = h - std::floor(h), p = v * (1 - s), q = v * (1 - s * f), t = v * (1 - s * (1 - f));
     switch (k) {
-        case 0: return {v, t, p};
-        case 1: return {q, v, p};
-        case 2: return {p, v, t};
-        case 3: return {p, q, v};
-        case 4: return {t, p, v};
-        default: return {v, p, q};
+        case 0:
+            return {v, t, p};
+        case 1:
+            return {q, v, p};
+        case 2:
+            return {p, v, t};
+        case 3:
+            return {p, q, v};
+        case 4:
+            return {t, p, v};
+        default:
+            return {v, p, q};
     }
 }
 ShadeVec rgbToHsl(ShadeVec c) {
@@ -234,22 +255,34 @@ ShadeVec xyYToRgb(ShadeVec c) {
 
 bool toRgb(const std::string& space, ShadeVec& c) {
     if (space == "rgb") return true;
-    if (space == "hsv") c = hsvToRgb(c);
-    else if (space == "hsl") c = hslToRgb(c);
-    else if (space == "xyz" || space == "XYZ") c = xyzToRgb(c);
-    else if (space == "yiq") c = yiqToRgb(c);
-    else if (space == "xyY") c = xyYToRgb(c);
-    else return false;
+    if (space == "hsv")
+        c = hsvToRgb(c);
+    else if (space == "hsl")
+        c = hslToRgb(c);
+    else if (space == "xyz" || space == "XYZ")
+        c = xyzToRgb(c);
+    else if (space == "yiq")
+        c = yiqToRgb(c);
+    else if (space == "xyY")
+        c = xyYToRgb(c);
+    else
+        return false;
     return true;
 }
 bool fromRgb(const std::string& space, ShadeVec& c) {
     if (space == "rgb") return true;
-    if (space == "hsv") c = rgbToHsv(c);
-    else if (space == "hsl") c = rgbToHsl(c);
-    else if (space == "xyz" || space == "XYZ") c = rgbToXyz(c);
-    else if (space == "yiq") c = rgbToYiq(c);
-    else if (space == "xyY") c = rgbToxyY(c);
-    else return false;
+    if (space == "hsv")
+        c = rgbToHsv(c);
+    else if (space == "hsl")
+        c = rgbToHsl(c);
+    else if (space == "xyz" || space == "XYZ")
+        c = rgbToXyz(c);
+    else if (space == "yiq")
+        c = rgbToYiq(c);
+    else if (space == "xyY")
+        c = rgbToxyY(c);
+    else
+        return false;
     return true;
 }
 
@@ -297,8 +330,12 @@ void derivative(Vm& vm, const Instr& in, bool inU) {
         for (int c = 0; c < in.comps; ++c) at(vm, in.dst, i, c) = d[i][c];
     });
 }
-void opDu(Vm& vm, const Instr& in) { derivative(vm, in, true); }
-void opDv(Vm& vm, const Instr& in) { derivative(vm, in, false); }
+void opDu(Vm& vm, const Instr& in) {
+    derivative(vm, in, true);
+}
+void opDv(Vm& vm, const Instr& in) {
+    derivative(vm, in, false);
+}
 
 // Deriv(num, den): d num / d den along the grid, from the u and v derivatives.
 void opDeriv(Vm& vm, const Instr& in) {
@@ -357,20 +394,25 @@ void addGeometryBuiltins(std::vector<Builtin>& out) {
     out.push_back({"normalize", A::Triple, {A::Point}, opNormalize});
     out.push_back({"faceforward", A::Triple, {A::Point, A::Point}, opFaceforward});
     out.push_back({"faceforward", A::Triple, {A::Point, A::Point, A::Point}, opFaceforward});
+    out.push_back({"shadingnormal", A::Triple, {A::Point}, opShadingnormal, true});
     out.push_back({"reflect", A::Point, {A::Point, A::Point}, opReflect});
     out.push_back({"refract", A::Point, {A::Point, A::Point, A::Float}, opRefract});
     out.push_back({"depth", A::Float, {A::Point}, opDepth});
     out.push_back({"transform", A::Point, {A::String, A::Point}, opTransformSpaces<Kind::Point>});
-    out.push_back({"transform", A::Point, {A::String, A::String, A::Point},
-                   opTransformSpaces<Kind::Point>});
+    out.push_back(
+        {"transform", A::Point, {A::String, A::String, A::Point}, opTransformSpaces<Kind::Point>});
     out.push_back({"transform", A::Point, {A::Matrix, A::Point}, opTransformMatrix<Kind::Point>});
     out.push_back({"vtransform", A::Point, {A::String, A::Point}, opTransformSpaces<Kind::Vector>});
-    out.push_back({"vtransform", A::Point, {A::String, A::String, A::Point},
+    out.push_back({"vtransform",
+                   A::Point,
+                   {A::String, A::String, A::Point},
                    opTransformSpaces<Kind::Vector>});
     out.push_back({"vtransform", A::Point, {A::Matrix, A::Point}, opTransformMatrix<Kind::Vector>});
     out.push_back({"__matrixspace", A::Matrix, {A::String, A::Matrix}, opMatrixSpace});
     out.push_back({"ntransform", A::Point, {A::String, A::Point}, opTransformSpaces<Kind::Normal>});
-    out.push_back({"ntransform", A::Point, {A::String, A::String, A::Point},
+    out.push_back({"ntransform",
+                   A::Point,
+                   {A::String, A::String, A::Point},
                    opTransformSpaces<Kind::Normal>});
     out.push_back({"ntransform", A::Point, {A::Matrix, A::Point}, opTransformMatrix<Kind::Normal>});
     out.push_back({"ctransform", A::Color, {A::String, A::Color}, opCtransform});
@@ -430,8 +472,9 @@ void opSetcomp(Vm& vm, const Instr& in) {
     const int p = in.args[0], x = in.args[kComp < 0 ? 2 : 1];
     vm.forActive([&](size_t i) {
         size_t k = vm.varying(p) ? i : 0;
-        int c = kComp >= 0 ? kComp
-                           : std::clamp(int(at(vm, in.args[1], vm.varying(in.args[1]) ? i : 0)), 0, 2);
+        int c = kComp >= 0
+                    ? kComp
+                    : std::clamp(int(at(vm, in.args[1], vm.varying(in.args[1]) ? i : 0)), 0, 2);
         at(vm, p, k, c) = at(vm, x, vm.varying(x) ? i : 0);
     });
 }
@@ -442,7 +485,8 @@ void opSetcompMatrix(Vm& vm, const Instr& in) {
     vm.forActive([&](size_t i) {
         int r = std::clamp(int(at(vm, in.args[1], vm.varying(in.args[1]) ? i : 0)), 0, 3);
         int c = std::clamp(int(at(vm, in.args[2], vm.varying(in.args[2]) ? i : 0)), 0, 3);
-        at(vm, m, vm.varying(m) ? i : 0, r * 4 + c) = at(vm, in.args[3], vm.varying(in.args[3]) ? i : 0);
+        at(vm, m, vm.varying(m) ? i : 0, r * 4 + c) =
+            at(vm, in.args[3], vm.varying(in.args[3]) ? i : 0);
     });
 }
 
@@ -505,7 +549,8 @@ void opRotatePoint(Vm& vm, const Instr& in) {
 // determinant(m); comp(m, row, col).
 void opDeterminant(Vm& vm, const Instr& in) {
     vm.forResult(in.dst, [&](size_t i) {
-        at(vm, in.dst, i) = glm::determinant(matrixAt(vm, in.args[0], vm.varying(in.args[0]) ? i : 0));
+        at(vm, in.dst, i) =
+            glm::determinant(matrixAt(vm, in.args[0], vm.varying(in.args[0]) ? i : 0));
     });
 }
 void opMatrixComp(Vm& vm, const Instr& in) {
@@ -520,9 +565,10 @@ void opMatrixComp(Vm& vm, const Instr& in) {
 
 void addMoreGeometryBuiltins(std::vector<Builtin>& out) {
     using A = Arg;
-    out.push_back({"fresnel", A::Void, {A::Point, A::Point, A::Float, A::Output, A::Output},
-                   opFresnel});
-    out.push_back({"fresnel", A::Void,
+    out.push_back(
+        {"fresnel", A::Void, {A::Point, A::Point, A::Float, A::Output, A::Output}, opFresnel});
+    out.push_back({"fresnel",
+                   A::Void,
                    {A::Point, A::Point, A::Float, A::Output, A::Output, A::Output, A::Output},
                    opFresnel});
     out.push_back({"setxcomp", A::Void, {A::Output, A::Float}, opSetcomp<0>});
@@ -530,8 +576,10 @@ void addMoreGeometryBuiltins(std::vector<Builtin>& out) {
     out.push_back({"setzcomp", A::Void, {A::Output, A::Float}, opSetcomp<2>});
     out.push_back({"setcomp", A::Void, {A::Output, A::Float, A::Float}, opSetcomp<-1>});
     out.push_back({"setcomp", A::Void, {A::Output, A::Float, A::Float, A::Float}, opSetcompMatrix});
-    out.push_back({"translate", A::Matrix, {A::Matrix, A::Point}, opMatrixCompose<MatrixOp::Translate>});
-    out.push_back({"rotate", A::Matrix, {A::Matrix, A::Float, A::Point}, opMatrixCompose<MatrixOp::Rotate>});
+    out.push_back(
+        {"translate", A::Matrix, {A::Matrix, A::Point}, opMatrixCompose<MatrixOp::Translate>});
+    out.push_back(
+        {"rotate", A::Matrix, {A::Matrix, A::Float, A::Point}, opMatrixCompose<MatrixOp::Rotate>});
     out.push_back({"scale", A::Matrix, {A::Matrix, A::Point}, opMatrixCompose<MatrixOp::Scale>});
     out.push_back({"ptlined", A::Float, {A::Point, A::Point, A::Point}, opPtlined});
     out.push_back({"rotate", A::Point, {A::Point, A::Float, A::Point, A::Point}, opRotatePoint});

@@ -377,6 +377,14 @@ Val Gen::index(const Node& e) {
     if (!arr.ok()) return {};
     // "map.tx"[1]: a texture's channel (texture calls will honour it with textures).
     if (arr.type == Type::String && !arr.array) return arr;
+    // c[1], P[2]: a component of a colour or point (PRMan's RSL), as comp() reads it.
+    if (!arr.array && (arr.type == Type::Color || arr.type == Type::Point ||
+                       arr.type == Type::Vector || arr.type == Type::Normal)) {
+        Val idx = convert(expr(*e.kids[1]), Type::Float, false, e.loc);
+        if (!idx.ok()) return {};
+        std::vector<Val> args = {arr, idx};
+        return callBuiltin("comp", args, e.loc);
+    }
     if (!arr.array) {
         error(e.loc, std::string("a ") + typeName(arr.type) + " cannot be indexed");
         return {};

@@ -22,9 +22,9 @@ std::string compileError(const std::string& source) {
 
 Lights oneDistantLight() {
     Lights lights;
-    lights.lights.push_back(bindLightShader(library("distantlight"),
-                                            {{"from", {0, 0, 0}, {}}, {"to", {0, 0, 1}, {}},
-                                             {"intensity", {0.5f}, {}}}));
+    lights.lights.push_back(bindLightShader(
+        library("distantlight"),
+        {{"from", {0, 0, 0}, {}}, {"to", {0, 0, 1}, {}}, {"intensity", {0.5f}, {}}}));
     return lights;
 }
 
@@ -145,8 +145,8 @@ TEST_CASE("surface shaders may move P and N; lights may set their own N",
     REQUIRE(light);
     Lights lights;
     lights.lights.push_back(bindLightShader(light, {}));
-    ShadingGrid lit = shade("surface t() { color c = 0; illuminance (P) { c += Cl; } Ci = c; }",
-                            {}, lights);
+    ShadingGrid lit =
+        shade("surface t() { color c = 0; illuminance (P) { c += Cl; } Ci = c; }", {}, lights);
     for (size_t i = 0; i < lit.count(); ++i) {
         CHECK(lit.Ci[i].x == Approx(1.0f));  // the light saw N = (0, 0, -1) and flipped it
         CHECK(lit.N[i].z == Approx(-1.0f));  // the surface's N as it was
@@ -251,7 +251,7 @@ TEST_CASE("what the Aqsis and PRMan compilers also take", "[shading][compat][ext
         })");
     const float first = g.Ci[0].x;
     for (size_t i = 0; i < g.count(); ++i) {
-        CHECK(g.Ci[i].x == first);                                // uniform random
+        CHECK(g.Ci[i].x == first);                              // uniform random
         CHECK(g.Ci[i].y == Approx(1.0f / 7.0f).epsilon(1e-4));  // s changes 1/7 per step
         CHECK(g.Ci[i].z == Approx(3.0f));
         CHECK(g.Oi[i].x == 0.5f);
@@ -265,8 +265,8 @@ TEST_CASE("what the Aqsis and PRMan compilers also take", "[shading][compat][ext
     // name is ray traced (no maps here).
     CHECK(compileError(R"(light l() { Cl = Ns . Ns; })") == "");
     CHECK(compileError(R"(imager i() { Ci *= 1 - 0.1 * noise(s * 10, t * 10); })") == "");
-    CHECK(compileError(R"(surface o() { Ci = 1 - occlusion("occl.map", P, N, 0, "samples", 8); })") ==
-          "");
+    CHECK(compileError(
+              R"(surface o() { Ci = 1 - occlusion("occl.map", P, N, 0, "samples", 8); })") == "");
     CHECK(compileError(R"(surface t() { string x = s > 0.5 ? "a" : "b"; })") ==
           "t.sl:1:34: error: '?:' on strings needs a uniform condition (strings are uniform)");
 }
@@ -275,8 +275,9 @@ TEST_CASE("more of what shader collections write", "[shading][compat][extensions
     // A body local named like a parameter hides it (K-3D's mondometal); an empty declaration
     // in the parameter list (a macro ending in ';'); I in light shaders (Pixie's).
     Diagnostics diag{Collect{}};
-    auto s = compileShaderSource("surface t(float roughness = 0.5;;) { float roughness = 2; Ci = roughness; }",
-                                 "t.sl", {}, diag);
+    auto s = compileShaderSource(
+        "surface t(float roughness = 0.5;;) { float roughness = 2; Ci = roughness; }", "t.sl", {},
+        diag);
     INFO(diag.text());
     REQUIRE(s);
     CHECK(diag.text().find("warning: 'roughness' hides the shader parameter") != std::string::npos);
@@ -287,7 +288,8 @@ TEST_CASE("more of what shader collections write", "[shading][compat][extensions
           "t.sl:1:34: error: 'a' is already declared in this scope");
     CHECK(compileError("light l() { Cl = -normalize(I) . normalize(Ns); }") == "");
     // A NaN into spline() reads as 0 (it crashed: a negative segment).
-    ShadingGrid n = shade("surface t() { float x = s * 1e38 * 1e38; x = x - x; Ci = spline(x, 0, 1, 2, 3); }");
+    ShadingGrid n =
+        shade("surface t() { float x = s * 1e38 * 1e38; x = x - x; Ci = spline(x, 0, 1, 2, 3); }");
     for (size_t i = 1; i < n.count(); ++i) CHECK(n.Ci[i].x == Approx(1.0f));
 }
 
@@ -315,4 +317,24 @@ TEST_CASE("Pixie's: I normalised by a surface shader, visibility()", "[shading][
     // visibility(P1, P2): transmission under its Pixie name (1 without a trace scene).
     ShadingGrid v = shade("surface t() { Ci = visibility(P, P + vector (0, 0, -1)); }");
     CHECK(v.Ci[0].x == 1.0f);
+}
+
+TEST_CASE("a colour's or point's components by index, and shadingnormal()", "[shading][compat]") {
+    // PRMan's RSL (a student's caustics scene: bb8.sl's Ci[0] * texture_color[0], Pixar's
+    // causticlight.sl's shadingnormal(N)): c[i] reads comp(c, i); shadingnormal(N) is
+    // faceforward(normalize(N), I).
+    ShadingGrid g = shade(R"(
+        surface t() {
+            color c = color(s, t, 0.25);
+            point p = point(1, 2, 3);
+            normal n = shadingnormal(N);
+            float i = s > 0.5 ? 1 : 0;
+            Ci = color(c[0] * 2, c[i] + p[2], n . normalize(N) * (I . N > 0 ? -1 : 1));
+        })");
+    for (size_t k = 0; k < g.count(); ++k) {
+        INFO("point " << k << " s " << g.s[k] << " t " << g.t[k]);
+        CHECK(g.Ci[k].x == Approx(2 * g.s[k]));
+        CHECK(g.Ci[k].y == Approx((g.s[k] > 0.5f ? g.t[k] : g.s[k]) + 3));
+        CHECK(g.Ci[k].z == Approx(1.0f));
+    }
 }
