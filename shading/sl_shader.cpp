@@ -5,6 +5,7 @@
 #include <glm/gtc/matrix_inverse.hpp>
 #include <map>
 #include <mutex>
+#include <set>
 #include <sstream>
 
 #include "shading/compiler.h"
@@ -98,9 +99,15 @@ std::shared_ptr<const CompiledShader> compileShaderFile(const std::string& path,
     return compileShaderSource(ss.str(), path, options, diag);
 }
 
-const std::string& shaderType(const CompiledShader& s) { return s.program->shaderType; }
-const std::string& shaderName(const CompiledShader& s) { return s.program->name; }
-std::string disassemble(const CompiledShader& s) { return sl::disassemble(*s.program); }
+const std::string& shaderType(const CompiledShader& s) {
+    return s.program->shaderType;
+}
+const std::string& shaderName(const CompiledShader& s) {
+    return s.program->name;
+}
+std::string disassemble(const CompiledShader& s) {
+    return sl::disassemble(*s.program);
+}
 
 namespace {
 
@@ -177,7 +184,8 @@ struct Binding {
                 float* d = vm.data(reg, e);
                 size_t n = ri.varying ? vm.points() : 1;
                 for (size_t i = 0; i < n; ++i)
-                    for (size_t c = 0; c < comps; ++c) d[i * comps + c] = v.floats[size_t(e) * comps + c];
+                    for (size_t c = 0; c < comps; ++c)
+                        d[i * comps + c] = v.floats[size_t(e) * comps + c];
             }
         }
     }
@@ -242,10 +250,29 @@ void collectOutputs(sl::Vm& vm, ShadingGrid& grid) {
     }
 }
 
+// True when a program reads no light (no illuminance or gather loop, none of the calls that
+// bring light): its Ci is light of its own (Shader::lightIndependent). One pass over the code.
+static bool readsNoLight(const sl::Program& program) {
+    static const std::set<std::string> kReadsLight = {
+        "diffuse",         "specular",   "specularbrdf", "phong",   "ambient",
+        "indirectdiffuse", "occlusion",  "trace",        "caustic", "photonmap",
+        "transmission",    "visibility", "shadow"};
+    const auto& table = sl::builtins();
+    for (const sl::Instr& in : program.code) {
+        if (in.op == sl::Op::IllumBegin || in.op == sl::Op::GatherBegin) return false;
+        if (in.op == sl::Op::Call && in.fn >= 0 && size_t(in.fn) < table.size() &&
+            kReadsLight.count(table[size_t(in.fn)].name))
+            return false;
+    }
+    return true;
+}
+
 class SlSurface : public Shader {
-public:
+  public:
     SlSurface(std::shared_ptr<const CompiledShader> s, Binding b)
-        : shader_(std::move(s)), binding_(std::move(b)) {}
+        : shader_(std::move(s)),
+          binding_(std::move(b)),
+          lightIndependent_(readsNoLight(*shader_->program)) {}
     void run(ShadingGrid& grid, const ShadingServices& services) const override {
         grid.Ci.resize(grid.count());
         grid.Oi.resize(grid.count());
@@ -265,17 +292,7 @@ public:
                 return true;
         return false;
     }
-    bool lightIndependent() const override {
-        static const char* const kReadsLight[] = {
-            "diffuse",         "specular",   "specularbrdf", "phong",   "ambient",
-            "indirectdiffuse", "occlusion",  "trace",        "caustic", "photonmap",
-            "transmission",    "visibility", "shadow"};
-        for (const sl::Instr& in : shader_->program->code)
-            if (in.op == sl::Op::IllumBegin || in.op == sl::Op::GatherBegin) return false;
-        for (const char* name : kReadsLight)
-            if (calls(name)) return false;
-        return true;
-    }
+    bool lightIndependent() const override { return lightIndependent_; }
     bool writes(const std::string& global) const override {
         const sl::Program& p = *shader_->program;
         auto g = p.globals.find(global);
@@ -310,7 +327,7 @@ public:
         return true;
     }
 
-private:
+  private:
     // The program, or a variant with the uniform parameters that varying primitive variables
     // of this grid bind to made varying (RenderMan binds them point by point).
     const sl::Program& programFor(const ShadingGrid& grid) const {
@@ -330,10 +347,11 @@ private:
 
     std::shared_ptr<const CompiledShader> shader_;
     Binding binding_;
+    bool lightIndependent_;  // once, when bound: ray hits ask it for every group of hits
 };
 
 class SlLight : public LightShader {
-public:
+  public:
     SlLight(std::shared_ptr<const CompiledShader> s, Binding b)
         : shader_(std::move(s)), binding_(std::move(b)) {}
     void illuminate(const ShadingGrid& grid, LightSample& out,
@@ -378,7 +396,8 @@ public:
         if (Cl != globals.end()) {
             const float* d = vm.data(Cl->second);
             const size_t st = vm.stride(Cl->second);
-            for (size_t i = 0; i < n; ++i) out.Cl[i] = ShadeVec(d[i * st], d[i * st + 1], d[i * st + 2]);
+            for (size_t i = 0; i < n; ++i)
+                out.Cl[i] = ShadeVec(d[i * st], d[i * st + 1], d[i * st + 2]);
         }
         if (L != globals.end()) {
             // The shader's L runs from the light to the surface; the renderer's the other way.
@@ -389,7 +408,7 @@ public:
         }
     }
 
-private:
+  private:
     std::shared_ptr<const CompiledShader> shader_;
     Binding binding_;
 };
