@@ -3,7 +3,9 @@
 // converged brute-force reference (4x the samples), side by side in one run.
 //
 //   irradiance_bench [--res N] [--samples S] [--option RIB] [--octree] [--cache-only]
-//                    [--no-reference] [--light-height Y]
+//                    [--no-reference] [--light-height Y] [--keep DIR]
+//   --keep DIR: the brute-force and reference renders are kept in DIR and reused (their
+//   seconds as first measured): for tuning the cache against the same figures.
 //   (the figure: --res 512 --samples 1024)
 // The cache keeps records at least 5 pixels apart (Option "icache" "float minpixels" [5]; the
 // renderer's default, 1.5, makes 2.7 times the records here for an error of 1.22% instead of
@@ -119,6 +121,30 @@ double blockError(const Result& a, const Result& ref) {
     return std::sqrt(sum2 / n) / (sum / n);
 }
 
+// A render kept on disk (--keep DIR): the brute force and the reference take minutes and do
+// not change while the cache is tuned. Raw: w, h, wall and cpu seconds, then the floats.
+bool loadResult(const std::string& path, Result& r) {
+    std::ifstream in(path, std::ios::binary);
+    if (!in) return false;
+    in.read(reinterpret_cast<char*>(&r.w), sizeof r.w);
+    in.read(reinterpret_cast<char*>(&r.h), sizeof r.h);
+    in.read(reinterpret_cast<char*>(&r.wallS), sizeof r.wallS);
+    in.read(reinterpret_cast<char*>(&r.cpuS), sizeof r.cpuS);
+    if (!in || r.w <= 0 || r.h <= 0) return false;
+    r.rgb.resize(size_t(r.w) * size_t(r.h) * 3);
+    in.read(reinterpret_cast<char*>(r.rgb.data()), std::streamsize(r.rgb.size() * sizeof(float)));
+    return bool(in);
+}
+void saveResult(const std::string& path, const Result& r) {
+    std::ofstream out(path, std::ios::binary);
+    out.write(reinterpret_cast<const char*>(&r.w), sizeof r.w);
+    out.write(reinterpret_cast<const char*>(&r.h), sizeof r.h);
+    out.write(reinterpret_cast<const char*>(&r.wallS), sizeof r.wallS);
+    out.write(reinterpret_cast<const char*>(&r.cpuS), sizeof r.cpuS);
+    out.write(reinterpret_cast<const char*>(r.rgb.data()),
+              std::streamsize(r.rgb.size() * sizeof(float)));
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -131,6 +157,7 @@ int main(int argc, char** argv) {
     // --option 'Option "icache" ...': RIB before the scene, after these.
     std::string options = "Option \"icache\" \"float minpixels\" [5]\n";
     bool octreeOnly = false, cacheOnly = false, reference = true;
+    std::string keep;  // a folder where the brute force and the reference are kept
     for (int i = 1; i < argc; ++i) {
         if (!std::strcmp(argv[i], "--res") && i + 1 < argc) res = std::atoi(argv[++i]);
         else if (!std::strcmp(argv[i], "--samples") && i + 1 < argc) samples = std::atoi(argv[++i]);
@@ -139,6 +166,8 @@ int main(int argc, char** argv) {
         else if (!std::strcmp(argv[i], "--cache-only")) cacheOnly = true;
         else if (!std::strcmp(argv[i], "--no-reference")) reference = false;
         else if (!std::strcmp(argv[i], "--light-height") && i + 1 < argc) lightHeight = float(std::atof(argv[++i]));
+        else if (!std::strcmp(argv[i], "--keep") && i + 1 < argc)
+            keep = argv[++i];
     }
     // Octree lookups with 10 000 records on a floor.
     {
@@ -205,7 +234,20 @@ int main(int argc, char** argv) {
         fs::remove_all(dir);
         return 0;
     }
-    Result brute = render(box(folder, res, samples, 0, lightHeight));
+    // Kept renders are named by what they depend on.
+    auto kept = [&](int raysPerPoint) {
+        char name[128];
+        std::snprintf(name, sizeof name, "/box_%d_%d_%g.bin", res, raysPerPoint, lightHeight);
+        return keep + name;
+    };
+    auto bruteForce = [&](int raysPerPoint) {
+        Result r;
+        if (!keep.empty() && loadResult(kept(raysPerPoint), r)) return r;
+        r = render(box(folder, res, raysPerPoint, 0, lightHeight));
+        if (!keep.empty()) saveResult(kept(raysPerPoint), r);
+        return r;
+    };
+    Result brute = bruteForce(samples);
     std::printf("Cornell box %dx%d, %d rays per hemisphere (indirect light only), cache options:\n%s",
                 res, res, samples, options.c_str());
     if (!reference) {
@@ -217,7 +259,7 @@ int main(int argc, char** argv) {
         fs::remove_all(dir);
         return 0;
     }
-    Result ref = render(box(folder, res, 4 * samples, 0, lightHeight));
+    Result ref = bruteForce(4 * samples);
     std::printf("  cache:       %.2f s wall (%.2f cpu), %.0f records, error vs reference %.2f%%\n",
                 cached.wallS, cached.cpuS, cached.records, 100 * blockError(cached, ref));
     std::printf("  brute force: %.2f s wall (%.2f cpu), error vs reference %.2f%%\n", brute.wallS,

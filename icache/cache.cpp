@@ -295,7 +295,8 @@ Record Cache::fromEstimate(const Vec3& p, const Vec3& n, const HemisphereEstimat
     // Near surfaces (creases: the split sphere's R_i far below the minimum spacing) where the
     // light changes slowly: as far as E / |grad E| allows, up to gradientSpacing times the
     // larger of R_i and the minimum spacing.
-    if (settings_.gradientSpacing > 1 && std::isfinite(R))
+    // Not with the minimum distance (eq. 2.14), asked for where records must sit tight.
+    if (settings_.gradientSpacing > 1 && !settings_.minimumDistance && std::isfinite(R))
         R = std::max(
             R, std::min(gradientDistance(e), settings_.gradientSpacing * std::max(R, r.Rmin)));
     const float limited =
@@ -308,11 +309,15 @@ Record Cache::fromEstimate(const Vec3& p, const Vec3& n, const HemisphereEstimat
 
 // Algorithm 6: R_i and R_j of nearby records may not differ by more than their distance.
 void Cache::clampNeighbours(Record& fresh, const std::function<bool(const Record&)>& visible,
-                            const std::function<bool(const Record&)>& mayChange) {
+                            const std::function<bool(const Record&)>& mayChange,
+                            uint32_t fixedBelow) {
     const float Ri = fresh.R.load(std::memory_order_relaxed);
     // Every record whose validity sphere overlaps this one's is referenced by a node that
     // overlaps this one's: a sphere query finds them all.
     const float reach = validityRadius(settings_.weighting, settings_.accuracy, Ri);
+    const float smoothest = std::max(1.0f, settings_.maxSmoothing);
+    const float loosest = settings_.weighting == Weighting::Ward ? settings_.accuracy * smoothest
+                                                                 : settings_.accuracy / smoothest;
     Scratch<uint32_t> nearScratch;
     std::vector<uint32_t>& near = *nearScratch;
     octree_.overlapping(fresh.P, reach, [&](uint32_t id) {
@@ -324,6 +329,13 @@ void Cache::clampNeighbours(Record& fresh, const std::function<bool(const Record
                                    r.R.load(std::memory_order_relaxed)))
             return;
         if (inFront(r, fresh.P, fresh.N, settings_.inFrontTolerance)) return;
+        // Nor do they overlap when their normals differ by more than any query's accuracy
+        // lets a record be used at (the validity area is in position and normal, eq. 2.8):
+        // the floor's records at its crease with a wall, the inside and outside of a thin
+        // shell, or a sphere's far side at its silhouette, whose records (normals turned to
+        // the camera, a hemisphere inside the sphere: tiny R by eq. 2.16) shrank every record
+        // of the visible side around them, and those their neighbours in turn.
+        if (!(weight(settings_.weighting, loosest, r, r.P, fresh.N, 1.0f) > 0)) return;
         if (visible && !visible(r)) return;
         near.push_back(id);
     });
@@ -339,6 +351,7 @@ void Cache::clampNeighbours(Record& fresh, const std::function<bool(const Record
     fresh.Roriginal.store(own, std::memory_order_relaxed);
     fresh.R.store(std::clamp(own, fresh.Rmin, fresh.Rmax), std::memory_order_relaxed);
     for (uint32_t id : near) {
+        if (id < fixedBelow) continue;
         Record& r = const_cast<Record&>(record(id));
         if (mayChange && !mayChange(r)) continue;
         const float d = glm::length(r.P - fresh.P);
@@ -367,10 +380,10 @@ uint32_t Cache::store(const Record& r) {
 }
 
 uint32_t Cache::insert(const Record& record, const std::function<bool(const Record&)>& visible,
-                       const std::function<bool(const Record&)>& mayChange) {
+                       const std::function<bool(const Record&)>& mayChange, uint32_t fixedBelow) {
     std::lock_guard lock(writer_);
     Record r = record;
-    if (settings_.neighbourClamping) clampNeighbours(r, visible, mayChange);
+    if (settings_.neighbourClamping) clampNeighbours(r, visible, mayChange, fixedBelow);
     return store(r);
 }
 

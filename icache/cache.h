@@ -168,10 +168,12 @@ class Cache {
     /// Stores a record made elsewhere (make(), a file, another tile), clamping neighbours:
     /// the new record by every neighbour `visible` accepts, and those of them `mayChange`
     /// accepts by it (a renderer that wants results independent of thread timing lets a
-    /// tile change only its own records). Empty predicates accept all.
+    /// tile change only its own records). Empty predicates accept all. Records whose index
+    /// is below `fixedBelow` never change (those of a finished render, read from its file).
     uint32_t insert(const Record& record,
                     const std::function<bool(const Record&)>& visible = nullptr,
-                    const std::function<bool(const Record&)>& mayChange = nullptr);
+                    const std::function<bool(const Record&)>& mayChange = nullptr,
+                    uint32_t fixedBelow = 0);
 
     /// Stores a record as it is, clamping nothing (records clamped when they were made).
     uint32_t add(const Record& record);
@@ -207,7 +209,7 @@ class Cache {
     float contribution(const Record& r, const Vec3& p, const Vec3& n, const Reach& at,
                        const std::function<bool(const Record&)>& visible) const;
     void clampNeighbours(Record& fresh, const std::function<bool(const Record&)>& visible,
-                         const std::function<bool(const Record&)>& mayChange);
+                         const std::function<bool(const Record&)>& mayChange, uint32_t fixedBelow);
     uint32_t store(const Record& r);
 
     Settings settings_;

@@ -248,6 +248,49 @@ TEST_CASE("neighbour clamping enforces the triangle inequality both ways", "[ica
     CHECK(other.record(c).R.load() == Approx(10.0f));
 }
 
+TEST_CASE("neighbour clamping leaves records whose normals no query could mix", "[icache]") {
+    // The validity area is in position and normal (eq. 2.8): a record on a sphere's far side
+    // (its normal turned away, its R tiny) must not shrink the visible side's records, nor a
+    // floor's records at a crease the wall's.
+    Settings s;
+    s.accuracy = 0.25f;
+    s.maxSmoothing = 1.5f;  // the widest a query reads: sqrt(1 - n . n_i) < 0.375
+    Cache cache(s);
+    cache.insert(recordAt(Vec3(0.0f), 0.01f, Vec3(0, 0, 1)));
+    // The same place, the normal 90 degrees away: no neighbour.
+    const uint32_t side = cache.insert(recordAt(Vec3(0.05f, 0, 0), 1.0f, Vec3(1, 0, 0)));
+    CHECK(cache.record(side).R.load() == Approx(1.0f));
+    // 40 degrees (1 - cos 40 = 0.234 > 0.375^2 = 0.141): none either.
+    const Vec3 steep(std::sin(0.698f), 0, std::cos(0.698f));
+    const uint32_t far = cache.insert(recordAt(Vec3(0.05f, 0, 0.01f), 1.0f, steep));
+    CHECK(cache.record(far).R.load() == Approx(1.0f));
+    // 20 degrees from the first (1 - cos 20 = 0.06): a neighbour, clamped to 0.01 + 0.05.
+    Cache second(s);
+    second.insert(recordAt(Vec3(0.0f), 0.01f, Vec3(0, 0, 1)));
+    const Vec3 tilted(std::sin(0.349f), 0, std::cos(0.349f));
+    const uint32_t near = second.insert(recordAt(Vec3(0.05f, 0, 0), 1.0f, tilted));
+    CHECK(second.record(near).R.load() == Approx(0.06f));
+}
+
+TEST_CASE("records below fixedBelow are not clamped by new ones", "[icache]") {
+    Settings s;
+    s.accuracy = 1.0f;
+    Cache cache(s);
+    const uint32_t loaded = cache.insert(recordAt(Vec3(0.0f), 10.0f));
+    // A later one with a small R beside it: both ways by default...
+    Cache free(s);
+    const uint32_t a = free.insert(recordAt(Vec3(0.0f), 10.0f));
+    free.insert(recordAt(Vec3(0.3f, 0, 0), 0.1f));
+    CHECK(free.record(a).R.load() == Approx(0.4f));
+    // ... but a record of a finished render stays as it was; the new one is still clamped.
+    const uint32_t fresh = cache.insert(recordAt(Vec3(0.3f, 0, 0), 20.0f), nullptr, nullptr, 1);
+    CHECK(cache.record(loaded).R.load() == Approx(10.0f));
+    CHECK(cache.record(fresh).R.load() == Approx(10.3f));
+    cache.insert(recordAt(Vec3(0.5f, 0, 0), 0.1f), nullptr, nullptr, 1);
+    CHECK(cache.record(loaded).R.load() == Approx(10.0f));
+    CHECK(cache.record(fresh).R.load() == Approx(0.3f));
+}
+
 TEST_CASE("furnace: inside a closed sphere whose walls emit L, E = pi L", "[icache][furnace]") {
     // Walls of radius 2 about the origin emit L = (0.7, 0.4, 0.2) and reflect nothing: every
     // ray ends on them at its own distance, all bring L, so E = pi L wherever the point and

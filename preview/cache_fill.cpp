@@ -29,6 +29,11 @@ FillReport fillCache(Splatter& splatter, const GBuffer& g, icache::Cache& cache,
 FillReport fillCache(Splatter& splatter, const GBuffer& g, icache::Cache& cache,
                      const BatchRecordMaker& make, const FillSettings& settings) {
     FillReport report;
+    // The records already there (a finished render's, or the frame's cache file's) stay as
+    // they are: the final render's own records never shrink those of an earlier pass or file,
+    // and shrunk ones opened holes that drew more records, which shrank more (a preview from
+    // a render's records made 21% as many again).
+    const uint32_t fixedBelow = uint32_t(cache.size());
     std::vector<Vec4> sums;
     const int w = g.view.width, h = g.view.height;
     const size_t batch = size_t(std::max(1, settings.batch));
@@ -89,7 +94,7 @@ FillReport fillCache(Splatter& splatter, const GBuffer& g, icache::Cache& cache,
                     ++report.discarded;
                     continue;
                 }
-                const uint32_t id = cache.insert(records[k]);
+                const uint32_t id = cache.insert(records[k], nullptr, nullptr, fixedBelow);
                 splatRecord(g, cache.record(id), settings.detect, sums);
                 if (!(sums[i].w > 0)) sums[i].w = 1e-30f;  // a record that cannot reach its own pixel
                 ++made;

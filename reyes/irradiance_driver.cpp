@@ -103,9 +103,9 @@ void IrradianceDriver::beginFrame(const FrameScene& frame, Diagnostics& diag) {
     ic.useGradients = optionNumber(o, "gradients", 1) != 0;
     ic.neighbourClamping = optionNumber(o, "neighbourclamping", 1) != 0;
     ic.gradientSpacingLimit = optionNumber(o, "gradientlimit", 1) != 0;
-    // Option "icache" "float gradientspacing" [0]: R_i up to that many times the split
+    // Option "icache" "float gradientspacing" [3]: R_i up to that many times the split
     // sphere's distance where E / |grad E| allows (off below 1).
-    ic.gradientSpacing = std::max(0.0f, optionNumber(o, "gradientspacing", 0));
+    ic.gradientSpacing = std::max(0.0f, optionNumber(o, "gradientspacing", 3));
     passes_.prepass = optionNumber(o, "prepass", 1) != 0;
     passes_.visibilityPass = optionNumber(o, "visibilitypass", 1) != 0;
     passes_.passCulling = optionNumber(o, "passculling", 1) != 0;

@@ -81,6 +81,21 @@ Vec3 TraceServices::toWorldVector(const ShadeVec& v) const {
     return transformVector(scene_.cameraToWorld(), v);
 }
 
+bool TraceServices::hiddenByOwnFront(const Vec3& Pw, const Vec3& Nw, const ShadeVec& I) const {
+    // Only the primitive's own surface counts: whether another one hides the point is the
+    // depth test's to say (it knows which surfaces the camera sees and how opaque they are).
+    const float length = glm::length(I);
+    if (!(length > 0) || from_ == raytrace::kNone) return false;
+    const Vec3 toEye = -toWorldVector(I) / length;
+    // The offset band stretched along the normal, as for any ray leaving the surface: seen
+    // from its concave side (a dome round the camera) the coarse surface lies between the
+    // point and the eye, within the band. Within a few degrees of the silhouette the band
+    // also hides the front: those far-side points still get records.
+    const raytrace::Ray r = surfaceRay(Pw, Nw, toEye, length, raytrace::kAllRays);
+    const raytrace::Hit h = scene_.rays().intersect(r);
+    return h.valid() && scene_.rays().surface(r, h).user == from_;
+}
+
 void TraceServices::transmission(const ShadeVec* from, const ShadeVec* to, size_t n,
                                  ShadeVec* out) const {
     scene_.shadowRays.fetch_add(n, std::memory_order_relaxed);
@@ -597,7 +612,12 @@ void TraceServices::indirectDiffuse(const ShadeVec* P, const ShadeVec* N, size_t
         // A hidden point needs no record: the prepass drops it, the frame reads what the
         // cache has nearby (with a much looser accuracy) or leaves it dark, since it is not
         // seen.
-        if (ic->maybeVisible && !ic->maybeVisible(P[i])) {
+        // So is one on the far side of its own object, which the depth test lets through
+        // along the silhouette (there the pixels around see the background): a sphere's
+        // records there, their hemispheres inside it, were a sixth of a Cornell box's.
+        const bool farSide = req.farSideI && glm::dot(req.farSideI[i], req.farSideI[i]) > 0;
+        if (ic->maybeVisible && (!ic->maybeVisible(P[i]) ||
+                                 (farSide && hiddenByOwnFront(Pw, Nshade, req.farSideI[i])))) {
             icache::Interpolated loose;
             out[i] = ic->finalPass && cache->query(Pc, Nc, loose, 4 * ic->smoothing, ic->visible)
                          ? loose.E * (1.0f / 3.14159265f)

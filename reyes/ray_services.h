@@ -203,6 +203,9 @@ class TraceServices : public RayServices {
     raytrace::Ray surfaceRay(const Vec3& org, const Vec3& normal, const Vec3& dir, float tmax,
                              uint32_t mask) const;
     Vec3 toWorldVector(const ShadeVec& v) const;
+    /// Whether the ray from world point `Pw` (normal `Nw`) back along `I` (camera space, from
+    /// the eye) meets the front of the primitive being shaded before the eye.
+    bool hiddenByOwnFront(const Vec3& Pw, const Vec3& Nw, const ShadeVec& I) const;
 
     const TraceScene& scene_;
     float offset_;

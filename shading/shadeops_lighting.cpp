@@ -320,17 +320,21 @@ void opIndirectdiffuse(Vm& vm, const Instr& in) {
         stepOffBorders(vm.grid(), vm.grid().P, active, P);
         // The grid's geometric normals, turned to the side N is on (§3.2.2); on displaced
         // grids the undisplaced surface's points and normals (§3.2.3).
-        std::vector<ShadeVec> Ng, base;
+        std::vector<ShadeVec> Ng, base, farSideI;
         const ShadingGrid& g = vm.grid();
         const bool displaced = g.Pbase.size() == vm.points() && g.Nbase.size() == vm.points();
         const std::vector<ShadeVec>& normals = displaced ? g.Nbase : g.Ng;
         if (normals.size() == vm.points() && vm.varying(in.args[1])) {
             Ng.resize(active.size());
+            const bool haveI = g.I.size() == vm.points();
+            if (haveI) farSideI.assign(active.size(), ShadeVec(0.0f));
             for (size_t k = 0; k < active.size(); ++k) {
                 ShadeVec ng = normalized(normals[active[k]]);
+                if (haveI && glm::dot(ng, g.I[active[k]]) > 0) farSideI[k] = g.I[active[k]];
                 Ng[k] = glm::dot(ng, N[k]) < 0 ? -ng : ng;
             }
             req.geometricNormals = Ng.data();
+            if (haveI) req.farSideI = farSideI.data();
             if (displaced) {
                 base.resize(active.size());
                 for (size_t k = 0; k < active.size(); ++k) base[k] = g.Pbase[active[k]];

@@ -122,6 +122,11 @@ struct IndirectRequest : CacheOverrides {
     /// Displaced surfaces: the points before displacement (records and queries go there, the
     /// rays leave from P), with geometricNormals then the undisplaced normals (§3.2.3).
     const ShadeVec* basePositions = nullptr;
+    /// Per point, its I (camera space, from the eye) where its surface turns its back to the
+    /// camera (Ng . I > 0, Ng as the primitive orients it), else zero. On a closed object such
+    /// a point lies on the far side, hidden by the object's own front, which a depth test
+    /// cannot tell along the silhouette: no record is made there when the front hides it.
+    const ShadeVec* farSideI = nullptr;
     /// Reads the cache only, never making a record (hair's lookups at its roots): where no
     /// record reaches, looser reaches, then (if `shadedPositions` may be seen) a small
     /// hemisphere of the point's own.

@@ -10,6 +10,7 @@
 #include <cstdio>
 #include <fstream>
 
+#include "icache/cache.h"
 #include "tests/support/render.h"
 
 using namespace reyes;
@@ -101,6 +102,68 @@ TEST_CASE("cached indirect light does not depend on the number of threads", "[ir
     CHECK(one.stats->get("irradiance.records") == two.stats->get("irradiance.records"));
 }
 
+TEST_CASE(
+    "no records on a sphere's far side where its front hides it; a dome round the camera keeps its "
+    "own",
+    "[irradiance]") {
+    // REYES shades a grid beyond the silhouette; the visibility pass's 3 x 3 pixels there see
+    // the wall behind, so the far side's points passed for visible. Their normals, turned to
+    // the camera, put their hemispheres inside the sphere: records of nothing, most of the
+    // sphere's (64% of them at 512x512), whose tiny R shrank the visible side's by clamping.
+    TempDir dir("irradiance_farside");
+    const std::string folder = writeShader(dir);
+    const std::string file = (dir.path / "scene.icache").string();
+    auto records = [&](const std::string& rib) {
+        auto r = render("Option \"icache\" \"string file\" [\"" + file +
+                        "\"] \"string mode\" [\"w\"]\n" + rib);
+        INFO(r.diagnostics);
+        REQUIRE(r.errors == 0);
+        auto cache = std::make_unique<icache::Cache>(icache::Settings());
+        REQUIRE(cache->load(file));
+        return cache;
+    };
+    {
+        const auto cache = records(boxScene(folder, 64, -1, 128));
+        const icache::Vec3 centre(-0.3f, -0.6f, 0.2f),
+            eye(0, 0, -3);  // boxWalls(), Translate 0 0 3
+        size_t onSphere = 0, farSide = 0;
+        for (uint32_t k = 0; k < cache->size(); ++k) {
+            const icache::Record& r = cache->record(k);
+            const float d = glm::length(r.P - centre);
+            if (std::fabs(d - 0.4f) > 0.02f) continue;
+            ++onSphere;
+            // Beyond the few degrees next to the silhouette where the coarse sphere cannot tell.
+            if (glm::dot((r.P - centre) / d, glm::normalize(r.P - eye)) > 0.15f) ++farSide;
+        }
+        INFO(farSide << " of the sphere's " << onSphere << " records on its far side");
+        CHECK(onSphere > 50);
+        CHECK(farSide < 0.03 * double(onSphere));
+    }
+    // Seen from inside, a dome turns its back to the camera everywhere (Ng . I > 0): it is its
+    // own front that must not hide it. Its records do not depend on which way it is oriented.
+    auto dome = [&](bool reversed) {
+        return "Option \"searchpath\" \"shader\" [\"" + folder +
+               ":@\"]\nOption \"icache\" \"float maxpixels\" [4]\nFormat 48 48 1\nPixelSamples 2 "
+               "2\nProjection \"perspective\" \"fov\" [60]\n"
+               "Translate 0 0 3\nWorldBegin\nLightSource \"pointlight\" 1 \"from\" [0 0.5 0] "
+               "\"intensity\" [2]\n"
+               "Surface \"indirectonly\" \"samples\" [64]\n"
+               "Polygon \"P\" [-2 -1 2  2 -1 2  2 -1 -2  -2 -1 -2]\n"
+               "AttributeBegin\n" +
+               std::string(reversed ? "  ReverseOrientation\n" : "") +
+               "  Rotate 90 1 0 0\n  Sphere 6 -6 6 360\nAttributeEnd\nWorldEnd\n";
+    };
+    auto onDome = [](const icache::Cache& cache) {
+        size_t n = 0;
+        for (uint32_t k = 0; k < cache.size(); ++k) n += glm::length(cache.record(k).P) > 5.9f;
+        return n;
+    };
+    const size_t outward = onDome(*records(dome(false))), inward = onDome(*records(dome(true)));
+    INFO("dome records: " << outward << " with its normals outward, " << inward << " inward");
+    CHECK(inward > 100);
+    CHECK(double(outward) > 0.9 * double(inward));
+}
+
 TEST_CASE("cache files carry the records to the next render", "[irradiance][file]") {
     TempDir dir("irradiance_file");
     const std::string folder = writeShader(dir);
@@ -119,9 +182,9 @@ TEST_CASE("cache files carry the records to the next render", "[irradiance][file
     REQUIRE(second.errors == 0);
     CHECK(second.stats->get("irradiance.loaded_records") == made);
     // A few: where neighbour clamping shrank a record after the first render had read it
-    // (24 of 957 records), and the two grids sharing a border vertex query it a quarter of a
+    // (28 of 799 records), and the two grids sharing a border vertex query it a quarter of a
     // micropolygon inside each.
-    CHECK(second.stats->get("irradiance.records_made") < 0.03 * made);
+    CHECK(second.stats->get("irradiance.records_made") < 0.04 * made);
     const double diff = reyes::test::absoluteDifference(second.image(), first.image());
     const double sum = first.sum(0);
     CHECK(diff < 0.02 * sum);
