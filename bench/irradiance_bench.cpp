@@ -7,9 +7,8 @@
 //   --keep DIR: the brute-force and reference renders are kept in DIR and reused (their
 //   seconds as first measured): for tuning the cache against the same figures.
 //   (the figure: --res 512 --samples 1024)
-// The cache keeps records at least 5 pixels apart (Option "icache" "float minpixels" [5]; the
-// renderer's default, 1.5, makes 2.7 times the records here for an error of 1.22% instead of
-// 1.28%); --option adds RIB after that, so it can set other values.
+// The cache runs at the renderer's defaults; --option adds RIB before the scene (e.g.
+// 'Option "icache" "float minpixels" [5]').
 #include <unistd.h>
 
 #include <algorithm>
@@ -155,7 +154,7 @@ int main(int argc, char** argv) {
     // 19.7% for the cache, 7.2% for brute force at 128x128, 256 rays, against 2.4% and 0.8%.)
     float lightHeight = 0.5f;
     // --option 'Option "icache" ...': RIB before the scene, after these.
-    std::string options = "Option \"icache\" \"float minpixels\" [5]\n";
+    std::string options;
     bool octreeOnly = false, cacheOnly = false, reference = true;
     std::string keep;  // a folder where the brute force and the reference are kept
     for (int i = 1; i < argc; ++i) {

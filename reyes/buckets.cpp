@@ -296,8 +296,9 @@ void FrameRenderer::processBucket(Bucket& b) {
     } else if (pass_.leavesVisibleDepth) {
         // The farthest depth of each pixel: nothing behind it can show there.
         std::vector<float> pixels;
-        if (samples.farthestDepths(pixels)) {
-            keepVisibleDepth(b, pixels, 1);
+        std::vector<uint8_t> back;
+        if (samples.farthestDepths(pixels, &back)) {
+            keepVisibleDepth(b, pixels, 1, &back);
         } else {
             samples.resolve(filter_, SampleBuffer::DepthFilter::Max, pixels);
             keepVisibleDepth(b, pixels, 5 + aovSize_);

@@ -186,7 +186,8 @@ class FrameRenderer : public RayProvider, public HitShader {
     void seeThroughTranslucent();
     void keepCullDepth(const Bucket& b, const SampleBuffer& samples);
     /// `pixels`: a depth each (stride 1), or resolve()'s pixels (Z at 4).
-    void keepVisibleDepth(const Bucket& b, const std::vector<float>& pixels, int stride);
+    void keepVisibleDepth(const Bucket& b, const std::vector<float>& pixels, int stride,
+                          const std::vector<uint8_t>* back = nullptr);
 
     // primitive_binding.cpp
     /// Binds a primitive's shaders and transformations and places its surfaces, from bucket
@@ -290,6 +291,10 @@ class FrameRenderer : public RayProvider, public HitShader {
     // What passes leave each other (pass_depths.cpp).
     // The visibility pass's farthest depth per pixel of the crop window (FLT_MAX: empty).
     std::vector<float> visibleDepth_;
+    // Per pixel of the crop window: 1 where the visibility pass saw a surface from behind
+    // (Ng . I > 0) at some sample, or cannot say. A point on a surface's far side may be
+    // seen only near such a pixel.
+    std::vector<uint8_t> visibleBack_;
     bool haveDepth_ = false;
     // Occlusion culling across passes: per pixel of the sampled image (the crop window and
     // the filter margin around it), the farthest depth at which its samples all see opaque

@@ -287,6 +287,13 @@ std::shared_ptr<ShadedGrid> FrameRenderer::shade(DicedGrid& d, const PrimState& 
     s.matte = prim.attrs->matte;
     s.C = std::move(g.Ci);
     s.O = std::move(g.Oi);
+    if (pass_.leavesVisibleDepth && !pass_.shadesSurfaces && g.Ng.size() == n && g.I.size() == n) {
+        // The visibility pass shows no colours: C says where the surface is seen from behind
+        // (the far side of a closed object, or an open one seen from its back).
+        s.C.assign(n, Vec3(0.0f));
+        for (size_t i = 0; i < n; ++i)
+            if (glm::dot(g.Ng[i], g.I[i]) > 0) s.C[i] = Vec3(1.0f);
+    }
     s.opaque = std::all_of(s.O.begin(), s.O.end(),
                            [](const Vec3& o) { return o.x >= 1 && o.y >= 1 && o.z >= 1; });
     if (d.trimmable && prim.trim) {
@@ -467,13 +474,13 @@ IrradianceContext FrameRenderer::irradianceFor(const Bucket& b) const {
         return pixels > 0 ? step / pixels : 0.0f;
     };
     if (haveDepth_) {
-        view.maybeVisible = [this](const ShadeVec& p) {
+        view.maybeVisible = [this](const ShadeVec& p, bool farSide) {
             if (camera_.perspective() && p.z < camera_.hither()) return false;
             const Vec3 r = camera_.toRaster(p);
             const int px = int(std::floor(r.x)), py = int(std::floor(r.y));
             const int cw = camera_.cropX1 - camera_.cropX0;
             float farthest = -1;
-            bool inside = false;
+            bool inside = false, backSeen = false, empty = false;
             // The 3 x 3 pixels around: a grid point's micropolygons reach its neighbours.
             for (int y = py - 1; y <= py + 1; ++y)
                 for (int x = px - 1; x <= px + 1; ++x) {
@@ -481,13 +488,21 @@ IrradianceContext FrameRenderer::irradianceFor(const Bucket& b) const {
                         y >= camera_.cropY1)
                         continue;
                     inside = true;
-                    const float z = visibleDepth_[size_t(y - camera_.cropY0) * size_t(cw) +
-                                                  size_t(x - camera_.cropX0)];
-                    if (z >= 1e30f) return true;  // an empty pixel: nothing in front
-                    farthest = std::max(farthest, z);
+                    const size_t at =
+                        size_t(y - camera_.cropY0) * size_t(cw) + size_t(x - camera_.cropX0);
+                    const float z = visibleDepth_[at];
+                    backSeen = backSeen || visibleBack_[at];
+                    if (z >= 1e30f)
+                        empty = true;  // an empty pixel: nothing in front
+                    else
+                        farthest = std::max(farthest, z);
                 }
             if (!inside) return false;  // off the image
-            return p.z <= farthest * 1.002f + 1e-4f;
+            // A point seen from behind shows only where some surface was seen so: along a
+            // closed object's silhouette the pixels around see its front and what lies
+            // behind it, never its far side.
+            if (farSide && !backSeen) return false;
+            return empty || p.z <= farthest * 1.002f + 1e-4f;
         };
     }
     return ic_->bucketContext(view, textures_.get());

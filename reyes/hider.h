@@ -89,7 +89,9 @@ class SampleBuffer {
     /// resolve()'s Max depths alone, one per pixel (FLT_MAX where nothing opaque was hit), for
     /// a pass that only says where surfaces are: no colours composited, no filter. Not with CSG
     /// (false: resolve() then).
-    bool farthestDepths(std::vector<float>& out) const;
+    /// `back`, when given: per pixel, 1 where a sample's nearest surface has C.x > 0.5 (the
+    /// visibility pass marks so the vertices it sees from behind).
+    bool farthestDepths(std::vector<float>& out, std::vector<uint8_t>* back = nullptr) const;
 
   private:
     /// Places the started bucket's samples (positions, times, lens positions) and empties

@@ -286,10 +286,11 @@ void SampleBuffer::resolve(const PixelFilter& filter, DepthFilter depth,
     (void)height;
 }
 
-bool SampleBuffer::farthestDepths(std::vector<float>& out) const {
+bool SampleBuffer::farthestDepths(std::vector<float>& out, std::vector<uint8_t>* back) const {
     if (csg_) return false;
     const int width = sx1_ - sx0_;
     out.assign(size_t(x1_ - x0_) * size_t(y1_ - y0_), FLT_MAX);
+    if (back) back->assign(out.size(), 0);
     if (!placed_) return true;
     // As resolve(): the pixel's own samples that hit something.
     for (int y = y0_; y < y1_; ++y)
@@ -300,9 +301,12 @@ bool SampleBuffer::farthestDepths(std::vector<float>& out) const {
             int hits = 0;
             for (int k = 0; k < spp_; ++k) {
                 const Sample& S = samples_[base + size_t(k)];
-                if (!info_[base + size_t(k)].hit && !(S.z < kInfinity)) continue;
+                const SampleInfo& I = info_[base + size_t(k)];
+                if (!I.hit && !(S.z < kInfinity)) continue;
                 zmax = std::max(zmax, S.z);
                 ++hits;
+                if (back && I.C.x > 0.5f)
+                    (*back)[size_t(y - y0_) * size_t(x1_ - x0_) + size_t(x - x0_)] = 1;
             }
             if (hits) out[size_t(y - y0_) * size_t(x1_ - x0_) + size_t(x - x0_)] = zmax;
         }

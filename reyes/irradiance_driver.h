@@ -50,7 +50,7 @@ struct BucketCacheView {
     /// The raster footprint of a camera-space step (what minpixels/maxpixels measure).
     std::function<float(const ShadeVec& cameraP)> pixelSize;
     /// Null: every point may be seen (no depth pass ran).
-    std::function<bool(const ShadeVec& cameraP)> maybeVisible;
+    std::function<bool(const ShadeVec& cameraP, bool farSide)> maybeVisible;
 };
 
 /// Thrown by beginFrame() when a frame of a shot with temporal caching on (Option "icache"

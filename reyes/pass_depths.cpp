@@ -57,6 +57,14 @@ void FrameRenderer::seeThroughTranslucent() {
         if (!pass_.hides) clear(box, cullDepth_, cullX0_, cullY0_, cullW_, cullH_, kInfinity);
         clear(box, visibleDepth_, camera_.cropX0, camera_.cropY0, camera_.cropX1 - camera_.cropX0,
               camera_.cropY1 - camera_.cropY0, FLT_MAX);
+        PixelSpan px;
+        const int cw = camera_.cropX1 - camera_.cropX0;
+        if (touchedPixels(box, camera_.cropX0, camera_.cropY0, cw, camera_.cropY1 - camera_.cropY0,
+                          px))
+            for (int y = px.y0; y <= px.y1; ++y)
+                for (int x = px.x0; x <= px.x1; ++x)
+                    visibleBack_[size_t(y - camera_.cropY0) * size_t(cw) +
+                                 size_t(x - camera_.cropX0)] = 1;
     }
     translucentBounds_.clear();
 }
@@ -74,15 +82,15 @@ void FrameRenderer::keepCullDepth(const Bucket& b, const SampleBuffer& samples) 
 }
 
 // The visibility pass's farthest depth of each pixel of bucket `b` (its resolved `pixels`).
-void FrameRenderer::keepVisibleDepth(const Bucket& b, const std::vector<float>& pixels,
-                                     int stride) {
+void FrameRenderer::keepVisibleDepth(const Bucket& b, const std::vector<float>& pixels, int stride,
+                                     const std::vector<uint8_t>* back) {
     const int cw = camera_.cropX1 - camera_.cropX0;
     for (int y = b.y0; y < b.y1; ++y)
         for (int x = b.x0; x < b.x1; ++x) {
-            size_t src =
-                (size_t(y - b.y0) * size_t(b.x1 - b.x0) + size_t(x - b.x0)) * size_t(stride);
-            visibleDepth_[size_t(y - camera_.cropY0) * size_t(cw) + size_t(x - camera_.cropX0)] =
-                pixels[src + (stride > 1 ? 4 : 0)];
+            const size_t at = size_t(y - b.y0) * size_t(b.x1 - b.x0) + size_t(x - b.x0);
+            const size_t to = size_t(y - camera_.cropY0) * size_t(cw) + size_t(x - camera_.cropX0);
+            visibleDepth_[to] = pixels[at * size_t(stride) + (stride > 1 ? 4 : 0)];
+            visibleBack_[to] = back ? (*back)[at] : 1;
         }
 }
 

@@ -530,9 +530,9 @@ void TraceServices::indirectDiffuse(const ShadeVec* P, const ShadeVec* N, size_t
             // roots alone (the frame's cache gets none from hair, book §3.2.4).
             if (ic->maybeVisible && req.shadedPositions) {
                 bool seen = false;
-                if (req.shadedCount == 0) seen = ic->maybeVisible(req.shadedPositions[i]);
+                if (req.shadedCount == 0) seen = ic->maybeVisible(req.shadedPositions[i], false);
                 for (size_t k = 0; k < req.shadedCount && !seen; ++k)
-                    seen = ic->maybeVisible(req.shadedPositions[k]);
+                    seen = ic->maybeVisible(req.shadedPositions[k], false);
                 if (!seen) {
                     out[i] = ShadeVec(0.0f);
                     continue;
@@ -611,12 +611,13 @@ void TraceServices::indirectDiffuse(const ShadeVec* P, const ShadeVec* N, size_t
         }
         // A hidden point needs no record: the prepass drops it, the frame reads what the
         // cache has nearby (with a much looser accuracy) or leaves it dark, since it is not
-        // seen.
-        // So is one on the far side of its own object, which the depth test lets through
-        // along the silhouette (there the pixels around see the background): a sphere's
-        // records there, their hemispheres inside it, were a sixth of a Cornell box's.
+        // seen. So is one on the far side of its own object, which the depth test alone let
+        // through along the silhouette, where the pixels around see what lies behind: a
+        // sphere's records there (their hemispheres inside it) were a sixth of a Cornell
+        // box's. It is seen only near pixels where the visibility pass saw a surface from
+        // behind, and only where its own object's front does not hide it.
         const bool farSide = req.farSideI && glm::dot(req.farSideI[i], req.farSideI[i]) > 0;
-        if (ic->maybeVisible && (!ic->maybeVisible(P[i]) ||
+        if (ic->maybeVisible && (!ic->maybeVisible(P[i], farSide) ||
                                  (farSide && hiddenByOwnFront(Pw, Nshade, req.farSideI[i])))) {
             icache::Interpolated loose;
             out[i] = ic->finalPass && cache->query(Pc, Nc, loose, 4 * ic->smoothing, ic->visible)
@@ -700,7 +701,7 @@ void TraceServices::cachedOcclusion(const ShadeVec* P, const ShadeVec* N, size_t
             out[i] = std::clamp(1.0f - q.E.x / 3.14159265f, 0.0f, 1.0f);
             continue;
         }
-        if (ic->maybeVisible && !ic->maybeVisible(P[i])) {
+        if (ic->maybeVisible && !ic->maybeVisible(P[i], false)) {
             icache::Interpolated loose;
             out[i] = ic->finalPass && cache->query(Pc, Nc, loose, 4 * ic->smoothing, ic->visible)
                          ? std::clamp(1.0f - loose.E.x / 3.14159265f, 0.0f, 1.0f)

@@ -111,7 +111,8 @@ struct IrradianceContext {
     int pathTrace = -1;
     /// False where a camera-space point is certainly hidden (behind what a depth pass saw in
     /// its pixel): no record is made for it. Null: every point may be visible.
-    std::function<bool(const ShadeVec& cameraP)> maybeVisible;
+    /// `farSide`: the point's surface turns its back to the camera there (Ng . I > 0).
+    std::function<bool(const ShadeVec& cameraP, bool farSide)> maybeVisible;
     bool finalPass = true;  ///< the prepass's results are never seen: hidden points get 0
     /// False: read the cache only; where no record reaches, sample a small hemisphere (what
     /// trace() hits do: their records would depend on which bucket's rays found them).

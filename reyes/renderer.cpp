@@ -108,10 +108,12 @@ void FrameRenderer::runPass(const RenderPass& pass) {
         prepassSeconds_ = seconds(Clock::now() - passesStart_);
         ic_->prepassDone();
     }
-    if (pass.leavesVisibleDepth)
-        visibleDepth_.assign(size_t(std::max(0, camera_.cropX1 - camera_.cropX0)) *
-                                 size_t(std::max(0, camera_.cropY1 - camera_.cropY0)),
-                             FLT_MAX);
+    if (pass.leavesVisibleDepth) {
+        const size_t pixels = size_t(std::max(0, camera_.cropX1 - camera_.cropX0)) *
+                              size_t(std::max(0, camera_.cropY1 - camera_.cropY0));
+        visibleDepth_.assign(pixels, FLT_MAX);
+        visibleBack_.assign(pixels, 1);
+    }
     if (pass.leavesCullDepth) nextCullDepth_.assign(size_t(cullW_) * size_t(cullH_), kInfinity);
     if (pass.resolvesImage) beginImage();
     runBuckets();
