@@ -8,6 +8,7 @@
 namespace preview {
 
 namespace {
+constexpr int kClampTile = 16;  // the renderer's default bucket size
 double since(std::chrono::steady_clock::time_point t) {
     return std::chrono::duration<double>(std::chrono::steady_clock::now() - t).count();
 }
@@ -40,6 +41,21 @@ FillReport fillCache(Splatter& splatter, const GBuffer& g, icache::Cache& cache,
     const float spacing2 = settings.batchSpacing * settings.batchSpacing;
     bool limited = false;
     auto missing = [&](size_t i) { return g.valid[i] && !(sums[i].w > 0); };
+    // The pixels in a hierarchical order (every 32nd pixel of every 32nd row, then the
+    // pixels of the 16-pixel lattice not yet visited, and so on down to 1), as the final
+    // pass's grids visit their points (bit-reversed, book §3.1): the first records spread
+    // out and the rest fill between them. Scanline order (Algorithm 17 as written) put each
+    // new record at the edge of what the last ones covered, half of its disc over them: on
+    // scenes/irradiance.rib it made 14,591 records where the final made 7,018.
+    const size_t n = size_t(w) * size_t(h);
+    std::vector<uint32_t> order;
+    order.reserve(n);
+    for (int step = 32; step >= 1; step /= 2)
+        for (int y = 0; y < h; y += step)
+            for (int x = 0; x < w; x += step) {
+                const bool coarser = step < 32 && x % (2 * step) == 0 && y % (2 * step) == 0;
+                if (!coarser) order.push_back(uint32_t(size_t(y) * size_t(w) + size_t(x)));
+            }
     for (int round = 0; round < std::max(1, settings.maxRounds) && !limited; ++round) {
         // Step 2-3: every record so far splatted (GPU where there is one), weights read back.
         auto t = std::chrono::steady_clock::now();
@@ -53,8 +69,7 @@ FillReport fillCache(Splatter& splatter, const GBuffer& g, icache::Cache& cache,
         t = std::chrono::steady_clock::now();
         size_t made = 0;
         double making = 0;
-        size_t next = 0;  // the scan position
-        const size_t n = size_t(w) * size_t(h);
+        size_t next = 0;  // the scan position in `order`
         std::vector<glm::ivec2> pixels;
         while (!limited) {
             // The batch: the next misses, each away from those already in it. The scan goes
@@ -64,12 +79,14 @@ FillReport fillCache(Splatter& splatter, const GBuffer& g, icache::Cache& cache,
             size_t room = batch;
             if (settings.maxNewRecords) {
                 if (report.created >= settings.maxNewRecords) {
-                    for (size_t i = next; i < n && !limited; ++i) limited = missing(i);
+                    for (size_t k = next; k < n && !limited; ++k) limited = missing(order[k]);
                     break;
                 }
                 room = std::min(room, settings.maxNewRecords - report.created);
             }
-            for (size_t i = next; i < n && pixels.size() < room; ++i) {
+            size_t last = 0;
+            for (size_t k = next; k < n && pixels.size() < room; ++k) {
+                const size_t i = order[k];
                 if (!missing(i)) continue;
                 const glm::ivec2 p(int(i % size_t(w)), int(i / size_t(w)));
                 bool near = false;
@@ -78,13 +95,14 @@ FillReport fillCache(Splatter& splatter, const GBuffer& g, icache::Cache& cache,
                     if (glm::dot(d, d) < spacing2) near = true;
                 }
                 if (near) {
-                    resume = std::min(resume, i);
+                    resume = std::min(resume, k);
                     continue;
                 }
                 pixels.push_back(p);
+                last = k;
             }
             if (pixels.empty()) break;
-            if (resume == n) resume = size_t(pixels.back().y) * size_t(w) + size_t(pixels.back().x) + 1;
+            if (resume == n) resume = last + 1;
             auto tm = std::chrono::steady_clock::now();
             const std::vector<icache::Record> records = make(g, pixels);
             making += since(tm);
@@ -94,7 +112,18 @@ FillReport fillCache(Splatter& splatter, const GBuffer& g, icache::Cache& cache,
                     ++report.discarded;
                     continue;
                 }
-                const uint32_t id = cache.insert(records[k], nullptr, nullptr, fixedBelow);
+                // Neighbour clamping shrinks only the records of the new one's 16 x 16-pixel
+                // tile, as the final's records shrink only those of their own bucket: clamped
+                // both ways over the whole image, the preview's records came out a third
+                // smaller than the final's (median R) and twice as many.
+                const glm::ivec2 tile = pixels[k] / kClampTile;
+                auto sameTile = [&](const icache::Record& r) {
+                    const Vec3 c =
+                        g.view.toRaster(Vec3(g.view.worldToCamera * glm::vec4(r.P, 1.0f)));
+                    return glm::ivec2(int(std::floor(c.x)), int(std::floor(c.y))) / kClampTile ==
+                           tile;
+                };
+                const uint32_t id = cache.insert(records[k], nullptr, sameTile, fixedBelow);
                 splatRecord(g, cache.record(id), settings.detect, sums);
                 if (!(sums[i].w > 0)) sums[i].w = 1e-30f;  // a record that cannot reach its own pixel
                 ++made;
