@@ -107,8 +107,10 @@ void shadeGBuffer(const PreparedFrame& pf, const PixelFinder& find, preview::GBu
     });
 }
 
-// The image's pixels (one sample at each centre) filtered by the frame's PixelFilter.
-void filterImage(std::vector<Vec3>& image, const preview::GBuffer& g, const RenderOptions& o) {
+// The image's pixels (one sample at each centre, or the mean of an edge pixel's) filtered by
+// the frame's PixelFilter; `seen`: the pixels that hold a sample (others count as black).
+void filterImage(std::vector<Vec3>& image, const std::vector<uint8_t>& seen,
+                 const preview::GBuffer& g, const RenderOptions& o) {
     PixelFilter filter;
     if (!filter.set(o.filter, o.filterWidth[0], o.filterWidth[1])) filter.set("gaussian", 2, 2);
     const int w = g.view.width, h = g.view.height;
@@ -131,11 +133,94 @@ void filterImage(std::vector<Vec3>& image, const preview::GBuffer& g, const Rend
                         if (xx < 0 || yy < 0 || xx >= w || yy >= h) continue;
                         const size_t j = size_t(yy) * size_t(w) + size_t(xx);
                         total += weights[k];
-                        if (g.valid[j]) sum += weights[k] * samples[j];
+                        if (seen[j]) sum += weights[k] * samples[j];
                     }
                 if (total != 0) image[size_t(y) * size_t(w) + size_t(x)] = sum / total;
             }
     });
+}
+
+// What raster point (x, y) sees through the trace scene at shutter open: false when nothing.
+bool traceRaster(const PreparedFrame& pf, const preview::View& v, float x, float y,
+                 raytrace::Ray& r, raytrace::Hit& h, Vec3& d) {
+    const TraceScene& ts = pf.traceScene();
+    Vec3 o;
+    v.rasterRay(x, y, o, d);
+    r = raytrace::Ray{};
+    r.org = transformPoint(ts.cameraToWorld(), o);
+    r.dir = transformVector(ts.cameraToWorld(), d);
+    r.time = ts.rayTime(pf.camera().shutterOpen());
+    r.mask = raytrace::kTraceRays;
+    h = ts.rays().intersect(r);
+    return h.valid();
+}
+
+// Edge pixels (PreviewOptions::edgeSamples): where the one-sample image changes by more than
+// a tenth of its mean towards a neighbour, or a neighbour sees nothing and the pixel does (or
+// the other way round), each is shaded again at n x n points of a lattice within it and takes
+// their mean (what is not seen counts as black, as in the final's pixels); `seen` marks them.
+size_t shadeEdges(const PreparedFrame& pf, const preview::GBuffer& g, int n,
+                  std::vector<Vec3>& image, std::vector<uint8_t>& seen) {
+    const int w = g.view.width, h = g.view.height;
+    double mean = 0;
+    size_t count = 0;
+    for (size_t i = 0; i < g.size(); ++i)
+        if (g.valid[i]) {
+            mean += double(image[i].x + image[i].y + image[i].z) / 3.0;
+            ++count;
+        }
+    if (count == 0 || n < 2) return 0;
+    const float threshold = float(0.1 * mean / double(count));
+    auto lum = [&](size_t i) { return (image[i].x + image[i].y + image[i].z) / 3.0f; };
+    std::vector<uint32_t> edges;
+    for (int y = 0; y < h; ++y)
+        for (int x = 0; x < w; ++x) {
+            const size_t i = size_t(y) * size_t(w) + size_t(x);
+            bool edge = false;
+            for (int dy = -1; dy <= 1 && !edge; ++dy)
+                for (int dx = -1; dx <= 1 && !edge; ++dx) {
+                    const int xx = x + dx, yy = y + dy;
+                    if ((dx == 0 && dy == 0) || xx < 0 || yy < 0 || xx >= w || yy >= h) continue;
+                    const size_t j = size_t(yy) * size_t(w) + size_t(xx);
+                    edge = g.valid[i] != g.valid[j] ||
+                           (g.valid[i] && std::fabs(lum(i) - lum(j)) > threshold);
+                }
+            if (edge) edges.push_back(uint32_t(i));
+        }
+    const TraceScene& ts = pf.traceScene();
+    std::vector<Vec3> shaded(edges.size(), Vec3(0.0f));
+    tbb::parallel_for(
+        tbb::blocked_range<size_t>(0, edges.size(), 64),
+        [&](const tbb::blocked_range<size_t>& range) {
+            std::vector<raytrace::SurfacePoint> hits;
+            std::vector<ShadeVec> I, Ci;
+            std::vector<size_t> owner;
+            for (size_t e = range.begin(); e < range.end(); ++e) {
+                const int x = int(edges[e] % uint32_t(w)), y = int(edges[e] / uint32_t(w));
+                for (int sy = 0; sy < n; ++sy)
+                    for (int sx = 0; sx < n; ++sx) {
+                        raytrace::Ray r;
+                        raytrace::Hit hit;
+                        Vec3 d;
+                        if (!traceRaster(pf, g.view, float(x) + (float(sx) + 0.5f) / float(n),
+                                         float(y) + (float(sy) + 0.5f) / float(n), r, hit, d))
+                            continue;
+                        hits.push_back(toCameraHit(ts, ts.rays().surface(r, hit)));
+                        I.push_back(d);
+                        owner.push_back(e);
+                    }
+            }
+            if (hits.empty()) return;
+            Ci.assign(hits.size(), ShadeVec(0.0f));
+            pf.hitShader().shadeHits(hits.data(), I.data(), hits.size(), 0, Ci.data());
+            for (size_t k = 0; k < hits.size(); ++k) shaded[owner[k]] += Ci[k];
+        });
+    const float per = 1.0f / float(n * n);
+    for (size_t e = 0; e < edges.size(); ++e) {
+        image[edges[e]] = shaded[e] * per;
+        seen[edges[e]] = 1;
+    }
+    return edges.size();
 }
 
 // One ray per pixel centre through the trace scene (the coarse tessellation).
@@ -523,10 +608,12 @@ PreviewResult renderPreview(FrameScene& frame, Diagnostics& diag, const RenderSe
                 }
             });
         result.shaded = true;
+        std::vector<uint8_t> seen = g.valid;
+        result.edgePixels = shadeEdges(*pf, g, options.edgeSamples, result.image.radiance, seen);
         // One sample per pixel centre, reconstructed by the frame's own pixel filter over its
         // neighbours' samples (what is not seen counts as black, as in the final's pixels):
         // the final's filtered edges, not point-sampled stairs.
-        if (options.filterPixels) filterImage(result.image.radiance, g, frame.options);
+        if (options.filterPixels) filterImage(result.image.radiance, seen, g, frame.options);
         result.shadeSeconds = since(t);
     }
     result.totalSeconds = since(start);
@@ -535,6 +622,7 @@ PreviewResult renderPreview(FrameScene& frame, Diagnostics& diag, const RenderSe
         st->add("preview.loaded_records", int64_t(result.loadedRecords));
         st->add("preview.records_made", int64_t(result.fill.created));
         st->add("preview.uncovered_pixels", int64_t(result.image.uncovered));
+        st->add("preview.edge_pixels", int64_t(result.edgePixels));
         st->add("time.preview_gbuffer_s", result.gbufferSeconds);
         st->add("time.preview_records_s", result.fill.createSeconds);
         st->add("time.preview_splat_s", result.fill.splatSeconds + result.finalSplatSeconds);

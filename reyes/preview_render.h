@@ -22,10 +22,10 @@ enum class GBufferSource {
 };
 
 struct PreviewOptions {
-    float accuracy = 0;  ///< --preview-accuracy (0: Option "icache" "accuracy")
+    float accuracy = 0;     ///< --preview-accuracy (0: Option "icache" "accuracy")
     std::string cacheFile;  ///< --preview-cache: records to start from (none: the frame's own file)
-    int samples = 256;   ///< hemisphere rays per new record
-    bool fill = true;    ///< make records where none reaches (false: splat what there is)
+    int samples = 256;      ///< hemisphere rays per new record
+    bool fill = true;       ///< make records where none reaches (false: splat what there is)
     size_t maxNewRecords = 0;  ///< progressive filling (0: no limit)
     preview::SplatterChoice splatter = preview::SplatterChoice::Automatic;
     GBufferSource gbuffer = GBufferSource::Automatic;
@@ -38,6 +38,10 @@ struct PreviewOptions {
     bool shadeSurfaces = true;
     /// The shaded samples (one per pixel centre) reconstructed by the frame's PixelFilter.
     bool filterPixels = true;
+    /// Pixels whose one sample differs from a neighbour's by more than a tenth of the image's
+    /// mean (silhouettes, creases, shadow edges) are shaded again at edgeSamples x edgeSamples
+    /// points within them and take their mean (0 or 1: one sample per pixel everywhere).
+    int edgeSamples = 3;
     /// Ray-traced records made at once, on all cores (the next misses in scan order, 8 pixels
     /// or more apart; those an earlier one then covers are dropped). 1: one at a time, on one.
     int batch = 16;
@@ -51,7 +55,8 @@ struct PreviewResult {
     std::string gbufferSource;  ///< "rays" or the GL renderer that rasterised it
     size_t loadedRecords = 0, records = 0;
     double gbufferSeconds = 0, finalSplatSeconds = 0, shadeSeconds = 0, totalSeconds = 0;
-    bool shaded = false;  ///< the image is the scene's shaders' (PreviewOptions::shadeSurfaces)
+    size_t edgePixels = 0;  ///< pixels shaded again at several points (edgeSamples)
+    bool shaded = false;    ///< the image is the scene's shaders' (PreviewOptions::shadeSurfaces)
 };
 
 /// Previews `frame` (its camera, full resolution, no crop).

@@ -271,7 +271,8 @@ TEST_CASE("a preview runs the scene's own shaders: its level is the final render
     CHECK(ratio == Approx(1.0).epsilon(0.02));
     CHECK(matteRatio > 1.15);
     // Its samples (one per pixel centre) reconstructed by the frame's filter are nearer the
-    // final's filtered pixels than the samples themselves (measured: 3.2% against 5.1%), and
+    // final's filtered pixels than the samples themselves (measured: 1.8% against 2.4%; 3.2%
+    // against 5.1% before edge pixels were shaded at several points), and
     // the same whatever the threads (its records are made in parallel batches).
     PreviewOptions unfiltered;
     unfiltered.filterPixels = false;
@@ -292,6 +293,19 @@ TEST_CASE("a preview runs the scene's own shaders: its level is the final render
     const double filtered = rmse(p), sampled = rmse(c.frames.at(0));
     CAPTURE(filtered, sampled);
     CHECK(filtered < 0.85 * sampled);
+    // Edge pixels (silhouettes, creases, shadow edges: a tenth of the mean between neighbours)
+    // shaded at 3 x 3 points come nearer the final's 2 x 2 filtered samples than their one
+    // sample at the centre (measured: 1.8% against 3.2%, 2,797 edge pixels).
+    PreviewOptions centres;
+    centres.edgeSamples = 1;
+    auto d = previewScene(rib, centres);
+    REQUIRE(d.errors == 0);
+    const double oneSample = rmse(d.frames.at(0));
+    CAPTURE(oneSample, p.edgePixels);
+    CHECK(d.frames.at(0).edgePixels == 0);
+    CHECK(p.edgePixels > 128);
+    CHECK(p.edgePixels < 128 * 128 / 4);
+    CHECK(filtered < 0.85 * oneSample);
     Previewed single;
     single.errors = reyes::test::parseFrames(
         rib,
