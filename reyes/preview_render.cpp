@@ -310,6 +310,8 @@ preview::RecordMaker rayTracedMaker(const PreparedFrame& pf, icache::Cache& cach
             std::vector<raytrace::SurfacePoint> hits;
             std::vector<ShadeVec> I, L;
             std::vector<size_t> which;
+            std::vector<raytrace::Hit> raw;
+            std::vector<Vec3> rawDirs;
             for (size_t k = 0; k < dirs.size(); ++k) {
                 raytrace::Ray r;
                 r.org = P;
@@ -329,12 +331,33 @@ preview::RecordMaker rayTracedMaker(const PreparedFrame& pf, icache::Cache& cach
                 hits.push_back(toCameraHit(ts, ts.rays().surface(r, h)));
                 I.push_back(transformVector(ts.worldToCamera(), dirs[k]));
                 which.push_back(k);
+                raw.push_back(h);
+                rawDirs.push_back(dirs[k]);
             }
             if (hits.empty()) return;
-            L.assign(hits.size(), ShadeVec(0.0f));
-            pf.hitShader().hitRadiance(hits.data(), I.data(), hits.size(), L.data(),
-                                       &pf.irradianceContext(), 1, samples, 0.2f);
-            for (size_t h = 0; h < hits.size(); ++h) out[which[h]].L = L[h];
+            // The frame's hit light: baked where Option "icache" "hitlight" says so (the final's
+            // records take theirs from the same lattice), else shaded at every hit.
+            std::vector<ShadeVec> bakedL(hits.size(), ShadeVec(0.0f));
+            std::vector<uint8_t> baked(hits.size(), 0);
+            pf.hitShader().bakedRadiance(ts.rays(), raw.data(), rawDirs.data(), raw.size(),
+                                         &pf.irradianceContext(), bakedL.data(), baked.data());
+            std::vector<raytrace::SurfacePoint> shadedHits;
+            std::vector<ShadeVec> shadedI;
+            std::vector<size_t> at;
+            for (size_t h = 0; h < hits.size(); ++h) {
+                if (baked[h]) {
+                    out[which[h]].L = bakedL[h];
+                    continue;
+                }
+                shadedHits.push_back(hits[h]);
+                shadedI.push_back(I[h]);
+                at.push_back(which[h]);
+            }
+            if (shadedHits.empty()) return;
+            L.assign(shadedHits.size(), ShadeVec(0.0f));
+            pf.hitShader().hitRadiance(shadedHits.data(), shadedI.data(), shadedHits.size(),
+                                       L.data(), &pf.irradianceContext(), 1, samples, 0.2f);
+            for (size_t h = 0; h < shadedHits.size(); ++h) out[at[h]].L = L[h];
         };
         const uint32_t seed = hash32(uint32_t(i) ^ 0x5bd1e995u);
         return cache.make(g.P[i], g.N[i], g.view.pixelSize(extras.depth[i]), sampler, seed, 0, samples);
