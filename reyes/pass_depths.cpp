@@ -45,26 +45,18 @@ bool FrameRenderer::hiddenByEarlierPass(const Box2& box, float zmin) const {
 // point may be seen (the frame makes records there; the prepass culled or skipped them). The
 // pixels a grid's bound touches hold every sample it covers.
 void FrameRenderer::seeThroughTranslucent() {
-    auto clear = [](const Box2& box, std::vector<float>& depth, int rx, int ry, int w, int h,
-                    float value) {
+    auto clear = [](const Box2& box, auto& perPixel, int rx, int ry, int w, int h, auto value) {
         PixelSpan px;
         if (!touchedPixels(box, rx, ry, w, h, px)) return;
         for (int y = px.y0; y <= px.y1; ++y)
             for (int x = px.x0; x <= px.x1; ++x)
-                depth[size_t(y - ry) * size_t(w) + size_t(x - rx)] = value;
+                perPixel[size_t(y - ry) * size_t(w) + size_t(x - rx)] = value;
     };
+    const int cw = camera_.cropX1 - camera_.cropX0, ch = camera_.cropY1 - camera_.cropY0;
     for (const Box2& box : translucentBounds_) {
         if (!pass_.hides) clear(box, cullDepth_, cullX0_, cullY0_, cullW_, cullH_, kInfinity);
-        clear(box, visibleDepth_, camera_.cropX0, camera_.cropY0, camera_.cropX1 - camera_.cropX0,
-              camera_.cropY1 - camera_.cropY0, FLT_MAX);
-        PixelSpan px;
-        const int cw = camera_.cropX1 - camera_.cropX0;
-        if (touchedPixels(box, camera_.cropX0, camera_.cropY0, cw, camera_.cropY1 - camera_.cropY0,
-                          px))
-            for (int y = px.y0; y <= px.y1; ++y)
-                for (int x = px.x0; x <= px.x1; ++x)
-                    visibleBack_[size_t(y - camera_.cropY0) * size_t(cw) +
-                                 size_t(x - camera_.cropX0)] = 1;
+        clear(box, visibleDepth_, camera_.cropX0, camera_.cropY0, cw, ch, FLT_MAX);
+        clear(box, visibleBack_, camera_.cropX0, camera_.cropY0, cw, ch, uint8_t(1));
     }
     translucentBounds_.clear();
 }
