@@ -102,15 +102,22 @@ int flicker(const std::vector<const char*>& images, const std::vector<const char
         std::fprintf(stderr, "exrdiff: the references are black (or smaller than a block)\n");
         return 1;
     }
+    // How much each sequence changes by itself: the reference's change is its true change
+    // plus its own noise, a floor under F that no image sequence can go below.
+    double imageChange = 0, referenceChange = 0;
     for (size_t t = 1; t < I.size(); ++t)
         for (size_t b = 0; b < I[t].size(); ++b) {
             sum += std::fabs((I[t][b] - I[t - 1][b]) - (R[t][b] - R[t - 1][b]));
+            imageChange += std::fabs(I[t][b] - I[t - 1][b]);
+            referenceChange += std::fabs(R[t][b] - R[t - 1][b]);
             ++count;
         }
     const double F = sum / double(count) / level;
     std::printf(
-        "flicker F %.5f over %zu frame pairs and %zu blocks of %dx%d; reference mean %.5f\n", F,
-        I.size() - 1, I[0].size(), block, block, level);
+        "flicker F %.5f over %zu frame pairs and %zu blocks of %dx%d; reference mean %.5f; "
+        "change alone: images %.5f, references %.5f\n",
+        F, I.size() - 1, I[0].size(), block, block, level, imageChange / double(count) / level,
+        referenceChange / double(count) / level);
     return 0;
 }
 

@@ -180,6 +180,21 @@ class FrameRenderer : public RayProvider, public HitShader {
     void collectAovs(ShadingGrid& g, ShadedGrid& s);
     /// The irradiance cache's view for a grid of bucket `b` in this pass.
     IrradianceContext irradianceFor(const Bucket& b) const;
+    /// Needs the visibility pass's depths (haveDepth_).
+    bool maybeVisible(const ShadeVec& cameraP, bool farSide) const;
+    /// The camera-space length of a pixel at a camera-space point (0 behind the eye).
+    float pixelSizeAt(const ShadeVec& cameraP) const;
+    /// A shot's record pass: records that expire at this frame and can be seen get their
+    /// replacement at their own place, from their own directions (book §6.5).
+    size_t replaceExpired(int t, int before, const std::map<uint32_t, uint32_t>& userOf);
+    /// The surface tag of what hides a shot's record from the eye (kNoSurface: nothing).
+    uint32_t occluderOf(const icache::Record& at, const std::map<uint32_t, uint32_t>& userOf,
+                        const IrradianceContext& context) const;
+    /// Ends the shot's records made at hidden points that frame t uncovers; how many.
+    size_t endUncovered(int t, const std::map<uint32_t, uint32_t>& userOf);
+    /// The rays of a shot's record, traced in this frame's world from its surface.
+    TraceServices recordRaysFor(const icache::Record& r, const std::map<uint32_t, uint32_t>& userOf,
+                                const IrradianceContext& context) const;
 
     // pass_depths.cpp
     bool hiddenByEarlierPass(const Box2& box, float zmin) const;

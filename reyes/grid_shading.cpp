@@ -460,49 +460,57 @@ void FrameRenderer::collectAovs(ShadingGrid& g, ShadedGrid& s) {
     }
 }
 
+// False where a camera-space point is certainly hidden: behind the farthest depth the
+// visibility pass saw in the 3 x 3 pixels around it (a grid point's micropolygons reach its
+// neighbours), or on the far side of its object where no pixel near saw a surface from behind.
+bool FrameRenderer::maybeVisible(const ShadeVec& p, bool farSide) const {
+    if (camera_.perspective() && p.z < camera_.hither()) return false;
+    const Vec3 r = camera_.toRaster(p);
+    const int px = int(std::floor(r.x)), py = int(std::floor(r.y));
+    const int cw = camera_.cropX1 - camera_.cropX0;
+    float farthest = -1;
+    bool inside = false, backSeen = false, empty = false;
+    // The 3 x 3 pixels around: a grid point's micropolygons reach its neighbours.
+    for (int y = py - 1; y <= py + 1; ++y)
+        for (int x = px - 1; x <= px + 1; ++x) {
+            if (x < camera_.cropX0 || x >= camera_.cropX1 || y < camera_.cropY0 ||
+                y >= camera_.cropY1)
+                continue;
+            inside = true;
+            const size_t at = size_t(y - camera_.cropY0) * size_t(cw) + size_t(x - camera_.cropX0);
+            const float z = visibleDepth_[at];
+            backSeen = backSeen || visibleBack_[at];
+            if (z >= 1e30f)
+                empty = true;  // an empty pixel: nothing in front
+            else
+                farthest = std::max(farthest, z);
+        }
+    if (!inside) return false;  // off the image
+    // A point seen from behind shows only where some surface was seen so: along a
+    // closed object's silhouette the pixels around see its front and what lies
+    // behind it, never its far side.
+    if (farSide && !backSeen) return false;
+    return empty || p.z <= farthest * 1.002f + 1e-4f;
+}
+
+float FrameRenderer::pixelSizeAt(const ShadeVec& p) const {
+    // The raster footprint of a camera-space step at p.
+    const float step = std::max(1e-4f, 1e-3f * std::fabs(p.z));
+    if (camera_.perspective() && p.z < camera_.hither()) return 0.0f;
+    Vec3 a = camera_.toRaster(p), c = camera_.toRaster(p + Vec3(step, 0, 0));
+    const float pixels = std::fabs(c.x - a.x);
+    return pixels > 0 ? step / pixels : 0.0f;
+}
+
 IrradianceContext FrameRenderer::irradianceFor(const Bucket& b) const {
     BucketCacheView view;
     view.i = b.i;
     view.j = b.j;
     view.finalPass = pass_.kind == PassKind::Final;
-    view.pixelSize = [this](const ShadeVec& p) {
-        // The raster footprint of a camera-space step at p.
-        const float step = std::max(1e-4f, 1e-3f * std::fabs(p.z));
-        if (camera_.perspective() && p.z < camera_.hither()) return 0.0f;
-        Vec3 a = camera_.toRaster(p), c = camera_.toRaster(p + Vec3(step, 0, 0));
-        const float pixels = std::fabs(c.x - a.x);
-        return pixels > 0 ? step / pixels : 0.0f;
-    };
+    view.pixelSize = [this](const ShadeVec& p) { return pixelSizeAt(p); };
     if (haveDepth_) {
         view.maybeVisible = [this](const ShadeVec& p, bool farSide) {
-            if (camera_.perspective() && p.z < camera_.hither()) return false;
-            const Vec3 r = camera_.toRaster(p);
-            const int px = int(std::floor(r.x)), py = int(std::floor(r.y));
-            const int cw = camera_.cropX1 - camera_.cropX0;
-            float farthest = -1;
-            bool inside = false, backSeen = false, empty = false;
-            // The 3 x 3 pixels around: a grid point's micropolygons reach its neighbours.
-            for (int y = py - 1; y <= py + 1; ++y)
-                for (int x = px - 1; x <= px + 1; ++x) {
-                    if (x < camera_.cropX0 || x >= camera_.cropX1 || y < camera_.cropY0 ||
-                        y >= camera_.cropY1)
-                        continue;
-                    inside = true;
-                    const size_t at =
-                        size_t(y - camera_.cropY0) * size_t(cw) + size_t(x - camera_.cropX0);
-                    const float z = visibleDepth_[at];
-                    backSeen = backSeen || visibleBack_[at];
-                    if (z >= 1e30f)
-                        empty = true;  // an empty pixel: nothing in front
-                    else
-                        farthest = std::max(farthest, z);
-                }
-            if (!inside) return false;  // off the image
-            // A point seen from behind shows only where some surface was seen so: along a
-            // closed object's silhouette the pixels around see its front and what lies
-            // behind it, never its far side.
-            if (farSide && !backSeen) return false;
-            return empty || p.z <= farthest * 1.002f + 1e-4f;
+            return maybeVisible(p, farSide);
         };
     }
     return ic_->bucketContext(view, textures_.get());

@@ -96,6 +96,15 @@ bool TraceServices::hiddenByOwnFront(const Vec3& Pw, const Vec3& Nw, const Shade
     return h.valid() && scene_.rays().surface(r, h).user == from_;
 }
 
+uint32_t TraceServices::occluderToEye(const Vec3& Pw, const Vec3& Nw, const ShadeVec& I) const {
+    const float length = glm::length(I);
+    if (!(length > 0)) return raytrace::kNone;
+    const Vec3 toEye = -toWorldVector(I) / length;
+    const raytrace::Ray r = surfaceRay(Pw, Nw, toEye, length, raytrace::kTransmissionRays);
+    const raytrace::Hit h = scene_.rays().intersect(r);
+    return h.valid() ? scene_.rays().surface(r, h).user : raytrace::kNone;
+}
+
 void TraceServices::transmission(const ShadeVec* from, const ShadeVec* to, size_t n,
                                  ShadeVec* out) const {
     scene_.shadowRays.fetch_add(n, std::memory_order_relaxed);

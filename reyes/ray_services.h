@@ -175,6 +175,10 @@ class TraceServices : public RayServices {
     bool photonIrradiance(const std::string& file, const ShadeVec* P, const ShadeVec* N, size_t n,
                           const PhotonLookup& request, ShadeVec* out) const override;
 
+    /// The trace scene's id of the first surface (one that casts shadows) between world
+    /// point Pw (normal Nw) and the eye, I the point's camera-space I; raytrace::kNone where
+    /// none is.
+    uint32_t occluderToEye(const Vec3& Pw, const Vec3& Nw, const ShadeVec& I) const;
     /// The radiance along a record's directions `dirs` from world point P (normal N) as
     /// indirectDiffuse() traces them (rays as far as `maxdist`, the context's background where
     /// they escape; `count`: the samples its hemisphere was asked for): the future estimate

@@ -67,6 +67,15 @@ icache::Record ShotCache::carried(const icache::Record& r, const Mat4& motion) {
     return out;
 }
 
+void ShotCache::endAt(size_t index, int t) {
+    icache::Record& r = records_[index];
+    const float age = float(t) - r.time;
+    if (!(age >= 1) || !icache::temporallyValid(r, float(t), settings)) return;
+    // Valid while |tau - 1| age' <= a^t (eq. 6.4): up to age - 1, not at age.
+    // (Valid at t, its |tau - 1| is below a^t / age: this only shortens its life.)
+    r.tau = 1.0f + settings.accuracy / (age - 0.5f);
+}
+
 size_t ShotCache::fill(icache::Cache& cache, int t, uint32_t owner) const {
     size_t n = 0;
     for (const icache::Record& r : records_) {

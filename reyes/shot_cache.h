@@ -67,6 +67,15 @@ class ShotCache {
     /// (the frames' final pass's).
     void endFrame(int t, const icache::Cache& cache, float smoothing = 1.0f);
 
+    /// Records made at points another surface hid from the camera (the depth test lets such
+    /// points through along silhouettes): by their index, the occluder's tag. Only the
+    /// record pass keeps this (it runs in one process, frames in order).
+    std::map<size_t, uint32_t>& hidden() { return hidden_; }
+    /// Ends record `index` at frame t (it is not used there or after): its tau raised so
+    /// that eq. 6.4 ends it there, which the frames read from the shot file as they read
+    /// any lifespan. A record that ends at t already keeps its tau.
+    void endAt(size_t index, int t);
+
     /// The shot cache file: versioned, checksummed, with the world key of every frame.
     bool save(const std::string& path, std::string* error) const;
     bool load(const std::string& path, std::string* error);
@@ -74,6 +83,7 @@ class ShotCache {
   private:
     std::map<int, Frame> frames_;
     std::vector<icache::Record> records_;
+    std::map<size_t, uint32_t> hidden_;
 };
 
 }  // namespace reyes

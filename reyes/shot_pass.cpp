@@ -47,11 +47,7 @@ void FrameRenderer::recordShotFrame(Clock::time_point start) {
                 r.tau = icache::kUnboundedRatio;  // its surface is gone: it ends here
                 return;
             }
-            RaySource source;
-            auto user = userOf.find(r.surface);
-            if (user != userOf.end()) source = ts.sourceFor(ts.primitive(user->second).get());
-            const TraceServices rays(ts, source, ts.rayTime(open), 0, this, maxTraceDepth_,
-                                     &context);
+            const TraceServices rays = recordRaysFor(r, userOf, context);
             const icache::HemisphereSampler next = [&](const Vec3& P, const Vec3& N,
                                                        const std::vector<Vec3>& dirs,
                                                        std::vector<icache::RadianceSample>& out) {
@@ -62,13 +58,33 @@ void FrameRenderer::recordShotFrame(Clock::time_point start) {
         });
     }
     const double futureSeconds = seconds(Clock::now() - futureStart);
+    const size_t uncovered = endUncovered(t, userOf);
     ic_->fillFromShot();
     schedule.prepass = true;  // the records are the prepass's
     passesStart_ = Clock::now();
     std::vector<RenderPass> passes = schedulePasses(schedule);
     passes.pop_back();  // not the frame itself
-    for (const RenderPass& pass : passes) runPass(pass);
+    size_t replaced = 0;
+    const bool hasBefore = shot.previous(t, before);
+    for (const RenderPass& pass : passes) {
+        // The expiring records' replacements go in before the prepass looks for gaps (after
+        // the visibility pass, which tells which of them can be seen).
+        if (pass.kind == PassKind::IrradiancePrepass && hasBefore)
+            replaced = replaceExpired(t, before, userOf);
+        runPass(pass);
+    }
+    const size_t firstNew = shot.records().size();
     ic_->endRecordFrame();
+    // Which of the new records' points another surface hides (the depth test let them
+    // through along its silhouette): what they saw is not what a point shows once it is
+    // uncovered, which tau, measured while the point stays hidden, cannot tell.
+    {
+        const IrradianceContext context = rayContext();
+        for (size_t k = firstNew; k < shot.records().size(); ++k) {
+            const uint32_t occluder = occluderOf(shot.records()[k], userOf, context);
+            if (occluder != icache::Record::kNoSurface) shot.hidden()[k] = occluder;
+        }
+    }
     if (Stats* st = settings_.stats) {
         const ShotFrameCounts& c = shot.frame(t)->counts;
         const std::string at = "temporal.frame." + std::to_string(t) + ".";
@@ -79,10 +95,131 @@ void FrameRenderer::recordShotFrame(Clock::time_point start) {
         st->add(at + "deleted", c.deleted);
         st->add("temporal.records_made", c.made);
         st->add("temporal.future_estimates", int64_t(estimated));
+        st->add("temporal.replacements_in_place", int64_t(replaced));
+        st->add("temporal.uncovered", int64_t(uncovered));
         st->add("time.temporal_future_estimate_s", futureSeconds);
         st->add("time.temporal_record_pass_s", seconds(Clock::now() - start));
         if (trace_) trace_->report(*st);
     }
+}
+
+uint32_t FrameRenderer::occluderOf(const icache::Record& at,
+                                   const std::map<uint32_t, uint32_t>& userOf,
+                                   const IrradianceContext& context) const {
+    const ShadeVec Pc = ShadeVec(traceScene()->worldToCamera() * glm::vec4(at.P, 1.0f));
+    const ShadeVec I = camera_.perspective() ? Pc : ShadeVec(0.0f, 0.0f, Pc.z);
+    const uint32_t user = recordRaysFor(at, userOf, context).occluderToEye(at.P, at.N, I);
+    if (user == raytrace::kNone) return icache::Record::kNoSurface;
+    const auto prim = traceScene()->primitive(user);
+    return prim ? prim->id : icache::Record::kNoSurface;
+}
+
+// Records made at hidden points end where they are uncovered: where their occluder has
+// moved since their birth, or where nothing hides their place any more.
+size_t FrameRenderer::endUncovered(int t, const std::map<uint32_t, uint32_t>& userOf) {
+    ShotCache& shot = *ic_->shot();
+    const IrradianceContext context = rayContext();
+    size_t ended = 0;
+    for (auto it = shot.hidden().begin(); it != shot.hidden().end();) {
+        const icache::Record& r = shot.records()[it->first];
+        Mat4 m;
+        if (!icache::temporallyValid(r, float(t), shot.settings) || !shot.motion(r, t, m)) {
+            it = shot.hidden().erase(it);  // over anyway
+            continue;
+        }
+        const ShotCache::Frame *birth = shot.frame(int(r.time)), *now = shot.frame(t);
+        const auto b = birth->surfaces.find(it->second), n = now->surfaces.find(it->second);
+        const bool moved =
+            b == birth->surfaces.end() || n == now->surfaces.end() || b->second != n->second;
+        if (moved ||
+            occluderOf(ShotCache::carried(r, m), userOf, context) == icache::Record::kNoSurface) {
+            shot.endAt(it->first, t);
+            ++ended;
+            it = shot.hidden().erase(it);
+            continue;
+        }
+        ++it;
+    }
+    return ended;
+}
+
+TraceServices FrameRenderer::recordRaysFor(const icache::Record& r,
+                                           const std::map<uint32_t, uint32_t>& userOf,
+                                           const IrradianceContext& context) const {
+    const TraceScene& ts = *traceScene();
+    RaySource source;
+    auto user = userOf.find(r.surface);
+    if (user != userOf.end()) source = ts.sourceFor(ts.primitive(user->second).get());
+    return TraceServices(ts, source, ts.rayTime(camera_.shutterOpen()), 0, this, maxTraceDepth_,
+                         &context);
+}
+
+// Book §6.5: "a new record l is computed at location p_l = p_i" for each record that
+// expires here and can still be seen (the others are deleted by endFrame). Made where the
+// expiring record was, from its own seed, so a record whose surroundings did not change is
+// made again the same (no step where it is replaced), and before the prepass, which then
+// finds those places covered.
+size_t FrameRenderer::replaceExpired(int t, int before,
+                                     const std::map<uint32_t, uint32_t>& userOf) {
+    ShotCache& shot = *ic_->shot();
+    icache::Cache& cache = *ic_->cache();
+    const icache::TemporalSettings& ts = shot.settings;
+    const Mat4& toCamera = traceScene()->worldToCamera();
+    struct Expiring {
+        const icache::Record* r;
+        icache::Record at;  // carried to this frame
+    };
+    std::vector<Expiring> expiring;
+    for (const icache::Record& r : shot.records()) {
+        if (icache::temporallyValid(r, float(t), ts) ||
+            !icache::temporallyValid(r, float(before), ts))
+            continue;
+        Mat4 m;
+        if (!shot.motion(r, t, m)) continue;  // its surface is gone
+        const icache::Record at = ShotCache::carried(r, m);
+        const ShadeVec Pc = ShadeVec(toCamera * glm::vec4(at.P, 1.0f));
+        const ShadeVec Nc = ShadeVec(glm::transpose(glm::inverse(glm::mat3(toCamera))) * at.N);
+        const ShadeVec I = camera_.perspective() ? Pc : ShadeVec(0.0f, 0.0f, Pc.z);
+        if (haveDepth_ && !maybeVisible(Pc, glm::dot(Nc, I) > 0)) continue;
+        expiring.push_back({&r, at});
+    }
+    std::vector<icache::Record> made(expiring.size());
+    const IrradianceContext context = rayContext();
+    parallel::forEach(size_t(0), expiring.size(), [&](size_t k) {
+        const Expiring& e = expiring[k];
+        const TraceServices rays = recordRaysFor(*e.r, userOf, context);
+        const icache::HemisphereSampler sampler = [&](const Vec3& P, const Vec3& N,
+                                                      const std::vector<Vec3>& dirs,
+                                                      std::vector<icache::RadianceSample>& out) {
+            rays.recordRays(P, N, dirs, out, e.r->maxDistance, e.r->samples);
+        };
+        const ShadeVec Pc = ShadeVec(toCamera * glm::vec4(e.at.P, 1.0f));
+        icache::Record rec =
+            cache.make(e.at.P, e.at.N, pixelSizeAt(Pc), sampler, e.r->seed, float(t), e.r->samples);
+        rec.maxDistance = e.r->maxDistance;
+        rec.surface = e.r->surface;
+        rec.owner = 0;  // seen by every bucket of the prepass and the frame
+        made[k] = rec;
+    });
+    // In the records' order, whatever the threads. One that measured what its predecessor
+    // did (nothing changed around it) is its predecessor, as clamped by its neighbours then:
+    // clamped again here, in another order among other records, it would differ.
+    for (size_t k = 0; k < made.size(); ++k) {
+        icache::Record& rec = made[k];
+        const icache::Record& was = expiring[k].at;
+        bool same = rec.E == was.E && rec.Rmade == was.Rmade;
+        for (int c = 0; c < 3; ++c)
+            same = same && rec.rotationGradient[c] == was.rotationGradient[c] &&
+                   rec.translationGradient[c] == was.translationGradient[c];
+        if (same) {
+            rec.R.store(was.R.load());
+            rec.Roriginal.store(was.Roriginal.load());
+        }
+        const auto never = [](const icache::Record&) { return false; };
+        cache.insert(rec, same ? std::function<bool(const icache::Record&)>(never) : nullptr,
+                     never);
+    }
+    return made.size();
 }
 
 }  // namespace reyes

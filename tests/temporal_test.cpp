@@ -208,6 +208,59 @@ TEST_CASE("a moving object's records expire where its light changes, and follow 
     CHECK(countsOf(json, 2).expired >= long(expiredNear + expiredFar));
 }
 
+TEST_CASE("an expiring record is made again at its place, the same where nothing changed",
+          "[temporal]") {
+    // A still world whose records live 2 frames: frame 3 replaces all of frame 1's. Made
+    // again where they were, from their own directions (book §6.5: p_l = p_i), they are
+    // what they were, with the radii neighbour clamping gave them (clamped again, among
+    // other records in another order, they came out 0.95% off). Frame 3 is frame 1 but for
+    // a few records in gaps: frame 1's prepass tested coverage with radii not yet clamped
+    // by the records made after.
+    const std::string still = "Hider \"hidden\" \"jitter\" [0]\n";
+    TempDir dir("temporal_inplace");
+    dir.write("shot.rib", shot(3, kTemporal + "Option \"icache\" \"int maxlifespan\" [2]\n" + still,
+                               [](int) { return light(); }));
+    REQUIRE(runIn(dir, {"--stats", "stats.json", "shot.rib"}).status == 0);
+    const std::string json = reyes::test::readFile(dir / "stats.json");
+    const FrameCounts first = countsOf(json, 1), third = countsOf(json, 3);
+    INFO("frame 1 made " << first.made << "; frame 3 expired " << third.expired << ", replaced "
+                         << third.replaced << ", made " << third.made);
+    CHECK(third.expired == first.made);
+    CHECK(double(third.replaced) > 0.9 * double(third.expired));
+    CHECK(double(third.made) < 1.15 * double(third.replaced));
+    const double step = reyes::test::relativeBlockRmse(readRgb(dir / "frame.3.exr"),
+                                                       readRgb(dir / "frame.1.exr"), 4);
+    INFO("frame 3 against frame 1: " << step);
+    CHECK(step < 0.005);
+}
+
+TEST_CASE("records made where a moving object hid the floor end where it uncovers it",
+          "[temporal]") {
+    // The cube slides 0.1 a frame. Along its silhouette the depth test lets some floor points
+    // under it make records: they see almost no light, and stay so while the cube covers
+    // them (tau = 1). Uncovered, they would show as dark blotches in its trail for up to
+    // delta t_max frames; they end where the cube has moved off them. (Kept, the worst
+    // frame here was 3.2% off a cache of its own; now 2.3%.)
+    TempDir dir("temporal_uncovered"), perFrame("temporal_uncovered_pf");
+    auto world = [](int n) { return light() + cube(-0.5f + 0.1f * float(n)); };
+    dir.write("shot.rib", shot(6, kTemporal, world));
+    perFrame.write("shot.rib", shot(6, "", world));
+    REQUIRE(runIn(dir, {"--stats", "stats.json", "shot.rib"}).status == 0);
+    REQUIRE(runIn(perFrame, {"shot.rib"}).status == 0);
+    const std::string json = reyes::test::readFile(dir / "stats.json");
+    std::smatch m;
+    REQUIRE(std::regex_search(json, m, std::regex("\"uncovered\": (\\d+)")));
+    CHECK(std::stol(m[1]) > 0);
+    double worst = 0;
+    for (int n = 2; n <= 6; ++n) {
+        const std::string name = "frame." + std::to_string(n) + ".exr";
+        worst = std::max(worst, reyes::test::relativeBlockRmse(readRgb(dir / name),
+                                                               readRgb(perFrame / name), 4));
+    }
+    INFO("worst frame against a cache of its own: " << worst);
+    CHECK(worst < 0.028);
+}
+
 TEST_CASE("temporal gradients follow a light that brightens frame by frame", "[temporal]") {
     // Indirect light is linear in the light: with intensity 0.8 (1 + 0.04 (n - 1)) every
     // record's E grows by 4% of E_1 a frame, which the extrapolated gradient (eq. 6.6, E(t+1) -
