@@ -67,5 +67,5 @@ target_compile_definitions(reyes_core PRIVATE REYES_VERSION_STRING="${PROJECT_VE
 
 reyes_add_module_tests(NAME reyes_tests
     SOURCES overrides_test.cpp passes_test.cpp patch_test.cpp hider_test.cpp bucket_grid_test.cpp
-        shot_cache_test.cpp image_bands_test.cpp
+        shot_cache_test.cpp image_bands_test.cpp light_shape_test.cpp
     LIBS reyes_core)

@@ -397,11 +397,31 @@ void addLightShape(LightShape& shape, const raytrace::Mesh& m, float offset) {
 
 }  // namespace
 
+void LightShape::finish() {
+    const size_t steps = cdf.size();
+    guide.resize(steps);
+    for (size_t k = 0; k < steps; ++k) {
+        const float target = float(k) / float(steps) * area;
+        guide[k] = uint32_t(std::upper_bound(cdf.begin(), cdf.end(), target) - cdf.begin());
+    }
+}
+
 void LightShape::sample(float u1, float u2, Vec3& p, Vec3& n) const {
     // Pick a triangle by area with u1, then reuse what is left of u1 inside it, so that a
     // stratified (u1, u2) stays stratified over the whole shape.
     float target = u1 * area;
-    size_t t = size_t(std::upper_bound(cdf.begin(), cdf.end(), target) - cdf.begin());
+    // The first triangle whose running area passes the target (upper_bound), found from the
+    // guide's start for u1's step: the same triangle, in a step or two.
+    const size_t count = cdf.size();
+    size_t t = 0;
+    if (!guide.empty()) {
+        const size_t k = std::min(count - 1, size_t(std::max(0.0f, u1) * float(count)));
+        t = std::min<size_t>(guide[k], count);
+        while (t > 0 && cdf[t - 1] > target) --t;
+        while (t < count && !(cdf[t] > target)) ++t;
+    } else {
+        t = size_t(std::upper_bound(cdf.begin(), cdf.end(), target) - cdf.begin());
+    }
     t = std::min(t, cdf.size() - 1);
     float lo = t ? cdf[t - 1] : 0.0f, width = cdf[t] - lo;
     float v1 = width > 0 ? std::clamp((target - lo) / width, 0.0f, 1.0f) : 0.5f;
@@ -528,6 +548,7 @@ TraceScene::TraceScene(const FrameScene& frame, const Camera& camera) {
             scene_.addInstance(id, keys, begin, end, maskOf(*fp.context->attrs), users[k]);
         }
     }
+    for (auto& [light, shape] : lightShapes_) shape.finish();
     scene_.commit();
     counts_.triangles = scene_.stats().triangles;
     counts_.instancedTriangles = scene_.stats().instancedTriangles;

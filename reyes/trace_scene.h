@@ -37,6 +37,12 @@ struct LightShape {
     std::vector<float> cdf;  ///< running sum of the triangle areas
     float area = 0;
     float offset = 0;        ///< the largest offset of its primitives
+    /// For each of cdf.size() equal steps of u1, the triangle its start falls in: the search
+    /// for a triangle starts there (an area light diced into hundreds of triangles was
+    /// searched by halving for every shadow ray, 13% of a Cornell box's cached render).
+    std::vector<uint32_t> guide;
+    /// Builds `guide`, once every triangle is in.
+    void finish();
     /// The point and normal for (u1, u2) in [0, 1)^2, uniform by area.
     void sample(float u1, float u2, Vec3& p, Vec3& n) const;
 };
