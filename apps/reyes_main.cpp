@@ -251,6 +251,17 @@ int run(const Options& opt) {
         if (const char* path = std::getenv("REYES_ARCHIVE_PATH")) po.archivePath = path;
         if (!opt.frames.empty() && !recordPass)
             po.frameFilter = [&opt](int f) { return opt.frameSelected(f); };
+        // The record pass for --frames: the records valid at the last frame selected are born
+        // at most delta t_max frames before it and expire (get their replacement, eq. 6.7) at
+        // most delta t_max after; frames past that change nothing the selected ones read.
+        if (!opt.frames.empty() && recordPass && !opt.icachePass) {
+            int last = opt.frames.front().last;
+            for (const FrameRange& r : opt.frames) last = std::max(last, r.last);
+            po.frameFilter = [&shot, last](int f) {  // ("5-": INT_MAX, all of them)
+                return shot.empty() ||
+                       int64_t(f) <= int64_t(last) + int64_t(shot.settings.maxLifespan);
+            };
+        }
         if (bar && !render) {
             po.progress = [&bar](uint64_t done, uint64_t size) {
                 if (size > 0)

@@ -166,6 +166,24 @@ TEST_CASE("frames of a shot rendered alone are the frames rendered in the shot",
     CHECK_FALSE(std::filesystem::exists(alone / "frame.2.exr"));
 }
 
+TEST_CASE("a frame rendered alone records the shot only as far as it needs", "[temporal]") {
+    // delta t_max 2: frame 2's records are born at frames 1-2 and replaced by frame 4 at the
+    // latest. --frames 2 without a shot file records frames 1-4 of the 8 and gives the frame
+    // of the whole shot, to the bit.
+    TempDir whole("temporal_partial_whole"), part("temporal_partial");
+    const std::string rib = shot(8, kTemporal + "Option \"icache\" \"int maxlifespan\" [2]\n",
+                                 [](int n) { return light() + cube(-0.5f + 0.12f * float(n)); });
+    whole.write("shot.rib", rib);
+    part.write("shot.rib", rib);
+    REQUIRE(runIn(whole, {"shot.rib"}).status == 0);
+    REQUIRE(runIn(part, {"--frames", "2", "--stats", "stats.json", "shot.rib"}).status == 0);
+    const std::string json = reyes::test::readFile(part / "stats.json");
+    CHECK(countsOf(json, 4).made >= 0);
+    CHECK(countsOf(json, 5).made == -1);  // not recorded
+    CHECK(samePixels(part / "frame.2.exr", whole / "frame.2.exr"));
+    CHECK_FALSE(std::filesystem::exists(part / "frame.3.exr"));
+}
+
 TEST_CASE("a moving object's records expire where its light changes, and follow it", "[temporal]") {
     TempDir dir("temporal_moving");
     dir.write("shot.rib",
