@@ -457,7 +457,9 @@ void TraceServices::indirectDiffuse(const ShadeVec* P, const ShadeVec* N, size_t
     }
     std::function<bool(const icache::Record&)> earlier;
     if (ic && ic->earlierAsMade)
-        earlier = [t = ic->frameTime](const icache::Record& r) { return r.time < t; };
+        earlier = [t = ic->frameTime](const icache::Record& r) {
+            return r.time < t || r.owner == kInPlaceOwner;
+        };
     // Points in bit-reversed order of their index, a hierarchical order over the grid (book
     // §3.1, Fig. 3.1 b): the first records spread out over it, the rest fill between them.
     std::vector<size_t> order;

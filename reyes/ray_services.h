@@ -121,8 +121,11 @@ struct IrradianceContext {
     std::atomic<uint64_t>* interpolated = nullptr;
     RecordTimes* times = nullptr;
     float frameTime = 0;  ///< what new records' time says: the frame they are made in
-    /// A shot's record pass: records of earlier frames cover points as far as they reached
-    /// when made (before neighbour clamping), so a static shot makes records once.
+    /// A shot's record pass: records of earlier frames, and those made again in their place,
+    /// cover points as far as they reached when made (before neighbour clamping), so a
+    /// static shot makes records once, and replacements clamped by their neighbours open no
+    /// gaps for the prepass to fill (valid records grew from 738 to 1,592 over the cube in a
+    /// box's 100 frames).
     bool earlierAsMade = false;
     /// A frame rendered from a shot's records: where none reaches, looser reaches first.
     bool looseFirst = false;
@@ -130,6 +133,11 @@ struct IrradianceContext {
     /// none from hair); null: records from farther away, else a few rays per lookup.
     icache::Cache* hairCache = nullptr;
 };
+
+/// The owner tag of a shot's records made again in place of expiring ones (before the
+/// prepass: the final pass's bit with the first bucket's tile, seen by every bucket). They
+/// cover points as far as their predecessors did when made (IrradianceContext::earlierAsMade).
+constexpr uint32_t kInPlaceOwner = 0x80000000u;
 
 class TraceServices : public RayServices {
   public:

@@ -198,28 +198,51 @@ size_t FrameRenderer::replaceExpired(int t, int before,
             cache.make(e.at.P, e.at.N, pixelSizeAt(Pc), sampler, e.r->seed, float(t), e.r->samples);
         rec.maxDistance = e.r->maxDistance;
         rec.surface = e.r->surface;
-        rec.owner = 0;  // seen by every bucket of the prepass and the frame
+        rec.owner = kInPlaceOwner;
         made[k] = rec;
     });
     // In the records' order, whatever the threads. One that measured what its predecessor
     // did (nothing changed around it) is its predecessor, as clamped by its neighbours then:
     // clamped again here, in another order among other records, it would differ.
+    std::vector<uint8_t> same(made.size());
     for (size_t k = 0; k < made.size(); ++k) {
+        const icache::Record &rec = made[k], &was = expiring[k].at;
+        bool s = rec.E == was.E && rec.Rmade == was.Rmade;
+        for (int c = 0; c < 3; ++c)
+            s = s && rec.rotationGradient[c] == was.rotationGradient[c] &&
+                rec.translationGradient[c] == was.translationGradient[c];
+        same[k] = s;
+    }
+    // The unchanged first, then the others by their reach as made, widest first; one of
+    // those whose place the records in the cache reach at half their validity radius (the
+    // accuracy halved) is left out. Where an object moved away, records made close to it
+    // (small R) are made again with the larger R they have now, and reach their neighbours'
+    // places: the trail thins out. Replaced one for one, a moving cube's trail on the floor
+    // kept the spacing of contact (floor records 229 at frame 1, 849 at frame 100). Left out
+    // wherever the prepass's test would find them covered (the whole radius), the cache came
+    // out too sparse: the cube in a box's flicker 0.53 of a cache per frame's, against 0.47.
+    std::vector<size_t> order(made.size());
+    for (size_t k = 0; k < order.size(); ++k) order[k] = k;
+    std::stable_sort(order.begin(), order.end(), [&](size_t a, size_t b) {
+        if (same[a] != same[b]) return same[a] > same[b];
+        return made[a].Rmade > made[b].Rmade;
+    });
+    const auto never = [](const icache::Record&) { return false; };
+    size_t kept = 0;
+    for (size_t k : order) {
         icache::Record& rec = made[k];
         const icache::Record& was = expiring[k].at;
-        bool same = rec.E == was.E && rec.Rmade == was.Rmade;
-        for (int c = 0; c < 3; ++c)
-            same = same && rec.rotationGradient[c] == was.rotationGradient[c] &&
-                   rec.translationGradient[c] == was.translationGradient[c];
-        if (same) {
+        if (same[k]) {
             rec.R.store(was.R.load());
             rec.Roriginal.store(was.Roriginal.load());
+        } else if (cache.covers(rec.P, rec.N, 0.5f, nullptr)) {
+            continue;
         }
-        const auto never = [](const icache::Record&) { return false; };
-        cache.insert(rec, same ? std::function<bool(const icache::Record&)>(never) : nullptr,
+        cache.insert(rec, same[k] ? std::function<bool(const icache::Record&)>(never) : nullptr,
                      never);
+        ++kept;
     }
-    return made.size();
+    return kept;
 }
 
 }  // namespace reyes
