@@ -507,6 +507,7 @@ IrradianceContext FrameRenderer::irradianceFor(const Bucket& b) const {
     view.i = b.i;
     view.j = b.j;
     view.finalPass = pass_.kind == PassKind::Final;
+    view.perspective = camera_.perspective();
     view.pixelSize = [this](const ShadeVec& p) { return pixelSizeAt(p); };
     if (haveDepth_) {
         view.maybeVisible = [this](const ShadeVec& p, bool farSide) {

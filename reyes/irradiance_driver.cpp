@@ -363,6 +363,7 @@ IrradianceContext IrradianceDriver::bucketContext(const BucketCacheView& view,
     ic.frameTime = frame_ ? float(frame_->frameNumber) : 0.0f;
     ic.earlierAsMade = recordPass() && !view.finalPass;
     ic.looseFirst = cacheFilled();
+    ic.perspective = view.perspective;
     if (view.finalPass && irradiance_) {
         std::lock_guard lock(hairMutex_);
         if (!hairCache_) hairCache_ = std::make_unique<icache::Cache>(settings_);

@@ -51,6 +51,7 @@ struct BucketCacheView {
     std::function<float(const ShadeVec& cameraP)> pixelSize;
     /// Null: every point may be seen (no depth pass ran).
     std::function<bool(const ShadeVec& cameraP, bool farSide)> maybeVisible;
+    bool perspective = true;  ///< the camera's projection
 };
 
 /// Thrown by beginFrame() when a frame of a shot with temporal caching on (Option "icache"

@@ -641,6 +641,18 @@ void TraceServices::indirectDiffuse(const ShadeVec* P, const ShadeVec* N, size_t
         // clamping opened, and reads them with a looser accuracy before making a record.
         if (ic->looseFirst && ic->finalPass) {
             if (readLoosely()) continue;
+            // It has no visibility pass: a point another surface hides, or its own front
+            // (the cube's far faces, the floor under it), needs no record, as the per-frame
+            // prepass drops those its depth test finds hidden.
+            const ShadeVec I = ic->perspective ? P[i] : ShadeVec(0.0f, 0.0f, P[i].z);
+            if (occluderToEye(Pw, Nshade, I) != raytrace::kNone ||
+                (farSide && hiddenByOwnFront(Pw, Nshade, req.farSideI[i]))) {
+                icache::Interpolated loose;
+                out[i] = cache->query(Pc, Nc, loose, 16 * ic->smoothing, ic->visible)
+                             ? loose.E * (1.0f / 3.14159265f)
+                             : ShadeVec(0.0f);
+                continue;
+            }
         }
         // Algorithm 5: none reaches the point, a record is made here.
         const float pixel = ic->pixelSize ? ic->pixelSize(P[i]) : 0.0f;

@@ -127,8 +127,11 @@ struct IrradianceContext {
     /// gaps for the prepass to fill (valid records grew from 738 to 1,592 over the cube in a
     /// box's 100 frames).
     bool earlierAsMade = false;
-    /// A frame rendered from a shot's records: where none reaches, looser reaches first.
+    /// A frame rendered from a shot's records: where none reaches, looser reaches first, and
+    /// a point the eye does not see (an eye ray) makes no record.
     bool looseFirst = false;
+    /// The camera's projection (what a camera-space point's I is).
+    bool perspective = true;
     /// Records made at hair roots that no record of `cache` reaches (the frame's cache gets
     /// none from hair); null: records from farther away, else a few rays per lookup.
     icache::Cache* hairCache = nullptr;
