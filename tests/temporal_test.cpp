@@ -269,6 +269,7 @@ TEST_CASE("records made where a moving object hid the floor end where it uncover
     std::smatch m;
     REQUIRE(std::regex_search(json, m, std::regex("\"uncovered\": (\\d+)")));
     CHECK(std::stol(m[1]) > 0);
+
     double worst = 0;
     for (int n = 2; n <= 6; ++n) {
         const std::string name = "frame." + std::to_string(n) + ".exr";
@@ -277,6 +278,24 @@ TEST_CASE("records made where a moving object hid the floor end where it uncover
     }
     INFO("worst frame against a cache of its own: " << worst);
     CHECK(worst < 0.028);
+}
+
+TEST_CASE("a frame rendered from the shot makes records only at points the eye sees",
+          "[temporal]") {
+    // The shipped cube in a box at 64x64, frames 1-3: the frames have no visibility pass, and
+    // REYES shades the cube's far faces and the floor under it, where the shot made no record
+    // (its depth test found them hidden). An eye ray tells them: 34 records of the frames'
+    // own without it, 9 with it (where the shot's records leave a gap the eye sees).
+    TempDir dir("temporal_frames_hidden");
+    const std::string scene = std::string(REYES_SOURCE_DIR) + "/scenes/temporal/cube_in_box.rib";
+    REQUIRE(runIn(dir, {"--res", "64", "64", "--frames", "1-3", "--stats", "stats.json", scene})
+                .status == 0);
+    const std::string json = reyes::test::readFile(dir / "stats.json");
+    std::smatch m;
+    REQUIRE(
+        std::regex_search(json, m, std::regex("\"irradiance\": \\{[^}]*\"records_made\": (\\d+)")));
+    INFO("the frames made " << m[1] << " records of their own");
+    CHECK(std::stol(m[1]) < 20);
 }
 
 TEST_CASE("temporal gradients follow a light that brightens frame by frame", "[temporal]") {
