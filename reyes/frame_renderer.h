@@ -184,6 +184,10 @@ class FrameRenderer : public RayProvider, public HitShader {
     bool maybeVisible(const ShadeVec& cameraP, bool farSide) const;
     /// The camera-space length of a pixel at a camera-space point (0 behind the eye).
     float pixelSizeAt(const ShadeVec& cameraP) const;
+    /// A camera-space point's I (from the eye, as the projection has it).
+    ShadeVec eyeVectorAt(const ShadeVec& cameraP) const {
+        return camera_.perspective() ? cameraP : ShadeVec(0.0f, 0.0f, cameraP.z);
+    }
     /// A shot's record pass: records that expire at this frame and can be seen get their
     /// replacement at their own place, from their own directions (book §6.5).
     size_t replaceExpired(int t, int before, const std::map<uint32_t, uint32_t>& userOf);

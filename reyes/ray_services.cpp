@@ -81,28 +81,28 @@ Vec3 TraceServices::toWorldVector(const ShadeVec& v) const {
     return transformVector(scene_.cameraToWorld(), v);
 }
 
-bool TraceServices::hiddenByOwnFront(const Vec3& Pw, const Vec3& Nw, const ShadeVec& I) const {
-    // Only the primitive's own surface counts: whether another one hides the point is the
-    // depth test's to say (it knows which surfaces the camera sees and how opaque they are).
+uint32_t TraceServices::firstHitToEye(const Vec3& Pw, const Vec3& Nw, const ShadeVec& I,
+                                      uint32_t mask) const {
     const float length = glm::length(I);
-    if (!(length > 0) || from_ == raytrace::kNone) return false;
+    if (!(length > 0)) return raytrace::kNone;
     const Vec3 toEye = -toWorldVector(I) / length;
     // The offset band stretched along the normal, as for any ray leaving the surface: seen
     // from its concave side (a dome round the camera) the coarse surface lies between the
     // point and the eye, within the band. Within a few degrees of the silhouette the band
     // also hides the front: those far-side points still get records.
-    const raytrace::Ray r = surfaceRay(Pw, Nw, toEye, length, raytrace::kAllRays);
+    const raytrace::Ray r = surfaceRay(Pw, Nw, toEye, length, mask);
     const raytrace::Hit h = scene_.rays().intersect(r);
-    return h.valid() && scene_.rays().surface(r, h).user == from_;
+    return h.valid() ? scene_.rays().surface(r, h).user : raytrace::kNone;
+}
+
+bool TraceServices::hiddenByOwnFront(const Vec3& Pw, const Vec3& Nw, const ShadeVec& I) const {
+    // Only the primitive's own surface counts: whether another one hides the point is the
+    // depth test's to say (it knows which surfaces the camera sees and how opaque they are).
+    return from_ != raytrace::kNone && firstHitToEye(Pw, Nw, I, raytrace::kAllRays) == from_;
 }
 
 uint32_t TraceServices::occluderToEye(const Vec3& Pw, const Vec3& Nw, const ShadeVec& I) const {
-    const float length = glm::length(I);
-    if (!(length > 0)) return raytrace::kNone;
-    const Vec3 toEye = -toWorldVector(I) / length;
-    const raytrace::Ray r = surfaceRay(Pw, Nw, toEye, length, raytrace::kTransmissionRays);
-    const raytrace::Hit h = scene_.rays().intersect(r);
-    return h.valid() ? scene_.rays().surface(r, h).user : raytrace::kNone;
+    return firstHitToEye(Pw, Nw, I, raytrace::kTransmissionRays);
 }
 
 void TraceServices::transmission(const ShadeVec* from, const ShadeVec* to, size_t n,

@@ -222,6 +222,8 @@ class TraceServices : public RayServices {
     /// Whether the ray from world point `Pw` (normal `Nw`) back along `I` (camera space, from
     /// the eye) meets the front of the primitive being shaded before the eye.
     bool hiddenByOwnFront(const Vec3& Pw, const Vec3& Nw, const ShadeVec& I) const;
+    /// The trace scene's id of the first surface `mask` sees between the point and the eye.
+    uint32_t firstHitToEye(const Vec3& Pw, const Vec3& Nw, const ShadeVec& I, uint32_t mask) const;
 
     const TraceScene& scene_;
     float offset_;

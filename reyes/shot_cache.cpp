@@ -43,6 +43,13 @@ bool ShotCache::motion(const icache::Record& r, int t, Mat4& out) const {
     return true;
 }
 
+bool ShotCache::surfaceMoved(uint32_t tag, int from, int to) const {
+    const Frame *a = frame(from), *b = frame(to);
+    if (!a || !b) return true;
+    auto i = a->surfaces.find(tag), j = b->surfaces.find(tag);
+    return i == a->surfaces.end() || j == b->surfaces.end() || i->second != j->second;
+}
+
 glm::mat3 ShotCache::rotationOf(const Mat4& motion) {
     // Normals and gradients (covectors) turn by the inverse transpose; a rigid motion's is
     // its rotation, and uniform scale is taken out so that their lengths stay.

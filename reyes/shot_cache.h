@@ -51,6 +51,9 @@ class ShotCache {
     /// How record `r` moved from its birth frame to frame `t` (identity on a static
     /// surface or none); false where its surface is not in frame t.
     bool motion(const icache::Record& r, int t, Mat4& out) const;
+    /// Whether surface `tag` is not where it was at frame `from` at frame `to` (or is in
+    /// only one of them).
+    bool surfaceMoved(uint32_t tag, int from, int to) const;
     /// Record `r` carried by `motion` (its position, normal and gradients).
     static icache::Record carried(const icache::Record& r, const Mat4& motion);
     /// The rotation part of a motion (what normals and gradients turn by).

@@ -107,8 +107,8 @@ uint32_t FrameRenderer::occluderOf(const icache::Record& at,
                                    const std::map<uint32_t, uint32_t>& userOf,
                                    const IrradianceContext& context) const {
     const ShadeVec Pc = ShadeVec(traceScene()->worldToCamera() * glm::vec4(at.P, 1.0f));
-    const ShadeVec I = camera_.perspective() ? Pc : ShadeVec(0.0f, 0.0f, Pc.z);
-    const uint32_t user = recordRaysFor(at, userOf, context).occluderToEye(at.P, at.N, I);
+    const uint32_t user =
+        recordRaysFor(at, userOf, context).occluderToEye(at.P, at.N, eyeVectorAt(Pc));
     if (user == raytrace::kNone) return icache::Record::kNoSurface;
     const auto prim = traceScene()->primitive(user);
     return prim ? prim->id : icache::Record::kNoSurface;
@@ -127,11 +127,7 @@ size_t FrameRenderer::endUncovered(int t, const std::map<uint32_t, uint32_t>& us
             it = shot.hidden().erase(it);  // over anyway
             continue;
         }
-        const ShotCache::Frame *birth = shot.frame(int(r.time)), *now = shot.frame(t);
-        const auto b = birth->surfaces.find(it->second), n = now->surfaces.find(it->second);
-        const bool moved =
-            b == birth->surfaces.end() || n == now->surfaces.end() || b->second != n->second;
-        if (moved ||
+        if (shot.surfaceMoved(it->second, int(r.time), t) ||
             occluderOf(ShotCache::carried(r, m), userOf, context) == icache::Record::kNoSurface) {
             shot.endAt(it->first, t);
             ++ended;
@@ -179,8 +175,7 @@ size_t FrameRenderer::replaceExpired(int t, int before,
         const icache::Record at = ShotCache::carried(r, m);
         const ShadeVec Pc = ShadeVec(toCamera * glm::vec4(at.P, 1.0f));
         const ShadeVec Nc = ShadeVec(glm::transpose(glm::inverse(glm::mat3(toCamera))) * at.N);
-        const ShadeVec I = camera_.perspective() ? Pc : ShadeVec(0.0f, 0.0f, Pc.z);
-        if (haveDepth_ && !maybeVisible(Pc, glm::dot(Nc, I) > 0)) continue;
+        if (haveDepth_ && !maybeVisible(Pc, glm::dot(Nc, eyeVectorAt(Pc)) > 0)) continue;
         expiring.push_back({&r, at});
     }
     std::vector<icache::Record> made(expiring.size());
