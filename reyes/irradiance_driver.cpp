@@ -196,11 +196,21 @@ void IrradianceDriver::beginShotFrame(const FrameScene& frame, Diagnostics& diag
         ShotCache fromFile;
         if (!fromFile.load(shotFile_, &why))
             diag.report(ErrorCode::System, Severity::Warning, SourceLoc{}, "icache: " + why);
+        else if (!fromFile.frame(n))
+            diag.report(
+                ErrorCode::System, Severity::Warning, SourceLoc{},
+                "icache: the shot cache " + shotFile_ + " does not hold frame " +
+                    std::to_string(n) +
+                    (fromFile.frames().empty()
+                         ? std::string()
+                         : " (it holds frames " + std::to_string(fromFile.frames().begin()->first) +
+                               "-" + std::to_string(fromFile.frames().rbegin()->first) + ")") +
+                    "; the shot is recorded again");
         else if (!holds(fromFile))
             diag.report(ErrorCode::System, Severity::Warning, SourceLoc{},
                         "icache: the shot cache " + shotFile_ +
                             " was made for another world at frame " + std::to_string(n) +
-                            " (or does not hold it)");
+                            "; the shot is recorded again");
         else
             *shot_ = std::move(fromFile);
     }

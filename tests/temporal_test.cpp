@@ -182,6 +182,13 @@ TEST_CASE("a frame rendered alone records the shot only as far as it needs", "[t
     CHECK(countsOf(json, 5).made == -1);  // not recorded
     CHECK(samePixels(part / "frame.2.exr", whole / "frame.2.exr"));
     CHECK_FALSE(std::filesystem::exists(part / "frame.3.exr"));
+    // A shot file written so holds frames 1-4: a later frame says so and records again.
+    REQUIRE(runIn(part, {"--frames", "2", "--shot-cache", "s.icshot", "shot.rib"}).status == 0);
+    const ProgramResult later =
+        runIn(part, {"--frames", "7", "--shot-cache", "s.icshot", "shot.rib"});
+    REQUIRE(later.status == 0);
+    CHECK(later.err.find("does not hold frame 7 (it holds frames 1-4)") != std::string::npos);
+    CHECK(samePixels(part / "frame.7.exr", whole / "frame.7.exr"));
 }
 
 TEST_CASE("a moving object's records expire where its light changes, and follow it", "[temporal]") {
