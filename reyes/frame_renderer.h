@@ -191,7 +191,8 @@ class FrameRenderer : public RayProvider, public HitShader {
     /// A shot's record pass: records that expire at this frame and can be seen get their
     /// replacement at their own place, from their own directions (book §6.5).
     size_t replaceExpired(int t, int before, const std::map<uint32_t, uint32_t>& userOf);
-    /// The surface tag of what hides a shot's record from the eye (kNoSurface: nothing).
+    /// The surface tag of what hides a shot's record from the eye, its own surface aside
+    /// (kNoSurface: nothing).
     uint32_t occluderOf(const icache::Record& at, const std::map<uint32_t, uint32_t>& userOf,
                         const IrradianceContext& context) const;
     /// Ends the shot's records made at hidden points that frame t uncovers; how many.

@@ -111,7 +111,9 @@ uint32_t FrameRenderer::occluderOf(const icache::Record& at,
         recordRaysFor(at, userOf, context).occluderToEye(at.P, at.N, eyeVectorAt(Pc));
     if (user == raytrace::kNone) return icache::Record::kNoSurface;
     const auto prim = traceScene()->primitive(user);
-    return prim ? prim->id : icache::Record::kNoSurface;
+    // Its own surface does not count: a displaced one bulges over the undisplaced point a
+    // record sits at, and what hides a point of an object from itself moves with it.
+    return prim && prim->id != at.surface ? prim->id : icache::Record::kNoSurface;
 }
 
 // Records made at hidden points end where they are uncovered: where their occluder has
