@@ -163,6 +163,7 @@ size_t FrameRenderer::replaceExpired(int t, int before,
     icache::Cache& cache = *ic_->cache();
     const icache::TemporalSettings& ts = shot.settings;
     const Mat4& toCamera = traceScene()->worldToCamera();
+    const glm::mat3 normalToCamera = glm::transpose(glm::inverse(glm::mat3(toCamera)));
     struct Expiring {
         const icache::Record* r;
         icache::Record at;  // carried to this frame
@@ -176,7 +177,7 @@ size_t FrameRenderer::replaceExpired(int t, int before,
         if (!shot.motion(r, t, m)) continue;  // its surface is gone
         const icache::Record at = ShotCache::carried(r, m);
         const ShadeVec Pc = ShadeVec(toCamera * glm::vec4(at.P, 1.0f));
-        const ShadeVec Nc = ShadeVec(glm::transpose(glm::inverse(glm::mat3(toCamera))) * at.N);
+        const ShadeVec Nc = ShadeVec(normalToCamera * at.N);
         if (haveDepth_ && !maybeVisible(Pc, glm::dot(Nc, eyeVectorAt(Pc)) > 0)) continue;
         expiring.push_back({&r, at});
     }
