@@ -320,29 +320,40 @@ void Cache::clampNeighbours(Record& fresh, const std::function<bool(const Record
                                                                  : settings_.accuracy / smoothest;
     Scratch<uint32_t> nearScratch;
     std::vector<uint32_t>& near = *nearScratch;
-    octree_.overlapping(fresh.P, reach, [&](uint32_t id) {
-        const Record& r = record(id);
-        const float d = glm::length(r.P - fresh.P);
-        // Their validity areas overlap, and the neighbour passes the "in front" test.
-        if (d > validityRadius(settings_.weighting, settings_.accuracy, Ri) +
-                    validityRadius(settings_.weighting, settings_.accuracy,
-                                   r.R.load(std::memory_order_relaxed)))
-            return;
-        if (inFront(r, fresh.P, fresh.N, settings_.inFrontTolerance)) return;
-        // Nor do they overlap when their normals differ by more than any query's accuracy
-        // lets a record be used at (the validity area is in position and normal, eq. 2.8):
-        // the floor's records at its crease with a wall, the inside and outside of a thin
-        // shell, or a sphere's far side at its silhouette, whose records (normals turned to
-        // the camera, a hemisphere inside the sphere: tiny R by eq. 2.16) shrank every record
-        // of the visible side around them, and those their neighbours in turn.
-        if (!(weight(settings_.weighting, loosest, r, r.P, fresh.N, 1.0f) > 0)) return;
-        if (visible && !visible(r)) return;
-        near.push_back(id);
-    });
-    // The octree holds a record in every node its sphere overlaps: the same one may have
-    // come more than once.
-    std::sort(near.begin(), near.end());
-    near.erase(std::unique(near.begin(), near.end()), near.end());
+    // Each record once: a record comes from every node it is referenced by, about ten times
+    // on Sibenik, and each look at it is a cache miss.
+    clampSeen_.resize(count_.load(std::memory_order_relaxed), 0);
+    if (++clampCall_ == 0) {
+        std::fill(clampSeen_.begin(), clampSeen_.end(), 0);
+        clampCall_ = 1;
+    }
+    // The octree's spheres are the widest validity a query may read; clamping needs the
+    // validity at the accuracy itself (reachAt(1)): the scaled test leaves out the records
+    // too far to matter before they are read.
+    octree_.overlapping(
+        fresh.P, reach,
+        [&](uint32_t id) {
+            if (clampSeen_[id] == clampCall_) return;
+            clampSeen_[id] = clampCall_;
+            const Record& r = record(id);
+            const float d = glm::length(r.P - fresh.P);
+            // Their validity areas overlap, and the neighbour passes the "in front" test.
+            if (d > validityRadius(settings_.weighting, settings_.accuracy, Ri) +
+                        validityRadius(settings_.weighting, settings_.accuracy,
+                                       r.R.load(std::memory_order_relaxed)))
+                return;
+            if (inFront(r, fresh.P, fresh.N, settings_.inFrontTolerance)) return;
+            // Nor do they overlap when their normals differ by more than any query's accuracy
+            // lets a record be used at (the validity area is in position and normal, eq. 2.8):
+            // the floor's records at its crease with a wall, the inside and outside of a thin
+            // shell, or a sphere's far side at its silhouette, whose records (normals turned to
+            // the camera, a hemisphere inside the sphere: tiny R by eq. 2.16) shrank every record
+            // of the visible side around them, and those their neighbours in turn.
+            if (!(weight(settings_.weighting, loosest, r, r.P, fresh.N, 1.0f) > 0)) return;
+            if (visible && !visible(r)) return;
+            near.push_back(id);
+        },
+        reachAt(1.0f).scale);
     float own = fresh.Roriginal.load(std::memory_order_relaxed);
     for (uint32_t id : near) {
         const Record& r = record(id);

@@ -219,6 +219,10 @@ class Cache {
     std::atomic<uint32_t> count_{0};
     Octree octree_;
     std::mutex writer_;
+    // Neighbour clamping's records seen in this call (the writer's, under writer_): the
+    // octree references a record from every node its sphere overlaps, up to 27 of them.
+    std::vector<uint32_t> clampSeen_;
+    uint32_t clampCall_ = 0;
     float frame_ = 0;
 };
 

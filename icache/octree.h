@@ -53,10 +53,10 @@ class Octree {
     template <class F>
     bool lookupAny(const glm::vec3& p, F&& f, float scale = 1.0f) const;
 
-    /// Calls f(id) (maybe more than once per id) for every record whose sphere overlaps the
-    /// sphere (centre, radius). Writer side only.
+    /// Calls f(id) (maybe more than once per id) for every record whose sphere, scaled by
+    /// `scale` (at most 1), overlaps the sphere (centre, radius). Writer side only.
     template <class F>
-    void overlapping(const glm::vec3& centre, float radius, F&& f) const;
+    void overlapping(const glm::vec3& centre, float radius, F&& f, float scale = 1.0f) const;
 
     size_t nodeCount() const { return nodes_.size(); }
     size_t referenceCount() const { return references_; }
@@ -72,8 +72,10 @@ class Octree {
     };
     /// Bit i set when the sphere in slot i (< count) holds p, its radius squared times scale2.
     static uint32_t holding(const Block& b, uint32_t count, const glm::vec3& p, float scale2);
-    /// Bit i set when the sphere in slot i (< count) overlaps the sphere (c, r).
-    static uint32_t overlappingIn(const Block& b, uint32_t count, const glm::vec3& c, float r);
+    /// Bit i set when the sphere in slot i (< count), its radius squared times scale2,
+    /// overlaps the sphere (c, r).
+    static uint32_t overlappingIn(const Block& b, uint32_t count, const glm::vec3& c, float r,
+                                  float scale2);
     // A lookup reads child, count and head; it carries the centre and size down itself.
     struct alignas(64) Node {
         std::atomic<Node*> child[8] = {};
@@ -107,7 +109,7 @@ class Octree {
     template <class Test, class F>
     static bool forReferences(const Node& n, const Test& test, F& f);
     template <class F>
-    void overlapsInto(const Node& n, const glm::vec3& c, float r, F& f) const;
+    void overlapsInto(const Node& n, const glm::vec3& c, float r, float scale2, F& f) const;
 
     std::atomic<Node*> root_{nullptr};
     std::deque<Node> nodes_;
@@ -144,18 +146,19 @@ inline uint32_t Octree::holding(const Block& b, uint32_t count, const glm::vec3&
     return mask;
 }
 
-inline uint32_t Octree::overlappingIn(const Block& b, uint32_t count, const glm::vec3& c, float r) {
+inline uint32_t Octree::overlappingIn(const Block& b, uint32_t count, const glm::vec3& c, float r,
+                                      float scale2) {
     // Two spheres overlap when their centres are within the sum of their radii: with the
     // slots' radii squared, d^2 <= r^2 + 2 r r_i + r_i^2, compared as d^2 - r^2 - r_i^2 <= 2 r r_i.
     uint32_t mask = 0, i = 0;
 #if defined(__SSE2__)
-    const __m128 cx = _mm_set1_ps(c.x), cy = _mm_set1_ps(c.y), cz = _mm_set1_ps(c.z), rr = _mm_set1_ps(r),
-                 r2 = _mm_set1_ps(r * r);
+    const __m128 cx = _mm_set1_ps(c.x), cy = _mm_set1_ps(c.y), cz = _mm_set1_ps(c.z),
+                 rr = _mm_set1_ps(r), r2 = _mm_set1_ps(r * r), s2 = _mm_set1_ps(scale2);
     for (; i + 4 <= count; i += 4) {
         const __m128 dx = _mm_sub_ps(cx, _mm_load_ps(b.x + i)), dy = _mm_sub_ps(cy, _mm_load_ps(b.y + i)),
                      dz = _mm_sub_ps(cz, _mm_load_ps(b.z + i));
         const __m128 d2 = _mm_add_ps(_mm_add_ps(_mm_mul_ps(dx, dx), _mm_mul_ps(dy, dy)), _mm_mul_ps(dz, dz));
-        const __m128 ri2 = _mm_load_ps(b.radius2 + i);
+        const __m128 ri2 = _mm_mul_ps(_mm_load_ps(b.radius2 + i), s2);
         const __m128 lhs = _mm_sub_ps(_mm_sub_ps(d2, r2), ri2);
         const __m128 rhs = _mm_mul_ps(_mm_mul_ps(_mm_set1_ps(2.0f), rr), _mm_sqrt_ps(ri2));
         mask |= uint32_t(_mm_movemask_ps(_mm_cmple_ps(lhs, rhs))) << i;
@@ -164,7 +167,8 @@ inline uint32_t Octree::overlappingIn(const Block& b, uint32_t count, const glm:
     for (; i < count; ++i) {
         const float dx = c.x - b.x[i], dy = c.y - b.y[i], dz = c.z - b.z[i];
         const float d2 = dx * dx + dy * dy + dz * dz;
-        if (d2 - r * r - b.radius2[i] <= 2.0f * r * std::sqrt(b.radius2[i])) mask |= 1u << i;
+        const float ri2 = b.radius2[i] * scale2;
+        if (d2 - r * r - ri2 <= 2.0f * r * std::sqrt(ri2)) mask |= 1u << i;
     }
     return mask;
 }
@@ -220,18 +224,23 @@ bool Octree::lookupAny(const glm::vec3& p, F&& f, float scale) const {
 }
 
 template <class F>
-void Octree::overlapsInto(const Node& n, const glm::vec3& c, float r, F& f) const {
+void Octree::overlapsInto(const Node& n, const glm::vec3& c, float r, float scale2, F& f) const {
     // A record referenced here overlaps the node, but the node may be much larger than the
     // sphere: its references' spheres are tested before f sees them.
     if (!sphereBoxOverlap(n.centre - glm::vec3(n.half), n.centre + glm::vec3(n.half), c, r)) return;
-    forReferences(n, [&](const Block& b, uint32_t count) { return overlappingIn(b, count, c, r); }, f);
+    forReferences(
+        n, [&](const Block& b, uint32_t count) { return overlappingIn(b, count, c, r, scale2); },
+        f);
     for (const auto& child : n.child)
-        if (const Node* k = child.load(std::memory_order_acquire)) overlapsInto(*k, c, r, f);
+        if (const Node* k = child.load(std::memory_order_acquire))
+            overlapsInto(*k, c, r, scale2, f);
 }
 
 template <class F>
-void Octree::overlapping(const glm::vec3& centre, float radius, F&& f) const {
-    if (const Node* root = root_.load(std::memory_order_acquire)) overlapsInto(*root, centre, radius, f);
+void Octree::overlapping(const glm::vec3& centre, float radius, F&& f, float scale) const {
+    const float scale2 = std::min(scale, 1.0f) * std::min(scale, 1.0f);
+    if (const Node* root = root_.load(std::memory_order_acquire))
+        overlapsInto(*root, centre, radius, scale2, f);
 }
 
 }  // namespace icache
