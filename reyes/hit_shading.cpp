@@ -391,8 +391,8 @@ bool FrameRenderer::bakedRadiance(const raytrace::Scene& scene, const raytrace::
         return false;
     parallel::callOnce(vertexOnce_, [&] {
         const IrradianceContext plain = rayContext();
-        vertexLight_ =
-            std::make_unique<VertexLight>(*traceScene(), *this, plain, o.hitLightSpacing);
+        vertexLight_ = std::make_unique<VertexLight>(*traceScene(), *this, plain, o.hitLightSpacing,
+                                                     o.hitLightContrast);
     });
     vertexLight_->at(scene, hits, dirs, n, L, baked);
     return true;

@@ -78,15 +78,23 @@ void IrradianceDriver::beginFrame(const FrameScene& frame, Diagnostics& diag) {
         ic.minimumDistance = true;
         ic.accuracy = 1.5f;
     }
-    // "baked": on a lattice over each triangle, "float hitlightspacing" apart (world units;
-    // by default 1/128 of the scene's size: on Sibenik as accurate as 1/256, and 1.5 s faster
-    // at 1000x1000); "vertex": at the vertices alone.
-    const std::string hitMode = optionString(o, "hitlight");
+    // "baked" (the default): on a lattice over each triangle, "float hitlightspacing" apart
+    // (world units; by default 1/128 of the scene's size: on Sibenik as accurate as 1/256,
+    // and 1.5 s faster at 1000x1000), hits in cells a shadow's edge crosses shaded; "vertex":
+    // at the vertices alone; "shaded": every hit shaded.
+    std::string hitMode = optionString(o, "hitlight");
+    if (hitMode.empty()) hitMode = "baked";
     passes_.bakedHitLight = hitMode == "vertex" || hitMode == "baked";
     // (VertexLight reads a negative spacing as that fraction of the scene's diagonal.)
     const float spacing = optionNumber(o, "hitlightspacing", 0);
     passes_.hitLightSpacing = hitMode != "baked" ? 0.0f : spacing > 0 ? spacing : -1.0f / 128.0f;
-    if (!hitMode.empty() && !passes_.bakedHitLight && hitMode != "shaded")
+    // "float hitlightcontrast" [0.25]: a hit whose lattice cell's corners differ by more than
+    // this fraction of the brightest (a shadow's edge) is shaded; 1: every hit interpolated
+    // (as "vertex" does: the vertices' light alone, what the preview's planes draw).
+    passes_.hitLightContrast =
+        hitMode != "baked" ? 1.0f
+                           : std::clamp(optionNumber(o, "hitlightcontrast", 0.25f), 0.0f, 1.0f);
+    if (!passes_.bakedHitLight && hitMode != "shaded")
         diag.report(ErrorCode::BadToken, Severity::Warning, SourceLoc{},
                     "Option \"icache\" \"string hitlight\": unknown \"" + hitMode +
                         "\" (shaded, baked or vertex); shading each hit");

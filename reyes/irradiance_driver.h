@@ -41,6 +41,7 @@ struct IrradiancePassOptions {
     /// trace scene; the lattice spacing (negative: that fraction of the scene's diagonal).
     bool bakedHitLight = false;
     float hitLightSpacing = 0;
+    float hitLightContrast = 0.25f;  ///< lattice cells of more contrast are shaded at the hit
 };
 
 /// Which records a bucket's grid may read, and what it is for.

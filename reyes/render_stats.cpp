@@ -11,6 +11,7 @@ void FrameRenderer::reportStats(Stats& st, double renderSeconds,
         if (vertexLight_) {
             st.add("irradiance.hitlight_baked", int64_t(vertexLight_->bakedPoints()));
             st.add("irradiance.hitlight_lattice", int64_t(vertexLight_->points()));
+            st.add("irradiance.hitlight_contrast_shaded", int64_t(vertexLight_->contrastHits()));
         }
         st.add("time.irradiance_prepass_s", prepassSeconds_);
         st.add("time.irradiance_visibility_pass_s", visibilitySeconds_);

@@ -96,9 +96,9 @@ inline size_t latticeIndex(int n, int i, int j) {
 
 }  // namespace
 
-VertexLight::VertexLight(const TraceScene& ts, const HitShader& shader, const IrradianceContext& context,
-                         float spacing)
-    : ts_(ts), shader_(shader), context_(context) {
+VertexLight::VertexLight(const TraceScene& ts, const HitShader& shader,
+                         const IrradianceContext& context, float spacing, float contrast)
+    : ts_(ts), shader_(shader), context_(context), contrast_(contrast) {
     const raytrace::Scene& scene = ts.rays();
     WorldVertices vertices = worldVertices(scene);
     meshes_.resize(scene.worldMeshCount());
@@ -248,6 +248,7 @@ void VertexLight::at(const raytrace::Scene& scene, const raytrace::Hit* hits, co
     };
     constexpr size_t kBatch = 64;
     Lookup lookups[kBatch];
+    size_t contrasted = 0;
     for (size_t first = 0; first < n; first += kBatch) {
         const size_t last = std::min(n, first + kBatch);
         for (size_t k = first; k < last; ++k) {
@@ -268,10 +269,23 @@ void VertexLight::at(const raytrace::Scene& scene, const raytrace::Hit* hits, co
         for (size_t k = first; k < last; ++k) {
             if (!found[k]) continue;
             const Lookup& l = lookups[k - first];
-            L[k] = l.weight[0] * l.side[l.index[0]] + l.weight[1] * l.side[l.index[1]] +
-                   l.weight[2] * l.side[l.index[2]];
+            const ShadeVec &c0 = l.side[l.index[0]], &c1 = l.side[l.index[1]],
+                           &c2 = l.side[l.index[2]];
+            // Linear interpolation across a shadow's edge smears it, and a corner on the
+            // wrong side of it darkens or lights the whole cell: Sibenik's baked light came
+            // out 0.9% dark and 3.1% from the reference, where shaded hits give 2.1%. Such
+            // cells (an eighth of the hits there) are shaded at the hit.
+            const float s0 = c0.x + c0.y + c0.z, s1 = c1.x + c1.y + c1.z, s2 = c2.x + c2.y + c2.z;
+            const float brightest = std::max({s0, s1, s2});
+            if (brightest - std::min({s0, s1, s2}) > contrast_ * brightest) {
+                found[k] = 0;
+                ++contrasted;
+                continue;
+            }
+            L[k] = l.weight[0] * c0 + l.weight[1] * c1 + l.weight[2] * c2;
         }
     }
+    if (contrasted) contrasted_.fetch_add(contrasted, std::memory_order_relaxed);
 }
 
 }  // namespace reyes

@@ -43,22 +43,26 @@ std::vector<ShadeVec> vertexRadiance(const HitShader& shader, const IrradianceCo
 /// kMaxLatticeDivisions per edge; spacing 0: the vertices alone; negative: that fraction of
 /// the scene's bounding diagonal), looked up at hits. A side of a block of kBlock triangles
 /// is baked when a ray first hits one of them, by the thread that does (the others wait for
-/// it): the same values whoever bakes them.
+/// it): the same values whoever bakes them. A hit in a lattice cell whose corners differ by
+/// more than `contrast` of the brightest (a shadow's edge crosses it) is left to be shaded
+/// (contrast 1: never).
 class VertexLight {
   public:
     static constexpr int kMaxLatticeDivisions = 32;
     static constexpr size_t kBlock = 64;  ///< triangles baked together (one shading batch)
     VertexLight(const TraceScene& ts, const HitShader& shader, const IrradianceContext& context,
-                float spacing = 0);
+                float spacing = 0, float contrast = 1);
     /// The light leaving each of n hits in `scene` towards a ray arriving along dirs[k]
     /// (world space), interpolated from its triangle's lattice: found[k] = 1 where L[k] was
-    /// set, 0 for misses, instanced hits and meshes it does not hold. A record's rays go in
-    /// together: their lattice reads, each a likely cache miss, overlap.
+    /// set, 0 for misses, instanced hits, meshes it does not hold and cells of more contrast. A
+    /// record's rays go in together: their lattice reads, each a likely cache miss, overlap.
     void at(const raytrace::Scene& scene, const raytrace::Hit* hits, const Vec3* dirs, size_t n, ShadeVec* L,
             uint8_t* found) const;
     /// Lattice points over all triangles, and those baked so far (either side).
     size_t points() const { return total_; }
     size_t bakedPoints() const { return baked_.load(std::memory_order_relaxed); }
+    /// Hits left to be shaded for their cell's contrast.
+    size_t contrastHits() const { return contrasted_.load(std::memory_order_relaxed); }
 
   private:
     struct MeshLattice {
@@ -83,12 +87,13 @@ class VertexLight {
     const TraceScene& ts_;
     const HitShader& shader_;
     IrradianceContext context_;
+    float contrast_;
     std::vector<MeshLattice> meshes_;
     // (mesh, index into meshes_), sorted: a handful of meshes, searched per hit.
     std::vector<std::pair<const raytrace::Mesh*, size_t>> meshIndex_;
     size_t total_ = 0;
     mutable std::vector<ShadeVec> front_, back_;
-    mutable std::atomic<size_t> baked_{0};
+    mutable std::atomic<size_t> baked_{0}, contrasted_{0};
 };
 
 }  // namespace reyes

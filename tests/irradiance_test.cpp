@@ -663,7 +663,8 @@ TEST_CASE("Option \"icache\" \"string hitlight\" [\"vertex\"]: hits take the lig
     TempDir dir("irradiance_hitlight");
     const std::string folder = writeShader(dir);
     const std::string scene = boxScene(folder, 256, -1, 48);
-    auto shaded = render(scene), vertex = render("Option \"icache\" \"string hitlight\" [\"vertex\"]\n" + scene),
+    auto shaded = render("Option \"icache\" \"string hitlight\" [\"shaded\"]\n" + scene),
+         vertex = render("Option \"icache\" \"string hitlight\" [\"vertex\"]\n" + scene),
          vertexOne = render("Option \"icache\" \"string hitlight\" [\"vertex\"]\n" + scene, 1);
     INFO(vertex.diagnostics);
     REQUIRE(vertex.errors == 0);
@@ -784,8 +785,13 @@ TEST_CASE("Option \"icache\" \"string hitlight\" [\"baked\"]: hits take light ba
         "Polygon \"P\" [-2 -1 -1  2 -1 -1  2 -1 3  -2 -1 3]\nAttributeEnd\n"
         "Surface \"indirectonly\" \"samples\" [256]\n"
         "Polygon \"P\" [-2 -1 2  2 -1 2  2 2 2  -2 2 2]\nWorldEnd\n";
-    const std::string fine = "Option \"icache\" \"string hitlight\" [\"baked\"] \"float hitlightspacing\" [0.0625]\n";
-    auto shaded = render(scene), baked = render(fine + scene), bakedOne = render(fine + scene, 1),
+    // (Every hit interpolated, "hitlightcontrast" 1: near the light the default shades the
+    // hits of the steepest cells, a test of its own below.)
+    const std::string fine =
+        "Option \"icache\" \"string hitlight\" [\"baked\"] \"float hitlightspacing\" [0.0625] "
+        "\"float hitlightcontrast\" [1]\n";
+    auto shaded = render("Option \"icache\" \"string hitlight\" [\"shaded\"]\n" + scene),
+         baked = render(fine + scene), bakedOne = render(fine + scene, 1),
          vertex = render("Option \"icache\" \"string hitlight\" [\"vertex\"]\n" + scene);
     INFO(baked.diagnostics);
     REQUIRE(baked.errors == 0);
@@ -844,6 +850,65 @@ TEST_CASE("baked hit light along a crease is as bright as shaded hits", "[irradi
                 100 * (baked.sum(0) / shaded.sum(0) - 1), 100 * rmse);
     CHECK(baked.sum(0) == Approx(shaded.sum(0)).epsilon(0.015));
     CHECK(rmse < 0.03);
+}
+
+TEST_CASE("baked hit light shades the hits in lattice cells a shadow's edge crosses",
+          "[irradiance][options][shadow]") {
+    // A floor of two trace triangles under a point light, a small square between them casting
+    // a sharp shadow, the lattice a quarter of a unit apart: interpolated across the shadow's
+    // edge, its cells smear the shadow and a corner on the wrong side of it darkens or lights
+    // the whole cell. The back wall shows the light the floor sends it: 13.9% from shaded hits
+    // with every hit interpolated ("hitlightcontrast" 1), 7.3% bright. By default (0.25) the
+    // cells whose corners differ by more than a quarter of the brightest are shaded at the
+    // hit: 2.0%, 0.2% dark (0.5: 3.0%, 1.3% bright).
+    TempDir dir("irradiance_baked_shadow");
+    const std::string folder = writeShader(dir);
+    const std::string scene =
+        "Option \"searchpath\" \"shader\" [\"" + folder +
+        ":@\"]\n"
+        "Format 40 40 1\nPixelSamples 2 2\nProjection \"perspective\" \"fov\" [50]\nTranslate 0 0 "
+        "3\n"
+        "WorldBegin\nLightSource \"pointlight\" 1 \"from\" [0 -0.2 1] \"intensity\" [0.5] "
+        "\"shadowname\" [\"raytrace\"]\n"
+        "AttributeBegin\nAttribute \"visibility\" \"int camera\" [0]\n"
+        "Attribute \"trace\" \"float tessellation\" [1]\n"
+        "Polygon \"P\" [-2 -1 -1  2 -1 -1  2 -1 3  -2 -1 3]\n"
+        "Polygon \"P\" [-0.3 -0.6 0.7  0.3 -0.6 0.7  0.3 -0.6 1.3  -0.3 -0.6 1.3]\nAttributeEnd\n"
+        "Surface \"indirectonly\" \"samples\" [256]\n"
+        "Polygon \"P\" [-2 -1 2  2 -1 2  2 2 2  -2 2 2]\nWorldEnd\n";
+    const std::string lattice =
+        "Option \"icache\" \"string hitlight\" [\"baked\"] \"float hitlightspacing\" [0.25] ";
+    auto shaded = render("Option \"icache\" \"string hitlight\" [\"shaded\"]\n" + scene),
+         whole = render(lattice + "\"float hitlightcontrast\" [1]\n" + scene),
+         edged = render(lattice + "\n" + scene), edgedOne = render(lattice + "\n" + scene, 1);
+    INFO(edged.diagnostics);
+    REQUIRE(edged.errors == 0);
+    auto rmse = [&](const FrameBuffer& a) {
+        const FrameBuffer& b = shaded.image();
+        double sum2 = 0, level = 0;
+        for (int y = 0; y < b.height(); ++y)
+            for (int x = 0; x < b.width(); ++x) {
+                const double d = double(a.pixel(x, y)[0]) - double(b.pixel(x, y)[0]);
+                sum2 += d * d;
+                level += b.pixel(x, y)[0];
+            }
+        const double n = double(b.width()) * double(b.height());
+        return std::sqrt(sum2 / n) / (level / n);
+    };
+    REQUIRE(shaded.sum(0) > 0);
+    const double contrastHits = edged.stats->get("irradiance.hitlight_contrast_shaded"),
+                 hits = shaded.stats->get("trace.occlusion_rays");
+    std::printf(
+        "baked hit light with a shadow on the floor: lattice %.2f%% (%+.2f%% mean), with the "
+        "shadow's cells shaded %.2f%% (%+.2f%%); %.0f of %.0f rays shaded\n",
+        100 * rmse(whole.image()), 100 * (whole.sum(0) / shaded.sum(0) - 1),
+        100 * rmse(edged.image()), 100 * (edged.sum(0) / shaded.sum(0) - 1), contrastHits, hits);
+    CHECK(whole.stats->get("irradiance.hitlight_contrast_shaded") == 0);
+    CHECK(contrastHits > 0);
+    CHECK(contrastHits < 0.3 * hits);  // the shadow's edges, not the floor
+    CHECK(rmse(edged.image()) < rmse(whole.image()) / 5);
+    CHECK(edged.sum(0) == Approx(shaded.sum(0)).epsilon(0.01));
+    CHECK(reyes::test::differingValues(edged.image(), edgedOne.image()) == 0);
 }
 
 TEST_CASE("an area-lit box seen through a mirroring camera is the mirror image", "[irradiance][orientation]") {
