@@ -4,6 +4,7 @@
 #include <cmath>
 #include <limits>
 
+#include "icache/scratch.h"
 #include "util/constants.h"
 #include "util/hash.h"
 
@@ -97,26 +98,34 @@ void superSampleCells(const Frame& frame, const Stratification& s, uint32_t seed
     const int M = s.M, N = s.N;
     const size_t budget = size_t(std::floor(options.fraction * float(M * N)));
     if (budget == 0 || samples.size() != size_t(M * N)) return;
+    // Every cell's luminance once (each is compared with four neighbours).
+    Scratch<float> lumScratch;
+    std::vector<float>& lum = *lumScratch;
+    lum.resize(samples.size());
     double mean = 0;
-    for (const RadianceSample& c : samples) mean += luminance(c.L);
+    for (size_t i = 0; i < samples.size(); ++i) {
+        lum[i] = luminance(samples[i].L);
+        mean += lum[i];
+    }
     mean /= double(M * N);
     const float threshold = options.contrast * float(mean);
     if (!(threshold > 0)) return;
     // Each cell's largest difference from its four neighbours (columns wrap around).
-    std::vector<std::pair<float, uint32_t>> contrast;
-    for (int j = 0; j < M; ++j)
+    Scratch<std::pair<float, uint32_t>> contrastScratch;
+    std::vector<std::pair<float, uint32_t>>& contrast = *contrastScratch;
+    for (int j = 0; j < M; ++j) {
+        const float* row = lum.data() + size_t(j) * size_t(N);
+        const float* above = j > 0 ? row - N : nullptr;
+        const float* below = j + 1 < M ? row + N : nullptr;
         for (int k = 0; k < N; ++k) {
-            const float y = luminance(samples[size_t(j * N + k)].L);
-            float d = 0;
-            auto against = [&](int jj, int kk) {
-                d = std::max(d, std::fabs(y - luminance(samples[size_t(jj * N + (kk + N) % N)].L)));
-            };
-            against(j, k - 1);
-            against(j, k + 1);
-            if (j > 0) against(j - 1, k);
-            if (j + 1 < M) against(j + 1, k);
+            const float y = row[k];
+            float d = std::max(std::fabs(y - row[k == 0 ? N - 1 : k - 1]),
+                               std::fabs(y - row[k == N - 1 ? 0 : k + 1]));
+            if (above) d = std::max(d, std::fabs(y - above[k]));
+            if (below) d = std::max(d, std::fabs(y - below[k]));
             if (d > threshold) contrast.push_back({d, uint32_t(j * N + k)});
         }
+    }
     // The largest first; ties by cell, so that the choice is the same everywhere.
     const size_t n = std::min(budget, contrast.size());
     std::partial_sort(contrast.begin(), contrast.begin() + ptrdiff_t(n), contrast.end(),
