@@ -909,6 +909,15 @@ TEST_CASE("baked hit light shades the hits in lattice cells a shadow's edge cros
     CHECK(rmse(edged.image()) < rmse(whole.image()) / 5);
     CHECK(edged.sum(0) == Approx(shaded.sum(0)).epsilon(0.01));
     CHECK(reyes::test::differingValues(edged.image(), edgedOne.image()) == 0);
+    // The renderer's defaults (the lattice 1/128 of the scene apart, at most 32 divisions
+    // on these 4-unit triangles): 8.1% from shaded hits with every hit interpolated, 0.40%
+    // with the shadow's cells shaded.
+    auto defaults = render(scene),
+         interpolated = render("Option \"icache\" \"float hitlightcontrast\" [1]\n" + scene);
+    std::printf("the same at the default lattice: %.2f%% interpolated, %.2f%% by default\n",
+                100 * rmse(interpolated.image()), 100 * rmse(defaults.image()));
+    CHECK(rmse(interpolated.image()) > 0.05);
+    CHECK(rmse(defaults.image()) < 0.01);
 }
 
 TEST_CASE("an area-lit box seen through a mirroring camera is the mirror image", "[irradiance][orientation]") {
