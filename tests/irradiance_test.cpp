@@ -11,6 +11,7 @@
 #include <fstream>
 
 #include "icache/cache.h"
+#include "tests/support/image_metrics.h"
 #include "tests/support/render.h"
 
 using namespace reyes;
@@ -884,16 +885,8 @@ TEST_CASE("baked hit light shades the hits in lattice cells a shadow's edge cros
     INFO(edged.diagnostics);
     REQUIRE(edged.errors == 0);
     auto rmse = [&](const FrameBuffer& a) {
-        const FrameBuffer& b = shaded.image();
-        double sum2 = 0, level = 0;
-        for (int y = 0; y < b.height(); ++y)
-            for (int x = 0; x < b.width(); ++x) {
-                const double d = double(a.pixel(x, y)[0]) - double(b.pixel(x, y)[0]);
-                sum2 += d * d;
-                level += b.pixel(x, y)[0];
-            }
-        const double n = double(b.width()) * double(b.height());
-        return std::sqrt(sum2 / n) / (level / n);
+        return reyes::test::relativeBlockRmse(reyes::test::fromFrame(a),
+                                              reyes::test::fromFrame(shaded.image()), 1);
     };
     REQUIRE(shaded.sum(0) > 0);
     const double contrastHits = edged.stats->get("irradiance.hitlight_contrast_shaded"),
