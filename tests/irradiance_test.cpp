@@ -766,26 +766,39 @@ TEST_CASE("indirect light along a concave crease is as bright as beside it", "[i
     CHECK(crease > 0.85 * beside);
 }
 
+namespace {
+
+// A floor of two trace triangles (as in big OBJ scenes), unseen by the camera, under a point
+// light `from`, with `occluders` (unseen too) between; the back wall the camera sees shows
+// only the light the floor sends it.
+std::string litFloorScene(const std::string& folder, const std::string& from,
+                          const std::string& occluders) {
+    return "Option \"searchpath\" \"shader\" [\"" + folder +
+           ":@\"]\n"
+           "Format 40 40 1\nPixelSamples 2 2\nProjection \"perspective\" \"fov\" [50]\nTranslate 0 "
+           "0 3\n"
+           "WorldBegin\nLightSource \"pointlight\" 1 \"from\" [" +
+           from +
+           "] \"intensity\" [0.5] "
+           "\"shadowname\" [\"raytrace\"]\n"
+           "AttributeBegin\nAttribute \"visibility\" \"int camera\" [0]\n"
+           "Attribute \"trace\" \"float tessellation\" [1]\n"
+           "Polygon \"P\" [-2 -1 -1  2 -1 -1  2 -1 3  -2 -1 3]\n" +
+           occluders +
+           "AttributeEnd\n"
+           "Surface \"indirectonly\" \"samples\" [256]\n"
+           "Polygon \"P\" [-2 -1 2  2 -1 2  2 2 2  -2 2 2]\nWorldEnd\n";
+}
+
+}  // namespace
+
 TEST_CASE("Option \"icache\" \"string hitlight\" [\"baked\"]: hits take light baked on a lattice "
           "over each triangle", "[irradiance][options]") {
     // A floor of two triangles with a point light just above it: the light on it peaks in
     // the middle, which its four corners cannot carry (hitlight "vertex"); a lattice a 64th
     // of the scene apart can. The back wall shows only the light the floor sends it.
     TempDir dir("irradiance_baked");
-    const std::string folder = writeShader(dir);
-    const std::string scene =
-        "Option \"searchpath\" \"shader\" [\"" + folder +
-        ":@\"]\n"
-        "Format 40 40 1\nPixelSamples 2 2\nProjection \"perspective\" \"fov\" [50]\nTranslate 0 0 "
-        "3\n"
-        "WorldBegin\nLightSource \"pointlight\" 1 \"from\" [0 -0.7 1] \"intensity\" [0.5] "
-        "\"shadowname\" [\"raytrace\"]\n"
-        "AttributeBegin\nAttribute \"visibility\" \"int camera\" [0]\n"
-        "Attribute \"trace\" \"float tessellation\" [1]\n"  // two trace triangles, as in big OBJ
-                                                            // scenes
-        "Polygon \"P\" [-2 -1 -1  2 -1 -1  2 -1 3  -2 -1 3]\nAttributeEnd\n"
-        "Surface \"indirectonly\" \"samples\" [256]\n"
-        "Polygon \"P\" [-2 -1 2  2 -1 2  2 2 2  -2 2 2]\nWorldEnd\n";
+    const std::string scene = litFloorScene(writeShader(dir), "0 -0.7 1", "");
     // (Every hit interpolated, "hitlightcontrast" 1: near the light the default shades the
     // hits of the steepest cells, a test of its own below.)
     const std::string fine =
@@ -863,20 +876,9 @@ TEST_CASE("baked hit light shades the hits in lattice cells a shadow's edge cros
     // cells whose corners differ by more than a quarter of the brightest are shaded at the
     // hit: 2.0%, 0.2% dark (0.5: 3.0%, 1.3% bright).
     TempDir dir("irradiance_baked_shadow");
-    const std::string folder = writeShader(dir);
     const std::string scene =
-        "Option \"searchpath\" \"shader\" [\"" + folder +
-        ":@\"]\n"
-        "Format 40 40 1\nPixelSamples 2 2\nProjection \"perspective\" \"fov\" [50]\nTranslate 0 0 "
-        "3\n"
-        "WorldBegin\nLightSource \"pointlight\" 1 \"from\" [0 -0.2 1] \"intensity\" [0.5] "
-        "\"shadowname\" [\"raytrace\"]\n"
-        "AttributeBegin\nAttribute \"visibility\" \"int camera\" [0]\n"
-        "Attribute \"trace\" \"float tessellation\" [1]\n"
-        "Polygon \"P\" [-2 -1 -1  2 -1 -1  2 -1 3  -2 -1 3]\n"
-        "Polygon \"P\" [-0.3 -0.6 0.7  0.3 -0.6 0.7  0.3 -0.6 1.3  -0.3 -0.6 1.3]\nAttributeEnd\n"
-        "Surface \"indirectonly\" \"samples\" [256]\n"
-        "Polygon \"P\" [-2 -1 2  2 -1 2  2 2 2  -2 2 2]\nWorldEnd\n";
+        litFloorScene(writeShader(dir), "0 -0.2 1",
+                      "Polygon \"P\" [-0.3 -0.6 0.7  0.3 -0.6 0.7  0.3 -0.6 1.3  -0.3 -0.6 1.3]\n");
     const std::string lattice =
         "Option \"icache\" \"string hitlight\" [\"baked\"] \"float hitlightspacing\" [0.25] ";
     auto shaded = render("Option \"icache\" \"string hitlight\" [\"shaded\"]\n" + scene),
