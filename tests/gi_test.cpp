@@ -278,7 +278,9 @@ TEST_CASE("a glowing furnace's light through a photon map and final gathering", 
         std::printf("furnace's photon map shown directly: %.5f (closed form 0.2)\n", meanRed(r));
         CHECK(std::fabs(meanRed(r) - 0.2) < 0.01 * 0.2);
     }
-    for (int bounces : {3, 5}) {
+    // (One bounce: the hits' light would be baked on the lattice, but the map's estimate
+    // depends on each ray, so surfaces with a global map are shaded at every hit.)
+    for (int bounces : {1, 3, 5}) {
         auto r = render(furnace(0.5f, 0.2f, bounces, 0, "", -1, attr));
         REQUIRE(r.errors == 0);
         double expected = 0;
@@ -290,6 +292,8 @@ TEST_CASE("a glowing furnace's light through a photon map and final gathering", 
             r.stats->get("photon.estimates_cached"));
         CHECK(r.stats->get("photon.estimates") > 0);
         CHECK(std::fabs(meanRed(r) - expected) < 0.01 * expected);
+        // Nothing baked (80,640 lattice points took the map's estimate before).
+        if (bounces == 1) CHECK(r.stats->get("irradiance.hitlight_baked") == 0);
     }
 }
 
