@@ -283,7 +283,7 @@ void VertexLight::at(const raytrace::Scene& scene, const raytrace::Hit* hits, co
             // Linear interpolation across a shadow's edge smears it, and a corner on the
             // wrong side of it darkens or lights the whole cell: Sibenik's baked light came
             // out 0.9% dark and 3.1% from the reference, where shaded hits give 2.1%. Such
-            // cells (an eighth of the hits there) are shaded at the hit.
+            // cells (8% of the hits there) are shaded at the hit.
             const float s0 = c0.x + c0.y + c0.z, s1 = c1.x + c1.y + c1.z, s2 = c2.x + c2.y + c2.z;
             const float brightest = std::max({s0, s1, s2});
             if (brightest - std::min({s0, s1, s2}) > contrast_ * brightest) {
