@@ -107,6 +107,12 @@ struct Attributes {
     /// turned round: when the orientation differs from the handedness of object space, since
     /// (M a) x (M b) = det(M) M^-T (a x b).
     bool flipCameraCrossProducts(const Mat4& objectToCamera) const;
+    /// The first string of Attribute value `name` ("photon:globalmap"), empty when unset.
+    std::string stringValue(const char* name) const {
+        auto it = values.find(name);
+        return it != values.end() && !it->second.strings.empty() ? it->second.strings[0]
+                                                                 : std::string();
+    }
 };
 using AttributesPtr = std::shared_ptr<const Attributes>;
 

@@ -170,10 +170,8 @@ void FrameRenderer::hitRadiance(const raytrace::SurfacePoint* hits, const ShadeV
                      pathTrace ? IrradianceDriver::kMaxPathBounces : IrradianceDriver::kMaxBounces);
         std::vector<uint8_t> accurate(m, 1);
         PhotonTarget global;
-        auto gmap = prim.attrs->values.find("photon:globalmap");
-        if (gmap != prim.attrs->values.end() && !gmap->second.strings.empty() &&
-            !gmap->second.strings[0].empty())
-            global = photonTarget(gmap->second.strings[0], std::max(0, levels - level));
+        const std::string globalMap = prim.attrs->stringValue("photon:globalmap");
+        if (!globalMap.empty()) global = photonTarget(globalMap, std::max(0, levels - level));
         if (global.map) {
             // The estimates cached (§4.3.3.4) where the hits are a bucket's, with its tags.
             const bool cached = context && context->visible;

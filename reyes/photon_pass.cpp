@@ -133,12 +133,6 @@ Model modelOf(const Attributes& a) {
     return m;
 }
 
-std::string stringAttribute(const Attributes& a, const char* name) {
-    auto it = a.values.find(name);
-    return it != a.values.end() && !it->second.strings.empty() ? it->second.strings[0]
-                                                               : std::string();
-}
-
 // Unpolarised Fresnel reflectance of a dielectric: cosines of incidence and transmission,
 // eta = n_incident / n_transmitted.
 float fresnel(float cosi, float cost, float eta) {
@@ -432,7 +426,7 @@ void FrameRenderer::photonPass(Clock::time_point start, int emitCount, bool keep
                 Model model = modelOf(a);
                 if (!model.known)
                     warnOnce("photons: Attribute \"photon\" \"shadingmodel\" \"" +
-                                 stringAttribute(a, "photon:shadingmodel") +
+                                 a.stringValue("photon:shadingmodel") +
                                  "\" is none of matte, chrome, glass, water, dielectric, "
                                  "refractive:ior=N, transparent, absorbing; matte",
                              SourceLoc{});
@@ -454,9 +448,9 @@ void FrameRenderer::photonPass(Clock::time_point start, int emitCount, bool keep
                         ph.dir = d;
                         ph.N = facing;
                         ph.bounces = uint32_t(depth) + launch.bounces;
-                        const std::string g = stringAttribute(a, "photon:globalmap");
+                        const std::string g = a.stringValue("photon:globalmap");
                         if (!g.empty()) global[chunk][g].push_back(ph);
-                        const std::string c = stringAttribute(a, "photon:causticmap");
+                        const std::string c = a.stringValue("photon:causticmap");
                         if (!c.empty() && specularOnly && depth > 0)
                             caustic[chunk][c].push_back(ph);
                         // Russian roulette by the albedo: the flux of the survivors stays what the
@@ -516,8 +510,8 @@ void FrameRenderer::photonPass(Clock::time_point start, int emitCount, bool keep
     std::map<std::string, bool> named[2];
     for (size_t u = 0; u < ts.primitiveCount(); ++u)
         if (std::shared_ptr<const PrimitiveContext> ctx = ts.primitive(uint32_t(u))) {
-            const std::string g = stringAttribute(*ctx->attrs, "photon:globalmap");
-            const std::string c = stringAttribute(*ctx->attrs, "photon:causticmap");
+            const std::string g = ctx->attrs->stringValue("photon:globalmap");
+            const std::string c = ctx->attrs->stringValue("photon:causticmap");
             if (!g.empty()) named[0][g] = true;
             if (!c.empty()) named[1][c] = true;
         }

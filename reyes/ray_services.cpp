@@ -346,11 +346,8 @@ void TraceServices::pathRays(const ShadeVec* P, const ShadeVec* N, const ShadeVe
 const icache::PhotonMap* TraceServices::globalMapOfSource() const {
     std::shared_ptr<const PrimitiveContext> ctx = scene_.primitive(from_);
     if (!ctx || !hitShader_) return nullptr;
-    auto it = ctx->attrs->values.find("photon:globalmap");
-    if (it == ctx->attrs->values.end() || it->second.strings.empty() ||
-        it->second.strings[0].empty())
-        return nullptr;
-    return hitShader_->photonMap(it->second.strings[0]);
+    const std::string map = ctx->attrs->stringValue("photon:globalmap");
+    return map.empty() ? nullptr : hitShader_->photonMap(map);
 }
 
 bool TraceServices::photonIrradiance(const std::string& file, const ShadeVec* P, const ShadeVec* N,

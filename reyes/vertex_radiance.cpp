@@ -116,12 +116,9 @@ VertexLight::VertexLight(const TraceScene& ts, const HitShader& shader,
         // A surface with a global photon map gives its hits the map's estimate, and the
         // direct light only where the hit is nearer its ray's origin than the estimate's
         // radius (final gathering, book §4.3.3.3): that depends on the ray, so it is shaded.
-        if (const auto ctx = ts.primitive(m.user)) {
-            auto map = ctx->attrs->values.find("photon:globalmap");
-            if (map != ctx->attrs->values.end() && !map->second.strings.empty() &&
-                !map->second.strings[0].empty())
-                continue;
-        }
+        if (const auto ctx = ts.primitive(m.user);
+            ctx && !ctx->attrs->stringValue("photon:globalmap").empty())
+            continue;
         MeshLattice& ml = meshes_[mi];
         ml.mesh = &m;
         ml.P = std::move(vertices[mi]);
