@@ -132,7 +132,8 @@ class FrameRenderer : public RayProvider, public HitShader {
                        uint8_t* baked) const override;
     void hitRadiance(const raytrace::SurfacePoint* hits, const ShadeVec* I, size_t n, ShadeVec* L,
                      const IrradianceContext* context, int level, int samples, float maxerror,
-                     ShadeVec* reflectance = nullptr) const override;
+                     ShadeVec* reflectance = nullptr,
+                     const HitLightProfile* profile = nullptr) const override;
     const icache::PhotonMap* photonMap(const std::string& file) const override;
     int frameBounces() const override { return ic_->bounces(); }
 

@@ -77,6 +77,13 @@ class GridServices : public ShadingServices {
     bool attribute(const std::string& name, ShaderValue& out) const override;
     bool option(const std::string& name, ShaderValue& out) const override;
     void setAreaLights(const AreaLightTable* table) { areas_ = table; }
+    /// Whether light `i` (of lightCount()) is a sample of an area light's shape.
+    bool areaSample(size_t i) const {
+        planLights();
+        return plan_[i].shape != nullptr;
+    }
+    /// After illuminate() of an area sample: its Cl before its shadow rays (weighted alike).
+    const std::vector<ShadeVec>& unshadowedCl() const { return unshadowedCl_; }
     // Each area light counts as one light per sample of its shape, so that illuminance,
     // diffuse() and specular() see every sampled direction.
     size_t lightCount() const override {
@@ -124,6 +131,7 @@ class GridServices : public ShadingServices {
     const std::vector<const LightShader*>& lights_;
     const FrameScene& frame_;
     const AreaLightTable* areas_ = nullptr;
+    mutable std::vector<ShadeVec> unshadowedCl_;
     mutable bool planned_ = false;
     mutable std::vector<LightPlan> plan_;
     mutable ShadingGrid lightGrid_;

@@ -146,8 +146,13 @@ Vec3 glowOf(const Attributes& a) {
 
 void FrameRenderer::hitRadiance(const raytrace::SurfacePoint* hits, const ShadeVec* I, size_t n,
                                 ShadeVec* L, const IrradianceContext* context, int level,
-                                int samples, float maxerror, ShadeVec* reflectance) const {
+                                int samples, float maxerror, ShadeVec* reflectance,
+                                const HitLightProfile* profile) const {
     for (size_t i = 0; i < n; ++i) L[i] = ShadeVec(0.0f);
+    if (profile && profile->areaVisibility)
+        for (size_t i = 0; i < n; ++i) profile->areaVisibility[i] = 1.0f;
+    if (profile && profile->pointLight)
+        for (size_t i = 0; i < n; ++i) profile->pointLight[i] = 0.0f;
     if (reflectance)
         for (size_t i = 0; i < n; ++i) reflectance[i] = ShadeVec(0.0f);
     const float open = camera_.shutterOpen();
@@ -237,18 +242,41 @@ void FrameRenderer::hitRadiance(const raytrace::SurfacePoint* hits, const ShadeV
             for (size_t k = 0; k < m; ++k) L[idx[k]] += g.Cs[k] * indirect[k];
         }
         // Direct light times the diffuse reflectance: a matte surface of colour Cs (§4.3).
+        // For a profile, the sums over the channels of what area lights send with their
+        // shadows and without, and of what the other lights send.
+        std::vector<float> areaLit, areaOpen;
+        if (profile) {
+            areaLit.assign(m, 0.0f);
+            areaOpen.assign(m, 0.0f);
+        }
+        auto sum = [](const ShadeVec& c) { return c.x + c.y + c.z; };
         LightSample sample;
         for (size_t l = 0; l < services.lightCount(); ++l) {
             services.illuminate(l, g, sample);
             if (sample.ambient) continue;
+            const bool area = profile && services.areaSample(l);
+            const std::vector<ShadeVec>& unshadowed = services.unshadowedCl();
             for (size_t k = 0; k < m && k < sample.Cl.size() && k < sample.L.size(); ++k) {
                 if (!accurate[k]) continue;
                 float len = glm::length(sample.L[k]);
                 if (!(len > 0)) continue;
                 float cosine = glm::dot(g.N[k], sample.L[k] / len);
-                if (cosine > 0) L[idx[k]] += g.Cs[k] * sample.Cl[k] * cosine;
+                if (!(cosine > 0)) continue;
+                const ShadeVec reflected = g.Cs[k] * sample.Cl[k] * cosine;
+                L[idx[k]] += reflected;
+                if (area) {
+                    areaLit[k] += sum(reflected);
+                    if (k < unshadowed.size()) areaOpen[k] += sum(g.Cs[k] * unshadowed[k] * cosine);
+                } else if (profile && profile->pointLight) {
+                    profile->pointLight[idx[k]] += sum(reflected);
+                }
             }
         }
+        if (profile && profile->areaVisibility)
+            for (size_t k = 0; k < m; ++k)
+                if (areaOpen[k] > 0)
+                    profile->areaVisibility[idx[k]] =
+                        std::clamp(areaLit[k] / areaOpen[k], 0.0f, 1.0f);
     }
 }
 

@@ -17,6 +17,17 @@
 namespace reyes {
 
 /// Shades hit points for trace(): the hits' own surface shaders, `depth` rays deep.
+/// What hitRadiance() can say of the direct light at each hit, for a lattice that
+/// interpolates it (VertexLight): where shadows cut it and how it falls off, apart from the
+/// noise of area lights' samples.
+struct HitLightProfile {
+    /// The share of area lights' direct light that their shadow rays let through (1 where
+    /// they send none).
+    float* areaVisibility = nullptr;
+    /// The direct light reflected (x Cs, the sum of its channels) from the other lights.
+    float* pointLight = nullptr;
+};
+
 class HitShader {
   public:
     virtual ~HitShader() = default;
@@ -49,11 +60,12 @@ class HitShader {
     /// direct light times its diffuse reflectance (Cs), as a matte surface would shade it,
     /// plus, below the last bounce, its own indirect light from the next level's cache
     /// (`level`: the bounce these hits are, 1 for the first; `samples`: the rays of this
-    /// level's hemispheres). `reflectance`, when given, gets each hit's Cs.
+    /// level's hemispheres). `reflectance`, when given, gets each hit's Cs; `profile` what
+    /// shapes each hit's direct light (HitLightProfile).
     virtual void hitRadiance(const raytrace::SurfacePoint* hits, const ShadeVec* I, size_t n,
                              ShadeVec* L, const struct IrradianceContext* context, int level,
-                             int samples, float maxerror,
-                             ShadeVec* reflectance = nullptr) const = 0;
+                             int samples, float maxerror, ShadeVec* reflectance = nullptr,
+                             const struct HitLightProfile* profile = nullptr) const = 0;
 };
 
 /// A cache's own space ("coordsystem"): world points, normals and directions there and back,

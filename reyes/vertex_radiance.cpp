@@ -145,8 +145,8 @@ VertexLight::VertexLight(const TraceScene& ts, const HitShader& shader,
         meshIndex_.emplace_back(&m, mi);
     }
     std::sort(meshIndex_.begin(), meshIndex_.end());
-    front_.assign(total_, ShadeVec(0.0f));
-    back_.assign(total_, ShadeVec(0.0f));
+    front_.assign(total_, Point{});
+    back_.assign(total_, Point{});
 }
 
 // Shades one side of a block of triangles' lattice points, as hits seen along (or against)
@@ -190,10 +190,23 @@ void VertexLight::bake(const MeshLattice& ml, size_t block, bool back) const {
             }
     }
     std::vector<ShadeVec> I(points.points.size()), L(points.points.size(), ShadeVec(0.0f));
+    std::vector<float> visibility(I.size(), 1.0f), pointLight(I.size(), 0.0f);
+    HitLightProfile profile;
+    profile.areaVisibility = visibility.data();
+    profile.pointLight = pointLight.data();
     for (size_t k = 0; k < I.size(); ++k) I[k] = back ? points.normals[k] : -points.normals[k];
-    shader_.hitRadiance(points.points.data(), I.data(), I.size(), L.data(), &context_, 1, 64, 0.2f);
+    shader_.hitRadiance(points.points.data(), I.data(), I.size(), L.data(), &context_, 1, 64, 0.2f,
+                        nullptr, contrast_ < 1 ? &profile : nullptr);
     // The block's points are consecutive in the lattice.
-    std::copy(L.begin(), L.end(), (back ? back_ : front_).begin() + ml.triangles[first].start);
+    Point* out = (back ? back_ : front_).data() + ml.triangles[first].start;
+    auto fraction = [](float f) {
+        return uint16_t(std::lround(std::clamp(f, 0.0f, 1.0f) * 65535.0f));
+    };
+    for (size_t k = 0; k < I.size(); ++k) {
+        const float sum = L[k].x + L[k].y + L[k].z;
+        out[k] =
+            Point{L[k], fraction(visibility[k]), fraction(sum > 0 ? pointLight[k] / sum : 0.0f)};
+    }
     baked_.fetch_add(L.size(), std::memory_order_relaxed);
 }
 
@@ -243,12 +256,24 @@ void VertexLight::cellOf(int n, float b1, float b2, size_t index[3], float weigh
     }
 }
 
+bool VertexLight::steepCell(const Point& c0, const Point& c1, const Point& c2, float contrast) {
+    const float v0 = c0.visibility(), v1 = c1.visibility(), v2 = c2.visibility();
+    // Area lights' shadows at half the contrast: their penumbrae are where the lattice's own
+    // few samples a point leave it least sure (a penumbra under a 4-sample light: 6.4% from a
+    // converged image after 4x4 blocks at the full contrast, 5.9% at half, shaded hits 5.8%).
+    if (std::max({v0, v1, v2}) - std::min({v0, v1, v2}) > 0.5f * contrast) return true;
+    const float p0 = c0.pointLight(), p1 = c1.pointLight(), p2 = c2.pointLight();
+    const float brightest =
+        std::max({c0.L.x + c0.L.y + c0.L.z, c1.L.x + c1.L.y + c1.L.z, c2.L.x + c2.L.y + c2.L.z});
+    return std::max({p0, p1, p2}) - std::min({p0, p1, p2}) > contrast * brightest;
+}
+
 void VertexLight::at(const raytrace::Scene& scene, const raytrace::Hit* hits, const Vec3* dirs, size_t n,
                      ShadeVec* L, uint8_t* found) const {
     // First every hit's lattice points, with their cache lines asked for; then the sums, by
     // when the first of those lines have come.
     struct Lookup {
-        const ShadeVec* side;
+        const Point* side;
         size_t index[3];
         float weight[3];
     };
@@ -275,20 +300,22 @@ void VertexLight::at(const raytrace::Scene& scene, const raytrace::Hit* hits, co
         for (size_t k = first; k < last; ++k) {
             if (!found[k]) continue;
             const Lookup& l = lookups[k - first];
-            const ShadeVec &c0 = l.side[l.index[0]], &c1 = l.side[l.index[1]],
-                           &c2 = l.side[l.index[2]];
+            const Point &c0 = l.side[l.index[0]], &c1 = l.side[l.index[1]],
+                        &c2 = l.side[l.index[2]];
             // Linear interpolation across a shadow's edge smears it, and a corner on the
             // wrong side of it darkens or lights the whole cell: Sibenik's baked light came
             // out 0.9% dark and 3.1% from the reference, where shaded hits give 2.1%. Such
-            // cells (8% of the hits there) are shaded at the hit.
-            const float s0 = c0.x + c0.y + c0.z, s1 = c1.x + c1.y + c1.z, s2 = c2.x + c2.y + c2.z;
-            const float brightest = std::max({s0, s1, s2});
-            if (brightest - std::min({s0, s1, s2}) > contrast_ * brightest) {
+            // cells (8% of the hits there) are shaded at the hit, and so are cells near a
+            // point light, whose fall-off they cannot follow. (Comparing the corners' whole
+            // light did both, but an area light's 4 samples a point set 74% of an area-lit
+            // box's hits off, shading them to no gain: 1.21 s and 1.71% against 0.95 s and
+            // 1.63%.)
+            if (contrast_ < 1 && steepCell(c0, c1, c2, contrast_)) {
                 found[k] = 0;
                 ++contrasted;
                 continue;
             }
-            L[k] = l.weight[0] * c0 + l.weight[1] * c1 + l.weight[2] * c2;
+            L[k] = l.weight[0] * c0.L + l.weight[1] * c1.L + l.weight[2] * c2.L;
         }
     }
     if (contrasted) contrasted_.fetch_add(contrasted, std::memory_order_relaxed);

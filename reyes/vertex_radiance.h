@@ -43,8 +43,10 @@ std::vector<ShadeVec> vertexRadiance(const HitShader& shader, const IrradianceCo
 /// kMaxLatticeDivisions per edge; spacing 0: the vertices alone; negative: that fraction of
 /// the scene's bounding diagonal), looked up at hits. A side of a block of kBlock triangles
 /// is baked when a ray first hits one of them, by the thread that does (the others wait for
-/// it): the same values whoever bakes them. A hit in a lattice cell whose corners differ by
-/// more than `contrast` of the brightest (a shadow's edge crosses it) is left to be shaded
+/// it): the same values whoever bakes them. A hit in a lattice cell across which the light
+/// of point-like lights changes by more than `contrast` of the brightest corner's light (a
+/// shadow's edge, or the fall-off near a light), or more than half `contrast` of area
+/// lights' light is shadowed at one corner and not at another, is left to be shaded
 /// (contrast 1: never).
 class VertexLight {
   public:
@@ -92,7 +94,25 @@ class VertexLight {
     // (mesh, index into meshes_), sorted: a handful of meshes, searched per hit.
     std::vector<std::pair<const raytrace::Mesh*, size_t>> meshIndex_;
     size_t total_ = 0;
-    mutable std::vector<ShadeVec> front_, back_;
+    // A lattice point: the light leaving it, and what a cell's contrast test reads there
+    // (HitLightProfile): the share of area lights' light that their shadows let through,
+    // and the other lights' share of L. Neither moves with area lights' sampling noise,
+    // which sets the corners' light itself apart in most cells of an area-lit box. 16 bytes,
+    // so that a hit's three corners are three aligned loads (12-byte colours alone were no
+    // faster, 12 more beside them 10% slower on Sibenik's hit light).
+    struct Point {
+        ShadeVec L{0.0f};
+        uint16_t areaVisibility = 65535;  ///< of 65535
+        uint16_t pointShare = 0;          ///< of 65535
+        float visibility() const { return float(areaVisibility) * (1.0f / 65535.0f); }
+        float pointLight() const {
+            return float(pointShare) * (1.0f / 65535.0f) * (L.x + L.y + L.z);
+        }
+    };
+    static_assert(sizeof(Point) == 16);
+    mutable std::vector<Point> front_, back_;
+    /// Whether a cell of these corners is one to shade at the hit.
+    static bool steepCell(const Point& c0, const Point& c1, const Point& c2, float contrast);
     mutable std::atomic<size_t> baked_{0}, contrasted_{0};
 };
 

@@ -915,6 +915,63 @@ TEST_CASE("baked hit light shades the hits in lattice cells a shadow's edge cros
     CHECK(rmse(defaults.image()) < 0.01);
 }
 
+TEST_CASE(
+    "baked hit light: an area light's sampling noise shades no lattice cell, its penumbrae do",
+    "[irradiance][options][shadow]") {
+    // A floor of two trace triangles under a square area light of 4 samples a point, the back
+    // wall showing the light the floor sends it. Each lattice point's 4 samples of the light
+    // differ from its neighbours', so comparing the corners' light itself shaded the hits of
+    // 7,257 cells' worth of rays here, for nothing (3.0% from a converged image after 4x4
+    // blocks, where every hit interpolated gives 2.9% and every hit shaded 3.1%). The test
+    // reads what the area light's shadows let through instead: nothing is shadowed, nothing
+    // shaded. A square between light and floor casts a penumbra: its cells are shaded.
+    TempDir dir("irradiance_baked_area");
+    auto scene = [&](int lightSamples, int rays, const std::string& occluders) {
+        return "Option \"searchpath\" \"shader\" [\"" + writeShader(dir) +
+               ":@\"]\n"
+               "Format 40 40 1\nPixelSamples 2 2\nProjection \"perspective\" \"fov\" [50]\n"
+               "Translate 0 0 3\nWorldBegin\n"
+               "AttributeBegin\nAttribute \"visibility\" \"int camera\" [0]\n"
+               "AreaLightSource \"arealight\" 1 \"intensity\" [0.5] \"samples\" [" +
+               std::to_string(lightSamples) +
+               "]\n"
+               "Polygon \"P\" [-0.4 0 0.6  0.4 0 0.6  0.4 0 1.4  -0.4 0 1.4]\nAttributeEnd\n"
+               "Illuminate 1 1\n"
+               "AttributeBegin\nAttribute \"visibility\" \"int camera\" [0]\n"
+               "Attribute \"trace\" \"float tessellation\" [1]\n"
+               "Polygon \"P\" [-2 -1 -1  2 -1 -1  2 -1 2  -2 -1 2]\n" +
+               occluders + "AttributeEnd\nSurface \"indirectonly\" \"samples\" [" +
+               std::to_string(rays) +
+               "]\n"
+               "Polygon \"P\" [-2 -1 2  2 -1 2  2 2 2  -2 2 2]\nWorldEnd\n";
+    };
+    const std::string shadedHits = "Option \"icache\" \"string hitlight\" [\"shaded\"]\n";
+    auto baked = render(scene(4, 256, "")), shaded = render(shadedHits + scene(4, 256, "")),
+         converged = render(shadedHits + scene(64, 1024, ""));
+    INFO(baked.diagnostics);
+    REQUIRE(baked.errors == 0);
+    REQUIRE(converged.sum(0) > 0);
+    auto rmse = [&](const FrameBuffer& a) {
+        return reyes::test::relativeBlockRmse(reyes::test::fromFrame(a),
+                                              reyes::test::fromFrame(converged.image()), 4);
+    };
+    const double hits = baked.stats->get("trace.occlusion_rays");
+    std::printf(
+        "area light over a floor: baked %.2f%%, shaded %.2f%% from converged; %.0f of "
+        "%.0f rays shaded for contrast\n",
+        100 * rmse(baked.image()), 100 * rmse(shaded.image()),
+        baked.stats->get("irradiance.hitlight_contrast_shaded"), hits);
+    CHECK(hits > 10000);
+    CHECK(baked.stats->get("irradiance.hitlight_contrast_shaded") == 0);
+    CHECK(rmse(baked.image()) < 1.1 * rmse(shaded.image()));
+    auto penumbra = render(scene(
+        4, 256, "Polygon \"P\" [-0.3 -0.4 0.7  0.3 -0.4 0.7  0.3 -0.4 1.3  -0.3 -0.4 1.3]\n"));
+    const double penumbraHits = penumbra.stats->get("irradiance.hitlight_contrast_shaded");
+    std::printf("with a square casting a penumbra: %.0f rays shaded for contrast\n", penumbraHits);
+    CHECK(penumbraHits > 1000);
+    CHECK(penumbraHits < 0.3 * penumbra.stats->get("trace.occlusion_rays"));
+}
+
 TEST_CASE("an area-lit box seen through a mirroring camera is the mirror image", "[irradiance][orientation]") {
     // Exporters write mirrored cameras (Scale -1 1 1, Scale 1 1 -1): the handedness of the
     // transformation toggles with the mirror, the light under the ceiling still shines down
