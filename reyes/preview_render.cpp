@@ -56,7 +56,10 @@ using PixelFinder = std::function<bool(int x, int y, raytrace::SurfacePoint& wor
 
 // The G-buffer from what each pixel centre sees, each row's hits shaded together as indirect
 // light sees them (direct light x Cs, and Cs).
-void shadeGBuffer(const PreparedFrame& pf, const PixelFinder& find, preview::GBuffer& g, PixelExtras& extras) {
+// `directLight`: each pixel's direct light and Cs too, for the matte image (the scene's
+// shaders, run at the pixels later, make their own: a third of the G-buffer's time).
+void shadeGBuffer(const PreparedFrame& pf, const PixelFinder& find, preview::GBuffer& g,
+                  PixelExtras& extras, bool directLight) {
     const TraceScene& ts = pf.traceScene();
     const preview::View& v = g.view;
     extras.offset.assign(g.size(), 0.0f);
@@ -93,7 +96,7 @@ void shadeGBuffer(const PreparedFrame& pf, const PixelFinder& find, preview::GBu
                 extras.hit[i] = hits.back();
                 extras.I[i] = d;
             }
-            if (hits.empty()) continue;
+            if (hits.empty() || !directLight) continue;
             L.assign(hits.size(), ShadeVec(0.0f));
             Cs.assign(hits.size(), ShadeVec(0.0f));
             // The last level: direct light only (indirect light is what the records bring).
@@ -529,6 +532,8 @@ PreviewResult renderPreview(FrameScene& frame, Diagnostics& diag, const RenderSe
         diag.report(ErrorCode::Unimplement, Severity::Warning, SourceLoc{},
                     "--preview-gbuffer gl: the scene has instanced objects; tracing rays instead");
     }
+    // The image from the scene's own shaders at the visible points (else a matte of Cs).
+    const bool shadersImage = options.shadeSurfaces && !fromReyes && pf->irradianceCache();
     std::vector<preview::VisibleTriangle> seen;
     WorldVertices vertices;
     if (raster || options.planeSampling) vertices = worldVertices(pf->traceScene().rays());
@@ -545,10 +550,10 @@ PreviewResult renderPreview(FrameScene& frame, Diagnostics& diag, const RenderSe
             }
         raster->render(g.view, std::max(1e-3f, 1.01f * std::max(std::abs(hi.z), std::abs(lo.z))), seen);
         result.gbufferSource = raster->name();
-        shadeGBuffer(*pf, rasterFinder(*pf, g.view, vertices, seen), g, extras);
+        shadeGBuffer(*pf, rasterFinder(*pf, g.view, vertices, seen), g, extras, !shadersImage);
     } else {
         result.gbufferSource = "rays";
-        shadeGBuffer(*pf, rayFinder(*pf, g.view), g, extras);
+        shadeGBuffer(*pf, rayFinder(*pf, g.view), g, extras, !shadersImage);
     }
     result.gbufferSeconds = since(t);
 
@@ -602,7 +607,7 @@ PreviewResult renderPreview(FrameScene& frame, Diagnostics& diag, const RenderSe
     // The scene's own shaders at the visible points, reading the preview's records where the
     // final frame reads its own: what the shader writer wrote, not a matte stand-in.
     icache::Cache* frameCache = pf->irradianceCache();
-    if (options.shadeSurfaces && !fromReyes && frameCache) {
+    if (shadersImage) {
         t = Clock::now();
         for (size_t k = frameCache->size(); k < cache.size(); ++k)
             frameCache->add(cache.record(uint32_t(k)));
