@@ -420,7 +420,7 @@ bool FrameRenderer::bakedRadiance(const raytrace::Scene& scene, const raytrace::
         vertexLight_ = std::make_unique<VertexLight>(*traceScene(), *this, plain, o.hitLightSpacing,
                                                      o.hitLightContrast);
     });
-    vertexLight_->at(scene, hits, dirs, n, L, baked);
+    vertexLight_->at(scene, hits, dirs, n, L, baked, !context || context->bakesHitLight);
     return true;
 }
 

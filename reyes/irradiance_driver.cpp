@@ -373,6 +373,7 @@ IrradianceContext IrradianceDriver::bucketContext(const BucketCacheView& view,
     ic.smoothing = view.finalPass && prepassRecords_ > 0 ? passes_.smoothing : 1.0f;
     ic.pixelSize = view.pixelSize;
     ic.finalPass = view.finalPass;
+    ic.bakesHitLight = !view.finalPass || prepassRecords_ == 0;
     ic.maybeVisible = view.maybeVisible;
     ic.background = background_;
     ic.created = &recordsCreated_;

@@ -126,6 +126,11 @@ struct IrradianceContext {
     /// `farSide`: the point's surface turns its back to the camera there (Ng . I > 0).
     std::function<bool(const ShadeVec& cameraP, bool farSide)> maybeVisible;
     bool finalPass = true;  ///< the prepass's results are never seen: hidden points get 0
+    /// False: hits in lattice blocks of the baked hit light that nothing has baked yet are
+    /// shaded, the blocks left unbaked. A final pass after its records were made (a prepass,
+    /// a cache file, a shot cache) makes a few more, and baking a block costs more than its
+    /// few hits (temporal frames: 1.48M lattice points baked for 118 records).
+    bool bakesHitLight = true;
     /// False: read the cache only; where no record reaches, sample a small hemisphere (what
     /// trace() hits do: their records would depend on which bucket's rays found them).
     bool mayCreate = true;

@@ -216,10 +216,12 @@ const VertexLight::MeshLattice* VertexLight::latticeOf(const raytrace::Mesh& mes
     return &meshes_[it->second];
 }
 
-void VertexLight::ensureBaked(const MeshLattice& ml, size_t triangle, bool back) const {
+bool VertexLight::ensureBaked(const MeshLattice& ml, size_t triangle, bool back,
+                              bool mayBake) const {
     const size_t block = triangle / kBlock;
     std::atomic<uint8_t>& state = ml.state[2 * block + (back ? 1 : 0)];
-    if (state.load(std::memory_order_acquire) == 2) return;
+    if (state.load(std::memory_order_acquire) == 2) return true;
+    if (!mayBake) return false;
     uint8_t idle = 0;
     if (state.compare_exchange_strong(idle, 1, std::memory_order_acq_rel)) {
         bake(ml, block, back);
@@ -227,6 +229,7 @@ void VertexLight::ensureBaked(const MeshLattice& ml, size_t triangle, bool back)
     } else {
         while (state.load(std::memory_order_acquire) != 2) std::this_thread::yield();
     }
+    return true;
 }
 
 void VertexLight::cellOf(int n, float b1, float b2, size_t index[3], float weight[3]) {
@@ -268,8 +271,8 @@ bool VertexLight::steepCell(const Point& c0, const Point& c1, const Point& c2, f
     return std::max({p0, p1, p2}) - std::min({p0, p1, p2}) > contrast * brightest;
 }
 
-void VertexLight::at(const raytrace::Scene& scene, const raytrace::Hit* hits, const Vec3* dirs, size_t n,
-                     ShadeVec* L, uint8_t* found) const {
+void VertexLight::at(const raytrace::Scene& scene, const raytrace::Hit* hits, const Vec3* dirs,
+                     size_t n, ShadeVec* L, uint8_t* found, bool mayBake) const {
     // First every hit's lattice points, with their cache lines asked for; then the sums, by
     // when the first of those lines have come.
     struct Lookup {
@@ -290,7 +293,7 @@ void VertexLight::at(const raytrace::Scene& scene, const raytrace::Hit* hits, co
             if (!ml || hit.triangle == raytrace::kNone || hit.triangle >= ml->triangles.size()) continue;
             const MeshLattice::Triangle& tl = ml->triangles[hit.triangle];
             const bool back = float(tl.facing) * glm::dot(hit.Ng, dirs[k]) > 0;
-            ensureBaked(*ml, hit.triangle, back);
+            if (!ensureBaked(*ml, hit.triangle, back, mayBake)) continue;
             Lookup& l = lookups[k - first];
             l.side = (back ? back_ : front_).data() + tl.start;
             cellOf(tl.divisions, hit.b1, hit.b2, l.index, l.weight);

@@ -58,8 +58,9 @@ class VertexLight {
     /// (world space), interpolated from its triangle's lattice: found[k] = 1 where L[k] was
     /// set, 0 for misses, instanced hits, meshes it does not hold and cells of more contrast. A
     /// record's rays go in together: their lattice reads, each a likely cache miss, overlap.
-    void at(const raytrace::Scene& scene, const raytrace::Hit* hits, const Vec3* dirs, size_t n, ShadeVec* L,
-            uint8_t* found) const;
+    /// `mayBake` false: blocks not baked yet stay so, their hits not found.
+    void at(const raytrace::Scene& scene, const raytrace::Hit* hits, const Vec3* dirs, size_t n,
+            ShadeVec* L, uint8_t* found, bool mayBake = true) const;
     /// Lattice points over all triangles, and those baked so far (either side).
     size_t points() const { return total_; }
     size_t bakedPoints() const { return baked_.load(std::memory_order_relaxed); }
@@ -81,8 +82,9 @@ class VertexLight {
     void bake(const MeshLattice& ml, size_t block, bool back) const;
     /// The mesh's lattice, or null.
     const MeshLattice* latticeOf(const raytrace::Mesh& mesh) const;
-    /// Bakes the block of triangle t's side if no thread has (waits for one that is).
-    void ensureBaked(const MeshLattice& ml, size_t triangle, bool back) const;
+    /// Bakes the block of triangle t's side if no thread has (waits for one that is); with
+    /// `mayBake` false only says whether it is baked.
+    bool ensureBaked(const MeshLattice& ml, size_t triangle, bool back, bool mayBake) const;
     /// The lattice cell holding barycentrics (b1, b2) on a triangle of n divisions: three
     /// lattice indices and their weights.
     static void cellOf(int n, float b1, float b2, size_t index[3], float weight[3]);
