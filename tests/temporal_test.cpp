@@ -303,6 +303,22 @@ TEST_CASE("a frame rendered from the shot makes records only at points the eye s
         std::regex_search(json, m, std::regex("\"irradiance\": \\{[^}]*\"records_made\": (\\d+)")));
     INFO("the frames made " << m[1] << " records of their own");
     CHECK(std::stol(m[1]) < 20);
+    // The split form: those few records' hits are shaded, not read from a lattice baked for
+    // them (240k lattice points for 9 records).
+    REQUIRE(runIn(dir, {"--res", "64", "64", "--frames", "1-3", "--icache-pass", "--shot-cache",
+                        "s.icshot", scene})
+                .status == 0);
+    REQUIRE(runIn(dir, {"--res", "64", "64", "--frames", "1-3", "--shot-cache", "s.icshot",
+                        "--stats", "frames.json", scene})
+                .status == 0);
+    const std::string frames = reyes::test::readFile(dir / "frames.json");
+    std::smatch made, baked;
+    REQUIRE(std::regex_search(frames, made,
+                              std::regex("\"irradiance\": \\{[^}]*\"records_made\": (\\d+)")));
+    REQUIRE(std::regex_search(frames, baked,
+                              std::regex("\"irradiance\": \\{[^}]*\"hitlight_baked\": (\\d+)")));
+    CHECK(std::stol(made[1]) > 0);
+    CHECK(std::stol(baked[1]) == 0);
 }
 
 TEST_CASE("temporal gradients follow a light that brightens frame by frame", "[temporal]") {
