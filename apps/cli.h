@@ -43,8 +43,8 @@ struct Options {
     // --preview: splatted indirect light over a G-buffer of the trace scene (book chapter 5)
     bool preview = false;
     std::string previewCache;      ///< --preview-cache FILE.icache
-    float previewAccuracy = 0;     ///< --preview-accuracy A (0: the scene's)
-    int previewSamples = 256;      ///< --preview-samples N
+    float previewAccuracy = 0;     ///< --preview-accuracy A (0: twice as loose as the scene's)
+    int previewSamples = 512;      ///< --preview-samples N
     int previewRecords = 0;        ///< --preview-records K: at most K new records (0: no limit)
     std::string previewSplatter = "auto";  ///< --preview-splatter auto|gl|cpu
     bool previewMatte = false;             ///< --preview-surfaces matte: Cs mattes, not the shaders

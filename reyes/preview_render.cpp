@@ -484,15 +484,49 @@ bool reyesGBuffer(FrameScene& frame, Diagnostics& diag, const RenderSettings& se
     return got;
 }
 
+float previewAccuracy(const RenderOptions& frameOptions, const PreviewOptions& options) {
+    if (options.accuracy > 0) return options.accuracy;
+    const auto value = [&](const char* name) -> const Param* {
+        auto it = frameOptions.values.find(std::string("icache:") + name);
+        return it == frameOptions.values.end() ? nullptr : &it->second;
+    };
+    const Param* weighting = value("weighting");
+    const bool tabellion =
+        weighting && !weighting->strings.empty() && weighting->strings[0] == "tabellion";
+    float a = tabellion ? 1.5f : icache::Settings{}.accuracy;  // the frame's defaults
+    if (const Param* given = value("accuracy")) {
+        if (!given->floats.empty())
+            a = given->floats[0];
+        else if (!given->ints.empty())
+            a = float(given->ints[0]);
+    }
+    // Ward's a grows looser, Tabellion's shrinks.
+    return tabellion ? a / PreviewOptions::kLooseness : a * PreviewOptions::kLooseness;
+}
+
 PreviewResult renderPreview(FrameScene& frame, Diagnostics& diag, const RenderSettings& settings,
                             const PreviewOptions& options) {
     const auto start = Clock::now();
     PreviewResult result;
-    std::unique_ptr<PreparedFrame> pf = prepareFrame(frame, diag, settings);
+    // The frame's own cache (what the scene's shaders read at the visible points) at the
+    // preview's accuracy: records made at a looser one left it gaps at the frame's, where the
+    // shaders made records of their own (--preview-accuracy 0.6 on scenes/irradiance.rib:
+    // 1.91 s against 1.30 s at 0.5).
+    const float accuracy = previewAccuracy(frame.options, options);
+    std::unique_ptr<PreparedFrame> pf;
+    {
+        const RenderOptions saved = frame.options;
+        Param a;
+        a.name = "accuracy";
+        a.floats = {accuracy};
+        frame.options.values["icache:accuracy"] = a;
+        pf = prepareFrame(frame, diag, settings);
+        frame.options = saved;
+    }
     // The preview's own cache: the frame's settings (Option "icache"), at the preview's
     // accuracy, starting from the records of --preview-cache or of the frame's cache file.
     icache::Settings cs = pf->irradianceCache() ? pf->irradianceCache()->settings() : icache::Settings();
-    if (options.accuracy > 0) cs.accuracy = options.accuracy;
+    cs.accuracy = accuracy;
     cs.samples = options.samples;
     cs.maxSmoothing = std::max(cs.maxSmoothing, pf->smoothing());
     icache::Cache cache(cs);

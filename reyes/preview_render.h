@@ -22,10 +22,17 @@ enum class GBufferSource {
 };
 
 struct PreviewOptions {
-    float accuracy = 0;     ///< --preview-accuracy (0: Option "icache" "accuracy")
+    /// The preview's accuracy by default: kLooseness times the frame's (Ward's a; Tabellion's
+    /// over it), with kSamples rays a record. A quarter as many records, each with less noise,
+    /// look more like the final than as many records as it makes with a quarter of its rays:
+    /// scenes/irradiance.rib (0.25, 1024 rays a record) 3.34% from the final in 0.95 s, where
+    /// its accuracy with 256 rays gave 4.19% in 1.39 s (docs/preview.md).
+    static constexpr float kLooseness = 2.0f;
+    static constexpr int kSamples = 512;
+    float accuracy = 0;     ///< --preview-accuracy (0: kLooseness x Option "icache" "accuracy")
     std::string cacheFile;  ///< --preview-cache: records to start from (none: the frame's own file)
-    int samples = 256;      ///< hemisphere rays per new record
-    bool fill = true;       ///< make records where none reaches (false: splat what there is)
+    int samples = kSamples;    ///< hemisphere rays per new record
+    bool fill = true;          ///< make records where none reaches (false: splat what there is)
     size_t maxNewRecords = 0;  ///< progressive filling (0: no limit)
     preview::SplatterChoice splatter = preview::SplatterChoice::Automatic;
     GBufferSource gbuffer = GBufferSource::Automatic;
@@ -60,6 +67,9 @@ struct PreviewResult {
 };
 
 /// Previews `frame` (its camera, full resolution, no crop).
+/// The accuracy a preview of a frame with these options makes and reads its records at.
+float previewAccuracy(const RenderOptions& frameOptions, const PreviewOptions& options);
+
 PreviewResult renderPreview(FrameScene& frame, Diagnostics& diag, const RenderSettings& settings,
                             const PreviewOptions& options);
 
