@@ -128,8 +128,8 @@ class FrameRenderer : public RayProvider, public HitShader {
     void shadeVolume(const Shader& volume, const ShadeVec* from, const ShadeVec* to, size_t n,
                      ShadeVec* Ci) const override;
     bool bakedRadiance(const raytrace::Scene& scene, const raytrace::Hit* hits, const Vec3* dirs,
-                       size_t n, const IrradianceContext* context, ShadeVec* L,
-                       uint8_t* baked) const override;
+                       size_t n, const IrradianceContext* context, ShadeVec* L, uint8_t* baked,
+                       bool mayBake = true) const override;
     void hitRadiance(const raytrace::SurfacePoint* hits, const ShadeVec* I, size_t n, ShadeVec* L,
                      const IrradianceContext* context, int level, int samples, float maxerror,
                      ShadeVec* reflectance = nullptr,

@@ -409,7 +409,7 @@ void FrameRenderer::shadeHits(const raytrace::SurfacePoint* hits, const ShadeVec
 
 bool FrameRenderer::bakedRadiance(const raytrace::Scene& scene, const raytrace::Hit* hits,
                                   const Vec3* dirs, size_t n, const IrradianceContext* context,
-                                  ShadeVec* L, uint8_t* baked) const {
+                                  ShadeVec* L, uint8_t* baked, bool mayBake) const {
     const IrradiancePassOptions& o = ic_->passOptions();
     // One bounce only: deeper levels need each hit's own indirect light.
     if (!o.bakedHitLight || (context && (context->level > 1 || context->bounces > 1)) ||
@@ -420,7 +420,7 @@ bool FrameRenderer::bakedRadiance(const raytrace::Scene& scene, const raytrace::
         vertexLight_ = std::make_unique<VertexLight>(*traceScene(), *this, plain, o.hitLightSpacing,
                                                      o.hitLightContrast);
     });
-    vertexLight_->at(scene, hits, dirs, n, L, baked, !context || context->bakesHitLight);
+    vertexLight_->at(scene, hits, dirs, n, L, baked, mayBake);
     return true;
 }
 

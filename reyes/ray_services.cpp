@@ -263,7 +263,7 @@ void TraceServices::hemisphereRays(const Vec3& Pw, const Vec3& Nw, const std::ve
                                    const CacheSpace* space, const IndirectRequest& req,
                                    const IrradianceContext* ic,
                                    const std::function<ShadeVec(const Vec3&)>& escaped,
-                                   RecordTimes* times) const {
+                                   RecordTimes* times, bool record) const {
     const bool convert = space != nullptr;
     const Mat4& toCamera = scene_.worldToCamera();
     const float lengthToCache = convert ? space->lengthScale : 1.0f;
@@ -295,7 +295,8 @@ void TraceServices::hemisphereRays(const Vec3& Pw, const Vec3& Nw, const std::ve
     baked->assign(count, 0);
     bakedL->resize(count);
     if (hitShader_ && hitShader_->bakedRadiance(scene_.rays(), raw->data(), worldDirs->data(),
-                                                count, ic, bakedL->data(), baked->data()))
+                                                count, ic, bakedL->data(), baked->data(),
+                                                !record || !ic || ic->bakesHitLight))
         for (size_t k = 0; k < count; ++k)
             if ((*baked)[k]) samples[k].L = (*bakedL)[k];
     icache::Scratch<raytrace::SurfacePoint> hits;
@@ -375,7 +376,8 @@ void TraceServices::recordRays(const Vec3& P, const Vec3& N, const std::vector<V
     const IrradianceContext* ic = irradiance_;
     const ShadeVec background = ic ? ic->background : ShadeVec(0.0f);
     hemisphereRays(
-        P, N, dirs, samples, nullptr, req, ic, [&](const Vec3&) { return background; }, nullptr);
+        P, N, dirs, samples, nullptr, req, ic, [&](const Vec3&) { return background; }, nullptr,
+        true);
 }
 
 void TraceServices::indirectDiffuse(const ShadeVec* P, const ShadeVec* N, size_t n,
@@ -443,7 +445,7 @@ void TraceServices::indirectDiffuse(const ShadeVec* P, const ShadeVec* N, size_t
                                       : recordN;
         // Timed only while a record is made (not for a brute-force point's hemisphere).
         hemisphereRays(Pw, Nw, dirs, samples, convert ? &space : nullptr, req, ic, escaped,
-                       inCacheSpace && ic ? ic->times : nullptr);
+                       inCacheSpace && ic ? ic->times : nullptr, inCacheSpace);
     };
     const bool cached = cache && req.maxerror != 0;
     // The prepass keeps nothing but the records it makes: a call that makes none (brute

@@ -46,10 +46,11 @@ class HitShader {
     /// direction dirs[k]) without shading them, where the renderer has it baked (Option
     /// "icache" "string hitlight" ["baked"|"vertex"]): L[k] and baked[k] = 1 for each hit it
     /// holds, baked[k] = 0 for the others (and for misses), which hitRadiance() shades.
-    /// False: it bakes nothing for this context (baked[] untouched).
+    /// False: it bakes nothing for this context (baked[] untouched). `mayBake` false: hits on
+    /// lattice blocks not baked yet are left to hitRadiance(), the blocks unbaked.
     virtual bool bakedRadiance(const raytrace::Scene& scene, const raytrace::Hit* hits,
                                const Vec3* dirs, size_t n, const struct IrradianceContext* context,
-                               ShadeVec* L, uint8_t* baked) const {
+                               ShadeVec* L, uint8_t* baked, bool mayBake = true) const {
         return false;
     }
     /// Photon map `file` (read at first use; null, reported once, where it cannot be).
@@ -126,10 +127,11 @@ struct IrradianceContext {
     /// `farSide`: the point's surface turns its back to the camera there (Ng . I > 0).
     std::function<bool(const ShadeVec& cameraP, bool farSide)> maybeVisible;
     bool finalPass = true;  ///< the prepass's results are never seen: hidden points get 0
-    /// False: hits in lattice blocks of the baked hit light that nothing has baked yet are
-    /// shaded, the blocks left unbaked. A final pass after its records were made (a prepass,
-    /// a cache file, a shot cache) makes a few more, and baking a block costs more than its
-    /// few hits (temporal frames: 1.48M lattice points baked for 118 records).
+    /// False: the hits of records made here in lattice blocks of the baked hit light that
+    /// nothing has baked yet are shaded, the blocks left unbaked. A final pass after its
+    /// records were made (a prepass, a cache file, a shot cache) makes a few more, and
+    /// baking a block costs more than its few hits (temporal frames: 1.48M lattice points
+    /// baked for 118 records). Brute-force hemispheres bake as ever.
     bool bakesHitLight = true;
     /// False: read the cache only; where no record reaches, sample a small hemisphere (what
     /// trace() hits do: their records would depend on which bucket's rays found them).
@@ -227,8 +229,8 @@ class TraceServices : public RayServices {
     void hemisphereRays(const Vec3& Pw, const Vec3& Nw, const std::vector<Vec3>& dirs,
                         std::vector<icache::RadianceSample>& samples, const CacheSpace* space,
                         const IndirectRequest& req, const IrradianceContext* ic,
-                        const std::function<ShadeVec(const Vec3&)>& escaped,
-                        RecordTimes* times) const;
+                        const std::function<ShadeVec(const Vec3&)>& escaped, RecordTimes* times,
+                        bool record) const;
     Vec3 toWorldPoint(const ShadeVec& p) const;
     /// A hit as shading sees it: in camera space.
     raytrace::SurfacePoint cameraHit(const raytrace::Ray& r, const raytrace::Hit& h) const;
