@@ -38,6 +38,18 @@ std::string optionString(const RenderOptions& o, const char* name) {
 
 }  // namespace
 
+CacheAccuracy cacheAccuracy(const RenderOptions& o) {
+    CacheAccuracy out;
+    if (optionString(o, "weighting") == "tabellion") {
+        out.weighting = icache::Weighting::Tabellion;
+        out.accuracy = 1.5f;
+    } else {
+        out.accuracy = icache::Settings{}.accuracy;
+    }
+    out.accuracy = std::max(1e-3f, optionNumber(o, "accuracy", out.accuracy));
+    return out;
+}
+
 std::string IrradianceDriver::CallCacheKey::file(const std::string& frameFile) const {
     char text[512];
     std::snprintf(text, sizeof text, "%d %.9g %d %.9g %.9g %.9g %.9g %.9g ", occlusion ? 1 : 0,
@@ -73,11 +85,10 @@ void IrradianceDriver::beginFrame(const FrameScene& frame, Diagnostics& diag) {
     recordTimes_.hitLightNs = 0;
 
     icache::Settings ic;
-    if (optionString(o, "weighting") == "tabellion") {
-        ic.weighting = icache::Weighting::Tabellion;
-        ic.minimumDistance = true;
-        ic.accuracy = 1.5f;
-    }
+    const CacheAccuracy asked = cacheAccuracy(o);
+    ic.weighting = asked.weighting;
+    ic.minimumDistance = asked.weighting == icache::Weighting::Tabellion;
+    ic.accuracy = asked.accuracy;
     // "baked" (the default): on a lattice over each triangle, "float hitlightspacing" apart
     // (world units; by default 1/128 of the scene's size: on Sibenik as accurate as 1/256,
     // and 1.5 s faster at 1000x1000), hits in cells a shadow's edge crosses shaded; "vertex":
@@ -101,7 +112,6 @@ void IrradianceDriver::beginFrame(const FrameScene& frame, Diagnostics& diag) {
     // Option "icache" "string distance" ["harmonic" | "minimum"]: R_i by eq. 2.13 or 2.14.
     std::string distance;
     if (optionString(o, "distance", distance)) ic.minimumDistance = distance == "minimum";
-    ic.accuracy = std::max(1e-3f, optionNumber(o, "accuracy", ic.accuracy));
     ic.minPixels = std::max(0.0f, optionNumber(o, "minpixels", ic.minPixels));
     ic.maxPixels = std::max(ic.minPixels, optionNumber(o, "maxpixels", ic.maxPixels));
     // Option "icache" "float supersample" [0.125]: the most of a hemisphere's cells given

@@ -62,6 +62,14 @@ struct ShotPassNeeded : std::runtime_error {
     explicit ShotPassNeeded(const std::string& why) : std::runtime_error(why) {}
 };
 
+/// The weighting and accuracy a of the frame's first-level cache, as its Option "icache"
+/// "string weighting" and "float accuracy" ask (each weighting's own default a).
+struct CacheAccuracy {
+    icache::Weighting weighting = icache::Weighting::Ward;
+    float accuracy = 0;
+};
+CacheAccuracy cacheAccuracy(const RenderOptions& o);
+
 class IrradianceDriver {
   public:
     static constexpr int kMaxBounces = 8;

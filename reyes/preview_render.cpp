@@ -14,6 +14,7 @@
 #include "preview/visibility.h"
 #include "reyes/filters.h"
 #include "reyes/image.h"
+#include "reyes/irradiance_driver.h"
 #include "reyes/ray_services.h"
 #include "reyes/shader_library.h"
 #include "reyes/trace_scene.h"
@@ -486,22 +487,11 @@ bool reyesGBuffer(FrameScene& frame, Diagnostics& diag, const RenderSettings& se
 
 float previewAccuracy(const RenderOptions& frameOptions, const PreviewOptions& options) {
     if (options.accuracy > 0) return options.accuracy;
-    const auto value = [&](const char* name) -> const Param* {
-        auto it = frameOptions.values.find(std::string("icache:") + name);
-        return it == frameOptions.values.end() ? nullptr : &it->second;
-    };
-    const Param* weighting = value("weighting");
-    const bool tabellion =
-        weighting && !weighting->strings.empty() && weighting->strings[0] == "tabellion";
-    float a = tabellion ? 1.5f : icache::Settings{}.accuracy;  // the frame's defaults
-    if (const Param* given = value("accuracy")) {
-        if (!given->floats.empty())
-            a = given->floats[0];
-        else if (!given->ints.empty())
-            a = float(given->ints[0]);
-    }
+    const CacheAccuracy frame = cacheAccuracy(frameOptions);
     // Ward's a grows looser, Tabellion's shrinks.
-    return tabellion ? a / PreviewOptions::kLooseness : a * PreviewOptions::kLooseness;
+    return frame.weighting == icache::Weighting::Tabellion
+               ? frame.accuracy / PreviewOptions::kLooseness
+               : frame.accuracy * PreviewOptions::kLooseness;
 }
 
 PreviewResult renderPreview(FrameScene& frame, Diagnostics& diag, const RenderSettings& settings,

@@ -16,7 +16,6 @@
 
 namespace reyes {
 
-/// Shades hit points for trace(): the hits' own surface shaders, `depth` rays deep.
 /// What hitRadiance() can say of the direct light at each hit, for a lattice that
 /// interpolates it (VertexLight): where shadows cut it and how it falls off, apart from the
 /// noise of area lights' samples.
@@ -28,6 +27,7 @@ struct HitLightProfile {
     float* pointLight = nullptr;
 };
 
+/// Shades hit points for trace(): the hits' own surface shaders, `depth` rays deep.
 class HitShader {
   public:
     virtual ~HitShader() = default;

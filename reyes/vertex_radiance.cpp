@@ -311,7 +311,7 @@ void VertexLight::at(const raytrace::Scene& scene, const raytrace::Hit* hits, co
             // cells (8% of the hits there) are shaded at the hit, and so are cells near a
             // point light, whose fall-off they cannot follow. (Comparing the corners' whole
             // light did both, but an area light's 4 samples a point set 74% of an area-lit
-            // box's hits off, shading them to no gain: 1.21 s and 1.71% against 0.95 s and
+            // box's hits off, shading them to no gain: 1.20 s and 1.71% against 0.94 s and
             // 1.63%.)
             if (contrast_ < 1 && steepCell(c0, c1, c2, contrast_)) {
                 found[k] = 0;

@@ -100,8 +100,8 @@ class VertexLight {
     // (HitLightProfile): the share of area lights' light that their shadows let through,
     // and the other lights' share of L. Neither moves with area lights' sampling noise,
     // which sets the corners' light itself apart in most cells of an area-lit box. 16 bytes,
-    // so that a hit's three corners are three aligned loads (12-byte colours alone were no
-    // faster, 12 more beside them 10% slower on Sibenik's hit light).
+    // so that a hit's three corners are three aligned loads: Sibenik's hit light as fast as
+    // with 12-byte colours alone (the profile in arrays of its own made it 10% slower).
     struct Point {
         ShadeVec L{0.0f};
         uint16_t areaVisibility = 65535;  ///< of 65535
