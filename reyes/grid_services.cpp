@@ -111,8 +111,10 @@ void GridServices::illuminateArea(const LightPlan& p, const ShadingGrid& g,
     }
     if (const RayServices* r = rays())
         r->transmission(from.data(), to.data(), lit.size(), through.data());
-    unshadowedCl_.resize(out.Cl.size());
-    for (size_t i = 0; i < out.Cl.size(); ++i) unshadowedCl_[i] = out.Cl[i] * weight;
+    if (keepUnshadowed_) {
+        unshadowedCl_.resize(out.Cl.size());
+        for (size_t i = 0; i < out.Cl.size(); ++i) unshadowedCl_[i] = out.Cl[i] * weight;
+    }
     for (size_t k = 0; k < lit.size(); ++k) out.Cl[lit[k]] *= through[k] * weight;
 }
 

@@ -82,7 +82,9 @@ class GridServices : public ShadingServices {
         planLights();
         return plan_[i].shape != nullptr;
     }
-    /// After illuminate() of an area sample: its Cl before its shadow rays (weighted alike).
+    /// After illuminate() of an area sample, where keepUnshadowed() asked: its Cl before its
+    /// shadow rays (weighted alike).
+    void keepUnshadowed() { keepUnshadowed_ = true; }
     const std::vector<ShadeVec>& unshadowedCl() const { return unshadowedCl_; }
     // Each area light counts as one light per sample of its shape, so that illuminance,
     // diffuse() and specular() see every sampled direction.
@@ -131,6 +133,7 @@ class GridServices : public ShadingServices {
     const std::vector<const LightShader*>& lights_;
     const FrameScene& frame_;
     const AreaLightTable* areas_ = nullptr;
+    bool keepUnshadowed_ = false;
     mutable std::vector<ShadeVec> unshadowedCl_;
     mutable bool planned_ = false;
     mutable std::vector<LightPlan> plan_;

@@ -248,6 +248,7 @@ void FrameRenderer::hitRadiance(const raytrace::SurfacePoint* hits, const ShadeV
         if (profile) {
             areaLit.assign(m, 0.0f);
             areaOpen.assign(m, 0.0f);
+            services.keepUnshadowed();
         }
         auto sum = [](const ShadeVec& c) { return c.x + c.y + c.z; };
         LightSample sample;
