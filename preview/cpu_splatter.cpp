@@ -42,8 +42,8 @@ class CpuSplatter final : public Splatter {
   public:
     std::string name() const override { return "CPU"; }
     void setGBuffer(const GBuffer& g) override {
-        g_ = g;
-        sums_.assign(g_.size(), Vec4(0.0f));
+        g_ = &g;
+        sums_.assign(g.size(), Vec4(0.0f));
     }
     void clear() override { std::fill(sums_.begin(), sums_.end(), Vec4(0.0f)); }
     void splat(const icache::Cache& cache, size_t first, size_t count,
@@ -52,19 +52,19 @@ class CpuSplatter final : public Splatter {
         std::vector<Rect> rects;
         for (size_t k = first; k < first + count && k < cache.size(); ++k) {
             Rect rect;
-            if (!recordRect(g_, cache.record(uint32_t(k)), s, rect)) continue;
+            if (!recordRect(*g_, cache.record(uint32_t(k)), s, rect)) continue;
             records.push_back(&cache.record(uint32_t(k)));
             rects.push_back(rect);
         }
         // Bands of rows on all cores, each pixel summing its records in the order given (the
         // order the GPU blends them in).
-        const int bands = (g_.view.height + kBand - 1) / kBand;
+        const int bands = (g_->view.height + kBand - 1) / kBand;
         tbb::parallel_for(tbb::blocked_range<int>(0, bands), [&](const tbb::blocked_range<int>& range) {
             for (int b = range.begin(); b < range.end(); ++b) {
-                const int ya = b * kBand, yb = std::min(ya + kBand, g_.view.height);
+                const int ya = b * kBand, yb = std::min(ya + kBand, g_->view.height);
                 for (size_t k = 0; k < records.size(); ++k)
                     if (rects[k].y0 < yb && rects[k].y1 > ya)
-                        splatRows(g_, *records[k], s, rects[k], ya, yb, sums_.data());
+                        splatRows(*g_, *records[k], s, rects[k], ya, yb, sums_.data());
             }
         });
     }
@@ -72,7 +72,7 @@ class CpuSplatter final : public Splatter {
 
   private:
     static constexpr int kBand = 4;
-    GBuffer g_;
+    const GBuffer* g_ = nullptr;
     std::vector<Vec4> sums_;
 };
 

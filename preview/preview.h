@@ -71,6 +71,8 @@ class Splatter {
     virtual ~Splatter() = default;
     /// "OpenGL: <renderer string>" or "CPU".
     virtual std::string name() const = 0;
+    /// The visible points to splat over; g must outlive the splats (the CPU splatter reads it
+    /// where it is: a copy of a 512 x 512 G-buffer was a tenth of a preview's splatting).
     virtual void setGBuffer(const GBuffer& g) = 0;
     virtual void clear() = 0;
     /// Splats records [first, first + count) of `cache` (Algorithm 14) with their current R.
