@@ -500,8 +500,8 @@ PreviewResult renderPreview(FrameScene& frame, Diagnostics& diag, const RenderSe
     PreviewResult result;
     // The frame's own cache (what the scene's shaders read at the visible points) at the
     // preview's accuracy: records made at a looser one left it gaps at the frame's, where the
-    // shaders made records of their own (--preview-accuracy 0.6 on scenes/irradiance.rib:
-    // 1.91 s against 1.30 s at 0.5).
+    // shaders sampled small hemispheres of their own (--preview-accuracy 0.75 on
+    // scenes/irradiance.rib: 5.57 s, against 0.77 s read at 0.75).
     const float accuracy = previewAccuracy(frame.options, options);
     std::unique_ptr<PreparedFrame> pf;
     {

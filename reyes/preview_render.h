@@ -66,10 +66,10 @@ struct PreviewResult {
     bool shaded = false;    ///< the image is the scene's shaders' (PreviewOptions::shadeSurfaces)
 };
 
-/// Previews `frame` (its camera, full resolution, no crop).
 /// The accuracy a preview of a frame with these options makes and reads its records at.
 float previewAccuracy(const RenderOptions& frameOptions, const PreviewOptions& options);
 
+/// Previews `frame` (its camera, full resolution, no crop).
 PreviewResult renderPreview(FrameScene& frame, Diagnostics& diag, const RenderSettings& settings,
                             const PreviewOptions& options);
 
