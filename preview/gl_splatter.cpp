@@ -4,6 +4,7 @@
 // and additive float blending of (w E, w) into an RGBA32F target.
 #include <cstdio>
 #include <cstring>
+#include <filesystem>
 
 #include "preview/gl_context.h"
 #include "preview/preview.h"
@@ -270,8 +271,30 @@ bool softwareRenderer(const std::string& name) {
            name.find("swrast") != std::string::npos;
 }
 
+bool gpuDevicePresent() {
+    static const bool present = [] {
+        std::error_code ec;
+        for (const char* folder : {"/dev/dri", "/dev"}) {
+            for (const auto& entry : std::filesystem::directory_iterator(folder, ec)) {
+                const std::string name = entry.path().filename().string();
+                if ((std::string(folder) == "/dev/dri" && name.rfind("renderD", 0) == 0) ||
+                    (std::string(folder) == "/dev" && name.rfind("nvidia", 0) == 0))
+                    return true;
+            }
+        }
+        return false;
+    }();
+    return present;
+}
+
 std::unique_ptr<Splatter> makeSplatter(SplatterChoice choice) {
     if (choice == SplatterChoice::Cpu) return makeCpuSplatter();
+    if (choice == SplatterChoice::Automatic && !gpuDevicePresent()) {
+        reyes::runtimeWarningOnce("preview splatter", reyes::SourceLoc{},
+                                  "preview: no GPU device here (/dev/dri/renderD*, /dev/nvidia*): "
+                                  "splatting on the CPU");
+        return makeCpuSplatter();
+    }
     std::string why;
     if (auto gl = makeGlSplatter(&why)) {
         // A software rasteriser runs the same fragments several times slower than the CPU

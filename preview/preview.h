@@ -95,6 +95,11 @@ enum class SplatterChoice {
 std::unique_ptr<Splatter> makeSplatter(SplatterChoice choice = SplatterChoice::Automatic);
 /// True for Mesa's software rasterisers (llvmpipe, softpipe, swrast): slower than the CPU splatter.
 bool softwareRenderer(const std::string& name);
+/// Whether the machine shows a GPU device a hardware EGL context could use (a DRM render
+/// node, /dev/dri/renderD*, or NVIDIA's /dev/nvidia*). Without one, OpenGL here is Mesa's
+/// software rasteriser, and the automatic choices need not start it to find that out
+/// (starting it took a tenth of a second, a tenth of a preview).
+bool gpuDevicePresent();
 
 /// Splats one record into `sums` on the CPU (the scan of Algorithm 17 step 4).
 void splatRecord(const GBuffer& g, const icache::Record& r, const SplatSettings& settings,

@@ -544,7 +544,8 @@ PreviewResult renderPreview(FrameScene& frame, Diagnostics& diag, const RenderSe
         // which primitive a pixel sees).
         fromReyes = reyesGBuffer(frame, diag, settings, g, extras, pf->traceScene().offsetFor(nullptr));
         if (fromReyes) result.gbufferSource = "reyes";
-    } else if (options.gbuffer != GBufferSource::Rays && !instanced) {
+    } else if (options.gbuffer != GBufferSource::Rays && !instanced &&
+               (options.gbuffer != GBufferSource::Automatic || preview::gpuDevicePresent())) {
         std::string why;
         raster = preview::GlVisibility::create(&why);
         if (raster && options.gbuffer == GBufferSource::Automatic && preview::softwareRenderer(raster->name()))
