@@ -77,10 +77,12 @@ void previewFrame(FrameScene& frame, Diagnostics& diag, const RenderSettings& se
     std::fprintf(
         stderr,
         "reyes: preview of frame %d: %s (%s): %zu records (%zu loaded, %zu made), "
-        "%zu pixels uncovered; G-buffer %.2f s, records %.2f s, splatting %.3f s, total %.2f s\n",
+        "%zu pixels uncovered; G-buffer %.2f s, records %.2f s, splatting %.3f s, finding misses "
+        "%.2f s, shading %.2f s, total %.2f s\n",
         frame.frameNumber, path.c_str(), r.splatter.c_str(), r.records, r.loadedRecords,
         r.fill.created, r.image.uncovered, r.gbufferSeconds, r.fill.createSeconds,
-        r.fill.splatSeconds + r.finalSplatSeconds, r.totalSeconds);
+        r.fill.splatSeconds + r.finalSplatSeconds, r.fill.scanSeconds, r.shadeSeconds,
+        r.totalSeconds);
 }
 
 // --list-frames: one tab-separated line per frame (number, temporal caching on, the shot
