@@ -38,7 +38,10 @@ FillReport fillCache(Splatter& splatter, const GBuffer& g, icache::Cache& cache,
     std::vector<Vec4> sums;
     const int w = g.view.width, h = g.view.height;
     const size_t batch = size_t(std::max(1, settings.batch));
-    const float spacing2 = settings.batchSpacing * settings.batchSpacing;
+    // FillSettings::spacingFromReach: 8 pixels apart at twice the frame's accuracy, 592 of
+    // scenes/irradiance.rib's 3,202 ray-traced records were wasted; at their own reach, 34.
+    float spacing2 = settings.batchSpacing * settings.batchSpacing;
+    std::vector<float> reach;
     bool limited = false;
     auto missing = [&](size_t i) { return g.valid[i] && !(sums[i].w > 0); };
     // The pixels in a hierarchical order (every 32nd pixel of every 32nd row, then the
@@ -106,6 +109,7 @@ FillReport fillCache(Splatter& splatter, const GBuffer& g, icache::Cache& cache,
             auto tm = std::chrono::steady_clock::now();
             const std::vector<icache::Record> records = make(g, pixels);
             making += since(tm);
+            reach.clear();
             for (size_t k = 0; k < pixels.size() && k < records.size(); ++k) {
                 const size_t i = size_t(pixels[k].y) * size_t(w) + size_t(pixels[k].x);
                 if (!missing(i)) {  // an earlier record of the batch reached it
@@ -125,9 +129,22 @@ FillReport fillCache(Splatter& splatter, const GBuffer& g, icache::Cache& cache,
                 };
                 const uint32_t id = cache.insert(records[k], nullptr, sameTile, fixedBelow);
                 splatRecord(g, cache.record(id), settings.detect, sums);
+                const icache::Record& fresh = cache.record(id);
+                int x0, y0, x1, y1;
+                if (g.view.sphereRect(
+                        fresh.P,
+                        icache::validityRadius(settings.detect.weighting, settings.detect.accuracy,
+                                               fresh.R.load(std::memory_order_relaxed)),
+                        x0, y0, x1, y1))
+                    reach.push_back(0.5f * float(std::min(x1 - x0, y1 - y0)));
                 if (!(sums[i].w > 0)) sums[i].w = 1e-30f;  // a record that cannot reach its own pixel
                 ++made;
                 ++report.created;
+            }
+            if (settings.spacingFromReach && !reach.empty()) {
+                std::nth_element(reach.begin(), reach.begin() + reach.size() / 2, reach.end());
+                const float r = std::max(settings.batchSpacing, reach[reach.size() / 2]);
+                spacing2 = r * r;
             }
             next = resume;
         }

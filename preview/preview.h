@@ -121,6 +121,12 @@ struct FillSettings {
     /// are dropped. 1: one at a time (Algorithm 17 as written).
     int batch = 1;
     float batchSpacing = 8;
+    /// Misses of a batch at least as far apart as the last batch's records reach on screen
+    /// (the median, half its rectangle's shorter side), batchSpacing the least: a record
+    /// that reaches a later miss of its batch makes that one's record wasted. For records
+    /// that cost more than a batch's read-back (ray-traced); the plane sampler wants its
+    /// batches full.
+    bool spacingFromReach = false;
 };
 
 struct FillReport {

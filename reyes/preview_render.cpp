@@ -606,6 +606,7 @@ PreviewResult renderPreview(FrameScene& frame, Diagnostics& diag, const RenderSe
             // Records of a batch of misses (the next in scan order, 8 pixels or more apart) on
             // both cores at once; each is its pixel's alone, so the cache is the same.
             fill.batch = options.batch;
+            fill.spacingFromReach = true;
             const preview::RecordMaker one = rayTracedMaker(*pf, cache, extras, options.samples);
             result.fill = preview::fillCache(
                 *splatter, g, cache,
