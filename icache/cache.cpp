@@ -338,9 +338,8 @@ void Cache::clampNeighbours(Record& fresh, const std::function<bool(const Record
             const Record& r = record(id);
             const float d = glm::length(r.P - fresh.P);
             // Their validity areas overlap, and the neighbour passes the "in front" test.
-            if (d > validityRadius(settings_.weighting, settings_.accuracy, Ri) +
-                        validityRadius(settings_.weighting, settings_.accuracy,
-                                       r.R.load(std::memory_order_relaxed)))
+            if (d > reach + validityRadius(settings_.weighting, settings_.accuracy,
+                                           r.R.load(std::memory_order_relaxed)))
                 return;
             if (inFront(r, fresh.P, fresh.N, settings_.inFrontTolerance)) return;
             // Nor do they overlap when their normals differ by more than any query's accuracy

@@ -128,15 +128,8 @@ FillReport fillCache(Splatter& splatter, const GBuffer& g, icache::Cache& cache,
                            tile;
                 };
                 const uint32_t id = cache.insert(records[k], nullptr, sameTile, fixedBelow);
-                splatRecord(g, cache.record(id), settings.detect, sums);
-                const icache::Record& fresh = cache.record(id);
-                int x0, y0, x1, y1;
-                if (g.view.sphereRect(
-                        fresh.P,
-                        icache::validityRadius(settings.detect.weighting, settings.detect.accuracy,
-                                               fresh.R.load(std::memory_order_relaxed)),
-                        x0, y0, x1, y1))
-                    reach.push_back(0.5f * float(std::min(x1 - x0, y1 - y0)));
+                const float onScreen = splatRecord(g, cache.record(id), settings.detect, sums);
+                if (onScreen > 0) reach.push_back(onScreen);
                 if (!(sums[i].w > 0)) sums[i].w = 1e-30f;  // a record that cannot reach its own pixel
                 ++made;
                 ++report.created;

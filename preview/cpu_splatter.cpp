@@ -78,11 +78,12 @@ class CpuSplatter final : public Splatter {
 
 }  // namespace
 
-void splatRecord(const GBuffer& g, const icache::Record& r, const SplatSettings& s,
-                 std::vector<Vec4>& sums) {
+float splatRecord(const GBuffer& g, const icache::Record& r, const SplatSettings& s,
+                  std::vector<Vec4>& sums) {
     Rect rect;
-    if (sums.size() < g.size() || !recordRect(g, r, s, rect)) return;
+    if (sums.size() < g.size() || !recordRect(g, r, s, rect)) return 0;
     splatRows(g, r, s, rect, rect.y0, rect.y1, sums.data());
+    return 0.5f * float(std::min(rect.x1 - rect.x0, rect.y1 - rect.y0));
 }
 
 std::unique_ptr<Splatter> makeCpuSplatter() { return std::make_unique<CpuSplatter>(); }

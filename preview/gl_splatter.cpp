@@ -272,18 +272,14 @@ bool softwareRenderer(const std::string& name) {
 }
 
 bool gpuDevicePresent() {
-    static const bool present = [] {
+    // Any entry of `folder` whose name starts with `prefix`.
+    const auto any = [](const char* folder, const char* prefix) {
         std::error_code ec;
-        for (const char* folder : {"/dev/dri", "/dev"}) {
-            for (const auto& entry : std::filesystem::directory_iterator(folder, ec)) {
-                const std::string name = entry.path().filename().string();
-                if ((std::string(folder) == "/dev/dri" && name.rfind("renderD", 0) == 0) ||
-                    (std::string(folder) == "/dev" && name.rfind("nvidia", 0) == 0))
-                    return true;
-            }
-        }
+        for (const auto& entry : std::filesystem::directory_iterator(folder, ec))
+            if (entry.path().filename().string().rfind(prefix, 0) == 0) return true;
         return false;
-    }();
+    };
+    static const bool present = any("/dev/dri", "renderD") || any("/dev", "nvidia");
     return present;
 }
 

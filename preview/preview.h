@@ -101,9 +101,10 @@ bool softwareRenderer(const std::string& name);
 /// (starting it took a tenth of a second, a tenth of a preview).
 bool gpuDevicePresent();
 
-/// Splats one record into `sums` on the CPU (the scan of Algorithm 17 step 4).
-void splatRecord(const GBuffer& g, const icache::Record& r, const SplatSettings& settings,
-                 std::vector<Vec4>& sums);
+/// Splats one record into `sums` on the CPU (the scan of Algorithm 17 step 4). Returns how
+/// far it reaches on screen: half the shorter side of its raster rectangle (0: no pixel).
+float splatRecord(const GBuffer& g, const icache::Record& r, const SplatSettings& settings,
+                  std::vector<Vec4>& sums);
 
 /// Makes the record for G-buffer pixel (x, y): the hemisphere above g.P/g.N sampled by the
 /// renderer (ray tracing) or by preview::PlaneSampler (rasterising, §5.3).
